@@ -1,0 +1,137 @@
+//! Errors of robot loading. Every error names the file and, where it is known, the line
+//! and the element, and says what to do about it.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A place in an input file: the file and, when known, the 1-based line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Location {
+    /// The file, as the user named it (or as it was resolved).
+    pub path: PathBuf,
+    /// 1-based line number, when the element's position is known.
+    pub line: Option<u32>,
+}
+
+impl Location {
+    /// A location in `path` at `line`.
+    pub fn new(path: &Path, line: Option<u32>) -> Self {
+        Self {
+            path: path.to_path_buf(),
+            line,
+        }
+    }
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "{}:{line}", self.path.display()),
+            None => write!(f, "{}", self.path.display()),
+        }
+    }
+}
+
+/// Everything that can go wrong while loading a robot model. All variants describe bad
+/// input (exit code 2 at the command line).
+#[derive(Debug, thiserror::Error)]
+pub enum RobotError {
+    /// A file could not be read.
+    #[error("{}: cannot read the file: {source}", .path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not well-formed XML.
+    #[error("{at}: malformed XML: {message}")]
+    Xml {
+        /// Where the parser stopped.
+        at: Location,
+        /// The parser's message.
+        message: String,
+    },
+    /// An element of the URDF is invalid: a missing or non-finite number, a bad joint
+    /// type, a broken tree, and so on.
+    #[error("{at}: {element}: {message}")]
+    Invalid {
+        /// Where the element is.
+        at: Location,
+        /// The element, for example `<joint name="joint_2">`.
+        element: String,
+        /// What is wrong and what to do.
+        message: String,
+    },
+    /// A mesh named by a `<mesh>` element is missing or unreadable.
+    #[error("{at}: {element}: mesh '{uri}': {message}")]
+    Mesh {
+        /// Where the `<mesh>` element is.
+        at: Location,
+        /// The element that holds the mesh, for example `<link name="link_1"> <collision>`.
+        element: String,
+        /// The `filename` attribute as written.
+        uri: String,
+        /// What is wrong and what to do.
+        message: String,
+    },
+    /// A `package://NAME/...` URI names a package that none of the search paths holds.
+    #[error(
+        "{at}: {element}: mesh '{uri}': package '{package}' not found; searched: {}. \
+         Give the folder that holds it with --package-path DIR or add it to ROS_PACKAGE_PATH",
+        searched_list(.searched)
+    )]
+    Package {
+        /// Where the `<mesh>` element is.
+        at: Location,
+        /// The element that holds the mesh.
+        element: String,
+        /// The `filename` attribute as written.
+        uri: String,
+        /// The package name.
+        package: String,
+        /// The search paths tried, in order.
+        searched: Vec<PathBuf>,
+    },
+    /// A link named on the command line or in a file does not exist.
+    #[error("{}: no link named '{name}' for the {role}; the links are: {available}", .path.display())]
+    UnknownLink {
+        /// The URDF.
+        path: PathBuf,
+        /// What the link was for (`tip`, `base`).
+        role: &'static str,
+        /// The name given.
+        name: String,
+        /// The link names of the model, comma separated.
+        available: String,
+    },
+    /// The planning chain cannot be chosen without help.
+    #[error("{}: {message}", .path.display())]
+    Chain {
+        /// The URDF.
+        path: PathBuf,
+        /// What is wrong and what to do.
+        message: String,
+    },
+    /// A joint-limits file is invalid.
+    #[error("{at}: {message}")]
+    Limits {
+        /// The limits file (and line, when known).
+        at: Location,
+        /// What is wrong and what to do.
+        message: String,
+    },
+}
+
+fn searched_list(paths: &[PathBuf]) -> String {
+    if paths.is_empty() {
+        "no search paths (none given and ROS_PACKAGE_PATH is unset)".to_string()
+    } else {
+        paths
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}

@@ -1,0 +1,36 @@
+//! # loadplan-robot
+//!
+//! The robot model of loadplan: a URDF (with its collision meshes and an optional limits
+//! file) becomes an immutable [`Robot`] with joints, limits, collision geometry and a
+//! planning chain from a base link to a tip link. Forward kinematics runs on a reusable
+//! [`FkWorkspace`], so hot loops (inverse kinematics, clearance checks) allocate nothing.
+//!
+//! Conventions: lengths in metres, angles in radians, time in seconds. A pose `T_a_b`
+//! ([`Isometry`]) maps coordinates in frame `b` to frame `a`; link poses from
+//! [`Robot::forward`] are `T_root_link`, in the frame of the URDF's root link.
+//!
+//! ```no_run
+//! use loadplan_robot::{LoadOptions, Robot};
+//! let robot = Robot::load("robots/loader6/loader6.urdf".as_ref(), &LoadOptions::default())?;
+//! let mut ws = robot.workspace();
+//! robot.forward(&[0.0; 6], &mut ws);
+//! let tool_in_base = robot.tip_pose(&ws);
+//! println!("tool0 at {}", tool_in_base.translation.vector);
+//! # Ok::<(), loadplan_robot::RobotError>(())
+//! ```
+
+pub mod bridge;
+mod error;
+mod fk;
+pub mod geometry;
+pub mod limits;
+mod model;
+mod urdf;
+
+pub use error::{Location, RobotError};
+pub use fk::FkWorkspace;
+pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec};
+pub use k::nalgebra;
+pub use limits::LimitsFile;
+pub use model::{Chain, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
+pub use urdf::LoadOptions;

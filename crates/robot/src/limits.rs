@@ -1,0 +1,344 @@
+//! Joint limits beyond URDF. A URDF gives position and velocity limits; acceleration and
+//! jerk come from a limits file, or from documented defaults when it has none:
+//!
+//! - acceleration = [`DEFAULT_ACCELERATION_PER_VELOCITY`] x velocity (full speed in 0.5 s),
+//! - jerk = [`DEFAULT_JERK_PER_ACCELERATION`] x acceleration (full acceleration in 0.1 s).
+//!
+//! Two formats are read, told apart by extension. TOML (loadplan's own):
+//!
+//! ```toml
+//! # Units: rad, rad/s, rad/s^2, rad/s^3 (m, m/s, ... for prismatic joints).
+//! [defaults]            # optional: for every joint without its own value
+//! acceleration = 4.0
+//! jerk = 40.0
+//!
+//! [joints.joint_1]      # any of lower, upper, velocity, acceleration, jerk
+//! velocity = 2.0
+//! acceleration = 3.0
+//! ```
+//!
+//! and MoveIt's `joint_limits.yaml` (`.yaml`/`.yml`: `joint_limits: NAME:
+//! has_velocity_limits/max_velocity, has_acceleration_limits/max_acceleration,
+//! has_jerk_limits/max_jerk, has_position_limits/min_position/max_position`). A value
+//! from a file replaces the URDF's, and the robot's notes say so.
+
+use crate::error::{Location, RobotError};
+use crate::model::Joint;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Default acceleration limit per unit of velocity limit (1/s).
+pub const DEFAULT_ACCELERATION_PER_VELOCITY: f64 = 2.0;
+/// Default jerk limit per unit of acceleration limit (1/s).
+pub const DEFAULT_JERK_PER_ACCELERATION: f64 = 10.0;
+
+/// Limits given for one joint (or as defaults); `None` leaves the value as it was.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitEntry {
+    /// Lowest position (rad or m).
+    pub lower: Option<f64>,
+    /// Highest position (rad or m).
+    pub upper: Option<f64>,
+    /// Largest |velocity| (rad/s or m/s).
+    pub velocity: Option<f64>,
+    /// Largest |acceleration| (rad/s^2 or m/s^2).
+    pub acceleration: Option<f64>,
+    /// Largest |jerk| (rad/s^3 or m/s^3).
+    pub jerk: Option<f64>,
+}
+
+/// The contents of a limits file.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsFile {
+    /// Acceleration and jerk for joints that have no entry of their own.
+    #[serde(default)]
+    pub defaults: LimitEntry,
+    /// Entries by joint name.
+    #[serde(default)]
+    pub joints: BTreeMap<String, LimitEntry>,
+}
+
+impl LimitsFile {
+    /// Reads a TOML limits file, or a MoveIt `joint_limits.yaml` when the extension is
+    /// `.yaml` or `.yml`.
+    pub fn read(path: &Path) -> Result<Self, RobotError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let is_yaml = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml"));
+        let file = if is_yaml {
+            parse_moveit_yaml(&text, path)?
+        } else {
+            toml::from_str::<LimitsFile>(&text).map_err(|e| RobotError::Limits {
+                at: Location::new(path, e.span().map(|s| line_of(&text, s.start))),
+                message: format!("{}; see the limits-file format in the README", e.message()),
+            })?
+        };
+        file.validate(path)?;
+        Ok(file)
+    }
+
+    fn validate(&self, path: &Path) -> Result<(), RobotError> {
+        let bad = |message: String| RobotError::Limits {
+            at: Location::new(path, None),
+            message,
+        };
+        let entries = std::iter::once(("[defaults]".to_string(), &self.defaults)).chain(
+            self.joints
+                .iter()
+                .map(|(n, e)| (format!("[joints.{n}]"), e)),
+        );
+        for (label, e) in entries {
+            for (field, value) in [("lower", e.lower), ("upper", e.upper)] {
+                if value.is_some_and(|v| !v.is_finite()) {
+                    return Err(bad(format!("{label}: {field} must be a finite number")));
+                }
+            }
+            for (field, value) in [
+                ("velocity", e.velocity),
+                ("acceleration", e.acceleration),
+                ("jerk", e.jerk),
+            ] {
+                if value.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+                    return Err(bad(format!(
+                        "{label}: {field} must be a positive finite number, got {}",
+                        value.unwrap_or_default()
+                    )));
+                }
+            }
+            if let (Some(lo), Some(hi)) = (e.lower, e.upper)
+                && lo > hi
+            {
+                return Err(bad(format!("{label}: lower ({lo}) is above upper ({hi})")));
+            }
+        }
+        if self.defaults.lower.is_some()
+            || self.defaults.upper.is_some()
+            || self.defaults.velocity.is_some()
+        {
+            return Err(bad(
+                "[defaults] may give only acceleration and jerk; give positions and velocities per joint".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn line_of(text: &str, offset: usize) -> u32 {
+    let upto = &text[..offset.min(text.len())];
+    u32::try_from(upto.matches('\n').count() + 1).unwrap_or(u32::MAX)
+}
+
+/// Applies a limits file (if any) and the built-in defaults to `joints` (all joints of the
+/// model); explains every change in `notes`.
+pub(crate) fn apply(
+    joints: &mut [Joint],
+    file: Option<(&Path, &LimitsFile)>,
+    notes: &mut Vec<String>,
+) -> Result<(), RobotError> {
+    let empty = LimitsFile::default();
+    let (path, file) = match file {
+        Some((p, f)) => (Some(p), f),
+        None => (None, &empty),
+    };
+    for (name, entry) in &file.joints {
+        let path = path.expect("a file with entries has a path");
+        let joint = joints.iter_mut().find(|j| &j.name == name).ok_or_else(|| RobotError::Limits {
+            at: Location::new(path, None),
+            message: format!(
+                "[joints.{name}]: the robot has no joint named '{name}'; remove the entry or fix the name"
+            ),
+        })?;
+        let l = &mut joint.limits;
+        for (field, given, value) in [
+            ("lower", entry.lower, &mut l.lower),
+            ("upper", entry.upper, &mut l.upper),
+            ("velocity", entry.velocity, &mut l.velocity),
+            ("acceleration", entry.acceleration, &mut l.acceleration),
+            ("jerk", entry.jerk, &mut l.jerk),
+        ] {
+            if let Some(v) = given {
+                if value.is_finite() && *value != v {
+                    notes.push(format!(
+                        "{name}: {field} {v} from {} replaces the URDF's {value}",
+                        path.display()
+                    ));
+                }
+                *value = v;
+            }
+        }
+        if l.lower > l.upper {
+            return Err(RobotError::Limits {
+                at: Location::new(path, None),
+                message: format!(
+                    "[joints.{name}]: lower ({}) is above upper ({})",
+                    l.lower, l.upper
+                ),
+            });
+        }
+    }
+    let mut defaulted = Vec::new();
+    for joint in joints
+        .iter_mut()
+        .filter(|j| j.kind.is_movable() && j.mimic.is_none())
+    {
+        let l = &mut joint.limits;
+        let mut used_builtin = false;
+        if l.acceleration.is_infinite() {
+            l.acceleration = file.defaults.acceleration.unwrap_or_else(|| {
+                used_builtin = true;
+                DEFAULT_ACCELERATION_PER_VELOCITY * l.velocity
+            });
+        }
+        if l.jerk.is_infinite() {
+            l.jerk = file.defaults.jerk.unwrap_or_else(|| {
+                used_builtin = true;
+                DEFAULT_JERK_PER_ACCELERATION * l.acceleration
+            });
+        }
+        if used_builtin {
+            defaulted.push(joint.name.clone());
+        }
+    }
+    if !defaulted.is_empty() {
+        notes.push(format!(
+            "no acceleration or jerk limit given for {}: defaults used (acceleration = {} x velocity, \
+             jerk = {} x acceleration); give them in a limits file (--limits)",
+            defaulted.join(", "),
+            DEFAULT_ACCELERATION_PER_VELOCITY,
+            DEFAULT_JERK_PER_ACCELERATION
+        ));
+    }
+    Ok(())
+}
+
+/// Reads the subset of YAML that MoveIt's `joint_limits.yaml` uses: a `joint_limits:` key
+/// holding one mapping per joint of scalar values. Other top-level keys are ignored.
+fn parse_moveit_yaml(text: &str, path: &Path) -> Result<LimitsFile, RobotError> {
+    let err = |line: usize, message: String| RobotError::Limits {
+        at: Location::new(path, u32::try_from(line).ok()),
+        message,
+    };
+    #[derive(Default)]
+    struct Raw {
+        values: BTreeMap<String, (String, usize)>,
+    }
+    let mut joints: Vec<(String, usize, Raw)> = Vec::new();
+    let mut in_limits = false;
+    let mut joint_indent: Option<usize> = None;
+    for (index, raw_line) in text.lines().enumerate() {
+        let line_no = index + 1;
+        let content = raw_line.split('#').next().unwrap_or("").trim_end();
+        if content.trim().is_empty() {
+            continue;
+        }
+        let indent = content.len() - content.trim_start().len();
+        let (key, value) = content.trim().split_once(':').ok_or_else(|| {
+            err(
+                line_no,
+                format!("expected 'key: value', got '{}'", content.trim()),
+            )
+        })?;
+        let (key, value) = (key.trim().to_string(), value.trim().to_string());
+        if indent == 0 {
+            in_limits = key == "joint_limits";
+            joint_indent = None;
+            continue;
+        }
+        if !in_limits {
+            continue;
+        }
+        match joint_indent {
+            None => joint_indent = Some(indent),
+            Some(ji) if indent < ji => {
+                return Err(err(line_no, "inconsistent indentation".into()));
+            }
+            _ => {}
+        }
+        if Some(indent) == joint_indent {
+            if !value.is_empty() {
+                return Err(err(
+                    line_no,
+                    format!("expected a joint name followed by ':', got '{key}: {value}'"),
+                ));
+            }
+            joints.push((key, line_no, Raw::default()));
+        } else {
+            let Some((_, _, raw)) = joints.last_mut() else {
+                return Err(err(line_no, "a value before any joint name".into()));
+            };
+            raw.values.insert(key, (value, line_no));
+        }
+    }
+    let mut file = LimitsFile::default();
+    for (name, _, raw) in joints {
+        let flag = |key: &str| -> Result<bool, RobotError> {
+            match raw.values.get(key) {
+                None => Ok(false),
+                Some((v, line)) => match v.as_str() {
+                    "true" | "True" => Ok(true),
+                    "false" | "False" => Ok(false),
+                    _ => Err(err(
+                        *line,
+                        format!("{name}: {key} must be true or false, got '{v}'"),
+                    )),
+                },
+            }
+        };
+        let number = |key: &str| -> Result<Option<f64>, RobotError> {
+            match raw.values.get(key) {
+                None => Ok(None),
+                Some((v, line)) => v
+                    .parse::<f64>()
+                    .map(Some)
+                    .map_err(|_| err(*line, format!("{name}: {key} must be a number, got '{v}'"))),
+            }
+        };
+        let mut entry = LimitEntry::default();
+        if flag("has_position_limits")? {
+            entry.lower = number("min_position")?;
+            entry.upper = number("max_position")?;
+        }
+        if flag("has_velocity_limits")? {
+            entry.velocity = number("max_velocity")?;
+        }
+        if flag("has_acceleration_limits")? {
+            entry.acceleration = number("max_acceleration")?;
+        }
+        if flag("has_jerk_limits")? {
+            entry.jerk = number("max_jerk")?;
+        }
+        file.joints.insert(name, entry);
+    }
+    Ok(file)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn moveit_yaml_reads_enabled_limits_only() {
+        let text = "# comment\njoint_limits:\n  joint_1:\n    has_velocity_limits: true\n    max_velocity: 2.5\n    \
+                    has_acceleration_limits: false\n    max_acceleration: 0\n  joint_2:\n    has_acceleration_limits: true\n    \
+                    max_acceleration: 1.5 # rad/s^2\n";
+        let file = parse_moveit_yaml(text, Path::new("limits.yaml")).unwrap();
+        assert_eq!(file.joints["joint_1"].velocity, Some(2.5));
+        assert_eq!(file.joints["joint_1"].acceleration, None);
+        assert_eq!(file.joints["joint_2"].acceleration, Some(1.5));
+        assert_eq!(file.joints["joint_2"].velocity, None);
+    }
+
+    #[test]
+    fn moveit_yaml_error_names_the_line() {
+        let text = "joint_limits:\n  joint_1:\n    has_velocity_limits: yes please\n";
+        let e = parse_moveit_yaml(text, Path::new("l.yaml")).unwrap_err();
+        assert!(e.to_string().starts_with("l.yaml:3:"), "{e}");
+    }
+}

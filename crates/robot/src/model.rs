@@ -1,0 +1,244 @@
+//! The immutable robot model: links, joints, limits, collision geometry and the planning
+//! chain. Built once by [`Robot::load`](crate::Robot::load); algorithms read it and
+//! write only to their own workspaces.
+
+use crate::geometry::CollisionGeometry;
+use k::nalgebra as na;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// A rigid transform `T_a_b` (rotation and translation, metres): it maps coordinates in
+/// frame `b` to coordinates in frame `a`.
+pub type Isometry = na::Isometry3<f64>;
+
+/// The kind of a joint, as in URDF. Floating and planar joints are refused at load time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointKind {
+    /// Rotation about the axis, position limits in radians.
+    Revolute,
+    /// Rotation about the axis without position limits.
+    Continuous,
+    /// Translation along the axis, position limits in metres.
+    Prismatic,
+    /// No motion.
+    Fixed,
+}
+
+impl JointKind {
+    /// True for the kinds that move (revolute, continuous, prismatic).
+    pub fn is_movable(self) -> bool {
+        !matches!(self, JointKind::Fixed)
+    }
+
+    /// True for rotation (revolute and continuous).
+    pub fn is_rotational(self) -> bool {
+        matches!(self, JointKind::Revolute | JointKind::Continuous)
+    }
+
+    /// The URDF name of the kind.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Fixed => "fixed",
+        }
+    }
+}
+
+/// A joint that follows another: `value = multiplier * value(joint) + offset`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mimic {
+    /// Index of the followed joint in [`Robot::joints`].
+    pub joint: usize,
+    /// Multiplier (URDF default 1).
+    pub multiplier: f64,
+    /// Offset in radians or metres (URDF default 0).
+    pub offset: f64,
+}
+
+/// Limits of one joint. Positions in rad (m for prismatic joints), velocity in rad/s
+/// (m/s), acceleration in rad/s^2 (m/s^2), jerk in rad/s^3 (m/s^3). A continuous joint
+/// has infinite position limits; a limit that is not given anywhere is infinite.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointLimits {
+    /// Lowest position.
+    pub lower: f64,
+    /// Highest position.
+    pub upper: f64,
+    /// Largest |velocity|.
+    pub velocity: f64,
+    /// Largest |acceleration|.
+    pub acceleration: f64,
+    /// Largest |jerk|.
+    pub jerk: f64,
+}
+
+impl JointLimits {
+    /// True when `position` is within `[lower, upper]`, allowing `tolerance` either side.
+    pub fn contains(&self, position: f64, tolerance: f64) -> bool {
+        position >= self.lower - tolerance && position <= self.upper + tolerance
+    }
+}
+
+/// One joint of the model, connecting a parent link to a child link.
+#[derive(Clone, Debug)]
+pub struct Joint {
+    /// Name from the URDF.
+    pub name: String,
+    /// Kind from the URDF.
+    pub kind: JointKind,
+    /// Index of the parent link in [`Robot::links`].
+    pub parent: usize,
+    /// Index of the child link in [`Robot::links`].
+    pub child: usize,
+    /// `T_parent_joint`: the joint frame in the parent link's frame, from `<origin>`. At
+    /// position 0 the child link's frame is the joint frame.
+    pub origin: Isometry,
+    /// Unit axis of motion in the joint frame (URDF default x).
+    pub axis: na::Unit<na::Vector3<f64>>,
+    /// Position, velocity, acceleration and jerk limits.
+    pub limits: JointLimits,
+    /// Set when the joint follows another joint.
+    pub mimic: Option<Mimic>,
+}
+
+/// One link of the model.
+#[derive(Clone, Debug)]
+pub struct Link {
+    /// Name from the URDF.
+    pub name: String,
+    /// Index of the joint whose child this link is; `None` for the root.
+    pub parent_joint: Option<usize>,
+    /// Collision geometry, one entry per `<collision>` element, in file order.
+    pub collision: Vec<CollisionGeometry>,
+}
+
+/// The planning chain: the joints from a base link down to a tip link.
+#[derive(Clone, Debug)]
+pub struct Chain {
+    /// Index of the base link; poses of the tip are expressed in its frame.
+    pub base: usize,
+    /// Index of the tip link.
+    pub tip: usize,
+    /// Every joint on the path from base to tip, base first.
+    pub joints: Vec<usize>,
+    /// The joints the planner commands, base first: the movable, non-mimic joints of
+    /// [`Chain::joints`]. A joint vector `q` has one entry per active joint, in this order.
+    pub active: Vec<usize>,
+}
+
+/// A loaded robot. Immutable: kinematics run on a [`FkWorkspace`](crate::FkWorkspace).
+#[derive(Clone, Debug)]
+pub struct Robot {
+    pub(crate) name: String,
+    pub(crate) source: PathBuf,
+    pub(crate) links: Vec<Link>,
+    pub(crate) joints: Vec<Joint>,
+    pub(crate) root: usize,
+    /// Joint indices such that every joint comes after the joint of its parent link.
+    pub(crate) joint_order: Vec<usize>,
+    pub(crate) chain: Chain,
+    /// Positions of the joints that are neither active nor mimic (held still), by joint
+    /// index; 0 for all others.
+    pub(crate) held: Vec<f64>,
+    /// Mimic joints, each after the joint it follows when that is a mimic too.
+    pub(crate) mimic_order: Vec<usize>,
+    /// The movable joints of the chain that follow an active joint, for the Jacobian.
+    pub(crate) jacobian_terms: Vec<crate::fk::JacobianTerm>,
+    pub(crate) notes: Vec<String>,
+}
+
+impl Robot {
+    /// The `name` attribute of `<robot>`.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The URDF file the model came from.
+    pub fn source(&self) -> &Path {
+        &self.source
+    }
+
+    /// All links, in file order.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// All joints, in file order.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Index of the root link (the one link that is no joint's child).
+    pub fn root(&self) -> usize {
+        self.root
+    }
+
+    /// The planning chain.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// Number of active joints of the planning chain.
+    pub fn dof(&self) -> usize {
+        self.chain.active.len()
+    }
+
+    /// Names of the active joints, in joint-vector order.
+    pub fn active_joint_names(&self) -> Vec<&str> {
+        self.chain
+            .active
+            .iter()
+            .map(|&j| self.joints[j].name.as_str())
+            .collect()
+    }
+
+    /// The active joints, in joint-vector order.
+    pub fn active_joints(&self) -> impl ExactSizeIterator<Item = &Joint> + '_ {
+        self.chain.active.iter().map(|&j| &self.joints[j])
+    }
+
+    /// Limits of the active joints, in joint-vector order.
+    pub fn active_limits(&self) -> Vec<JointLimits> {
+        self.active_joints().map(|j| j.limits.clone()).collect()
+    }
+
+    /// Index of the link called `name`.
+    pub fn link_index(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
+    }
+
+    /// Index of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+
+    /// Things the loader decided that the user should know: joints held still, limits
+    /// taken from defaults, limits overridden by a limits file.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// The joints on the path from the root link down to `link`, root first.
+    pub fn joints_to_link(&self, link: usize) -> Vec<usize> {
+        let mut path = Vec::new();
+        let mut current = link;
+        while let Some(j) = self.links[current].parent_joint {
+            path.push(j);
+            current = self.joints[j].parent;
+        }
+        path.reverse();
+        path
+    }
+
+    /// True when every entry of `q` is within its joint's position limits (with
+    /// `tolerance`). `q` must have [`Robot::dof`] entries.
+    pub fn within_limits(&self, q: &[f64], tolerance: f64) -> bool {
+        assert_eq!(q.len(), self.dof(), "joint vector length");
+        self.active_joints()
+            .zip(q)
+            .all(|(j, &x)| j.limits.contains(x, tolerance))
+    }
+}

@@ -1,0 +1,295 @@
+//! The shared real-arm models load completely, and forward kinematics agrees with the
+//! closed-form OPW formula and with the `k` crate.
+
+use loadplan_robot::{LoadOptions, Robot, ShapeSpec};
+use loadplan_testkit::{self as tk, TestRng};
+
+fn load(urdf: &std::path::Path, base: Option<&str>) -> Robot {
+    let options = LoadOptions {
+        base: base.map(str::to_string),
+        ..LoadOptions::default()
+    };
+    Robot::load(urdf, &options).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn random_configuration(robot: &Robot, rng: &mut TestRng) -> Vec<f64> {
+    robot
+        .active_joints()
+        .map(|j| {
+            let (lo, hi) = (
+                j.limits.lower.max(-2.0 * std::f64::consts::PI),
+                j.limits.upper.min(2.0 * std::f64::consts::PI),
+            );
+            rng.range(lo, hi)
+        })
+        .collect()
+}
+
+#[test]
+fn every_shared_model_loads_with_six_dof_and_every_collision_mesh() {
+    let Some(dir) = tk::shared_robots() else {
+        return;
+    };
+    let robots = tk::shared_robot_list(&dir);
+    assert_eq!(robots.len(), 9, "nine shared models");
+    for shared in robots {
+        let robot = load(&shared.urdf, None);
+        assert_eq!(robot.dof(), 6, "{}", shared.name);
+        assert_eq!(
+            robot.links()[robot.chain().tip].name,
+            "tool0",
+            "{}",
+            shared.name
+        );
+        // Count the collision elements and meshes in the file independently of the loader.
+        let text = std::fs::read_to_string(&shared.urdf).unwrap();
+        let doc = roxmltree::Document::parse(&text).unwrap();
+        let mut meshes_in_file = 0;
+        for link in doc
+            .root_element()
+            .children()
+            .filter(|n| n.has_tag_name("link"))
+        {
+            let name = link.attribute("name").unwrap();
+            let model = &robot.links()[robot.link_index(name).unwrap()];
+            let elements: Vec<_> = link
+                .children()
+                .filter(|n| n.has_tag_name("collision"))
+                .collect();
+            assert_eq!(
+                model.collision.len(),
+                elements.len(),
+                "{}: {name}",
+                shared.name
+            );
+            for (element, geometry) in elements.iter().zip(&model.collision) {
+                if element.descendants().any(|n| n.has_tag_name("mesh")) {
+                    meshes_in_file += 1;
+                    let ShapeSpec::Mesh {
+                        path,
+                        vertices,
+                        triangles,
+                        ..
+                    } = &geometry.spec
+                    else {
+                        panic!(
+                            "{}: {name}: a mesh element did not become a mesh",
+                            shared.name
+                        );
+                    };
+                    assert!(path.is_file(), "{}", path.display());
+                    assert!(*vertices > 3 && *triangles > 3, "{}", path.display());
+                }
+            }
+        }
+        assert!(
+            meshes_in_file >= 6,
+            "{}: only {meshes_in_file} meshes",
+            shared.name
+        );
+    }
+}
+
+#[test]
+fn convex_hulls_contain_every_vertex_of_their_meshes_up_to_the_recorded_excess() {
+    let Some(dir) = tk::shared_robots() else {
+        return;
+    };
+    for shared in tk::shared_robot_list(&dir) {
+        let robot = load(&shared.urdf, None);
+        for link in robot.links() {
+            for geometry in &link.collision {
+                let ShapeSpec::Mesh { path, scale, .. } = &geometry.spec else {
+                    continue;
+                };
+                let mesh = loadplan_robot::geometry::read_mesh(path, *scale).unwrap();
+                assert!(
+                    geometry.hull_excess < 1e-4,
+                    "{}: excess {}",
+                    path.display(),
+                    geometry.hull_excess
+                );
+                for v in &mesh.vertices {
+                    let d = geometry.shape.distance_to_local_point(*v, true);
+                    assert!(
+                        d <= geometry.hull_excess,
+                        "{}: vertex {v} is {d} m outside the hull",
+                        path.display()
+                    );
+                }
+            }
+        }
+    }
+}
+
+fn rotation_matrix(iso: &loadplan_robot::Isometry) -> [[f64; 3]; 3] {
+    let m = iso.rotation.to_rotation_matrix();
+    let mut r = [[0.0; 3]; 3];
+    for (i, row) in r.iter_mut().enumerate() {
+        for (j, value) in row.iter_mut().enumerate() {
+            *value = m[(i, j)];
+        }
+    }
+    r
+}
+
+fn assert_matches_opw(robot: &Robot, opw: &tk::OpwReference, label: &str, samples: usize) {
+    let mut rng = TestRng::new(7);
+    let mut ws = robot.workspace();
+    let mut worst: f64 = 0.0;
+    for _ in 0..samples {
+        let q = random_configuration(robot, &mut rng);
+        robot.forward(&q, &mut ws);
+        let tip = robot.tip_pose(&ws);
+        let (position, rotation) = tk::opw_forward(opw, &q.clone().try_into().unwrap());
+        let r = rotation_matrix(&tip);
+        for i in 0..3 {
+            worst = worst.max((tip.translation.vector[i] - position[i]).abs());
+            for j in 0..3 {
+                assert!(
+                    (r[i][j] - rotation[i][j]).abs() < 1e-9,
+                    "{label}: rotation differs at q = {q:?}"
+                );
+            }
+        }
+    }
+    assert!(worst < 1e-9, "{label}: position differs by {worst} m");
+}
+
+#[test]
+fn forward_kinematics_of_the_opw_arms_matches_the_closed_form() {
+    let Some(dir) = tk::shared_robots() else {
+        return;
+    };
+    let references = tk::opw_references(&dir);
+    assert_eq!(references.len(), 6, "six OPW arms");
+    for (name, opw) in &references {
+        let urdf = tk::shared_robot_list(&dir)
+            .into_iter()
+            .find(|r| &r.name == name)
+            .unwrap()
+            .urdf;
+        assert_matches_opw(&load(&urdf, Some("base_link")), opw, name, 300);
+    }
+}
+
+#[test]
+fn loader6_forward_kinematics_matches_its_documented_opw_parameters() {
+    assert_matches_opw(
+        &load(&tk::loader6_urdf(), None),
+        &tk::loader6_opw(),
+        "loader6",
+        300,
+    );
+}
+
+/// Pose of every link by the `k` crate, which builds its own tree from `urdf-rs`.
+fn k_link_poses(urdf: &std::path::Path, robot: &Robot, q: &[f64]) -> Vec<loadplan_robot::Isometry> {
+    let chain = k::Chain::<f64>::from_urdf_file(urdf).unwrap();
+    for (name, &value) in robot.active_joint_names().iter().zip(q) {
+        chain.find(name).unwrap().set_joint_position(value).unwrap();
+    }
+    chain.update_transforms();
+    robot
+        .links()
+        .iter()
+        .map(|l| {
+            chain
+                .find_link(&l.name)
+                .map(|node| node.world_transform().unwrap())
+                .unwrap_or_else(loadplan_robot::Isometry::identity)
+        })
+        .collect()
+}
+
+#[test]
+fn forward_kinematics_agrees_with_k_on_every_link_of_every_model() {
+    let mut urdfs = vec![tk::loader6_urdf()];
+    if let Some(dir) = tk::shared_robots() {
+        urdfs.extend(tk::shared_robot_list(&dir).into_iter().map(|r| r.urdf));
+    }
+    let mut rng = TestRng::new(11);
+    for urdf in urdfs {
+        let robot = load(&urdf, None);
+        let mut ws = robot.workspace();
+        for _ in 0..20 {
+            let q = random_configuration(&robot, &mut rng);
+            robot.forward(&q, &mut ws);
+            let expected = k_link_poses(&urdf, &robot, &q);
+            for (link, k_pose) in robot.links().iter().zip(&expected) {
+                let ours = ws.link_pose(robot.link_index(&link.name).unwrap());
+                let dp = (ours.translation.vector - k_pose.translation.vector).norm();
+                let dr = ours.rotation.angle_to(&k_pose.rotation);
+                assert!(
+                    dp < 1e-12 && dr < 1e-9,
+                    "{}: {}: {dp} m, {dr} rad",
+                    urdf.display(),
+                    link.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_irb6640_balancing_linkage_follows_joint_2() {
+    let Some(dir) = tk::shared_robots() else {
+        return;
+    };
+    let urdf = dir.join("abb_irb6640_185_280/abb_irb6640_185_280.urdf");
+    let robot = load(&urdf, None);
+    let mut ws = robot.workspace();
+    let q = [0.1, 0.4, -0.3, 0.2, 0.5, -0.6];
+    robot.forward(&q, &mut ws);
+    let cylinder = robot.joint_index("joint_cylinder").unwrap();
+    let piston = robot.joint_index("joint_piston").unwrap();
+    assert!((ws.joint_value(cylinder) - (-0.25 * 0.4)).abs() < 1e-15);
+    assert!((ws.joint_value(piston) - (-1.25 * 0.4)).abs() < 1e-15);
+    assert!(
+        robot.notes().iter().all(|n| !n.contains("held")),
+        "mimic joints follow joint_2 and are not held: {:?}",
+        robot.notes()
+    );
+}
+
+#[test]
+fn jacobian_matches_finite_differences_of_forward_kinematics() {
+    let mut urdfs = vec![tk::loader6_urdf()];
+    if let Some(dir) = tk::shared_robots() {
+        urdfs.push(dir.join("ur5/ur5.urdf"));
+        urdfs.push(dir.join("abb_irb6640_185_280/abb_irb6640_185_280.urdf"));
+    }
+    let mut rng = TestRng::new(3);
+    for urdf in urdfs {
+        let robot = load(&urdf, None);
+        let mut ws = robot.workspace();
+        let mut jacobian = k::nalgebra::Matrix6xX::zeros(robot.dof());
+        for _ in 0..10 {
+            let q = random_configuration(&robot, &mut rng);
+            robot.forward(&q, &mut ws);
+            robot.jacobian(&ws, &mut jacobian);
+            let center = robot.tip_pose(&ws);
+            let h = 1e-6;
+            for i in 0..robot.dof() {
+                let mut qh = q.clone();
+                qh[i] += h;
+                robot.forward(&qh, &mut ws);
+                let moved = robot.tip_pose(&ws);
+                let linear = (moved.translation.vector - center.translation.vector) / h;
+                let angular = (moved.rotation * center.rotation.inverse()).scaled_axis() / h;
+                for r in 0..3 {
+                    assert!(
+                        (jacobian[(r, i)] - linear[r]).abs() < 1e-5,
+                        "{}: column {i}",
+                        urdf.display()
+                    );
+                    assert!(
+                        (jacobian[(r + 3, i)] - angular[r]).abs() < 1e-5,
+                        "{}: column {i}",
+                        urdf.display()
+                    );
+                }
+            }
+        }
+    }
+}
