@@ -475,13 +475,14 @@ fn check_document(text: &str, path: &Path) -> Result<SourceLines, RobotError> {
         ));
     }
     let mut lines = SourceLines::default();
-    let mut link_names: HashMap<String, u32> = HashMap::new();
-    for link in root.children().filter(|n| n.has_tag_name("link")) {
+    // Link names with their position in the file, for messages in file order.
+    let mut link_names: HashMap<String, usize> = HashMap::new();
+    for (position, link) in root.children().filter(|n| n.has_tag_name("link")).enumerate() {
         let name = checker.name(link)?;
-        if let Some(first) = link_names.insert(name.to_string(), checker.line(link)) {
+        if link_names.insert(name.to_string(), position).is_some() {
             return Err(checker.invalid(
                 link,
-                format!("a second link named '{name}' (the first is on line {first})"),
+                format!("a second link named '{name}'"),
             ));
         }
         let mut collision_lines = Vec::new();
