@@ -19,7 +19,8 @@ fn configurations(robot: &Robot, n: usize) -> Vec<Vec<f64>> {
 
 fn bench_fk(c: &mut Criterion) {
     let mut urdfs = vec![("loader6", loadplan_testkit::loader6_urdf())];
-    let shared = loadplan_testkit::workspace_root().join("../shared/robots/abb_irb6640_185_280/abb_irb6640_185_280.urdf");
+    let shared = loadplan_testkit::workspace_root()
+        .join("../shared/robots/abb_irb6640_185_280/abb_irb6640_185_280.urdf");
     if shared.is_file() {
         urdfs.push(("irb6640", shared));
     }

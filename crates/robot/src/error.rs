@@ -78,9 +78,10 @@ pub enum RobotError {
     },
     /// A `package://NAME/...` URI names a package that none of the search paths holds.
     #[error(
-        "{at}: {element}: mesh '{uri}': package '{package}' not found; searched: {}. \
+        "{at}: {element}: mesh '{uri}': package '{}' not found; searched: {}. \
          Give the folder that holds it with --package-path DIR or add it to ROS_PACKAGE_PATH",
-        searched_list(.searched)
+        .missing.package,
+        searched_list(&.missing.searched)
     )]
     Package {
         /// Where the `<mesh>` element is.
@@ -89,10 +90,8 @@ pub enum RobotError {
         element: String,
         /// The `filename` attribute as written.
         uri: String,
-        /// The package name.
-        package: String,
-        /// The search paths tried, in order.
-        searched: Vec<PathBuf>,
+        /// The package and the search paths tried.
+        missing: Box<crate::geometry::UnresolvedPackage>,
     },
     /// A link named on the command line or in a file does not exist.
     #[error("{}: no link named '{name}' for the {role}; the links are: {available}", .path.display())]

@@ -245,8 +245,7 @@ fn build_collision(
                     at: at.clone(),
                     element: element.clone(),
                     uri: filename.clone(),
-                    package: u.package,
-                    searched: u.searched,
+                    missing: Box::new(u),
                 })?;
             let scale = scale.map_or([1.0; 3], |s| s.0);
             let key = (path.clone(), scale.map(f64::to_bits));
@@ -477,13 +476,14 @@ fn check_document(text: &str, path: &Path) -> Result<SourceLines, RobotError> {
     let mut lines = SourceLines::default();
     // Link names with their position in the file, for messages in file order.
     let mut link_names: HashMap<String, usize> = HashMap::new();
-    for (position, link) in root.children().filter(|n| n.has_tag_name("link")).enumerate() {
+    for (position, link) in root
+        .children()
+        .filter(|n| n.has_tag_name("link"))
+        .enumerate()
+    {
         let name = checker.name(link)?;
         if link_names.insert(name.to_string(), position).is_some() {
-            return Err(checker.invalid(
-                link,
-                format!("a second link named '{name}'"),
-            ));
+            return Err(checker.invalid(link, format!("a second link named '{name}'")));
         }
         let mut collision_lines = Vec::new();
         for element in link

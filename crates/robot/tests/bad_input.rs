@@ -15,7 +15,9 @@ fn robot_with(links: &str, joints: &str) -> String {
 
 fn two_links(collision: &str) -> String {
     robot_with(
-        &format!(r#"<link name="base"/><link name="arm"><collision>{collision}</collision></link>"#),
+        &format!(
+            r#"<link name="base"/><link name="arm"><collision>{collision}</collision></link>"#
+        ),
         GOOD_JOINT,
     )
 }
@@ -33,7 +35,10 @@ fn error_of(text: &str, expected: &[&str]) -> String {
     let message = result.expect_err("the input is invalid").to_string();
     assert!(message.contains("robot.urdf"), "no file name in: {message}");
     for fragment in expected {
-        assert!(message.contains(fragment), "'{fragment}' missing from: {message}");
+        assert!(
+            message.contains(fragment),
+            "'{fragment}' missing from: {message}"
+        );
     }
     message
 }
@@ -41,112 +46,208 @@ fn error_of(text: &str, expected: &[&str]) -> String {
 #[test]
 fn a_missing_file_is_named() {
     let e = Robot::load("/nonexistent/arm.urdf".as_ref(), &LoadOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("/nonexistent/arm.urdf: cannot read"), "{e}");
+    assert!(
+        e.to_string().contains("/nonexistent/arm.urdf: cannot read"),
+        "{e}"
+    );
 }
 
 #[test]
 fn malformed_xml_names_the_line() {
-    error_of("<robot name=\"t\">\n<link name=\"a\">\n</robot>\n", &["robot.urdf:3", "malformed XML"]);
+    error_of(
+        "<robot name=\"t\">\n<link name=\"a\">\n</robot>\n",
+        &["robot.urdf:3", "malformed XML"],
+    );
 }
 
 #[test]
 fn a_non_finite_number_names_the_element() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &GOOD_JOINT.replace("0 0 0.5", "0 nan 0.5"));
-    error_of(&text, &["robot.urdf:5", "<joint name=\"j1\"> <origin>", "'nan' is not a finite number"]);
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &GOOD_JOINT.replace("0 0 0.5", "0 nan 0.5"),
+    );
+    error_of(
+        &text,
+        &[
+            "robot.urdf:5",
+            "<joint name=\"j1\"> <origin>",
+            "'nan' is not a finite number",
+        ],
+    );
 }
 
 #[test]
 fn a_missing_number_names_the_element() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &GOOD_JOINT.replace("0 0 0.5", "0 0.5"));
-    error_of(&text, &["<joint name=\"j1\"> <origin>", "expected 3 number(s), found 2"]);
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &GOOD_JOINT.replace("0 0 0.5", "0 0.5"),
+    );
+    error_of(
+        &text,
+        &[
+            "<joint name=\"j1\"> <origin>",
+            "expected 3 number(s), found 2",
+        ],
+    );
 }
 
 #[test]
 fn an_unparsable_token_is_not_skipped() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &GOOD_JOINT.replace("0 0 0.5", "0 0 x 0.5"));
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &GOOD_JOINT.replace("0 0 0.5", "0 0 x 0.5"),
+    );
     error_of(&text, &["'x' is not a finite number"]);
 }
 
 #[test]
 fn a_missing_limit_attribute_is_named() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &GOOD_JOINT.replace(r#"lower="-1" "#, ""));
-    error_of(&text, &["<joint name=\"j1\"> <limit>", "'lower' attribute is missing"]);
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &GOOD_JOINT.replace(r#"lower="-1" "#, ""),
+    );
+    error_of(
+        &text,
+        &[
+            "<joint name=\"j1\"> <limit>",
+            "'lower' attribute is missing",
+        ],
+    );
 }
 
 #[test]
 fn a_lower_limit_above_the_upper_is_refused() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &GOOD_JOINT.replace(r#"lower="-1""#, r#"lower="2""#));
-    error_of(&text, &["<joint name=\"j1\"> <limit>", "lower (2) is above upper (1)"]);
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &GOOD_JOINT.replace(r#"lower="-1""#, r#"lower="2""#),
+    );
+    error_of(
+        &text,
+        &[
+            "<joint name=\"j1\"> <limit>",
+            "lower (2) is above upper (1)",
+        ],
+    );
 }
 
 #[test]
 fn a_missing_mesh_is_named_with_its_link() {
     let text = two_links(r#"<geometry><mesh filename="meshes/arm.stl"/></geometry>"#);
-    error_of(&text, &["<link name=\"arm\"> <collision>", "meshes/arm.stl", "file not found"]);
+    error_of(
+        &text,
+        &[
+            "<link name=\"arm\"> <collision>",
+            "meshes/arm.stl",
+            "file not found",
+        ],
+    );
 }
 
 #[test]
 fn an_unreadable_mesh_is_named() {
     let dir = TempDir::new("bad-mesh");
     dir.write("arm.stl", b"\x00\x01 this is not a mesh");
-    let urdf = dir.write("robot.urdf", two_links(r#"<geometry><mesh filename="arm.stl"/></geometry>"#));
-    let e = Robot::load(&urdf, &LoadOptions::default()).unwrap_err().to_string();
-    assert!(e.contains("robot.urdf") && e.contains("<link name=\"arm\"> <collision>") && e.contains("arm.stl"), "{e}");
+    let urdf = dir.write(
+        "robot.urdf",
+        two_links(r#"<geometry><mesh filename="arm.stl"/></geometry>"#),
+    );
+    let e = Robot::load(&urdf, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("robot.urdf")
+            && e.contains("<link name=\"arm\"> <collision>")
+            && e.contains("arm.stl"),
+        "{e}"
+    );
 }
 
 #[test]
 fn an_unknown_package_lists_the_search_paths() {
     let dir = TempDir::new("bad-package");
-    let urdf = dir.write("robot.urdf", two_links(r#"<geometry><mesh filename="package://nowhere_support/m.stl"/></geometry>"#));
+    let urdf = dir.write(
+        "robot.urdf",
+        two_links(r#"<geometry><mesh filename="package://nowhere_support/m.stl"/></geometry>"#),
+    );
     let options = LoadOptions {
         package_paths: vec![dir.path().join("first"), dir.path().join("second")],
         ..LoadOptions::default()
     };
     let e = Robot::load(&urdf, &options).unwrap_err().to_string();
     assert!(e.contains("package 'nowhere_support' not found"), "{e}");
-    assert!(e.contains("first") && e.contains("second") && e.contains("--package-path"), "{e}");
+    assert!(
+        e.contains("first") && e.contains("second") && e.contains("--package-path"),
+        "{e}"
+    );
 }
 
 #[test]
 fn two_roots_are_named() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/><link name="stray"/>"#, GOOD_JOINT);
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/><link name="stray"/>"#,
+        GOOD_JOINT,
+    );
     error_of(&text, &["2 root links (base, stray)"]);
 }
 
 #[test]
 fn a_cycle_is_refused() {
     let back = r#"<joint name="j2" type="fixed"><parent link="arm"/><child link="base"/></joint>"#;
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &format!("{GOOD_JOINT}{back}"));
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &format!("{GOOD_JOINT}{back}"),
+    );
     error_of(&text, &["cycle"]);
 }
 
 #[test]
 fn an_unknown_tip_lists_the_links() {
     let dir = TempDir::new("bad-tip");
-    let urdf = dir.write("robot.urdf", robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT));
+    let urdf = dir.write(
+        "robot.urdf",
+        robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT),
+    );
     let options = LoadOptions {
         tip: Some("flange".into()),
         ..LoadOptions::default()
     };
     let e = Robot::load(&urdf, &options).unwrap_err().to_string();
-    assert!(e.contains("no link named 'flange' for the tip") && e.contains("base, arm"), "{e}");
+    assert!(
+        e.contains("no link named 'flange' for the tip") && e.contains("base, arm"),
+        "{e}"
+    );
 }
 
 #[test]
 fn an_unknown_joint_type_is_named() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &GOOD_JOINT.replace("revolute", "hinge"));
-    error_of(&text, &["<joint name=\"j1\">", "unknown joint type 'hinge'"]);
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &GOOD_JOINT.replace("revolute", "hinge"),
+    );
+    error_of(
+        &text,
+        &["<joint name=\"j1\">", "unknown joint type 'hinge'"],
+    );
 }
 
 #[test]
 fn a_joint_to_an_unknown_link_is_named() {
-    let text = robot_with(r#"<link name="base"/><link name="arm"/>"#, &GOOD_JOINT.replace(r#"child link="arm""#, r#"child link="arn""#));
-    error_of(&text, &["<joint name=\"j1\"> <child>", "no link named 'arn'"]);
+    let text = robot_with(
+        r#"<link name="base"/><link name="arm"/>"#,
+        &GOOD_JOINT.replace(r#"child link="arm""#, r#"child link="arn""#),
+    );
+    error_of(
+        &text,
+        &["<joint name=\"j1\"> <child>", "no link named 'arn'"],
+    );
 }
 
 #[test]
 fn a_shape_with_a_zero_size_is_refused() {
-    error_of(&two_links(r#"<geometry><box size="0.1 0 0.1"/></geometry>"#), &["<link name=\"arm\"> <box>", "size must be positive"]);
+    error_of(
+        &two_links(r#"<geometry><box size="0.1 0 0.1"/></geometry>"#),
+        &["<link name=\"arm\"> <box>", "size must be positive"],
+    );
 }
 
 #[test]
@@ -158,36 +259,66 @@ fn a_xacro_file_is_recognised() {
 #[test]
 fn a_limits_file_naming_an_unknown_joint_is_refused() {
     let dir = TempDir::new("bad-limits");
-    let urdf = dir.write("robot.urdf", robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT));
+    let urdf = dir.write(
+        "robot.urdf",
+        robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT),
+    );
     let limits = dir.write("limits.toml", "[joints.j9]\nacceleration = 2.0\n");
     let options = LoadOptions {
         limits: Some(limits),
         ..LoadOptions::default()
     };
     let e = Robot::load(&urdf, &options).unwrap_err().to_string();
-    assert!(e.contains("limits.toml") && e.contains("[joints.j9]") && e.contains("no joint named 'j9'"), "{e}");
+    assert!(
+        e.contains("limits.toml") && e.contains("[joints.j9]") && e.contains("no joint named 'j9'"),
+        "{e}"
+    );
 }
 
 #[test]
 fn a_limits_file_with_a_negative_value_is_refused() {
     let dir = TempDir::new("bad-limits-value");
     let limits = dir.write("limits.toml", "[joints.j1]\nacceleration = -2.0\n");
-    let e = loadplan_robot::LimitsFile::read(&limits).unwrap_err().to_string();
-    assert!(e.contains("limits.toml") && e.contains("acceleration must be a positive"), "{e}");
+    let e = loadplan_robot::LimitsFile::read(&limits)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("limits.toml") && e.contains("acceleration must be a positive"),
+        "{e}"
+    );
 }
 
 #[test]
 fn limits_come_from_the_urdf_the_file_and_the_defaults() {
     let dir = TempDir::new("limits");
-    let urdf = dir.write("robot.urdf", robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT));
+    let urdf = dir.write(
+        "robot.urdf",
+        robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT),
+    );
     let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
     let l = &robot.joints()[0].limits;
     assert_eq!((l.lower, l.upper, l.velocity), (-1.0, 1.0, 1.0));
-    assert_eq!((l.acceleration, l.jerk), (2.0, 20.0), "documented defaults: 2 x velocity, 10 x acceleration");
+    assert_eq!(
+        (l.acceleration, l.jerk),
+        (2.0, 20.0),
+        "documented defaults: 2 x velocity, 10 x acceleration"
+    );
     assert!(robot.notes().iter().any(|n| n.contains("defaults used")));
     let limits = dir.write("limits.toml", "[joints.j1]\nvelocity = 0.5\njerk = 7.0\n");
-    let robot = Robot::load(&urdf, &LoadOptions { limits: Some(limits), ..LoadOptions::default() }).unwrap();
+    let robot = Robot::load(
+        &urdf,
+        &LoadOptions {
+            limits: Some(limits),
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap();
     let l = &robot.joints()[0].limits;
     assert_eq!((l.velocity, l.acceleration, l.jerk), (0.5, 1.0, 7.0));
-    assert!(robot.notes().iter().any(|n| n.contains("velocity 0.5") && n.contains("replaces the URDF's 1")));
+    assert!(
+        robot
+            .notes()
+            .iter()
+            .any(|n| n.contains("velocity 0.5") && n.contains("replaces the URDF's 1"))
+    );
 }

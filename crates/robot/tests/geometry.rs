@@ -96,7 +96,10 @@ fn mesh_scale_stretches_each_axis() {
         [1, 5, 7, 3],
         [2, 4, 8, 6],
     ] {
-        obj.push_str(&format!("f {} {} {}\nf {} {} {}\n", f[0], f[1], f[2], f[0], f[2], f[3]));
+        obj.push_str(&format!(
+            "f {} {} {}\nf {} {} {}\n",
+            f[0], f[1], f[2], f[0], f[2], f[3]
+        ));
     }
     dir.write("cube.obj", obj);
     let urdf = one_link_robot(
@@ -115,9 +118,18 @@ fn mesh_scale_stretches_each_axis() {
         )
         .unwrap();
         // Scaled extents: x in [-1, 1], y in [-0.5, 0.5], z in [-0.25, 0.25].
-        assert!((distance_to(&robot, 0.0, [1.5, 0.0, 0.0]) - 0.5).abs() < 1e-9, "{mode:?}");
-        assert!((distance_to(&robot, 0.0, [0.0, 0.8, 0.0]) - 0.3).abs() < 1e-9, "{mode:?}");
-        assert!((distance_to(&robot, 0.0, [0.0, 0.0, 1.0]) - 0.75).abs() < 1e-9, "{mode:?}");
+        assert!(
+            (distance_to(&robot, 0.0, [1.5, 0.0, 0.0]) - 0.5).abs() < 1e-9,
+            "{mode:?}"
+        );
+        assert!(
+            (distance_to(&robot, 0.0, [0.0, 0.8, 0.0]) - 0.3).abs() < 1e-9,
+            "{mode:?}"
+        );
+        assert!(
+            (distance_to(&robot, 0.0, [0.0, 0.0, 1.0]) - 0.75).abs() < 1e-9,
+            "{mode:?}"
+        );
     }
 }
 
@@ -134,8 +146,12 @@ fn joint_and_collision_origins_compose_in_order() {
     ));
     assert!((distance_to(&robot, 0.0, [1.0, 0.5, 0.0]) + 0.1).abs() < 1e-12);
     assert!((distance_to(&robot, 0.0, [1.0, 0.5, 1.1]) - 1.0).abs() < 1e-12);
-    assert!((distance_to(&robot, std::f64::consts::FRAC_PI_2, [0.5, 0.0, 0.0]) + 0.1).abs() < 1e-12);
-    assert!((distance_to(&robot, std::f64::consts::FRAC_PI_2, [0.5, 0.0, 2.1]) - 2.0).abs() < 1e-12);
+    assert!(
+        (distance_to(&robot, std::f64::consts::FRAC_PI_2, [0.5, 0.0, 0.0]) + 0.1).abs() < 1e-12
+    );
+    assert!(
+        (distance_to(&robot, std::f64::consts::FRAC_PI_2, [0.5, 0.0, 2.1]) - 2.0).abs() < 1e-12
+    );
 }
 
 #[test]
@@ -147,7 +163,10 @@ fn package_uris_resolve_against_search_paths() {
                 facet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 0 0 1\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
     // A package found by folder name one level down, and one found by its package.xml.
     dir.write("ws/src/my_arm_support/meshes/t.stl", mesh);
-    dir.write("other/renamed/package.xml", "<package><name>other_pkg</name></package>");
+    dir.write(
+        "other/renamed/package.xml",
+        "<package><name>other_pkg</name></package>",
+    );
     dir.write("other/renamed/t.stl", mesh);
     let urdf = one_link_robot(
         &dir,

@@ -1,0 +1,80 @@
+//! Argument groups shared by several commands.
+
+use crate::error::CliError;
+use loadplan_robot::{LoadOptions, MeshMode, Robot};
+use std::path::PathBuf;
+
+/// How to load the robot and which chain to plan for.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RobotOptions {
+    /// Tip link of the planning chain [default: tool0 when it exists, else the one leaf]
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+    /// Base link of the planning chain; poses are in its frame [default: the URDF root]
+    #[arg(long, value_name = "LINK")]
+    pub base: Option<String>,
+    /// Folder searched for package://NAME/... meshes (repeatable; searched before
+    /// ROS_PACKAGE_PATH)
+    #[arg(long = "package-path", value_name = "DIR")]
+    pub package_paths: Vec<PathBuf>,
+    /// Joint limits file (TOML, or MoveIt joint_limits.yaml) with acceleration and jerk
+    #[arg(long, value_name = "FILE")]
+    pub limits: Option<PathBuf>,
+    /// How meshes become collision shapes
+    #[arg(long, value_enum, default_value_t = MeshArg::ConvexHull)]
+    pub mesh: MeshArg,
+}
+
+/// Mesh representation choice on the command line.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshArg {
+    /// Convex hull of each mesh (fast, conservative)
+    ConvexHull,
+    /// The triangles themselves (exact surface, slower)
+    Trimesh,
+}
+
+impl RobotOptions {
+    /// The library's load options: the given package paths, then `ROS_PACKAGE_PATH`.
+    pub fn load_options(&self) -> LoadOptions {
+        let mut package_paths = self.package_paths.clone();
+        package_paths.extend(loadplan_robot::geometry::ros_package_path());
+        LoadOptions {
+            base: self.base.clone(),
+            tip: self.tip.clone(),
+            package_paths,
+            mesh_mode: match self.mesh {
+                MeshArg::ConvexHull => MeshMode::ConvexHull,
+                MeshArg::Trimesh => MeshMode::TriMesh,
+            },
+            limits: self.limits.clone(),
+        }
+    }
+
+    /// Loads the robot at `urdf`.
+    pub fn load(&self, urdf: &std::path::Path) -> Result<Robot, CliError> {
+        Ok(Robot::load(urdf, &self.load_options())?)
+    }
+}
+
+/// Checks that `q` has one finite value per active joint; warns on stderr about values
+/// outside the position limits (they are used as given).
+pub fn check_joint_vector(robot: &Robot, q: &[f64], what: &str) -> Result<(), CliError> {
+    if q.len() != robot.dof() {
+        return Err(CliError(format!(
+            "{what}: {} values for {} joints ({}); give one value per joint, in that order",
+            q.len(),
+            robot.dof(),
+            robot.active_joint_names().join(", ")
+        )));
+    }
+    for (joint, &value) in robot.active_joints().zip(q) {
+        if !joint.limits.contains(value, 0.0) {
+            eprintln!(
+                "warning: {what}: {} = {value} is outside its limits [{}, {}]; used as given",
+                joint.name, joint.limits.lower, joint.limits.upper
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,229 @@
+//! `loadplan inspect`: what a URDF holds and which planning chain it gives.
+
+use super::{OriginJson, print_json};
+use crate::args::RobotOptions;
+use crate::error::CliResult;
+use loadplan_robot::{Robot, ShapeSpec};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Show the joints (type, axis, limits), links (collision shapes) and planning chain
+/// (base, tip, dof) of a URDF.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The robot's URDF file
+    pub urdf: PathBuf,
+    #[command(flatten)]
+    pub robot: RobotOptions,
+    /// Print JSON instead of text
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    robot: &'a str,
+    urdf: String,
+    base: &'a str,
+    tip: &'a str,
+    dof: usize,
+    active_joints: Vec<&'a str>,
+    joints: Vec<JointJson<'a>>,
+    links: Vec<LinkJson<'a>>,
+    notes: &'a [String],
+}
+
+#[derive(Serialize)]
+struct JointJson<'a> {
+    name: &'a str,
+    #[serde(rename = "type")]
+    kind: &'static str,
+    parent: &'a str,
+    child: &'a str,
+    axis: [f64; 3],
+    origin: OriginJson,
+    lower: f64,
+    upper: f64,
+    velocity: f64,
+    acceleration: f64,
+    jerk: f64,
+    active: bool,
+    mimic: Option<MimicJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct MimicJson<'a> {
+    joint: &'a str,
+    multiplier: f64,
+    offset: f64,
+}
+
+#[derive(Serialize)]
+struct LinkJson<'a> {
+    name: &'a str,
+    collision: Vec<CollisionJson<'a>>,
+}
+
+#[derive(Serialize)]
+struct CollisionJson<'a> {
+    name: Option<&'a str>,
+    #[serde(flatten)]
+    shape: &'a ShapeSpec,
+    origin: OriginJson,
+}
+
+fn report(robot: &Robot) -> Report<'_> {
+    let links = robot.links();
+    let chain = robot.chain();
+    Report {
+        robot: robot.name(),
+        urdf: robot.source().display().to_string(),
+        base: &links[chain.base].name,
+        tip: &links[chain.tip].name,
+        dof: robot.dof(),
+        active_joints: robot.active_joint_names(),
+        joints: robot
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| JointJson {
+                name: &j.name,
+                kind: j.kind.as_str(),
+                parent: &links[j.parent].name,
+                child: &links[j.child].name,
+                axis: [j.axis.x, j.axis.y, j.axis.z],
+                origin: OriginJson::from(&j.origin),
+                lower: j.limits.lower,
+                upper: j.limits.upper,
+                velocity: j.limits.velocity,
+                acceleration: j.limits.acceleration,
+                jerk: j.limits.jerk,
+                active: chain.active.contains(&i),
+                mimic: j.mimic.as_ref().map(|m| MimicJson {
+                    joint: &robot.joints()[m.joint].name,
+                    multiplier: m.multiplier,
+                    offset: m.offset,
+                }),
+            })
+            .collect(),
+        links: links
+            .iter()
+            .map(|l| LinkJson {
+                name: &l.name,
+                collision: l
+                    .collision
+                    .iter()
+                    .map(|c| CollisionJson {
+                        name: c.name.as_deref(),
+                        shape: &c.spec,
+                        origin: OriginJson::from(&c.origin),
+                    })
+                    .collect(),
+            })
+            .collect(),
+        notes: robot.notes(),
+    }
+}
+
+fn describe_shape(spec: &ShapeSpec) -> String {
+    match spec {
+        ShapeSpec::Box { size } => format!("box {} x {} x {} m", size[0], size[1], size[2]),
+        ShapeSpec::Cylinder { radius, length } => {
+            format!("cylinder r {radius} m, length {length} m (along z)")
+        }
+        ShapeSpec::Capsule { radius, length } => {
+            format!("capsule r {radius} m, length {length} m (along z)")
+        }
+        ShapeSpec::Sphere { radius } => format!("sphere r {radius} m"),
+        ShapeSpec::Mesh {
+            path,
+            scale,
+            vertices,
+            triangles,
+            representation,
+            ..
+        } => format!(
+            "mesh {} ({vertices} vertices, {triangles} triangles, scale {scale:?}) as {}",
+            path.display(),
+            match representation {
+                loadplan_robot::MeshMode::ConvexHull => "convex hull",
+                loadplan_robot::MeshMode::TriMesh => "triangle mesh",
+            }
+        ),
+    }
+}
+
+fn print_text(r: &Report<'_>) {
+    println!("robot {} ({})", r.robot, r.urdf);
+    println!(
+        "planning chain {} -> {}: {} dof ({})",
+        r.base,
+        r.tip,
+        r.dof,
+        r.active_joints.join(", ")
+    );
+    println!("joints:");
+    for j in &r.joints {
+        let role = if j.active {
+            "active"
+        } else if let Some(m) = &j.mimic {
+            &format!("mimics {} x {} + {}", m.joint, m.multiplier, m.offset)
+        } else if j.kind == "fixed" {
+            ""
+        } else {
+            "held"
+        };
+        if j.kind == "fixed" {
+            println!("  {:<16} fixed       {} -> {}", j.name, j.parent, j.child);
+            continue;
+        }
+        let u = if j.kind == "prismatic" { "m" } else { "rad" };
+        println!(
+            "  {:<16} {:<11} {} -> {}, axis [{} {} {}], position [{}, {}] {u}, velocity {} {u}/s, \
+             acceleration {} {u}/s^2, jerk {} {u}/s^3  {role}",
+            j.name,
+            j.kind,
+            j.parent,
+            j.child,
+            j.axis[0],
+            j.axis[1],
+            j.axis[2],
+            j.lower,
+            j.upper,
+            j.velocity,
+            j.acceleration,
+            j.jerk
+        );
+    }
+    println!("links:");
+    for l in &r.links {
+        if l.collision.is_empty() {
+            println!("  {:<16} no collision geometry", l.name);
+        }
+        for c in &l.collision {
+            println!(
+                "  {:<16} {} at xyz {:?} rpy {:?}",
+                l.name,
+                describe_shape(c.shape),
+                c.origin.xyz,
+                c.origin.rpy
+            );
+        }
+    }
+    for n in r.notes {
+        println!("note: {n}");
+    }
+}
+
+/// Runs `loadplan inspect`.
+pub fn run(args: &Args) -> CliResult {
+    let robot = args.robot.load(&args.urdf)?;
+    let r = report(&robot);
+    if args.json {
+        print_json(&r);
+    } else {
+        print_text(&r);
+    }
+    Ok(ExitCode::SUCCESS)
+}

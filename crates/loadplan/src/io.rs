@@ -1,0 +1,92 @@
+//! Small readers shared by the commands.
+
+use crate::error::CliError;
+use std::path::Path;
+
+/// Reads a text file, naming it in the error.
+pub fn read_text(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| CliError(format!("{}: cannot read the file: {e}", path.display())))
+}
+
+/// Parses a comma-separated list of finite numbers, as given to `--joints` or `--pose`.
+/// `what` names the option in messages.
+pub fn parse_numbers(text: &str, what: &str) -> Result<Vec<f64>, CliError> {
+    text.split(',')
+        .map(|t| {
+            let t = t.trim();
+            match t.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(CliError(format!("{what}: '{t}' is not a finite number"))),
+            }
+        })
+        .collect()
+}
+
+/// A CSV table of numbers: a header row of column names (when the first row is not
+/// numeric) and rows of finite numbers, all of the same length.
+#[derive(Debug)]
+pub struct NumberTable {
+    /// Column names, when the file has a header row.
+    pub header: Option<Vec<String>>,
+    /// Rows with their 1-based line numbers.
+    pub rows: Vec<(usize, Vec<f64>)>,
+}
+
+/// Reads a CSV file of numbers (comma separated, `#` comments and blank lines skipped).
+/// Ragged rows and non-numbers are errors naming the file, the line and the column.
+pub fn read_number_table(path: &Path) -> Result<NumberTable, CliError> {
+    let text = read_text(path)?;
+    let mut header = None;
+    let mut rows = Vec::new();
+    let mut width = None;
+    for (index, line) in text.lines().enumerate() {
+        let line_no = index + 1;
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if header.is_none() && rows.is_empty() && cells.iter().any(|c| c.parse::<f64>().is_err()) {
+            header = Some(cells.iter().map(|c| c.to_string()).collect::<Vec<_>>());
+            width = Some(cells.len());
+            continue;
+        }
+        if let Some(w) = width
+            && cells.len() != w
+        {
+            return Err(CliError(format!(
+                "{}:{line_no}: {} values where the {} has {w}; every row needs the same columns",
+                path.display(),
+                cells.len(),
+                if header.is_some() {
+                    "header"
+                } else {
+                    "first row"
+                }
+            )));
+        }
+        width = Some(cells.len());
+        let mut values = Vec::with_capacity(cells.len());
+        for (column, cell) in cells.iter().enumerate() {
+            match cell.parse::<f64>() {
+                Ok(v) if v.is_finite() => values.push(v),
+                _ => {
+                    let name = header.as_ref().map_or_else(
+                        || format!("{}", column + 1),
+                        |h: &Vec<String>| h[column].clone(),
+                    );
+                    return Err(CliError(format!(
+                        "{}:{line_no}: column {name}: '{cell}' is not a finite number",
+                        path.display()
+                    )));
+                }
+            }
+        }
+        rows.push((line_no, values));
+    }
+    if rows.is_empty() {
+        return Err(CliError(format!("{}: no rows of numbers", path.display())));
+    }
+    Ok(NumberTable { header, rows })
+}

@@ -1,0 +1,45 @@
+//! `loadplan`: plans and proves the motions of industrial loading arms.
+//!
+//! The binary only wires the library crates together: it parses arguments, reads and
+//! writes files (atomically) and prints. Exit codes: 0 success, 1 a plan or check failed
+//! (an unreachable pose, a collision), 2 bad input.
+
+mod args;
+mod commands;
+mod error;
+mod io;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Plans and proves the motions of industrial loading arms.
+///
+/// Units are metres, radians and seconds everywhere. Exit codes: 0 success, 1 a plan or
+/// check failed, 2 bad input.
+#[derive(Parser, Debug)]
+#[command(name = "loadplan", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    Inspect(commands::inspect::Args),
+    Fk(commands::fk::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Inspect(a) => commands::inspect::run(&a),
+        Command::Fk(a) => commands::fk::run(&a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    }
+}
