@@ -1,0 +1,270 @@
+//! B-spline interpolation of key points (the paper's Method 2, and its degree-5
+//! extension).
+//!
+//! A degree-`p` B-spline (p = 3 or 5) with one span per segment: the interior knots are
+//! the key times `t_0..t_{n-1}`, and `p` more knots continue the first and last spacing
+//! outwards (`t_0 - k (t_1 - t_0)`, `t_{n-1} + k (t_{n-1} - t_{n-2})`). For equal
+//! spacing this is the paper's uniform B-spline: segment `i` is shaped by control points
+//! `p_i..p_{i+3}` with the basis `F0..F3`. The `n + p - 1` control points solve a banded
+//! system: `(p - 1) / 2` derivative conditions at each end (velocity; for p = 5 also
+//! acceleration) and interpolation of every key point. The curve is C(p-1) and, on
+//! `[t_0, t_{n-1}]`, it is the unique spline of that degree with those end derivatives
+//! (for p = 3: the clamped cubic spline), whatever the outer knots.
+
+use crate::TrajectoryError;
+use crate::banded::BandedMatrix;
+use crate::keypoints::{EndConditions, KeyPoints};
+use crate::trajectory::Trajectory;
+
+/// An interpolating B-spline: knots (seconds) and control points (one joint vector
+/// each).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BSpline {
+    degree: usize,
+    knots: Vec<f64>,
+    /// Control points, row-major: `control[i * dof + j]` is joint `j` of point `i`.
+    control: Vec<f64>,
+    dof: usize,
+    /// Index of the knot where the first key point sits (`degree`).
+    first_span: usize,
+    /// Number of segments (key points - 1).
+    segments: usize,
+}
+
+impl BSpline {
+    /// Interpolates `key` with a B-spline of degree 3 or 5 meeting `ends` (velocities;
+    /// for degree 5 also accelerations; zeros where not given).
+    pub fn interpolate(
+        key: &KeyPoints,
+        degree: usize,
+        ends: &EndConditions,
+    ) -> Result<Self, TrajectoryError> {
+        assert!(degree == 3 || degree == 5, "degree 3 or 5");
+        let [v0, v1, a0, a1] = ends.resolve(key.dof())?;
+        if degree == 3 && (ends.start_acceleration.is_some() || ends.end_acceleration.is_some()) {
+            return Err(TrajectoryError::Unsupported(
+                "a cubic B-spline cannot also fix the end accelerations; use the degree-5 B-spline"
+                    .into(),
+            ));
+        }
+        let n = key.len();
+        let dof = key.dof();
+        let p = degree;
+        let m = (p - 1) / 2;
+        let count = n + p - 1;
+        let times = key.times();
+        let (h_first, h_last) = (times[1] - times[0], times[n - 1] - times[n - 2]);
+        let mut knots = Vec::with_capacity(count + p + 1);
+        knots.extend((1..=p).rev().map(|k| times[0] - k as f64 * h_first));
+        knots.extend_from_slice(times);
+        knots.extend((1..=p).map(|k| times[n - 1] + k as f64 * h_last));
+
+        let mut matrix = BandedMatrix::zeros(count, p, p);
+        let mut rhs = vec![0.0; count * dof];
+        let first = p;
+        let last = p + n - 2;
+        let start_values = [&v0, &a0];
+        let end_values = [&v1, &a1];
+        for d in 1..=m {
+            let row = d - 1;
+            let ders = basis_derivatives(&knots, first, times[0], p, d);
+            for j in 0..=p {
+                matrix.set(row, j, ders[d][j]);
+            }
+            rhs[row * dof..(row + 1) * dof].copy_from_slice(start_values[d - 1]);
+            let row = count - d;
+            let ders = basis_derivatives(&knots, last, times[n - 1], p, d);
+            for j in 0..=p {
+                matrix.set(row, last - p + j, ders[d][j]);
+            }
+            rhs[row * dof..(row + 1) * dof].copy_from_slice(end_values[d - 1]);
+        }
+        for i in 0..n {
+            let span = (first + i).min(last);
+            let ders = basis_derivatives(&knots, span, times[i], p, 0);
+            let row = m + i;
+            for j in 0..=p {
+                matrix.set(row, span - p + j, ders[0][j]);
+            }
+            rhs[row * dof..(row + 1) * dof].copy_from_slice(key.point(i));
+        }
+        matrix.solve(&mut rhs, dof).map_err(|s| {
+            TrajectoryError::Unsupported(format!(
+                "the interpolation system is singular (column {})",
+                s.column
+            ))
+        })?;
+        Ok(Self {
+            degree,
+            knots,
+            control: rhs,
+            dof,
+            first_span: first,
+            segments: n - 1,
+        })
+    }
+
+    /// Degree (3 or 5).
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// The knot vector, seconds.
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
+    }
+
+    /// Number of control points.
+    pub fn control_point_count(&self) -> usize {
+        self.control.len() / self.dof
+    }
+
+    /// Control point `i` (one value per joint).
+    pub fn control_point(&self, i: usize) -> &[f64] {
+        &self.control[i * self.dof..(i + 1) * self.dof]
+    }
+
+    /// The same curve as a piecewise polynomial (one piece per segment, Taylor
+    /// coefficients at each segment's start: exact up to rounding).
+    pub fn to_trajectory(
+        &self,
+        joint_names: Vec<String>,
+        label: &str,
+    ) -> Result<Trajectory, TrajectoryError> {
+        let breaks: Vec<f64> =
+            self.knots[self.first_span..=self.first_span + self.segments].to_vec();
+        let stride = self.degree + 1;
+        let mut coefficients = Vec::with_capacity(self.segments * self.dof * stride);
+        for s in 0..self.segments {
+            let span = self.first_span + s;
+            let basis = basis_derivatives(
+                &self.knots,
+                span,
+                self.knots[span],
+                self.degree,
+                self.degree,
+            );
+            for joint in 0..self.dof {
+                let mut factorial = 1.0;
+                for (k, row) in basis.iter().enumerate().take(stride) {
+                    if k > 0 {
+                        factorial *= k as f64;
+                    }
+                    let derivative: f64 = (0..=self.degree)
+                        .map(|j| row[j] * self.control[(span - self.degree + j) * self.dof + joint])
+                        .sum();
+                    coefficients.push(derivative / factorial);
+                }
+            }
+        }
+        Trajectory::new(joint_names, label, self.degree, breaks, coefficients)
+    }
+}
+
+/// Values and derivatives `0..=nd` of the `p + 1` basis functions that are non-zero on
+/// span `span` (`knots[span] <= t <= knots[span + 1]`), at `t`: `result[k][j]` is the
+/// k-th derivative of `N_{span-p+j}`. Algorithm A2.3 of Piegl and Tiller, *The NURBS
+/// Book*.
+pub(crate) fn basis_derivatives(
+    knots: &[f64],
+    span: usize,
+    t: f64,
+    p: usize,
+    nd: usize,
+) -> [[f64; 6]; 6] {
+    let mut ndu = [[0.0; 6]; 6];
+    let mut left = [0.0; 6];
+    let mut right = [0.0; 6];
+    ndu[0][0] = 1.0;
+    for j in 1..=p {
+        left[j] = t - knots[span + 1 - j];
+        right[j] = knots[span + j] - t;
+        let mut saved = 0.0;
+        for r in 0..j {
+            ndu[j][r] = right[r + 1] + left[j - r];
+            let temp = ndu[r][j - 1] / ndu[j][r];
+            ndu[r][j] = saved + right[r + 1] * temp;
+            saved = left[j - r] * temp;
+        }
+        ndu[j][j] = saved;
+    }
+    let mut ders = [[0.0; 6]; 6];
+    for j in 0..=p {
+        ders[0][j] = ndu[j][p];
+    }
+    let mut a = [[0.0; 6]; 2];
+    for r in 0..=p {
+        let (mut s1, mut s2) = (0, 1);
+        a[0][0] = 1.0;
+        for k in 1..=nd {
+            let mut d = 0.0;
+            let rk = r as isize - k as isize;
+            let pk = p - k;
+            if r >= k {
+                a[s2][0] = a[s1][0] / ndu[pk + 1][r - k];
+                d = a[s2][0] * ndu[r - k][pk];
+            }
+            let j1 = if rk >= -1 { 1 } else { (-rk) as usize };
+            let j2 = if r as isize - 1 <= pk as isize {
+                k - 1
+            } else {
+                p - r
+            };
+            for j in j1..=j2 {
+                let row = (rk + j as isize) as usize;
+                a[s2][j] = (a[s1][j] - a[s1][j - 1]) / ndu[pk + 1][row];
+                d += a[s2][j] * ndu[row][pk];
+            }
+            if r <= pk {
+                a[s2][k] = -a[s1][k - 1] / ndu[pk + 1][r];
+                d += a[s2][k] * ndu[r][pk];
+            }
+            ders[k][r] = d;
+            std::mem::swap(&mut s1, &mut s2);
+        }
+    }
+    let mut factor = p as f64;
+    for (k, row) in ders.iter_mut().enumerate().take(nd + 1).skip(1) {
+        for value in row.iter_mut().take(p + 1) {
+            *value *= factor;
+        }
+        factor *= (p - k) as f64;
+    }
+    ders
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_cubic_basis_at_a_knot_is_one_four_one_over_six() {
+        let knots: Vec<f64> = (0..10).map(f64::from).collect();
+        let d = basis_derivatives(&knots, 4, 4.0, 3, 2);
+        for (got, want) in d[0][..4].iter().zip([1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0]) {
+            assert!((got - want).abs() < 1e-15);
+        }
+        for (got, want) in d[1][..4].iter().zip([-0.5, 0.0, 0.5, 0.0]) {
+            assert!((got - want).abs() < 1e-15);
+        }
+        for (got, want) in d[2][..4].iter().zip([1.0, -2.0, 1.0, 0.0]) {
+            assert!((got - want).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn uniform_cubic_basis_matches_the_papers_f0_to_f3() {
+        let knots: Vec<f64> = (0..10).map(f64::from).collect();
+        let u: f64 = 0.3;
+        let d = basis_derivatives(&knots, 4, 4.0 + u, 3, 0);
+        let f = [
+            (1.0 - u).powi(3) / 6.0,
+            (3.0 * u.powi(3) - 6.0 * u * u + 4.0) / 6.0,
+            (-3.0 * u.powi(3) + 3.0 * u * u + 3.0 * u + 1.0) / 6.0,
+            u.powi(3) / 6.0,
+        ];
+        for (got, want) in d[0][..4].iter().zip(f) {
+            assert!((got - want).abs() < 1e-15);
+        }
+    }
+}

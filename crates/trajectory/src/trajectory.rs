@@ -1,0 +1,406 @@
+//! The trajectory: per joint, one polynomial piece per interval between break times,
+//! evaluated exactly. Every method (B-splines, quintic segments, straight segments
+//! between samples) produces this form, and the JSON file stores it.
+
+use crate::TrajectoryError;
+use crate::poly::Poly;
+use serde::{Deserialize, Serialize};
+
+/// A joint trajectory `q(t)`: break times `t_0 < ... < t_m` (seconds) and, for each of
+/// the `m` pieces and each joint, the coefficients of a polynomial in the local time
+/// `tau = t - t_i` (lowest power first). Positions are in radians (metres for prismatic
+/// joints). Outside `[t_0, t_m]` the trajectory holds its end positions at rest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    joint_names: Vec<String>,
+    label: String,
+    degree: usize,
+    breaks: Vec<f64>,
+    /// `coefficients[((piece * dof) + joint) * (degree + 1) + k]`.
+    coefficients: Vec<f64>,
+}
+
+/// Position, velocity, acceleration and jerk of every joint at one time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct State {
+    /// Time, seconds.
+    pub t: f64,
+    /// Positions, rad or m.
+    pub position: Vec<f64>,
+    /// Velocities, rad/s or m/s.
+    pub velocity: Vec<f64>,
+    /// Accelerations, rad/s^2 or m/s^2.
+    pub acceleration: Vec<f64>,
+    /// Jerks, rad/s^3 or m/s^3.
+    pub jerk: Vec<f64>,
+}
+
+impl Trajectory {
+    /// A trajectory from its parts, checked: at least one piece, strictly increasing
+    /// finite breaks, one name per joint, finite coefficients of the right count.
+    pub fn new(
+        joint_names: Vec<String>,
+        label: &str,
+        degree: usize,
+        breaks: Vec<f64>,
+        coefficients: Vec<f64>,
+    ) -> Result<Self, TrajectoryError> {
+        let invalid = |m: String| Err(TrajectoryError::Invalid(m));
+        if degree > 5 {
+            return invalid(format!("degree {degree}: at most 5"));
+        }
+        if breaks.len() < 2 {
+            return invalid(format!(
+                "{} break time(s): at least two are needed",
+                breaks.len()
+            ));
+        }
+        if let Some(i) = breaks.iter().position(|t| !t.is_finite()) {
+            return invalid(format!("break time {i} is not a finite number"));
+        }
+        if let Some(i) = (1..breaks.len()).find(|&i| breaks[i] <= breaks[i - 1]) {
+            return invalid(format!(
+                "break time {i} ({}) is not after the previous one ({})",
+                breaks[i],
+                breaks[i - 1]
+            ));
+        }
+        if joint_names.is_empty() {
+            return invalid("no joints".into());
+        }
+        let expected = (breaks.len() - 1) * joint_names.len() * (degree + 1);
+        if coefficients.len() != expected {
+            return invalid(format!(
+                "{} coefficients where {expected} are needed",
+                coefficients.len()
+            ));
+        }
+        if coefficients.iter().any(|c| !c.is_finite()) {
+            return invalid("a coefficient is not a finite number".into());
+        }
+        Ok(Self {
+            joint_names,
+            label: label.to_string(),
+            degree,
+            breaks,
+            coefficients,
+        })
+    }
+
+    /// Straight segments in joint space between samples `positions[i]` at `times[i]`:
+    /// the reading of a CSV of samples.
+    pub fn from_samples(
+        joint_names: Vec<String>,
+        times: &[f64],
+        positions: &[Vec<f64>],
+    ) -> Result<Self, TrajectoryError> {
+        let key = crate::KeyPoints::new(times.to_vec(), positions)?;
+        if key.dof() != joint_names.len() {
+            return Err(TrajectoryError::WrongLength {
+                what: "joint names".into(),
+                got: joint_names.len(),
+                expected: key.dof(),
+            });
+        }
+        let mut coefficients = Vec::with_capacity((key.len() - 1) * key.dof() * 2);
+        for i in 0..key.len() - 1 {
+            let h = times[i + 1] - times[i];
+            for j in 0..key.dof() {
+                let (a, b) = (key.point(i)[j], key.point(i + 1)[j]);
+                coefficients.push(a);
+                coefficients.push((b - a) / h);
+            }
+        }
+        Self::new(joint_names, "linear", 1, times.to_vec(), coefficients)
+    }
+
+    /// Joint names, in joint order.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// What produced the trajectory (`bspline`, `quintic`, `linear`, ...).
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// Polynomial degree of the pieces.
+    pub fn degree(&self) -> usize {
+        self.degree
+    }
+
+    /// Break times `t_0..t_m`, seconds.
+    pub fn breaks(&self) -> &[f64] {
+        &self.breaks
+    }
+
+    /// Number of pieces.
+    pub fn pieces(&self) -> usize {
+        self.breaks.len() - 1
+    }
+
+    /// Start time `t_0`.
+    pub fn start(&self) -> f64 {
+        self.breaks[0]
+    }
+
+    /// End time `t_m`.
+    pub fn end(&self) -> f64 {
+        self.breaks[self.breaks.len() - 1]
+    }
+
+    /// `t_m - t_0`, seconds.
+    pub fn duration(&self) -> f64 {
+        self.end() - self.start()
+    }
+
+    /// Piece `piece` of joint `joint`, a polynomial in local time from `breaks[piece]`.
+    pub fn piece(&self, piece: usize, joint: usize) -> Poly {
+        let stride = self.degree + 1;
+        let at = (piece * self.dof() + joint) * stride;
+        Poly::new(&self.coefficients[at..at + stride])
+    }
+
+    /// Index of the piece containing `t` (the last piece for `t >= t_m`, the first for
+    /// `t < t_0`).
+    pub fn piece_index(&self, t: f64) -> usize {
+        let upper = self.breaks.partition_point(|&b| b <= t);
+        upper.clamp(1, self.pieces()) - 1
+    }
+
+    /// Derivative `order` (0 position, 1 velocity, ...) of joint `joint` at `t`; outside
+    /// `[t_0, t_m]` the end position, with zero derivatives.
+    pub fn value(&self, joint: usize, order: usize, t: f64) -> f64 {
+        let clamped = t.clamp(self.start(), self.end());
+        if clamped != t && order > 0 {
+            return 0.0;
+        }
+        let i = self.piece_index(clamped);
+        let mut p = self.piece(i, joint);
+        for _ in 0..order {
+            p = p.derivative();
+        }
+        p.eval(clamped - self.breaks[i])
+    }
+
+    /// Writes the positions at `t` into `out` (one per joint), without allocating.
+    pub fn position_into(&self, t: f64, out: &mut [f64]) {
+        let clamped = t.clamp(self.start(), self.end());
+        let i = self.piece_index(clamped);
+        let tau = clamped - self.breaks[i];
+        for (j, slot) in out.iter_mut().enumerate().take(self.dof()) {
+            *slot = self.piece(i, j).eval(tau);
+        }
+    }
+
+    /// Position, velocity, acceleration and jerk of every joint at `t`.
+    pub fn state(&self, t: f64) -> State {
+        let zeros = vec![0.0; self.dof()];
+        let mut state = State {
+            t,
+            position: zeros.clone(),
+            velocity: zeros.clone(),
+            acceleration: zeros.clone(),
+            jerk: zeros,
+        };
+        self.state_into(t, &mut state);
+        state
+    }
+
+    /// Writes the state at `t` into `out` (whose vectors have one entry per joint),
+    /// without allocating; outside `[t_0, t_m]` the end position at rest.
+    pub fn state_into(&self, t: f64, out: &mut State) {
+        let clamped = t.clamp(self.start(), self.end());
+        let inside = clamped == t;
+        let i = self.piece_index(clamped);
+        let tau = clamped - self.breaks[i];
+        out.t = t;
+        for j in 0..self.dof() {
+            let p = self.piece(i, j);
+            let v = p.derivative();
+            let a = v.derivative();
+            out.position[j] = p.eval(tau);
+            out.velocity[j] = if inside { v.eval(tau) } else { 0.0 };
+            out.acceleration[j] = if inside { a.eval(tau) } else { 0.0 };
+            out.jerk[j] = if inside {
+                a.derivative().eval(tau)
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// The sample times `t_0, t_0 + dt, ...`, ending with `t_m` (always included, once).
+    pub fn sample_times(&self, dt: f64) -> Vec<f64> {
+        assert!(dt > 0.0 && dt.is_finite(), "positive step");
+        let steps = (self.duration() / dt).floor() as usize;
+        let mut times: Vec<f64> = (0..=steps).map(|k| self.start() + k as f64 * dt).collect();
+        if self.end() - times[times.len() - 1] > 1e-9 * dt {
+            times.push(self.end());
+        } else {
+            *times.last_mut().expect("at least one sample") = self.end();
+        }
+        times
+    }
+
+    /// States at [`Trajectory::sample_times`].
+    pub fn sample(&self, dt: f64) -> Vec<State> {
+        self.sample_times(dt)
+            .into_iter()
+            .map(|t| self.state(t))
+            .collect()
+    }
+
+    /// `(min, max)` of joint `joint`'s position over `[ta, tb]` (within `[t_0, t_m]`),
+    /// exactly: from the ends and the roots of the velocity in each piece.
+    pub fn position_range(&self, joint: usize, ta: f64, tb: f64) -> (f64, f64) {
+        let (ta, tb) = (
+            ta.clamp(self.start(), self.end()),
+            tb.clamp(self.start(), self.end()),
+        );
+        let (first, last) = (self.piece_index(ta), self.piece_index(tb));
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for i in first..=last {
+            let a = ta.max(self.breaks[i]) - self.breaks[i];
+            let b = tb.min(self.breaks[i + 1]) - self.breaks[i];
+            let (l, h) = self.piece(i, joint).range(a, b.max(a));
+            lo = lo.min(l);
+            hi = hi.max(h);
+        }
+        (lo, hi)
+    }
+
+    /// The largest `|q_j(t) - q_j(ta)|` over `t` in `[ta, tb]`: how far joint `joint`
+    /// travels from where it is at `ta` (exact, see [`Trajectory::position_range`]).
+    pub fn max_deviation(&self, joint: usize, ta: f64, tb: f64) -> f64 {
+        let start = self.value(joint, 0, ta);
+        let (lo, hi) = self.position_range(joint, ta, tb);
+        (hi - start).max(start - lo)
+    }
+
+    /// The same path `k` times slower: `q_new(t_0 + k (t - t_0)) = q(t)`, so velocities
+    /// divide by `k`, accelerations by `k^2`, jerks by `k^3`.
+    pub fn time_scaled(&self, k: f64) -> Trajectory {
+        assert!(k > 0.0 && k.is_finite(), "positive scale");
+        let t0 = self.start();
+        let breaks = self.breaks.iter().map(|t| t0 + k * (t - t0)).collect();
+        let stride = self.degree + 1;
+        let coefficients = self
+            .coefficients
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c / k.powi((i % stride) as i32))
+            .collect();
+        Trajectory {
+            joint_names: self.joint_names.clone(),
+            label: self.label.clone(),
+            degree: self.degree,
+            breaks,
+            coefficients,
+        }
+    }
+}
+
+/// The JSON form of a trajectory file.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrajectoryFile {
+    /// Always "loadplan-trajectory".
+    format: String,
+    /// Format version, 1.
+    version: u32,
+    /// What produced it.
+    method: String,
+    /// Polynomial degree of every piece.
+    degree: usize,
+    /// Units of the joint values and times.
+    units: String,
+    joint_names: Vec<String>,
+    /// Break times, seconds.
+    breaks: Vec<f64>,
+    /// `coefficients[piece][joint][k]`, the power-basis coefficients in local time
+    /// `t - breaks[piece]`, lowest power first.
+    coefficients: Vec<Vec<Vec<f64>>>,
+}
+
+const FORMAT: &str = "loadplan-trajectory";
+
+impl Trajectory {
+    /// The trajectory as JSON (format `loadplan-trajectory`, version 1).
+    pub fn to_json(&self) -> String {
+        let stride = self.degree + 1;
+        let coefficients = (0..self.pieces())
+            .map(|i| {
+                (0..self.dof())
+                    .map(|j| {
+                        let at = (i * self.dof() + j) * stride;
+                        self.coefficients[at..at + stride].to_vec()
+                    })
+                    .collect()
+            })
+            .collect();
+        let file = TrajectoryFile {
+            format: FORMAT.into(),
+            version: 1,
+            method: self.label.clone(),
+            degree: self.degree,
+            units: "time s; joints rad (m for prismatic)".into(),
+            joint_names: self.joint_names.clone(),
+            breaks: self.breaks.clone(),
+            coefficients,
+        };
+        serde_json::to_string_pretty(&file).expect("trajectories serialize")
+    }
+
+    /// Reads a trajectory written by [`Trajectory::to_json`], checking its shape.
+    pub fn from_json(text: &str) -> Result<Self, TrajectoryError> {
+        let file: TrajectoryFile =
+            serde_json::from_str(text).map_err(|e| TrajectoryError::Invalid(format!("{e}")))?;
+        if file.format != FORMAT || file.version != 1 {
+            return Err(TrajectoryError::Invalid(format!(
+                "format '{}' version {}: expected '{FORMAT}' version 1",
+                file.format, file.version
+            )));
+        }
+        let mut flat = Vec::new();
+        for (i, piece) in file.coefficients.iter().enumerate() {
+            if piece.len() != file.joint_names.len() {
+                return Err(TrajectoryError::Invalid(format!(
+                    "piece {i} has {} joints where joint_names has {}",
+                    piece.len(),
+                    file.joint_names.len()
+                )));
+            }
+            for (j, c) in piece.iter().enumerate() {
+                if c.len() != file.degree + 1 {
+                    return Err(TrajectoryError::Invalid(format!(
+                        "piece {i}, joint {j}: {} coefficients for degree {}",
+                        c.len(),
+                        file.degree
+                    )));
+                }
+                flat.extend_from_slice(c);
+            }
+        }
+        if file.coefficients.len() + 1 != file.breaks.len() {
+            return Err(TrajectoryError::Invalid(format!(
+                "{} pieces for {} break times (need one fewer pieces than breaks)",
+                file.coefficients.len(),
+                file.breaks.len()
+            )));
+        }
+        Self::new(
+            file.joint_names,
+            &file.method,
+            file.degree,
+            file.breaks,
+            flat,
+        )
+    }
+}
