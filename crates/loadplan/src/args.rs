@@ -78,3 +78,78 @@ pub fn check_joint_vector(robot: &Robot, q: &[f64], what: &str) -> Result<(), Cl
     }
     Ok(())
 }
+
+/// Interpolation method on the command line.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MethodArg {
+    /// Cubic B-spline (the paper's Method 2): C2, rest at both ends
+    Bspline,
+    /// Fifth-degree polynomial per segment (the paper's Method 1), vias by --via-rule
+    Quintic,
+    /// Degree-5 B-spline: C4 (continuous jerk), rest at both ends
+    Bspline5,
+}
+
+/// Via rule for quintic segments on the command line.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ViaRuleArg {
+    /// Mean of the neighbouring slopes when they agree in sign, else 0; acceleration 0
+    #[default]
+    MeanSlope,
+    /// Velocity and acceleration of the quintic spline through the points (C4)
+    Spline,
+}
+
+impl MethodArg {
+    /// The library's method.
+    pub fn method(self, via: ViaRuleArg) -> loadplan_trajectory::Method {
+        use loadplan_trajectory::{Method, ViaRule};
+        match self {
+            MethodArg::Bspline => Method::BSpline,
+            MethodArg::Bspline5 => Method::BSpline5,
+            MethodArg::Quintic => Method::Quintic(match via {
+                ViaRuleArg::MeanSlope => ViaRule::MeanSlope,
+                ViaRuleArg::Spline => ViaRule::Spline,
+            }),
+        }
+    }
+}
+
+/// Per-column limits for trajectories without a robot: each joint column takes its
+/// `[joints.NAME]` entry of the limits file, and `[defaults]` for what that entry lacks;
+/// anything given nowhere is not limited. An entry for a name that is not a column is an
+/// error.
+pub fn bounds_for_columns(
+    path: &std::path::Path,
+    names: &[String],
+) -> Result<Vec<loadplan_trajectory::JointBounds>, CliError> {
+    let file = loadplan_robot::LimitsFile::read(path)?;
+    if let Some(unknown) = file.joints.keys().find(|k| !names.contains(k)) {
+        return Err(CliError(format!(
+            "{}: [joints.{unknown}] names no column of the points ({}); fix the name or remove the entry",
+            path.display(),
+            names.join(", ")
+        )));
+    }
+    Ok(names
+        .iter()
+        .map(|n| {
+            let own = file.joints.get(n).cloned().unwrap_or_default();
+            let d = &file.defaults;
+            loadplan_trajectory::JointBounds {
+                lower: own.lower.unwrap_or(f64::NEG_INFINITY),
+                upper: own.upper.unwrap_or(f64::INFINITY),
+                velocity: own.velocity.or(d.velocity).unwrap_or(f64::INFINITY),
+                acceleration: own.acceleration.or(d.acceleration).unwrap_or(f64::INFINITY),
+                jerk: own.jerk.or(d.jerk).unwrap_or(f64::INFINITY),
+            }
+        })
+        .collect())
+}
+
+/// A file of the project (the workspace this binary was built from), for the built-in
+/// examples: `relative` to the workspace root.
+pub fn project_file(relative: &str) -> PathBuf {
+    let path = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../..")).join(relative);
+    path.canonicalize().unwrap_or(path)
+}

@@ -1,7 +1,35 @@
-//! Small readers shared by the commands.
+//! File output that never leaves a half-written file, and the readers and writers of
+//! tables that several commands share.
 
 use crate::error::CliError;
+use loadplan_trajectory::{KeyPoints, Trajectory};
+use std::fmt::Write as _;
 use std::path::Path;
+
+/// Writes `contents` to `path` atomically: into a temporary file in the same folder, then
+/// renamed over the target, so readers see the old file or the new one, never a part.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<(), CliError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError(format!("{}: cannot create the folder: {e}", dir.display())))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| CliError(format!("{}: not a file name", path.display())))?;
+    let temporary = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let written =
+        std::fs::write(&temporary, contents).and_then(|()| std::fs::rename(&temporary, path));
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        CliError(format!("{}: cannot write: {e}", path.display()))
+    })
+}
 
 /// Reads a text file, naming it in the error.
 pub fn read_text(path: &Path) -> Result<String, CliError> {
@@ -89,4 +117,73 @@ pub fn read_number_table(path: &Path) -> Result<NumberTable, CliError> {
         return Err(CliError(format!("{}: no rows of numbers", path.display())));
     }
     Ok(NumberTable { header, rows })
+}
+
+/// Key points from a CSV with the header `t,NAME1,NAME2,...` (times in seconds, joint
+/// values in rad or m): the joint names and the checked key points.
+pub fn read_key_points(path: &Path) -> Result<(Vec<String>, KeyPoints), CliError> {
+    let table = read_number_table(path)?;
+    let header = table.header.as_ref().filter(|h| h.first().map(String::as_str) == Some("t")).ok_or_else(|| {
+        CliError(format!(
+            "{}: the first row must be the header t,NAME1,NAME2,... (time, then one column per joint)",
+            path.display()
+        ))
+    })?;
+    if header.len() < 2 {
+        return Err(CliError(format!(
+            "{}: the header names no joint columns after t",
+            path.display()
+        )));
+    }
+    let names: Vec<String> = header[1..].to_vec();
+    if let Some(dup) = names
+        .iter()
+        .enumerate()
+        .find_map(|(i, n)| names[..i].contains(n).then_some(n))
+    {
+        return Err(CliError(format!(
+            "{}: joint column '{dup}' appears twice",
+            path.display()
+        )));
+    }
+    let times = table.rows.iter().map(|(_, r)| r[0]).collect();
+    let points: Vec<Vec<f64>> = table.rows.iter().map(|(_, r)| r[1..].to_vec()).collect();
+    let key = KeyPoints::new(times, &points).map_err(|e| {
+        let line = match &e {
+            loadplan_trajectory::TrajectoryError::TimesNotIncreasing { index, .. } => {
+                Some(table.rows[*index].0)
+            }
+            _ => None,
+        };
+        match line {
+            Some(l) => CliError(format!("{}:{l}: {e}", path.display())),
+            None => CliError(format!("{}: {e}", path.display())),
+        }
+    })?;
+    Ok((names, key))
+}
+
+/// The samples of `trajectory` every `dt` seconds (and at its end) as CSV: `t`, then
+/// `NAME.pos,NAME.vel,NAME.acc,NAME.jerk` for each joint; numbers in shortest
+/// round-trip form.
+pub fn trajectory_csv(trajectory: &Trajectory, dt: f64) -> String {
+    let mut out = String::from("t");
+    for name in trajectory.joint_names() {
+        let _ = write!(out, ",{name}.pos,{name}.vel,{name}.acc,{name}.jerk");
+    }
+    out.push('\n');
+    let mut state = trajectory.state(trajectory.start());
+    for t in trajectory.sample_times(dt) {
+        trajectory.state_into(t, &mut state);
+        let _ = write!(out, "{t}");
+        for j in 0..trajectory.dof() {
+            let _ = write!(
+                out,
+                ",{},{},{},{}",
+                state.position[j], state.velocity[j], state.acceleration[j], state.jerk[j]
+            );
+        }
+        out.push('\n');
+    }
+    out
 }

@@ -8,6 +8,7 @@ mod args;
 mod commands;
 mod error;
 mod io;
+mod plot;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -27,6 +28,8 @@ struct Cli {
 enum Command {
     Inspect(commands::inspect::Args),
     Fk(commands::fk::Args),
+    Fit(commands::fit::Args),
+    Compare(commands::compare::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +37,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Inspect(a) => commands::inspect::run(&a),
         Command::Fk(a) => commands::fk::run(&a),
+        Command::Fit(a) => commands::fit::run(&a),
+        Command::Compare(a) => commands::compare::run(&a),
     };
     match result {
         Ok(code) => code,

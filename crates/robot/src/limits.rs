@@ -9,6 +9,7 @@
 //! ```toml
 //! # Units: rad, rad/s, rad/s^2, rad/s^3 (m, m/s, ... for prismatic joints).
 //! [defaults]            # optional: for every joint without its own value
+//! velocity = 2.0        # (only where the URDF has none: continuous joints)
 //! acceleration = 4.0
 //! jerk = 40.0
 //!
@@ -53,7 +54,8 @@ pub struct LimitEntry {
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LimitsFile {
-    /// Acceleration and jerk for joints that have no entry of their own.
+    /// Velocity, acceleration and jerk for joints that have none of their own (a URDF
+    /// always gives velocities of revolute and prismatic joints).
     #[serde(default)]
     pub defaults: LimitEntry,
     /// Entries by joint name.
@@ -118,12 +120,9 @@ impl LimitsFile {
                 return Err(bad(format!("{label}: lower ({lo}) is above upper ({hi})")));
             }
         }
-        if self.defaults.lower.is_some()
-            || self.defaults.upper.is_some()
-            || self.defaults.velocity.is_some()
-        {
+        if self.defaults.lower.is_some() || self.defaults.upper.is_some() {
             return Err(bad(
-                "[defaults] may give only acceleration and jerk; give positions and velocities per joint".into(),
+                "[defaults] may give velocity, acceleration and jerk; give position limits per joint".into(),
             ));
         }
         Ok(())
@@ -190,6 +189,11 @@ pub(crate) fn apply(
     {
         let l = &mut joint.limits;
         let mut used_builtin = false;
+        if l.velocity.is_infinite()
+            && let Some(v) = file.defaults.velocity
+        {
+            l.velocity = v;
+        }
         if l.acceleration.is_infinite() {
             l.acceleration = file.defaults.acceleration.unwrap_or_else(|| {
                 used_builtin = true;

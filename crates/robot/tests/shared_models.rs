@@ -293,3 +293,18 @@ fn jacobian_matches_finite_differences_of_forward_kinematics() {
         }
     }
 }
+
+#[test]
+fn loader6_limits_contain_every_key_point_of_table1() {
+    let robot = load(&tk::loader6_urdf(), None);
+    let text = std::fs::read_to_string(tk::workspace_root().join("docs/table1.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 5, "M1..M5");
+    for row in rows {
+        assert!(robot.within_limits(&row[1..], 0.0), "{row:?}");
+    }
+}

@@ -1,5 +1,7 @@
 //! One module per subcommand: its arguments and its `run`.
 
+pub mod compare;
+pub mod fit;
 pub mod fk;
 pub mod inspect;
 
