@@ -32,7 +32,7 @@ pub struct Args {
     /// Output CSV of samples
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
-    /// Limits file (TOML [defaults] and [joints.NAME], or MoveIt YAML) by column name:
+    /// Limits file (TOML with `[defaults]` and `[joints.NAME]` tables, or MoveIt YAML) by column name:
     /// adds the exact peak ratios and the time-scaled durations
     #[arg(long, value_name = "FILE")]
     pub limits: Option<PathBuf>,
