@@ -127,7 +127,7 @@
     <parent link="link_5"/>
     <child link="link_6"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-6.2832" upper="6.2832" velocity="5.0" effort="0"/>
+    <limit lower="-3.1416" upper="3.1416" velocity="5.0" effort="0"/>
   </joint>
   <joint name="joint_6-tool0" type="fixed">
     <origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/>

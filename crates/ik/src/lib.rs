@@ -1,0 +1,183 @@
+//! # loadplan-ik
+//!
+//! Inverse kinematics of a robot's planning chain: given `T_base_tip` (the tip link's
+//! pose in the base link's frame, metres and a unit quaternion), the joint vectors that
+//! reach it.
+//!
+//! - [`opw`]: the analytic solver for ortho-parallel arms with a spherical wrist
+//!   (Brandstoetter, Angerer and Hofbaur, 2014). Whether a chain is OPW, and its seven
+//!   parameters, joint offsets and sign corrections, are found from the URDF itself
+//!   ([`opw::detect`]); every solution (up to eight, more where a joint's range spans
+//!   more than one turn) is returned.
+//! - [`numeric`]: Levenberg-Marquardt within joint limits, with random restarts inside
+//!   a time budget, for any serial chain.
+//! - [`kbaseline`]: the `k` crate's Jacobian solver, as the baseline for benchmarks.
+//!
+//! Every solver returns [`Solutions`], each solution within the joint limits and checked
+//! by forward kinematics, with a [`Branch`] label; choosing among them is
+//! [`Solutions::nearest`]'s job.
+//!
+//! ```no_run
+//! use loadplan_ik::{IkSolver, Solutions, solver_for};
+//! use loadplan_robot::{LoadOptions, Robot};
+//! let robot = Robot::load("robots/loader6/loader6.urdf".as_ref(), &LoadOptions::default()).unwrap();
+//! let solver = solver_for(&robot, loadplan_ik::SolverKind::Auto).unwrap();
+//! let mut ws = robot.workspace();
+//! robot.forward(&[0.3, 1.2, 1.9, 0.1, 0.8, -0.2], &mut ws);
+//! let target = robot.tip_pose(&ws);
+//! let mut found = Solutions::new(robot.dof());
+//! solver.solve(&target, None, &mut found);
+//! assert!(found.len() >= 1);
+//! ```
+
+mod branch;
+pub mod kbaseline;
+pub mod numeric;
+pub mod opw;
+
+pub use branch::{Branch, branch_of};
+
+use loadplan_robot::{FkWorkspace, Isometry, Robot};
+
+/// A set of IK solutions: joint vectors (radians, metres for prismatic joints, in the
+/// robot's active-joint order) with their branch labels. Reused between calls so a hot
+/// loop does not allocate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solutions {
+    dof: usize,
+    values: Vec<f64>,
+    branches: Vec<Branch>,
+}
+
+impl Solutions {
+    /// An empty set for `dof` joints.
+    pub fn new(dof: usize) -> Self {
+        Self {
+            dof,
+            values: Vec::new(),
+            branches: Vec::new(),
+        }
+    }
+
+    /// Number of solutions.
+    pub fn len(&self) -> usize {
+        self.branches.len()
+    }
+
+    /// True when there is no solution (the pose is unreachable within the limits).
+    pub fn is_empty(&self) -> bool {
+        self.branches.is_empty()
+    }
+
+    /// Solution `i`.
+    pub fn get(&self, i: usize) -> &[f64] {
+        &self.values[i * self.dof..(i + 1) * self.dof]
+    }
+
+    /// Branch label of solution `i`.
+    pub fn branch(&self, i: usize) -> Branch {
+        self.branches[i]
+    }
+
+    /// All solutions, in order.
+    pub fn iter(&self) -> impl Iterator<Item = &[f64]> + '_ {
+        self.values.chunks(self.dof)
+    }
+
+    /// True when a solution within `tolerance` of `q` on every joint is already there.
+    pub fn contains_near(&self, q: &[f64], tolerance: f64) -> bool {
+        self.iter().any(|s| s.iter().zip(q).all(|(a, b)| (a - b).abs() <= tolerance))
+    }
+
+    /// Removes every solution.
+    pub fn clear(&mut self) {
+        self.values.clear();
+        self.branches.clear();
+    }
+
+    /// Adds `q` unless an equal solution (within `1e-9` per joint) is already there.
+    pub fn push(&mut self, q: &[f64], branch: Branch) {
+        assert_eq!(q.len(), self.dof, "solution length");
+        if self.contains_near(q, 1e-9) {
+            return;
+        }
+        self.values.extend_from_slice(q);
+        self.branches.push(branch);
+    }
+
+    /// Index of the solution nearest `reference` in the weighted distance
+    /// `sum w_i (q_i - r_i)^2` (all weights 1 when `weights` is `None`).
+    pub fn nearest(&self, reference: &[f64], weights: Option<&[f64]>) -> Option<usize> {
+        let distance = |q: &[f64]| -> f64 {
+            q.iter()
+                .zip(reference)
+                .enumerate()
+                .map(|(i, (a, b))| weights.map_or(1.0, |w| w[i]) * (a - b) * (a - b))
+                .sum()
+        };
+        (0..self.len()).min_by(|&a, &b| distance(self.get(a)).total_cmp(&distance(self.get(b))))
+    }
+
+    /// Keeps only the solutions for which `keep` is true.
+    pub fn retain(&mut self, mut keep: impl FnMut(&[f64], Branch) -> bool) {
+        let mut values = Vec::with_capacity(self.values.len());
+        let mut branches = Vec::with_capacity(self.branches.len());
+        for i in 0..self.len() {
+            if keep(self.get(i), self.branches[i]) {
+                values.extend_from_slice(self.get(i));
+                branches.push(self.branches[i]);
+            }
+        }
+        self.values = values;
+        self.branches = branches;
+    }
+}
+
+/// An inverse kinematics solver for one robot's planning chain.
+pub trait IkSolver {
+    /// Short name (`opw`, `numeric`, `k`).
+    fn name(&self) -> &'static str;
+
+    /// Replaces the contents of `out` with the solutions found for `target`
+    /// (`T_base_tip`); each is within the joint limits and reproduces `target` by forward
+    /// kinematics within the solver's tolerance. `seed` (one value per joint) is the
+    /// configuration to stay near: solvers that find one solution find the one nearest
+    /// it, the OPW solver uses it for the defined choice at a wrist singularity.
+    fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions);
+}
+
+/// Which solver to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverKind {
+    /// OPW when the chain is OPW, else numeric.
+    Auto,
+    /// The analytic OPW solver (an error when the chain is not OPW).
+    Opw,
+    /// The numeric solver.
+    Numeric,
+    /// The `k` crate's Jacobian solver.
+    K,
+}
+
+/// The solver of `kind` for `robot`, or why it cannot be built (the chain is not OPW).
+pub fn solver_for(robot: &Robot, kind: SolverKind) -> Result<Box<dyn IkSolver + '_>, String> {
+    Ok(match kind {
+        SolverKind::Auto => match opw::detect(robot) {
+            Ok(model) => Box::new(opw::OpwSolver::new(robot, model)),
+            Err(_) => Box::new(numeric::NumericSolver::new(robot, numeric::NumericOptions::default())),
+        },
+        SolverKind::Opw => Box::new(opw::OpwSolver::new(robot, opw::detect(robot).map_err(|r| format!("not an OPW arm: {r}"))?)),
+        SolverKind::Numeric => Box::new(numeric::NumericSolver::new(robot, numeric::NumericOptions::default())),
+        SolverKind::K => Box::new(kbaseline::KSolver::new(robot).map_err(|e| format!("the k crate cannot build the chain: {e}"))?),
+    })
+}
+
+/// Position error (m) and orientation error (rad) of the tip at `q` against `target`.
+pub fn pose_error(robot: &Robot, ws: &mut FkWorkspace, q: &[f64], target: &Isometry) -> (f64, f64) {
+    robot.forward(q, ws);
+    let reached = robot.tip_pose(ws);
+    (
+        (reached.translation.vector - target.translation.vector).norm(),
+        reached.rotation.angle_to(&target.rotation),
+    )
+}

@@ -1,0 +1,453 @@
+//! The analytic solver for ortho-parallel arms with a spherical wrist (OPW), after
+//! Brandstoetter, Angerer and Hofbaur, "An analytical solution of the inverse kinematics
+//! problem of industrial serial manipulators with an ortho-parallel basis and a
+//! spherical wrist" (2014), in the convention of the opw_kinematics library.
+//!
+//! An OPW arm at its OPW zero has axis 1 along the base z axis through the base origin;
+//! axes 2 and 3 parallel to the base y axis at `(a1, b, c1)` and `(a1, b, c1 + c2)`;
+//! axis 4 vertical at `x = a1 + a2`; axes 4, 5, 6 meeting at the wrist centre
+//! `(a1 + a2, b, c1 + c2 + c3)`; and the tip `c4` above the wrist centre with the base's
+//! orientation. A URDF's joint angles relate to the OPW angles by
+//! `q_opw[i] = sign_corrections[i] * q_urdf[i] - offsets[i]`.
+
+use crate::{IkSolver, Solutions, branch_of, pose_error};
+use k::nalgebra as na;
+use loadplan_robot::{Isometry, JointKind, Robot};
+use rand::{RngExt, SeedableRng};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// The seven OPW parameters, metres.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct OpwParameters {
+    /// Shoulder offset: axis 2 from axis 1, along x.
+    pub a1: f64,
+    /// Elbow offset: axis 4 from axis 3, perpendicular to the forearm.
+    pub a2: f64,
+    /// Lateral offset of the arm plane from axis 1, along y.
+    pub b: f64,
+    /// Height of axis 2 above the base.
+    pub c1: f64,
+    /// Upper arm: axis 2 to axis 3.
+    pub c2: f64,
+    /// Forearm: axis 3 to the wrist centre, along axis 4.
+    pub c3: f64,
+    /// Wrist centre to the tip, along axis 6.
+    pub c4: f64,
+}
+
+/// An OPW model of a robot's planning chain.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct OpwModel {
+    /// The geometry.
+    pub parameters: OpwParameters,
+    /// Joint offsets, radians: `q_opw = sign * q_urdf - offset`.
+    pub offsets: [f64; 6],
+    /// Sign corrections, +1 or -1.
+    pub sign_corrections: [f64; 6],
+}
+
+impl OpwModel {
+    fn to_urdf(&self, q_opw: &[f64; 6]) -> [f64; 6] {
+        std::array::from_fn(|i| self.sign_corrections[i] * (q_opw[i] + self.offsets[i]))
+    }
+
+    fn to_opw(&self, q_urdf: &[f64]) -> [f64; 6] {
+        std::array::from_fn(|i| self.sign_corrections[i] * q_urdf[i] - self.offsets[i])
+    }
+}
+
+/// Geometric tolerance of detection, metres and radians. Real models are exact to about
+/// 1e-11; the KUKA KR 210's CAD-derived origins are off by millimetres.
+const TOLERANCE: f64 = 1e-7;
+
+fn sign_of(x: f64) -> f64 {
+    if x < 0.0 { -1.0 } else { 1.0 }
+}
+
+fn rot_z(angle: f64) -> na::Rotation3<f64> {
+    na::Rotation3::from_axis_angle(&na::Vector3::z_axis(), angle)
+}
+
+fn rot_y(angle: f64) -> na::Rotation3<f64> {
+    na::Rotation3::from_axis_angle(&na::Vector3::y_axis(), angle)
+}
+
+/// Closest points of the lines `p1 + t d1` and `p2 + s d2` (unit directions) and their
+/// distance; for parallel lines, the foot of `p1` on the second line.
+fn closest_points(
+    p1: na::Vector3<f64>,
+    d1: na::Vector3<f64>,
+    p2: na::Vector3<f64>,
+    d2: na::Vector3<f64>,
+) -> (na::Vector3<f64>, na::Vector3<f64>, f64) {
+    let w = p1 - p2;
+    let b = d1.dot(&d2);
+    let den = 1.0 - b * b;
+    let (t, s) = if den < 1e-12 {
+        (0.0, w.dot(&d2))
+    } else {
+        ((b * d2.dot(&w) - d1.dot(&w)) / den, (d2.dot(&w) - b * d1.dot(&w)) / den)
+    };
+    let (a, c) = (p1 + d1 * t, p2 + d2 * s);
+    (a, c, (a - c).norm())
+}
+
+/// Whether the planning chain of `robot` is OPW, with its model when it is and the
+/// reason when it is not. The model is derived from the joint axes at the URDF's zero
+/// configuration and then verified: on 32 random configurations, forward kinematics of
+/// every OPW solution must reproduce the pose to 1e-9 m and 1e-9 rad, and one of them
+/// must be the configuration itself.
+pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
+    if robot.dof() != 6 {
+        return Err(format!("the chain has {} active joints; an OPW arm has six", robot.dof()));
+    }
+    let chain = robot.chain();
+    for &j in &chain.joints {
+        let joint = &robot.joints()[j];
+        if joint.kind == JointKind::Prismatic {
+            return Err(format!("joint '{}' is prismatic; an OPW arm has six revolute joints", joint.name));
+        }
+        if joint.mimic.is_some() {
+            return Err(format!("joint '{}' on the chain mimics another", joint.name));
+        }
+    }
+    let mut ws = robot.workspace();
+    robot.forward(&[0.0; 6], &mut ws);
+    let base_inv = ws.link_pose(chain.base).inverse();
+    let mut o = [na::Vector3::zeros(); 6];
+    let mut z = [na::Vector3::zeros(); 6];
+    for (i, &j) in chain.active.iter().enumerate() {
+        let joint = &robot.joints()[j];
+        let frame = base_inv * ws.link_pose(joint.child);
+        o[i] = frame.translation.vector;
+        z[i] = frame.rotation * joint.axis.into_inner();
+    }
+    let tip = robot.tip_pose(&ws);
+    let up = na::Vector3::z();
+    let fail = |what: &str, amount: f64| Err(format!("{what} (off by {amount:.3e})"));
+
+    if z[0].cross(&up).norm() > TOLERANCE {
+        return fail("axis 1 is not along the base z axis", z[0].cross(&up).norm());
+    }
+    if o[0].xy().norm() > TOLERANCE {
+        return fail("axis 1 does not pass through the base origin", o[0].xy().norm());
+    }
+    let checks = [
+        (z[1].dot(&z[0]).abs(), "axis 2 is not perpendicular to axis 1"),
+        (z[2].cross(&z[1]).norm(), "axis 3 is not parallel to axis 2"),
+        (z[3].dot(&z[2]).abs(), "axis 4 is not perpendicular to axis 3"),
+        (z[4].dot(&z[3]).abs(), "axis 5 is not perpendicular to axis 4"),
+        (z[5].dot(&z[4]).abs(), "axis 6 is not perpendicular to axis 5"),
+    ];
+    for (amount, what) in checks {
+        if amount > TOLERANCE {
+            return fail(what, amount);
+        }
+    }
+    let (w, _, d45) = closest_points(o[3], z[3], o[4], z[4]);
+    if d45 > TOLERANCE {
+        return fail("axes 4 and 5 do not meet, so the wrist is not spherical", d45);
+    }
+    let (_, _, d6) = closest_points(w, z[4], o[5], z[5]);
+    let off6 = ((w - o[5]) - z[5] * (w - o[5]).dot(&z[5])).norm();
+    if off6 > TOLERANCE {
+        return fail("axis 6 misses the meeting point of axes 4 and 5, so the wrist is not spherical", off6.max(d6));
+    }
+
+    // The arm plane: y' along +-axis 2, x' = y' x z; pick the side where the shoulder
+    // offset (or, without one, the wrist) is in front.
+    let frame = |y: na::Vector3<f64>| (y.cross(&up), y);
+    let (mut x_arm, mut y_arm) = frame(z[1]);
+    let in_front = |x: &na::Vector3<f64>| {
+        let a1 = o[1].dot(x);
+        if a1.abs() > TOLERANCE { a1 > 0.0 } else { w.dot(x) >= 0.0 }
+    };
+    if !in_front(&x_arm) {
+        (x_arm, y_arm) = frame(-z[1]);
+    }
+    let plane = |p: &na::Vector3<f64>| (p.dot(&x_arm), p.dot(&y_arm), p.z);
+    let phi1 = x_arm.y.atan2(x_arm.x);
+    let (a1, _, c1) = plane(&o[1]);
+    let (x3, _, z3) = plane(&o[2]);
+    let c2 = (x3 - a1).hypot(z3 - c1);
+    if c2 < TOLERANCE {
+        return fail("axes 2 and 3 coincide", c2);
+    }
+    let theta2 = (x3 - a1).atan2(z3 - c1);
+    let (xw, b, zw) = plane(&w);
+    let (dx, dz) = (xw - x3, zw - z3);
+    // Forearm direction in the arm plane, pointing from axis 3 toward the wrist.
+    let (mut fx, mut fz) = (z[3].dot(&x_arm), z[3].z);
+    let norm = fx.hypot(fz);
+    (fx, fz) = (fx / norm, fz / norm);
+    if fx * dx + fz * dz < 0.0 {
+        (fx, fz) = (-fx, -fz);
+    }
+    let forearm = x_arm * fx + up * fz;
+    let alpha = fx.atan2(fz);
+    let a2 = dx * alpha.cos() - dz * alpha.sin();
+    let c3 = dx * fx + dz * fz;
+    let theta3 = alpha - theta2;
+    let r0c = rot_z(phi1) * rot_y(alpha);
+    let z5 = r0c.inverse() * z[4];
+    let s5 = if z5.y.abs() > TOLERANCE { sign_of(z5.y) } else { sign_of(-z5.x) };
+    let theta4 = (-s5 * z5.x).atan2(s5 * z5.y);
+    let r0d = r0c * rot_z(theta4);
+    let z6 = r0d.inverse() * z[5];
+    let s6 = if z6.z.abs() > TOLERANCE { sign_of(z6.z) } else { sign_of(z6.x) };
+    let theta5 = (s6 * z6.x).atan2(s6 * z6.z);
+    let r0e = r0d * rot_y(theta5);
+    let m = r0e.inverse() * tip.rotation.to_rotation_matrix();
+    let tilt = (m[(2, 2)] - 1.0).abs();
+    if tilt > TOLERANCE {
+        return fail("the tip frame's z axis is not along axis 6", tilt);
+    }
+    let theta6 = m[(1, 0)].atan2(m[(0, 0)]);
+    let z_tip = r0e * up;
+    let reach = tip.translation.vector - w;
+    let c4 = reach.dot(&z_tip);
+    let off_axis = (reach - z_tip * c4).norm();
+    if off_axis > TOLERANCE {
+        return fail("the tip is not on axis 6", off_axis);
+    }
+    let model = OpwModel {
+        parameters: OpwParameters {
+            a1,
+            a2,
+            b,
+            c1,
+            c2,
+            c3,
+            c4,
+        },
+        offsets: [-phi1, -theta2, -theta3, -theta4, -theta5, -theta6],
+        sign_corrections: [
+            sign_of(z[0].z),
+            sign_of(z[1].dot(&y_arm)),
+            sign_of(z[2].dot(&y_arm)),
+            sign_of(z[3].dot(&forearm)),
+            s5,
+            s6,
+        ],
+    };
+    verify(robot, &model)?;
+    Ok(model)
+}
+
+/// Checks a derived model against the robot's own forward kinematics.
+fn verify(robot: &Robot, model: &OpwModel) -> Result<(), String> {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0x0b_11_ca_7e);
+    let mut ws = robot.workspace();
+    let mut worst: f64 = 0.0;
+    for _ in 0..32 {
+        let q: [f64; 6] = std::array::from_fn(|_| rng.random_range(-PI..PI));
+        robot.forward(&q, &mut ws);
+        let target = robot.tip_pose(&ws);
+        let q_opw = model.to_opw(&q);
+        let mut found_itself = false;
+        for solution in inverse(&model.parameters, &target, &q_opw).iter() {
+            let q_urdf = model.to_urdf(solution);
+            let (dp, dr) = pose_error(robot, &mut ws, &q_urdf, &target);
+            worst = worst.max(dp).max(dr);
+            found_itself |= q_urdf.iter().zip(&q).all(|(a, b)| wrap(a - b).abs() < 1e-6);
+        }
+        if !found_itself || worst > 1e-9 {
+            return Err(format!(
+                "the derived OPW parameters do not reproduce the chain's forward kinematics (error {worst:.3e})"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// An angle wrapped into `(-pi, pi]`.
+fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(2.0 * PI);
+    if w > PI { w - 2.0 * PI } else { w }
+}
+
+/// Up to eight OPW joint vectors (OPW angles, each in `(-pi, pi]` up to the offsets'
+/// range) reaching `target`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RawSolutions {
+    q: [[f64; 6]; 8],
+    n: usize,
+}
+
+impl RawSolutions {
+    /// The solutions found.
+    pub fn iter(&self) -> impl Iterator<Item = &[f64; 6]> {
+        self.q[..self.n].iter()
+    }
+
+    fn push(&mut self, q: [f64; 6]) {
+        if self.n < 8 && q.iter().all(|v| v.is_finite()) {
+            self.q[self.n] = q;
+            self.n += 1;
+        }
+    }
+}
+
+/// The closed-form inverse in OPW angles, with defined choices at the singularities,
+/// taken from `reference` (OPW angles of a configuration to stay near):
+///
+/// - wrist (sin q5 below 1e-9): only the sum (q5 = 0) or difference (q5 = pi) of q4 and
+///   q6 is determined; q4 is the reference's q4 and q6 takes the rest, and the two wrist
+///   flips coincide;
+/// - shoulder (the wrist centre within 1e-9 m of axis 1, lateral offset 0): q1 is free;
+///   it is the reference's q1 (and that minus pi).
+pub fn inverse(p: &OpwParameters, target: &Isometry, reference: &[f64; 6]) -> RawSolutions {
+    let reference_q4 = reference[3];
+    let r = target.rotation.to_rotation_matrix();
+    let r = r.matrix();
+    let t = target.translation.vector;
+    let c = t - r.column(2) * p.c4;
+    let (cx, cy, cz) = (c.x, c.y, c.z);
+    let mut out = RawSolutions::default();
+    let radial2 = cx * cx + cy * cy - p.b * p.b;
+    if radial2 < 0.0 {
+        return out;
+    }
+    let nx1 = radial2.sqrt() - p.a1;
+    let tmp1 = if cx.hypot(cy) < 1e-9 && p.b == 0.0 { reference[0] } else { cy.atan2(cx) };
+    let tmp2 = p.b.atan2(nx1 + p.a1);
+    let theta1 = [tmp1 - tmp2, tmp1 + tmp2 - PI];
+    let tmp3 = cz - p.c1;
+    let s1_2 = nx1 * nx1 + tmp3 * tmp3;
+    let tmp4 = nx1 + 2.0 * p.a1;
+    let s2_2 = tmp4 * tmp4 + tmp3 * tmp3;
+    let kappa_2 = p.a2 * p.a2 + p.c3 * p.c3;
+    let c2_2 = p.c2 * p.c2;
+    let acos = |x: f64| {
+        if x.abs() <= 1.0 {
+            x.acos()
+        } else if x.abs() <= 1.0 + 1e-12 {
+            if x > 0.0 { 0.0 } else { PI }
+        } else {
+            f64::NAN
+        }
+    };
+    let (s1, s2) = (s1_2.sqrt(), s2_2.sqrt());
+    let tmp13 = acos((s1_2 + c2_2 - kappa_2) / (2.0 * s1 * p.c2));
+    let tmp14 = nx1.atan2(cz - p.c1);
+    let tmp15 = acos((s2_2 + c2_2 - kappa_2) / (2.0 * s2 * p.c2));
+    let tmp16 = (nx1 + 2.0 * p.a1).atan2(cz - p.c1);
+    let theta2 = [-tmp13 + tmp14, tmp13 + tmp14, -tmp15 - tmp16, tmp15 - tmp16];
+    let tmp9 = 2.0 * p.c2 * kappa_2.sqrt();
+    let tmp10 = p.a2.atan2(p.c3);
+    let tmp11 = acos((s1_2 - c2_2 - kappa_2) / tmp9);
+    let tmp12 = acos((s2_2 - c2_2 - kappa_2) / tmp9);
+    let theta3 = [tmp11 - tmp10, -tmp11 - tmp10, tmp12 - tmp10, -tmp12 - tmp10];
+    for k in 0..4 {
+        let q1 = theta1[k / 2];
+        let (q2, q3) = (theta2[k], theta3[k]);
+        if !(q1.is_finite() && q2.is_finite() && q3.is_finite()) {
+            continue;
+        }
+        // The wrist: R_ce = R_0c^T R = Rz(q4) Ry(q5) Rz(q6).
+        let r0c = rot_z(q1) * rot_y(q2 + q3);
+        let rce = r0c.inverse().matrix() * r;
+        let sin5 = rce[(0, 2)].hypot(rce[(1, 2)]);
+        if sin5 < 1e-9 {
+            let (q5, q6) = if rce[(2, 2)] > 0.0 {
+                (0.0, rce[(1, 0)].atan2(rce[(0, 0)]) - reference_q4)
+            } else {
+                (PI, reference_q4 - (-rce[(1, 0)]).atan2(-rce[(0, 0)]))
+            };
+            out.push([q1, q2, q3, reference_q4, q5, wrap(q6)]);
+            continue;
+        }
+        let q5 = sin5.atan2(rce[(2, 2)]);
+        let q4 = rce[(1, 2)].atan2(rce[(0, 2)]);
+        let q6 = rce[(2, 1)].atan2(-rce[(2, 0)]);
+        out.push([q1, q2, q3, q4, q5, q6]);
+        out.push([q1, q2, q3, wrap(q4 + PI), -q5, wrap(q6 + PI)]);
+    }
+    out
+}
+
+/// The analytic solver for an OPW chain.
+pub struct OpwSolver<'a> {
+    robot: &'a Robot,
+    model: OpwModel,
+    limits: Vec<(f64, f64)>,
+}
+
+impl<'a> OpwSolver<'a> {
+    /// The solver for `robot` with its detected `model`.
+    pub fn new(robot: &'a Robot, model: OpwModel) -> Self {
+        let limits = robot.active_joints().map(|j| (j.limits.lower, j.limits.upper)).collect();
+        Self { robot, model, limits }
+    }
+
+    /// The model in use.
+    pub fn model(&self) -> &OpwModel {
+        &self.model
+    }
+}
+
+impl IkSolver for OpwSolver<'_> {
+    fn name(&self) -> &'static str {
+        "opw"
+    }
+
+    /// Every solution within the limits: for each of the (up to eight) OPW solutions,
+    /// each joint takes every angle equal to it modulo 2 pi that lies within its limits
+    /// (a continuous joint: the one in `(-pi, pi]`). Solutions that forward kinematics
+    /// does not confirm to 1e-9 m and 1e-9 rad are dropped.
+    fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
+        out.clear();
+        let reference = self.model.to_opw(seed.unwrap_or(&[0.0; 6])).map(wrap);
+        let mut ws = self.robot.workspace();
+        for raw in inverse(&self.model.parameters, target, &reference).iter() {
+            let q = self.model.to_urdf(raw);
+            let mut options: [[f64; 4]; 6] = [[0.0; 4]; 6];
+            let mut counts = [0usize; 6];
+            for i in 0..6 {
+                let (lo, hi) = self.limits[i];
+                let principal = wrap(q[i]);
+                if lo.is_infinite() && hi.is_infinite() {
+                    options[i][0] = principal;
+                    counts[i] = 1;
+                    continue;
+                }
+                let first = ((lo - principal) / (2.0 * PI)).ceil() as i64;
+                let mut k = first;
+                while counts[i] < 4 {
+                    let v = principal + 2.0 * PI * k as f64;
+                    if v > hi + 1e-12 {
+                        break;
+                    }
+                    options[i][counts[i]] = v.clamp(lo, hi);
+                    counts[i] += 1;
+                    k += 1;
+                }
+            }
+            if counts.contains(&0) {
+                continue;
+            }
+            let mut index = [0usize; 6];
+            loop {
+                let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);
+                let (dp, dr) = pose_error(self.robot, &mut ws, &candidate, target);
+                if dp <= 1e-9 && dr <= 1e-9 {
+                    let branch = branch_of(self.robot, &mut ws, &candidate);
+                    out.push(&candidate, branch);
+                }
+                let mut i = 0;
+                while i < 6 {
+                    index[i] += 1;
+                    if index[i] < counts[i] {
+                        break;
+                    }
+                    index[i] = 0;
+                    i += 1;
+                }
+                if i == 6 {
+                    break;
+                }
+            }
+        }
+    }
+}
