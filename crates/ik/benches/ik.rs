@@ -1,1 +1,147 @@
-fn main(){}
+//! IK on 10,000 reachable poses per arm (forward kinematics of uniformly random joint
+//! vectors within the limits, fixed seed): success rate (every returned solution
+//! verified by forward kinematics), median and 99th-percentile time per pose, and the
+//! ratio to the `k` crate's solver in the same run. Then criterion timings per solver.
+//!
+//! `LOADPLAN_IK_POSES` changes the number of poses (default 10000).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use loadplan_ik::{IkSolver, Solutions, SolverKind, solver_for};
+use loadplan_robot::{Isometry, LoadOptions, Robot};
+use std::hint::black_box;
+use std::time::Instant;
+
+fn arms() -> Vec<(String, std::path::PathBuf)> {
+    let mut arms = vec![("loader6".to_string(), loadplan_testkit::loader6_urdf())];
+    let shared = loadplan_testkit::workspace_root().join("../shared/robots");
+    if shared.is_dir() {
+        arms.extend(
+            loadplan_testkit::shared_robot_list(&shared)
+                .into_iter()
+                .map(|r| (r.name, r.urdf)),
+        );
+    }
+    arms
+}
+
+fn poses(robot: &Robot, n: usize) -> Vec<Isometry> {
+    let mut rng = loadplan_testkit::TestRng::new(2024);
+    let mut ws = robot.workspace();
+    (0..n)
+        .map(|_| {
+            let q: Vec<f64> = robot
+                .active_joints()
+                .map(|j| {
+                    let (lo, hi) = (j.limits.lower, j.limits.upper);
+                    if lo.is_finite() {
+                        rng.range(lo, hi)
+                    } else {
+                        rng.range(-std::f64::consts::PI, std::f64::consts::PI)
+                    }
+                })
+                .collect();
+            robot.forward(&q, &mut ws);
+            robot.tip_pose(&ws)
+        })
+        .collect()
+}
+
+struct Row {
+    success: f64,
+    median_us: f64,
+    p99_us: f64,
+}
+
+fn measure(robot: &Robot, solver: &dyn IkSolver, targets: &[Isometry], tolerance: f64) -> Row {
+    let mut found = Solutions::new(robot.dof());
+    let mut ws = robot.workspace();
+    let mut times = Vec::with_capacity(targets.len());
+    let mut ok = 0usize;
+    for target in targets {
+        let start = Instant::now();
+        solver.solve(target, None, &mut found);
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+        let verified = found.iter().all(|s| {
+            let (dp, dr) = loadplan_ik::pose_error(robot, &mut ws, s, target);
+            dp <= tolerance && dr <= tolerance
+        });
+        if !found.is_empty() && verified {
+            ok += 1;
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Row {
+        success: ok as f64 / targets.len() as f64,
+        median_us: times[times.len() / 2],
+        p99_us: times[(times.len() * 99) / 100],
+    }
+}
+
+fn summary(n: usize) {
+    println!(
+        "\nIK on {n} reachable poses per arm (success: solutions returned and all verified by FK)"
+    );
+    println!(
+        "{:<22} {:<8} {:>9} {:>11} {:>11} {:>13}",
+        "arm", "solver", "success", "median us", "p99 us", "k / solver"
+    );
+    for (name, urdf) in arms() {
+        let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
+        let targets = poses(&robot, n);
+        let k = solver_for(&robot, SolverKind::K).unwrap();
+        let k_row = measure(&robot, k.as_ref(), &targets, 1e-6);
+        let mut rows = Vec::new();
+        if let Ok(opw) = solver_for(&robot, SolverKind::Opw) {
+            rows.push(("opw", measure(&robot, opw.as_ref(), &targets, 1e-9)));
+        }
+        let numeric = solver_for(&robot, SolverKind::Numeric).unwrap();
+        rows.push(("numeric", measure(&robot, numeric.as_ref(), &targets, 1e-6)));
+        rows.push(("k", k_row));
+        let k_median = rows.last().unwrap().1.median_us;
+        for (solver, r) in rows {
+            println!(
+                "{:<22} {:<8} {:>8.2}% {:>11.2} {:>11.2} {:>12.1}x",
+                name,
+                solver,
+                100.0 * r.success,
+                r.median_us,
+                r.p99_us,
+                k_median / r.median_us
+            );
+        }
+    }
+    println!();
+}
+
+fn bench(c: &mut Criterion) {
+    let n = std::env::var("LOADPLAN_IK_POSES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(10_000);
+    summary(n);
+    for (name, urdf) in arms() {
+        let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
+        let targets = poses(&robot, 256);
+        let mut group = c.benchmark_group(format!("ik/{name}"));
+        let mut kinds = vec![(SolverKind::Numeric, "numeric"), (SolverKind::K, "k")];
+        if solver_for(&robot, SolverKind::Opw).is_ok() {
+            kinds.insert(0, (SolverKind::Opw, "opw"));
+        }
+        for (kind, label) in kinds {
+            let solver = solver_for(&robot, kind).unwrap();
+            let mut found = Solutions::new(robot.dof());
+            let mut i = 0;
+            group.bench_function(label, |b| {
+                b.iter(|| {
+                    i = (i + 1) % targets.len();
+                    solver.solve(black_box(&targets[i]), None, &mut found);
+                    black_box(found.len())
+                })
+            });
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

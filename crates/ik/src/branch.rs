@@ -34,7 +34,13 @@ impl std::fmt::Display for Branch {
             -1 => '-',
             _ => '0',
         };
-        write!(f, "S{}E{}W{}", c(self.shoulder), c(self.elbow), c(self.wrist))
+        write!(
+            f,
+            "S{}E{}W{}",
+            c(self.shoulder),
+            c(self.elbow),
+            c(self.wrist)
+        )
     }
 }
 
@@ -50,16 +56,24 @@ fn sign(x: f64) -> i8 {
 
 /// The branch of `q`; `ws` is used for forward kinematics.
 pub fn branch_of(robot: &Robot, ws: &mut FkWorkspace, q: &[f64]) -> Branch {
+    robot.forward(q, ws);
+    branch_at(robot, ws)
+}
+
+/// The branch of the configuration last passed to [`Robot::forward`] with `ws`.
+pub fn branch_at(robot: &Robot, ws: &FkWorkspace) -> Branch {
     let n = robot.dof();
     if n < 6 {
         return Branch::default();
     }
-    robot.forward(q, ws);
     let base_inv = ws.link_pose(robot.chain().base).inverse();
     let axis = |i: usize| {
         let joint = &robot.joints()[robot.chain().active[i]];
         let frame = base_inv * ws.link_pose(joint.child);
-        (frame.translation.vector, frame.rotation * joint.axis.into_inner())
+        (
+            frame.translation.vector,
+            frame.rotation * joint.axis.into_inner(),
+        )
     };
     let (o1, z1) = axis(0);
     let (o2, z2) = axis(1);

@@ -22,10 +22,16 @@ impl<'a> KSolver<'a> {
     pub fn new(robot: &'a Robot) -> Result<Self, String> {
         let chain = k::Chain::<f64>::from_urdf_file(robot.source()).map_err(|e| e.to_string())?;
         let tip = &robot.links()[robot.chain().tip].name;
-        let end = chain.find_link(tip).ok_or_else(|| format!("k finds no link '{tip}'"))?;
+        let end = chain
+            .find_link(tip)
+            .ok_or_else(|| format!("k finds no link '{tip}'"))?;
         let arm = k::SerialChain::from_end(end);
         if arm.dof() != robot.dof() {
-            return Err(format!("k sees {} joints on the chain, loadplan {}", arm.dof(), robot.dof()));
+            return Err(format!(
+                "k sees {} joints on the chain, loadplan {}",
+                arm.dof(),
+                robot.dof()
+            ));
         }
         Ok(Self {
             robot,
@@ -50,7 +56,10 @@ impl IkSolver for KSolver<'_> {
                 self.robot
                     .active_joints()
                     .map(|j| {
-                        let (lo, hi) = (j.limits.lower.max(-std::f64::consts::PI), j.limits.upper.min(std::f64::consts::PI));
+                        let (lo, hi) = (
+                            j.limits.lower.max(-std::f64::consts::PI),
+                            j.limits.upper.min(std::f64::consts::PI),
+                        );
                         rng.random_range(lo..=hi)
                     })
                     .collect()

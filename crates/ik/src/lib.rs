@@ -35,7 +35,7 @@ pub mod kbaseline;
 pub mod numeric;
 pub mod opw;
 
-pub use branch::{Branch, branch_of};
+pub use branch::{Branch, branch_at, branch_of};
 
 use loadplan_robot::{FkWorkspace, Isometry, Robot};
 
@@ -86,7 +86,8 @@ impl Solutions {
 
     /// True when a solution within `tolerance` of `q` on every joint is already there.
     pub fn contains_near(&self, q: &[f64], tolerance: f64) -> bool {
-        self.iter().any(|s| s.iter().zip(q).all(|(a, b)| (a - b).abs() <= tolerance))
+        self.iter()
+            .any(|s| s.iter().zip(q).all(|(a, b)| (a - b).abs() <= tolerance))
     }
 
     /// Removes every solution.
@@ -164,11 +165,23 @@ pub fn solver_for(robot: &Robot, kind: SolverKind) -> Result<Box<dyn IkSolver + 
     Ok(match kind {
         SolverKind::Auto => match opw::detect(robot) {
             Ok(model) => Box::new(opw::OpwSolver::new(robot, model)),
-            Err(_) => Box::new(numeric::NumericSolver::new(robot, numeric::NumericOptions::default())),
+            Err(_) => Box::new(numeric::NumericSolver::new(
+                robot,
+                numeric::NumericOptions::default(),
+            )),
         },
-        SolverKind::Opw => Box::new(opw::OpwSolver::new(robot, opw::detect(robot).map_err(|r| format!("not an OPW arm: {r}"))?)),
-        SolverKind::Numeric => Box::new(numeric::NumericSolver::new(robot, numeric::NumericOptions::default())),
-        SolverKind::K => Box::new(kbaseline::KSolver::new(robot).map_err(|e| format!("the k crate cannot build the chain: {e}"))?),
+        SolverKind::Opw => Box::new(opw::OpwSolver::new(
+            robot,
+            opw::detect(robot).map_err(|r| format!("not an OPW arm: {r}"))?,
+        )),
+        SolverKind::Numeric => Box::new(numeric::NumericSolver::new(
+            robot,
+            numeric::NumericOptions::default(),
+        )),
+        SolverKind::K => Box::new(
+            kbaseline::KSolver::new(robot)
+                .map_err(|e| format!("the k crate cannot build the chain: {e}"))?,
+        ),
     })
 }
 

@@ -26,9 +26,10 @@ pub struct NumericOptions {
     pub orientation_tolerance: f64,
     /// Time allowed for one pose, restarts included (default 5 ms).
     pub budget: Duration,
-    /// Iterations per attempt before restarting (default 60).
+    /// Iterations per attempt before restarting (default 15: attempts that converge do
+    /// so quickly; the others are better abandoned for a fresh start).
     pub iterations: usize,
-    /// Metres that one radian of orientation error counts as (default 0.5).
+    /// Metres that one radian of orientation error counts as (default 1).
     pub orientation_weight: f64,
     /// Seed of the random restarts (each pose starts from this seed, so a run is
     /// reproducible).
@@ -44,8 +45,8 @@ impl Default for NumericOptions {
             position_tolerance: 1e-6,
             orientation_tolerance: 1e-6,
             budget: Duration::from_millis(5),
-            iterations: 60,
-            orientation_weight: 0.5,
+            iterations: 15,
+            orientation_weight: 1.0,
             random_seed: 1,
             all: false,
         }
@@ -122,11 +123,23 @@ fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
 }
 
 /// The weighted pose error of the configuration in `ws` and its squared norm.
-fn error(robot: &Robot, ws: &loadplan_robot::FkWorkspace, target: &Isometry, weight: f64) -> ([f64; 6], f64, f64, f64) {
+fn error(
+    robot: &Robot,
+    ws: &loadplan_robot::FkWorkspace,
+    target: &Isometry,
+    weight: f64,
+) -> ([f64; 6], f64, f64, f64) {
     let reached = robot.tip_pose(ws);
     let dp = target.translation.vector - reached.translation.vector;
     let dr = (target.rotation * reached.rotation.inverse()).scaled_axis();
-    let e = [dp.x, dp.y, dp.z, weight * dr.x, weight * dr.y, weight * dr.z];
+    let e = [
+        dp.x,
+        dp.y,
+        dp.z,
+        weight * dr.x,
+        weight * dr.y,
+        weight * dr.z,
+    ];
     let cost = e.iter().map(|v| v * v).sum();
     (e, cost, dp.norm(), dr.norm())
 }
@@ -143,6 +156,7 @@ impl IkSolver for NumericSolver<'_> {
         let o = &self.options;
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(o.random_seed);
         let mut ws = self.robot.workspace();
+        let mut ws_trial = self.robot.workspace();
         let mut jacobian = na::Matrix6xX::zeros(n);
         let mut q = vec![0.0; n];
         let mut trial = vec![0.0; n];
@@ -164,7 +178,8 @@ impl IkSolver for NumericSolver<'_> {
             }
             first = false;
             self.robot.forward(&q, &mut ws);
-            let (mut e, mut cost, mut ep, mut er) = error(self.robot, &ws, target, o.orientation_weight);
+            let (mut e, mut cost, mut ep, mut er) =
+                error(self.robot, &ws, target, o.orientation_weight);
             let mut lambda = 1e-3;
             for _ in 0..o.iterations {
                 if ep <= o.position_tolerance && er <= o.orientation_tolerance {
@@ -179,7 +194,8 @@ impl IkSolver for NumericSolver<'_> {
                 for i in 0..n {
                     rhs[i] = (0..6).map(|r| jacobian[(r, i)] * e[r]).sum();
                     for j in 0..n {
-                        normal[i * n + j] = (0..6).map(|r| jacobian[(r, i)] * jacobian[(r, j)]).sum();
+                        normal[i * n + j] =
+                            (0..6).map(|r| jacobian[(r, i)] * jacobian[(r, j)]).sum();
                     }
                 }
                 for i in 0..n {
@@ -192,21 +208,25 @@ impl IkSolver for NumericSolver<'_> {
                 for i in 0..n {
                     trial[i] = (q[i] + rhs[i]).clamp(self.lower[i], self.upper[i]);
                 }
-                self.robot.forward(&trial, &mut ws);
-                let (e2, cost2, ep2, er2) = error(self.robot, &ws, target, o.orientation_weight);
+                self.robot.forward(&trial, &mut ws_trial);
+                let (e2, cost2, ep2, er2) =
+                    error(self.robot, &ws_trial, target, o.orientation_weight);
                 if cost2 < cost {
                     std::mem::swap(&mut q, &mut trial);
+                    std::mem::swap(&mut ws, &mut ws_trial);
                     (e, cost, ep, er) = (e2, cost2, ep2, er2);
                     lambda = (lambda * 0.1).max(1e-9);
                 } else {
-                    self.robot.forward(&q, &mut ws);
                     lambda *= 10.0;
                     if lambda > 1e8 {
                         break;
                     }
                 }
             }
-            if ep <= o.position_tolerance && er <= o.orientation_tolerance && !out.contains_near(&q, 1e-4) {
+            if ep <= o.position_tolerance
+                && er <= o.orientation_tolerance
+                && !out.contains_near(&q, 1e-4)
+            {
                 let branch = branch_of(self.robot, &mut ws, &q);
                 out.push(&q, branch);
                 if !o.all {

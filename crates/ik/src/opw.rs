@@ -10,7 +10,7 @@
 //! orientation. A URDF's joint angles relate to the OPW angles by
 //! `q_opw[i] = sign_corrections[i] * q_urdf[i] - offsets[i]`.
 
-use crate::{IkSolver, Solutions, branch_of, pose_error};
+use crate::{IkSolver, Solutions, pose_error};
 use k::nalgebra as na;
 use loadplan_robot::{Isometry, JointKind, Robot};
 use rand::{RngExt, SeedableRng};
@@ -87,7 +87,10 @@ fn closest_points(
     let (t, s) = if den < 1e-12 {
         (0.0, w.dot(&d2))
     } else {
-        ((b * d2.dot(&w) - d1.dot(&w)) / den, (d2.dot(&w) - b * d1.dot(&w)) / den)
+        (
+            (b * d2.dot(&w) - d1.dot(&w)) / den,
+            (d2.dot(&w) - b * d1.dot(&w)) / den,
+        )
     };
     let (a, c) = (p1 + d1 * t, p2 + d2 * s);
     (a, c, (a - c).norm())
@@ -100,16 +103,25 @@ fn closest_points(
 /// must be the configuration itself.
 pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
     if robot.dof() != 6 {
-        return Err(format!("the chain has {} active joints; an OPW arm has six", robot.dof()));
+        return Err(format!(
+            "the chain has {} active joints; an OPW arm has six",
+            robot.dof()
+        ));
     }
     let chain = robot.chain();
     for &j in &chain.joints {
         let joint = &robot.joints()[j];
         if joint.kind == JointKind::Prismatic {
-            return Err(format!("joint '{}' is prismatic; an OPW arm has six revolute joints", joint.name));
+            return Err(format!(
+                "joint '{}' is prismatic; an OPW arm has six revolute joints",
+                joint.name
+            ));
         }
         if joint.mimic.is_some() {
-            return Err(format!("joint '{}' on the chain mimics another", joint.name));
+            return Err(format!(
+                "joint '{}' on the chain mimics another",
+                joint.name
+            ));
         }
     }
     let mut ws = robot.workspace();
@@ -128,17 +140,35 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
     let fail = |what: &str, amount: f64| Err(format!("{what} (off by {amount:.3e})"));
 
     if z[0].cross(&up).norm() > TOLERANCE {
-        return fail("axis 1 is not along the base z axis", z[0].cross(&up).norm());
+        return fail(
+            "axis 1 is not along the base z axis",
+            z[0].cross(&up).norm(),
+        );
     }
     if o[0].xy().norm() > TOLERANCE {
-        return fail("axis 1 does not pass through the base origin", o[0].xy().norm());
+        return fail(
+            "axis 1 does not pass through the base origin",
+            o[0].xy().norm(),
+        );
     }
     let checks = [
-        (z[1].dot(&z[0]).abs(), "axis 2 is not perpendicular to axis 1"),
+        (
+            z[1].dot(&z[0]).abs(),
+            "axis 2 is not perpendicular to axis 1",
+        ),
         (z[2].cross(&z[1]).norm(), "axis 3 is not parallel to axis 2"),
-        (z[3].dot(&z[2]).abs(), "axis 4 is not perpendicular to axis 3"),
-        (z[4].dot(&z[3]).abs(), "axis 5 is not perpendicular to axis 4"),
-        (z[5].dot(&z[4]).abs(), "axis 6 is not perpendicular to axis 5"),
+        (
+            z[3].dot(&z[2]).abs(),
+            "axis 4 is not perpendicular to axis 3",
+        ),
+        (
+            z[4].dot(&z[3]).abs(),
+            "axis 5 is not perpendicular to axis 4",
+        ),
+        (
+            z[5].dot(&z[4]).abs(),
+            "axis 6 is not perpendicular to axis 5",
+        ),
     ];
     for (amount, what) in checks {
         if amount > TOLERANCE {
@@ -147,12 +177,18 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
     }
     let (w, _, d45) = closest_points(o[3], z[3], o[4], z[4]);
     if d45 > TOLERANCE {
-        return fail("axes 4 and 5 do not meet, so the wrist is not spherical", d45);
+        return fail(
+            "axes 4 and 5 do not meet, so the wrist is not spherical",
+            d45,
+        );
     }
     let (_, _, d6) = closest_points(w, z[4], o[5], z[5]);
     let off6 = ((w - o[5]) - z[5] * (w - o[5]).dot(&z[5])).norm();
     if off6 > TOLERANCE {
-        return fail("axis 6 misses the meeting point of axes 4 and 5, so the wrist is not spherical", off6.max(d6));
+        return fail(
+            "axis 6 misses the meeting point of axes 4 and 5, so the wrist is not spherical",
+            off6.max(d6),
+        );
     }
 
     // The arm plane: y' along +-axis 2, x' = y' x z; pick the side where the shoulder
@@ -161,7 +197,11 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
     let (mut x_arm, mut y_arm) = frame(z[1]);
     let in_front = |x: &na::Vector3<f64>| {
         let a1 = o[1].dot(x);
-        if a1.abs() > TOLERANCE { a1 > 0.0 } else { w.dot(x) >= 0.0 }
+        if a1.abs() > TOLERANCE {
+            a1 > 0.0
+        } else {
+            w.dot(x) >= 0.0
+        }
     };
     if !in_front(&x_arm) {
         (x_arm, y_arm) = frame(-z[1]);
@@ -191,11 +231,19 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
     let theta3 = alpha - theta2;
     let r0c = rot_z(phi1) * rot_y(alpha);
     let z5 = r0c.inverse() * z[4];
-    let s5 = if z5.y.abs() > TOLERANCE { sign_of(z5.y) } else { sign_of(-z5.x) };
+    let s5 = if z5.y.abs() > TOLERANCE {
+        sign_of(z5.y)
+    } else {
+        sign_of(-z5.x)
+    };
     let theta4 = (-s5 * z5.x).atan2(s5 * z5.y);
     let r0d = r0c * rot_z(theta4);
     let z6 = r0d.inverse() * z[5];
-    let s6 = if z6.z.abs() > TOLERANCE { sign_of(z6.z) } else { sign_of(z6.x) };
+    let s6 = if z6.z.abs() > TOLERANCE {
+        sign_of(z6.z)
+    } else {
+        sign_of(z6.x)
+    };
     let theta5 = (s6 * z6.x).atan2(s6 * z6.z);
     let r0e = r0d * rot_y(theta5);
     let m = r0e.inverse() * tip.rotation.to_rotation_matrix();
@@ -310,7 +358,11 @@ pub fn inverse(p: &OpwParameters, target: &Isometry, reference: &[f64; 6]) -> Ra
         return out;
     }
     let nx1 = radial2.sqrt() - p.a1;
-    let tmp1 = if cx.hypot(cy) < 1e-9 && p.b == 0.0 { reference[0] } else { cy.atan2(cx) };
+    let tmp1 = if cx.hypot(cy) < 1e-9 && p.b == 0.0 {
+        reference[0]
+    } else {
+        cy.atan2(cx)
+    };
     let tmp2 = p.b.atan2(nx1 + p.a1);
     let theta1 = [tmp1 - tmp2, tmp1 + tmp2 - PI];
     let tmp3 = cz - p.c1;
@@ -377,8 +429,15 @@ pub struct OpwSolver<'a> {
 impl<'a> OpwSolver<'a> {
     /// The solver for `robot` with its detected `model`.
     pub fn new(robot: &'a Robot, model: OpwModel) -> Self {
-        let limits = robot.active_joints().map(|j| (j.limits.lower, j.limits.upper)).collect();
-        Self { robot, model, limits }
+        let limits = robot
+            .active_joints()
+            .map(|j| (j.limits.lower, j.limits.upper))
+            .collect();
+        Self {
+            robot,
+            model,
+            limits,
+        }
     }
 
     /// The model in use.
@@ -412,8 +471,7 @@ impl IkSolver for OpwSolver<'_> {
                     counts[i] = 1;
                     continue;
                 }
-                let first = ((lo - principal) / (2.0 * PI)).ceil() as i64;
-                let mut k = first;
+                let mut k = ((lo - principal) / (2.0 * PI)).ceil() as i64;
                 while counts[i] < 4 {
                     let v = principal + 2.0 * PI * k as f64;
                     if v > hi + 1e-12 {
@@ -427,14 +485,18 @@ impl IkSolver for OpwSolver<'_> {
             if counts.contains(&0) {
                 continue;
             }
+            // Angles a turn apart reach the same pose and lie on the same branch: one
+            // forward kinematics check serves them all.
+            let first: [f64; 6] = std::array::from_fn(|i| options[i][0]);
+            let (dp, dr) = pose_error(self.robot, &mut ws, &first, target);
+            if dp > 1e-9 || dr > 1e-9 {
+                continue;
+            }
+            let branch = crate::branch::branch_at(self.robot, &ws);
             let mut index = [0usize; 6];
             loop {
                 let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);
-                let (dp, dr) = pose_error(self.robot, &mut ws, &candidate, target);
-                if dp <= 1e-9 && dr <= 1e-9 {
-                    let branch = branch_of(self.robot, &mut ws, &candidate);
-                    out.push(&candidate, branch);
-                }
+                out.push(&candidate, branch);
                 let mut i = 0;
                 while i < 6 {
                     index[i] += 1;

@@ -11,7 +11,10 @@ fn load(urdf: &std::path::Path) -> Robot {
 }
 
 fn reachable(robot: &Robot, rng: &mut TestRng) -> (Vec<f64>, loadplan_robot::Isometry) {
-    let q: Vec<f64> = robot.active_joints().map(|j| rng.range(j.limits.lower.max(-PI), j.limits.upper.min(PI))).collect();
+    let q: Vec<f64> = robot
+        .active_joints()
+        .map(|j| rng.range(j.limits.lower.max(-PI), j.limits.upper.min(PI)))
+        .collect();
     let mut ws = robot.workspace();
     robot.forward(&q, &mut ws);
     (q, robot.tip_pose(&ws))
@@ -21,7 +24,13 @@ fn arms() -> Vec<std::path::PathBuf> {
     let mut urdfs = vec![tk::loader6_urdf()];
     if let Some(dir) = tk::shared_robots() {
         for name in ["ur5", "ur10", "kuka_kr210l150"] {
-            urdfs.push(tk::shared_robot_list(&dir).into_iter().find(|r| r.name == name).unwrap().urdf);
+            urdfs.push(
+                tk::shared_robot_list(&dir)
+                    .into_iter()
+                    .find(|r| r.name == name)
+                    .unwrap()
+                    .urdf,
+            );
         }
     }
     urdfs
@@ -52,7 +61,11 @@ fn numeric_solutions_reproduce_the_pose_within_tolerance_from_random_starts() {
                 assert!(reached.rotation.angle_to(&target.rotation) <= 1e-6);
             }
         }
-        assert!(solved >= poses - 1, "{}: {solved} of {poses} solved", urdf.display());
+        assert!(
+            solved >= poses - 1,
+            "{}: {solved} of {poses} solved",
+            urdf.display()
+        );
     }
 }
 
@@ -70,8 +83,17 @@ fn with_a_seed_the_solution_nearest_it_is_found() {
             assert_eq!(found.len(), 1);
             // The solution near the seed, not another branch (near a singularity the pose
             // tolerance leaves a few milliradians of play along the singular direction).
-            let distance = found.get(0).iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            assert!(distance < 0.02, "{}: {distance} rad from the configuration near the seed", urdf.display());
+            let distance = found
+                .get(0)
+                .iter()
+                .zip(&q)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                distance < 0.02,
+                "{}: {distance} rad from the configuration near the seed",
+                urdf.display()
+            );
         }
     }
 }
@@ -108,8 +130,13 @@ fn the_k_baseline_returns_only_verified_solutions() {
         for s in found.iter() {
             solved += 1;
             robot.forward(s, &mut ws);
-            assert!((robot.tip_pose(&ws).translation.vector - target.translation.vector).norm() <= 1e-6);
+            assert!(
+                (robot.tip_pose(&ws).translation.vector - target.translation.vector).norm() <= 1e-6
+            );
         }
     }
-    assert!(solved > 20, "from a seed 0.05 rad away k converges most of the time: {solved} of 40");
+    assert!(
+        solved > 20,
+        "from a seed 0.05 rad away k converges most of the time: {solved} of 40"
+    );
 }

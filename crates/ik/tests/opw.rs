@@ -26,19 +26,35 @@ fn assert_same_model(found: &OpwModel, published: &tk::OpwReference, label: &str
         (p.c3, published.c3, "c3"),
         (p.c4, published.c4, "c4"),
     ] {
-        assert!((got - want).abs() < 1e-9, "{label}: {name} = {got}, published {want}");
+        assert!(
+            (got - want).abs() < 1e-9,
+            "{label}: {name} = {got}, published {want}"
+        );
     }
     for i in 0..6 {
-        assert_eq!(found.sign_corrections[i], published.sign_corrections[i], "{label}: sign {i}");
-        assert!(wrap(found.offsets[i] - published.offsets[i]).abs() < 1e-9, "{label}: offset {i} = {}", found.offsets[i]);
+        assert_eq!(
+            found.sign_corrections[i], published.sign_corrections[i],
+            "{label}: sign {i}"
+        );
+        assert!(
+            wrap(found.offsets[i] - published.offsets[i]).abs() < 1e-9,
+            "{label}: offset {i} = {}",
+            found.offsets[i]
+        );
     }
 }
 
 #[test]
 fn the_six_opw_arms_are_found_with_their_published_parameters() {
-    let Some(dir) = tk::shared_robots() else { return };
+    let Some(dir) = tk::shared_robots() else {
+        return;
+    };
     for (name, published) in tk::opw_references(&dir) {
-        let urdf = tk::shared_robot_list(&dir).into_iter().find(|r| r.name == name).unwrap().urdf;
+        let urdf = tk::shared_robot_list(&dir)
+            .into_iter()
+            .find(|r| r.name == name)
+            .unwrap()
+            .urdf;
         let robot = load(&urdf);
         let model = opw::detect(&robot).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_same_model(&model, &published, &name);
@@ -53,13 +69,19 @@ fn loader6_is_found_opw_with_its_documented_parameters() {
 
 #[test]
 fn ur_arms_and_the_kr210_are_reported_not_opw_with_the_reason() {
-    let Some(dir) = tk::shared_robots() else { return };
+    let Some(dir) = tk::shared_robots() else {
+        return;
+    };
     for (name, reason) in [
         ("ur5", "axis 4 is not perpendicular to axis 3"),
         ("ur10", "axis 4 is not perpendicular to axis 3"),
         ("kuka_kr210l150", "off by"),
     ] {
-        let urdf = tk::shared_robot_list(&dir).into_iter().find(|r| r.name == name).unwrap().urdf;
+        let urdf = tk::shared_robot_list(&dir)
+            .into_iter()
+            .find(|r| r.name == name)
+            .unwrap()
+            .urdf;
         let e = opw::detect(&load(&urdf)).unwrap_err();
         assert!(e.contains(reason), "{name}: {e}");
     }
@@ -67,7 +89,11 @@ fn ur_arms_and_the_kr210_are_reported_not_opw_with_the_reason() {
 
 /// Random joint vectors within the limits (joint ranges wider than a turn clipped to
 /// +-pi) and the poses they reach.
-fn reachable_poses(robot: &Robot, n: usize, seed: u64) -> Vec<(Vec<f64>, loadplan_robot::Isometry)> {
+fn reachable_poses(
+    robot: &Robot,
+    n: usize,
+    seed: u64,
+) -> Vec<(Vec<f64>, loadplan_robot::Isometry)> {
     let mut rng = TestRng::new(seed);
     let mut ws = robot.workspace();
     (0..n)
@@ -86,7 +112,13 @@ fn opw_arms() -> Vec<std::path::PathBuf> {
     let mut urdfs = vec![tk::loader6_urdf()];
     if let Some(dir) = tk::shared_robots() {
         for name in tk::opw_references(&dir).keys() {
-            urdfs.push(tk::shared_robot_list(&dir).into_iter().find(|r| &r.name == name).unwrap().urdf);
+            urdfs.push(
+                tk::shared_robot_list(&dir)
+                    .into_iter()
+                    .find(|r| &r.name == name)
+                    .unwrap()
+                    .urdf,
+            );
         }
     }
     urdfs
@@ -101,17 +133,36 @@ fn every_opw_solution_reproduces_the_pose_and_the_original_is_among_them() {
         let mut found = Solutions::new(6);
         for (q, target) in reachable_poses(&robot, 300, 17) {
             solver.solve(&target, None, &mut found);
-            assert!(!found.is_empty(), "{}: no solution for {q:?}", urdf.display());
+            assert!(
+                !found.is_empty(),
+                "{}: no solution for {q:?}",
+                urdf.display()
+            );
             for s in found.iter() {
-                assert!(robot.within_limits(s, 1e-12), "{}: {s:?} outside the limits", urdf.display());
+                assert!(
+                    robot.within_limits(s, 1e-12),
+                    "{}: {s:?} outside the limits",
+                    urdf.display()
+                );
                 robot.forward(s, &mut ws);
                 let reached = robot.tip_pose(&ws);
                 let dp = (reached.translation.vector - target.translation.vector).norm();
                 let dr = reached.rotation.angle_to(&target.rotation);
-                assert!(dp < 1e-9 && dr < 1e-9, "{}: {dp} m, {dr} rad", urdf.display());
+                assert!(
+                    dp < 1e-9 && dr < 1e-9,
+                    "{}: {dp} m, {dr} rad",
+                    urdf.display()
+                );
             }
-            let original = found.iter().any(|s| s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7));
-            assert!(original, "{}: {q:?} not among {} solutions", urdf.display(), found.len());
+            let original = found
+                .iter()
+                .any(|s| s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7));
+            assert!(
+                original,
+                "{}: {q:?} not among {} solutions",
+                urdf.display(),
+                found.len()
+            );
         }
     }
 }
@@ -153,14 +204,28 @@ fn at_the_wrist_singularity_q4_takes_the_seed_and_the_flips_coincide() {
     // The other arm configurations see the tool at another wrist angle; the one that
     // reaches the pose with the given arm is singular.
     let singular: Vec<&[f64]> = found.iter().filter(|s| s[4].abs() < 1e-9).collect();
-    assert_eq!(singular.len(), 1, "the two wrist flips coincide: {singular:?}");
-    assert!(singular[0][3].abs() < 1e-12, "without a seed q4 is the zero configuration's: {:?}", singular[0]);
-    assert!((singular[0][3] + singular[0][5] - 0.9).abs() < 1e-9, "q4 + q6 is determined");
+    assert_eq!(
+        singular.len(),
+        1,
+        "the two wrist flips coincide: {singular:?}"
+    );
+    assert!(
+        singular[0][3].abs() < 1e-12,
+        "without a seed q4 is the zero configuration's: {:?}",
+        singular[0]
+    );
+    assert!(
+        (singular[0][3] + singular[0][5] - 0.9).abs() < 1e-9,
+        "q4 + q6 is determined"
+    );
     let seed = [0.4, 1.2, 1.5, 0.6, 0.0, 0.3];
     solver.solve(&target, Some(&seed), &mut found);
     let nearest = found.get(found.nearest(&seed, None).unwrap());
     for (a, b) in nearest.iter().zip(seed) {
-        assert!((a - b).abs() < 1e-9, "with the seed, the seed itself: {nearest:?}");
+        assert!(
+            (a - b).abs() < 1e-9,
+            "with the seed, the seed itself: {nearest:?}"
+        );
     }
 }
 
@@ -173,14 +238,25 @@ fn at_the_shoulder_singularity_q1_is_zero_or_pi() {
     let q2 = 0.2_f64; // OPW: tilted forward
     let q23 = (-(p.a1 + p.c2 * q2.sin()) / k).asin() - psi3;
     // URDF: joint_2 = pi/2 - q2, joint_3 = q3.
-    let q = [0.7, std::f64::consts::FRAC_PI_2 - q2, q23 - q2, 0.4, 0.9, 0.1];
+    let q = [
+        0.7,
+        std::f64::consts::FRAC_PI_2 - q2,
+        q23 - q2,
+        0.4,
+        0.9,
+        0.1,
+    ];
     let (robot, target) = loader6_pose(q);
     let solver = opw::OpwSolver::new(&robot, opw::detect(&robot).unwrap());
     let mut found = Solutions::new(6);
     solver.solve(&target, None, &mut found);
     assert!(!found.is_empty());
     for s in found.iter() {
-        assert!(wrap(s[0]).abs() < 1e-9 || (wrap(s[0]).abs() - PI).abs() < 1e-9, "q1 = {}", s[0]);
+        assert!(
+            wrap(s[0]).abs() < 1e-9 || (wrap(s[0]).abs() - PI).abs() < 1e-9,
+            "q1 = {}",
+            s[0]
+        );
     }
 }
 
