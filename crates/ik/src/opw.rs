@@ -48,11 +48,11 @@ pub struct OpwModel {
 }
 
 impl OpwModel {
-    fn to_urdf(&self, q_opw: &[f64; 6]) -> [f64; 6] {
+    fn urdf_angles(&self, q_opw: &[f64; 6]) -> [f64; 6] {
         std::array::from_fn(|i| self.sign_corrections[i] * (q_opw[i] + self.offsets[i]))
     }
 
-    fn to_opw(&self, q_urdf: &[f64]) -> [f64; 6] {
+    fn opw_angles(&self, q_urdf: &[f64]) -> [f64; 6] {
         std::array::from_fn(|i| self.sign_corrections[i] * q_urdf[i] - self.offsets[i])
     }
 }
@@ -292,10 +292,10 @@ fn verify(robot: &Robot, model: &OpwModel) -> Result<(), String> {
         let q: [f64; 6] = std::array::from_fn(|_| rng.random_range(-PI..PI));
         robot.forward(&q, &mut ws);
         let target = robot.tip_pose(&ws);
-        let q_opw = model.to_opw(&q);
+        let q_opw = model.opw_angles(&q);
         let mut found_itself = false;
         for solution in inverse(&model.parameters, &target, &q_opw).iter() {
-            let q_urdf = model.to_urdf(solution);
+            let q_urdf = model.urdf_angles(solution);
             let (dp, dr) = pose_error(robot, &mut ws, &q_urdf, &target);
             worst = worst.max(dp).max(dr);
             found_itself |= q_urdf.iter().zip(&q).all(|(a, b)| wrap(a - b).abs() < 1e-6);
@@ -457,10 +457,10 @@ impl IkSolver for OpwSolver<'_> {
     /// does not confirm to 1e-9 m and 1e-9 rad are dropped.
     fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
         out.clear();
-        let reference = self.model.to_opw(seed.unwrap_or(&[0.0; 6])).map(wrap);
+        let reference = self.model.opw_angles(seed.unwrap_or(&[0.0; 6])).map(wrap);
         let mut ws = self.robot.workspace();
         for raw in inverse(&self.model.parameters, target, &reference).iter() {
-            let q = self.model.to_urdf(raw);
+            let q = self.model.urdf_angles(raw);
             let mut options: [[f64; 4]; 6] = [[0.0; 4]; 6];
             let mut counts = [0usize; 6];
             for i in 0..6 {
