@@ -88,13 +88,13 @@ fn summary(n: usize) {
     for (name, urdf) in arms() {
         let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
         let targets = poses(&robot, n);
-        let k = solver_for(&robot, SolverKind::K).unwrap();
+        let k = solver_for(&robot, SolverKind::K, Default::default()).unwrap();
         let k_row = measure(&robot, k.as_ref(), &targets, 1e-6);
         let mut rows = Vec::new();
-        if let Ok(opw) = solver_for(&robot, SolverKind::Opw) {
+        if let Ok(opw) = solver_for(&robot, SolverKind::Opw, Default::default()) {
             rows.push(("opw", measure(&robot, opw.as_ref(), &targets, 1e-9)));
         }
-        let numeric = solver_for(&robot, SolverKind::Numeric).unwrap();
+        let numeric = solver_for(&robot, SolverKind::Numeric, Default::default()).unwrap();
         rows.push(("numeric", measure(&robot, numeric.as_ref(), &targets, 1e-6)));
         rows.push(("k", k_row));
         let k_median = rows.last().unwrap().1.median_us;
@@ -124,11 +124,11 @@ fn bench(c: &mut Criterion) {
         let targets = poses(&robot, 256);
         let mut group = c.benchmark_group(format!("ik/{name}"));
         let mut kinds = vec![(SolverKind::Numeric, "numeric"), (SolverKind::K, "k")];
-        if solver_for(&robot, SolverKind::Opw).is_ok() {
+        if solver_for(&robot, SolverKind::Opw, Default::default()).is_ok() {
             kinds.insert(0, (SolverKind::Opw, "opw"));
         }
         for (kind, label) in kinds {
-            let solver = solver_for(&robot, kind).unwrap();
+            let solver = solver_for(&robot, kind, Default::default()).unwrap();
             let mut found = Solutions::new(robot.dof());
             let mut i = 0;
             group.bench_function(label, |b| {

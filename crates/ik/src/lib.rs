@@ -21,7 +21,7 @@
 //! use loadplan_ik::{IkSolver, Solutions, solver_for};
 //! use loadplan_robot::{LoadOptions, Robot};
 //! let robot = Robot::load("robots/loader6/loader6.urdf".as_ref(), &LoadOptions::default()).unwrap();
-//! let solver = solver_for(&robot, loadplan_ik::SolverKind::Auto).unwrap();
+//! let solver = solver_for(&robot, loadplan_ik::SolverKind::Auto, Default::default()).unwrap();
 //! let mut ws = robot.workspace();
 //! robot.forward(&[0.3, 1.2, 1.9, 0.1, 0.8, -0.2], &mut ws);
 //! let target = robot.tip_pose(&ws);
@@ -163,24 +163,23 @@ pub enum SolverKind {
     K,
 }
 
-/// The solver of `kind` for `robot`, or why it cannot be built (the chain is not OPW).
-pub fn solver_for(robot: &Robot, kind: SolverKind) -> Result<Box<dyn IkSolver + '_>, String> {
+/// The solver of `kind` for `robot` (`numeric` configures the numeric solver), or why it
+/// cannot be built (the chain is not OPW).
+pub fn solver_for(
+    robot: &Robot,
+    kind: SolverKind,
+    numeric: numeric::NumericOptions,
+) -> Result<Box<dyn IkSolver + '_>, String> {
     Ok(match kind {
         SolverKind::Auto => match opw::detect(robot) {
             Ok(model) => Box::new(opw::OpwSolver::new(robot, model)),
-            Err(_) => Box::new(numeric::NumericSolver::new(
-                robot,
-                numeric::NumericOptions::default(),
-            )),
+            Err(_) => Box::new(numeric::NumericSolver::new(robot, numeric)),
         },
         SolverKind::Opw => Box::new(opw::OpwSolver::new(
             robot,
             opw::detect(robot).map_err(|r| format!("not an OPW arm: {r}"))?,
         )),
-        SolverKind::Numeric => Box::new(numeric::NumericSolver::new(
-            robot,
-            numeric::NumericOptions::default(),
-        )),
+        SolverKind::Numeric => Box::new(numeric::NumericSolver::new(robot, numeric)),
         SolverKind::K => Box::new(
             kbaseline::KSolver::new(robot)
                 .map_err(|e| format!("the k crate cannot build the chain: {e}"))?,

@@ -28,6 +28,7 @@ struct Cli {
 enum Command {
     Inspect(commands::inspect::Args),
     Fk(commands::fk::Args),
+    Ik(commands::ik::Args),
     Fit(commands::fit::Args),
     Compare(commands::compare::Args),
 }
@@ -37,6 +38,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Inspect(a) => commands::inspect::run(&a),
         Command::Fk(a) => commands::fk::run(&a),
+        Command::Ik(a) => commands::ik::run(&a),
         Command::Fit(a) => commands::fit::run(&a),
         Command::Compare(a) => commands::compare::run(&a),
     };

@@ -31,7 +31,18 @@ struct Report<'a> {
     active_joints: Vec<&'a str>,
     joints: Vec<JointJson<'a>>,
     links: Vec<LinkJson<'a>>,
+    opw: OpwJson,
     notes: &'a [String],
+}
+
+/// Whether the chain is OPW, with the model or the reason.
+#[derive(Serialize)]
+struct OpwJson {
+    opw: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    model: Option<loadplan_ik::opw::OpwModel>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reason: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -122,6 +133,18 @@ fn report(robot: &Robot) -> Report<'_> {
                     .collect(),
             })
             .collect(),
+        opw: match loadplan_ik::opw::detect(robot) {
+            Ok(model) => OpwJson {
+                opw: true,
+                model: Some(model),
+                reason: None,
+            },
+            Err(reason) => OpwJson {
+                opw: false,
+                model: None,
+                reason: Some(reason),
+            },
+        },
         notes: robot.notes(),
     }
 }
@@ -210,6 +233,31 @@ fn print_text(r: &Report<'_>) {
                 c.origin.rpy
             );
         }
+    }
+    match (&r.opw.model, &r.opw.reason) {
+        (Some(m), _) => {
+            let p = m.parameters;
+            let list = |v: &[f64; 6]| {
+                v.iter()
+                    .map(|x| format!("{:.6}", x + 0.0))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            println!(
+                "OPW: yes: a1 {:.6} a2 {:.6} b {:.6} c1 {:.6} c2 {:.6} c3 {:.6} c4 {:.6} m; offsets [{}] rad; sign corrections [{}]",
+                p.a1,
+                p.a2,
+                p.b,
+                p.c1,
+                p.c2,
+                p.c3,
+                p.c4,
+                list(&m.offsets),
+                list(&m.sign_corrections)
+            );
+        }
+        (None, Some(reason)) => println!("OPW: no: {reason}; inverse kinematics is numeric"),
+        (None, None) => {}
     }
     for n in r.notes {
         println!("note: {n}");

@@ -3,6 +3,7 @@
 pub mod compare;
 pub mod fit;
 pub mod fk;
+pub mod ik;
 pub mod inspect;
 
 use loadplan_robot::Isometry;

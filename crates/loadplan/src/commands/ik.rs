@@ -1,0 +1,269 @@
+//! `loadplan ik`: inverse kinematics of one pose or a file of them.
+
+use super::print_json;
+use crate::args::{RobotOptions, check_joint_vector};
+use crate::error::{CliError, CliResult};
+use crate::io;
+use loadplan_ik::numeric::NumericOptions;
+use loadplan_ik::{IkSolver, Solutions, SolverKind, solver_for};
+use loadplan_robot::{Isometry, Robot, nalgebra as na};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Inverse kinematics: the joint vectors that put the tip at a pose given in the base
+/// frame. An unreachable pose is a result (no solutions, exit code 1), not an error.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The robot's URDF file
+    pub urdf: PathBuf,
+    /// Tip pose in the base frame: "x,y,z,qx,qy,qz,qw" (metres; unit quaternion, scalar
+    /// last). A quaternion whose norm is within 1% of 1 is normalized (with a warning);
+    /// any other norm is refused.
+    #[arg(
+        long,
+        value_name = "POSE",
+        allow_hyphen_values = true,
+        required_unless_present = "poses",
+        conflicts_with = "poses"
+    )]
+    pub pose: Option<String>,
+    /// CSV of poses, one "x,y,z,qx,qy,qz,qw" a row (optional header); prints JSON Lines
+    /// {"index", "solutions", "branches", "time_us"} and a summary on stderr
+    #[arg(long, value_name = "FILE.csv")]
+    pub poses: Option<PathBuf>,
+    /// Configuration to stay near, one value per joint: without --all the solution
+    /// nearest it is printed [default: the middle of each joint's range]
+    #[arg(long, value_name = "Q", allow_hyphen_values = true)]
+    pub seed: Option<String>,
+    /// Print every solution (all branches, and every angle a turn apart within limits)
+    #[arg(long)]
+    pub all: bool,
+    /// Solver: auto (OPW when the chain is OPW, else numeric), opw, numeric, or k (the k
+    /// crate's Jacobian solver, the baseline)
+    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    pub solver: SolverArg,
+    #[command(flatten)]
+    pub robot: RobotOptions,
+    /// Print JSON instead of text
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Solver choice on the command line.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolverArg {
+    /// OPW when the chain is OPW, else numeric
+    Auto,
+    /// The analytic OPW solver
+    Opw,
+    /// Levenberg-Marquardt with random restarts (5 ms budget)
+    Numeric,
+    /// The k crate's Jacobian solver
+    K,
+}
+
+/// Parses "x,y,z,qx,qy,qz,qw" into `T_base_tip`; normalizes a nearly unit quaternion
+/// with a warning, refuses others.
+pub fn parse_pose(text: &str, what: &str) -> Result<Isometry, CliError> {
+    let v = io::parse_numbers(text, what)?;
+    pose_from_values(&v, what)
+}
+
+fn pose_from_values(v: &[f64], what: &str) -> Result<Isometry, CliError> {
+    let [x, y, z, qx, qy, qz, qw] = v else {
+        return Err(CliError(format!(
+            "{what}: {} values; give x,y,z,qx,qy,qz,qw",
+            v.len()
+        )));
+    };
+    let norm = (qx * qx + qy * qy + qz * qz + qw * qw).sqrt();
+    if (norm - 1.0).abs() > 0.01 {
+        return Err(CliError(format!(
+            "{what}: the quaternion [{qx}, {qy}, {qz}, {qw}] has norm {norm}, not 1: give a unit quaternion, scalar last (x,y,z,w)"
+        )));
+    }
+    if (norm - 1.0).abs() > 1e-12 {
+        eprintln!("warning: {what}: quaternion norm {norm}; normalized");
+    }
+    let q = na::UnitQuaternion::from_quaternion(na::Quaternion::new(*qw, *qx, *qy, *qz));
+    Ok(Isometry::from_parts(na::Translation3::new(*x, *y, *z), q))
+}
+
+#[derive(Serialize)]
+struct IkJson<'a> {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    index: Option<usize>,
+    solver: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    tip: Option<&'a str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    base: Option<&'a str>,
+    solutions: Vec<Vec<f64>>,
+    branches: Vec<String>,
+    time_us: f64,
+}
+
+/// The configuration in the middle of every joint's range (0 for unlimited joints).
+fn middle(robot: &Robot) -> Vec<f64> {
+    robot
+        .active_joints()
+        .map(|j| {
+            let (lo, hi) = (j.limits.lower, j.limits.upper);
+            if lo.is_finite() && hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+fn solve(
+    solver: &dyn IkSolver,
+    target: &Isometry,
+    seed: Option<&[f64]>,
+    reference: &[f64],
+    all: bool,
+    found: &mut Solutions,
+) -> (Vec<Vec<f64>>, Vec<String>, f64) {
+    let start = Instant::now();
+    solver.solve(target, seed, found);
+    let time_us = start.elapsed().as_secs_f64() * 1e6;
+    let chosen: Vec<usize> = if all {
+        (0..found.len()).collect()
+    } else {
+        found.nearest(reference, None).into_iter().collect()
+    };
+    (
+        chosen.iter().map(|&i| found.get(i).to_vec()).collect(),
+        chosen
+            .iter()
+            .map(|&i| found.branch(i).to_string())
+            .collect(),
+        time_us,
+    )
+}
+
+/// Runs `loadplan ik`.
+pub fn run(args: &Args) -> CliResult {
+    let robot = args.robot.load(&args.urdf)?;
+    let seed = args
+        .seed
+        .as_deref()
+        .map(|s| io::parse_numbers(s, "--seed"))
+        .transpose()?;
+    if let Some(s) = &seed {
+        check_joint_vector(&robot, s, "--seed")?;
+    }
+    let kind = match args.solver {
+        SolverArg::Auto => SolverKind::Auto,
+        SolverArg::Opw => SolverKind::Opw,
+        SolverArg::Numeric => SolverKind::Numeric,
+        SolverArg::K => SolverKind::K,
+    };
+    let numeric = NumericOptions {
+        all: args.all,
+        ..NumericOptions::default()
+    };
+    let solver = solver_for(&robot, kind, numeric)
+        .map_err(|e| CliError(format!("{}: {e}", args.urdf.display())))?;
+    let reference = seed.clone().unwrap_or_else(|| middle(&robot));
+    let mut found = Solutions::new(robot.dof());
+    if let Some(path) = &args.poses {
+        let table = io::read_number_table(path)?;
+        let targets = table
+            .rows
+            .iter()
+            .map(|(line, row)| pose_from_values(row, &format!("{}:{line}", path.display())))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut times = Vec::with_capacity(targets.len());
+        let mut unreachable = 0;
+        for (index, target) in targets.iter().enumerate() {
+            let (solutions, branches, time_us) = solve(
+                solver.as_ref(),
+                target,
+                seed.as_deref(),
+                &reference,
+                args.all,
+                &mut found,
+            );
+            unreachable += usize::from(solutions.is_empty());
+            times.push(time_us);
+            let line = IkJson {
+                index: Some(index),
+                solver: solver.name(),
+                tip: None,
+                base: None,
+                solutions,
+                branches,
+                time_us,
+            };
+            println!(
+                "{}",
+                serde_json::to_string(&line).expect("output types serialize")
+            );
+        }
+        times.sort_by(f64::total_cmp);
+        eprintln!(
+            "{} poses with {}: {} solved, {} unreachable; time per pose median {:.2} us, 99th percentile {:.2} us",
+            targets.len(),
+            solver.name(),
+            targets.len() - unreachable,
+            unreachable,
+            times[times.len() / 2],
+            times[(times.len() * 99) / 100]
+        );
+        return Ok(if unreachable == 0 {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        });
+    }
+    let target = parse_pose(args.pose.as_deref().unwrap_or_default(), "--pose")?;
+    let (solutions, branches, time_us) = solve(
+        solver.as_ref(),
+        &target,
+        seed.as_deref(),
+        &reference,
+        args.all,
+        &mut found,
+    );
+    let reachable = !solutions.is_empty();
+    let chain = robot.chain();
+    let out = IkJson {
+        index: None,
+        solver: solver.name(),
+        tip: Some(&robot.links()[chain.tip].name),
+        base: Some(&robot.links()[chain.base].name),
+        solutions,
+        branches,
+        time_us,
+    };
+    if args.json {
+        print_json(&out);
+    } else if !reachable {
+        println!(
+            "unreachable: no solution within the joint limits ({} solver, {:.1} us)",
+            out.solver, time_us
+        );
+    } else {
+        println!(
+            "{} solution(s) by {} in {:.1} us ({}):",
+            out.solutions.len(),
+            out.solver,
+            time_us,
+            robot.active_joint_names().join(", ")
+        );
+        for (q, b) in out.solutions.iter().zip(&out.branches) {
+            let values: Vec<String> = q.iter().map(|v| format!("{v:.9}")).collect();
+            println!("  {b}  [{}]", values.join(", "));
+        }
+    }
+    Ok(if reachable {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
