@@ -54,6 +54,14 @@ pub enum ShapeSpec {
         /// Length of the cylindrical part along z.
         length: f64,
     },
+    /// A cone centred on the element frame, its axis along z, apex at `+length / 2`
+    /// (MoveIt scenes have cones; URDF does not).
+    Cone {
+        /// Radius of the base.
+        radius: f64,
+        /// Full length along z.
+        length: f64,
+    },
     /// A sphere centred on the element frame.
     Sphere {
         /// Radius.
@@ -118,6 +126,7 @@ impl CollisionGeometry {
             }
             ShapeSpec::Cylinder { radius, length } => SharedShape::cylinder(length / 2.0, radius),
             ShapeSpec::Capsule { radius, length } => SharedShape::capsule_z(length / 2.0, radius),
+            ShapeSpec::Cone { radius, length } => SharedShape::cone(length / 2.0, radius),
             ShapeSpec::Sphere { radius } => SharedShape::ball(radius),
             ShapeSpec::Mesh { .. } => panic!("meshes are built by load_mesh"),
         };
@@ -131,12 +140,12 @@ impl CollisionGeometry {
     }
 
     /// `T_link_shape`: where parry's shape frame sits in the link frame. For a cylinder
-    /// this is the element's origin followed by a +90 degree rotation about x, which
-    /// carries parry's cylinder axis (y) onto the URDF axis (z); for every other shape it
-    /// is the element's origin.
+    /// (or cone) this is the element's origin followed by a +90 degree rotation about x,
+    /// which carries parry's axis (y) onto the URDF axis (z); for every other shape it is
+    /// the element's origin.
     pub fn shape_in_link(&self) -> Isometry {
         match self.spec {
-            ShapeSpec::Cylinder { .. } => {
+            ShapeSpec::Cylinder { .. } | ShapeSpec::Cone { .. } => {
                 self.origin
                     * na::UnitQuaternion::from_axis_angle(
                         &na::Vector3::x_axis(),
@@ -145,6 +154,64 @@ impl CollisionGeometry {
             }
             _ => self.origin,
         }
+    }
+}
+
+impl CollisionGeometry {
+    /// Points in the link frame and a radius that together cover the geometry: every
+    /// point of the shape lies within `radius` of the convex hull of the points. A convex
+    /// function of position (a distance to a point or a line) is therefore largest over
+    /// the shape at most `radius` beyond its largest value over the points. Boxes give
+    /// their corners; cylinders and cones a circumscribed 16-gon at each end; spheres and
+    /// capsules their centres with their radius; meshes their vertices (a hull adds its
+    /// [`CollisionGeometry::hull_excess`]).
+    pub fn covering_points(&self) -> (Vec<na::Point3<f64>>, f64) {
+        let local: (Vec<na::Point3<f64>>, f64) = match &self.spec {
+            ShapeSpec::Box { size } => {
+                let h = size.map(|s| s / 2.0);
+                let mut corners = Vec::with_capacity(8);
+                for x in [-h[0], h[0]] {
+                    for y in [-h[1], h[1]] {
+                        for z in [-h[2], h[2]] {
+                            corners.push(na::Point3::new(x, y, z));
+                        }
+                    }
+                }
+                (corners, 0.0)
+            }
+            ShapeSpec::Cylinder { radius, length } | ShapeSpec::Cone { radius, length } => {
+                const SIDES: usize = 16;
+                let circumradius = radius / (std::f64::consts::PI / SIDES as f64).cos();
+                let mut points = Vec::with_capacity(2 * SIDES);
+                for z in [-length / 2.0, length / 2.0] {
+                    for k in 0..SIDES {
+                        let a = std::f64::consts::TAU * k as f64 / SIDES as f64;
+                        points.push(na::Point3::new(circumradius * a.cos(), circumradius * a.sin(), z));
+                    }
+                }
+                (points, 0.0)
+            }
+            ShapeSpec::Capsule { radius, length } => (
+                vec![na::Point3::new(0.0, 0.0, -length / 2.0), na::Point3::new(0.0, 0.0, length / 2.0)],
+                *radius,
+            ),
+            ShapeSpec::Sphere { radius } => (vec![na::Point3::origin()], *radius),
+            ShapeSpec::Mesh { .. } => {
+                let vertices: &[Vector] = if let Some(hull) = self.shape.as_convex_polyhedron() {
+                    hull.points()
+                } else if let Some(mesh) = self.shape.as_trimesh() {
+                    mesh.vertices()
+                } else {
+                    unreachable!("meshes are hulls or triangle meshes")
+                };
+                let points = vertices.iter().map(|v| na::Point3::new(v.x, v.y, v.z)).collect();
+                // Mesh vertices are in the parry shape frame, which is the element frame.
+                (points, self.hull_excess)
+            }
+        };
+        // Cylinder and cone points are written in the element frame (z axis) above;
+        // everything is placed by the element's origin.
+        (local.0.into_iter().map(|p| self.origin * p).collect(), local.1)
     }
 }
 
@@ -217,11 +284,7 @@ pub fn load_mesh(
                     path.display()
                 )
             })?;
-            let excess = mesh
-                .vertices
-                .iter()
-                .map(|v| hull.distance_to_local_point(*v, true))
-                .fold(0.0, f64::max);
+            let excess = hull_excess(&hull, &mesh.vertices);
             (hull, excess)
         }
         MeshMode::TriMesh => (
@@ -244,6 +307,15 @@ pub fn load_mesh(
         shape,
         hull_excess,
     })
+}
+
+/// The largest distance of any of `vertices` outside `hull` (metres): the rounding of the
+/// hull construction, which a conservative query adds back.
+pub fn hull_excess(hull: &SharedShape, vertices: &[Vector]) -> f64 {
+    vertices
+        .iter()
+        .map(|v| hull.distance_to_local_point(*v, true))
+        .fold(0.0, f64::max)
 }
 
 /// Why a mesh URI could not be resolved.

@@ -1,0 +1,29 @@
+//! # loadplan-collision
+//!
+//! Scenes and certified clearance. A [`Scene`] (TOML or JSON, or MoveIt's `.scene` text)
+//! holds obstacles, the robot's base pose, a safety margin, objects attached to links
+//! (the carried column) and allowed pairs; an SRDF adds its `<disable_collisions>` pairs.
+//! A [`CollisionWorld`] combines it with a robot and answers:
+//!
+//! - [`CollisionWorld::clearance`]: signed distances at one configuration, nearest pair
+//!   with witness points, with a bounding-box broad phase;
+//! - [`CollisionWorld::check`]: the certified continuous check of a whole trajectory
+//!   (conservative advancement with exact motion bounds, see [`sweep`]), which never
+//!   reports clear when a collision exists;
+//! - [`CollisionWorld::check_sampled`]: the sampled baseline other tools use.
+//!
+//! Frames: the world frame is the scene's; the robot's root link sits at the scene's
+//! `[robot]` pose (identity by default). Metres and radians throughout.
+
+mod error;
+pub mod moveit;
+pub mod scene;
+pub mod srdf;
+pub mod sweep;
+mod world;
+
+pub use error::SceneError;
+pub use scene::{Attached, Object, Scene};
+pub use srdf::{DisabledPair, read_disabled_pairs};
+pub use sweep::{CheckOptions, CheckReport, ClearanceReport, Collision, PairDistance};
+pub use world::{AllowedPair, CollisionWorld, WorldWorkspace};

@@ -1,0 +1,381 @@
+//! The scene: obstacles in the world frame, the robot's base pose, a safety margin, objects
+//! attached to robot links (the carried column), and allowed pairs. Read from TOML or
+//! JSON (the same structure), or from MoveIt's `.scene` text format ([`crate::moveit`]).
+//!
+//! ```toml
+//! name = "loading cell"
+//! margin = 0.01                     # metres kept free around every checked pair
+//!
+//! [robot]                           # T_world_root; default identity
+//! xyz = [0.0, 0.0, 0.0]
+//! rpy = [0.0, 0.0, 0.0]             # or quaternion = [x, y, z, w]
+//!
+//! [[obstacle]]
+//! name = "rack"
+//! type = "box"                      # box, cylinder, sphere, capsule, cone, mesh
+//! size = [0.6, 0.4, 1.2]            # box: full extents along x, y, z
+//! xyz = [1.2, -0.6, 0.6]            # pose of the shape's centre in the world
+//! rpy = [0.0, 0.0, 0.0]
+//!
+//! [[obstacle]]
+//! name = "post"
+//! type = "cylinder"                 # cylinder, capsule, cone: radius, length along z
+//! radius = 0.05
+//! length = 1.0
+//! xyz = [0.8, 0.4, 0.5]
+//!
+//! [[obstacle]]
+//! name = "fixture"
+//! type = "mesh"                     # STL or OBJ, relative to this file
+//! file = "fixture.stl"
+//! scale = [0.001, 0.001, 0.001]     # optional
+//! mesh = "convex_hull"              # or "trimesh" (default convex_hull)
+//!
+//! [[attached]]                      # carried with a link
+//! name = "column"
+//! link = "gripper"
+//! type = "cylinder"
+//! radius = 0.06
+//! length = 0.6
+//! xyz = [0.0, 0.0, 0.36]            # pose in the link's frame
+//! touch_links = ["gripper"]         # links it may touch (besides its own)
+//!
+//! [[allow]]                         # a pair never checked
+//! a = "link_1"
+//! b = "rack"
+//! ```
+
+use crate::error::SceneError;
+use loadplan_robot::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec};
+use loadplan_robot::{Isometry, Location, nalgebra as na};
+use serde::Deserialize;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+
+/// A named object: one or more shapes.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// Unique name.
+    pub name: String,
+    /// Its shapes; each `origin` is the shape's pose in the world (obstacles) or in the
+    /// link's frame (attached objects).
+    pub geometry: Vec<CollisionGeometry>,
+}
+
+/// An object carried with a robot link.
+#[derive(Clone, Debug)]
+pub struct Attached {
+    /// The object.
+    pub object: Object,
+    /// The link it is fixed to.
+    pub link: String,
+    /// Other links it may touch (never checked against it).
+    pub touch_links: Vec<String>,
+}
+
+/// A scene, ready to be combined with a robot.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The file it came from.
+    pub source: PathBuf,
+    /// Its name.
+    pub name: String,
+    /// Clearance every checked pair must keep, metres (>= 0).
+    pub margin: f64,
+    /// `T_world_root`: where the robot's root link sits in the world.
+    pub robot_pose: Isometry,
+    /// Fixed obstacles, in the world frame.
+    pub obstacles: Vec<Object>,
+    /// Objects fixed to robot links.
+    pub attached: Vec<Attached>,
+    /// Pairs of names (links, obstacles, attached objects) never checked.
+    pub allowed: Vec<(String, String)>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    name: Option<String>,
+    #[serde(default)]
+    margin: f64,
+    robot: Option<PoseFields>,
+    #[serde(default, rename = "obstacle")]
+    obstacles: Vec<ObjectFields>,
+    #[serde(default)]
+    attached: Vec<ObjectFields>,
+    #[serde(default)]
+    allow: Vec<AllowFields>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PoseFields {
+    #[serde(default)]
+    xyz: [f64; 3],
+    rpy: Option<[f64; 3]>,
+    quaternion: Option<[f64; 4]>,
+}
+
+/// One `[[obstacle]]` or `[[attached]]` entry; `link` and `touch_links` belong to attached
+/// objects only.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectFields {
+    name: String,
+    #[serde(rename = "type")]
+    kind: String,
+    size: Option<[f64; 3]>,
+    radius: Option<f64>,
+    length: Option<f64>,
+    file: Option<String>,
+    scale: Option<[f64; 3]>,
+    mesh: Option<String>,
+    #[serde(default)]
+    xyz: [f64; 3],
+    rpy: Option<[f64; 3]>,
+    quaternion: Option<[f64; 4]>,
+    link: Option<String>,
+    touch_links: Option<Vec<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AllowFields {
+    a: String,
+    b: String,
+}
+
+/// A pose from `xyz` and `rpy` (fixed-axis roll, pitch, yaw) or a unit quaternion
+/// `[x, y, z, w]`; `what` names the element in messages.
+pub(crate) fn pose_from(
+    xyz: [f64; 3],
+    rpy: Option<[f64; 3]>,
+    quaternion: Option<[f64; 4]>,
+    what: &dyn Fn(String) -> SceneError,
+) -> Result<Isometry, SceneError> {
+    if xyz.iter().any(|v| !v.is_finite()) {
+        return Err(what("xyz must be finite numbers".into()));
+    }
+    let rotation = match (rpy, quaternion) {
+        (Some(_), Some(_)) => return Err(what("give rpy or quaternion, not both".into())),
+        (Some(r), None) => {
+            if r.iter().any(|v| !v.is_finite()) {
+                return Err(what("rpy must be finite numbers".into()));
+            }
+            na::UnitQuaternion::from_euler_angles(r[0], r[1], r[2])
+        }
+        (None, Some([x, y, z, w])) => {
+            let norm = (x * x + y * y + z * z + w * w).sqrt();
+            if !norm.is_finite() || (norm - 1.0).abs() > 1e-6 {
+                return Err(what(format!(
+                    "quaternion [{x}, {y}, {z}, {w}] has norm {norm}: give a unit quaternion [x, y, z, w]"
+                )));
+            }
+            na::UnitQuaternion::from_quaternion(na::Quaternion::new(w, x, y, z))
+        }
+        (None, None) => na::UnitQuaternion::identity(),
+    };
+    Ok(Isometry::from_parts(na::Translation3::new(xyz[0], xyz[1], xyz[2]), rotation))
+}
+
+/// A collision element from a shape type and its dimensions. `dir` anchors mesh files;
+/// `what` builds the error for this element.
+pub(crate) fn shape(
+    kind: &str,
+    dims: ShapeDims<'_>,
+    origin: Isometry,
+    dir: &Path,
+    what: &dyn Fn(String) -> SceneError,
+) -> Result<CollisionGeometry, SceneError> {
+    let positive = |name: &str, v: Option<f64>| -> Result<f64, SceneError> {
+        match v {
+            Some(x) if x.is_finite() && x > 0.0 => Ok(x),
+            Some(x) => Err(what(format!("{name} must be a positive number, got {x}"))),
+            None => Err(what(format!("a {kind} needs {name}"))),
+        }
+    };
+    let spec = match kind {
+        "box" => {
+            let size = dims.size.ok_or_else(|| what("a box needs size = [x, y, z]".into()))?;
+            if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
+                return Err(what(format!("box size must be positive, got {size:?}")));
+            }
+            ShapeSpec::Box { size }
+        }
+        "cylinder" => ShapeSpec::Cylinder {
+            radius: positive("radius", dims.radius)?,
+            length: positive("length", dims.length)?,
+        },
+        "capsule" => ShapeSpec::Capsule {
+            radius: positive("radius", dims.radius)?,
+            length: positive("length", dims.length)?,
+        },
+        "cone" => ShapeSpec::Cone {
+            radius: positive("radius", dims.radius)?,
+            length: positive("length", dims.length)?,
+        },
+        "sphere" => ShapeSpec::Sphere {
+            radius: positive("radius", dims.radius)?,
+        },
+        "mesh" => {
+            let file = dims.file.ok_or_else(|| what("a mesh needs file = \"PATH\"".into()))?;
+            let scale = dims.scale.unwrap_or([1.0; 3]);
+            if scale.iter().any(|s| !s.is_finite() || *s == 0.0) {
+                return Err(what(format!("mesh scale must be finite and non-zero, got {scale:?}")));
+            }
+            let mode = match dims.mesh {
+                None | Some("convex_hull") => MeshMode::ConvexHull,
+                Some("trimesh") => MeshMode::TriMesh,
+                Some(other) => return Err(what(format!("mesh = \"{other}\": use \"convex_hull\" or \"trimesh\""))),
+            };
+            let path = dir.join(file);
+            return geometry::load_mesh(None, origin, file, &path, scale, mode).map_err(what);
+        }
+        other => {
+            return Err(what(format!(
+                "unknown shape type '{other}': use box, cylinder, sphere, capsule, cone or mesh"
+            )));
+        }
+    };
+    Ok(CollisionGeometry::primitive(None, origin, spec))
+}
+
+/// The dimensions a shape may have; which are needed depends on the type.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct ShapeDims<'a> {
+    pub size: Option<[f64; 3]>,
+    pub radius: Option<f64>,
+    pub length: Option<f64>,
+    pub file: Option<&'a str>,
+    pub scale: Option<[f64; 3]>,
+    pub mesh: Option<&'a str>,
+}
+
+fn object(fields: &ObjectFields, role: &str, path: &Path) -> Result<Object, SceneError> {
+    let what = |message: String| SceneError::Invalid {
+        path: path.to_path_buf(),
+        element: format!("{role} '{}'", fields.name),
+        message,
+    };
+    let origin = pose_from(fields.xyz, fields.rpy, fields.quaternion, &what)?;
+    let dims = ShapeDims {
+        size: fields.size,
+        radius: fields.radius,
+        length: fields.length,
+        file: fields.file.as_deref(),
+        scale: fields.scale,
+        mesh: fields.mesh.as_deref(),
+    };
+    let dir = path.parent().unwrap_or(Path::new("."));
+    Ok(Object {
+        name: fields.name.clone(),
+        geometry: vec![shape(&fields.kind, dims, origin, dir, &what)?],
+    })
+}
+
+impl Scene {
+    /// Reads a scene: MoveIt's text format for `.scene` files, JSON for `.json`, TOML
+    /// otherwise.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        match extension {
+            "scene" => crate::moveit::parse(&text, path),
+            "json" => {
+                let file: SceneFile = serde_json::from_str(&text).map_err(|e| SceneError::Parse {
+                    at: Location::new(path, u32::try_from(e.line()).ok()),
+                    message: e.to_string(),
+                })?;
+                Self::from_file(file, path)
+            }
+            _ => {
+                let file: SceneFile = toml::from_str(&text).map_err(|e| SceneError::Parse {
+                    at: Location::new(
+                        path,
+                        e.span().map(|s| u32::try_from(text[..s.start].matches('\n').count() + 1).unwrap_or(u32::MAX)),
+                    ),
+                    message: e.message().to_string(),
+                })?;
+                Self::from_file(file, path)
+            }
+        }
+    }
+
+    fn from_file(file: SceneFile, path: &Path) -> Result<Scene, SceneError> {
+        let invalid = |element: &str, message: String| SceneError::Invalid {
+            path: path.to_path_buf(),
+            element: element.to_string(),
+            message,
+        };
+        if !(file.margin.is_finite() && file.margin >= 0.0) {
+            return Err(invalid("margin", format!("must be a non-negative number of metres, got {}", file.margin)));
+        }
+        let robot_pose = match &file.robot {
+            Some(p) => pose_from(p.xyz, p.rpy, p.quaternion, &|m| invalid("[robot]", m))?,
+            None => Isometry::identity(),
+        };
+        let obstacles = file
+            .obstacles
+            .iter()
+            .map(|o| {
+                if o.link.is_some() || o.touch_links.is_some() {
+                    return Err(invalid(
+                        &format!("obstacle '{}'", o.name),
+                        "an obstacle is fixed in the world; an object carried by a link is an [[attached]] entry".into(),
+                    ));
+                }
+                object(o, "obstacle", path)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let attached = file
+            .attached
+            .iter()
+            .map(|a| {
+                let link = a.link.clone().ok_or_else(|| {
+                    invalid(&format!("attached object '{}'", a.name), "needs link = \"LINK\", the link that carries it".into())
+                })?;
+                Ok(Attached {
+                    object: object(a, "attached object", path)?,
+                    link,
+                    touch_links: a.touch_links.clone().unwrap_or_default(),
+                })
+            })
+            .collect::<Result<Vec<_>, SceneError>>()?;
+        let scene = Scene {
+            source: path.to_path_buf(),
+            name: file.name.unwrap_or_else(|| path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())),
+            margin: file.margin,
+            robot_pose,
+            obstacles,
+            attached,
+            allowed: file.allow.into_iter().map(|a| (a.a, a.b)).collect(),
+        };
+        scene.check_names()?;
+        Ok(scene)
+    }
+
+    /// Refuses duplicate object names (obstacles and attached objects share one space).
+    pub(crate) fn check_names(&self) -> Result<(), SceneError> {
+        let mut seen = HashSet::new();
+        for name in self.obstacles.iter().map(|o| &o.name).chain(self.attached.iter().map(|a| &a.object.name)) {
+            if name.is_empty() {
+                return Err(SceneError::Invalid {
+                    path: self.source.clone(),
+                    element: "an object".into(),
+                    message: "has an empty name".into(),
+                });
+            }
+            if !seen.insert(name) {
+                return Err(SceneError::Invalid {
+                    path: self.source.clone(),
+                    element: format!("object '{name}'"),
+                    message: "the name is used twice; names must be unique".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}

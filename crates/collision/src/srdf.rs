@@ -1,0 +1,47 @@
+//! The `<disable_collisions>` pairs of a MoveIt SRDF.
+
+use crate::error::SceneError;
+use loadplan_robot::Location;
+use std::path::Path;
+
+/// A pair of links that collision checking skips, with the SRDF's reason.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DisabledPair {
+    /// First link.
+    pub link1: String,
+    /// Second link.
+    pub link2: String,
+    /// The `reason` attribute (`Adjacent`, `Never`, ...), empty when absent.
+    pub reason: String,
+    /// Line in the SRDF.
+    pub line: u32,
+}
+
+/// Reads every `<disable_collisions link1=".." link2=".." reason=".."/>` of an SRDF.
+pub fn read_disabled_pairs(path: &Path) -> Result<Vec<DisabledPair>, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let doc = roxmltree::Document::parse(&text).map_err(|e| SceneError::Parse {
+        at: Location::new(path, Some(e.pos().row)),
+        message: format!("malformed XML: {e}"),
+    })?;
+    let mut pairs = Vec::new();
+    for node in doc.descendants().filter(|n| n.has_tag_name("disable_collisions")) {
+        let line = doc.text_pos_at(node.range().start).row;
+        let attr = |name: &str| {
+            node.attribute(name).map(str::to_string).ok_or_else(|| SceneError::Parse {
+                at: Location::new(path, Some(line)),
+                message: format!("<disable_collisions> without its '{name}' attribute"),
+            })
+        };
+        pairs.push(DisabledPair {
+            link1: attr("link1")?,
+            link2: attr("link2")?,
+            reason: node.attribute("reason").unwrap_or("").to_string(),
+            line,
+        });
+    }
+    Ok(pairs)
+}

@@ -1,0 +1,511 @@
+//! Clearance queries: at one configuration, over a whole trajectory with a certificate
+//! (conservative advancement), and the sampled baseline.
+//!
+//! # The certified check
+//!
+//! Over an interval `[t, t + h]`, no point of a pair's first member moves relative to the
+//! second by more than `M = sum_j r_j * travel_j(t, t + h)`: `travel_j` is the largest
+//! `|q_j(s) - q_j(t)|` for `s` in the interval, exact from the trajectory's polynomials,
+//! and `r_j` bounds the distance from joint `j`'s axis to any point of the moving member
+//! in any configuration (prismatic joints: 1). So if the pair's clearance at `t` is `d`,
+//! it stays at least `d - M` over the interval. Each pair advances on its own clock by
+//! the longest step with `M <= (1 - reserve) (d - margin)`, so every step certifies the
+//! pair's clearance above the margin, and by `reserve (d - margin)` more. A clearance
+//! below `margin + tolerance` is reported as a collision (conservative: a near miss
+//! within the tolerance counts as a collision). Afterwards the steps whose certified
+//! lower bound is lowest are split until the bound is within `bound_tolerance` of the
+//! smallest clearance measured.
+//!
+//! Where a pair's bounding boxes are far apart the box distance (a lower bound) stands in
+//! for the exact distance; the steps are then shorter, never unsafe.
+//!
+//! What it assumes: the geometry as modelled (convex hulls contain their meshes, up to
+//! the hull rounding that is subtracted), joints that follow the trajectory exactly, and
+//! a base fixed in the world. It never reports "clear" when a collision exists.
+
+use crate::world::{CollisionWorld, WorldWorkspace};
+use loadplan_trajectory::{Trajectory, limits};
+use serde::Serialize;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// Settings of the certified check.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckOptions {
+    /// A clearance below `margin + tolerance` is a collision, metres (default 1e-5).
+    pub tolerance: f64,
+    /// Box distances above `margin + box_threshold` are used instead of exact distances,
+    /// metres (default 0.05).
+    pub box_threshold: f64,
+    /// Fraction of the clearance above the margin each step keeps in reserve (default
+    /// 0.25).
+    pub reserve: f64,
+    /// The certified lower bound is refined until within this of the smallest measured
+    /// clearance, metres (default 1e-3).
+    pub bound_tolerance: f64,
+    /// Inside a collision, the motion between probes that find its end, metres (default
+    /// 1e-3).
+    pub interval_resolution: f64,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-5,
+            box_threshold: 0.05,
+            reserve: 0.25,
+            bound_tolerance: 1e-3,
+            interval_resolution: 1e-3,
+        }
+    }
+}
+
+/// A time interval in which a pair is closer than the margin (or overlaps).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Collision {
+    /// First time found below the margin, seconds.
+    pub t_start: f64,
+    /// First time found clear again (the trajectory's end if never), seconds.
+    pub t_end: f64,
+    /// The pair.
+    pub pair: [String; 2],
+    /// The smallest clearance measured in the interval, metres (negative: overlap).
+    pub min_distance: f64,
+    /// Time of that measurement.
+    pub at_time: f64,
+    /// The configuration there: it shows the collision.
+    pub configuration: Vec<f64>,
+}
+
+/// The result of a trajectory check.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CheckReport {
+    /// True when no pair comes within the margin (certified check: for any time).
+    pub clear: bool,
+    /// True for the certified check, false for sampling.
+    pub certified: bool,
+    /// Certified check, clear: a lower bound on every pair's clearance over the whole
+    /// duration. Otherwise the smallest clearance measured. Metres.
+    pub min_clearance: f64,
+    /// The smallest clearance measured at any instant (the true minimum is at most this).
+    pub min_measured: f64,
+    /// When `min_measured` was measured, seconds.
+    pub at_time: f64,
+    /// The pair measured there.
+    pub pair: [String; 2],
+    /// The margin checked against, metres.
+    pub margin: f64,
+    /// Exact distance queries (shape pairs).
+    pub distance_queries: usize,
+    /// Bounding-box distances used instead.
+    pub bound_queries: usize,
+    /// Collision intervals, by start time.
+    pub collisions: Vec<Collision>,
+    /// True when the first configuration is already closer than the margin.
+    pub start_in_collision: bool,
+    /// Checked pairs.
+    pub pairs_checked: usize,
+}
+
+/// One pair's distance at one configuration.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PairDistance {
+    /// The pair.
+    pub pair: [String; 2],
+    /// Signed distance, metres.
+    pub distance: f64,
+    /// Closest points (world frame), when computed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub witness: Option<[[f64; 3]; 2]>,
+}
+
+/// Clearance at one configuration.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ClearanceReport {
+    /// True when every checked pair is farther apart than the margin.
+    pub clear: bool,
+    /// The smallest signed distance of any checked pair, metres.
+    pub min_clearance: f64,
+    /// The nearest pair, with witness points.
+    pub nearest: Option<PairDistance>,
+    /// Pairs within the margin (or overlapping).
+    pub colliding: Vec<PairDistance>,
+    /// Every pair measured exactly, nearest first (those within `band` of the nearest).
+    pub close_pairs: Vec<PairDistance>,
+    /// The margin, metres.
+    pub margin: f64,
+    /// Exact distance queries made.
+    pub distance_queries: usize,
+    /// Checked pairs.
+    pub pairs_checked: usize,
+    /// Pairs whose boxes were too far apart to need an exact query.
+    pub pairs_culled: usize,
+}
+
+/// A step of one pair's advancement: over `[t, t + h]` the clearance is at least `d - m`.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    pair: usize,
+    t: f64,
+    h: f64,
+    d: f64,
+    m: f64,
+    exact: bool,
+}
+
+impl Step {
+    fn lower(&self) -> f64 {
+        self.d - self.m
+    }
+}
+
+impl PartialEq for Step {
+    fn eq(&self, other: &Self) -> bool {
+        self.lower() == other.lower()
+    }
+}
+impl Eq for Step {}
+impl PartialOrd for Step {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Step {
+    /// Reversed, so a max-heap pops the lowest bound first.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other.lower().total_cmp(&self.lower())
+    }
+}
+
+fn witness(points: Option<[parry3d_f64::math::Vector; 2]>) -> Option<[[f64; 3]; 2]> {
+    points.map(|[a, b]| [[a.x, a.y, a.z], [b.x, b.y, b.z]])
+}
+
+struct Measure {
+    value: f64,
+    t: f64,
+    pair: usize,
+}
+
+impl CollisionWorld<'_> {
+    /// The clearance at `q` (one value per active joint). Pairs are taken nearest box
+    /// first, and exact distances computed while a pair's box distance is within `band`
+    /// metres of the nearest exact distance found; the rest are culled.
+    pub fn clearance(&self, q: &[f64], band: f64, ws: &mut WorldWorkspace) -> ClearanceReport {
+        self.set_configuration(q, ws);
+        let queries_before = ws.distance_queries;
+        let mut order: Vec<(f64, usize)> = (0..self.pairs.len()).map(|p| (self.box_bound(p, ws), p)).collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut best = f64::INFINITY;
+        let mut measured = Vec::new();
+        for &(bound, pair) in &order {
+            if bound > best + band && bound > self.margin {
+                break;
+            }
+            let (d, _) = self.pair_distance(pair, ws, false);
+            best = best.min(d);
+            measured.push((d, pair));
+        }
+        measured.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let as_pair = |(d, p): (f64, usize), ws: &mut WorldWorkspace, with_witness: bool| PairDistance {
+            pair: self.pair_names(p),
+            distance: d,
+            witness: if with_witness { witness(self.pair_distance(p, ws, true).1) } else { None },
+        };
+        let nearest = measured.first().map(|&m| as_pair(m, ws, true));
+        let colliding = measured.iter().filter(|m| m.0 <= self.margin).map(|&m| as_pair(m, ws, false)).collect();
+        let close_pairs = measured.iter().filter(|m| m.0 <= best + band).map(|&m| as_pair(m, ws, false)).collect();
+        ClearanceReport {
+            clear: best > self.margin,
+            min_clearance: best,
+            nearest,
+            colliding,
+            close_pairs,
+            margin: self.margin,
+            distance_queries: ws.distance_queries - queries_before,
+            pairs_checked: self.pairs.len(),
+            pairs_culled: self.pairs.len() - measured.len(),
+        }
+    }
+
+    /// The largest speed (m/s) of any point of a checked pair's first member relative to
+    /// the second, over the whole trajectory: the rate in the motion bound, with each
+    /// joint at its peak speed. A sampled check at `step = resolution / speed` moves no
+    /// point by more than `resolution` between samples.
+    pub fn max_point_speed(&self, trajectory: &Trajectory) -> f64 {
+        let peaks = joint_speed_peaks(trajectory);
+        self.pairs
+            .iter()
+            .map(|p| p.motion.iter().map(|&(j, c)| c * peaks[j]).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
+    fn motion_bound(&self, pair: usize, trajectory: &Trajectory, ta: f64, tb: f64) -> f64 {
+        self.pairs[pair]
+            .motion
+            .iter()
+            .map(|&(j, c)| c * trajectory.max_deviation(j, ta, tb))
+            .sum()
+    }
+
+    /// The longest step from `t` (at most to `end`) whose motion bound stays within
+    /// `budget`: a safe first guess from the peak speeds, doubled while the exact bound
+    /// allows, then bisected four times.
+    fn step_from(&self, pair: usize, trajectory: &Trajectory, rate: f64, t: f64, end: f64, budget: f64) -> f64 {
+        let rest = end - t;
+        if rate <= 0.0 {
+            return rest;
+        }
+        let mut good = (budget / rate).min(rest);
+        if good >= rest {
+            return rest;
+        }
+        let mut bad = None;
+        for _ in 0..40 {
+            let trial = (2.0 * good).min(rest);
+            if self.motion_bound(pair, trajectory, t, t + trial) <= budget {
+                good = trial;
+                if trial >= rest {
+                    return rest;
+                }
+            } else {
+                bad = Some(trial);
+                break;
+            }
+        }
+        if let Some(mut b) = bad {
+            for _ in 0..4 {
+                let mid = 0.5 * (good + b);
+                if self.motion_bound(pair, trajectory, t, t + mid) <= budget {
+                    good = mid;
+                } else {
+                    b = mid;
+                }
+            }
+        }
+        good
+    }
+
+    /// A lower bound on pair `pair`'s clearance at the configuration in `ws`: the box
+    /// distance when it is large, else the exact signed distance (and whether it is exact).
+    fn pair_bound(&self, pair: usize, o: &CheckOptions, ws: &mut WorldWorkspace) -> (f64, bool) {
+        let boxes = self.box_bound(pair, ws);
+        if boxes > self.margin + o.box_threshold {
+            (boxes, false)
+        } else {
+            (self.pair_distance(pair, ws, false).0, true)
+        }
+    }
+
+    /// The certified check of `trajectory` (one joint per active joint, in order).
+    ///
+    /// # Panics
+    /// When the trajectory's joint count is not the robot's.
+    pub fn check(&self, trajectory: &Trajectory, o: &CheckOptions, ws: &mut WorldWorkspace) -> CheckReport {
+        assert_eq!(trajectory.dof(), self.robot.dof(), "one trajectory joint per active joint");
+        let (queries0, bounds0) = (ws.distance_queries, ws.bound_queries);
+        let peaks = joint_speed_peaks(trajectory);
+        let (start, end) = (trajectory.start(), trajectory.end());
+        let mut q = vec![0.0; trajectory.dof()];
+        let mut steps = Vec::new();
+        let mut collisions = Vec::new();
+        let mut measured = Measure {
+            value: f64::INFINITY,
+            t: start,
+            pair: 0,
+        };
+        let mut start_in_collision = false;
+        for pair in 0..self.pairs.len() {
+            let rate: f64 = self.pairs[pair].motion.iter().map(|&(j, c)| c * peaks[j]).sum();
+            let mut t = start;
+            let mut open: Option<Collision> = None;
+            loop {
+                trajectory.position_into(t, &mut q);
+                self.set_configuration(&q, ws);
+                let (d, exact) = self.pair_bound(pair, o, ws);
+                if exact && d < measured.value {
+                    measured = Measure { value: d, t, pair };
+                }
+                let allowance = d - self.margin;
+                if allowance <= o.tolerance {
+                    start_in_collision |= t == start;
+                    let c = open.get_or_insert_with(|| Collision {
+                        t_start: t,
+                        t_end: end,
+                        pair: self.pair_names(pair),
+                        min_distance: d,
+                        at_time: t,
+                        configuration: q.clone(),
+                    });
+                    if d < c.min_distance {
+                        (c.min_distance, c.at_time, c.configuration) = (d, t, q.clone());
+                    }
+                    if t >= end {
+                        break;
+                    }
+                    t += self.step_from(pair, trajectory, rate, t, end, o.interval_resolution).max(1e-9);
+                    t = t.min(end);
+                    continue;
+                }
+                if let Some(mut c) = open.take() {
+                    c.t_end = t;
+                    collisions.push(c);
+                }
+                if t >= end {
+                    break;
+                }
+                let h = self.step_from(pair, trajectory, rate, t, end, (1.0 - o.reserve) * allowance);
+                let m = self.motion_bound(pair, trajectory, t, t + h);
+                steps.push(Step { pair, t, h, d, m, exact });
+                t = if h >= end - t { end } else { t + h };
+                if t >= end {
+                    break;
+                }
+            }
+            if let Some(c) = open.take() {
+                collisions.push(c);
+            }
+        }
+        collisions.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
+        let clear = collisions.is_empty();
+        let min_clearance = if clear {
+            self.refine(trajectory, steps, &mut measured, o, ws)
+        } else {
+            collisions.iter().map(|c| c.min_distance).fold(f64::INFINITY, f64::min)
+        };
+        CheckReport {
+            clear,
+            certified: true,
+            min_clearance,
+            min_measured: measured.value,
+            at_time: measured.t,
+            pair: if self.pairs.is_empty() { [String::new(), String::new()] } else { self.pair_names(measured.pair) },
+            margin: self.margin,
+            distance_queries: ws.distance_queries - queries0,
+            bound_queries: ws.bound_queries - bounds0,
+            collisions,
+            start_in_collision,
+            pairs_checked: self.pairs.len(),
+        }
+    }
+
+    /// Splits the steps with the lowest certified bound (upgrading box bounds to exact
+    /// distances first) until the lowest bound is within `bound_tolerance` of the
+    /// smallest measured clearance; returns the certified lower bound.
+    fn refine(&self, trajectory: &Trajectory, steps: Vec<Step>, measured: &mut Measure, o: &CheckOptions, ws: &mut WorldWorkspace) -> f64 {
+        let mut heap: BinaryHeap<Step> = steps.into_iter().collect();
+        let mut q = vec![0.0; trajectory.dof()];
+        let mut budget = 20_000usize;
+        while let Some(step) = heap.pop() {
+            if step.lower() >= measured.value - o.bound_tolerance || budget == 0 {
+                return step.lower().min(measured.value);
+            }
+            budget -= 1;
+            let mut probe = |t: f64, ws: &mut WorldWorkspace| {
+                trajectory.position_into(t, &mut q);
+                self.set_configuration(&q, ws);
+                let (d, _) = self.pair_distance(step.pair, ws, false);
+                if d < measured.value {
+                    *measured = Measure {
+                        value: d,
+                        t,
+                        pair: step.pair,
+                    };
+                }
+                d
+            };
+            if !step.exact {
+                let d = probe(step.t, ws);
+                heap.push(Step { d, exact: true, ..step });
+                continue;
+            }
+            let half = 0.5 * step.h;
+            let mid = step.t + half;
+            let d_mid = probe(mid, ws);
+            heap.push(Step {
+                h: half,
+                m: self.motion_bound(step.pair, trajectory, step.t, mid),
+                ..step
+            });
+            heap.push(Step {
+                t: mid,
+                h: half,
+                d: d_mid,
+                m: self.motion_bound(step.pair, trajectory, mid, step.t + step.h),
+                ..step
+            });
+        }
+        measured.value
+    }
+
+    /// The baseline: the configuration at `start, start + step, ...` (and the end), each
+    /// pair checked exactly when its boxes are within the margin, as sampling checkers do.
+    /// Consecutive colliding samples of a pair form one interval.
+    pub fn check_sampled(&self, trajectory: &Trajectory, step: f64, ws: &mut WorldWorkspace) -> CheckReport {
+        assert!(step > 0.0, "positive step");
+        let (queries0, bounds0) = (ws.distance_queries, ws.bound_queries);
+        let mut q = vec![0.0; trajectory.dof()];
+        let mut measured = Measure {
+            value: f64::INFINITY,
+            t: trajectory.start(),
+            pair: 0,
+        };
+        let mut open: Vec<Option<Collision>> = vec![None; self.pairs.len()];
+        let mut collisions = Vec::new();
+        let mut start_in_collision = false;
+        let times = trajectory.sample_times(step);
+        for (k, &t) in times.iter().enumerate() {
+            trajectory.position_into(t, &mut q);
+            self.set_configuration(&q, ws);
+            for pair in 0..self.pairs.len() {
+                if self.box_bound(pair, ws) > self.margin {
+                    if let Some(c) = open[pair].take() {
+                        collisions.push(Collision { t_end: t, ..c });
+                    }
+                    continue;
+                }
+                let (d, _) = self.pair_distance(pair, ws, false);
+                if d < measured.value {
+                    measured = Measure { value: d, t, pair };
+                }
+                if d <= self.margin {
+                    start_in_collision |= k == 0;
+                    let c = open[pair].get_or_insert_with(|| Collision {
+                        t_start: t,
+                        t_end: trajectory.end(),
+                        pair: self.pair_names(pair),
+                        min_distance: d,
+                        at_time: t,
+                        configuration: q.clone(),
+                    });
+                    if d < c.min_distance {
+                        (c.min_distance, c.at_time, c.configuration) = (d, t, q.clone());
+                    }
+                } else if let Some(c) = open[pair].take() {
+                    collisions.push(Collision { t_end: t, ..c });
+                }
+            }
+        }
+        collisions.extend(open.into_iter().flatten());
+        collisions.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
+        CheckReport {
+            clear: collisions.is_empty(),
+            certified: false,
+            min_clearance: measured.value,
+            min_measured: measured.value,
+            at_time: measured.t,
+            pair: if self.pairs.is_empty() { [String::new(), String::new()] } else { self.pair_names(measured.pair) },
+            margin: self.margin,
+            distance_queries: ws.distance_queries - queries0,
+            bound_queries: ws.bound_queries - bounds0,
+            collisions,
+            start_in_collision,
+            pairs_checked: self.pairs.len(),
+        }
+    }
+}
+
+/// Peak |velocity| of every joint over the whole trajectory (exact).
+fn joint_speed_peaks(trajectory: &Trajectory) -> Vec<f64> {
+    (0..trajectory.dof()).map(|j| limits::peak(trajectory, j, 1).value).collect()
+}

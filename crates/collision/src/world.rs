@@ -1,0 +1,537 @@
+//! The collision world: a robot, its scene and the pairs to check, immutable once built;
+//! queries run on a [`WorldWorkspace`].
+//!
+//! Bodies are the robot's links that have collision geometry and the attached objects.
+//! A pair is checked unless it is allowed: links connected by one joint (adjacent),
+//! links with no moving joint between them (rigidly connected), an attached object and
+//! its link or its touch links, SRDF `<disable_collisions>` pairs, and the scene's
+//! `[[allow]]` pairs. [`CollisionWorld::allowed_pairs`] lists them with the reason.
+//!
+//! Distances are signed: parry's distance when apart, minus the penetration depth from
+//! parry's contact query when overlapping; hull rounding ([`CollisionGeometry::hull_excess`])
+//! is subtracted, so a distance never overstates the clearance of the geometry as
+//! modelled.
+
+use crate::error::SceneError;
+use crate::scene::Scene;
+use crate::srdf::DisabledPair;
+use loadplan_robot::bridge::to_parry_pose;
+use loadplan_robot::geometry::CollisionGeometry;
+use loadplan_robot::{FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::shape::SharedShape;
+use serde::Serialize;
+use std::collections::{BTreeMap, HashSet};
+
+/// One shape placed in a frame (a link's, or the world's for obstacles).
+#[derive(Clone)]
+pub(crate) struct Placed {
+    pub pose: Pose,
+    pub shape: SharedShape,
+    pub excess: f64,
+}
+
+/// A moving body: a link's collision geometry, or an attached object.
+#[derive(Clone)]
+pub(crate) struct Body {
+    pub name: String,
+    pub link: usize,
+    pub shapes: Vec<Placed>,
+    /// Corners of an axis-aligned box in the link frame that contains the body.
+    pub local_box: [Vector; 2],
+    /// Covering points in the link frame and their radius (see
+    /// [`CollisionGeometry::covering_points`]).
+    pub covering: (Vec<na::Point3<f64>>, f64),
+}
+
+/// A fixed obstacle, placed in the world.
+#[derive(Clone)]
+pub(crate) struct Obstacle {
+    pub name: String,
+    pub shapes: Vec<Placed>,
+    pub aabb: [Vector; 2],
+}
+
+/// The second member of a checked pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Other {
+    Obstacle(usize),
+    Body(usize),
+}
+
+/// A checked pair, with the bound on how fast its members approach each other: over any
+/// interval, no point of one moves relative to the other by more than
+/// `sum(coefficient * travel of active joint)`.
+#[derive(Clone, Debug)]
+pub(crate) struct Pair {
+    pub a: usize,
+    pub b: Other,
+    pub motion: Vec<(usize, f64)>,
+}
+
+/// A pair that is never checked, and why.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct AllowedPair {
+    /// First member (link or object name).
+    pub a: String,
+    /// Second member.
+    pub b: String,
+    /// Why: `adjacent`, `rigidly connected`, `attached`, `touch link`, `srdf: REASON`,
+    /// `scene`.
+    pub reason: String,
+}
+
+/// A robot in its scene.
+pub struct CollisionWorld<'r> {
+    pub(crate) robot: &'r Robot,
+    pub(crate) robot_pose: Isometry,
+    pub(crate) margin: f64,
+    pub(crate) bodies: Vec<Body>,
+    pub(crate) obstacles: Vec<Obstacle>,
+    pub(crate) pairs: Vec<Pair>,
+    allowed: Vec<AllowedPair>,
+}
+
+/// Scratch space for queries: forward kinematics and the world pose of every link.
+pub struct WorldWorkspace {
+    pub(crate) fk: FkWorkspace,
+    pub(crate) link_poses: Vec<Pose>,
+    /// Exact (narrow-phase) distance queries made, shape pair by shape pair.
+    pub distance_queries: usize,
+    /// Bounding-box lower bounds used instead of an exact query.
+    pub bound_queries: usize,
+}
+
+fn placed(g: &CollisionGeometry) -> Placed {
+    Placed {
+        pose: to_parry_pose(&g.shape_in_link()),
+        shape: g.shape.clone(),
+        excess: g.hull_excess,
+    }
+}
+
+fn box_of(points: &[na::Point3<f64>], radius: f64) -> [Vector; 2] {
+    let mut lo = Vector::splat(f64::INFINITY);
+    let mut hi = Vector::splat(f64::NEG_INFINITY);
+    for p in points {
+        let v = Vector::new(p.x, p.y, p.z);
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    [lo - Vector::splat(radius), hi + Vector::splat(radius)]
+}
+
+fn body(name: &str, link: usize, geometry: &[CollisionGeometry]) -> Body {
+    let mut points = Vec::new();
+    let mut radius: f64 = 0.0;
+    // Covering points from shapes with different radii: pad each shape's points by its
+    // own radius into a common set with the largest radius (conservative).
+    for g in geometry {
+        let (p, r) = g.covering_points();
+        radius = radius.max(r);
+        points.extend(p);
+    }
+    Body {
+        name: name.to_string(),
+        link,
+        shapes: geometry.iter().map(placed).collect(),
+        local_box: box_of(&points, radius),
+        covering: (points, radius),
+    }
+}
+
+/// The largest distance from the line through `origin` along `axis` to the covering
+/// points (plus their radius).
+fn max_distance_to_axis(points: &[na::Point3<f64>], radius: f64, origin: &na::Point3<f64>, axis: &na::Vector3<f64>) -> f64 {
+    points
+        .iter()
+        .map(|p| {
+            let d = p - origin;
+            (d - axis * d.dot(axis)).norm()
+        })
+        .fold(0.0, f64::max)
+        + radius
+}
+
+impl<'r> CollisionWorld<'r> {
+    /// Combines `robot` with `scene` and the SRDF's disabled pairs. Fails on an attached
+    /// object whose link is unknown and on allowed pairs that name nothing.
+    pub fn new(robot: &'r Robot, scene: &Scene, srdf: &[DisabledPair], srdf_path: Option<&std::path::Path>) -> Result<Self, SceneError> {
+        let invalid = |element: String, message: String| SceneError::Invalid {
+            path: scene.source.clone(),
+            element,
+            message,
+        };
+        let mut bodies = Vec::new();
+        for (i, link) in robot.links().iter().enumerate() {
+            if !link.collision.is_empty() {
+                bodies.push(body(&link.name, i, &link.collision));
+            }
+        }
+        let link_names: Vec<&str> = robot.links().iter().map(|l| l.name.as_str()).collect();
+        if let Some(clash) = scene
+            .obstacles
+            .iter()
+            .map(|o| &o.name)
+            .chain(scene.attached.iter().map(|a| &a.object.name))
+            .find(|n| link_names.contains(&n.as_str()))
+        {
+            return Err(invalid(format!("object '{clash}'"), "has the name of a robot link; rename it".into()));
+        }
+        let mut attached_at = Vec::new();
+        for a in &scene.attached {
+            let link = robot.link_index(&a.link).ok_or_else(|| {
+                invalid(
+                    format!("attached object '{}'", a.object.name),
+                    format!("link '{}' is not a link of robot '{}' ({})", a.link, robot.name(), link_names.join(", ")),
+                )
+            })?;
+            for t in &a.touch_links {
+                if robot.link_index(t).is_none() {
+                    return Err(invalid(
+                        format!("attached object '{}'", a.object.name),
+                        format!("touch link '{t}' is not a link of robot '{}'", robot.name()),
+                    ));
+                }
+            }
+            attached_at.push(bodies.len());
+            bodies.push(body(&a.object.name, link, &a.object.geometry));
+        }
+        let obstacles: Vec<Obstacle> = scene
+            .obstacles
+            .iter()
+            .map(|o| {
+                let shapes: Vec<Placed> = o
+                    .geometry
+                    .iter()
+                    .map(placed)
+                    .collect();
+                let mut lo = Vector::splat(f64::INFINITY);
+                let mut hi = Vector::splat(f64::NEG_INFINITY);
+                for s in &shapes {
+                    let aabb = s.shape.compute_aabb(&s.pose);
+                    lo = lo.min(aabb.mins);
+                    hi = hi.max(aabb.maxs);
+                }
+                Obstacle {
+                    name: o.name.clone(),
+                    shapes,
+                    aabb: [lo, hi],
+                }
+            })
+            .collect();
+
+        // Allowed pairs, by name, with their reasons.
+        let mut allowed: BTreeMap<(String, String), String> = BTreeMap::new();
+        let key = |a: &str, b: &str| if a <= b { (a.to_string(), b.to_string()) } else { (b.to_string(), a.to_string()) };
+        let known: HashSet<&str> = link_names
+            .iter()
+            .copied()
+            .chain(obstacles.iter().map(|o| o.name.as_str()))
+            .chain(scene.attached.iter().map(|a| a.object.name.as_str()))
+            .collect();
+        for (a, b) in &scene.allowed {
+            for n in [a, b] {
+                if !known.contains(n.as_str()) {
+                    return Err(invalid(format!("[[allow]] {a} / {b}"), format!("'{n}' is neither a robot link nor an object of the scene")));
+                }
+            }
+            allowed.entry(key(a, b)).or_insert_with(|| "scene".into());
+        }
+        for p in srdf {
+            for n in [&p.link1, &p.link2] {
+                if robot.link_index(n).is_none() {
+                    return Err(SceneError::Invalid {
+                        path: srdf_path.map(|p| p.to_path_buf()).unwrap_or_default(),
+                        element: format!("line {}: <disable_collisions link1=\"{}\" link2=\"{}\">", p.line, p.link1, p.link2),
+                        message: format!("'{n}' is not a link of robot '{}': is this the SRDF of another robot?", robot.name()),
+                    });
+                }
+            }
+            allowed.entry(key(&p.link1, &p.link2)).or_insert_with(|| format!("srdf: {}", p.reason));
+        }
+        for (k, a) in scene.attached.iter().enumerate() {
+            let own = &robot.links()[bodies[attached_at[k]].link].name;
+            allowed.entry(key(&a.object.name, own)).or_insert_with(|| "attached".into());
+            for t in &a.touch_links {
+                allowed.entry(key(&a.object.name, t)).or_insert_with(|| "touch link".into());
+            }
+        }
+        for i in 0..bodies.len() {
+            for j in i + 1..bodies.len() {
+                let (la, lb) = (bodies[i].link, bodies[j].link);
+                let between = joints_between(robot, la, lb);
+                let movable = between.iter().filter(|&&jt| robot.joints()[jt].kind.is_movable()).count();
+                let adjacent = robot.links()[la].parent_joint.is_some_and(|p| robot.joints()[p].parent == lb)
+                    || robot.links()[lb].parent_joint.is_some_and(|p| robot.joints()[p].parent == la);
+                let reason = if movable == 0 {
+                    Some("rigidly connected")
+                } else if adjacent && between.len() == 1 {
+                    Some("adjacent")
+                } else {
+                    None
+                };
+                if let Some(r) = reason {
+                    allowed.entry(key(&bodies[i].name, &bodies[j].name)).or_insert_with(|| r.into());
+                }
+            }
+        }
+
+        let mut pairs = Vec::new();
+        for (i, bi) in bodies.iter().enumerate() {
+            let path = motion_terms(robot, bi);
+            for (k, o) in obstacles.iter().enumerate() {
+                if !allowed.contains_key(&key(&bi.name, &o.name)) {
+                    pairs.push(Pair {
+                        a: i,
+                        b: Other::Obstacle(k),
+                        motion: aggregate(robot, path.iter().copied()),
+                    });
+                }
+            }
+            for (j, bj) in bodies.iter().enumerate().skip(i + 1) {
+                if allowed.contains_key(&key(&bi.name, &bj.name)) {
+                    continue;
+                }
+                let other = motion_terms(robot, bj);
+                let shared: HashSet<usize> = path.iter().map(|t| t.0).filter(|jt| other.iter().any(|o| o.0 == *jt)).collect();
+                let relative = path.iter().chain(&other).copied().filter(|t| !shared.contains(&t.0));
+                pairs.push(Pair {
+                    a: i,
+                    b: Other::Body(j),
+                    motion: aggregate(robot, relative),
+                });
+            }
+        }
+        let allowed = allowed.into_iter().map(|((a, b), reason)| AllowedPair { a, b, reason }).collect();
+        Ok(Self {
+            robot,
+            robot_pose: scene.robot_pose,
+            margin: scene.margin,
+            bodies,
+            obstacles,
+            pairs,
+            allowed,
+        })
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        self.robot
+    }
+
+    /// The scene's safety margin, metres.
+    pub fn margin(&self) -> f64 {
+        self.margin
+    }
+
+    /// Pairs never checked, with the reason.
+    pub fn allowed_pairs(&self) -> &[AllowedPair] {
+        &self.allowed
+    }
+
+    /// Number of checked pairs.
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// The names of the members of checked pair `pair`.
+    pub fn pair_names(&self, pair: usize) -> [String; 2] {
+        let p = &self.pairs[pair];
+        [
+            self.bodies[p.a].name.clone(),
+            match p.b {
+                Other::Obstacle(k) => self.obstacles[k].name.clone(),
+                Other::Body(j) => self.bodies[j].name.clone(),
+            },
+        ]
+    }
+
+    /// A workspace for this world.
+    pub fn workspace(&self) -> WorldWorkspace {
+        WorldWorkspace {
+            fk: self.robot.workspace(),
+            link_poses: vec![Pose::IDENTITY; self.robot.links().len()],
+            distance_queries: 0,
+            bound_queries: 0,
+        }
+    }
+
+    /// Places the robot at `q` (one value per active joint): link poses in the world.
+    pub fn set_configuration(&self, q: &[f64], ws: &mut WorldWorkspace) {
+        self.robot.forward(q, &mut ws.fk);
+        for (i, pose) in ws.link_poses.iter_mut().enumerate() {
+            *pose = to_parry_pose(&(self.robot_pose * ws.fk.link_pose(i)));
+        }
+    }
+
+    fn body_box(&self, body: usize, ws: &WorldWorkspace) -> [Vector; 2] {
+        let b = &self.bodies[body];
+        let pose = ws.link_poses[b.link];
+        let [lo, hi] = b.local_box;
+        let mut out = [Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)];
+        for corner in 0..8 {
+            let c = Vector::new(
+                if corner & 1 == 0 { lo.x } else { hi.x },
+                if corner & 2 == 0 { lo.y } else { hi.y },
+                if corner & 4 == 0 { lo.z } else { hi.z },
+            );
+            let w = pose.transform_point(c);
+            out[0] = out[0].min(w);
+            out[1] = out[1].max(w);
+        }
+        out
+    }
+
+    /// A lower bound on the distance of pair `pair` at the configuration in `ws`, from
+    /// axis-aligned boxes (0 when the boxes overlap).
+    pub(crate) fn box_bound(&self, pair: usize, ws: &mut WorldWorkspace) -> f64 {
+        ws.bound_queries += 1;
+        let p = &self.pairs[pair];
+        let a = self.body_box(p.a, ws);
+        let b = match p.b {
+            Other::Obstacle(k) => self.obstacles[k].aabb,
+            Other::Body(j) => self.body_box(j, ws),
+        };
+        let gap = (a[0] - b[1]).max(b[0] - a[1]).max(Vector::ZERO);
+        gap.length()
+    }
+
+    /// The signed distance of pair `pair` at the configuration in `ws` (metres; negative
+    /// when overlapping, by the penetration depth) and, when `witness` is set, the
+    /// closest points of the nearest shapes (in the world).
+    pub(crate) fn pair_distance(&self, pair: usize, ws: &mut WorldWorkspace, witness: bool) -> (f64, Option<[Vector; 2]>) {
+        let p = &self.pairs[pair];
+        let a = &self.bodies[p.a];
+        let a_pose = ws.link_poses[a.link];
+        let (b_shapes, b_pose): (&[Placed], Pose) = match p.b {
+            Other::Obstacle(k) => (&self.obstacles[k].shapes, Pose::IDENTITY),
+            Other::Body(j) => (&self.bodies[j].shapes, ws.link_poses[self.bodies[j].link]),
+        };
+        let mut best = f64::INFINITY;
+        let mut nearest = None;
+        for sa in &a.shapes {
+            let pa = a_pose * sa.pose;
+            for sb in b_shapes {
+                let pb = b_pose * sb.pose;
+                ws.distance_queries += 1;
+                let d = parry3d_f64::query::distance(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref())
+                    .map(|d| d.distance)
+                    .unwrap_or(0.0);
+                let depth = if d > 0.0 {
+                    d
+                } else {
+                    match parry3d_f64::query::contact(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref(), 0.0) {
+                        Ok(Some(c)) => c.dist.min(0.0),
+                        _ => 0.0,
+                    }
+                };
+                let signed = depth - sa.excess - sb.excess;
+                if signed < best {
+                    best = signed;
+                    nearest = Some((sa, pa, sb, pb));
+                }
+            }
+        }
+        let points = nearest.filter(|_| witness).and_then(|(sa, pa, sb, pb)| {
+            parry3d_f64::query::contact(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref(), best.max(0.0) + 1e-3)
+                .ok()
+                .flatten()
+                .map(|c| [c.point1, c.point2])
+        });
+        (best, points)
+    }
+}
+
+/// The joints on the tree path between two links (both ways from their common ancestor).
+fn joints_between(robot: &Robot, a: usize, b: usize) -> Vec<usize> {
+    let pa = robot.joints_to_link(a);
+    let pb = robot.joints_to_link(b);
+    let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
+    pa[common..].iter().chain(&pb[common..]).copied().collect()
+}
+
+/// For a body, each movable joint between the root and its link with the largest
+/// distance (metres) from that joint's axis to any point of the body, over every
+/// configuration of the joints further down (for a prismatic joint: 1, its travel moves
+/// every point by as much). Joint indices into [`Robot::joints`].
+fn motion_terms(robot: &Robot, body: &Body) -> Vec<(usize, f64)> {
+    let path = robot.joints_to_link(body.link);
+    let (points, radius) = &body.covering;
+    let joints = robot.joints();
+    let mut terms = Vec::new();
+    for (n, &j) in path.iter().enumerate() {
+        let joint = &joints[j];
+        if !joint.kind.is_movable() {
+            continue;
+        }
+        if joint.kind == JointKind::Prismatic {
+            terms.push((j, 1.0));
+            continue;
+        }
+        // Walk down from joint j's child frame, composing fixed joints exactly, until the
+        // next movable joint; from there on, bound distances by the triangle inequality.
+        let axis = joint.axis.into_inner();
+        let mut to_child = Isometry::identity(); // T_(child of j)_(current link)
+        let mut reach = 0.0; // bound on |p - o| beyond the first moving joint
+        let mut anchor: Option<na::Point3<f64>> = None; // first moving joint's origin, in j's child frame
+        for &k in &path[n + 1..] {
+            let next = &joints[k];
+            match anchor {
+                None => {
+                    if next.kind.is_movable() {
+                        anchor = Some(to_child * na::Point3::from(next.origin.translation.vector));
+                        reach += prismatic_reach(next);
+                    } else {
+                        to_child *= next.origin;
+                    }
+                }
+                Some(_) => {
+                    reach += next.origin.translation.vector.norm() + prismatic_reach(next);
+                }
+            }
+        }
+        let r = match anchor {
+            None => {
+                let in_child: Vec<na::Point3<f64>> = points.iter().map(|p| to_child * p).collect();
+                max_distance_to_axis(&in_child, *radius, &na::Point3::origin(), &axis)
+            }
+            Some(o) => {
+                let to_axis = {
+                    let d = o.coords;
+                    (d - axis * d.dot(&axis)).norm()
+                };
+                let farthest = points.iter().map(|p| p.coords.norm()).fold(0.0, f64::max) + radius;
+                to_axis + reach + farthest
+            }
+        };
+        terms.push((j, r));
+    }
+    terms
+}
+
+fn prismatic_reach(joint: &loadplan_robot::Joint) -> f64 {
+    if joint.kind == JointKind::Prismatic {
+        joint.limits.lower.abs().max(joint.limits.upper.abs())
+    } else {
+        0.0
+    }
+}
+
+/// Motion terms by joint, summed per active joint (a mimic joint counts with its
+/// multiplier toward the joint it follows; held joints do not move).
+fn aggregate(robot: &Robot, terms: impl Iterator<Item = (usize, f64)>) -> Vec<(usize, f64)> {
+    let mut by_active: BTreeMap<usize, f64> = BTreeMap::new();
+    for (j, c) in terms {
+        let mut joint = j;
+        let mut factor = 1.0;
+        while let Some(m) = &robot.joints()[joint].mimic {
+            factor *= m.multiplier.abs();
+            joint = m.joint;
+        }
+        if let Some(active) = robot.chain().active.iter().position(|&a| a == joint) {
+            *by_active.entry(active).or_insert(0.0) += factor * c;
+        }
+    }
+    by_active.into_iter().collect()
+}

@@ -1,0 +1,83 @@
+//! Property: wherever the certified check says clear, sampling so dense that no point
+//! moves more than 0.1 mm between samples finds no collision either.
+
+use loadplan_collision::{CheckOptions, CollisionWorld, Scene};
+use loadplan_robot::{LoadOptions, Robot};
+use loadplan_testkit::{self as tk, TempDir};
+use loadplan_trajectory::{EndConditions, KeyPoints, Method, fit};
+use proptest::prelude::*;
+
+/// loader6, and the IRB 2400 (convex hulls of its meshes) with its SRDF's disabled pairs.
+fn arms() -> Vec<(Robot, Vec<loadplan_collision::DisabledPair>)> {
+    let mut arms = vec![(Robot::load(&tk::loader6_urdf(), &LoadOptions::default()).unwrap(), Vec::new())];
+    if let Some(dir) = tk::shared_robots() {
+        let urdf = dir.join("abb_irb2400/abb_irb2400.urdf");
+        let srdf = loadplan_collision::read_disabled_pairs(&dir.join("abb_irb2400/abb_irb2400.srdf")).unwrap();
+        arms.push((Robot::load(&urdf, &LoadOptions::default()).unwrap(), srdf));
+    }
+    arms
+}
+
+#[derive(Debug, Clone)]
+struct Case {
+    /// Three joint vectors as fractions of each joint's range around its middle.
+    keys: Vec<Vec<f64>>,
+    /// Boxes: centre (cylindrical r, angle, z) and half sizes.
+    boxes: Vec<[f64; 6]>,
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (
+        prop::collection::vec(prop::collection::vec(-0.35f64..0.35, 6), 3),
+        prop::collection::vec((0.5f64..1.6, -3.1f64..3.1, 0.0f64..2.0, 0.02f64..0.2, 0.02f64..0.2, 0.02f64..0.3), 2..7),
+    )
+        .prop_map(|(keys, boxes)| Case {
+            keys,
+            boxes: boxes.into_iter().map(|(r, a, z, x, y, h)| [r, a, z, x, y, h]).collect(),
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn certified_clear_is_never_contradicted_by_dense_sampling(c in case()) {
+        let dir = TempDir::new("never-misses");
+        let mut text = String::new();
+        for (i, b) in c.boxes.iter().enumerate() {
+            text.push_str(&format!(
+                "[[obstacle]]\nname = \"box{i}\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = [{}, {}, {}]\nrpy = [0.0, 0.0, {}]\n",
+                2.0 * b[3], 2.0 * b[4], 2.0 * b[5], b[0] * b[1].cos(), b[0] * b[1].sin(), b[2], b[1]
+            ));
+        }
+        let scene = Scene::load(&dir.write("scene.toml", &text)).unwrap();
+        for (robot, srdf) in arms() {
+            let world = CollisionWorld::new(&robot, &scene, &srdf, None).unwrap();
+            let points: Vec<Vec<f64>> = c
+                .keys
+                .iter()
+                .map(|k| {
+                    robot
+                        .active_joints()
+                        .zip(k)
+                        .map(|(j, f)| {
+                            let (lo, hi) = (j.limits.lower.max(-3.0), j.limits.upper.min(3.0));
+                            0.5 * (lo + hi) + f * (hi - lo)
+                        })
+                        .collect()
+                })
+                .collect();
+            let key = KeyPoints::new(vec![0.0, 0.6, 1.2], &points).unwrap();
+            let names = robot.active_joint_names().iter().map(|s| s.to_string()).collect();
+            let q = fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap();
+            let mut ws = world.workspace();
+            let certified = world.check(&q, &CheckOptions::default(), &mut ws);
+            if certified.clear {
+                let step = 1e-4 / world.max_point_speed(&q);
+                let dense = world.check_sampled(&q, step, &mut ws);
+                prop_assert!(dense.clear, "{}: certified clear, dense sampling finds {:?}", robot.name(), dense.collisions.first());
+                prop_assert!(certified.min_clearance <= certified.min_measured + 1e-12);
+            }
+        }
+    }
+}
