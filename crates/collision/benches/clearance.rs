@@ -56,24 +56,58 @@ fn setup() -> Setup {
     }
 }
 
-fn obstacle(i: usize, rng: &mut loadplan_testkit::TestRng, meshes: &[std::path::PathBuf]) -> String {
-    let (r, a, z) = (rng.range(0.6, 1.6), rng.range(-3.1, 3.1), rng.range(0.0, 1.8));
-    let place = format!("xyz = [{}, {}, {z}]\nrpy = [0.0, 0.0, {a}]\n", r * a.cos(), r * a.sin());
-    let kind = if !meshes.is_empty() && i % 5 == 4 { 3 } else { i % 3 };
+fn obstacle(
+    i: usize,
+    rng: &mut loadplan_testkit::TestRng,
+    meshes: &[std::path::PathBuf],
+) -> String {
+    let (r, a, z) = (
+        rng.range(0.6, 1.6),
+        rng.range(-3.1, 3.1),
+        rng.range(0.0, 1.8),
+    );
+    let place = format!(
+        "xyz = [{}, {}, {z}]\nrpy = [0.0, 0.0, {a}]\n",
+        r * a.cos(),
+        r * a.sin()
+    );
+    let kind = if !meshes.is_empty() && i % 5 == 4 {
+        3
+    } else {
+        i % 3
+    };
     let shape = match kind {
-        0 => format!("type = \"box\"\nsize = [{}, {}, {}]\n", rng.range(0.05, 0.4), rng.range(0.05, 0.4), rng.range(0.05, 0.6)),
-        1 => format!("type = \"cylinder\"\nradius = {}\nlength = {}\n", rng.range(0.03, 0.15), rng.range(0.2, 1.0)),
+        0 => format!(
+            "type = \"box\"\nsize = [{}, {}, {}]\n",
+            rng.range(0.05, 0.4),
+            rng.range(0.05, 0.4),
+            rng.range(0.05, 0.6)
+        ),
+        1 => format!(
+            "type = \"cylinder\"\nradius = {}\nlength = {}\n",
+            rng.range(0.03, 0.15),
+            rng.range(0.2, 1.0)
+        ),
         2 => format!("type = \"sphere\"\nradius = {}\n", rng.range(0.05, 0.2)),
-        _ => format!("type = \"mesh\"\nfile = \"{}\"\n", meshes[i % meshes.len()].display()),
+        _ => format!(
+            "type = \"mesh\"\nfile = \"{}\"\n",
+            meshes[i % meshes.len()].display()
+        ),
     };
     format!("[[obstacle]]\nname = \"o{i}\"\n{shape}{place}")
 }
 
 fn bench(c: &mut Criterion) {
     let s = setup();
-    let names = s.robot.active_joint_names().iter().map(|n| n.to_string()).collect();
+    let names = s
+        .robot
+        .active_joint_names()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
     let key = KeyPoints::new(vec![0.0, 4.0 / 3.0, 8.0 / 3.0, 4.0], &s.keys).unwrap();
-    let trajectory: Trajectory = fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap();
+    let trajectory: Trajectory =
+        fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap();
     let column = format!(
         "[[attached]]\nname = \"column\"\nlink = \"{}\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = {:?}\ntouch_links = [\"link_6\"]\n",
         s.column_link, s.column_xyz
@@ -130,8 +164,12 @@ fn bench(c: &mut Criterion) {
     );
     let mut group = c.benchmark_group(format!("check_4s/{}", s.robot.name()));
     group.sample_size(10);
-    group.bench_function("certified", |b| b.iter(|| black_box(world.check(&trajectory, &CheckOptions::default(), &mut ws))));
-    group.bench_function("sampled_1mm", |b| b.iter(|| black_box(world.check_sampled(&trajectory, step, &mut ws))));
+    group.bench_function("certified", |b| {
+        b.iter(|| black_box(world.check(&trajectory, &CheckOptions::default(), &mut ws)))
+    });
+    group.bench_function("sampled_1mm", |b| {
+        b.iter(|| black_box(world.check_sampled(&trajectory, step, &mut ws)))
+    });
     group.finish();
 }
 

@@ -56,7 +56,10 @@ impl<'a> Lines<'a> {
             .collect::<Option<_>>()
             .ok_or_else(|| self.error(line, format!("expected {expected}, got '{text}'")))?;
         if values.len() != n {
-            return Err(self.error(line, format!("expected {expected} ({n} numbers), got '{text}'")));
+            return Err(self.error(
+                line,
+                format!("expected {expected} ({n} numbers), got '{text}'"),
+            ));
         }
         Ok((line, values))
     }
@@ -66,7 +69,10 @@ impl<'a> Lines<'a> {
         let (line, q) = self.numbers(4, &format!("the {what} orientation 'qx qy qz qw'"))?;
         let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
         if (norm - 1.0).abs() > 1e-3 {
-            return Err(self.error(line, format!("the quaternion has norm {norm}: give a unit quaternion 'qx qy qz qw'")));
+            return Err(self.error(
+                line,
+                format!("the quaternion has norm {norm}: give a unit quaternion 'qx qy qz qw'"),
+            ));
         }
         Ok(Isometry::from_parts(
             na::Translation3::new(p[0], p[1], p[2]),
@@ -97,19 +103,30 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         let Some(id) = text.strip_prefix('*').map(str::trim) else {
             return Err(lines.error(line, format!("expected '* ID' or '.', got '{text}'")));
         };
-        let new_format = lines.peek().is_some_and(|(_, l)| l.contains(char::is_whitespace));
-        let object_pose = if new_format { lines.pose("object")? } else { Isometry::identity() };
+        let new_format = lines
+            .peek()
+            .is_some_and(|(_, l)| l.contains(char::is_whitespace));
+        let object_pose = if new_format {
+            lines.pose("object")?
+        } else {
+            Isometry::identity()
+        };
         let (count_line, count) = lines.line("the number of shapes")?;
-        let count: usize = count
-            .parse()
-            .map_err(|_| lines.error(count_line, format!("expected the number of shapes, got '{count}'")))?;
+        let count: usize = count.parse().map_err(|_| {
+            lines.error(
+                count_line,
+                format!("expected the number of shapes, got '{count}'"),
+            )
+        })?;
         let mut geometry = Vec::with_capacity(count);
         for _ in 0..count {
             geometry.push(parse_shape(&mut lines, object_pose, id)?);
         }
         if new_format {
             let (line, n) = lines.line("the number of subframes")?;
-            let n: usize = n.parse().map_err(|_| lines.error(line, format!("expected the number of subframes, got '{n}'")))?;
+            let n: usize = n.parse().map_err(|_| {
+                lines.error(line, format!("expected the number of subframes, got '{n}'"))
+            })?;
             for _ in 0..n {
                 lines.line("a subframe name")?;
                 lines.pose("subframe")?;
@@ -133,7 +150,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
-fn parse_shape(lines: &mut Lines<'_>, object_pose: Isometry, id: &str) -> Result<CollisionGeometry, SceneError> {
+fn parse_shape(
+    lines: &mut Lines<'_>,
+    object_pose: Isometry,
+    id: &str,
+) -> Result<CollisionGeometry, SceneError> {
     let (type_line, kind) = lines.line("a shape type")?;
     let kind = kind.to_string();
     let invalid_at = |line: usize| {

@@ -175,7 +175,10 @@ pub(crate) fn pose_from(
         }
         (None, None) => na::UnitQuaternion::identity(),
     };
-    Ok(Isometry::from_parts(na::Translation3::new(xyz[0], xyz[1], xyz[2]), rotation))
+    Ok(Isometry::from_parts(
+        na::Translation3::new(xyz[0], xyz[1], xyz[2]),
+        rotation,
+    ))
 }
 
 /// A collision element from a shape type and its dimensions. `dir` anchors mesh files;
@@ -196,7 +199,9 @@ pub(crate) fn shape(
     };
     let spec = match kind {
         "box" => {
-            let size = dims.size.ok_or_else(|| what("a box needs size = [x, y, z]".into()))?;
+            let size = dims
+                .size
+                .ok_or_else(|| what("a box needs size = [x, y, z]".into()))?;
             if size.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
                 return Err(what(format!("box size must be positive, got {size:?}")));
             }
@@ -218,15 +223,23 @@ pub(crate) fn shape(
             radius: positive("radius", dims.radius)?,
         },
         "mesh" => {
-            let file = dims.file.ok_or_else(|| what("a mesh needs file = \"PATH\"".into()))?;
+            let file = dims
+                .file
+                .ok_or_else(|| what("a mesh needs file = \"PATH\"".into()))?;
             let scale = dims.scale.unwrap_or([1.0; 3]);
             if scale.iter().any(|s| !s.is_finite() || *s == 0.0) {
-                return Err(what(format!("mesh scale must be finite and non-zero, got {scale:?}")));
+                return Err(what(format!(
+                    "mesh scale must be finite and non-zero, got {scale:?}"
+                )));
             }
             let mode = match dims.mesh {
                 None | Some("convex_hull") => MeshMode::ConvexHull,
                 Some("trimesh") => MeshMode::TriMesh,
-                Some(other) => return Err(what(format!("mesh = \"{other}\": use \"convex_hull\" or \"trimesh\""))),
+                Some(other) => {
+                    return Err(what(format!(
+                        "mesh = \"{other}\": use \"convex_hull\" or \"trimesh\""
+                    )));
+                }
             };
             let path = dir.join(file);
             return geometry::load_mesh(None, origin, file, &path, scale, mode).map_err(what);
@@ -285,17 +298,21 @@ impl Scene {
         match extension {
             "scene" => crate::moveit::parse(&text, path),
             "json" => {
-                let file: SceneFile = serde_json::from_str(&text).map_err(|e| SceneError::Parse {
-                    at: Location::new(path, u32::try_from(e.line()).ok()),
-                    message: e.to_string(),
-                })?;
+                let file: SceneFile =
+                    serde_json::from_str(&text).map_err(|e| SceneError::Parse {
+                        at: Location::new(path, u32::try_from(e.line()).ok()),
+                        message: e.to_string(),
+                    })?;
                 Self::from_file(file, path)
             }
             _ => {
                 let file: SceneFile = toml::from_str(&text).map_err(|e| SceneError::Parse {
                     at: Location::new(
                         path,
-                        e.span().map(|s| u32::try_from(text[..s.start].matches('\n').count() + 1).unwrap_or(u32::MAX)),
+                        e.span().map(|s| {
+                            u32::try_from(text[..s.start].matches('\n').count() + 1)
+                                .unwrap_or(u32::MAX)
+                        }),
                     ),
                     message: e.message().to_string(),
                 })?;
@@ -311,7 +328,13 @@ impl Scene {
             message,
         };
         if !(file.margin.is_finite() && file.margin >= 0.0) {
-            return Err(invalid("margin", format!("must be a non-negative number of metres, got {}", file.margin)));
+            return Err(invalid(
+                "margin",
+                format!(
+                    "must be a non-negative number of metres, got {}",
+                    file.margin
+                ),
+            ));
         }
         let robot_pose = match &file.robot {
             Some(p) => pose_from(p.xyz, p.rpy, p.quaternion, &|m| invalid("[robot]", m))?,
@@ -335,7 +358,10 @@ impl Scene {
             .iter()
             .map(|a| {
                 let link = a.link.clone().ok_or_else(|| {
-                    invalid(&format!("attached object '{}'", a.name), "needs link = \"LINK\", the link that carries it".into())
+                    invalid(
+                        &format!("attached object '{}'", a.name),
+                        "needs link = \"LINK\", the link that carries it".into(),
+                    )
                 })?;
                 Ok(Attached {
                     object: object(a, "attached object", path)?,
@@ -346,7 +372,10 @@ impl Scene {
             .collect::<Result<Vec<_>, SceneError>>()?;
         let scene = Scene {
             source: path.to_path_buf(),
-            name: file.name.unwrap_or_else(|| path.file_stem().map_or_else(String::new, |s| s.to_string_lossy().into_owned())),
+            name: file.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
+            }),
             margin: file.margin,
             robot_pose,
             obstacles,
@@ -360,7 +389,12 @@ impl Scene {
     /// Refuses duplicate object names (obstacles and attached objects share one space).
     pub(crate) fn check_names(&self) -> Result<(), SceneError> {
         let mut seen = HashSet::new();
-        for name in self.obstacles.iter().map(|o| &o.name).chain(self.attached.iter().map(|a| &a.object.name)) {
+        for name in self
+            .obstacles
+            .iter()
+            .map(|o| &o.name)
+            .chain(self.attached.iter().map(|a| &a.object.name))
+        {
             if name.is_empty() {
                 return Err(SceneError::Invalid {
                     path: self.source.clone(),

@@ -28,13 +28,18 @@ pub fn read_disabled_pairs(path: &Path) -> Result<Vec<DisabledPair>, SceneError>
         message: format!("malformed XML: {e}"),
     })?;
     let mut pairs = Vec::new();
-    for node in doc.descendants().filter(|n| n.has_tag_name("disable_collisions")) {
+    for node in doc
+        .descendants()
+        .filter(|n| n.has_tag_name("disable_collisions"))
+    {
         let line = doc.text_pos_at(node.range().start).row;
         let attr = |name: &str| {
-            node.attribute(name).map(str::to_string).ok_or_else(|| SceneError::Parse {
-                at: Location::new(path, Some(line)),
-                message: format!("<disable_collisions> without its '{name}' attribute"),
-            })
+            node.attribute(name)
+                .map(str::to_string)
+                .ok_or_else(|| SceneError::Parse {
+                    at: Location::new(path, Some(line)),
+                    message: format!("<disable_collisions> without its '{name}' attribute"),
+                })
         };
         pairs.push(DisabledPair {
             link1: attr("link1")?,

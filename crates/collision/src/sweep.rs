@@ -194,7 +194,9 @@ impl CollisionWorld<'_> {
     pub fn clearance(&self, q: &[f64], band: f64, ws: &mut WorldWorkspace) -> ClearanceReport {
         self.set_configuration(q, ws);
         let queries_before = ws.distance_queries;
-        let mut order: Vec<(f64, usize)> = (0..self.pairs.len()).map(|p| (self.box_bound(p, ws), p)).collect();
+        let mut order: Vec<(f64, usize)> = (0..self.pairs.len())
+            .map(|p| (self.box_bound(p, ws), p))
+            .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut best = f64::INFINITY;
         let mut measured = Vec::new();
@@ -207,14 +209,27 @@ impl CollisionWorld<'_> {
             measured.push((d, pair));
         }
         measured.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let as_pair = |(d, p): (f64, usize), ws: &mut WorldWorkspace, with_witness: bool| PairDistance {
-            pair: self.pair_names(p),
-            distance: d,
-            witness: if with_witness { witness(self.pair_distance(p, ws, true).1) } else { None },
-        };
+        let as_pair =
+            |(d, p): (f64, usize), ws: &mut WorldWorkspace, with_witness: bool| PairDistance {
+                pair: self.pair_names(p),
+                distance: d,
+                witness: if with_witness {
+                    witness(self.pair_distance(p, ws, true).1)
+                } else {
+                    None
+                },
+            };
         let nearest = measured.first().map(|&m| as_pair(m, ws, true));
-        let colliding = measured.iter().filter(|m| m.0 <= self.margin).map(|&m| as_pair(m, ws, false)).collect();
-        let close_pairs = measured.iter().filter(|m| m.0 <= best + band).map(|&m| as_pair(m, ws, false)).collect();
+        let colliding = measured
+            .iter()
+            .filter(|m| m.0 <= self.margin)
+            .map(|&m| as_pair(m, ws, false))
+            .collect();
+        let close_pairs = measured
+            .iter()
+            .filter(|m| m.0 <= best + band)
+            .map(|&m| as_pair(m, ws, false))
+            .collect();
         ClearanceReport {
             clear: best > self.margin,
             min_clearance: best,
@@ -251,7 +266,15 @@ impl CollisionWorld<'_> {
     /// The longest step from `t` (at most to `end`) whose motion bound stays within
     /// `budget`: a safe first guess from the peak speeds, doubled while the exact bound
     /// allows, then bisected four times.
-    fn step_from(&self, pair: usize, trajectory: &Trajectory, rate: f64, t: f64, end: f64, budget: f64) -> f64 {
+    fn step_from(
+        &self,
+        pair: usize,
+        trajectory: &Trajectory,
+        rate: f64,
+        t: f64,
+        end: f64,
+        budget: f64,
+    ) -> f64 {
         let rest = end - t;
         if rate <= 0.0 {
             return rest;
@@ -301,8 +324,17 @@ impl CollisionWorld<'_> {
     ///
     /// # Panics
     /// When the trajectory's joint count is not the robot's.
-    pub fn check(&self, trajectory: &Trajectory, o: &CheckOptions, ws: &mut WorldWorkspace) -> CheckReport {
-        assert_eq!(trajectory.dof(), self.robot.dof(), "one trajectory joint per active joint");
+    pub fn check(
+        &self,
+        trajectory: &Trajectory,
+        o: &CheckOptions,
+        ws: &mut WorldWorkspace,
+    ) -> CheckReport {
+        assert_eq!(
+            trajectory.dof(),
+            self.robot.dof(),
+            "one trajectory joint per active joint"
+        );
         let (queries0, bounds0) = (ws.distance_queries, ws.bound_queries);
         let peaks = joint_speed_peaks(trajectory);
         let (start, end) = (trajectory.start(), trajectory.end());
@@ -316,7 +348,11 @@ impl CollisionWorld<'_> {
         };
         let mut start_in_collision = false;
         for pair in 0..self.pairs.len() {
-            let rate: f64 = self.pairs[pair].motion.iter().map(|&(j, c)| c * peaks[j]).sum();
+            let rate: f64 = self.pairs[pair]
+                .motion
+                .iter()
+                .map(|&(j, c)| c * peaks[j])
+                .sum();
             let mut t = start;
             let mut open: Option<Collision> = None;
             loop {
@@ -343,7 +379,9 @@ impl CollisionWorld<'_> {
                     if t >= end {
                         break;
                     }
-                    t += self.step_from(pair, trajectory, rate, t, end, o.interval_resolution).max(1e-9);
+                    t += self
+                        .step_from(pair, trajectory, rate, t, end, o.interval_resolution)
+                        .max(1e-9);
                     t = t.min(end);
                     continue;
                 }
@@ -354,9 +392,23 @@ impl CollisionWorld<'_> {
                 if t >= end {
                     break;
                 }
-                let h = self.step_from(pair, trajectory, rate, t, end, (1.0 - o.reserve) * allowance);
+                let h = self.step_from(
+                    pair,
+                    trajectory,
+                    rate,
+                    t,
+                    end,
+                    (1.0 - o.reserve) * allowance,
+                );
                 let m = self.motion_bound(pair, trajectory, t, t + h);
-                steps.push(Step { pair, t, h, d, m, exact });
+                steps.push(Step {
+                    pair,
+                    t,
+                    h,
+                    d,
+                    m,
+                    exact,
+                });
                 t = if h >= end - t { end } else { t + h };
                 if t >= end {
                     break;
@@ -371,7 +423,10 @@ impl CollisionWorld<'_> {
         let min_clearance = if clear {
             self.refine(trajectory, steps, &mut measured, o, ws)
         } else {
-            collisions.iter().map(|c| c.min_distance).fold(f64::INFINITY, f64::min)
+            collisions
+                .iter()
+                .map(|c| c.min_distance)
+                .fold(f64::INFINITY, f64::min)
         };
         CheckReport {
             clear,
@@ -379,7 +434,11 @@ impl CollisionWorld<'_> {
             min_clearance,
             min_measured: measured.value,
             at_time: measured.t,
-            pair: if self.pairs.is_empty() { [String::new(), String::new()] } else { self.pair_names(measured.pair) },
+            pair: if self.pairs.is_empty() {
+                [String::new(), String::new()]
+            } else {
+                self.pair_names(measured.pair)
+            },
             margin: self.margin,
             distance_queries: ws.distance_queries - queries0,
             bound_queries: ws.bound_queries - bounds0,
@@ -392,7 +451,14 @@ impl CollisionWorld<'_> {
     /// Splits the steps with the lowest certified bound (upgrading box bounds to exact
     /// distances first) until the lowest bound is within `bound_tolerance` of the
     /// smallest measured clearance; returns the certified lower bound.
-    fn refine(&self, trajectory: &Trajectory, steps: Vec<Step>, measured: &mut Measure, o: &CheckOptions, ws: &mut WorldWorkspace) -> f64 {
+    fn refine(
+        &self,
+        trajectory: &Trajectory,
+        steps: Vec<Step>,
+        measured: &mut Measure,
+        o: &CheckOptions,
+        ws: &mut WorldWorkspace,
+    ) -> f64 {
         let mut heap: BinaryHeap<Step> = steps.into_iter().collect();
         let mut q = vec![0.0; trajectory.dof()];
         let mut budget = 20_000usize;
@@ -416,7 +482,11 @@ impl CollisionWorld<'_> {
             };
             if !step.exact {
                 let d = probe(step.t, ws);
-                heap.push(Step { d, exact: true, ..step });
+                heap.push(Step {
+                    d,
+                    exact: true,
+                    ..step
+                });
                 continue;
             }
             let half = 0.5 * step.h;
@@ -441,7 +511,12 @@ impl CollisionWorld<'_> {
     /// The baseline: the configuration at `start, start + step, ...` (and the end), each
     /// pair checked exactly when its boxes are within the margin, as sampling checkers do.
     /// Consecutive colliding samples of a pair form one interval.
-    pub fn check_sampled(&self, trajectory: &Trajectory, step: f64, ws: &mut WorldWorkspace) -> CheckReport {
+    pub fn check_sampled(
+        &self,
+        trajectory: &Trajectory,
+        step: f64,
+        ws: &mut WorldWorkspace,
+    ) -> CheckReport {
         assert!(step > 0.0, "positive step");
         let (queries0, bounds0) = (ws.distance_queries, ws.bound_queries);
         let mut q = vec![0.0; trajectory.dof()];
@@ -494,7 +569,11 @@ impl CollisionWorld<'_> {
             min_clearance: measured.value,
             min_measured: measured.value,
             at_time: measured.t,
-            pair: if self.pairs.is_empty() { [String::new(), String::new()] } else { self.pair_names(measured.pair) },
+            pair: if self.pairs.is_empty() {
+                [String::new(), String::new()]
+            } else {
+                self.pair_names(measured.pair)
+            },
             margin: self.margin,
             distance_queries: ws.distance_queries - queries0,
             bound_queries: ws.bound_queries - bounds0,
@@ -507,5 +586,7 @@ impl CollisionWorld<'_> {
 
 /// Peak |velocity| of every joint over the whole trajectory (exact).
 fn joint_speed_peaks(trajectory: &Trajectory) -> Vec<f64> {
-    (0..trajectory.dof()).map(|j| limits::peak(trajectory, j, 1).value).collect()
+    (0..trajectory.dof())
+        .map(|j| limits::peak(trajectory, j, 1).value)
+        .collect()
 }

@@ -142,7 +142,12 @@ fn body(name: &str, link: usize, geometry: &[CollisionGeometry]) -> Body {
 
 /// The largest distance from the line through `origin` along `axis` to the covering
 /// points (plus their radius).
-fn max_distance_to_axis(points: &[na::Point3<f64>], radius: f64, origin: &na::Point3<f64>, axis: &na::Vector3<f64>) -> f64 {
+fn max_distance_to_axis(
+    points: &[na::Point3<f64>],
+    radius: f64,
+    origin: &na::Point3<f64>,
+    axis: &na::Vector3<f64>,
+) -> f64 {
     points
         .iter()
         .map(|p| {
@@ -156,7 +161,12 @@ fn max_distance_to_axis(points: &[na::Point3<f64>], radius: f64, origin: &na::Po
 impl<'r> CollisionWorld<'r> {
     /// Combines `robot` with `scene` and the SRDF's disabled pairs. Fails on an attached
     /// object whose link is unknown and on allowed pairs that name nothing.
-    pub fn new(robot: &'r Robot, scene: &Scene, srdf: &[DisabledPair], srdf_path: Option<&std::path::Path>) -> Result<Self, SceneError> {
+    pub fn new(
+        robot: &'r Robot,
+        scene: &Scene,
+        srdf: &[DisabledPair],
+        srdf_path: Option<&std::path::Path>,
+    ) -> Result<Self, SceneError> {
         let invalid = |element: String, message: String| SceneError::Invalid {
             path: scene.source.clone(),
             element,
@@ -176,14 +186,22 @@ impl<'r> CollisionWorld<'r> {
             .chain(scene.attached.iter().map(|a| &a.object.name))
             .find(|n| link_names.contains(&n.as_str()))
         {
-            return Err(invalid(format!("object '{clash}'"), "has the name of a robot link; rename it".into()));
+            return Err(invalid(
+                format!("object '{clash}'"),
+                "has the name of a robot link; rename it".into(),
+            ));
         }
         let mut attached_at = Vec::new();
         for a in &scene.attached {
             let link = robot.link_index(&a.link).ok_or_else(|| {
                 invalid(
                     format!("attached object '{}'", a.object.name),
-                    format!("link '{}' is not a link of robot '{}' ({})", a.link, robot.name(), link_names.join(", ")),
+                    format!(
+                        "link '{}' is not a link of robot '{}' ({})",
+                        a.link,
+                        robot.name(),
+                        link_names.join(", ")
+                    ),
                 )
             })?;
             for t in &a.touch_links {
@@ -201,11 +219,7 @@ impl<'r> CollisionWorld<'r> {
             .obstacles
             .iter()
             .map(|o| {
-                let shapes: Vec<Placed> = o
-                    .geometry
-                    .iter()
-                    .map(placed)
-                    .collect();
+                let shapes: Vec<Placed> = o.geometry.iter().map(placed).collect();
                 let mut lo = Vector::splat(f64::INFINITY);
                 let mut hi = Vector::splat(f64::NEG_INFINITY);
                 for s in &shapes {
@@ -223,7 +237,13 @@ impl<'r> CollisionWorld<'r> {
 
         // Allowed pairs, by name, with their reasons.
         let mut allowed: BTreeMap<(String, String), String> = BTreeMap::new();
-        let key = |a: &str, b: &str| if a <= b { (a.to_string(), b.to_string()) } else { (b.to_string(), a.to_string()) };
+        let key = |a: &str, b: &str| {
+            if a <= b {
+                (a.to_string(), b.to_string())
+            } else {
+                (b.to_string(), a.to_string())
+            }
+        };
         let known: HashSet<&str> = link_names
             .iter()
             .copied()
@@ -233,7 +253,10 @@ impl<'r> CollisionWorld<'r> {
         for (a, b) in &scene.allowed {
             for n in [a, b] {
                 if !known.contains(n.as_str()) {
-                    return Err(invalid(format!("[[allow]] {a} / {b}"), format!("'{n}' is neither a robot link nor an object of the scene")));
+                    return Err(invalid(
+                        format!("[[allow]] {a} / {b}"),
+                        format!("'{n}' is neither a robot link nor an object of the scene"),
+                    ));
                 }
             }
             allowed.entry(key(a, b)).or_insert_with(|| "scene".into());
@@ -243,27 +266,46 @@ impl<'r> CollisionWorld<'r> {
                 if robot.link_index(n).is_none() {
                     return Err(SceneError::Invalid {
                         path: srdf_path.map(|p| p.to_path_buf()).unwrap_or_default(),
-                        element: format!("line {}: <disable_collisions link1=\"{}\" link2=\"{}\">", p.line, p.link1, p.link2),
-                        message: format!("'{n}' is not a link of robot '{}': is this the SRDF of another robot?", robot.name()),
+                        element: format!(
+                            "line {}: <disable_collisions link1=\"{}\" link2=\"{}\">",
+                            p.line, p.link1, p.link2
+                        ),
+                        message: format!(
+                            "'{n}' is not a link of robot '{}': is this the SRDF of another robot?",
+                            robot.name()
+                        ),
                     });
                 }
             }
-            allowed.entry(key(&p.link1, &p.link2)).or_insert_with(|| format!("srdf: {}", p.reason));
+            allowed
+                .entry(key(&p.link1, &p.link2))
+                .or_insert_with(|| format!("srdf: {}", p.reason));
         }
         for (k, a) in scene.attached.iter().enumerate() {
             let own = &robot.links()[bodies[attached_at[k]].link].name;
-            allowed.entry(key(&a.object.name, own)).or_insert_with(|| "attached".into());
+            allowed
+                .entry(key(&a.object.name, own))
+                .or_insert_with(|| "attached".into());
             for t in &a.touch_links {
-                allowed.entry(key(&a.object.name, t)).or_insert_with(|| "touch link".into());
+                allowed
+                    .entry(key(&a.object.name, t))
+                    .or_insert_with(|| "touch link".into());
             }
         }
         for i in 0..bodies.len() {
             for j in i + 1..bodies.len() {
                 let (la, lb) = (bodies[i].link, bodies[j].link);
                 let between = joints_between(robot, la, lb);
-                let movable = between.iter().filter(|&&jt| robot.joints()[jt].kind.is_movable()).count();
-                let adjacent = robot.links()[la].parent_joint.is_some_and(|p| robot.joints()[p].parent == lb)
-                    || robot.links()[lb].parent_joint.is_some_and(|p| robot.joints()[p].parent == la);
+                let movable = between
+                    .iter()
+                    .filter(|&&jt| robot.joints()[jt].kind.is_movable())
+                    .count();
+                let adjacent = robot.links()[la]
+                    .parent_joint
+                    .is_some_and(|p| robot.joints()[p].parent == lb)
+                    || robot.links()[lb]
+                        .parent_joint
+                        .is_some_and(|p| robot.joints()[p].parent == la);
                 let reason = if movable == 0 {
                     Some("rigidly connected")
                 } else if adjacent && between.len() == 1 {
@@ -272,7 +314,9 @@ impl<'r> CollisionWorld<'r> {
                     None
                 };
                 if let Some(r) = reason {
-                    allowed.entry(key(&bodies[i].name, &bodies[j].name)).or_insert_with(|| r.into());
+                    allowed
+                        .entry(key(&bodies[i].name, &bodies[j].name))
+                        .or_insert_with(|| r.into());
                 }
             }
         }
@@ -294,8 +338,16 @@ impl<'r> CollisionWorld<'r> {
                     continue;
                 }
                 let other = motion_terms(robot, bj);
-                let shared: HashSet<usize> = path.iter().map(|t| t.0).filter(|jt| other.iter().any(|o| o.0 == *jt)).collect();
-                let relative = path.iter().chain(&other).copied().filter(|t| !shared.contains(&t.0));
+                let shared: HashSet<usize> = path
+                    .iter()
+                    .map(|t| t.0)
+                    .filter(|jt| other.iter().any(|o| o.0 == *jt))
+                    .collect();
+                let relative = path
+                    .iter()
+                    .chain(&other)
+                    .copied()
+                    .filter(|t| !shared.contains(&t.0));
                 pairs.push(Pair {
                     a: i,
                     b: Other::Body(j),
@@ -303,7 +355,10 @@ impl<'r> CollisionWorld<'r> {
                 });
             }
         }
-        let allowed = allowed.into_iter().map(|((a, b), reason)| AllowedPair { a, b, reason }).collect();
+        let allowed = allowed
+            .into_iter()
+            .map(|((a, b), reason)| AllowedPair { a, b, reason })
+            .collect();
         Ok(Self {
             robot,
             robot_pose: scene.robot_pose,
@@ -369,7 +424,10 @@ impl<'r> CollisionWorld<'r> {
         let b = &self.bodies[body];
         let pose = ws.link_poses[b.link];
         let [lo, hi] = b.local_box;
-        let mut out = [Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)];
+        let mut out = [
+            Vector::splat(f64::INFINITY),
+            Vector::splat(f64::NEG_INFINITY),
+        ];
         for corner in 0..8 {
             let c = Vector::new(
                 if corner & 1 == 0 { lo.x } else { hi.x },
@@ -400,7 +458,12 @@ impl<'r> CollisionWorld<'r> {
     /// The signed distance of pair `pair` at the configuration in `ws` (metres; negative
     /// when overlapping, by the penetration depth) and, when `witness` is set, the
     /// closest points of the nearest shapes (in the world).
-    pub(crate) fn pair_distance(&self, pair: usize, ws: &mut WorldWorkspace, witness: bool) -> (f64, Option<[Vector; 2]>) {
+    pub(crate) fn pair_distance(
+        &self,
+        pair: usize,
+        ws: &mut WorldWorkspace,
+        witness: bool,
+    ) -> (f64, Option<[Vector; 2]>) {
         let p = &self.pairs[pair];
         let a = &self.bodies[p.a];
         let a_pose = ws.link_poses[a.link];
@@ -415,13 +478,20 @@ impl<'r> CollisionWorld<'r> {
             for sb in b_shapes {
                 let pb = b_pose * sb.pose;
                 ws.distance_queries += 1;
-                let d = parry3d_f64::query::distance(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref())
-                    .map(|d| d.distance)
-                    .unwrap_or(0.0);
+                let d =
+                    parry3d_f64::query::distance(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref())
+                        .map(|d| d.distance)
+                        .unwrap_or(0.0);
                 let depth = if d > 0.0 {
                     d
                 } else {
-                    match parry3d_f64::query::contact(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref(), 0.0) {
+                    match parry3d_f64::query::contact(
+                        &pa,
+                        sa.shape.as_ref(),
+                        &pb,
+                        sb.shape.as_ref(),
+                        0.0,
+                    ) {
                         Ok(Some(c)) => c.dist.min(0.0),
                         _ => 0.0,
                     }
@@ -434,10 +504,16 @@ impl<'r> CollisionWorld<'r> {
             }
         }
         let points = nearest.filter(|_| witness).and_then(|(sa, pa, sb, pb)| {
-            parry3d_f64::query::contact(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref(), best.max(0.0) + 1e-3)
-                .ok()
-                .flatten()
-                .map(|c| [c.point1, c.point2])
+            parry3d_f64::query::contact(
+                &pa,
+                sa.shape.as_ref(),
+                &pb,
+                sb.shape.as_ref(),
+                best.max(0.0) + 1e-3,
+            )
+            .ok()
+            .flatten()
+            .map(|c| [c.point1, c.point2])
         });
         (best, points)
     }

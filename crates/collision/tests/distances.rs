@@ -41,10 +41,17 @@ fn box_to_box() {
     let straight = "[[obstacle]]\nname = \"b\"\ntype = \"box\"\nsize = [0.4, 0.4, 0.4]\nxyz = [1.0, 0.0, 0.0]\n";
     assert!((distance(&dir, &robot, straight, 0.0) - 0.7).abs() < 1e-9);
     // Turned 45 degrees about z, its edge at x = 1 - 0.2 sqrt(2) faces the cube.
-    let turned = format!("{straight}rpy = [0.0, 0.0, {}]\n", std::f64::consts::FRAC_PI_4);
+    let turned = format!(
+        "{straight}rpy = [0.0, 0.0, {}]\n",
+        std::f64::consts::FRAC_PI_4
+    );
     assert!((distance(&dir, &robot, &turned, 0.0) - (0.9 - 0.2 * 2f64.sqrt())).abs() < 1e-9);
     // The probe turned by 45 degrees shows its own edge at 0.1 sqrt(2) instead.
-    assert!((distance(&dir, &robot, straight, std::f64::consts::FRAC_PI_4) - (0.8 - 0.1 * 2f64.sqrt())).abs() < 1e-9);
+    assert!(
+        (distance(&dir, &robot, straight, std::f64::consts::FRAC_PI_4) - (0.8 - 0.1 * 2f64.sqrt()))
+            .abs()
+            < 1e-9
+    );
 }
 
 #[test]
@@ -71,19 +78,33 @@ fn sphere_to_mesh() {
             }
         }
     }
-    for f in [[1, 3, 4, 2], [5, 6, 8, 7], [1, 2, 6, 5], [3, 7, 8, 4], [1, 5, 7, 3], [2, 4, 8, 6]] {
-        obj.push_str(&format!("f {} {} {}\nf {} {} {}\n", f[0], f[1], f[2], f[0], f[2], f[3]));
+    for f in [
+        [1, 3, 4, 2],
+        [5, 6, 8, 7],
+        [1, 2, 6, 5],
+        [3, 7, 8, 4],
+        [1, 5, 7, 3],
+        [2, 4, 8, 6],
+    ] {
+        obj.push_str(&format!(
+            "f {} {} {}\nf {} {} {}\n",
+            f[0], f[1], f[2], f[0], f[2], f[3]
+        ));
     }
     dir.write("cube.obj", obj);
     let robot = probe_robot(&dir, r#"<geometry><mesh filename="cube.obj"/></geometry>"#);
-    let sphere = "[[obstacle]]\nname = \"s\"\ntype = \"sphere\"\nradius = 0.1\nxyz = [0.0, 0.0, 1.0]\n";
+    let sphere =
+        "[[obstacle]]\nname = \"s\"\ntype = \"sphere\"\nradius = 0.1\nxyz = [0.0, 0.0, 1.0]\n";
     // Mesh files hold single-precision vertices: the cube's half side is 0.1 as f32.
     let half = f64::from(0.1f32);
     let d = distance(&dir, &robot, sphere, 0.0);
     assert!((d - (0.9 - half)).abs() < 1e-9, "{d}");
     // Diagonally above a corner: |(0.5, 0.5, 0.5) - (0.1, 0.1, 0.1)| - 0.1.
-    let corner = "[[obstacle]]\nname = \"s\"\ntype = \"sphere\"\nradius = 0.1\nxyz = [0.5, 0.5, 0.5]\n";
-    assert!((distance(&dir, &robot, corner, 0.0) - ((0.5 - half) * 3f64.sqrt() - 0.1)).abs() < 1e-9);
+    let corner =
+        "[[obstacle]]\nname = \"s\"\ntype = \"sphere\"\nradius = 0.1\nxyz = [0.5, 0.5, 0.5]\n";
+    assert!(
+        (distance(&dir, &robot, corner, 0.0) - ((0.5 - half) * 3f64.sqrt() - 0.1)).abs() < 1e-9
+    );
 }
 
 #[test]
@@ -107,5 +128,8 @@ fn the_nearest_pair_has_witness_points_on_both_shapes() {
     let nearest = report.nearest.unwrap();
     assert_eq!(nearest.pair, ["probe".to_string(), "b".to_string()]);
     let [a, b] = nearest.witness.unwrap();
-    assert!((a[0] - 0.1).abs() < 1e-9 && (b[0] - 0.8).abs() < 1e-9, "{a:?} {b:?}");
+    assert!(
+        (a[0] - 0.1).abs() < 1e-9 && (b[0] - 0.8).abs() < 1e-9,
+        "{a:?} {b:?}"
+    );
 }

@@ -9,10 +9,15 @@ use proptest::prelude::*;
 
 /// loader6, and the IRB 2400 (convex hulls of its meshes) with its SRDF's disabled pairs.
 fn arms() -> Vec<(Robot, Vec<loadplan_collision::DisabledPair>)> {
-    let mut arms = vec![(Robot::load(&tk::loader6_urdf(), &LoadOptions::default()).unwrap(), Vec::new())];
+    let mut arms = vec![(
+        Robot::load(&tk::loader6_urdf(), &LoadOptions::default()).unwrap(),
+        Vec::new(),
+    )];
     if let Some(dir) = tk::shared_robots() {
         let urdf = dir.join("abb_irb2400/abb_irb2400.urdf");
-        let srdf = loadplan_collision::read_disabled_pairs(&dir.join("abb_irb2400/abb_irb2400.srdf")).unwrap();
+        let srdf =
+            loadplan_collision::read_disabled_pairs(&dir.join("abb_irb2400/abb_irb2400.srdf"))
+                .unwrap();
         arms.push((Robot::load(&urdf, &LoadOptions::default()).unwrap(), srdf));
     }
     arms
@@ -29,11 +34,24 @@ struct Case {
 fn case() -> impl Strategy<Value = Case> {
     (
         prop::collection::vec(prop::collection::vec(-0.35f64..0.35, 6), 3),
-        prop::collection::vec((0.5f64..1.6, -3.1f64..3.1, 0.0f64..2.0, 0.02f64..0.2, 0.02f64..0.2, 0.02f64..0.3), 2..7),
+        prop::collection::vec(
+            (
+                0.5f64..1.6,
+                -3.1f64..3.1,
+                0.0f64..2.0,
+                0.02f64..0.2,
+                0.02f64..0.2,
+                0.02f64..0.3,
+            ),
+            2..7,
+        ),
     )
         .prop_map(|(keys, boxes)| Case {
             keys,
-            boxes: boxes.into_iter().map(|(r, a, z, x, y, h)| [r, a, z, x, y, h]).collect(),
+            boxes: boxes
+                .into_iter()
+                .map(|(r, a, z, x, y, h)| [r, a, z, x, y, h])
+                .collect(),
         })
 }
 

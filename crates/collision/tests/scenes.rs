@@ -24,8 +24,16 @@ fn toml_and_json_scenes_read_the_same() {
     assert_eq!(a.name, b.name);
     assert_eq!(a.margin, 0.01);
     assert_eq!(a.robot_pose, b.robot_pose);
-    assert_eq!(a.obstacles[0].geometry[0].spec, ShapeSpec::Box { size: [0.6, 0.4, 1.2] });
-    assert_eq!(a.obstacles[0].geometry[0].origin, b.obstacles[0].geometry[0].origin);
+    assert_eq!(
+        a.obstacles[0].geometry[0].spec,
+        ShapeSpec::Box {
+            size: [0.6, 0.4, 1.2]
+        }
+    );
+    assert_eq!(
+        a.obstacles[0].geometry[0].origin,
+        b.obstacles[0].geometry[0].origin
+    );
 }
 
 const NEW_FORMAT: &str = "cell\n* table top\n1 2 0\n0 0 0 1\n2\nbox\n1 0.5 0.1\n0 0 0.5\n0 0 0 1\n0.5 0.5 0.5 1\ncylinder\n0.05 1\n0.4 0 0\n0 0 0 1\n1 0 0 1\n1\ntip\n0 0 1\n0 0 0 1\n* ball\n0 0 1\n0 0 0 1\n1\nsphere\n0.1\n0 0 0\n0 0 0 1\n0 0 1 1\n0\n.\n";
@@ -39,13 +47,24 @@ fn moveit_scene_new_format_places_shapes_relative_to_their_object() {
     let table = &scene.obstacles[0];
     assert_eq!(table.name, "table top");
     assert_eq!(table.geometry.len(), 2);
-    assert_eq!(table.geometry[0].spec, ShapeSpec::Box { size: [1.0, 0.5, 0.1] });
+    assert_eq!(
+        table.geometry[0].spec,
+        ShapeSpec::Box {
+            size: [1.0, 0.5, 0.1]
+        }
+    );
     // Object at (1, 2, 0), box 0.5 above it, cylinder 0.4 along x.
     let t = table.geometry[0].origin.translation.vector;
     assert!((t - loadplan_robot::nalgebra::Vector3::new(1.0, 2.0, 0.5)).norm() < 1e-12);
     let c = table.geometry[1].origin.translation.vector;
     assert!((c - loadplan_robot::nalgebra::Vector3::new(1.4, 2.0, 0.0)).norm() < 1e-12);
-    assert_eq!(table.geometry[1].spec, ShapeSpec::Cylinder { radius: 0.05, length: 1.0 });
+    assert_eq!(
+        table.geometry[1].spec,
+        ShapeSpec::Cylinder {
+            radius: 0.05,
+            length: 1.0
+        }
+    );
 }
 
 #[test]
@@ -53,9 +72,22 @@ fn moveit_scene_old_format_has_no_object_pose() {
     let dir = TempDir::new("scene-old");
     let text = "old\n* cone\n1\ncone\n0.2 0.5\n1 0 0\n0 0 0 1\n0 1 0 1\n* mesh\n1\nmesh\n4 4\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n0 1 2\n0 1 3\n0 2 3\n1 2 3\n2 0 0\n0 0 0 1\n0 0 0 1\n.\n";
     let scene = Scene::load(&dir.write("old.scene", text)).unwrap();
-    assert_eq!(scene.obstacles[0].geometry[0].spec, ShapeSpec::Cone { radius: 0.2, length: 0.5 });
+    assert_eq!(
+        scene.obstacles[0].geometry[0].spec,
+        ShapeSpec::Cone {
+            radius: 0.2,
+            length: 0.5
+        }
+    );
     assert!((scene.obstacles[0].geometry[0].origin.translation.vector.x - 1.0).abs() < 1e-12);
-    assert!(matches!(scene.obstacles[1].geometry[0].spec, ShapeSpec::Mesh { vertices: 4, triangles: 4, .. }));
+    assert!(matches!(
+        scene.obstacles[1].geometry[0].spec,
+        ShapeSpec::Mesh {
+            vertices: 4,
+            triangles: 4,
+            ..
+        }
+    ));
 }
 
 fn error(dir: &TempDir, name: &str, text: &str) -> String {
@@ -69,14 +101,46 @@ fn error(dir: &TempDir, name: &str, text: &str) -> String {
 fn bad_scenes_name_the_file_the_element_and_the_problem() {
     let dir = TempDir::new("scene-bad");
     let cases: [(&str, &str, &[&str]); 8] = [
-        ("shape.toml", "[[obstacle]]\nname = \"w\"\ntype = \"pyramid\"\n", &["obstacle 'w'", "unknown shape type 'pyramid'"]),
-        ("size.toml", "[[obstacle]]\nname = \"w\"\ntype = \"box\"\nsize = [1.0, -0.1, 1.0]\n", &["obstacle 'w'", "box size must be positive"]),
-        ("zero.toml", "[[obstacle]]\nname = \"p\"\ntype = \"cylinder\"\nradius = 0.0\nlength = 1.0\n", &["obstacle 'p'", "radius must be a positive number"]),
-        ("mesh.toml", "[[obstacle]]\nname = \"m\"\ntype = \"mesh\"\nfile = \"nowhere.stl\"\n", &["obstacle 'm'", "nowhere.stl", "file not found"]),
-        ("dup.toml", "[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\n[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\n", &["object 'a'", "used twice"]),
-        ("key.toml", "[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\ncolour = \"red\"\n", &["key.toml:5", "unknown field `colour`"]),
-        ("quat.toml", "[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\nquaternion = [0.0, 0.0, 0.0, 2.0]\n", &["obstacle 'a'", "unit quaternion"]),
-        ("bad.scene", "cell\n* a\n1\nbox\n1 0.5\n0 0 0\n0 0 0 1\n1 1 1 1\n.\n", &["bad.scene:5", "box dimensions"]),
+        (
+            "shape.toml",
+            "[[obstacle]]\nname = \"w\"\ntype = \"pyramid\"\n",
+            &["obstacle 'w'", "unknown shape type 'pyramid'"],
+        ),
+        (
+            "size.toml",
+            "[[obstacle]]\nname = \"w\"\ntype = \"box\"\nsize = [1.0, -0.1, 1.0]\n",
+            &["obstacle 'w'", "box size must be positive"],
+        ),
+        (
+            "zero.toml",
+            "[[obstacle]]\nname = \"p\"\ntype = \"cylinder\"\nradius = 0.0\nlength = 1.0\n",
+            &["obstacle 'p'", "radius must be a positive number"],
+        ),
+        (
+            "mesh.toml",
+            "[[obstacle]]\nname = \"m\"\ntype = \"mesh\"\nfile = \"nowhere.stl\"\n",
+            &["obstacle 'm'", "nowhere.stl", "file not found"],
+        ),
+        (
+            "dup.toml",
+            "[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\n[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\n",
+            &["object 'a'", "used twice"],
+        ),
+        (
+            "key.toml",
+            "[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\ncolour = \"red\"\n",
+            &["key.toml:5", "unknown field `colour`"],
+        ),
+        (
+            "quat.toml",
+            "[[obstacle]]\nname = \"a\"\ntype = \"sphere\"\nradius = 1.0\nquaternion = [0.0, 0.0, 0.0, 2.0]\n",
+            &["obstacle 'a'", "unit quaternion"],
+        ),
+        (
+            "bad.scene",
+            "cell\n* a\n1\nbox\n1 0.5\n0 0 0\n0 0 0 1\n1 1 1 1\n.\n",
+            &["bad.scene:5", "box dimensions"],
+        ),
     ];
     for (name, text, fragments) in cases {
         let e = error(&dir, name, text);
@@ -85,7 +149,10 @@ fn bad_scenes_name_the_file_the_element_and_the_problem() {
         }
     }
     let e = error(&dir, "unknown.scene", "cell\n* a\n1\ntorus\n.\n");
-    assert!(e.contains("unknown.scene:4") && e.contains("unknown shape type 'torus'"), "{e}");
+    assert!(
+        e.contains("unknown.scene:4") && e.contains("unknown shape type 'torus'"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -96,8 +163,14 @@ fn attaching_to_an_unknown_link_is_refused() {
         "[[attached]]\nname = \"column\"\nlink = \"hand\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\n",
     ))
     .unwrap();
-    let e = CollisionWorld::new(&loader6(), &scene, &[], None).err().unwrap().to_string();
-    assert!(e.contains("s.toml") && e.contains("attached object 'column'") && e.contains("link 'hand'"), "{e}");
+    let e = CollisionWorld::new(&loader6(), &scene, &[], None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("s.toml") && e.contains("attached object 'column'") && e.contains("link 'hand'"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -119,17 +192,30 @@ fn allowed_pairs_say_why() {
             .map(|p| p.reason.clone())
     };
     assert_eq!(reason("link_1", "link_2").as_deref(), Some("adjacent"));
-    assert_eq!(reason("gripper", "link_6").as_deref(), Some("rigidly connected"));
+    assert_eq!(
+        reason("gripper", "link_6").as_deref(),
+        Some("rigidly connected")
+    );
     assert_eq!(reason("column", "gripper").as_deref(), Some("attached"));
     assert_eq!(reason("column", "link_6").as_deref(), Some("touch link"));
     assert_eq!(reason("link_1", "rack").as_deref(), Some("scene"));
-    assert_eq!(reason("link_2", "link_4"), None, "two joints apart: checked");
+    assert_eq!(
+        reason("link_2", "link_4"),
+        None,
+        "two joints apart: checked"
+    );
 }
 
 #[test]
 fn srdf_pairs_are_allowed_with_their_reason() {
-    let Some(dir) = tk::shared_robots() else { return };
-    let robot = Robot::load(&dir.join("abb_irb2400/abb_irb2400.urdf"), &LoadOptions::default()).unwrap();
+    let Some(dir) = tk::shared_robots() else {
+        return;
+    };
+    let robot = Robot::load(
+        &dir.join("abb_irb2400/abb_irb2400.urdf"),
+        &LoadOptions::default(),
+    )
+    .unwrap();
     let srdf = read_disabled_pairs(&dir.join("abb_irb2400/abb_irb2400.srdf")).unwrap();
     assert!(!srdf.is_empty());
     let empty = TempDir::new("srdf");
@@ -138,6 +224,8 @@ fn srdf_pairs_are_allowed_with_their_reason() {
     let never = srdf.iter().find(|p| p.reason == "Never").unwrap();
     assert!(world.allowed_pairs().iter().any(|p| {
         ((p.a == never.link1 && p.b == never.link2) || (p.a == never.link2 && p.b == never.link1))
-            && (p.reason == "srdf: Never" || p.reason == "adjacent" || p.reason == "rigidly connected")
+            && (p.reason == "srdf: Never"
+                || p.reason == "adjacent"
+                || p.reason == "rigidly connected")
     }));
 }

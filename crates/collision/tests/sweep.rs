@@ -41,10 +41,14 @@ fn a_thin_plate_missed_by_10ms_sampling_is_found_by_the_certified_check() {
     );
     let scene = scene(&dir, &plate);
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
-    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![2.0]]).unwrap();
+    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![2.0]])
+        .unwrap();
     let mut ws = world.workspace();
     let sampled = world.check_sampled(&q, 0.01, &mut ws);
-    assert!(sampled.clear, "sampling at 10 ms misses the plate: {sampled:?}");
+    assert!(
+        sampled.clear,
+        "sampling at 10 ms misses the plate: {sampled:?}"
+    );
     let certified = world.check(&q, &CheckOptions::default(), &mut ws);
     assert!(!certified.clear);
     let c = &certified.collisions[0];
@@ -64,15 +68,27 @@ fn a_clear_motion_gets_a_certified_lower_bound_close_to_the_true_minimum() {
     let dir = TempDir::new("bound");
     let robot = rod(&dir);
     // A post at distance 1.2 m from the axis: the ball passes 0.2 - 0.05 - 0.005 away.
-    let scene = scene(&dir, "[[obstacle]]\nname = \"post\"\ntype = \"cylinder\"\nradius = 0.05\nlength = 1.0\nxyz = [0.0, 1.2, 0.0]\n");
+    let scene = scene(
+        &dir,
+        "[[obstacle]]\nname = \"post\"\ntype = \"cylinder\"\nradius = 0.05\nlength = 1.0\nxyz = [0.0, 1.2, 0.0]\n",
+    );
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
-    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![3.0]]).unwrap();
+    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![3.0]])
+        .unwrap();
     let mut ws = world.workspace();
     let report = world.check(&q, &CheckOptions::default(), &mut ws);
     assert!(report.clear);
     let truth = 0.2 - 0.05 - 0.005;
-    assert!(report.min_clearance <= truth + 1e-9, "a lower bound: {}", report.min_clearance);
-    assert!(report.min_clearance >= truth - 1.1e-3, "within the bound tolerance: {}", report.min_clearance);
+    assert!(
+        report.min_clearance <= truth + 1e-9,
+        "a lower bound: {}",
+        report.min_clearance
+    );
+    assert!(
+        report.min_clearance >= truth - 1.1e-3,
+        "within the bound tolerance: {}",
+        report.min_clearance
+    );
     assert!((report.min_measured - truth).abs() < 1e-3);
 }
 
@@ -89,10 +105,19 @@ fn a_folded_wrist_is_a_self_collision() {
     let folded = [0.0, 1.0, 1.0, 0.0, 2.2, 0.0];
     let report = world.clearance(&folded, 0.05, &mut ws);
     assert!(!report.clear);
-    assert!(report.colliding.iter().any(|c| c.pair == ["link_4".to_string(), "link_6".to_string()]));
+    assert!(
+        report
+            .colliding
+            .iter()
+            .any(|c| c.pair == ["link_4".to_string(), "link_6".to_string()])
+    );
     // Bending the wrist from straight to folded: the certified check finds where it starts.
     let q = Trajectory::from_samples(
-        robot.active_joint_names().iter().map(|s| s.to_string()).collect(),
+        robot
+            .active_joint_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
         &[0.0, 2.0],
         &[vec![0.0, 1.0, 1.0, 0.0, 0.0, 0.0], folded.to_vec()],
     )
@@ -132,7 +157,12 @@ fn the_carried_column_collides_where_the_bare_arm_does_not() {
         let report = world.clearance(&q, 0.05, &mut ws);
         assert_eq!(report.clear, expect_clear, "{report:?}");
         if !expect_clear {
-            assert!(report.colliding.iter().any(|c| c.pair == ["column".to_string(), "table".to_string()]));
+            assert!(
+                report
+                    .colliding
+                    .iter()
+                    .any(|c| c.pair == ["column".to_string(), "table".to_string()])
+            );
         }
     }
 }
@@ -141,14 +171,21 @@ fn the_carried_column_collides_where_the_bare_arm_does_not() {
 fn a_start_already_in_collision_is_reported_as_such() {
     let dir = TempDir::new("start");
     let robot = rod(&dir);
-    let scene = scene(&dir, "[[obstacle]]\nname = \"block\"\ntype = \"box\"\nsize = [0.1, 0.1, 0.1]\nxyz = [1.0, 0.0, 0.0]\n");
+    let scene = scene(
+        &dir,
+        "[[obstacle]]\nname = \"block\"\ntype = \"box\"\nsize = [0.1, 0.1, 0.1]\nxyz = [1.0, 0.0, 0.0]\n",
+    );
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
-    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![1.0]]).unwrap();
+    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![1.0]])
+        .unwrap();
     let mut ws = world.workspace();
     let report = world.check(&q, &CheckOptions::default(), &mut ws);
     assert!(report.start_in_collision && !report.clear);
     assert_eq!(report.collisions[0].t_start, 0.0);
-    assert!(report.collisions[0].t_end < 0.1, "the ball leaves the block after about 0.055 rad");
+    assert!(
+        report.collisions[0].t_end < 0.1,
+        "the ball leaves the block after about 0.055 rad"
+    );
 }
 
 #[test]
@@ -156,9 +193,13 @@ fn margin_counts_as_collision() {
     let dir = TempDir::new("margin");
     let robot = rod(&dir);
     // The ball passes 0.145 m from the post; a margin of 0.15 m is violated.
-    let scene = scene(&dir, "margin = 0.15\n[[obstacle]]\nname = \"post\"\ntype = \"cylinder\"\nradius = 0.05\nlength = 1.0\nxyz = [0.0, 1.2, 0.0]\n");
+    let scene = scene(
+        &dir,
+        "margin = 0.15\n[[obstacle]]\nname = \"post\"\ntype = \"cylinder\"\nradius = 0.05\nlength = 1.0\nxyz = [0.0, 1.2, 0.0]\n",
+    );
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
-    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![3.0]]).unwrap();
+    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![3.0]])
+        .unwrap();
     let mut ws = world.workspace();
     let report = world.check(&q, &CheckOptions::default(), &mut ws);
     assert!(!report.clear);

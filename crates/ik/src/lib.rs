@@ -30,9 +30,6 @@
 //! assert!(found.len() >= 1);
 //! ```
 
-// Numerical code indexes joint arrays in lockstep; index loops say that plainly.
-#![allow(clippy::needless_range_loop)]
-
 mod branch;
 pub mod kbaseline;
 pub mod numeric;

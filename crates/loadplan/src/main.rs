@@ -29,6 +29,8 @@ enum Command {
     Inspect(commands::inspect::Args),
     Fk(commands::fk::Args),
     Ik(commands::ik::Args),
+    Check(commands::check::CheckArgs),
+    Clearance(commands::check::ClearanceArgs),
     Fit(commands::fit::Args),
     Compare(commands::compare::Args),
 }
@@ -39,6 +41,8 @@ fn main() -> ExitCode {
         Command::Inspect(a) => commands::inspect::run(&a),
         Command::Fk(a) => commands::fk::run(&a),
         Command::Ik(a) => commands::ik::run(&a),
+        Command::Check(a) => commands::check::run_check(&a),
+        Command::Clearance(a) => commands::check::run_clearance(&a),
         Command::Fit(a) => commands::fit::run(&a),
         Command::Compare(a) => commands::compare::run(&a),
     };

@@ -186,13 +186,20 @@ impl CollisionGeometry {
                 for z in [-length / 2.0, length / 2.0] {
                     for k in 0..SIDES {
                         let a = std::f64::consts::TAU * k as f64 / SIDES as f64;
-                        points.push(na::Point3::new(circumradius * a.cos(), circumradius * a.sin(), z));
+                        points.push(na::Point3::new(
+                            circumradius * a.cos(),
+                            circumradius * a.sin(),
+                            z,
+                        ));
                     }
                 }
                 (points, 0.0)
             }
             ShapeSpec::Capsule { radius, length } => (
-                vec![na::Point3::new(0.0, 0.0, -length / 2.0), na::Point3::new(0.0, 0.0, length / 2.0)],
+                vec![
+                    na::Point3::new(0.0, 0.0, -length / 2.0),
+                    na::Point3::new(0.0, 0.0, length / 2.0),
+                ],
                 *radius,
             ),
             ShapeSpec::Sphere { radius } => (vec![na::Point3::origin()], *radius),
@@ -204,14 +211,20 @@ impl CollisionGeometry {
                 } else {
                     unreachable!("meshes are hulls or triangle meshes")
                 };
-                let points = vertices.iter().map(|v| na::Point3::new(v.x, v.y, v.z)).collect();
+                let points = vertices
+                    .iter()
+                    .map(|v| na::Point3::new(v.x, v.y, v.z))
+                    .collect();
                 // Mesh vertices are in the parry shape frame, which is the element frame.
                 (points, self.hull_excess)
             }
         };
         // Cylinder and cone points are written in the element frame (z axis) above;
         // everything is placed by the element's origin.
-        (local.0.into_iter().map(|p| self.origin * p).collect(), local.1)
+        (
+            local.0.into_iter().map(|p| self.origin * p).collect(),
+            local.1,
+        )
     }
 }
 

@@ -192,12 +192,26 @@ fn package_uris_resolve_against_search_paths() {
 #[test]
 fn covering_points_contain_every_primitive() {
     use loadplan_robot::{CollisionGeometry, ShapeSpec, nalgebra as na};
-    let origin = na::Isometry3::from_parts(na::Translation3::new(0.3, -0.2, 0.5), na::UnitQuaternion::from_euler_angles(0.4, -0.7, 1.1));
+    let origin = na::Isometry3::from_parts(
+        na::Translation3::new(0.3, -0.2, 0.5),
+        na::UnitQuaternion::from_euler_angles(0.4, -0.7, 1.1),
+    );
     let specs = [
-        ShapeSpec::Box { size: [0.3, 0.1, 0.5] },
-        ShapeSpec::Cylinder { radius: 0.1, length: 0.6 },
-        ShapeSpec::Cone { radius: 0.2, length: 0.4 },
-        ShapeSpec::Capsule { radius: 0.05, length: 0.3 },
+        ShapeSpec::Box {
+            size: [0.3, 0.1, 0.5],
+        },
+        ShapeSpec::Cylinder {
+            radius: 0.1,
+            length: 0.6,
+        },
+        ShapeSpec::Cone {
+            radius: 0.2,
+            length: 0.4,
+        },
+        ShapeSpec::Capsule {
+            radius: 0.05,
+            length: 0.3,
+        },
         ShapeSpec::Sphere { radius: 0.25 },
     ];
     let mut rng = loadplan_testkit::TestRng::new(4);
@@ -207,13 +221,25 @@ fn covering_points_contain_every_primitive() {
         let pose = bridge::to_parry_pose(&g.shape_in_link());
         let support = g.shape.as_support_map().unwrap();
         for _ in 0..500 {
-            let d = na::Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)).normalize();
+            let d = na::Vector3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            )
+            .normalize();
             // Support value of the shape in direction d (link frame) against the points'.
             let local = pose.rotation.inverse() * bridge::to_parry_vector(&d);
             let extreme = pose.transform_point(support.local_support_point(local));
             let shape_value = bridge::from_parry_vector(extreme).dot(&d);
-            let cover_value = points.iter().map(|p| p.coords.dot(&d)).fold(f64::NEG_INFINITY, f64::max) + radius;
-            assert!(shape_value <= cover_value + 1e-12, "{spec:?}: {shape_value} > {cover_value}");
+            let cover_value = points
+                .iter()
+                .map(|p| p.coords.dot(&d))
+                .fold(f64::NEG_INFINITY, f64::max)
+                + radius;
+            assert!(
+                shape_value <= cover_value + 1e-12,
+                "{spec:?}: {shape_value} > {cover_value}"
+            );
         }
     }
 }

@@ -21,10 +21,6 @@
 //! # Ok::<(), loadplan_trajectory::TrajectoryError>(())
 //! ```
 
-// Numerical code indexes several arrays in lockstep (basis rows, control points,
-// matrix bands); index loops say that more plainly than zipped iterators.
-#![allow(clippy::needless_range_loop)]
-
 mod banded;
 pub mod bspline;
 mod error;

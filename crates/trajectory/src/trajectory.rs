@@ -284,6 +284,37 @@ impl Trajectory {
         (hi - start).max(start - lo)
     }
 
+    /// The same trajectory with its joints in the order of `names` (each a joint of this
+    /// trajectory; joints not named are dropped).
+    pub fn with_joint_order(&self, names: &[&str]) -> Result<Trajectory, TrajectoryError> {
+        let index: Vec<usize> = names
+            .iter()
+            .map(|n| {
+                self.joint_names.iter().position(|j| j == n).ok_or_else(|| {
+                    TrajectoryError::Invalid(format!(
+                        "it has no joint '{n}' (its joints: {})",
+                        self.joint_names.join(", ")
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let stride = self.degree + 1;
+        let mut coefficients = Vec::with_capacity(self.pieces() * names.len() * stride);
+        for piece in 0..self.pieces() {
+            for &j in &index {
+                let at = (piece * self.dof() + j) * stride;
+                coefficients.extend_from_slice(&self.coefficients[at..at + stride]);
+            }
+        }
+        Trajectory::new(
+            names.iter().map(|n| n.to_string()).collect(),
+            &self.label,
+            self.degree,
+            self.breaks.clone(),
+            coefficients,
+        )
+    }
+
     /// The same path `k` times slower: `q_new(t_0 + k (t - t_0)) = q(t)`, so velocities
     /// divide by `k`, accelerations by `k^2`, jerks by `k^3`.
     pub fn time_scaled(&self, k: f64) -> Trajectory {

@@ -158,6 +158,9 @@ fn describe_shape(spec: &ShapeSpec) -> String {
         ShapeSpec::Capsule { radius, length } => {
             format!("capsule r {radius} m, length {length} m (along z)")
         }
+        ShapeSpec::Cone { radius, length } => {
+            format!("cone r {radius} m, length {length} m (along z)")
+        }
         ShapeSpec::Sphere { radius } => format!("sphere r {radius} m"),
         ShapeSpec::Mesh {
             path,

@@ -1,5 +1,6 @@
 //! One module per subcommand: its arguments and its `run`.
 
+pub mod check;
 pub mod compare;
 pub mod fit;
 pub mod fk;

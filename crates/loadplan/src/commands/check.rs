@@ -1,0 +1,295 @@
+//! `loadplan check` and `loadplan clearance`: a robot in a scene, over a trajectory or at
+//! one configuration.
+
+use super::print_json;
+use crate::args::{RobotOptions, check_joint_vector};
+use crate::error::{CliError, CliResult};
+use crate::io;
+use loadplan_collision::{
+    AllowedPair, CheckOptions, CheckReport, CollisionWorld, Scene, read_disabled_pairs,
+};
+use loadplan_robot::Robot;
+use loadplan_trajectory::Trajectory;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The robot and scene arguments shared by `check` and `clearance`.
+#[derive(clap::Args, Debug)]
+pub struct WorldArgs {
+    /// The robot's URDF file
+    #[arg(long = "robot", value_name = "URDF")]
+    pub urdf: PathBuf,
+    /// The scene: TOML or JSON (see the README), or a MoveIt .scene file
+    #[arg(long, value_name = "SCENE")]
+    pub scene: PathBuf,
+    /// SRDF whose <disable_collisions> pairs are allowed
+    #[arg(long, value_name = "FILE")]
+    pub srdf: Option<PathBuf>,
+    /// Safety margin, metres [default: the scene's, 0 for .scene files]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub margin: Option<f64>,
+    #[command(flatten)]
+    pub robot: RobotOptions,
+}
+
+impl WorldArgs {
+    /// Loads the robot, the scene (with `--margin` applied, said on stderr when it
+    /// replaces the scene's) and the SRDF pairs.
+    pub fn load(&self) -> Result<(Robot, Scene, Vec<loadplan_collision::DisabledPair>), CliError> {
+        let robot = self.robot.load(&self.urdf)?;
+        let mut scene = Scene::load(&self.scene).map_err(|e| CliError(e.to_string()))?;
+        if let Some(m) = self.margin {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(CliError(format!(
+                    "--margin {m}: give a non-negative number of metres"
+                )));
+            }
+            if scene.margin != 0.0 && scene.margin != m {
+                eprintln!(
+                    "note: --margin {m} replaces the scene's margin {}",
+                    scene.margin
+                );
+            }
+            scene.margin = m;
+        }
+        let srdf = match &self.srdf {
+            Some(p) => read_disabled_pairs(p).map_err(|e| CliError(e.to_string()))?,
+            None => Vec::new(),
+        };
+        Ok((robot, scene, srdf))
+    }
+}
+
+/// Check a trajectory for collisions at every instant (certified), or at samples.
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// The trajectory: JSON from `fit --trajectory` or `plan` (exact), or CSV with a `t`
+    /// column and one column per joint named NAME or NAME.pos (straight segments between
+    /// rows; other columns ignored)
+    #[arg(long, value_name = "FILE")]
+    pub trajectory: PathBuf,
+    /// Instead of the certified check, sample every S seconds as sampling checkers do
+    #[arg(long, value_name = "S")]
+    pub sampled: Option<f64>,
+    /// Print JSON instead of text
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A trajectory file for `robot`: exact JSON, or CSV samples as straight segments.
+pub fn read_trajectory(path: &Path, robot: &Robot) -> Result<Trajectory, CliError> {
+    let names = robot.active_joint_names();
+    let is_json = path.extension().is_some_and(|e| e == "json");
+    let trajectory = if is_json {
+        let text = io::read_text(path)?;
+        Trajectory::from_json(&text).and_then(|t| t.with_joint_order(&names))
+    } else {
+        let table = io::read_number_table(path)?;
+        let header = table.header.as_ref().ok_or_else(|| {
+            CliError(format!(
+                "{}: the first row must be a header: t, then one column per joint",
+                path.display()
+            ))
+        })?;
+        let column = |name: &str| header.iter().position(|h| h == name);
+        let time =
+            column("t").ok_or_else(|| CliError(format!("{}: no 't' column", path.display())))?;
+        let joints: Vec<usize> = names
+            .iter()
+            .map(|n| {
+                column(n)
+                    .or_else(|| column(&format!("{n}.pos")))
+                    .ok_or_else(|| {
+                        CliError(format!(
+                            "{}: no column for joint '{n}' (named {n} or {n}.pos)",
+                            path.display()
+                        ))
+                    })
+            })
+            .collect::<Result<_, _>>()?;
+        let times: Vec<f64> = table.rows.iter().map(|(_, r)| r[time]).collect();
+        let positions: Vec<Vec<f64>> = table
+            .rows
+            .iter()
+            .map(|(_, r)| joints.iter().map(|&c| r[c]).collect())
+            .collect();
+        Trajectory::from_samples(
+            names.iter().map(|n| n.to_string()).collect(),
+            &times,
+            &positions,
+        )
+    };
+    trajectory.map_err(|e| CliError(format!("{}: {e}", path.display())))
+}
+
+#[derive(Serialize)]
+struct CheckJson<'a> {
+    #[serde(flatten)]
+    report: &'a CheckReport,
+    trajectory: String,
+    duration: f64,
+    allowed_pairs: &'a [AllowedPair],
+}
+
+fn pair_text(pair: &[String; 2]) -> String {
+    format!("{} / {}", pair[0], pair[1])
+}
+
+/// Runs `loadplan check`.
+pub fn run_check(args: &CheckArgs) -> CliResult {
+    let (robot, scene, srdf) = args.world.load()?;
+    let trajectory = read_trajectory(&args.trajectory, &robot)?;
+    let world = CollisionWorld::new(&robot, &scene, &srdf, args.world.srdf.as_deref())
+        .map_err(|e| CliError(e.to_string()))?;
+    let mut ws = world.workspace();
+    let report = match args.sampled {
+        Some(step) if !(step > 0.0 && step.is_finite()) => {
+            return Err(CliError(format!(
+                "--sampled {step}: give a positive step in seconds"
+            )));
+        }
+        Some(step) => world.check_sampled(&trajectory, step, &mut ws),
+        None => world.check(&trajectory, &CheckOptions::default(), &mut ws),
+    };
+    if args.json {
+        print_json(&CheckJson {
+            report: &report,
+            trajectory: args.trajectory.display().to_string(),
+            duration: trajectory.duration(),
+            allowed_pairs: world.allowed_pairs(),
+        });
+    } else {
+        let how = if report.certified {
+            "certified"
+        } else {
+            "sampled"
+        };
+        if report.clear {
+            println!(
+                "clear ({how}): {} over {:.3} s; the nearest pair was {} at t = {:.3} s ({:.4} m); margin {} m; {} pairs, {} distance queries",
+                if report.certified {
+                    format!(
+                        "every pair stays at least {:.4} m apart",
+                        report.min_clearance
+                    )
+                } else {
+                    format!("no sample closer than {:.4} m", report.min_clearance)
+                },
+                trajectory.duration(),
+                pair_text(&report.pair),
+                report.at_time,
+                report.min_measured,
+                report.margin,
+                report.pairs_checked,
+                report.distance_queries
+            );
+        } else {
+            println!(
+                "collision ({how}){}:",
+                if report.start_in_collision {
+                    ", already at the start"
+                } else {
+                    ""
+                }
+            );
+            for c in &report.collisions {
+                println!(
+                    "  {:.4} s .. {:.4} s  {}  (closest {:.4} m at t = {:.4} s; margin {} m)",
+                    c.t_start,
+                    c.t_end,
+                    pair_text(&c.pair),
+                    c.min_distance,
+                    c.at_time,
+                    report.margin
+                );
+            }
+        }
+        println!(
+            "{} pairs allowed (adjacent, rigid, SRDF, attached, scene; --json lists them)",
+            world.allowed_pairs().len()
+        );
+    }
+    Ok(if report.clear {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// Clearance of the robot in a scene at one configuration.
+#[derive(clap::Args, Debug)]
+pub struct ClearanceArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// One value per active joint: "q1,q2,..."
+    #[arg(long, value_name = "Q", allow_hyphen_values = true)]
+    pub joints: String,
+    /// Also measure every pair whose boxes are within this of the nearest, metres
+    #[arg(long, default_value_t = 0.1, value_name = "M")]
+    pub band: f64,
+    /// Print JSON instead of text
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct ClearanceJson<'a> {
+    #[serde(flatten)]
+    report: &'a loadplan_collision::ClearanceReport,
+    joints: &'a [f64],
+    allowed_pairs: &'a [AllowedPair],
+}
+
+/// Runs `loadplan clearance`.
+pub fn run_clearance(args: &ClearanceArgs) -> CliResult {
+    let (robot, scene, srdf) = args.world.load()?;
+    let q = io::parse_numbers(&args.joints, "--joints")?;
+    check_joint_vector(&robot, &q, "--joints")?;
+    if !(args.band.is_finite() && args.band >= 0.0) {
+        return Err(CliError(format!(
+            "--band {}: give a non-negative number of metres",
+            args.band
+        )));
+    }
+    let world = CollisionWorld::new(&robot, &scene, &srdf, args.world.srdf.as_deref())
+        .map_err(|e| CliError(e.to_string()))?;
+    let mut ws = world.workspace();
+    let report = world.clearance(&q, args.band, &mut ws);
+    if args.json {
+        print_json(&ClearanceJson {
+            report: &report,
+            joints: &q,
+            allowed_pairs: world.allowed_pairs(),
+        });
+    } else {
+        match &report.nearest {
+            Some(n) => println!(
+                "{}: nearest pair {} at {:.6} m (margin {} m)",
+                if report.clear { "clear" } else { "collision" },
+                pair_text(&n.pair),
+                n.distance,
+                report.margin
+            ),
+            None => println!("no pairs to check"),
+        }
+        for c in &report.colliding {
+            println!(
+                "  within the margin: {} at {:.6} m",
+                pair_text(&c.pair),
+                c.distance
+            );
+        }
+        println!(
+            "{} pairs checked ({} culled by their bounding boxes), {} distance queries",
+            report.pairs_checked, report.pairs_culled, report.distance_queries
+        );
+    }
+    Ok(if report.clear {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
