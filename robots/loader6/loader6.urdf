@@ -55,8 +55,8 @@
   </link>
   <link name="link_4">
     <collision name="forearm">
-      <origin xyz="0.22 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.085" length="0.44"/></geometry>
+      <origin xyz="0.19 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.085" length="0.38"/></geometry>
     </collision>
   </link>
   <link name="link_5">

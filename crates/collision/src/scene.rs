@@ -116,26 +116,56 @@ struct PoseFields {
     quaternion: Option<[f64; 4]>,
 }
 
-/// One `[[obstacle]]` or `[[attached]]` entry; `link` and `touch_links` belong to attached
-/// objects only.
-#[derive(Deserialize)]
+/// One `[[obstacle]]` or `[[attached]]` entry as written (see the module docs); `link`
+/// and `touch_links` belong to attached objects only. Task files use the same entries.
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct ObjectFields {
-    name: String,
+pub struct ObjectFields {
+    /// Unique name.
+    pub name: String,
+    /// Shape type: box, cylinder, sphere, capsule, cone, mesh.
     #[serde(rename = "type")]
-    kind: String,
-    size: Option<[f64; 3]>,
-    radius: Option<f64>,
-    length: Option<f64>,
-    file: Option<String>,
-    scale: Option<[f64; 3]>,
-    mesh: Option<String>,
+    pub kind: String,
+    /// Box: full extents, metres.
+    pub size: Option<[f64; 3]>,
+    /// Cylinder, capsule, cone, sphere: radius, metres.
+    pub radius: Option<f64>,
+    /// Cylinder, capsule, cone: length along z, metres.
+    pub length: Option<f64>,
+    /// Mesh: file, relative to the file that names it.
+    pub file: Option<String>,
+    /// Mesh: per-axis scale.
+    pub scale: Option<[f64; 3]>,
+    /// Mesh: "convex_hull" (default) or "trimesh".
+    pub mesh: Option<String>,
+    /// Position, metres.
     #[serde(default)]
-    xyz: [f64; 3],
-    rpy: Option<[f64; 3]>,
-    quaternion: Option<[f64; 4]>,
-    link: Option<String>,
-    touch_links: Option<Vec<String>>,
+    pub xyz: [f64; 3],
+    /// Orientation as fixed-axis roll, pitch, yaw, radians.
+    pub rpy: Option<[f64; 3]>,
+    /// Orientation as a unit quaternion [x, y, z, w].
+    pub quaternion: Option<[f64; 4]>,
+    /// Attached objects: the link that carries it.
+    pub link: Option<String>,
+    /// Attached objects: links it may touch.
+    pub touch_links: Option<Vec<String>>,
+}
+
+impl ObjectFields {
+    /// This entry as an attached object; `path` is the file it came from (messages, and
+    /// the folder of mesh files).
+    pub fn to_attached(&self, path: &Path) -> Result<Attached, SceneError> {
+        let link = self.link.clone().ok_or_else(|| SceneError::Invalid {
+            path: path.to_path_buf(),
+            element: format!("attached object '{}'", self.name),
+            message: "needs link = \"LINK\", the link that carries it".into(),
+        })?;
+        Ok(Attached {
+            object: object(self, "attached object", path)?,
+            link,
+            touch_links: self.touch_links.clone().unwrap_or_default(),
+        })
+    }
 }
 
 #[derive(Deserialize)]
@@ -146,13 +176,13 @@ struct AllowFields {
 }
 
 /// A pose from `xyz` and `rpy` (fixed-axis roll, pitch, yaw) or a unit quaternion
-/// `[x, y, z, w]`; `what` names the element in messages.
-pub(crate) fn pose_from(
+/// `[x, y, z, w]` (identity when neither); `what` builds the error for the element.
+pub fn pose_from<E>(
     xyz: [f64; 3],
     rpy: Option<[f64; 3]>,
     quaternion: Option<[f64; 4]>,
-    what: &dyn Fn(String) -> SceneError,
-) -> Result<Isometry, SceneError> {
+    what: &dyn Fn(String) -> E,
+) -> Result<Isometry, E> {
     if xyz.iter().any(|v| !v.is_finite()) {
         return Err(what("xyz must be finite numbers".into()));
     }
@@ -387,7 +417,7 @@ impl Scene {
     }
 
     /// Refuses duplicate object names (obstacles and attached objects share one space).
-    pub(crate) fn check_names(&self) -> Result<(), SceneError> {
+    pub fn check_names(&self) -> Result<(), SceneError> {
         let mut seen = HashSet::new();
         for name in self
             .obstacles

@@ -82,6 +82,7 @@ pub struct AllowedPair {
 }
 
 /// A robot in its scene.
+#[derive(Clone)]
 pub struct CollisionWorld<'r> {
     pub(crate) robot: &'r Robot,
     pub(crate) robot_pose: Isometry,
@@ -378,6 +379,14 @@ impl<'r> CollisionWorld<'r> {
     /// The scene's safety margin, metres.
     pub fn margin(&self) -> f64 {
         self.margin
+    }
+
+    /// The same world checked against another margin (metres).
+    pub fn with_margin(&self, margin: f64) -> CollisionWorld<'r> {
+        CollisionWorld {
+            margin,
+            ..self.clone()
+        }
     }
 
     /// Pairs never checked, with the reason.

@@ -26,6 +26,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    Plan(commands::plan::PlanArgs),
+    Regress(commands::plan::RegressArgs),
     Inspect(commands::inspect::Args),
     Fk(commands::fk::Args),
     Ik(commands::ik::Args),
@@ -38,6 +40,8 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Plan(a) => commands::plan::run_plan(&a),
+        Command::Regress(a) => commands::plan::run_regress(&a),
         Command::Inspect(a) => commands::inspect::run(&a),
         Command::Fk(a) => commands::fk::run(&a),
         Command::Ik(a) => commands::ik::run(&a),

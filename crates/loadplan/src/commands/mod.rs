@@ -6,6 +6,7 @@ pub mod fit;
 pub mod fk;
 pub mod ik;
 pub mod inspect;
+pub mod plan;
 
 use loadplan_robot::Isometry;
 use serde::Serialize;

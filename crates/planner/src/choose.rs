@@ -1,0 +1,204 @@
+//! From key poses to joint vectors: every IK solution of every key, filtered (within
+//! limits, clear of collision by more than the margin), then one per key chosen by
+//! dynamic programming over the solution graph.
+//!
+//! The cost of going from one solution to the next is the weighted joint travel
+//! `sum_i |dq_i| / v_i` (seconds at full speed, joint by joint) plus
+//! [`BRANCH_FLIP_COST`] per changed shoulder, elbow or wrist flag, so a branch flips only
+//! when no sequence without the flip exists.
+
+use crate::task::{Key, KeyTarget};
+use loadplan_collision::{CollisionWorld, WorldWorkspace};
+use loadplan_ik::{Branch, IkSolver, Solutions, branch_of};
+use loadplan_robot::{Isometry, Robot};
+use serde::Serialize;
+
+/// Cost of one flipped branch flag: more than any travel, so flips come last.
+pub const BRANCH_FLIP_COST: f64 = 1e3;
+
+/// A usable joint vector for one key.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Candidate {
+    /// Joint values, rad (m).
+    pub q: Vec<f64>,
+    /// Branch label.
+    pub branch: Branch,
+    /// Clearance at this configuration, metres.
+    pub clearance: f64,
+}
+
+/// What IK and the collision filter made of one key.
+#[derive(Clone, Debug, Serialize)]
+pub struct KeySolutions {
+    /// The key's name.
+    pub name: String,
+    /// Solutions IK returned (within limits).
+    pub found: usize,
+    /// Of those, how many were closer than the margin to something.
+    pub in_collision: usize,
+    /// The nearest pair of the best rejected solution, when all were rejected.
+    pub nearest_rejection: Option<([String; 2], f64)>,
+    /// The usable ones.
+    #[serde(skip)]
+    pub candidates: Vec<Candidate>,
+}
+
+/// `T_base_tip` for a TCP pose in the world.
+pub fn tip_target(
+    robot: &Robot,
+    world_from_root: &Isometry,
+    tool: &Isometry,
+    tcp_in_world: &Isometry,
+) -> Isometry {
+    let mut ws = robot.workspace();
+    robot.forward(&vec![0.0; robot.dof()], &mut ws);
+    let world_from_base = world_from_root * ws.link_pose(robot.chain().base);
+    world_from_base.inverse() * tcp_in_world * tool.inverse()
+}
+
+/// IK and filtering for every key. The seed of each solve is the previous key's first
+/// candidate (the first key's: the middle of the joint ranges).
+pub fn solve_keys(
+    keys: &[Key],
+    robot: &Robot,
+    world: &CollisionWorld<'_>,
+    solver: &dyn IkSolver,
+    world_from_root: &Isometry,
+    tool: &Isometry,
+    ws: &mut WorldWorkspace,
+) -> Vec<KeySolutions> {
+    let mut fk = robot.workspace();
+    let mut found = Solutions::new(robot.dof());
+    let mut seed: Vec<f64> = robot
+        .active_joints()
+        .map(|j| {
+            if j.limits.lower.is_finite() {
+                0.5 * (j.limits.lower + j.limits.upper)
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    keys.iter()
+        .map(|key| {
+            found.clear();
+            match &key.target {
+                KeyTarget::Joints(q) => {
+                    let branch = branch_of(robot, &mut fk, q);
+                    found.push(q, branch);
+                }
+                KeyTarget::Pose(tcp) => {
+                    let target = tip_target(robot, world_from_root, tool, tcp);
+                    solver.solve(&target, Some(&seed), &mut found);
+                }
+            }
+            let mut result = KeySolutions {
+                name: key.name.clone(),
+                found: found.len(),
+                in_collision: 0,
+                nearest_rejection: None,
+                candidates: Vec::new(),
+            };
+            for i in 0..found.len() {
+                let q = found.get(i);
+                let report = world.clearance(q, 0.0, ws);
+                if report.clear {
+                    result.candidates.push(Candidate {
+                        q: q.to_vec(),
+                        branch: found.branch(i),
+                        clearance: report.min_clearance,
+                    });
+                } else {
+                    result.in_collision += 1;
+                    if let Some(n) = report.nearest
+                        && result
+                            .nearest_rejection
+                            .as_ref()
+                            .is_none_or(|r| n.distance > r.1)
+                    {
+                        result.nearest_rejection = Some((n.pair, n.distance));
+                    }
+                }
+            }
+            if let Some(c) = result.candidates.first() {
+                seed.clone_from(&c.q);
+            }
+            result
+        })
+        .collect()
+}
+
+fn flips(a: Branch, b: Branch) -> usize {
+    usize::from(a.shoulder != b.shoulder)
+        + usize::from(a.elbow != b.elbow)
+        + usize::from(a.wrist != b.wrist)
+}
+
+fn edge_cost(a: &Candidate, b: &Candidate, weights: &[f64]) -> f64 {
+    let travel: f64 =
+        a.q.iter()
+            .zip(&b.q)
+            .zip(weights)
+            .map(|((x, y), w)| w * (x - y).abs())
+            .sum();
+    travel + BRANCH_FLIP_COST * flips(a.branch, b.branch) as f64
+}
+
+/// The `k` cheapest sequences (one candidate index per key), cheapest first, by dynamic
+/// programming that keeps the `k` best partial sequences at every candidate.
+pub fn best_sequences(keys: &[KeySolutions], weights: &[f64], k: usize) -> Vec<(f64, Vec<usize>)> {
+    // best[layer][candidate] = up to k (cost, previous candidate, its rank), ascending.
+    let mut best: Vec<Vec<Vec<(f64, usize, usize)>>> = Vec::with_capacity(keys.len());
+    best.push(
+        keys[0]
+            .candidates
+            .iter()
+            .map(|_| vec![(0.0, usize::MAX, 0)])
+            .collect(),
+    );
+    for layer in 1..keys.len() {
+        let previous = &best[layer - 1];
+        let row = keys[layer]
+            .candidates
+            .iter()
+            .map(|c| {
+                let mut options: Vec<(f64, usize, usize)> = Vec::new();
+                for (p, entries) in previous.iter().enumerate() {
+                    let step = edge_cost(&keys[layer - 1].candidates[p], c, weights);
+                    for (rank, e) in entries.iter().enumerate() {
+                        options.push((e.0 + step, p, rank));
+                    }
+                }
+                options.sort_by(|a, b| a.0.total_cmp(&b.0));
+                options.truncate(k);
+                options
+            })
+            .collect();
+        best.push(row);
+    }
+    let last = keys.len() - 1;
+    let mut ends: Vec<(f64, usize, usize)> = best[last]
+        .iter()
+        .enumerate()
+        .flat_map(|(c, entries)| {
+            entries
+                .iter()
+                .enumerate()
+                .map(move |(rank, e)| (e.0, c, rank))
+        })
+        .collect();
+    ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+    ends.truncate(k);
+    ends.into_iter()
+        .map(|(cost, mut c, mut rank)| {
+            let mut seq = vec![0; keys.len()];
+            for layer in (0..keys.len()).rev() {
+                seq[layer] = c;
+                let (_, p, r) = best[layer][c][rank];
+                c = p;
+                rank = r;
+            }
+            (cost, seq)
+        })
+        .collect()
+}

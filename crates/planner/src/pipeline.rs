@@ -1,0 +1,771 @@
+//! The pipeline: key poses -> every IK solution -> one per key by dynamic programming ->
+//! key times from the limits (or as given) -> fit -> exact limit check and time scaling
+//! -> certified clearance check -> repair when it collides. Each stage reports what it
+//! did and how long it took.
+//!
+//! Repair, in order: the next-best solution sequences of the dynamic programming; then,
+//! for the segment of the first collision, a joint-space RRT-Connect path between its
+//! key points (edges certified clear with the margin plus [`REPAIR_CLEARANCE`]),
+//! shortcut, whose waypoints are inserted as joint-space via points, refitted and checked
+//! again; while that segment still collides, the via points are densified (midpoints of
+//! the path's edges). It stops when the trajectory is certified clear, or fails with the
+//! segment, the pair and everything tried.
+
+use crate::choose::{self, KeySolutions};
+use crate::rrt::{self, RrtOptions, RrtStats};
+use crate::task::{KeyTarget, Task, Timing};
+use loadplan_collision::{CheckOptions, CheckReport, CollisionWorld, WorldWorkspace};
+use loadplan_ik::numeric::NumericOptions;
+use loadplan_ik::{SolverKind, solver_for};
+use loadplan_trajectory::timing::{self, AllocationOptions};
+use loadplan_trajectory::{
+    EndConditions, JointBounds, KeyPoints, LimitReport, Trajectory, fit, limits,
+};
+use serde::Serialize;
+use std::time::Instant;
+
+/// Clearance beyond the margin that repair paths keep, so the spline through their
+/// waypoints has room to deviate from the straight edges (metres).
+pub const REPAIR_CLEARANCE: f64 = 0.03;
+
+/// How many solution sequences are tried before sampling-based repair.
+pub const SEQUENCES: usize = 5;
+
+/// Rounds of via-point densification per repaired segment.
+const DENSIFY_ROUNDS: usize = 5;
+
+/// What one key became.
+#[derive(Clone, Debug, Serialize)]
+pub struct KeyReport {
+    /// Its name.
+    pub name: String,
+    /// `pose` or `joints`.
+    pub kind: &'static str,
+    /// IK solutions within the limits.
+    pub solutions_found: usize,
+    /// Of those, closer than the margin to something.
+    pub solutions_in_collision: usize,
+    /// The chosen joint vector.
+    pub chosen: Option<Vec<f64>>,
+    /// Its branch label.
+    pub branch: Option<String>,
+    /// Its time on the trajectory, seconds.
+    pub time: Option<f64>,
+    /// Distance from the key pose the trajectory reaches there, metres.
+    pub position_error: Option<f64>,
+    /// Angle from the key orientation the trajectory reaches there, radians.
+    pub orientation_error: Option<f64>,
+}
+
+/// Why planning failed.
+#[derive(Clone, Debug, Serialize)]
+pub struct Failure {
+    /// `ik` (a key has no usable solution) or `collision` (repair did not succeed).
+    pub stage: &'static str,
+    /// A sentence saying what went wrong.
+    pub message: String,
+    /// The key concerned.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub key: Option<String>,
+    /// The segment concerned, by key names.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub segment: Option<[String; 2]>,
+    /// The colliding pair.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pair: Option<[String; 2]>,
+}
+
+/// One repair attempt.
+#[derive(Clone, Debug, Serialize)]
+pub struct RepairStep {
+    /// What was tried.
+    pub action: String,
+    /// What came of it.
+    pub result: String,
+    /// Joint-space via points inserted, when any.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub inserted: Vec<Vec<f64>>,
+    /// RRT statistics, when the step searched.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub search: Option<RrtStats>,
+}
+
+/// Time spent in each stage, milliseconds.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Timings {
+    /// Inverse kinematics and the collision filter of the solutions.
+    pub ik: f64,
+    /// Dynamic programming over the solutions.
+    pub choose: f64,
+    /// Key times, fitting, exact limit checks and time scaling.
+    pub timing: f64,
+    /// Certified clearance checks.
+    pub check: f64,
+    /// Repair searches.
+    pub repair: f64,
+    /// Everything after loading.
+    pub total: f64,
+}
+
+/// Everything the planner did, as written to `report.json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlanReport {
+    /// The task file.
+    pub task: String,
+    /// The task's name.
+    pub name: String,
+    /// The robot's name.
+    pub robot: String,
+    /// The IK solver used.
+    pub solver: &'static str,
+    /// The interpolation method.
+    pub method: &'static str,
+    /// `clear` or `failed`.
+    pub outcome: &'static str,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<Failure>,
+    /// The keys.
+    pub keys: Vec<KeyReport>,
+    /// Times of every point the trajectory passes (keys and via points), seconds.
+    pub knot_times: Vec<f64>,
+    /// Duration, seconds.
+    pub duration: f64,
+    /// Exact peaks of the trajectory against every limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub limits: Option<LimitReport>,
+    /// The clearance certificate of the final trajectory.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<CheckReport>,
+    /// Repair attempts, in order.
+    pub repair: Vec<RepairStep>,
+    /// Stage timings.
+    pub timings_ms: Timings,
+    /// Things the user should know (the robot's load notes, changed timings).
+    pub notes: Vec<String>,
+}
+
+/// A plan: the report and, when it succeeded, the trajectory.
+pub struct Plan {
+    /// The report.
+    pub report: PlanReport,
+    /// The certified trajectory (active joints in chain order).
+    pub trajectory: Option<Trajectory>,
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// The robot's limits as trajectory bounds, in joint order.
+pub fn bounds(robot: &loadplan_robot::Robot) -> Vec<JointBounds> {
+    robot
+        .active_joints()
+        .map(|j| JointBounds {
+            lower: j.limits.lower,
+            upper: j.limits.upper,
+            velocity: j.limits.velocity,
+            acceleration: j.limits.acceleration,
+            jerk: j.limits.jerk,
+        })
+        .collect()
+}
+
+/// A first guess of each segment's duration from the limits: the longer of the time at
+/// full speed (times 1.5, for the spline's peak over its mean) and the time to cover the
+/// distance from rest to rest at full acceleration (`sqrt(6 d / a)`, the cubic's); at
+/// least 50 ms.
+fn guess_durations(points: &[Vec<f64>], bounds: &[JointBounds]) -> Vec<f64> {
+    points
+        .windows(2)
+        .map(|w| {
+            w[0].iter()
+                .zip(&w[1])
+                .zip(bounds)
+                .map(|((a, b), l)| {
+                    let d = (b - a).abs();
+                    let by_speed = if l.velocity.is_finite() {
+                        1.5 * d / l.velocity
+                    } else {
+                        0.0
+                    };
+                    let by_acceleration = if l.acceleration.is_finite() {
+                        (6.0 * d / l.acceleration).sqrt()
+                    } else {
+                        0.0
+                    };
+                    by_speed.max(by_acceleration)
+                })
+                .fold(0.05, f64::max)
+        })
+        .collect()
+}
+
+struct Timed {
+    trajectory: Trajectory,
+    times: Vec<f64>,
+    limits: LimitReport,
+}
+
+struct Planner<'t, 'w> {
+    task: &'t Task,
+    world: &'w CollisionWorld<'t>,
+    names: Vec<String>,
+    bounds: Vec<JointBounds>,
+    ws: WorldWorkspace,
+    timings: Timings,
+    notes: Vec<String>,
+}
+
+impl Planner<'_, '_> {
+    /// Times for `points` (keys with via points; `key_index[i]` is where key `i` sits),
+    /// the fit, and the time scaling within the limits.
+    fn time_and_fit(&mut self, points: &[Vec<f64>], key_index: &[usize]) -> Result<Timed, String> {
+        let start = Instant::now();
+        let given: Option<Vec<f64>> = self.task.keys.iter().map(|k| k.time).collect();
+        let ends = EndConditions::default();
+        let method = self.task.method;
+        let result = match given {
+            Some(key_times) => {
+                // Via points share their segment's time in proportion to joint travel.
+                let mut times = vec![0.0; points.len()];
+                for (s, w) in key_index.windows(2).enumerate() {
+                    let lengths: Vec<f64> = (w[0]..w[1])
+                        .map(|i| travel(&points[i], &points[i + 1]))
+                        .collect();
+                    let total: f64 = lengths.iter().sum::<f64>().max(1e-12);
+                    let mut t = key_times[s];
+                    times[w[0]] = t;
+                    for (i, l) in (w[0]..w[1]).zip(&lengths) {
+                        t += (key_times[s + 1] - key_times[s]) * l / total;
+                        times[i + 1] = t;
+                    }
+                }
+                let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
+                let q = fit(&key, method, &ends, self.names.clone()).map_err(|e| e.to_string())?;
+                let report = limits::check(&q, &self.bounds, 1e-9);
+                if report.within {
+                    Timed {
+                        times: key.times().to_vec(),
+                        trajectory: q,
+                        limits: report,
+                    }
+                } else {
+                    let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
+                    let note = format!(
+                        "the given key times exceed the joint limits: the motion was slowed uniformly by {k:.4}"
+                    );
+                    if !self.notes.contains(&note) {
+                        self.notes.push(note);
+                    }
+                    let t0 = key.times()[0];
+                    Timed {
+                        times: key.times().iter().map(|t| t0 + k * (t - t0)).collect(),
+                        limits: limits::check(&scaled, &self.bounds, 1e-9),
+                        trajectory: scaled,
+                    }
+                }
+            }
+            None => {
+                let mut times = vec![0.0];
+                for h in guess_durations(points, &self.bounds) {
+                    times.push(times[times.len() - 1] + h);
+                }
+                let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
+                let (trajectory, times) = match self.task.timing {
+                    Timing::Allocate => {
+                        let options = AllocationOptions {
+                            subdivisions: 2,
+                            sweeps: 2,
+                        };
+                        let a = timing::allocate(
+                            &key,
+                            method,
+                            &ends,
+                            &self.names,
+                            &self.bounds,
+                            options,
+                        )
+                        .map_err(|e| e.to_string())?;
+                        (a.trajectory, a.key_times)
+                    }
+                    Timing::Uniform => {
+                        let q = fit(&key, method, &ends, self.names.clone())
+                            .map_err(|e| e.to_string())?;
+                        let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
+                        (scaled, key.times().iter().map(|t| k * t).collect())
+                    }
+                };
+                Timed {
+                    limits: limits::check(&trajectory, &self.bounds, 1e-9),
+                    trajectory,
+                    times,
+                }
+            }
+        };
+        self.timings.timing += ms(start);
+        Ok(result)
+    }
+
+    fn check(&mut self, trajectory: &Trajectory) -> CheckReport {
+        let start = Instant::now();
+        let report = self
+            .world
+            .check(trajectory, &CheckOptions::default(), &mut self.ws);
+        self.timings.check += ms(start);
+        report
+    }
+}
+
+/// Joint-space travel between two configurations (largest joint change).
+fn travel(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The segment (between keys `s` and `s + 1`) containing time `t`.
+fn segment_at(key_times: &[f64], t: f64) -> usize {
+    (0..key_times.len() - 1)
+        .rfind(|&s| key_times[s] <= t)
+        .unwrap_or(0)
+}
+
+/// Plans `task`. Never panics on a loaded task; failures are reported in the plan.
+pub fn plan(task: &Task) -> Plan {
+    let start = Instant::now();
+    let robot = &task.robot;
+    let world = CollisionWorld::new(robot, &task.scene, &task.srdf.0, task.srdf.1.as_deref())
+        .expect("Task::load built this world once already");
+    let numeric = NumericOptions {
+        all: true,
+        budget: std::time::Duration::from_millis(20),
+        random_seed: task.seed,
+        ..NumericOptions::default()
+    };
+    let solver =
+        solver_for(robot, SolverKind::Auto, numeric).expect("the automatic choice always builds");
+    let mut planner = Planner {
+        task,
+        world: &world,
+        names: robot
+            .active_joint_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
+        bounds: bounds(robot),
+        ws: world.workspace(),
+        timings: Timings::default(),
+        notes: robot.notes().to_vec(),
+    };
+    let mut report = PlanReport {
+        task: task.path.display().to_string(),
+        name: task.name.clone(),
+        robot: robot.name().to_string(),
+        solver: solver.name(),
+        method: task.method.name(),
+        outcome: "failed",
+        failure: None,
+        keys: Vec::new(),
+        knot_times: Vec::new(),
+        duration: 0.0,
+        limits: None,
+        clearance: None,
+        repair: Vec::new(),
+        timings_ms: Timings::default(),
+        notes: Vec::new(),
+    };
+
+    let stage = Instant::now();
+    let keys = choose::solve_keys(
+        &task.keys,
+        robot,
+        &world,
+        solver.as_ref(),
+        &task.scene.robot_pose,
+        &task.tool,
+        &mut planner.ws,
+    );
+    planner.timings.ik = ms(stage);
+    report.keys = task
+        .keys
+        .iter()
+        .zip(&keys)
+        .map(|(k, s)| KeyReport {
+            name: k.name.clone(),
+            kind: match k.target {
+                KeyTarget::Pose(_) => "pose",
+                KeyTarget::Joints(_) => "joints",
+            },
+            solutions_found: s.found,
+            solutions_in_collision: s.in_collision,
+            chosen: None,
+            branch: None,
+            time: None,
+            position_error: None,
+            orientation_error: None,
+        })
+        .collect();
+    if let Some(failure) = unusable_key(&keys, world.margin()) {
+        return finish(report, planner, Err(failure), start);
+    }
+
+    let stage = Instant::now();
+    let weights: Vec<f64> = planner
+        .bounds
+        .iter()
+        .map(|b| {
+            if b.velocity.is_finite() {
+                1.0 / b.velocity
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let sequences = choose::best_sequences(&keys, &weights, SEQUENCES);
+    planner.timings.choose = ms(stage);
+
+    let configurations = |seq: &[usize]| -> Vec<Vec<f64>> {
+        seq.iter()
+            .zip(&keys)
+            .map(|(&c, k)| k.candidates[c].q.clone())
+            .collect()
+    };
+    let key_names: Vec<String> = task.keys.iter().map(|k| k.name.clone()).collect();
+    let mut first_collision: Option<(usize, [String; 2])> = None;
+    for (rank, (_, seq)) in sequences.iter().enumerate() {
+        let points = configurations(seq);
+        let key_index: Vec<usize> = (0..points.len()).collect();
+        let timed = match planner.time_and_fit(&points, &key_index) {
+            Ok(t) => t,
+            Err(e) => {
+                return finish(
+                    report,
+                    planner,
+                    Err(Failure {
+                        stage: "timing",
+                        message: e,
+                        key: None,
+                        segment: None,
+                        pair: None,
+                    }),
+                    start,
+                );
+            }
+        };
+        let check = planner.check(&timed.trajectory);
+        if check.clear {
+            if rank > 0 {
+                report.repair.push(RepairStep {
+                    action: format!("solution sequence {}", rank + 1),
+                    result: "certified clear".into(),
+                    inserted: Vec::new(),
+                    search: None,
+                });
+            }
+            return success(
+                report, planner, &keys, seq, &points, &key_index, timed, check, start,
+            );
+        }
+        let c = &check.collisions[0];
+        let s = segment_at(&timed.times, c.t_start);
+        if first_collision.is_none() {
+            first_collision = Some((s, c.pair.clone()));
+        }
+        report.repair.push(RepairStep {
+            action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
+            result: format!(
+                "collision of {} and {} at t = {:.3} s, between '{}' and '{}'",
+                c.pair[0],
+                c.pair[1],
+                c.t_start,
+                key_names[s],
+                key_names[s + 1]
+            ),
+            inserted: Vec::new(),
+            search: None,
+        });
+    }
+
+    // Sampling-based repair of the best sequence.
+    let best = &sequences[0].1;
+    let keys_q = configurations(best);
+    let mut vias: Vec<Vec<Vec<f64>>> = vec![Vec::new(); keys_q.len() - 1];
+    let inflated = world.with_margin(world.margin() + REPAIR_CLEARANCE);
+    let sample_bounds: (Vec<f64>, Vec<f64>) = robot
+        .active_joints()
+        .map(|j| {
+            (
+                j.limits.lower.max(-std::f64::consts::PI),
+                j.limits.upper.min(std::f64::consts::PI),
+            )
+        })
+        .unzip();
+    let mut repaired_rounds = vec![0usize; keys_q.len() - 1];
+    let (mut segment, mut pair) = first_collision.expect("every sequence collided");
+    loop {
+        if vias[segment].is_empty() {
+            let stage = Instant::now();
+            let options = RrtOptions {
+                seed: task.seed.wrapping_add(segment as u64),
+                ..RrtOptions::default()
+            };
+            let mut ws = inflated.workspace();
+            let (path, stats) = rrt::connect(
+                &inflated,
+                &keys_q[segment],
+                &keys_q[segment + 1],
+                (&sample_bounds.0, &sample_bounds.1),
+                &options,
+                &mut ws,
+            );
+            planner.timings.repair += ms(stage);
+            match path {
+                Some(path) => {
+                    vias[segment] = path[1..path.len() - 1].to_vec();
+                    report.repair.push(RepairStep {
+                        action: format!(
+                            "RRT-Connect between '{}' and '{}', shortcut",
+                            key_names[segment],
+                            key_names[segment + 1]
+                        ),
+                        result: format!("a path with {} via point(s)", vias[segment].len()),
+                        inserted: vias[segment].clone(),
+                        search: Some(stats),
+                    });
+                    if vias[segment].is_empty() {
+                        // The straight joint-space segment is clear with room to spare; the
+                        // spline strayed from it. Its midpoint pins it down.
+                        let mid: Vec<f64> = keys_q[segment]
+                            .iter()
+                            .zip(&keys_q[segment + 1])
+                            .map(|(a, b)| 0.5 * (a + b))
+                            .collect();
+                        vias[segment].push(mid);
+                    }
+                }
+                None => {
+                    report.repair.push(RepairStep {
+                        action: format!(
+                            "RRT-Connect between '{}' and '{}'",
+                            key_names[segment],
+                            key_names[segment + 1]
+                        ),
+                        result: "no path found".into(),
+                        inserted: Vec::new(),
+                        search: Some(stats),
+                    });
+                    let failure = Failure {
+                        stage: "collision",
+                        message: format!(
+                            "the segment from '{}' to '{}' collides ({} and {}) and no collision-free joint-space path was found",
+                            key_names[segment],
+                            key_names[segment + 1],
+                            pair[0],
+                            pair[1]
+                        ),
+                        key: None,
+                        segment: Some([key_names[segment].clone(), key_names[segment + 1].clone()]),
+                        pair: Some(pair),
+                    };
+                    return finish(report, planner, Err(failure), start);
+                }
+            }
+        } else {
+            if repaired_rounds[segment] >= DENSIFY_ROUNDS {
+                let failure = Failure {
+                    stage: "collision",
+                    message: format!(
+                        "the segment from '{}' to '{}' still collides ({} and {}) after {} rounds of via points",
+                        key_names[segment],
+                        key_names[segment + 1],
+                        pair[0],
+                        pair[1],
+                        DENSIFY_ROUNDS
+                    ),
+                    key: None,
+                    segment: Some([key_names[segment].clone(), key_names[segment + 1].clone()]),
+                    pair: Some(pair),
+                };
+                return finish(report, planner, Err(failure), start);
+            }
+            repaired_rounds[segment] += 1;
+            let polyline: Vec<Vec<f64>> = std::iter::once(keys_q[segment].clone())
+                .chain(vias[segment].iter().cloned())
+                .chain(std::iter::once(keys_q[segment + 1].clone()))
+                .collect();
+            let mut dense = Vec::new();
+            for w in polyline.windows(2) {
+                dense.push(
+                    w[0].iter()
+                        .zip(&w[1])
+                        .map(|(a, b)| 0.5 * (a + b))
+                        .collect::<Vec<f64>>(),
+                );
+                dense.push(w[1].clone());
+            }
+            dense.pop();
+            let added = dense.len() - vias[segment].len();
+            vias[segment] = dense;
+            report.repair.push(RepairStep {
+                action: format!(
+                    "densify the via points between '{}' and '{}'",
+                    key_names[segment],
+                    key_names[segment + 1]
+                ),
+                result: format!("{added} midpoint(s) added"),
+                inserted: Vec::new(),
+                search: None,
+            });
+        }
+        let mut points = Vec::new();
+        let mut key_index = Vec::new();
+        for (i, q) in keys_q.iter().enumerate() {
+            key_index.push(points.len());
+            points.push(q.clone());
+            if i < vias.len() {
+                points.extend(vias[i].iter().cloned());
+            }
+        }
+        let timed = match planner.time_and_fit(&points, &key_index) {
+            Ok(t) => t,
+            Err(e) => {
+                return finish(
+                    report,
+                    planner,
+                    Err(Failure {
+                        stage: "timing",
+                        message: e,
+                        key: None,
+                        segment: None,
+                        pair: None,
+                    }),
+                    start,
+                );
+            }
+        };
+        let check = planner.check(&timed.trajectory);
+        if check.clear {
+            if let Some(last) = report.repair.last_mut() {
+                last.result.push_str("; certified clear");
+            }
+            return success(
+                report, planner, &keys, best, &points, &key_index, timed, check, start,
+            );
+        }
+        let c = &check.collisions[0];
+        let key_times: Vec<f64> = key_index.iter().map(|&i| timed.times[i]).collect();
+        segment = segment_at(&key_times, c.t_start);
+        pair = c.pair.clone();
+        if let Some(last) = report.repair.last_mut() {
+            last.result.push_str(&format!(
+                "; still collides: {} and {} at t = {:.3} s, between '{}' and '{}'",
+                c.pair[0],
+                c.pair[1],
+                c.t_start,
+                key_names[segment],
+                key_names[segment + 1]
+            ));
+        }
+    }
+}
+
+/// The first key with no usable solution, as a failure.
+fn unusable_key(keys: &[KeySolutions], margin: f64) -> Option<Failure> {
+    let k = keys.iter().find(|k| k.candidates.is_empty())?;
+    let message = if k.found == 0 {
+        format!(
+            "key pose '{}' is unreachable: no IK solution within the joint limits",
+            k.name
+        )
+    } else {
+        let nearest = k
+            .nearest_rejection
+            .as_ref()
+            .map(|(p, d)| format!("; the best has {} and {} at {d:.4} m", p[0], p[1]))
+            .unwrap_or_default();
+        format!(
+            "every IK solution of key pose '{}' ({}) is closer than the margin ({margin} m) to something{nearest}",
+            k.name, k.found
+        )
+    };
+    Some(Failure {
+        stage: "ik",
+        message,
+        key: Some(k.name.clone()),
+        segment: None,
+        pair: k.nearest_rejection.as_ref().map(|(p, _)| p.clone()),
+    })
+}
+
+fn finish(
+    mut report: PlanReport,
+    planner: Planner<'_, '_>,
+    result: Result<(Trajectory, CheckReport, LimitReport), Failure>,
+    start: Instant,
+) -> Plan {
+    let mut timings = planner.timings;
+    timings.total = ms(start);
+    report.timings_ms = timings;
+    report.notes = planner.notes;
+    match result {
+        Ok((trajectory, check, limits)) => {
+            report.outcome = "clear";
+            report.duration = trajectory.duration();
+            report.clearance = Some(check);
+            report.limits = Some(limits);
+            Plan {
+                report,
+                trajectory: Some(trajectory),
+            }
+        }
+        Err(failure) => {
+            report.failure = Some(failure);
+            Plan {
+                report,
+                trajectory: None,
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn success(
+    mut report: PlanReport,
+    planner: Planner<'_, '_>,
+    keys: &[KeySolutions],
+    seq: &[usize],
+    points: &[Vec<f64>],
+    key_index: &[usize],
+    timed: Timed,
+    check: CheckReport,
+    start: Instant,
+) -> Plan {
+    let robot = &planner.task.robot;
+    let mut fk = robot.workspace();
+    let mut q = vec![0.0; robot.dof()];
+    for (i, k) in report.keys.iter_mut().enumerate() {
+        let c = &keys[i].candidates[seq[i]];
+        let t = timed.times[key_index[i]];
+        k.chosen = Some(c.q.clone());
+        k.branch = Some(c.branch.to_string());
+        k.time = Some(t);
+        if let KeyTarget::Pose(tcp) = &planner.task.keys[i].target {
+            timed.trajectory.position_into(t, &mut q);
+            robot.forward(&q, &mut fk);
+            let world_from_base = planner.task.scene.robot_pose * fk.link_pose(robot.chain().base);
+            let reached = world_from_base * robot.tip_pose(&fk) * planner.task.tool;
+            k.position_error = Some((reached.translation.vector - tcp.translation.vector).norm());
+            k.orientation_error = Some(reached.rotation.angle_to(&tcp.rotation));
+        }
+    }
+    debug_assert_eq!(points.len(), timed.times.len());
+    report.knot_times = timed.times.clone();
+    finish(
+        report,
+        planner,
+        Ok((timed.trajectory, check, timed.limits)),
+        start,
+    )
+}

@@ -1,0 +1,233 @@
+//! Joint-space RRT-Connect (Kuffner and LaValle, 2000) with shortcutting, for repair.
+//! Edges are straight lines in joint space, each proven clear by the certified check;
+//! every random draw comes from a generator seeded by the task.
+
+use loadplan_collision::{CheckOptions, CollisionWorld, WorldWorkspace};
+use loadplan_trajectory::Trajectory;
+use rand::{RngExt, SeedableRng};
+
+/// Settings of [`connect`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct RrtOptions {
+    /// Largest change of any joint per extension, rad (m).
+    pub step: f64,
+    /// Samples before giving up.
+    pub samples: usize,
+    /// Shortcut attempts on the path found.
+    pub shortcuts: usize,
+    /// Seed of the random draws.
+    pub seed: u64,
+}
+
+impl Default for RrtOptions {
+    fn default() -> Self {
+        Self {
+            step: 0.3,
+            samples: 4000,
+            shortcuts: 80,
+            seed: 1,
+        }
+    }
+}
+
+/// What the search did.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct RrtStats {
+    /// Random samples drawn.
+    pub samples: usize,
+    /// Nodes in both trees.
+    pub nodes: usize,
+    /// Edges checked.
+    pub edges_checked: usize,
+    /// Waypoints removed by shortcutting.
+    pub removed_by_shortcuts: usize,
+}
+
+struct Edges<'a, 'r> {
+    world: &'a CollisionWorld<'r>,
+    names: Vec<String>,
+    ws: &'a mut WorldWorkspace,
+    checked: usize,
+    options: CheckOptions,
+}
+
+impl Edges<'_, '_> {
+    /// True when the straight joint-space segment from `a` to `b` is certified clear.
+    fn clear(&mut self, a: &[f64], b: &[f64]) -> bool {
+        self.checked += 1;
+        let Ok(segment) =
+            Trajectory::from_samples(self.names.clone(), &[0.0, 1.0], &[a.to_vec(), b.to_vec()])
+        else {
+            return true; // identical configurations: nothing moves
+        };
+        self.world.check(&segment, &self.options, self.ws).clear
+    }
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Moves from `from` toward `to` by at most `step` on every joint.
+fn toward(from: &[f64], to: &[f64], step: f64) -> Vec<f64> {
+    let d = distance(from, to);
+    if d <= step {
+        return to.to_vec();
+    }
+    let f = step / d;
+    from.iter().zip(to).map(|(a, b)| a + f * (b - a)).collect()
+}
+
+struct Tree {
+    nodes: Vec<Vec<f64>>,
+    parents: Vec<usize>,
+}
+
+impl Tree {
+    fn nearest(&self, q: &[f64]) -> usize {
+        (0..self.nodes.len())
+            .min_by(|&a, &b| distance(&self.nodes[a], q).total_cmp(&distance(&self.nodes[b], q)))
+            .expect("trees are never empty")
+    }
+
+    /// Extends toward `target` by one step; the new node, if its edge is clear.
+    fn extend(&mut self, target: &[f64], step: f64, edges: &mut Edges<'_, '_>) -> Option<usize> {
+        let near = self.nearest(target);
+        let new = toward(&self.nodes[near], target, step);
+        if !edges.clear(&self.nodes[near], &new) {
+            return None;
+        }
+        self.nodes.push(new);
+        self.parents.push(near);
+        Some(self.nodes.len() - 1)
+    }
+
+    fn path_to_root(&self, mut node: usize) -> Vec<Vec<f64>> {
+        let mut path = vec![self.nodes[node].clone()];
+        while node != 0 {
+            node = self.parents[node];
+            path.push(self.nodes[node].clone());
+        }
+        path
+    }
+}
+
+/// A collision-free joint-space path from `start` to `goal` (both included), every edge
+/// certified clear in `world`, shortcut; or `None` after `options.samples` samples.
+/// `bounds` (lower, upper per joint) bound the sampled joint values.
+pub fn connect(
+    world: &CollisionWorld<'_>,
+    start: &[f64],
+    goal: &[f64],
+    bounds: (&[f64], &[f64]),
+    options: &RrtOptions,
+    ws: &mut WorldWorkspace,
+) -> (Option<Vec<Vec<f64>>>, RrtStats) {
+    let mut stats = RrtStats::default();
+    let names = world
+        .robot()
+        .active_joint_names()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
+    let mut edges = Edges {
+        world,
+        names,
+        ws,
+        checked: 0,
+        options: CheckOptions {
+            bound_tolerance: f64::INFINITY,
+            ..CheckOptions::default()
+        },
+    };
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(options.seed);
+    let result = search(
+        start, goal, bounds, options, &mut edges, &mut rng, &mut stats,
+    )
+    .map(|path| {
+        let before = path.len();
+        let short = shortcut(path, options.shortcuts, &mut edges, &mut rng);
+        stats.removed_by_shortcuts = before - short.len();
+        short
+    });
+    stats.edges_checked = edges.checked;
+    (result, stats)
+}
+
+fn search(
+    start: &[f64],
+    goal: &[f64],
+    (lower, upper): (&[f64], &[f64]),
+    options: &RrtOptions,
+    edges: &mut Edges<'_, '_>,
+    rng: &mut rand::rngs::Xoshiro256PlusPlus,
+    stats: &mut RrtStats,
+) -> Option<Vec<Vec<f64>>> {
+    if edges.clear(start, goal) {
+        return Some(vec![start.to_vec(), goal.to_vec()]);
+    }
+    let mut a = Tree {
+        nodes: vec![start.to_vec()],
+        parents: vec![0],
+    };
+    let mut b = Tree {
+        nodes: vec![goal.to_vec()],
+        parents: vec![0],
+    };
+    let mut a_is_start = true;
+    for _ in 0..options.samples {
+        stats.samples += 1;
+        let sample: Vec<f64> = lower
+            .iter()
+            .zip(upper)
+            .map(|(lo, hi)| rng.random_range(*lo..=*hi))
+            .collect();
+        if let Some(new) = a.extend(&sample, options.step, edges) {
+            let target = a.nodes[new].clone();
+            // Connect: extend b toward the new node until it is reached or blocked.
+            loop {
+                match b.extend(&target, options.step, edges) {
+                    Some(reached) if distance(&b.nodes[reached], &target) == 0.0 => {
+                        stats.nodes = a.nodes.len() + b.nodes.len();
+                        let (from_a, from_b) = (a.path_to_root(new), b.path_to_root(reached));
+                        let mut path: Vec<Vec<f64>> = from_a.into_iter().rev().collect();
+                        path.extend(from_b.into_iter().skip(1));
+                        if !a_is_start {
+                            path.reverse();
+                        }
+                        return Some(path);
+                    }
+                    Some(_) => {}
+                    None => break,
+                }
+            }
+        }
+        std::mem::swap(&mut a, &mut b);
+        a_is_start = !a_is_start;
+    }
+    stats.nodes = a.nodes.len() + b.nodes.len();
+    None
+}
+
+/// Random shortcutting: join two waypoints directly whenever that edge is clear.
+fn shortcut(
+    mut path: Vec<Vec<f64>>,
+    attempts: usize,
+    edges: &mut Edges<'_, '_>,
+    rng: &mut rand::rngs::Xoshiro256PlusPlus,
+) -> Vec<Vec<f64>> {
+    for _ in 0..attempts {
+        if path.len() <= 2 {
+            break;
+        }
+        let i = rng.random_range(0..path.len() - 2);
+        let j = rng.random_range(i + 2..path.len());
+        if edges.clear(&path[i], &path[j]) {
+            path.drain(i + 1..j);
+        }
+    }
+    path
+}

@@ -1,0 +1,412 @@
+//! The task file: what to plan. TOML; paths are relative to the task file.
+//!
+//! ```toml
+//! name = "loading cell"
+//! robot = "../robots/loader6/loader6.urdf"
+//! limits = "../robots/loader6/limits.toml"   # optional: acceleration and jerk limits
+//! srdf = "arm.srdf"                          # optional: allowed link pairs
+//! package_paths = ["../ws/src"]              # optional: for package:// meshes
+//! scene = "loading_cell.toml"                # obstacles (TOML/JSON or MoveIt .scene)
+//! tip = "tool0"                              # optional: the chain's tip link
+//! tool = { xyz = [0.0, 0.0, 0.56] }          # optional: T_tip_tcp, the point key poses place
+//! method = "bspline"                         # bspline (default), bspline5, quintic
+//! margin = 0.01                              # optional: replaces the scene's margin
+//! seed = 1                                   # seed of every random choice (repair)
+//! timing = "allocate"                        # allocate (default) or uniform, when no times are given
+//!
+//! [[attached]]                               # the carried column, as in a scene
+//! name = "column"
+//! link = "gripper"
+//! type = "cylinder"
+//! radius = 0.06
+//! length = 0.5
+//! xyz = [0.0, 0.0, 0.31]
+//! touch_links = ["link_6"]
+//!
+//! [joint_limits.joint_1]                     # optional overrides, as in a limits file
+//! velocity = 1.5
+//!
+//! [[key]]                                    # key poses, in order: at least two
+//! name = "pick"
+//! xyz = [0.7, 0.85, 0.41]                    # the TCP in the world (scene) frame
+//! quaternion = [1.0, 0.0, 0.0, 0.0]          # or rpy = [r, p, y]
+//! time = 0.0                                 # optional; all keys or none
+//!
+//! [[key]]
+//! name = "home"
+//! joints = [0.0, 1.2, 1.6, 0.0, 0.4, 0.0]    # or a joint-space key
+//! ```
+
+use crate::error::TaskError;
+use loadplan_collision::scene::{ObjectFields, pose_from};
+use loadplan_collision::{DisabledPair, Scene, read_disabled_pairs};
+use loadplan_robot::limits::{LimitEntry, LimitsFile};
+use loadplan_robot::{Isometry, LoadOptions, Location, Robot};
+use loadplan_trajectory::{Method, ViaRule};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TaskFile {
+    name: Option<String>,
+    robot: Option<String>,
+    srdf: Option<String>,
+    limits: Option<String>,
+    #[serde(default)]
+    package_paths: Vec<String>,
+    scene: Option<String>,
+    tip: Option<String>,
+    base: Option<String>,
+    tool: Option<PoseFields>,
+    method: Option<String>,
+    via_rule: Option<String>,
+    margin: Option<f64>,
+    seed: Option<u64>,
+    timing: Option<String>,
+    #[serde(default)]
+    attached: Vec<ObjectFields>,
+    #[serde(default)]
+    joint_limits: BTreeMap<String, LimitEntry>,
+    #[serde(default, rename = "key")]
+    keys: Vec<KeyFields>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PoseFields {
+    #[serde(default)]
+    xyz: [f64; 3],
+    rpy: Option<[f64; 3]>,
+    quaternion: Option<[f64; 4]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KeyFields {
+    name: Option<String>,
+    xyz: Option<[f64; 3]>,
+    rpy: Option<[f64; 3]>,
+    quaternion: Option<[f64; 4]>,
+    joints: Option<Vec<f64>>,
+    time: Option<f64>,
+}
+
+/// What a key fixes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum KeyTarget {
+    /// `T_world_tcp`: the TCP (tip with the tool offset) in the world frame.
+    Pose(Isometry),
+    /// A joint vector, one value per active joint.
+    Joints(Vec<f64>),
+}
+
+/// One key, with its name (`key N` when the file gives none) and optional time (s).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Key {
+    /// Name, for reports.
+    pub name: String,
+    /// What it fixes.
+    pub target: KeyTarget,
+    /// Time, seconds, when given.
+    pub time: Option<f64>,
+}
+
+/// How key times are chosen when the task gives none.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Timing {
+    /// Per-segment allocation within the limits (shorter).
+    Allocate,
+    /// One uniform time scale within the limits.
+    Uniform,
+}
+
+/// A loaded, checked task.
+pub struct Task {
+    /// The task file.
+    pub path: PathBuf,
+    /// Its name.
+    pub name: String,
+    /// The robot, with the task's limit overrides applied.
+    pub robot: Robot,
+    /// The scene, with the task's attached objects and margin.
+    pub scene: Scene,
+    /// SRDF pairs, and the SRDF's path.
+    pub srdf: (Vec<DisabledPair>, Option<PathBuf>),
+    /// `T_tip_tcp`.
+    pub tool: Isometry,
+    /// Interpolation method.
+    pub method: Method,
+    /// Seed of the random choices.
+    pub seed: u64,
+    /// Timing when no times are given.
+    pub timing: Timing,
+    /// The keys, in order.
+    pub keys: Vec<Key>,
+}
+
+impl Task {
+    /// Reads and checks a task file, loading the robot, scene and SRDF it names.
+    pub fn load(path: &Path) -> Result<Task, TaskError> {
+        let text = std::fs::read_to_string(path).map_err(|source| TaskError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let file: TaskFile = toml::from_str(&text).map_err(|e| TaskError::Parse {
+            at: Location::new(
+                path,
+                e.span().map(|s| {
+                    u32::try_from(text[..s.start].matches('\n').count() + 1).unwrap_or(u32::MAX)
+                }),
+            ),
+            message: e.message().to_string(),
+        })?;
+        let invalid = |element: &str, message: String| TaskError::Invalid {
+            path: path.to_path_buf(),
+            element: element.to_string(),
+            message,
+        };
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let resolve = |p: &str| dir.join(p);
+        let robot_path = resolve(file.robot.as_deref().ok_or_else(|| {
+            invalid("robot", "missing: give robot = \"PATH/TO/ARM.urdf\"".into())
+        })?);
+        let scene_path = resolve(file.scene.as_deref().ok_or_else(|| {
+            invalid(
+                "scene",
+                "missing: give scene = \"PATH/TO/CELL.toml\"".into(),
+            )
+        })?);
+        let method = match (
+            file.method.as_deref().unwrap_or("bspline"),
+            file.via_rule.as_deref(),
+        ) {
+            ("bspline", None) => Method::BSpline,
+            ("bspline5", None) => Method::BSpline5,
+            ("quintic", None | Some("mean-slope")) => Method::Quintic(ViaRule::MeanSlope),
+            ("quintic", Some("spline")) => Method::Quintic(ViaRule::Spline),
+            ("quintic", Some(other)) => {
+                return Err(invalid(
+                    "via_rule",
+                    format!("'{other}': use mean-slope or spline"),
+                ));
+            }
+            ("bspline" | "bspline5", Some(_)) => {
+                return Err(invalid(
+                    "via_rule",
+                    "applies to method = \"quintic\" only".into(),
+                ));
+            }
+            (other, _) => {
+                return Err(invalid(
+                    "method",
+                    format!("unknown method '{other}': use bspline, bspline5 or quintic"),
+                ));
+            }
+        };
+        let timing = match file.timing.as_deref().unwrap_or("allocate") {
+            "allocate" => Timing::Allocate,
+            "uniform" => Timing::Uniform,
+            other => {
+                return Err(invalid(
+                    "timing",
+                    format!("'{other}': use allocate or uniform"),
+                ));
+            }
+        };
+        // Limits: the file named, then the task's overrides on top.
+        let limits_path = file.limits.as_deref().map(resolve);
+        let mut limits = match &limits_path {
+            Some(p) => LimitsFile::read(p)?,
+            None => LimitsFile::default(),
+        };
+        for (joint, entry) in &file.joint_limits {
+            let slot = limits.joints.entry(joint.clone()).or_default();
+            for (to, from) in [
+                (&mut slot.lower, entry.lower),
+                (&mut slot.upper, entry.upper),
+                (&mut slot.velocity, entry.velocity),
+                (&mut slot.acceleration, entry.acceleration),
+                (&mut slot.jerk, entry.jerk),
+            ] {
+                if from.is_some() {
+                    *to = from;
+                }
+            }
+        }
+        let options = LoadOptions {
+            base: file.base.clone(),
+            tip: file.tip.clone(),
+            package_paths: file
+                .package_paths
+                .iter()
+                .map(|p| resolve(p))
+                .chain(loadplan_robot::geometry::ros_package_path())
+                .collect(),
+            mesh_mode: Default::default(),
+            limits: Some(limits_path.clone().unwrap_or_else(|| path.to_path_buf())),
+        };
+        let urdf = std::fs::read_to_string(&robot_path).map_err(|source| {
+            TaskError::Robot(loadplan_robot::RobotError::Read {
+                path: robot_path.clone(),
+                source,
+            })
+        })?;
+        let robot = Robot::from_urdf_str(&urdf, &robot_path, &options, Some(&limits))?;
+        let mut scene = Scene::load(&scene_path)?;
+        for a in &file.attached {
+            scene.attached.push(a.to_attached(path)?);
+        }
+        scene.check_names()?;
+        if let Some(m) = file.margin {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(invalid(
+                    "margin",
+                    format!("{m}: give a non-negative number of metres"),
+                ));
+            }
+            scene.margin = m;
+        }
+        let srdf_path = file.srdf.as_deref().map(resolve);
+        let srdf = match &srdf_path {
+            Some(p) => read_disabled_pairs(p)?,
+            None => Vec::new(),
+        };
+        let tool = match &file.tool {
+            Some(t) => pose_from(t.xyz, t.rpy, t.quaternion, &|m| invalid("tool", m))?,
+            None => Isometry::identity(),
+        };
+        if file.keys.len() < 2 {
+            return Err(invalid(
+                "[[key]]",
+                format!("{} key(s): give at least two, in order", file.keys.len()),
+            ));
+        }
+        let mut keys = Vec::with_capacity(file.keys.len());
+        for (i, k) in file.keys.iter().enumerate() {
+            let name = k.name.clone().unwrap_or_else(|| format!("key {}", i + 1));
+            let element = format!("key '{name}'");
+            let target = match (&k.joints, k.xyz) {
+                (Some(_), Some(_)) => {
+                    return Err(invalid(
+                        &element,
+                        "give xyz (a pose) or joints, not both".into(),
+                    ));
+                }
+                (None, None) => {
+                    return Err(invalid(
+                        &element,
+                        "give xyz (with rpy or quaternion) or joints".into(),
+                    ));
+                }
+                (Some(q), None) => {
+                    if k.rpy.is_some() || k.quaternion.is_some() {
+                        return Err(invalid(
+                            &element,
+                            "a joint-space key takes no rpy or quaternion".into(),
+                        ));
+                    }
+                    if q.len() != robot.dof() {
+                        return Err(invalid(
+                            &element,
+                            format!(
+                                "{} joint values for {} joints ({})",
+                                q.len(),
+                                robot.dof(),
+                                robot.active_joint_names().join(", ")
+                            ),
+                        ));
+                    }
+                    if let Some(v) = q.iter().find(|v| !v.is_finite()) {
+                        return Err(invalid(
+                            &element,
+                            format!("joint value {v} is not a finite number"),
+                        ));
+                    }
+                    for (joint, &v) in robot.active_joints().zip(q) {
+                        if !joint.limits.contains(v, 0.0) {
+                            return Err(invalid(
+                                &element,
+                                format!(
+                                    "{} = {v} is outside its limits [{}, {}]",
+                                    joint.name, joint.limits.lower, joint.limits.upper
+                                ),
+                            ));
+                        }
+                    }
+                    KeyTarget::Joints(q.clone())
+                }
+                (None, Some(xyz)) => {
+                    if xyz
+                        .iter()
+                        .chain(k.rpy.iter().flatten())
+                        .chain(k.quaternion.iter().flatten())
+                        .any(|v| !v.is_finite())
+                    {
+                        return Err(invalid(
+                            &element,
+                            "its pose holds a value that is not a finite number".into(),
+                        ));
+                    }
+                    KeyTarget::Pose(pose_from(xyz, k.rpy, k.quaternion, &|m| {
+                        invalid(&element, m)
+                    })?)
+                }
+            };
+            if let Some(t) = k.time
+                && !t.is_finite()
+            {
+                return Err(invalid(
+                    &element,
+                    format!("time {t} is not a finite number"),
+                ));
+            }
+            keys.push(Key {
+                name,
+                target,
+                time: k.time,
+            });
+        }
+        let timed = keys.iter().filter(|k| k.time.is_some()).count();
+        if timed != 0 && timed != keys.len() {
+            return Err(invalid(
+                "[[key]]",
+                format!(
+                    "{timed} of {} keys have a time: give every key a time, or none",
+                    keys.len()
+                ),
+            ));
+        }
+        for w in keys.windows(2) {
+            if let (Some(a), Some(b)) = (w[0].time, w[1].time)
+                && b <= a
+            {
+                return Err(invalid(
+                    &format!("key '{}'", w[1].name),
+                    format!(
+                        "time {b} s is not after the previous key's {a} s: times must strictly increase"
+                    ),
+                ));
+            }
+        }
+        // Building the collision world checks the attached objects' links and the SRDF's
+        // and scene's allowed pairs against this robot now, as bad input.
+        loadplan_collision::CollisionWorld::new(&robot, &scene, &srdf, srdf_path.as_deref())?;
+        Ok(Task {
+            path: path.to_path_buf(),
+            name: file.name.unwrap_or_else(|| {
+                path.file_stem()
+                    .map_or_else(String::new, |s| s.to_string_lossy().into_owned())
+            }),
+            robot,
+            scene,
+            srdf: (srdf, srdf_path),
+            tool,
+            method,
+            seed: file.seed.unwrap_or(1),
+            timing,
+            keys,
+        })
+    }
+}
