@@ -46,6 +46,10 @@ pub struct CheckOptions {
     /// Inside a collision, the motion between probes that find its end, metres (default
     /// 1e-3).
     pub interval_resolution: f64,
+    /// Stop at the first collision found (for yes/no questions such as a planner's edge
+    /// checks): the report then lists that one only, and overlaps count as distance 0
+    /// without the (costly) penetration depth (default false).
+    pub stop_at_first: bool,
 }
 
 impl Default for CheckOptions {
@@ -56,6 +60,7 @@ impl Default for CheckOptions {
             reserve: 0.25,
             bound_tolerance: 1e-3,
             interval_resolution: 1e-3,
+            stop_at_first: false,
         }
     }
 }
@@ -204,7 +209,7 @@ impl CollisionWorld<'_> {
             if bound > best + band && bound > self.margin {
                 break;
             }
-            let (d, _) = self.pair_distance(pair, ws, false);
+            let (d, _) = self.pair_distance(pair, ws, true, false);
             best = best.min(d);
             measured.push((d, pair));
         }
@@ -214,7 +219,7 @@ impl CollisionWorld<'_> {
                 pair: self.pair_names(p),
                 distance: d,
                 witness: if with_witness {
-                    witness(self.pair_distance(p, ws, true).1)
+                    witness(self.pair_distance(p, ws, true, true).1)
                 } else {
                     None
                 },
@@ -316,7 +321,10 @@ impl CollisionWorld<'_> {
         if boxes > self.margin + o.box_threshold {
             (boxes, false)
         } else {
-            (self.pair_distance(pair, ws, false).0, true)
+            (
+                self.pair_distance(pair, ws, !o.stop_at_first, false).0,
+                true,
+            )
         }
     }
 
@@ -363,6 +371,18 @@ impl CollisionWorld<'_> {
                     measured = Measure { value: d, t, pair };
                 }
                 let allowance = d - self.margin;
+                if allowance <= o.tolerance && o.stop_at_first {
+                    start_in_collision |= t == start;
+                    collisions.push(Collision {
+                        t_start: t,
+                        t_end: t,
+                        pair: self.pair_names(pair),
+                        min_distance: d,
+                        at_time: t,
+                        configuration: q.clone(),
+                    });
+                    break;
+                }
                 if allowance <= o.tolerance {
                     start_in_collision |= t == start;
                     let c = open.get_or_insert_with(|| Collision {
@@ -417,6 +437,9 @@ impl CollisionWorld<'_> {
             if let Some(c) = open.take() {
                 collisions.push(c);
             }
+            if o.stop_at_first && !collisions.is_empty() {
+                break;
+            }
         }
         collisions.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
         let clear = collisions.is_empty();
@@ -470,7 +493,7 @@ impl CollisionWorld<'_> {
             let mut probe = |t: f64, ws: &mut WorldWorkspace| {
                 trajectory.position_into(t, &mut q);
                 self.set_configuration(&q, ws);
-                let (d, _) = self.pair_distance(step.pair, ws, false);
+                let (d, _) = self.pair_distance(step.pair, ws, true, false);
                 if d < measured.value {
                     *measured = Measure {
                         value: d,
@@ -539,7 +562,7 @@ impl CollisionWorld<'_> {
                     }
                     continue;
                 }
-                let (d, _) = self.pair_distance(pair, ws, false);
+                let (d, _) = self.pair_distance(pair, ws, true, false);
                 if d < measured.value {
                     measured = Measure { value: d, t, pair };
                 }

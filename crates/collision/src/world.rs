@@ -464,13 +464,14 @@ impl<'r> CollisionWorld<'r> {
         gap.length()
     }
 
-    /// The signed distance of pair `pair` at the configuration in `ws` (metres; negative
-    /// when overlapping, by the penetration depth) and, when `witness` is set, the
-    /// closest points of the nearest shapes (in the world).
+    /// The signed distance of pair `pair` at the configuration in `ws` (metres; when
+    /// overlapping, minus the penetration depth if `depth` is set, else 0) and, when
+    /// `witness` is set, the closest points of the nearest shapes (in the world).
     pub(crate) fn pair_distance(
         &self,
         pair: usize,
         ws: &mut WorldWorkspace,
+        depth: bool,
         witness: bool,
     ) -> (f64, Option<[Vector; 2]>) {
         let p = &self.pairs[pair];
@@ -491,7 +492,7 @@ impl<'r> CollisionWorld<'r> {
                     parry3d_f64::query::distance(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref())
                         .map(|d| d.distance)
                         .unwrap_or(0.0);
-                let depth = if d > 0.0 {
+                let gap = if d > 0.0 || !depth {
                     d
                 } else {
                     match parry3d_f64::query::contact(
@@ -505,7 +506,7 @@ impl<'r> CollisionWorld<'r> {
                         _ => 0.0,
                     }
                 };
-                let signed = depth - sa.excess - sb.excess;
+                let signed = gap - sa.excess - sb.excess;
                 if signed < best {
                     best = signed;
                     nearest = Some((sa, pa, sb, pb));

@@ -24,8 +24,9 @@ use loadplan_trajectory::{
 use serde::Serialize;
 use std::time::Instant;
 
-/// Clearance beyond the margin that repair paths keep, so the spline through their
-/// waypoints has room to deviate from the straight edges (metres).
+/// Clearance beyond the margin that repair paths keep (or half the clearance of the
+/// segment's ends, when that is less), so the spline through their waypoints has room to
+/// deviate from the straight edges (metres).
 pub const REPAIR_CLEARANCE: f64 = 0.03;
 
 /// How many solution sequences are tried before sampling-based repair.
@@ -307,11 +308,15 @@ impl Planner<'_, '_> {
         Ok(result)
     }
 
+    /// The certified check; a collision ends the check there (the report names the first
+    /// one found), a clear trajectory gets its refined lower bound.
     fn check(&mut self, trajectory: &Trajectory) -> CheckReport {
         let start = Instant::now();
-        let report = self
-            .world
-            .check(trajectory, &CheckOptions::default(), &mut self.ws);
+        let options = CheckOptions {
+            stop_at_first: true,
+            ..CheckOptions::default()
+        };
+        let report = self.world.check(trajectory, &options, &mut self.ws);
         self.timings.check += ms(start);
         report
     }
@@ -492,7 +497,6 @@ pub fn plan(task: &Task) -> Plan {
     let best = &sequences[0].1;
     let keys_q = configurations(best);
     let mut vias: Vec<Vec<Vec<f64>>> = vec![Vec::new(); keys_q.len() - 1];
-    let inflated = world.with_margin(world.margin() + REPAIR_CLEARANCE);
     let sample_bounds: (Vec<f64>, Vec<f64>) = robot
         .active_joints()
         .map(|j| {
@@ -511,6 +515,13 @@ pub fn plan(task: &Task) -> Plan {
                 seed: task.seed.wrapping_add(segment as u64),
                 ..RrtOptions::default()
             };
+            // Keep REPAIR_CLEARANCE beyond the margin, or half what the segment's ends have.
+            let ends = [&keys_q[segment], &keys_q[segment + 1]]
+                .map(|q| world.clearance(q, 0.0, &mut planner.ws).min_clearance)
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+            let extra = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
+            let inflated = world.with_margin(world.margin() + extra);
             let mut ws = inflated.workspace();
             let (path, stats) = rrt::connect(
                 &inflated,

@@ -22,8 +22,8 @@ pub struct RrtOptions {
 impl Default for RrtOptions {
     fn default() -> Self {
         Self {
-            step: 0.3,
-            samples: 4000,
+            step: 0.2,
+            samples: 2000,
             shortcuts: 80,
             seed: 1,
         }
@@ -140,6 +140,7 @@ pub fn connect(
         checked: 0,
         options: CheckOptions {
             bound_tolerance: f64::INFINITY,
+            stop_at_first: true,
             ..CheckOptions::default()
         },
     };
