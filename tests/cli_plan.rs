@@ -1,0 +1,408 @@
+//! `loadplan plan` and `loadplan regress` end to end.
+
+mod common;
+
+use common::{expect_bad_input, loadplan};
+use loadplan_testkit::{self as tk, TempDir};
+
+fn read_json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `[x, y, z, qx, qy, qz, qw]` from a rotation about fixed x, y, z axes (URDF rpy).
+fn quaternion_from_rpy(r: f64, p: f64, y: f64) -> [f64; 4] {
+    let (sr, cr) = (r / 2.0).sin_cos();
+    let (sp, cp) = (p / 2.0).sin_cos();
+    let (sy, cy) = (y / 2.0).sin_cos();
+    [
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+        cr * cp * cy + sr * sp * sy,
+    ]
+}
+
+/// The example's key poses (TCP in the world), as written in scenes/loading_task.toml.
+fn example_keys() -> Vec<([f64; 3], [f64; 3])> {
+    let pi = std::f64::consts::PI;
+    vec![
+        ([0.675, 0.804, 0.375], [pi, 0.0, 0.8727]),
+        ([0.675, 0.804, 0.9], [pi, 0.0, 0.8727]),
+        ([1.05, 0.0, 0.9], [pi, 0.0, 0.0]),
+        ([0.675, -0.804, 0.85], [pi, 0.0, -0.8727]),
+        ([0.675, -0.804, 0.72], [pi, 0.0, -0.8727]),
+        ([0.675, -0.804, 0.4], [pi, 0.0, -0.8727]),
+    ]
+}
+
+#[test]
+fn the_example_plans_certified_clear_and_reaches_every_key_pose() {
+    let dir = TempDir::new("plan-example");
+    let out = dir.path().join("out");
+    let run = loadplan(&["plan", "--out", out.to_str().unwrap()]).expect_code(0);
+    assert!(run.stdout.contains("certified clear"), "{}", run.stdout);
+    for file in [
+        "trajectory.csv",
+        "trajectory.json",
+        "report.json",
+        "position.svg",
+        "velocity.svg",
+        "acceleration.svg",
+        "jerk.svg",
+        "clearance.svg",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["outcome"], "clear");
+    assert_eq!(report["clearance"]["clear"], true);
+    assert_eq!(report["clearance"]["certified"], true);
+    assert!(report["clearance"]["min_clearance"].as_f64().unwrap() >= 0.01);
+    assert!(report["limits"]["within"].as_bool().unwrap());
+    for stage in ["ik", "choose", "timing", "check", "total"] {
+        assert!(report["timings_ms"][stage].as_f64().is_some(), "{stage}");
+    }
+    // Every key pose, by the closed-form OPW kinematics at the key's time on the exact
+    // trajectory: tool0 = TCP with the tool offset (0.56 m along z) taken off.
+    let trajectory = loadplan_trajectory::Trajectory::from_json(
+        &std::fs::read_to_string(out.join("trajectory.json")).unwrap(),
+    )
+    .unwrap();
+    for (key, (xyz, rpy)) in report["keys"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(example_keys())
+    {
+        let t = key["time"].as_f64().unwrap();
+        let mut q = [0.0; 6];
+        trajectory.position_into(t, &mut q);
+        let (p, r) = tk::opw_forward(&tk::loader6_opw(), &q);
+        let tcp: Vec<f64> = (0..3).map(|i| p[i] + 0.56 * r[i][2]).collect();
+        for i in 0..3 {
+            assert!(
+                (tcp[i] - xyz[i]).abs() < 1e-6,
+                "{}: {tcp:?} vs {xyz:?}",
+                key["name"]
+            );
+        }
+        // The tool's z axis points down (roll pi), its x axis along the yaw.
+        let [qx, qy, qz, qw] = quaternion_from_rpy(rpy[0], rpy[1], rpy[2]);
+        let want_x = [
+            1.0 - 2.0 * (qy * qy + qz * qz),
+            2.0 * (qx * qy + qw * qz),
+            2.0 * (qx * qz - qw * qy),
+        ];
+        for i in 0..3 {
+            assert!(
+                (r[i][0] - want_x[i]).abs() < 1e-6,
+                "{}: x axis",
+                key["name"]
+            );
+        }
+        assert!((r[2][2] + 1.0).abs() < 1e-6, "{}: z axis down", key["name"]);
+        assert!(key["position_error"].as_f64().unwrap() < 1e-6);
+        assert!(key["orientation_error"].as_f64().unwrap() < 1e-6);
+    }
+    // The samples in trajectory.csv stay within every limit (loader6's URDF and limits file).
+    let robot = loadplan_robot::Robot::load(
+        &tk::loader6_urdf(),
+        &loadplan_robot::LoadOptions {
+            limits: Some(tk::workspace_root().join("robots/loader6/limits.toml")),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        for (j, joint) in robot.active_joints().enumerate() {
+            let l = &joint.limits;
+            let [pos, vel, acc, jerk] = [v[1 + 4 * j], v[2 + 4 * j], v[3 + 4 * j], v[4 + 4 * j]];
+            assert!(l.contains(pos, 1e-9));
+            assert!(
+                vel.abs() <= l.velocity * (1.0 + 1e-9)
+                    && acc.abs() <= l.acceleration * (1.0 + 1e-9)
+                    && jerk.abs() <= l.jerk * (1.0 + 1e-9)
+            );
+        }
+    }
+}
+
+#[test]
+fn the_straight_joint_space_path_of_the_example_collides() {
+    let dir = TempDir::new("plan-straight");
+    let out = dir.path().join("out");
+    loadplan(&["plan", "--out", out.to_str().unwrap()]).expect_code(0);
+    let report = read_json(&out.join("report.json"));
+    let keys = report["keys"].as_array().unwrap();
+    let first: Vec<String> = keys[0]["chosen"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.to_string())
+        .collect();
+    let last: Vec<String> = keys.last().unwrap()["chosen"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.to_string())
+        .collect();
+    let names: Vec<String> = (1..=6).map(|i| format!("joint_{i}")).collect();
+    let csv = dir.write(
+        "straight.csv",
+        format!(
+            "t,{}\n0,{}\n2,{}\n",
+            names.join(","),
+            first.join(","),
+            last.join(",")
+        ),
+    );
+    let cell = dir.write(
+        "cell_with_column.toml",
+        format!(
+            "{}\n[[attached]]\nname = \"column\"\nlink = \"gripper\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = [0.0, 0.0, 0.31]\ntouch_links = [\"link_6\"]\n",
+            std::fs::read_to_string(tk::workspace_root().join("scenes/loading_cell.toml")).unwrap()
+        ),
+    );
+    let v = loadplan(&[
+        "check",
+        "--robot",
+        "robots/loader6/loader6.urdf",
+        "--scene",
+        cell.to_str().unwrap(),
+        "--trajectory",
+        csv.to_str().unwrap(),
+        "--json",
+    ])
+    .expect_code(1)
+    .json();
+    let pairs: Vec<String> = v["collisions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["pair"][1].as_str().unwrap().to_string())
+        .collect();
+    assert!(pairs.iter().any(|p| p == "fence"), "{pairs:?}");
+}
+
+#[test]
+fn the_repair_case_becomes_clear_and_says_what_it_inserted() {
+    let dir = TempDir::new("plan-repair");
+    let out = dir.path().join("out");
+    let run = loadplan(&[
+        "plan",
+        "tests/regress/loader6_repair/task.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ])
+    .expect_code(0);
+    let report = run.json();
+    assert_eq!(report["outcome"], "clear");
+    let steps = report["repair"].as_array().unwrap();
+    let rrt = steps
+        .iter()
+        .find(|s| s["action"].as_str().unwrap().starts_with("RRT-Connect"))
+        .unwrap();
+    let inserted = rrt["inserted"].as_array().unwrap();
+    assert!(!inserted.is_empty());
+    assert_eq!(inserted[0].as_array().unwrap().len(), 6);
+    assert!(
+        steps.last().unwrap()["result"]
+            .as_str()
+            .unwrap()
+            .contains("certified clear")
+    );
+    // Seeded: a second run finds the same via points.
+    let again = loadplan(&[
+        "plan",
+        "tests/regress/loader6_repair/task.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ])
+    .expect_code(0)
+    .json();
+    let steps2 = again["repair"].as_array().unwrap();
+    assert_eq!(steps.len(), steps2.len());
+    assert_eq!(
+        rrt["inserted"],
+        steps2
+            .iter()
+            .find(|s| s["action"].as_str().unwrap().starts_with("RRT-Connect"))
+            .unwrap()["inserted"]
+    );
+}
+
+#[test]
+fn an_unreachable_key_pose_fails_with_exit_1_and_names_it() {
+    let dir = TempDir::new("plan-unreachable");
+    let out = dir.path().join("out");
+    let run = loadplan(&[
+        "plan",
+        "tests/regress/loader6_unreachable/task.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .expect_code(1);
+    assert!(
+        run.stdout.contains("key pose 'far away' is unreachable"),
+        "{}",
+        run.stdout
+    );
+    let report = read_json(&out.join("report.json"));
+    assert_eq!(report["outcome"], "failed");
+    assert_eq!(report["failure"]["key"], "far away");
+    assert!(
+        !out.join("trajectory.csv").exists(),
+        "no trajectory for a failed plan"
+    );
+}
+
+#[test]
+fn bad_task_files_exit_2_and_leave_no_output() {
+    let dir = TempDir::new("plan-bad");
+    let base = std::fs::read_to_string(tk::workspace_root().join("scenes/loading_task.toml"))
+        .unwrap()
+        .replace(
+            "\"../robots/loader6/loader6.urdf\"",
+            &format!("\"{}\"", tk::loader6_urdf().display()),
+        )
+        .replace(
+            "\"../robots/loader6/limits.toml\"",
+            &format!(
+                "\"{}\"",
+                tk::workspace_root()
+                    .join("robots/loader6/limits.toml")
+                    .display()
+            ),
+        )
+        .replace(
+            "\"loading_cell.toml\"",
+            &format!(
+                "\"{}\"",
+                tk::workspace_root()
+                    .join("scenes/loading_cell.toml")
+                    .display()
+            ),
+        );
+    let cases: [(&str, String, &[&str]); 6] = [
+        (
+            "robot.toml",
+            base.replace(
+                &tk::loader6_urdf().display().to_string(),
+                "/no/such/arm.urdf",
+            ),
+            &["/no/such/arm.urdf", "cannot read"],
+        ),
+        (
+            "tip.toml",
+            base.replace("tip = \"tool0\"", "tip = \"hand\""),
+            &["no link named 'hand' for the tip"],
+        ),
+        (
+            "nan.toml",
+            base.replace("xyz = [1.05, 0.0, 0.9]", "xyz = [1.05, nan, 0.9]"),
+            &["key 'over the fence'", "not a finite number"],
+        ),
+        (
+            "times.toml",
+            base.replace("name = \"pick\"", "name = \"pick\"\ntime = 0.0")
+                .replace("name = \"lift\"", "name = \"lift\"\ntime = 1.0")
+                .replace(
+                    "name = \"over the fence\"",
+                    "name = \"over the fence\"\ntime = 0.5",
+                )
+                .replace(
+                    "name = \"above the port\"",
+                    "name = \"above the port\"\ntime = 2.0",
+                )
+                .replace("name = \"port mouth\"", "name = \"port mouth\"\ntime = 2.5")
+                .replace("name = \"insert\"", "name = \"insert\"\ntime = 3.0"),
+            &[
+                "key 'over the fence'",
+                "is not after the previous key's 1 s",
+            ],
+        ),
+        (
+            "method.toml",
+            base.replace("method = \"bspline\"", "method = \"spline9\""),
+            &["unknown method 'spline9'", "bspline, bspline5 or quintic"],
+        ),
+        (
+            "missing.toml",
+            base.replace("scene = ", "# scene = "),
+            &["scene", "missing"],
+        ),
+    ];
+    for (name, text, fragments) in cases {
+        let task = dir.write(name, text);
+        let out = dir.path().join(format!("out-{name}"));
+        expect_bad_input(
+            &[
+                "plan",
+                task.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            fragments,
+        );
+        assert!(!out.exists(), "{name}: no partial output");
+    }
+}
+
+#[test]
+fn regress_runs_the_cases_and_writes_junit() {
+    let dir = TempDir::new("regress");
+    let junit = dir.path().join("results.xml");
+    let mut args = vec!["regress", "--junit", junit.to_str().unwrap()];
+    if tk::shared_robots().is_none() {
+        args.extend(["--only", "loader6"]);
+    }
+    let run = loadplan(&args).expect_code(0);
+    assert!(
+        run.stdout.contains("loader6_example") && run.stdout.contains("0 failed"),
+        "{}",
+        run.stdout
+    );
+    let xml = std::fs::read_to_string(&junit).unwrap();
+    assert!(
+        xml.starts_with("<?xml")
+            && xml.contains("<testsuite name=\"loadplan regress\"")
+            && xml.contains("failures=\"0\"")
+    );
+    // A case whose expectation does not hold is a regression: exit 1, and JUnit says why.
+    let case = dir.path().join("cases/wrong");
+    std::fs::create_dir_all(&case).unwrap();
+    std::fs::copy(
+        tk::workspace_root().join("tests/regress/loader6_unreachable/task.toml"),
+        case.join("task.toml"),
+    )
+    .unwrap();
+    let task = std::fs::read_to_string(case.join("task.toml"))
+        .unwrap()
+        .replace("../../../", &format!("{}/", tk::workspace_root().display()));
+    std::fs::write(case.join("task.toml"), task).unwrap();
+    std::fs::write(case.join("expect.toml"), "outcome = \"clear\"\n").unwrap();
+    let run = loadplan(&[
+        "regress",
+        dir.path().join("cases").to_str().unwrap(),
+        "--junit",
+        junit.to_str().unwrap(),
+    ])
+    .expect_code(1);
+    assert!(
+        run.stdout.contains("FAIL")
+            && run
+                .stdout
+                .contains("outcome failed where clear was expected"),
+        "{}",
+        run.stdout
+    );
+    assert!(
+        std::fs::read_to_string(&junit)
+            .unwrap()
+            .contains("<failure message=")
+    );
+}
