@@ -231,10 +231,11 @@ impl Planner<'_, '_> {
                 // Via points share their segment's time in proportion to joint travel.
                 let mut times = vec![0.0; points.len()];
                 for (s, w) in key_index.windows(2).enumerate() {
+                    // Every knot gets a share, even where the joints do not move.
                     let lengths: Vec<f64> = (w[0]..w[1])
-                        .map(|i| travel(&points[i], &points[i + 1]))
+                        .map(|i| travel(&points[i], &points[i + 1]) + 1e-3)
                         .collect();
-                    let total: f64 = lengths.iter().sum::<f64>().max(1e-12);
+                    let total: f64 = lengths.iter().sum();
                     let mut t = key_times[s];
                     times[w[0]] = t;
                     for (i, l) in (w[0]..w[1]).zip(&lengths) {
@@ -337,6 +338,259 @@ fn segment_at(key_times: &[f64], t: f64) -> usize {
         .unwrap_or(0)
 }
 
+/// A certified trajectory and where it came from.
+struct Found {
+    /// Index of the candidate chosen for each key.
+    sequence: Vec<usize>,
+    /// Where each key sits among the knots.
+    key_index: Vec<usize>,
+    timed: Timed,
+    check: CheckReport,
+}
+
+/// What trying the solution sequences gave: a certified trajectory, or the first
+/// collision of the best sequence (its segment and pair).
+enum Tried {
+    Clear(Box<Found>),
+    Collided(usize, [String; 2]),
+}
+
+impl Planner<'_, '_> {
+    /// Times, fits and checks `points` (`key_index[i]`: where key `i` sits).
+    fn attempt(
+        &mut self,
+        points: &[Vec<f64>],
+        key_index: &[usize],
+    ) -> Result<(Timed, CheckReport), Box<Failure>> {
+        let timed = self.time_and_fit(points, key_index).map_err(|message| {
+            Box::new(Failure {
+                stage: "timing",
+                message,
+                key: None,
+                segment: None,
+                pair: None,
+            })
+        })?;
+        let check = self.check(&timed.trajectory);
+        Ok((timed, check))
+    }
+
+    fn segment_failure(&self, segment: usize, pair: [String; 2], what: &str) -> Box<Failure> {
+        let names = [
+            self.task.keys[segment].name.clone(),
+            self.task.keys[segment + 1].name.clone(),
+        ];
+        Box::new(Failure {
+            stage: "collision",
+            message: format!(
+                "the segment from '{}' to '{}' collides ({} and {}) and {what}",
+                names[0], names[1], pair[0], pair[1]
+            ),
+            key: None,
+            segment: Some(names),
+            pair: Some(pair),
+        })
+    }
+
+    /// The solution sequences in order; the first certified clear, or the first
+    /// collision of the best one (its segment and pair).
+    fn try_sequences(
+        &mut self,
+        keys: &[KeySolutions],
+        sequences: &[(f64, Vec<usize>)],
+        repair: &mut Vec<RepairStep>,
+    ) -> Result<Tried, Box<Failure>> {
+        let mut first = None;
+        for (rank, (_, seq)) in sequences.iter().enumerate() {
+            let points: Vec<Vec<f64>> = seq
+                .iter()
+                .zip(keys)
+                .map(|(&c, k)| k.candidates[c].q.clone())
+                .collect();
+            let key_index: Vec<usize> = (0..points.len()).collect();
+            let (timed, check) = self.attempt(&points, &key_index)?;
+            if check.clear {
+                if rank > 0 {
+                    repair.push(RepairStep {
+                        action: format!("solution sequence {}", rank + 1),
+                        result: "certified clear".into(),
+                        inserted: Vec::new(),
+                        search: None,
+                    });
+                }
+                return Ok(Tried::Clear(Box::new(Found {
+                    sequence: seq.clone(),
+                    key_index,
+                    timed,
+                    check,
+                })));
+            }
+            let c = &check.collisions[0];
+            let s = segment_at(&timed.times, c.t_start);
+            repair.push(RepairStep {
+                action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
+                result: format!(
+                    "collision of {} and {} at t = {:.3} s, between '{}' and '{}'",
+                    c.pair[0],
+                    c.pair[1],
+                    c.t_start,
+                    self.task.keys[s].name,
+                    self.task.keys[s + 1].name
+                ),
+                inserted: Vec::new(),
+                search: None,
+            });
+            first.get_or_insert((s, c.pair.clone()));
+        }
+        let (segment, pair) = first.expect("at least one sequence was tried");
+        Ok(Tried::Collided(segment, pair))
+    }
+
+    /// Sampling-based repair of the key configurations `keys_q`, starting from a
+    /// collision in `segment` of `pair`.
+    fn repair(
+        &mut self,
+        keys_q: &[Vec<f64>],
+        (mut segment, mut pair): (usize, [String; 2]),
+        log: &mut Vec<RepairStep>,
+    ) -> Result<(Vec<usize>, Timed, CheckReport), Box<Failure>> {
+        let world = self.world;
+        let robot = &self.task.robot;
+        let key_name = |i: usize| self.task.keys[i].name.clone();
+        let mut vias: Vec<Vec<Vec<f64>>> = vec![Vec::new(); keys_q.len() - 1];
+        let mut rounds = vec![0usize; keys_q.len() - 1];
+        let (lower, upper): (Vec<f64>, Vec<f64>) = robot
+            .active_joints()
+            .map(|j| {
+                (
+                    j.limits.lower.max(-std::f64::consts::PI),
+                    j.limits.upper.min(std::f64::consts::PI),
+                )
+            })
+            .unzip();
+        loop {
+            let between = format!(
+                "between '{}' and '{}'",
+                key_name(segment),
+                key_name(segment + 1)
+            );
+            if vias[segment].is_empty() {
+                let stage = Instant::now();
+                // Keep REPAIR_CLEARANCE beyond the margin, or half what the segment's ends have.
+                let ends = [&keys_q[segment], &keys_q[segment + 1]]
+                    .map(|q| world.clearance(q, 0.0, &mut self.ws).min_clearance)
+                    .into_iter()
+                    .fold(f64::INFINITY, f64::min);
+                let extra = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
+                let inflated = world.with_margin(world.margin() + extra);
+                let options = RrtOptions {
+                    seed: self.task.seed.wrapping_add(segment as u64),
+                    ..RrtOptions::default()
+                };
+                let mut ws = inflated.workspace();
+                let (path, stats) = rrt::connect(
+                    &inflated,
+                    &keys_q[segment],
+                    &keys_q[segment + 1],
+                    (&lower, &upper),
+                    &options,
+                    &mut ws,
+                );
+                self.timings.repair += ms(stage);
+                let Some(path) = path else {
+                    log.push(RepairStep {
+                        action: format!("RRT-Connect {between}"),
+                        result: "no path found".into(),
+                        inserted: Vec::new(),
+                        search: Some(stats),
+                    });
+                    return Err(self.segment_failure(
+                        segment,
+                        pair,
+                        "no collision-free joint-space path was found",
+                    ));
+                };
+                vias[segment] = path[1..path.len() - 1].to_vec();
+                log.push(RepairStep {
+                    action: format!("RRT-Connect {between}, shortcut"),
+                    result: format!("a path with {} via point(s)", vias[segment].len()),
+                    inserted: vias[segment].clone(),
+                    search: Some(stats),
+                });
+                if vias[segment].is_empty() {
+                    // The straight joint-space segment is clear with room to spare; the
+                    // spline strayed from it. Its midpoint pins it down.
+                    let mid = keys_q[segment]
+                        .iter()
+                        .zip(&keys_q[segment + 1])
+                        .map(|(a, b)| 0.5 * (a + b))
+                        .collect();
+                    vias[segment].push(mid);
+                }
+            } else {
+                if rounds[segment] == DENSIFY_ROUNDS {
+                    return Err(self.segment_failure(
+                        segment,
+                        pair,
+                        &format!("still does after {DENSIFY_ROUNDS} rounds of via points"),
+                    ));
+                }
+                rounds[segment] += 1;
+                let polyline: Vec<&Vec<f64>> = std::iter::once(&keys_q[segment])
+                    .chain(&vias[segment])
+                    .chain(std::iter::once(&keys_q[segment + 1]))
+                    .collect();
+                let mut dense = Vec::new();
+                for w in polyline.windows(2) {
+                    dense.push(
+                        w[0].iter()
+                            .zip(w[1])
+                            .map(|(a, b)| 0.5 * (a + b))
+                            .collect::<Vec<f64>>(),
+                    );
+                    dense.push(w[1].clone());
+                }
+                dense.pop();
+                let added = dense.len() - vias[segment].len();
+                vias[segment] = dense;
+                log.push(RepairStep {
+                    action: format!("densify the via points {between}"),
+                    result: format!("{added} midpoint(s) added"),
+                    inserted: Vec::new(),
+                    search: None,
+                });
+            }
+            let mut points = Vec::new();
+            let mut key_index = Vec::new();
+            for (i, q) in keys_q.iter().enumerate() {
+                key_index.push(points.len());
+                points.push(q.clone());
+                if let Some(v) = vias.get(i) {
+                    points.extend(v.iter().cloned());
+                }
+            }
+            let (timed, check) = self.attempt(&points, &key_index)?;
+            let last = log.last_mut().expect("a step was logged");
+            if check.clear {
+                last.result.push_str("; certified clear");
+                return Ok((key_index, timed, check));
+            }
+            let c = &check.collisions[0];
+            let key_times: Vec<f64> = key_index.iter().map(|&i| timed.times[i]).collect();
+            segment = segment_at(&key_times, c.t_start);
+            pair = c.pair.clone();
+            last.result.push_str(&format!(
+                "; still collides: {} and {} at t = {:.3} s, between '{}' and '{}'",
+                c.pair[0],
+                c.pair[1],
+                c.t_start,
+                key_name(segment),
+                key_name(segment + 1)
+            ));
+        }
+    }
+}
+
 /// Plans `task`. Never panics on a loaded task; failures are reported in the plan.
 pub fn plan(task: &Task) -> Plan {
     let start = Instant::now();
@@ -364,24 +618,6 @@ pub fn plan(task: &Task) -> Plan {
         timings: Timings::default(),
         notes: robot.notes().to_vec(),
     };
-    let mut report = PlanReport {
-        task: task.path.display().to_string(),
-        name: task.name.clone(),
-        robot: robot.name().to_string(),
-        solver: solver.name(),
-        method: task.method.name(),
-        outcome: "failed",
-        failure: None,
-        keys: Vec::new(),
-        knot_times: Vec::new(),
-        duration: 0.0,
-        limits: None,
-        clearance: None,
-        repair: Vec::new(),
-        timings_ms: Timings::default(),
-        notes: Vec::new(),
-    };
-
     let stage = Instant::now();
     let keys = choose::solve_keys(
         &task.keys,
@@ -393,291 +629,104 @@ pub fn plan(task: &Task) -> Plan {
         &mut planner.ws,
     );
     planner.timings.ik = ms(stage);
-    report.keys = task
-        .keys
-        .iter()
-        .zip(&keys)
-        .map(|(k, s)| KeyReport {
-            name: k.name.clone(),
-            kind: match k.target {
-                KeyTarget::Pose(_) => "pose",
-                KeyTarget::Joints(_) => "joints",
-            },
-            solutions_found: s.found,
-            solutions_in_collision: s.in_collision,
-            chosen: None,
-            branch: None,
-            time: None,
-            position_error: None,
-            orientation_error: None,
-        })
-        .collect();
-    if let Some(failure) = unusable_key(&keys, world.margin()) {
-        return finish(report, planner, Err(failure), start);
-    }
-
-    let stage = Instant::now();
-    let weights: Vec<f64> = planner
-        .bounds
-        .iter()
-        .map(|b| {
-            if b.velocity.is_finite() {
-                1.0 / b.velocity
-            } else {
-                1.0
-            }
-        })
-        .collect();
-    let sequences = choose::best_sequences(&keys, &weights, SEQUENCES);
-    planner.timings.choose = ms(stage);
-
-    let configurations = |seq: &[usize]| -> Vec<Vec<f64>> {
-        seq.iter()
+    let mut report = PlanReport {
+        task: task.path.display().to_string(),
+        name: task.name.clone(),
+        robot: robot.name().to_string(),
+        solver: solver.name(),
+        method: task.method.name(),
+        outcome: "failed",
+        failure: None,
+        keys: task
+            .keys
+            .iter()
             .zip(&keys)
-            .map(|(&c, k)| k.candidates[c].q.clone())
-            .collect()
+            .map(|(k, s)| KeyReport {
+                name: k.name.clone(),
+                kind: match k.target {
+                    KeyTarget::Pose(_) => "pose",
+                    KeyTarget::Joints(_) => "joints",
+                },
+                solutions_found: s.found,
+                solutions_in_collision: s.in_collision,
+                chosen: None,
+                branch: None,
+                time: None,
+                position_error: None,
+                orientation_error: None,
+            })
+            .collect(),
+        knot_times: Vec::new(),
+        duration: 0.0,
+        limits: None,
+        clearance: None,
+        repair: Vec::new(),
+        timings_ms: Timings::default(),
+        notes: Vec::new(),
     };
-    let key_names: Vec<String> = task.keys.iter().map(|k| k.name.clone()).collect();
-    let mut first_collision: Option<(usize, [String; 2])> = None;
-    for (rank, (_, seq)) in sequences.iter().enumerate() {
-        let points = configurations(seq);
-        let key_index: Vec<usize> = (0..points.len()).collect();
-        let timed = match planner.time_and_fit(&points, &key_index) {
-            Ok(t) => t,
-            Err(e) => {
-                return finish(
-                    report,
-                    planner,
-                    Err(Failure {
-                        stage: "timing",
-                        message: e,
-                        key: None,
-                        segment: None,
-                        pair: None,
-                    }),
-                    start,
-                );
-            }
-        };
-        let check = planner.check(&timed.trajectory);
-        if check.clear {
-            if rank > 0 {
-                report.repair.push(RepairStep {
-                    action: format!("solution sequence {}", rank + 1),
-                    result: "certified clear".into(),
-                    inserted: Vec::new(),
-                    search: None,
-                });
-            }
-            return success(
-                report, planner, &keys, seq, &points, &key_index, timed, check, start,
-            );
+    let result = (|| -> Result<Found, Box<Failure>> {
+        if let Some(failure) = unusable_key(&keys, world.margin()) {
+            return Err(Box::new(failure));
         }
-        let c = &check.collisions[0];
-        let s = segment_at(&timed.times, c.t_start);
-        if first_collision.is_none() {
-            first_collision = Some((s, c.pair.clone()));
+        let stage = Instant::now();
+        let weights: Vec<f64> = planner
+            .bounds
+            .iter()
+            .map(|b| {
+                if b.velocity.is_finite() {
+                    1.0 / b.velocity
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let sequences = choose::best_sequences(&keys, &weights, SEQUENCES);
+        planner.timings.choose = ms(stage);
+        match planner.try_sequences(&keys, &sequences, &mut report.repair)? {
+            Tried::Clear(found) => Ok(*found),
+            Tried::Collided(segment, pair) => {
+                let sequence = sequences[0].1.clone();
+                let keys_q: Vec<Vec<f64>> = sequence
+                    .iter()
+                    .zip(&keys)
+                    .map(|(&c, k)| k.candidates[c].q.clone())
+                    .collect();
+                let (key_index, timed, check) =
+                    planner.repair(&keys_q, (segment, pair), &mut report.repair)?;
+                Ok(Found {
+                    sequence,
+                    key_index,
+                    timed,
+                    check,
+                })
+            }
         }
-        report.repair.push(RepairStep {
-            action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
-            result: format!(
-                "collision of {} and {} at t = {:.3} s, between '{}' and '{}'",
-                c.pair[0],
-                c.pair[1],
-                c.t_start,
-                key_names[s],
-                key_names[s + 1]
-            ),
-            inserted: Vec::new(),
-            search: None,
-        });
+    })();
+    if let Ok(found) = &result {
+        describe_keys(&mut report, &planner, &keys, found);
     }
-
-    // Sampling-based repair of the best sequence.
-    let best = &sequences[0].1;
-    let keys_q = configurations(best);
-    let mut vias: Vec<Vec<Vec<f64>>> = vec![Vec::new(); keys_q.len() - 1];
-    let sample_bounds: (Vec<f64>, Vec<f64>) = robot
-        .active_joints()
-        .map(|j| {
-            (
-                j.limits.lower.max(-std::f64::consts::PI),
-                j.limits.upper.min(std::f64::consts::PI),
-            )
-        })
-        .unzip();
-    let mut repaired_rounds = vec![0usize; keys_q.len() - 1];
-    let (mut segment, mut pair) = first_collision.expect("every sequence collided");
-    loop {
-        if vias[segment].is_empty() {
-            let stage = Instant::now();
-            let options = RrtOptions {
-                seed: task.seed.wrapping_add(segment as u64),
-                ..RrtOptions::default()
-            };
-            // Keep REPAIR_CLEARANCE beyond the margin, or half what the segment's ends have.
-            let ends = [&keys_q[segment], &keys_q[segment + 1]]
-                .map(|q| world.clearance(q, 0.0, &mut planner.ws).min_clearance)
-                .into_iter()
-                .fold(f64::INFINITY, f64::min);
-            let extra = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
-            let inflated = world.with_margin(world.margin() + extra);
-            let mut ws = inflated.workspace();
-            let (path, stats) = rrt::connect(
-                &inflated,
-                &keys_q[segment],
-                &keys_q[segment + 1],
-                (&sample_bounds.0, &sample_bounds.1),
-                &options,
-                &mut ws,
-            );
-            planner.timings.repair += ms(stage);
-            match path {
-                Some(path) => {
-                    vias[segment] = path[1..path.len() - 1].to_vec();
-                    report.repair.push(RepairStep {
-                        action: format!(
-                            "RRT-Connect between '{}' and '{}', shortcut",
-                            key_names[segment],
-                            key_names[segment + 1]
-                        ),
-                        result: format!("a path with {} via point(s)", vias[segment].len()),
-                        inserted: vias[segment].clone(),
-                        search: Some(stats),
-                    });
-                    if vias[segment].is_empty() {
-                        // The straight joint-space segment is clear with room to spare; the
-                        // spline strayed from it. Its midpoint pins it down.
-                        let mid: Vec<f64> = keys_q[segment]
-                            .iter()
-                            .zip(&keys_q[segment + 1])
-                            .map(|(a, b)| 0.5 * (a + b))
-                            .collect();
-                        vias[segment].push(mid);
-                    }
-                }
-                None => {
-                    report.repair.push(RepairStep {
-                        action: format!(
-                            "RRT-Connect between '{}' and '{}'",
-                            key_names[segment],
-                            key_names[segment + 1]
-                        ),
-                        result: "no path found".into(),
-                        inserted: Vec::new(),
-                        search: Some(stats),
-                    });
-                    let failure = Failure {
-                        stage: "collision",
-                        message: format!(
-                            "the segment from '{}' to '{}' collides ({} and {}) and no collision-free joint-space path was found",
-                            key_names[segment],
-                            key_names[segment + 1],
-                            pair[0],
-                            pair[1]
-                        ),
-                        key: None,
-                        segment: Some([key_names[segment].clone(), key_names[segment + 1].clone()]),
-                        pair: Some(pair),
-                    };
-                    return finish(report, planner, Err(failure), start);
-                }
-            }
-        } else {
-            if repaired_rounds[segment] >= DENSIFY_ROUNDS {
-                let failure = Failure {
-                    stage: "collision",
-                    message: format!(
-                        "the segment from '{}' to '{}' still collides ({} and {}) after {} rounds of via points",
-                        key_names[segment],
-                        key_names[segment + 1],
-                        pair[0],
-                        pair[1],
-                        DENSIFY_ROUNDS
-                    ),
-                    key: None,
-                    segment: Some([key_names[segment].clone(), key_names[segment + 1].clone()]),
-                    pair: Some(pair),
-                };
-                return finish(report, planner, Err(failure), start);
-            }
-            repaired_rounds[segment] += 1;
-            let polyline: Vec<Vec<f64>> = std::iter::once(keys_q[segment].clone())
-                .chain(vias[segment].iter().cloned())
-                .chain(std::iter::once(keys_q[segment + 1].clone()))
-                .collect();
-            let mut dense = Vec::new();
-            for w in polyline.windows(2) {
-                dense.push(
-                    w[0].iter()
-                        .zip(&w[1])
-                        .map(|(a, b)| 0.5 * (a + b))
-                        .collect::<Vec<f64>>(),
-                );
-                dense.push(w[1].clone());
-            }
-            dense.pop();
-            let added = dense.len() - vias[segment].len();
-            vias[segment] = dense;
-            report.repair.push(RepairStep {
-                action: format!(
-                    "densify the via points between '{}' and '{}'",
-                    key_names[segment],
-                    key_names[segment + 1]
-                ),
-                result: format!("{added} midpoint(s) added"),
-                inserted: Vec::new(),
-                search: None,
-            });
-        }
-        let mut points = Vec::new();
-        let mut key_index = Vec::new();
-        for (i, q) in keys_q.iter().enumerate() {
-            key_index.push(points.len());
-            points.push(q.clone());
-            if i < vias.len() {
-                points.extend(vias[i].iter().cloned());
+    let mut timings = planner.timings;
+    timings.total = ms(start);
+    report.timings_ms = timings;
+    report.notes = planner.notes;
+    match result {
+        Ok(found) => {
+            report.outcome = "clear";
+            report.duration = found.timed.trajectory.duration();
+            report.knot_times = found.timed.times;
+            report.limits = Some(found.timed.limits);
+            report.clearance = Some(found.check);
+            Plan {
+                report,
+                trajectory: Some(found.timed.trajectory),
             }
         }
-        let timed = match planner.time_and_fit(&points, &key_index) {
-            Ok(t) => t,
-            Err(e) => {
-                return finish(
-                    report,
-                    planner,
-                    Err(Failure {
-                        stage: "timing",
-                        message: e,
-                        key: None,
-                        segment: None,
-                        pair: None,
-                    }),
-                    start,
-                );
+        Err(failure) => {
+            report.failure = Some(*failure);
+            Plan {
+                report,
+                trajectory: None,
             }
-        };
-        let check = planner.check(&timed.trajectory);
-        if check.clear {
-            if let Some(last) = report.repair.last_mut() {
-                last.result.push_str("; certified clear");
-            }
-            return success(
-                report, planner, &keys, best, &points, &key_index, timed, check, start,
-            );
-        }
-        let c = &check.collisions[0];
-        let key_times: Vec<f64> = key_index.iter().map(|&i| timed.times[i]).collect();
-        segment = segment_at(&key_times, c.t_start);
-        pair = c.pair.clone();
-        if let Some(last) = report.repair.last_mut() {
-            last.result.push_str(&format!(
-                "; still collides: {} and {} at t = {:.3} s, between '{}' and '{}'",
-                c.pair[0],
-                c.pair[1],
-                c.t_start,
-                key_names[segment],
-                key_names[segment + 1]
-            ));
         }
     }
 }
@@ -710,60 +759,25 @@ fn unusable_key(keys: &[KeySolutions], margin: f64) -> Option<Failure> {
     })
 }
 
-fn finish(
-    mut report: PlanReport,
-    planner: Planner<'_, '_>,
-    result: Result<(Trajectory, CheckReport, LimitReport), Failure>,
-    start: Instant,
-) -> Plan {
-    let mut timings = planner.timings;
-    timings.total = ms(start);
-    report.timings_ms = timings;
-    report.notes = planner.notes;
-    match result {
-        Ok((trajectory, check, limits)) => {
-            report.outcome = "clear";
-            report.duration = trajectory.duration();
-            report.clearance = Some(check);
-            report.limits = Some(limits);
-            Plan {
-                report,
-                trajectory: Some(trajectory),
-            }
-        }
-        Err(failure) => {
-            report.failure = Some(failure);
-            Plan {
-                report,
-                trajectory: None,
-            }
-        }
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn success(
-    mut report: PlanReport,
-    planner: Planner<'_, '_>,
+/// Fills each key's chosen solution, time and the error with which the trajectory
+/// reaches its pose (forward kinematics at the key's time).
+fn describe_keys(
+    report: &mut PlanReport,
+    planner: &Planner<'_, '_>,
     keys: &[KeySolutions],
-    seq: &[usize],
-    points: &[Vec<f64>],
-    key_index: &[usize],
-    timed: Timed,
-    check: CheckReport,
-    start: Instant,
-) -> Plan {
+    found: &Found,
+) {
     let robot = &planner.task.robot;
     let mut fk = robot.workspace();
     let mut q = vec![0.0; robot.dof()];
     for (i, k) in report.keys.iter_mut().enumerate() {
-        let c = &keys[i].candidates[seq[i]];
-        let t = timed.times[key_index[i]];
+        let c = &keys[i].candidates[found.sequence[i]];
+        let t = found.timed.times[found.key_index[i]];
         k.chosen = Some(c.q.clone());
         k.branch = Some(c.branch.to_string());
         k.time = Some(t);
         if let KeyTarget::Pose(tcp) = &planner.task.keys[i].target {
-            timed.trajectory.position_into(t, &mut q);
+            found.timed.trajectory.position_into(t, &mut q);
             robot.forward(&q, &mut fk);
             let world_from_base = planner.task.scene.robot_pose * fk.link_pose(robot.chain().base);
             let reached = world_from_base * robot.tip_pose(&fk) * planner.task.tool;
@@ -771,12 +785,4 @@ fn success(
             k.orientation_error = Some(reached.rotation.angle_to(&tcp.rotation));
         }
     }
-    debug_assert_eq!(points.len(), timed.times.len());
-    report.knot_times = timed.times.clone();
-    finish(
-        report,
-        planner,
-        Ok((timed.trajectory, check, timed.limits)),
-        start,
-    )
 }
