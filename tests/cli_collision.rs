@@ -5,18 +5,9 @@ mod common;
 use common::{expect_bad_input, loadplan};
 use loadplan_testkit::TempDir;
 
-const ROD: &str = r#"<robot name="rod">
-  <link name="base"/>
-  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
-  <joint name="turn" type="revolute">
-    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
-    <limit lower="-3.2" upper="3.2" velocity="3" effort="0"/>
-  </joint>
-</robot>"#;
-
 /// The rod robot, a 5 mm plate across its path at 1.01 rad, and a motion at 2 rad/s.
 fn plate_case(dir: &TempDir) -> (String, String, String) {
-    let urdf = dir.write("rod.urdf", ROD);
+    let urdf = dir.write("rod.urdf", loadplan_testkit::ROD_URDF);
     let a = 1.01_f64;
     let scene = dir.write(
         "plate.toml",

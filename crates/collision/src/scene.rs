@@ -107,13 +107,25 @@ struct SceneFile {
     allow: Vec<AllowFields>,
 }
 
-#[derive(Deserialize)]
+/// A pose as written in scene and task files: `xyz` (metres, default 0) and `rpy`
+/// (fixed-axis roll, pitch, yaw, radians) or `quaternion` (`[x, y, z, w]`).
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct PoseFields {
+pub struct PoseFields {
+    /// Position, metres.
     #[serde(default)]
-    xyz: [f64; 3],
-    rpy: Option<[f64; 3]>,
-    quaternion: Option<[f64; 4]>,
+    pub xyz: [f64; 3],
+    /// Orientation as roll, pitch, yaw about fixed x, y, z.
+    pub rpy: Option<[f64; 3]>,
+    /// Orientation as a unit quaternion `[x, y, z, w]`.
+    pub quaternion: Option<[f64; 4]>,
+}
+
+impl PoseFields {
+    /// The pose; `what` builds the error for the element.
+    pub fn to_pose<E>(&self, what: &dyn Fn(String) -> E) -> Result<Isometry, E> {
+        pose_from(self.xyz, self.rpy, self.quaternion, what)
+    }
 }
 
 /// One `[[obstacle]]` or `[[attached]]` entry as written (see the module docs); `link`
@@ -367,7 +379,7 @@ impl Scene {
             ));
         }
         let robot_pose = match &file.robot {
-            Some(p) => pose_from(p.xyz, p.rpy, p.quaternion, &|m| invalid("[robot]", m))?,
+            Some(p) => p.to_pose(&|m| invalid("[robot]", m))?,
             None => Isometry::identity(),
         };
         let obstacles = file

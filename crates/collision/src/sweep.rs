@@ -248,6 +248,40 @@ impl CollisionWorld<'_> {
         }
     }
 
+    /// Records clearance `d` of `pair` at `t` (configuration `q`) in the collision
+    /// interval `open`, starting it (until `end`, unless found clear sooner) if there is
+    /// none.
+    fn note_collision(
+        &self,
+        open: &mut Option<Collision>,
+        pair: usize,
+        t: f64,
+        end: f64,
+        d: f64,
+        q: &[f64],
+    ) {
+        let c = open.get_or_insert_with(|| Collision {
+            t_start: t,
+            t_end: end,
+            pair: self.pair_names(pair),
+            min_distance: d,
+            at_time: t,
+            configuration: q.to_vec(),
+        });
+        if d < c.min_distance {
+            (c.min_distance, c.at_time, c.configuration) = (d, t, q.to_vec());
+        }
+    }
+
+    /// The names of the pair measured in `m` (empty when there are no pairs).
+    fn measured_pair(&self, m: &Measure) -> [String; 2] {
+        if self.pairs.is_empty() {
+            [String::new(), String::new()]
+        } else {
+            self.pair_names(m.pair)
+        }
+    }
+
     /// The largest speed (m/s) of any point of a checked pair's first member relative to
     /// the second, over the whole trajectory: the rate in the motion bound, with each
     /// joint at its peak speed. A sampled check at `step = resolution / speed` moves no
@@ -371,31 +405,13 @@ impl CollisionWorld<'_> {
                     measured = Measure { value: d, t, pair };
                 }
                 let allowance = d - self.margin;
-                if allowance <= o.tolerance && o.stop_at_first {
-                    start_in_collision |= t == start;
-                    collisions.push(Collision {
-                        t_start: t,
-                        t_end: t,
-                        pair: self.pair_names(pair),
-                        min_distance: d,
-                        at_time: t,
-                        configuration: q.clone(),
-                    });
-                    break;
-                }
                 if allowance <= o.tolerance {
                     start_in_collision |= t == start;
-                    let c = open.get_or_insert_with(|| Collision {
-                        t_start: t,
-                        t_end: end,
-                        pair: self.pair_names(pair),
-                        min_distance: d,
-                        at_time: t,
-                        configuration: q.clone(),
-                    });
-                    if d < c.min_distance {
-                        (c.min_distance, c.at_time, c.configuration) = (d, t, q.clone());
+                    if o.stop_at_first {
+                        self.note_collision(&mut open, pair, t, t, d, &q);
+                        break;
                     }
+                    self.note_collision(&mut open, pair, t, end, d, &q);
                     if t >= end {
                         break;
                     }
@@ -457,11 +473,7 @@ impl CollisionWorld<'_> {
             min_clearance,
             min_measured: measured.value,
             at_time: measured.t,
-            pair: if self.pairs.is_empty() {
-                [String::new(), String::new()]
-            } else {
-                self.pair_names(measured.pair)
-            },
+            pair: self.measured_pair(&measured),
             margin: self.margin,
             distance_queries: ws.distance_queries - queries0,
             bound_queries: ws.bound_queries - bounds0,
@@ -568,17 +580,7 @@ impl CollisionWorld<'_> {
                 }
                 if d <= self.margin {
                     start_in_collision |= k == 0;
-                    let c = open[pair].get_or_insert_with(|| Collision {
-                        t_start: t,
-                        t_end: trajectory.end(),
-                        pair: self.pair_names(pair),
-                        min_distance: d,
-                        at_time: t,
-                        configuration: q.clone(),
-                    });
-                    if d < c.min_distance {
-                        (c.min_distance, c.at_time, c.configuration) = (d, t, q.clone());
-                    }
+                    self.note_collision(&mut open[pair], pair, t, trajectory.end(), d, &q);
                 } else if let Some(c) = open[pair].take() {
                     collisions.push(Collision { t_end: t, ..c });
                 }
@@ -592,11 +594,7 @@ impl CollisionWorld<'_> {
             min_clearance: measured.value,
             min_measured: measured.value,
             at_time: measured.t,
-            pair: if self.pairs.is_empty() {
-                [String::new(), String::new()]
-            } else {
-                self.pair_names(measured.pair)
-            },
+            pair: self.measured_pair(&measured),
             margin: self.margin,
             distance_queries: ws.distance_queries - queries0,
             bound_queries: ws.bound_queries - bounds0,

@@ -70,27 +70,7 @@ fn cylinder_to_box_with_the_cylinder_rotated() {
 fn sphere_to_mesh() {
     let dir = TempDir::new("d-mesh");
     // A cube of side 0.2 as an OBJ mesh on the probe; a sphere of radius 0.1 above it.
-    let mut obj = String::new();
-    for x in [-0.1, 0.1] {
-        for y in [-0.1, 0.1] {
-            for z in [-0.1, 0.1] {
-                obj.push_str(&format!("v {x} {y} {z}\n"));
-            }
-        }
-    }
-    for f in [
-        [1, 3, 4, 2],
-        [5, 6, 8, 7],
-        [1, 2, 6, 5],
-        [3, 7, 8, 4],
-        [1, 5, 7, 3],
-        [2, 4, 8, 6],
-    ] {
-        obj.push_str(&format!(
-            "f {} {} {}\nf {} {} {}\n",
-            f[0], f[1], f[2], f[0], f[2], f[3]
-        ));
-    }
+    let obj = loadplan_testkit::cube_obj(0.1);
     dir.write("cube.obj", obj);
     let robot = probe_robot(&dir, r#"<geometry><mesh filename="cube.obj"/></geometry>"#);
     let sphere =

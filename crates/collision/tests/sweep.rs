@@ -8,17 +8,7 @@ use loadplan_trajectory::Trajectory;
 
 /// A 1 m arm turning about z with a 5 mm-radius ball at its end.
 fn rod(dir: &TempDir) -> Robot {
-    let urdf = dir.write(
-        "rod.urdf",
-        r#"<robot name="rod">
-  <link name="base"/>
-  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
-  <joint name="turn" type="revolute">
-    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
-    <limit lower="-3.2" upper="3.2" velocity="3" effort="0"/>
-  </joint>
-</robot>"#,
-    );
+    let urdf = dir.write("rod.urdf", tk::ROD_URDF);
     Robot::load(&urdf, &LoadOptions::default()).unwrap()
 }
 

@@ -38,7 +38,7 @@
 //! ```
 
 use crate::error::TaskError;
-use loadplan_collision::scene::{ObjectFields, pose_from};
+use loadplan_collision::scene::{ObjectFields, PoseFields, pose_from};
 use loadplan_collision::{DisabledPair, Scene, read_disabled_pairs};
 use loadplan_robot::limits::{LimitEntry, LimitsFile};
 use loadplan_robot::{Isometry, LoadOptions, Location, Robot};
@@ -71,15 +71,6 @@ struct TaskFile {
     joint_limits: BTreeMap<String, LimitEntry>,
     #[serde(default, rename = "key")]
     keys: Vec<KeyFields>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct PoseFields {
-    #[serde(default)]
-    xyz: [f64; 3],
-    rpy: Option<[f64; 3]>,
-    quaternion: Option<[f64; 4]>,
 }
 
 #[derive(Deserialize)]
@@ -274,7 +265,7 @@ impl Task {
             None => Vec::new(),
         };
         let tool = match &file.tool {
-            Some(t) => pose_from(t.xyz, t.rpy, t.quaternion, &|m| invalid("tool", m))?,
+            Some(t) => t.to_pose(&|m| invalid("tool", m))?,
             None => Isometry::identity(),
         };
         if file.keys.len() < 2 {

@@ -80,27 +80,7 @@ fn a_rotated_cylinder_origin_turns_its_axis() {
 fn mesh_scale_stretches_each_axis() {
     let dir = TempDir::new("mesh-scale");
     // A unit cube centred on the origin, as OBJ.
-    let mut obj = String::new();
-    for x in [-0.5, 0.5] {
-        for y in [-0.5, 0.5] {
-            for z in [-0.5, 0.5] {
-                obj.push_str(&format!("v {x} {y} {z}\n"));
-            }
-        }
-    }
-    for f in [
-        [1, 3, 4, 2],
-        [5, 6, 8, 7],
-        [1, 2, 6, 5],
-        [3, 7, 8, 4],
-        [1, 5, 7, 3],
-        [2, 4, 8, 6],
-    ] {
-        obj.push_str(&format!(
-            "f {} {} {}\nf {} {} {}\n",
-            f[0], f[1], f[2], f[0], f[2], f[3]
-        ));
-    }
+    let obj = loadplan_testkit::cube_obj(0.5);
     dir.write("cube.obj", obj);
     let urdf = one_link_robot(
         &dir,

@@ -234,3 +234,41 @@ impl TestRng {
         lo + (hi - lo) * self.unit()
     }
 }
+
+/// A cube of side `2 * half` centred on the origin, as OBJ text (8 vertices, 12
+/// triangles wound outward).
+pub fn cube_obj(half: f64) -> String {
+    let mut obj = String::new();
+    for x in [-half, half] {
+        for y in [-half, half] {
+            for z in [-half, half] {
+                obj.push_str(&format!("v {x} {y} {z}\n"));
+            }
+        }
+    }
+    for f in [
+        [1, 3, 4, 2],
+        [5, 6, 8, 7],
+        [1, 2, 6, 5],
+        [3, 7, 8, 4],
+        [1, 5, 7, 3],
+        [2, 4, 8, 6],
+    ] {
+        obj.push_str(&format!(
+            "f {} {} {}\nf {} {} {}\n",
+            f[0], f[1], f[2], f[0], f[2], f[3]
+        ));
+    }
+    obj
+}
+
+/// A one-joint test robot: a 1 m arm turning about z (joint `turn`, +-3.2 rad, 3 rad/s)
+/// with a ball of radius 5 mm at its end (link `arm`).
+pub const ROD_URDF: &str = r#"<robot name="rod">
+  <link name="base"/>
+  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
+  <joint name="turn" type="revolute">
+    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-3.2" upper="3.2" velocity="3" effort="0"/>
+  </joint>
+</robot>"#;
