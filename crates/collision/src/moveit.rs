@@ -9,7 +9,8 @@
 //! `mesh V T` then V vertex lines `x y z` and T triangle lines `i j k`); the shape's pose
 //! (`x y z`, then `qx qy qz qw`, relative to the object's pose); and a colour line
 //! `r g b a`. The new format then has a subframe count and that many `NAME` + pose
-//! entries (read and ignored). A line `.` ends the scene. Meshes become convex hulls.
+//! entries (read and ignored). A line `.` ends the scene. Meshes become convex hulls (a
+//! flat mesh, such as a plate, a flat hull).
 
 use crate::error::SceneError;
 use crate::scene::{Object, Scene, ShapeDims, shape};
@@ -194,8 +195,11 @@ fn parse_shape(
         "mesh" => {
             let (counts_line, counts) = lines.numbers(2, "the mesh sizes 'V T'")?;
             let (v, t) = (counts[0] as usize, counts[1] as usize);
-            if counts[0].fract() != 0.0 || counts[1].fract() != 0.0 || v < 4 || t < 4 {
-                return Err(invalid_at(counts_line)(format!("a mesh needs whole counts of at least 4 vertices and 4 triangles, got '{} {}'", counts[0], counts[1])));
+            if counts[0].fract() != 0.0 || counts[1].fract() != 0.0 || counts[0] < 3.0 || counts[1] < 1.0 {
+                return Err(invalid_at(counts_line)(format!(
+                    "a mesh needs whole counts of at least 3 vertices and 1 triangle, got '{} {}'",
+                    counts[0], counts[1]
+                )));
             }
             let mut vertices = Vec::with_capacity(v);
             for _ in 0..v {
@@ -210,8 +214,10 @@ fn parse_shape(
             }
             let pose = object_pose * lines.pose("shape")?;
             lines.numbers(4, "the colour 'r g b a'")?;
-            let hull = SharedShape::convex_hull(&vertices)
-                .ok_or_else(|| invalid_at(counts_line)("the mesh is flat or degenerate".into()))?;
+            // The convex hull contains the mesh; a flat mesh (a plate) gives a flat hull.
+            let shape = SharedShape::convex_hull(&vertices).ok_or_else(|| {
+                invalid_at(counts_line)("the mesh is degenerate: its vertices span no area".into())
+            })?;
             Ok(CollisionGeometry {
                 name: None,
                 origin: pose,
@@ -223,8 +229,8 @@ fn parse_shape(
                     triangles: t,
                     representation: MeshMode::ConvexHull,
                 },
-                hull_excess: loadplan_robot::geometry::hull_excess(&hull, &vertices),
-                shape: hull,
+                hull_excess: loadplan_robot::geometry::hull_excess(&shape, &vertices),
+                shape,
             })
         }
         other => Err(lines.error(type_line, format!("object '{id}': unknown shape type '{other}': use box, sphere, cylinder, cone or mesh"))),

@@ -29,7 +29,9 @@
 //! type = "mesh"                     # STL or OBJ, relative to this file
 //! file = "fixture.stl"
 //! scale = [0.001, 0.001, 0.001]     # optional
-//! mesh = "convex_hull"              # or "trimesh" (default convex_hull)
+//! mesh = "convex_hull"              # or "trimesh" (default convex_hull: it contains the
+//!                                   # mesh; a triangle mesh is only its surface, and a body
+//!                                   # wholly inside a closed one is not seen)
 //!
 //! [[attached]]                      # carried with a link
 //! name = "column"

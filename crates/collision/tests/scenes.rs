@@ -229,3 +229,21 @@ fn srdf_pairs_are_allowed_with_their_reason() {
                 || p.reason == "rigidly connected")
     }));
 }
+
+#[test]
+fn a_flat_moveit_mesh_blocks_as_a_flat_hull() {
+    // A square plate of two triangles at x = 1, facing the rod robot's ball.
+    let dir = TempDir::new("scene-flat");
+    let text = "plate\n* plate\n1\nmesh\n4 2\n1 -0.1 -0.1\n1 0.1 -0.1\n1 0.1 0.1\n1 -0.1 0.1\n0 1 2\n0 2 3\n0 0 0\n0 0 0 1\n1 1 1 1\n.\n";
+    let scene = Scene::load(&dir.write("plate.scene", text)).unwrap();
+    let urdf = dir.write("rod.urdf", tk::ROD_URDF);
+    let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
+    let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+    let mut ws = world.workspace();
+    // The ball (radius 5 mm) centred on the plate at (1, 0, 0) touches it; turned by
+    // 0.3 rad it is clear of the plate's edge at (1, 0.1, 0).
+    assert!(!world.clearance(&[0.0], 0.0, &mut ws).clear);
+    let apart = world.clearance(&[0.3], 0.0, &mut ws).min_clearance;
+    let expected = (1.0 - 0.3f64.cos()).hypot(0.3f64.sin() - 0.1) - 0.005;
+    assert!((apart - expected).abs() < 1e-9, "{apart} vs {expected}");
+}

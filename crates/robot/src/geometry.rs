@@ -293,7 +293,7 @@ pub fn load_mesh(
         MeshMode::ConvexHull => {
             let hull = SharedShape::convex_hull(&mesh.vertices).ok_or_else(|| {
                 format!(
-                    "{} is flat or degenerate: its convex hull has no volume; load it as a triangle mesh instead",
+                    "{} is degenerate: its vertices span no area, so it has no convex hull",
                     path.display()
                 )
             })?;
