@@ -61,7 +61,8 @@ pub struct KeyReport {
 /// Why planning failed.
 #[derive(Clone, Debug, Serialize)]
 pub struct Failure {
-    /// `ik` (a key has no usable solution) or `collision` (repair did not succeed).
+    /// `ik` (a key has no usable solution), `timing` (the fit failed) or `collision`
+    /// (repair did not succeed).
     pub stage: &'static str,
     /// A sentence saying what went wrong.
     pub message: String,
