@@ -118,20 +118,6 @@ impl Solutions {
         };
         (0..self.len()).min_by(|&a, &b| distance(self.get(a)).total_cmp(&distance(self.get(b))))
     }
-
-    /// Keeps only the solutions for which `keep` is true.
-    pub fn retain(&mut self, mut keep: impl FnMut(&[f64], Branch) -> bool) {
-        let mut values = Vec::with_capacity(self.values.len());
-        let mut branches = Vec::with_capacity(self.branches.len());
-        for i in 0..self.len() {
-            if keep(self.get(i), self.branches[i]) {
-                values.extend_from_slice(self.get(i));
-                branches.push(self.branches[i]);
-            }
-        }
-        self.values = values;
-        self.branches = branches;
-    }
 }
 
 /// An inverse kinematics solver for one robot's planning chain.

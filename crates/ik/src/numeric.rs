@@ -9,12 +9,14 @@
 //! step is clamped into the limits and kept if the error shrinks (lambda / 10), else
 //! rejected (lambda x 10). An attempt succeeds when the position error is below
 //! [`NumericOptions::position_tolerance`] and the orientation error below
-//! [`NumericOptions::orientation_tolerance`].
+//! [`NumericOptions::orientation_tolerance`]; each revolute joint of the solution is
+//! then moved by whole turns toward the seed (or 0) where its limits allow.
 
 use crate::{IkSolver, Solutions, branch_of};
 use k::nalgebra as na;
-use loadplan_robot::{Isometry, Robot};
+use loadplan_robot::{FkWorkspace, Isometry, Robot};
 use rand::{RngExt, SeedableRng};
+use std::cell::RefCell;
 use std::time::{Duration, Instant};
 
 /// Settings of the numeric solver.
@@ -59,6 +61,18 @@ pub struct NumericSolver<'a> {
     options: NumericOptions,
     lower: Vec<f64>,
     upper: Vec<f64>,
+    scratch: RefCell<Scratch>,
+}
+
+/// Buffers reused by every solve, so a batch of poses allocates nothing per pose.
+struct Scratch {
+    ws: FkWorkspace,
+    ws_trial: FkWorkspace,
+    jacobian: na::Matrix6xX<f64>,
+    q: Vec<f64>,
+    trial: Vec<f64>,
+    normal: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl<'a> NumericSolver<'a> {
@@ -75,11 +89,21 @@ impl<'a> NumericSolver<'a> {
                 }
             })
             .unzip();
+        let n = robot.dof();
         Self {
             robot,
             options,
             lower,
             upper,
+            scratch: RefCell::new(Scratch {
+                ws: robot.workspace(),
+                ws_trial: robot.workspace(),
+                jacobian: na::Matrix6xX::zeros(n),
+                q: vec![0.0; n],
+                trial: vec![0.0; n],
+                normal: vec![0.0; n * n],
+                rhs: vec![0.0; n],
+            }),
         }
     }
 }
@@ -155,13 +179,16 @@ impl IkSolver for NumericSolver<'_> {
         let n = self.robot.dof();
         let o = &self.options;
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(o.random_seed);
-        let mut ws = self.robot.workspace();
-        let mut ws_trial = self.robot.workspace();
-        let mut jacobian = na::Matrix6xX::zeros(n);
-        let mut q = vec![0.0; n];
-        let mut trial = vec![0.0; n];
-        let mut normal = vec![0.0; n * n];
-        let mut rhs = vec![0.0; n];
+        let mut scratch = self.scratch.borrow_mut();
+        let Scratch {
+            ws,
+            ws_trial,
+            jacobian,
+            q,
+            trial,
+            normal,
+            rhs,
+        } = &mut *scratch;
         let mut first = true;
         while start.elapsed() < o.budget {
             match (first, seed) {
@@ -177,15 +204,15 @@ impl IkSolver for NumericSolver<'_> {
                 }
             }
             first = false;
-            self.robot.forward(&q, &mut ws);
+            self.robot.forward(q, ws);
             let (mut e, mut cost, mut ep, mut er) =
-                error(self.robot, &ws, target, o.orientation_weight);
+                error(self.robot, ws, target, o.orientation_weight);
             let mut lambda = 1e-3;
             for _ in 0..o.iterations {
                 if ep <= o.position_tolerance && er <= o.orientation_tolerance {
                     break;
                 }
-                self.robot.jacobian(&ws, &mut jacobian);
+                self.robot.jacobian(ws, jacobian);
                 for r in 3..6 {
                     for c in 0..n {
                         jacobian[(r, c)] *= o.orientation_weight;
@@ -202,18 +229,18 @@ impl IkSolver for NumericSolver<'_> {
                     normal[i * n + i] *= 1.0 + lambda;
                     normal[i * n + i] += 1e-12;
                 }
-                if !cholesky_solve(&mut normal, &mut rhs, n) {
+                if !cholesky_solve(normal, rhs, n) {
                     break;
                 }
                 for i in 0..n {
                     trial[i] = (q[i] + rhs[i]).clamp(self.lower[i], self.upper[i]);
                 }
-                self.robot.forward(&trial, &mut ws_trial);
+                self.robot.forward(trial, ws_trial);
                 let (e2, cost2, ep2, er2) =
-                    error(self.robot, &ws_trial, target, o.orientation_weight);
+                    error(self.robot, ws_trial, target, o.orientation_weight);
                 if cost2 < cost {
-                    std::mem::swap(&mut q, &mut trial);
-                    std::mem::swap(&mut ws, &mut ws_trial);
+                    std::mem::swap(q, trial);
+                    std::mem::swap(ws, ws_trial);
                     (e, cost, ep, er) = (e2, cost2, ep2, er2);
                     lambda = (lambda * 0.1).max(1e-9);
                 } else {
@@ -223,12 +250,23 @@ impl IkSolver for NumericSolver<'_> {
                     }
                 }
             }
-            if ep <= o.position_tolerance
-                && er <= o.orientation_tolerance
-                && !out.contains_near(&q, 1e-4)
-            {
-                let branch = branch_of(self.robot, &mut ws, &q);
-                out.push(&q, branch);
+            if ep > o.position_tolerance || er > o.orientation_tolerance {
+                continue;
+            }
+            // Of the angles a turn apart within the limits, the one nearest the seed (or 0).
+            for (i, joint) in self.robot.active_joints().enumerate() {
+                if joint.kind.is_rotational() {
+                    let near = seed.map_or(0.0, |s| s[i]);
+                    let shifted = q[i]
+                        + ((near - q[i]) / std::f64::consts::TAU).round() * std::f64::consts::TAU;
+                    if joint.limits.contains(shifted, 0.0) {
+                        q[i] = shifted;
+                    }
+                }
+            }
+            if !out.contains_near(q, 1e-4) {
+                let branch = branch_of(self.robot, ws, q);
+                out.push(q, branch);
                 if !o.all {
                     return;
                 }

@@ -12,9 +12,10 @@
 
 use crate::{IkSolver, Solutions, pose_error};
 use k::nalgebra as na;
-use loadplan_robot::{Isometry, JointKind, Robot};
+use loadplan_robot::{FkWorkspace, Isometry, JointKind, Robot};
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
+use std::cell::RefCell;
 use std::f64::consts::PI;
 
 /// The seven OPW parameters, metres.
@@ -424,6 +425,8 @@ pub struct OpwSolver<'a> {
     robot: &'a Robot,
     model: OpwModel,
     limits: Vec<(f64, f64)>,
+    /// Forward kinematics for the checks, reused by every solve.
+    ws: RefCell<FkWorkspace>,
 }
 
 impl<'a> OpwSolver<'a> {
@@ -437,6 +440,7 @@ impl<'a> OpwSolver<'a> {
             robot,
             model,
             limits,
+            ws: RefCell::new(robot.workspace()),
         }
     }
 
@@ -458,7 +462,7 @@ impl IkSolver for OpwSolver<'_> {
     fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
         out.clear();
         let reference = self.model.opw_angles(seed.unwrap_or(&[0.0; 6])).map(wrap);
-        let mut ws = self.robot.workspace();
+        let ws = &mut *self.ws.borrow_mut();
         for raw in inverse(&self.model.parameters, target, &reference).iter() {
             let q = self.model.urdf_angles(raw);
             let mut options: [[f64; 4]; 6] = [[0.0; 4]; 6];
@@ -488,11 +492,11 @@ impl IkSolver for OpwSolver<'_> {
             // Angles a turn apart reach the same pose and lie on the same branch: one
             // forward kinematics check serves them all.
             let first: [f64; 6] = std::array::from_fn(|i| options[i][0]);
-            let (dp, dr) = pose_error(self.robot, &mut ws, &first, target);
+            let (dp, dr) = pose_error(self.robot, ws, &first, target);
             if dp > 1e-9 || dr > 1e-9 {
                 continue;
             }
-            let branch = crate::branch::branch_at(self.robot, &ws);
+            let branch = crate::branch::branch_at(self.robot, ws);
             let mut index = [0usize; 6];
             loop {
                 let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);

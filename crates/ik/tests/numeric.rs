@@ -55,6 +55,20 @@ fn numeric_solutions_reproduce_the_pose_within_tolerance_from_random_starts() {
             solved += 1;
             for s in found.iter() {
                 assert!(robot.within_limits(s, 0.0));
+                // Without a seed each revolute angle is the one of its turn-apart copies
+                // within the limits that lies nearest 0.
+                for (joint, &v) in robot.active_joints().zip(s) {
+                    for copy in [v - 2.0 * PI, v + 2.0 * PI] {
+                        assert!(
+                            !(joint.kind.is_rotational()
+                                && joint.limits.contains(copy, 0.0)
+                                && copy.abs() < v.abs()),
+                            "{}: joint {} at {v} rad, {copy} rad is nearer 0",
+                            urdf.display(),
+                            joint.name
+                        );
+                    }
+                }
                 robot.forward(s, &mut ws);
                 let reached = robot.tip_pose(&ws);
                 assert!((reached.translation.vector - target.translation.vector).norm() <= 1e-6);

@@ -43,17 +43,12 @@ pub struct KeySolutions {
     pub candidates: Vec<Candidate>,
 }
 
-/// `T_base_tip` for a TCP pose in the world.
-pub fn tip_target(
-    robot: &Robot,
-    world_from_root: &Isometry,
-    tool: &Isometry,
-    tcp_in_world: &Isometry,
-) -> Isometry {
+/// `T_world_base`: where the chain's base link sits in the world (the links above the
+/// base hold still, so the zero configuration shows it).
+pub fn world_from_base(robot: &Robot, world_from_root: &Isometry) -> Isometry {
     let mut ws = robot.workspace();
     robot.forward(&vec![0.0; robot.dof()], &mut ws);
-    let world_from_base = world_from_root * ws.link_pose(robot.chain().base);
-    world_from_base.inverse() * tcp_in_world * tool.inverse()
+    world_from_root * ws.link_pose(robot.chain().base)
 }
 
 /// IK and filtering for every key. The seed of each solve is the previous key's first
@@ -68,6 +63,7 @@ pub fn solve_keys(
     ws: &mut WorldWorkspace,
 ) -> Vec<KeySolutions> {
     let mut fk = robot.workspace();
+    let base_from_world = world_from_base(robot, world_from_root).inverse();
     let mut found = Solutions::new(robot.dof());
     let mut seed: Vec<f64> = robot
         .active_joints()
@@ -88,7 +84,7 @@ pub fn solve_keys(
                     found.push(q, branch);
                 }
                 KeyTarget::Pose(tcp) => {
-                    let target = tip_target(robot, world_from_root, tool, tcp);
+                    let target = base_from_world * tcp * tool.inverse();
                     solver.solve(&target, Some(&seed), &mut found);
                 }
             }

@@ -780,8 +780,8 @@ fn describe_keys(
         if let KeyTarget::Pose(tcp) = &planner.task.keys[i].target {
             found.timed.trajectory.position_into(t, &mut q);
             robot.forward(&q, &mut fk);
-            let world_from_base = planner.task.scene.robot_pose * fk.link_pose(robot.chain().base);
-            let reached = world_from_base * robot.tip_pose(&fk) * planner.task.tool;
+            let reached =
+                planner.task.scene.robot_pose * fk.link_pose(robot.chain().tip) * planner.task.tool;
             k.position_error = Some((reached.translation.vector - tcp.translation.vector).norm());
             k.orientation_error = Some(reached.rotation.angle_to(&tcp.rotation));
         }

@@ -200,11 +200,6 @@ impl Robot {
         self.chain.active.iter().map(|&j| &self.joints[j])
     }
 
-    /// Limits of the active joints, in joint-vector order.
-    pub fn active_limits(&self) -> Vec<JointLimits> {
-        self.active_joints().map(|j| j.limits.clone()).collect()
-    }
-
     /// Index of the link called `name`.
     pub fn link_index(&self, name: &str) -> Option<usize> {
         self.links.iter().position(|l| l.name == name)

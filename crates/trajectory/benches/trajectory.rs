@@ -43,7 +43,13 @@ fn bench(c: &mut Criterion) {
         });
         let q = fit(&key, method, &EndConditions::default(), names.clone()).unwrap();
         group.bench_function(format!("sample_4ms/{label}"), |b| {
-            b.iter(|| black_box(q.sample(0.004)))
+            b.iter(|| {
+                let mut state = q.state(q.start());
+                for t in q.sample_times(0.004) {
+                    q.state_into(t, &mut state);
+                    black_box(&state);
+                }
+            })
         });
         group.bench_function(format!("exact_limit_check/{label}"), |b| {
             b.iter(|| black_box(limits::check(&q, &bounds, 0.0)))

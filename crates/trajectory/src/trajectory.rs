@@ -248,14 +248,6 @@ impl Trajectory {
         times
     }
 
-    /// States at [`Trajectory::sample_times`].
-    pub fn sample(&self, dt: f64) -> Vec<State> {
-        self.sample_times(dt)
-            .into_iter()
-            .map(|t| self.state(t))
-            .collect()
-    }
-
     /// `(min, max)` of joint `joint`'s position over `[ta, tb]` (within `[t_0, t_m]`),
     /// exactly: from the ends and the roots of the velocity in each piece.
     pub fn position_range(&self, joint: usize, ta: f64, tb: f64) -> (f64, f64) {

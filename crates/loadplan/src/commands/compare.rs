@@ -132,7 +132,7 @@ pub fn run(args: &Args) -> CliResult {
                 &plot::trajectory_chart(&q, order, &title, args.dt, key.times())?,
             )?;
         }
-        let (timing, _, _) = timing_report(&key, method, &ends, &names, &bounds)?;
+        let (timing, _, _) = timing_report(&q, &key, method, &ends, &bounds)?;
         report.methods.insert(
             stem,
             MethodResult {

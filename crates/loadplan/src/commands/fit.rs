@@ -101,17 +101,17 @@ pub struct Allocated {
     pub evaluations: usize,
 }
 
-/// Uniform scaling, allocation and the optimum for `key` fitted with `method`.
+/// Uniform scaling, allocation and the optimum for `q`, the fit of `key` with `method`.
 pub fn timing_report(
+    q: &Trajectory,
     key: &KeyPoints,
     method: Method,
     ends: &EndConditions,
-    names: &[String],
     bounds: &[JointBounds],
 ) -> Result<(TimingReport, Trajectory, Trajectory), CliError> {
-    let q = fit(key, method, ends, names.to_vec()).map_err(|e| CliError(e.to_string()))?;
-    let as_given = limits::check(&q, bounds, 1e-9);
-    let (uniform, k) = timing::uniform_scale(&q, bounds);
+    let names = q.joint_names();
+    let as_given = limits::check(q, bounds, 1e-9);
+    let (uniform, k) = timing::uniform_scale(q, bounds);
     let allocation = timing::allocate(
         key,
         method,
@@ -186,7 +186,8 @@ pub fn run(args: &Args) -> CliResult {
         }
         Some(path) => {
             let bounds = bounds_for_columns(path, &names)?;
-            let (report, uniform, allocated) = timing_report(&key, method, &ends, &names, &bounds)?;
+            let (report, uniform, allocated) =
+                timing_report(&fitted, &key, method, &ends, &bounds)?;
             let (written, label) = match args.retime {
                 Retime::None => (fitted.clone(), "as given"),
                 Retime::Uniform => (uniform, "uniform"),
