@@ -157,60 +157,42 @@ fn bad_scenes_and_trajectories_exit_2() {
         "bad.scene",
         "cell\n* a\n1\nbox\n1 0.5\n0 0 0\n0 0 0 1\n1 1 1 1\n.\n",
     );
-    expect_bad_input(
-        &[
+    let check = |scene: &str, trajectory: &str, extra: &[&str], fragments: &[&str]| {
+        let mut args = vec![
             "check",
             "--robot",
             &urdf,
             "--scene",
-            bad_scene.to_str().unwrap(),
+            scene,
             "--trajectory",
-            &trajectory,
-        ],
+            trajectory,
+        ];
+        args.extend(extra);
+        expect_bad_input(&args, fragments);
+    };
+    check(
+        bad_scene.to_str().unwrap(),
+        &trajectory,
+        &[],
         &["bad.scene:5"],
     );
     let attach = dir.write(
         "attach.toml",
         "[[attached]]\nname = \"c\"\nlink = \"hand\"\ntype = \"sphere\"\nradius = 0.1\n",
     );
-    expect_bad_input(
-        &[
-            "check",
-            "--robot",
-            &urdf,
-            "--scene",
-            attach.to_str().unwrap(),
-            "--trajectory",
-            &trajectory,
-        ],
-        &["link 'hand'"],
-    );
+    check(attach.to_str().unwrap(), &trajectory, &[], &["link 'hand'"]);
     let no_joint = dir.write("nojoint.csv", "t,spin\n0,0\n1,1\n");
-    expect_bad_input(
-        &[
-            "check",
-            "--robot",
-            &urdf,
-            "--scene",
-            &scene,
-            "--trajectory",
-            no_joint.to_str().unwrap(),
-        ],
+    check(
+        &scene,
+        no_joint.to_str().unwrap(),
+        &[],
         &["no column for joint 'turn'"],
     );
-    expect_bad_input(
-        &[
-            "check",
-            "--robot",
-            &urdf,
-            "--scene",
-            &scene,
-            "--trajectory",
-            &trajectory,
-            "--margin",
-            "-1",
-        ],
-        &["--margin -1"],
+    check(
+        &scene,
+        &trajectory,
+        &["--margin", "-1"],
+        &["'-1' for '--margin <M>'", "non-negative"],
     );
     expect_bad_input(
         &[

@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{expect_bad_input, loadplan};
+use common::{expect_bad_input, json_as, loadplan};
 use loadplan_testkit::{self as tk, TempDir};
 
 const LOADER6: &str = "robots/loader6/loader6.urdf";
@@ -51,18 +51,7 @@ fn opw_pose(q: [f64; 6]) -> String {
 }
 
 fn solutions(v: &serde_json::Value) -> Vec<Vec<f64>> {
-    v["solutions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| {
-            s.as_array()
-                .unwrap()
-                .iter()
-                .map(|x| x.as_f64().unwrap())
-                .collect()
-        })
-        .collect()
+    json_as(&v["solutions"])
 }
 
 #[test]

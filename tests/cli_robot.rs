@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{expect_bad_input, loadplan};
+use common::{expect_bad_input, json_as, loadplan};
 use loadplan_testkit::{self as tk, TempDir, TestRng};
 
 const LOADER6: &str = "robots/loader6/loader6.urdf";
@@ -83,12 +83,7 @@ fn fk_json_matches_the_closed_form_opw_kinematics() {
         for i in 0..3 {
             assert!((v["position"][i].as_f64().unwrap() - position[i]).abs() < 1e-9);
         }
-        let quaternion: Vec<f64> = v["quaternion"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
+        let quaternion: Vec<f64> = json_as(&v["quaternion"]);
         assert!((quaternion.iter().map(|x| x * x).sum::<f64>() - 1.0).abs() < 1e-12);
         assert_eq!(v["tip"], "tool0");
         assert_eq!(
@@ -115,23 +110,13 @@ fn fk_batch_reads_a_header_in_any_order_and_writes_json_lines() {
         .collect();
     assert_eq!(lines.len(), 2);
     // Upper arm and forearm vertical: tool0 at (a1 + a2, 0, c1 + c2 + c3 + c4).
-    let p0: Vec<f64> = lines[0]["position"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let p0: Vec<f64> = json_as(&lines[0]["position"]);
     assert!(
         (p0[0] - 0.08).abs() < 1e-12 && p0[1].abs() < 1e-12 && (p0[2] - 2.45).abs() < 1e-12,
         "{p0:?}"
     );
     // joint_1 at pi/2 turns that point onto +y.
-    let p1: Vec<f64> = lines[1]["position"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
+    let p1: Vec<f64> = json_as(&lines[1]["position"]);
     assert!(
         p1[0].abs() < 1e-12 && (p1[1] - 0.08).abs() < 1e-12,
         "{p1:?}"

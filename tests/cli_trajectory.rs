@@ -197,7 +197,7 @@ fn bad_key_points_exit_2_naming_the_file_and_line() {
             "--dt",
             "0",
         ],
-        &["--dt 0"],
+        &["'0' for '--dt <S>'", "positive number of seconds"],
     );
     assert!(!out.exists(), "no output after bad input");
 }

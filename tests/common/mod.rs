@@ -33,6 +33,11 @@ impl Run {
     }
 }
 
+/// `v` as a `T` (a list of numbers, a list of lists), failing the test when it is not.
+pub fn json_as<T: serde::de::DeserializeOwned>(v: &serde_json::Value) -> T {
+    serde_json::from_value(v.clone()).unwrap_or_else(|e| panic!("unexpected JSON ({e}): {v}"))
+}
+
 /// Runs `loadplan` with `args` from the workspace root.
 pub fn loadplan(args: &[&str]) -> Run {
     let output: Output = Command::new(env!("CARGO_BIN_EXE_loadplan"))

@@ -15,14 +15,12 @@
 //! Frames: the world frame is the scene's; the robot's root link sits at the scene's
 //! `[robot]` pose (identity by default). Metres and radians throughout.
 
-mod error;
 pub mod moveit;
 pub mod scene;
 pub mod srdf;
 pub mod sweep;
 mod world;
 
-pub use error::SceneError;
 pub use scene::{Attached, Object, Scene};
 pub use srdf::{DisabledPair, read_disabled_pairs};
 pub use sweep::{CheckOptions, CheckReport, ClearanceReport, Collision, PairDistance};

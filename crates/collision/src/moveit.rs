@@ -12,10 +12,9 @@
 //! entries (read and ignored). A line `.` ends the scene. Meshes become convex hulls (a
 //! flat mesh, such as a plate, a flat hull).
 
-use crate::error::SceneError;
 use crate::scene::{Object, Scene, ShapeDims, shape};
 use loadplan_robot::geometry::{CollisionGeometry, MeshMode, ShapeSpec};
-use loadplan_robot::{Isometry, Location, nalgebra as na};
+use loadplan_robot::{FileError, Isometry, Location, nalgebra as na};
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::SharedShape;
 use std::path::Path;
@@ -27,15 +26,15 @@ struct Lines<'a> {
 }
 
 impl<'a> Lines<'a> {
-    fn error(&self, line: usize, message: String) -> SceneError {
-        SceneError::Parse {
+    fn error(&self, line: usize, message: String) -> FileError {
+        FileError::Parse {
             at: Location::new(self.path, u32::try_from(line).ok()),
             message,
         }
     }
 
     /// The next non-empty line and its number; an error at the end of the file.
-    fn line(&mut self, expected: &str) -> Result<(usize, &'a str), SceneError> {
+    fn line(&mut self, expected: &str) -> Result<(usize, &'a str), FileError> {
         let found = self.lines.get(self.next).copied();
         self.next += 1;
         found.ok_or_else(|| {
@@ -49,7 +48,7 @@ impl<'a> Lines<'a> {
     }
 
     /// The next line as exactly `n` finite numbers.
-    fn numbers(&mut self, n: usize, expected: &str) -> Result<(usize, Vec<f64>), SceneError> {
+    fn numbers(&mut self, n: usize, expected: &str) -> Result<(usize, Vec<f64>), FileError> {
         let (line, text) = self.line(expected)?;
         let values: Vec<f64> = text
             .split_whitespace()
@@ -65,7 +64,7 @@ impl<'a> Lines<'a> {
         Ok((line, values))
     }
 
-    fn pose(&mut self, what: &str) -> Result<Isometry, SceneError> {
+    fn pose(&mut self, what: &str) -> Result<Isometry, FileError> {
         let (_, p) = self.numbers(3, &format!("the {what} position 'x y z'"))?;
         let (line, q) = self.numbers(4, &format!("the {what} orientation 'qx qy qz qw'"))?;
         let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -83,7 +82,7 @@ impl<'a> Lines<'a> {
 }
 
 /// Parses a `.scene` text; `path` names it in messages.
-pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
+pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
     let mut lines = Lines {
         lines: text
             .lines()
@@ -155,12 +154,12 @@ fn parse_shape(
     lines: &mut Lines<'_>,
     object_pose: Isometry,
     id: &str,
-) -> Result<CollisionGeometry, SceneError> {
+) -> Result<CollisionGeometry, FileError> {
     let (type_line, kind) = lines.line("a shape type")?;
     let kind = kind.to_string();
     let invalid_at = |line: usize| {
         let path = lines.path.to_path_buf();
-        move |message: String| SceneError::Parse {
+        move |message: String| FileError::Parse {
             at: Location::new(&path, u32::try_from(line).ok()),
             message: format!("object '{id}': {message}"),
         }

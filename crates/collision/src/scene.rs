@@ -47,9 +47,8 @@
 //! b = "rack"
 //! ```
 
-use crate::error::SceneError;
 use loadplan_robot::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec};
-use loadplan_robot::{Isometry, Location, nalgebra as na};
+use loadplan_robot::{FileError, Isometry, Location, nalgebra as na};
 use serde::Deserialize;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -168,8 +167,8 @@ pub struct ObjectFields {
 impl ObjectFields {
     /// This entry as an attached object; `path` is the file it came from (messages, and
     /// the folder of mesh files).
-    pub fn to_attached(&self, path: &Path) -> Result<Attached, SceneError> {
-        let link = self.link.clone().ok_or_else(|| SceneError::Invalid {
+    pub fn to_attached(&self, path: &Path) -> Result<Attached, FileError> {
+        let link = self.link.clone().ok_or_else(|| FileError::Invalid {
             path: path.to_path_buf(),
             element: format!("attached object '{}'", self.name),
             message: "needs link = \"LINK\", the link that carries it".into(),
@@ -232,9 +231,9 @@ pub(crate) fn shape(
     dims: ShapeDims<'_>,
     origin: Isometry,
     dir: &Path,
-    what: &dyn Fn(String) -> SceneError,
-) -> Result<CollisionGeometry, SceneError> {
-    let positive = |name: &str, v: Option<f64>| -> Result<f64, SceneError> {
+    what: &dyn Fn(String) -> FileError,
+) -> Result<CollisionGeometry, FileError> {
+    let positive = |name: &str, v: Option<f64>| -> Result<f64, FileError> {
         match v {
             Some(x) if x.is_finite() && x > 0.0 => Ok(x),
             Some(x) => Err(what(format!("{name} must be a positive number, got {x}"))),
@@ -308,8 +307,8 @@ pub(crate) struct ShapeDims<'a> {
     pub mesh: Option<&'a str>,
 }
 
-fn object(fields: &ObjectFields, role: &str, path: &Path) -> Result<Object, SceneError> {
-    let what = |message: String| SceneError::Invalid {
+fn object(fields: &ObjectFields, role: &str, path: &Path) -> Result<Object, FileError> {
+    let what = |message: String| FileError::Invalid {
         path: path.to_path_buf(),
         element: format!("{role} '{}'", fields.name),
         message,
@@ -333,31 +332,22 @@ fn object(fields: &ObjectFields, role: &str, path: &Path) -> Result<Object, Scen
 impl Scene {
     /// Reads a scene: MoveIt's text format for `.scene` files, JSON for `.json`, TOML
     /// otherwise.
-    pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+    pub fn load(path: &Path) -> Result<Scene, FileError> {
+        let text = FileError::read_text(path)?;
         let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         match extension {
             "scene" => crate::moveit::parse(&text, path),
             "json" => {
                 let file: SceneFile =
-                    serde_json::from_str(&text).map_err(|e| SceneError::Parse {
+                    serde_json::from_str(&text).map_err(|e| FileError::Parse {
                         at: Location::new(path, u32::try_from(e.line()).ok()),
                         message: e.to_string(),
                     })?;
                 Self::from_file(file, path)
             }
             _ => {
-                let file: SceneFile = toml::from_str(&text).map_err(|e| SceneError::Parse {
-                    at: Location::new(
-                        path,
-                        e.span().map(|s| {
-                            u32::try_from(text[..s.start].matches('\n').count() + 1)
-                                .unwrap_or(u32::MAX)
-                        }),
-                    ),
+                let file: SceneFile = toml::from_str(&text).map_err(|e| FileError::Parse {
+                    at: Location::at_offset(path, &text, e.span().map(|s| s.start)),
                     message: e.message().to_string(),
                 })?;
                 Self::from_file(file, path)
@@ -365,8 +355,8 @@ impl Scene {
         }
     }
 
-    fn from_file(file: SceneFile, path: &Path) -> Result<Scene, SceneError> {
-        let invalid = |element: &str, message: String| SceneError::Invalid {
+    fn from_file(file: SceneFile, path: &Path) -> Result<Scene, FileError> {
+        let invalid = |element: &str, message: String| FileError::Invalid {
             path: path.to_path_buf(),
             element: element.to_string(),
             message,
@@ -413,7 +403,7 @@ impl Scene {
                     touch_links: a.touch_links.clone().unwrap_or_default(),
                 })
             })
-            .collect::<Result<Vec<_>, SceneError>>()?;
+            .collect::<Result<Vec<_>, FileError>>()?;
         let scene = Scene {
             source: path.to_path_buf(),
             name: file.name.unwrap_or_else(|| {
@@ -431,7 +421,7 @@ impl Scene {
     }
 
     /// Refuses duplicate object names (obstacles and attached objects share one space).
-    pub fn check_names(&self) -> Result<(), SceneError> {
+    pub fn check_names(&self) -> Result<(), FileError> {
         let mut seen = HashSet::new();
         for name in self
             .obstacles
@@ -440,14 +430,14 @@ impl Scene {
             .chain(self.attached.iter().map(|a| &a.object.name))
         {
             if name.is_empty() {
-                return Err(SceneError::Invalid {
+                return Err(FileError::Invalid {
                     path: self.source.clone(),
                     element: "an object".into(),
                     message: "has an empty name".into(),
                 });
             }
             if !seen.insert(name) {
-                return Err(SceneError::Invalid {
+                return Err(FileError::Invalid {
                     path: self.source.clone(),
                     element: format!("object '{name}'"),
                     message: "the name is used twice; names must be unique".into(),

@@ -1,7 +1,6 @@
 //! The `<disable_collisions>` pairs of a MoveIt SRDF.
 
-use crate::error::SceneError;
-use loadplan_robot::Location;
+use loadplan_robot::{FileError, Location};
 use std::path::Path;
 
 /// A pair of links that collision checking skips, with the SRDF's reason.
@@ -18,12 +17,9 @@ pub struct DisabledPair {
 }
 
 /// Reads every `<disable_collisions link1=".." link2=".." reason=".."/>` of an SRDF.
-pub fn read_disabled_pairs(path: &Path) -> Result<Vec<DisabledPair>, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let doc = roxmltree::Document::parse(&text).map_err(|e| SceneError::Parse {
+pub fn read_disabled_pairs(path: &Path) -> Result<Vec<DisabledPair>, FileError> {
+    let text = FileError::read_text(path)?;
+    let doc = roxmltree::Document::parse(&text).map_err(|e| FileError::Parse {
         at: Location::new(path, Some(e.pos().row)),
         message: format!("malformed XML: {e}"),
     })?;
@@ -36,7 +32,7 @@ pub fn read_disabled_pairs(path: &Path) -> Result<Vec<DisabledPair>, SceneError>
         let attr = |name: &str| {
             node.attribute(name)
                 .map(str::to_string)
-                .ok_or_else(|| SceneError::Parse {
+                .ok_or_else(|| FileError::Parse {
                     at: Location::new(path, Some(line)),
                     message: format!("<disable_collisions> without its '{name}' attribute"),
                 })

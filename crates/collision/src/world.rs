@@ -12,12 +12,11 @@
 //! is subtracted, so a distance never overstates the clearance of the geometry as
 //! modelled.
 
-use crate::error::SceneError;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
 use loadplan_robot::geometry::CollisionGeometry;
-use loadplan_robot::{FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};
+use loadplan_robot::{FileError, FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::SharedShape;
 use serde::Serialize;
@@ -167,8 +166,8 @@ impl<'r> CollisionWorld<'r> {
         scene: &Scene,
         srdf: &[DisabledPair],
         srdf_path: Option<&std::path::Path>,
-    ) -> Result<Self, SceneError> {
-        let invalid = |element: String, message: String| SceneError::Invalid {
+    ) -> Result<Self, FileError> {
+        let invalid = |element: String, message: String| FileError::Invalid {
             path: scene.source.clone(),
             element,
             message,
@@ -265,7 +264,7 @@ impl<'r> CollisionWorld<'r> {
         for p in srdf {
             for n in [&p.link1, &p.link2] {
                 if robot.link_index(n).is_none() {
-                    return Err(SceneError::Invalid {
+                    return Err(FileError::Invalid {
                         path: srdf_path.map(|p| p.to_path_buf()).unwrap_or_default(),
                         element: format!(
                             "line {}: <disable_collisions link1=\"{}\" link2=\"{}\">",

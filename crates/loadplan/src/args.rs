@@ -4,6 +4,22 @@ use crate::error::CliError;
 use loadplan_robot::{LoadOptions, MeshMode, Robot};
 use std::path::PathBuf;
 
+/// Parses a step in seconds: a positive finite number (clap value parser).
+pub fn positive_seconds(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err("give a positive number of seconds".into()),
+    }
+}
+
+/// Parses a distance in metres: a non-negative finite number (clap value parser).
+pub fn non_negative_metres(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err("give a non-negative number of metres".into()),
+    }
+}
+
 /// How to load the robot and which chain to plan for.
 #[derive(clap::Args, Debug, Clone)]
 pub struct RobotOptions {

@@ -41,7 +41,7 @@ use crate::error::TaskError;
 use loadplan_collision::scene::{ObjectFields, PoseFields, pose_from};
 use loadplan_collision::{DisabledPair, Scene, read_disabled_pairs};
 use loadplan_robot::limits::{LimitEntry, LimitsFile};
-use loadplan_robot::{Isometry, LoadOptions, Location, Robot};
+use loadplan_robot::{FileError, Isometry, LoadOptions, Location, Robot};
 use loadplan_trajectory::{Method, ViaRule};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -140,23 +140,17 @@ pub struct Task {
 impl Task {
     /// Reads and checks a task file, loading the robot, scene and SRDF it names.
     pub fn load(path: &Path) -> Result<Task, TaskError> {
-        let text = std::fs::read_to_string(path).map_err(|source| TaskError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let file: TaskFile = toml::from_str(&text).map_err(|e| TaskError::Parse {
-            at: Location::new(
-                path,
-                e.span().map(|s| {
-                    u32::try_from(text[..s.start].matches('\n').count() + 1).unwrap_or(u32::MAX)
-                }),
-            ),
+        let text = FileError::read_text(path)?;
+        let file: TaskFile = toml::from_str(&text).map_err(|e| FileError::Parse {
+            at: Location::at_offset(path, &text, e.span().map(|s| s.start)),
             message: e.message().to_string(),
         })?;
-        let invalid = |element: &str, message: String| TaskError::Invalid {
-            path: path.to_path_buf(),
-            element: element.to_string(),
-            message,
+        let invalid = |element: &str, message: String| {
+            TaskError::File(FileError::Invalid {
+                path: path.to_path_buf(),
+                element: element.to_string(),
+                message,
+            })
         };
         let dir = path.parent().unwrap_or(Path::new("."));
         let resolve = |p: &str| dir.join(p);

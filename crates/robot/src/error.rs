@@ -21,6 +21,16 @@ impl Location {
             line,
         }
     }
+
+    /// The location in `path` of byte `offset` of `text`, the file's contents; `None`
+    /// when the parser gave no position.
+    pub fn at_offset(path: &Path, text: &str, offset: Option<usize>) -> Self {
+        let line = offset.map(|offset| {
+            let upto = &text[..offset.min(text.len())];
+            u32::try_from(upto.matches('\n').count() + 1).unwrap_or(u32::MAX)
+        });
+        Self::new(path, line)
+    }
 }
 
 impl fmt::Display for Location {
@@ -29,6 +39,50 @@ impl fmt::Display for Location {
             Some(line) => write!(f, "{}:{line}", self.path.display()),
             None => write!(f, "{}", self.path.display()),
         }
+    }
+}
+
+/// What is wrong with an input file other than the robot model (a scene, an SRDF, a
+/// task); every message names the file and the element and says what to do. All
+/// variants describe bad input (exit code 2 at the command line).
+#[derive(Debug, thiserror::Error)]
+pub enum FileError {
+    /// The file could not be read.
+    #[error("{}: cannot read the file: {source}", .path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file could not be parsed.
+    #[error("{at}: {message}")]
+    Parse {
+        /// File and line.
+        at: Location,
+        /// What is wrong.
+        message: String,
+    },
+    /// An element is invalid.
+    #[error("{}: {element}: {message}", .path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// The element, for example `obstacle 'rack'` or `key 'pick'`.
+        element: String,
+        /// What is wrong and what to do.
+        message: String,
+    },
+}
+
+impl FileError {
+    /// Reads the file at `path` whole, as text.
+    pub fn read_text(path: &Path) -> Result<String, FileError> {
+        std::fs::read_to_string(path).map_err(|source| FileError::Read {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 }
 

@@ -27,7 +27,7 @@ pub mod limits;
 mod model;
 mod urdf;
 
-pub use error::{Location, RobotError};
+pub use error::{FileError, Location, RobotError};
 pub use fk::FkWorkspace;
 pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec};
 pub use k::nalgebra;

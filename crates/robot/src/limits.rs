@@ -78,7 +78,7 @@ impl LimitsFile {
             parse_moveit_yaml(&text, path)?
         } else {
             toml::from_str::<LimitsFile>(&text).map_err(|e| RobotError::Limits {
-                at: Location::new(path, e.span().map(|s| line_of(&text, s.start))),
+                at: Location::at_offset(path, &text, e.span().map(|s| s.start)),
                 message: format!("{}; see the limits-file format in the README", e.message()),
             })?
         };
@@ -127,11 +127,6 @@ impl LimitsFile {
         }
         Ok(())
     }
-}
-
-fn line_of(text: &str, offset: usize) -> u32 {
-    let upto = &text[..offset.min(text.len())];
-    u32::try_from(upto.matches('\n').count() + 1).unwrap_or(u32::MAX)
 }
 
 /// Applies a limits file (if any) and the built-in defaults to `joints` (all joints of the

@@ -9,6 +9,15 @@ const GOOD_JOINT: &str = r#"<joint name="j1" type="revolute">
     <limit lower="-1" upper="1" velocity="1" effort="0"/>
   </joint>"#;
 
+const TWO_LINKS: &str = r#"<link name="base"/><link name="arm"/>"#;
+
+/// The robot of [`TWO_LINKS`] and [`GOOD_JOINT`] with `from` in the joint replaced by `to`.
+fn with_joint_edit(from: &str, to: &str) -> String {
+    let joint = GOOD_JOINT.replace(from, to);
+    assert_ne!(joint, GOOD_JOINT, "'{from}' is not in the joint");
+    robot_with(TWO_LINKS, &joint)
+}
+
 fn robot_with(links: &str, joints: &str) -> String {
     format!("<?xml version=\"1.0\"?>\n<robot name=\"t\">\n  {links}\n  {joints}\n</robot>\n")
 }
@@ -62,10 +71,7 @@ fn malformed_xml_names_the_line() {
 
 #[test]
 fn a_non_finite_number_names_the_element() {
-    let text = robot_with(
-        r#"<link name="base"/><link name="arm"/>"#,
-        &GOOD_JOINT.replace("0 0 0.5", "0 nan 0.5"),
-    );
+    let text = with_joint_edit("0 0 0.5", "0 nan 0.5");
     error_of(
         &text,
         &[
@@ -78,10 +84,7 @@ fn a_non_finite_number_names_the_element() {
 
 #[test]
 fn a_missing_number_names_the_element() {
-    let text = robot_with(
-        r#"<link name="base"/><link name="arm"/>"#,
-        &GOOD_JOINT.replace("0 0 0.5", "0 0.5"),
-    );
+    let text = with_joint_edit("0 0 0.5", "0 0.5");
     error_of(
         &text,
         &[
@@ -93,19 +96,13 @@ fn a_missing_number_names_the_element() {
 
 #[test]
 fn an_unparsable_token_is_not_skipped() {
-    let text = robot_with(
-        r#"<link name="base"/><link name="arm"/>"#,
-        &GOOD_JOINT.replace("0 0 0.5", "0 0 x 0.5"),
-    );
+    let text = with_joint_edit("0 0 0.5", "0 0 x 0.5");
     error_of(&text, &["'x' is not a finite number"]);
 }
 
 #[test]
 fn a_missing_limit_attribute_is_named() {
-    let text = robot_with(
-        r#"<link name="base"/><link name="arm"/>"#,
-        &GOOD_JOINT.replace(r#"lower="-1" "#, ""),
-    );
+    let text = with_joint_edit(r#"lower="-1" "#, "");
     error_of(
         &text,
         &[
@@ -117,10 +114,7 @@ fn a_missing_limit_attribute_is_named() {
 
 #[test]
 fn a_lower_limit_above_the_upper_is_refused() {
-    let text = robot_with(
-        r#"<link name="base"/><link name="arm"/>"#,
-        &GOOD_JOINT.replace(r#"lower="-1""#, r#"lower="2""#),
-    );
+    let text = with_joint_edit(r#"lower="-1""#, r#"lower="2""#);
     error_of(
         &text,
         &[
@@ -203,10 +197,7 @@ fn a_cycle_is_refused() {
 #[test]
 fn an_unknown_tip_lists_the_links() {
     let dir = TempDir::new("bad-tip");
-    let urdf = dir.write(
-        "robot.urdf",
-        robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT),
-    );
+    let urdf = dir.write("robot.urdf", robot_with(TWO_LINKS, GOOD_JOINT));
     let options = LoadOptions {
         tip: Some("flange".into()),
         ..LoadOptions::default()
@@ -220,10 +211,7 @@ fn an_unknown_tip_lists_the_links() {
 
 #[test]
 fn an_unknown_joint_type_is_named() {
-    let text = robot_with(
-        r#"<link name="base"/><link name="arm"/>"#,
-        &GOOD_JOINT.replace("revolute", "hinge"),
-    );
+    let text = with_joint_edit("revolute", "hinge");
     error_of(
         &text,
         &["<joint name=\"j1\">", "unknown joint type 'hinge'"],
@@ -232,10 +220,7 @@ fn an_unknown_joint_type_is_named() {
 
 #[test]
 fn a_joint_to_an_unknown_link_is_named() {
-    let text = robot_with(
-        r#"<link name="base"/><link name="arm"/>"#,
-        &GOOD_JOINT.replace(r#"child link="arm""#, r#"child link="arn""#),
-    );
+    let text = with_joint_edit(r#"child link="arm""#, r#"child link="arn""#);
     error_of(
         &text,
         &["<joint name=\"j1\"> <child>", "no link named 'arn'"],
@@ -259,10 +244,7 @@ fn a_xacro_file_is_recognised() {
 #[test]
 fn a_limits_file_naming_an_unknown_joint_is_refused() {
     let dir = TempDir::new("bad-limits");
-    let urdf = dir.write(
-        "robot.urdf",
-        robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT),
-    );
+    let urdf = dir.write("robot.urdf", robot_with(TWO_LINKS, GOOD_JOINT));
     let limits = dir.write("limits.toml", "[joints.j9]\nacceleration = 2.0\n");
     let options = LoadOptions {
         limits: Some(limits),
@@ -291,10 +273,7 @@ fn a_limits_file_with_a_negative_value_is_refused() {
 #[test]
 fn limits_come_from_the_urdf_the_file_and_the_defaults() {
     let dir = TempDir::new("limits");
-    let urdf = dir.write(
-        "robot.urdf",
-        robot_with(r#"<link name="base"/><link name="arm"/>"#, GOOD_JOINT),
-    );
+    let urdf = dir.write("robot.urdf", robot_with(TWO_LINKS, GOOD_JOINT));
     let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
     let l = &robot.joints()[0].limits;
     assert_eq!((l.lower, l.upper, l.velocity), (-1.0, 1.0, 1.0));

@@ -27,7 +27,7 @@ pub struct WorldArgs {
     #[arg(long, value_name = "FILE")]
     pub srdf: Option<PathBuf>,
     /// Safety margin, metres [default: the scene's, 0 for .scene files]
-    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    #[arg(long, value_name = "M", allow_hyphen_values = true, value_parser = crate::args::non_negative_metres)]
     pub margin: Option<f64>,
     #[command(flatten)]
     pub robot: RobotOptions,
@@ -40,11 +40,6 @@ impl WorldArgs {
         let robot = self.robot.load(&self.urdf)?;
         let mut scene = Scene::load(&self.scene).map_err(|e| CliError(e.to_string()))?;
         if let Some(m) = self.margin {
-            if !(m.is_finite() && m >= 0.0) {
-                return Err(CliError(format!(
-                    "--margin {m}: give a non-negative number of metres"
-                )));
-            }
             if scene.margin != 0.0 && scene.margin != m {
                 eprintln!(
                     "note: --margin {m} replaces the scene's margin {}",
@@ -72,7 +67,7 @@ pub struct CheckArgs {
     #[arg(long, value_name = "FILE")]
     pub trajectory: PathBuf,
     /// Instead of the certified check, sample every S seconds as sampling checkers do
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = crate::args::positive_seconds)]
     pub sampled: Option<f64>,
     /// Print JSON instead of text
     #[arg(long)]
@@ -146,11 +141,6 @@ pub fn run_check(args: &CheckArgs) -> CliResult {
         .map_err(|e| CliError(e.to_string()))?;
     let mut ws = world.workspace();
     let report = match args.sampled {
-        Some(step) if !(step > 0.0 && step.is_finite()) => {
-            return Err(CliError(format!(
-                "--sampled {step}: give a positive step in seconds"
-            )));
-        }
         Some(step) => world.check_sampled(&trajectory, step, &mut ws),
         None => world.check(&trajectory, &CheckOptions::default(), &mut ws),
     };
@@ -228,7 +218,7 @@ pub struct ClearanceArgs {
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     pub joints: String,
     /// Also measure every pair whose boxes are within this of the nearest, metres
-    #[arg(long, default_value_t = 0.1, value_name = "M")]
+    #[arg(long, default_value_t = 0.1, value_name = "M", value_parser = crate::args::non_negative_metres)]
     pub band: f64,
     /// Print JSON instead of text
     #[arg(long)]
@@ -248,12 +238,6 @@ pub fn run_clearance(args: &ClearanceArgs) -> CliResult {
     let (robot, scene, srdf) = args.world.load()?;
     let q = io::parse_numbers(&args.joints, "--joints")?;
     check_joint_vector(&robot, &q, "--joints")?;
-    if !(args.band.is_finite() && args.band >= 0.0) {
-        return Err(CliError(format!(
-            "--band {}: give a non-negative number of metres",
-            args.band
-        )));
-    }
     let world = CollisionWorld::new(&robot, &scene, &srdf, args.world.srdf.as_deref())
         .map_err(|e| CliError(e.to_string()))?;
     let mut ws = world.workspace();

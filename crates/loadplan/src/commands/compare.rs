@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, default_value = "out/compare", value_name = "DIR")]
     pub out: PathBuf,
     /// Sample step of the CSV files and figures, seconds
-    #[arg(long, default_value_t = 0.01, value_name = "S")]
+    #[arg(long, default_value_t = 0.01, value_name = "S", value_parser = crate::args::positive_seconds)]
     pub dt: f64,
     /// Via rule of the quintic method
     #[arg(long, value_enum, default_value_t = ViaRuleArg::MeanSlope)]
@@ -71,12 +71,6 @@ fn methods(via: ViaRuleArg) -> [(&'static str, Method, Option<[u32; 3]>); 3] {
 
 /// Runs `loadplan compare`.
 pub fn run(args: &Args) -> CliResult {
-    if !(args.dt > 0.0 && args.dt.is_finite()) {
-        return Err(CliError(format!(
-            "--dt {}: the sample step must be a positive number of seconds",
-            args.dt
-        )));
-    }
     let points = args
         .points
         .clone()

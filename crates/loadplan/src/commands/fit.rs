@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.csv")]
     pub points: PathBuf,
     /// Sample step of the output, seconds
-    #[arg(long, default_value_t = 0.004, value_name = "S")]
+    #[arg(long, default_value_t = 0.004, value_name = "S", value_parser = crate::args::positive_seconds)]
     pub dt: f64,
     /// Output CSV of samples
     #[arg(long, value_name = "FILE.csv")]
@@ -154,12 +154,6 @@ struct Output {
 
 /// Runs `loadplan fit`.
 pub fn run(args: &Args) -> CliResult {
-    if !(args.dt > 0.0 && args.dt.is_finite()) {
-        return Err(CliError(format!(
-            "--dt {}: the sample step must be a positive number of seconds",
-            args.dt
-        )));
-    }
     let (names, key) = io::read_key_points(&args.points)?;
     let ends = EndConditions {
         start_velocity: args

@@ -19,7 +19,7 @@ pub struct PlanArgs {
     #[arg(long, default_value = "out/plan", value_name = "DIR")]
     pub out: PathBuf,
     /// Sample step of trajectory.csv and the plots, seconds
-    #[arg(long, default_value_t = 0.004, value_name = "S")]
+    #[arg(long, default_value_t = 0.004, value_name = "S", value_parser = crate::args::positive_seconds)]
     pub dt: f64,
     /// Seed of every random choice [default: the task's, else 1]
     #[arg(long, value_name = "N")]
@@ -109,12 +109,6 @@ fn print_summary(r: &PlanReport, out: &Path) {
 
 /// Runs `loadplan plan`.
 pub fn run_plan(args: &PlanArgs) -> CliResult {
-    if !(args.dt > 0.0 && args.dt.is_finite()) {
-        return Err(CliError(format!(
-            "--dt {}: give a positive step in seconds",
-            args.dt
-        )));
-    }
     let path = args
         .task
         .clone()
