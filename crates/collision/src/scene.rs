@@ -346,10 +346,7 @@ impl Scene {
                 Self::from_file(file, path)
             }
             _ => {
-                let file: SceneFile = toml::from_str(&text).map_err(|e| FileError::Parse {
-                    at: Location::at_offset(path, &text, e.span().map(|s| s.start)),
-                    message: e.message().to_string(),
-                })?;
+                let file: SceneFile = FileError::parse_toml(path, &text)?;
                 Self::from_file(file, path)
             }
         }

@@ -288,10 +288,19 @@ impl CollisionWorld<'_> {
     /// point by more than `resolution` between samples.
     pub fn max_point_speed(&self, trajectory: &Trajectory) -> f64 {
         let peaks = joint_speed_peaks(trajectory);
-        self.pairs
-            .iter()
-            .map(|p| p.motion.iter().map(|&(j, c)| c * peaks[j]).sum::<f64>())
+        (0..self.pairs.len())
+            .map(|p| self.pair_rate(p, &peaks))
             .fold(0.0, f64::max)
+    }
+
+    /// The largest relative speed (m/s) of pair `pair`'s members with every joint at
+    /// its peak speed `peaks` (rad/s or m/s, per active joint).
+    fn pair_rate(&self, pair: usize, peaks: &[f64]) -> f64 {
+        self.pairs[pair]
+            .motion
+            .iter()
+            .map(|&(j, c)| c * peaks[j])
+            .sum()
     }
 
     fn motion_bound(&self, pair: usize, trajectory: &Trajectory, ta: f64, tb: f64) -> f64 {
@@ -390,11 +399,7 @@ impl CollisionWorld<'_> {
         };
         let mut start_in_collision = false;
         for pair in 0..self.pairs.len() {
-            let rate: f64 = self.pairs[pair]
-                .motion
-                .iter()
-                .map(|&(j, c)| c * peaks[j])
-                .sum();
+            let rate = self.pair_rate(pair, &peaks);
             let mut t = start;
             let mut open: Option<Collision> = None;
             loop {

@@ -321,9 +321,10 @@ impl<'r> CollisionWorld<'r> {
             }
         }
 
+        let terms: Vec<Vec<(usize, f64)>> = bodies.iter().map(|b| motion_terms(robot, b)).collect();
         let mut pairs = Vec::new();
         for (i, bi) in bodies.iter().enumerate() {
-            let path = motion_terms(robot, bi);
+            let path = &terms[i];
             for (k, o) in obstacles.iter().enumerate() {
                 if !allowed.contains_key(&key(&bi.name, &o.name)) {
                     pairs.push(Pair {
@@ -337,7 +338,7 @@ impl<'r> CollisionWorld<'r> {
                 if allowed.contains_key(&key(&bi.name, &bj.name)) {
                     continue;
                 }
-                let other = motion_terms(robot, bj);
+                let other = &terms[j];
                 let shared: HashSet<usize> = path
                     .iter()
                     .map(|t| t.0)
@@ -345,7 +346,7 @@ impl<'r> CollisionWorld<'r> {
                     .collect();
                 let relative = path
                     .iter()
-                    .chain(&other)
+                    .chain(other)
                     .copied()
                     .filter(|t| !shared.contains(&t.0));
                 pairs.push(Pair {

@@ -160,7 +160,7 @@ fn ms(since: Instant) -> f64 {
 }
 
 /// The robot's limits as trajectory bounds, in joint order.
-pub fn bounds(robot: &loadplan_robot::Robot) -> Vec<JointBounds> {
+fn bounds(robot: &loadplan_robot::Robot) -> Vec<JointBounds> {
     robot
         .active_joints()
         .map(|j| JointBounds {
@@ -234,7 +234,7 @@ impl Planner<'_, '_> {
                 for (s, w) in key_index.windows(2).enumerate() {
                     // Every knot gets a share, even where the joints do not move.
                     let lengths: Vec<f64> = (w[0]..w[1])
-                        .map(|i| travel(&points[i], &points[i + 1]) + 1e-3)
+                        .map(|i| rrt::distance(&points[i], &points[i + 1]) + 1e-3)
                         .collect();
                     let total: f64 = lengths.iter().sum();
                     let mut t = key_times[s];
@@ -324,12 +324,18 @@ impl Planner<'_, '_> {
     }
 }
 
-/// Joint-space travel between two configurations (largest joint change).
-fn travel(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+/// The midpoint of two configurations.
+fn midpoint(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect()
+}
+
+/// The configuration of each key in the solution sequence `sequence`.
+fn configurations(keys: &[KeySolutions], sequence: &[usize]) -> Vec<Vec<f64>> {
+    sequence
+        .iter()
+        .zip(keys)
+        .map(|(&c, k)| k.candidates[c].q.clone())
+        .collect()
 }
 
 /// The segment (between keys `s` and `s + 1`) containing time `t`.
@@ -403,11 +409,7 @@ impl Planner<'_, '_> {
     ) -> Result<Tried, Box<Failure>> {
         let mut first = None;
         for (rank, (_, seq)) in sequences.iter().enumerate() {
-            let points: Vec<Vec<f64>> = seq
-                .iter()
-                .zip(keys)
-                .map(|(&c, k)| k.candidates[c].q.clone())
-                .collect();
+            let points = configurations(keys, seq);
             let key_index: Vec<usize> = (0..points.len()).collect();
             let (timed, check) = self.attempt(&points, &key_index)?;
             if check.clear {
@@ -521,12 +523,7 @@ impl Planner<'_, '_> {
                 if vias[segment].is_empty() {
                     // The straight joint-space segment is clear with room to spare; the
                     // spline strayed from it. Its midpoint pins it down.
-                    let mid = keys_q[segment]
-                        .iter()
-                        .zip(&keys_q[segment + 1])
-                        .map(|(a, b)| 0.5 * (a + b))
-                        .collect();
-                    vias[segment].push(mid);
+                    vias[segment].push(midpoint(&keys_q[segment], &keys_q[segment + 1]));
                 }
             } else {
                 if rounds[segment] == DENSIFY_ROUNDS {
@@ -543,12 +540,7 @@ impl Planner<'_, '_> {
                     .collect();
                 let mut dense = Vec::new();
                 for w in polyline.windows(2) {
-                    dense.push(
-                        w[0].iter()
-                            .zip(w[1])
-                            .map(|(a, b)| 0.5 * (a + b))
-                            .collect::<Vec<f64>>(),
-                    );
+                    dense.push(midpoint(w[0], w[1]));
                     dense.push(w[1].clone());
                 }
                 dense.pop();
@@ -687,11 +679,7 @@ pub fn plan(task: &Task) -> Plan {
             Tried::Clear(found) => Ok(*found),
             Tried::Collided(segment, pair) => {
                 let sequence = sequences[0].1.clone();
-                let keys_q: Vec<Vec<f64>> = sequence
-                    .iter()
-                    .zip(&keys)
-                    .map(|(&c, k)| k.candidates[c].q.clone())
-                    .collect();
+                let keys_q = configurations(&keys, &sequence);
                 let (key_index, timed, check) =
                     planner.repair(&keys_q, (segment, pair), &mut report.repair)?;
                 Ok(Found {

@@ -12,6 +12,7 @@
 //! ```
 
 use crate::{Task, plan};
+use loadplan_robot::FileError;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -85,10 +86,8 @@ pub fn cases(dir: &Path) -> Result<Vec<PathBuf>, String> {
 /// Reads a case's expectations.
 pub fn expectation(case: &Path) -> Result<Expectation, String> {
     let path = case.join("expect.toml");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let e: Expectation =
-        toml::from_str(&text).map_err(|e| format!("{}: {}", path.display(), e.message()))?;
+    let text = FileError::read_text(&path).map_err(|e| e.to_string())?;
+    let e: Expectation = FileError::parse_toml(&path, &text).map_err(|e| e.to_string())?;
     if e.outcome != "clear" && e.outcome != "failed" {
         return Err(format!(
             "{}: outcome = \"{}\": use \"clear\" or \"failed\"",

@@ -64,7 +64,8 @@ impl Edges<'_, '_> {
     }
 }
 
-fn distance(a: &[f64], b: &[f64]) -> f64 {
+/// Joint-space distance: the largest change of any joint, rad (m).
+pub(crate) fn distance(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())

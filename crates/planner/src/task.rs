@@ -41,7 +41,7 @@ use crate::error::TaskError;
 use loadplan_collision::scene::{ObjectFields, PoseFields, pose_from};
 use loadplan_collision::{DisabledPair, Scene, read_disabled_pairs};
 use loadplan_robot::limits::{LimitEntry, LimitsFile};
-use loadplan_robot::{FileError, Isometry, LoadOptions, Location, Robot};
+use loadplan_robot::{FileError, Isometry, LoadOptions, Robot};
 use loadplan_trajectory::{Method, ViaRule};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -141,10 +141,7 @@ impl Task {
     /// Reads and checks a task file, loading the robot, scene and SRDF it names.
     pub fn load(path: &Path) -> Result<Task, TaskError> {
         let text = FileError::read_text(path)?;
-        let file: TaskFile = toml::from_str(&text).map_err(|e| FileError::Parse {
-            at: Location::at_offset(path, &text, e.span().map(|s| s.start)),
-            message: e.message().to_string(),
-        })?;
+        let file: TaskFile = FileError::parse_toml(path, &text)?;
         let invalid = |element: &str, message: String| {
             TaskError::File(FileError::Invalid {
                 path: path.to_path_buf(),

@@ -84,6 +84,18 @@ impl FileError {
             source,
         })
     }
+
+    /// Parses `text`, the contents of the TOML file at `path`, into a `T`; the error
+    /// names the line.
+    pub fn parse_toml<T: serde::de::DeserializeOwned>(
+        path: &Path,
+        text: &str,
+    ) -> Result<T, FileError> {
+        toml::from_str(text).map_err(|e| FileError::Parse {
+            at: Location::at_offset(path, text, e.span().map(|s| s.start)),
+            message: e.message().to_string(),
+        })
+    }
 }
 
 /// Everything that can go wrong while loading a robot model. All variants describe bad
