@@ -65,16 +65,7 @@ pub fn solve_keys(
     let mut fk = robot.workspace();
     let base_from_world = world_from_base(robot, world_from_root).inverse();
     let mut found = Solutions::new(robot.dof());
-    let mut seed: Vec<f64> = robot
-        .active_joints()
-        .map(|j| {
-            if j.limits.lower.is_finite() {
-                0.5 * (j.limits.lower + j.limits.upper)
-            } else {
-                0.0
-            }
-        })
-        .collect();
+    let mut seed: Vec<f64> = robot.active_joints().map(|j| j.limits.middle()).collect();
     keys.iter()
         .map(|key| {
             found.clear();

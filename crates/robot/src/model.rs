@@ -80,6 +80,15 @@ impl JointLimits {
     pub fn contains(&self, position: f64, tolerance: f64) -> bool {
         position >= self.lower - tolerance && position <= self.upper + tolerance
     }
+
+    /// The middle of the position range; 0 when either end is unlimited.
+    pub fn middle(&self) -> f64 {
+        if self.lower.is_finite() && self.upper.is_finite() {
+            0.5 * (self.lower + self.upper)
+        } else {
+            0.0
+        }
+    }
 }
 
 /// One joint of the model, connecting a parent link to a child link.

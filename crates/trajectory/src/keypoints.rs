@@ -34,20 +34,7 @@ impl KeyPoints {
                 expected: 1,
             });
         }
-        for (i, t) in times.iter().enumerate() {
-            if !t.is_finite() {
-                return Err(TrajectoryError::NonFinite {
-                    what: format!("the time of key point {i}"),
-                });
-            }
-            if i > 0 && *t <= times[i - 1] {
-                return Err(TrajectoryError::TimesNotIncreasing {
-                    index: i,
-                    time: *t,
-                    previous: times[i - 1],
-                });
-            }
-        }
+        check_times(&times)?;
         let mut values = Vec::with_capacity(points.len() * dof);
         for (i, p) in points.iter().enumerate() {
             if p.len() != dof {
@@ -92,11 +79,42 @@ impl KeyPoints {
         &self.values[i * self.dof..(i + 1) * self.dof]
     }
 
-    /// The same points at other times (which must again strictly increase).
+    /// The same points at other times (one per point, which must again strictly
+    /// increase).
     pub fn with_times(&self, times: Vec<f64>) -> Result<Self, TrajectoryError> {
-        let points: Vec<Vec<f64>> = (0..self.len()).map(|i| self.point(i).to_vec()).collect();
-        Self::new(times, &points)
+        if times.len() != self.len() {
+            return Err(TrajectoryError::WrongLength {
+                what: "key times".into(),
+                got: times.len(),
+                expected: self.len(),
+            });
+        }
+        check_times(&times)?;
+        Ok(Self {
+            times,
+            values: self.values.clone(),
+            dof: self.dof,
+        })
     }
+}
+
+/// Checks that every time is finite and each is later than the one before.
+fn check_times(times: &[f64]) -> Result<(), TrajectoryError> {
+    for (i, t) in times.iter().enumerate() {
+        if !t.is_finite() {
+            return Err(TrajectoryError::NonFinite {
+                what: format!("the time of key point {i}"),
+            });
+        }
+        if i > 0 && *t <= times[i - 1] {
+            return Err(TrajectoryError::TimesNotIncreasing {
+                index: i,
+                time: *t,
+                previous: times[i - 1],
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Velocities and accelerations at the first and last key point (one value per joint

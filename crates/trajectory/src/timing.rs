@@ -154,7 +154,8 @@ pub fn allocate(
         }
     }
     let (uniform, k_uniform) = uniform_scale(&initial, bounds);
-    let searched = fit(&knots.with_times(times_of(&log_h))?)?;
+    let all_times = times_of(&log_h);
+    let searched = fit(&knots.with_times(all_times.clone())?)?;
     let (trajectory, k) = uniform_scale(&searched, bounds);
     if uniform.duration() <= trajectory.duration() {
         let key_times = key
@@ -168,7 +169,6 @@ pub fn allocate(
             evaluations,
         });
     }
-    let all_times = times_of(&log_h);
     let key_times = (0..key.len())
         .map(|i| t0 + k * (all_times[i * parts] - t0))
         .collect();

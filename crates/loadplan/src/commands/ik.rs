@@ -6,7 +6,7 @@ use crate::error::{CliError, CliResult};
 use crate::io;
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{IkSolver, Solutions, SolverKind, solver_for};
-use loadplan_robot::{Isometry, Robot, nalgebra as na};
+use loadplan_robot::{Isometry, nalgebra as na};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -105,21 +105,6 @@ struct IkJson<'a> {
     time_us: f64,
 }
 
-/// The configuration in the middle of every joint's range (0 for unlimited joints).
-fn middle(robot: &Robot) -> Vec<f64> {
-    robot
-        .active_joints()
-        .map(|j| {
-            let (lo, hi) = (j.limits.lower, j.limits.upper);
-            if lo.is_finite() && hi.is_finite() {
-                0.5 * (lo + hi)
-            } else {
-                0.0
-            }
-        })
-        .collect()
-}
-
 fn solve(
     solver: &dyn IkSolver,
     target: &Isometry,
@@ -169,7 +154,9 @@ pub fn run(args: &Args) -> CliResult {
     };
     let solver = solver_for(&robot, kind, numeric)
         .map_err(|e| CliError(format!("{}: {e}", args.urdf.display())))?;
-    let reference = seed.clone().unwrap_or_else(|| middle(&robot));
+    let reference = seed
+        .clone()
+        .unwrap_or_else(|| robot.active_joints().map(|j| j.limits.middle()).collect());
     let mut found = Solutions::new(robot.dof());
     if let Some(path) = &args.poses {
         let table = io::read_number_table(path)?;
