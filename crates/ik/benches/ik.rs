@@ -1,93 +1,112 @@
-//! IK on 10,000 reachable poses per arm (forward kinematics of uniformly random joint
-//! vectors within the limits, fixed seed): success rate (every returned solution
-//! verified by forward kinematics), median and 99th-percentile time per pose, and the
-//! ratio to the `k` crate's solver in the same run. Then criterion timings per solver.
+//! IK on 10,000 reachable poses per arm (forward kinematics of joint vectors within the
+//! limits, fixed seed; one in ten hard: a singular wrist, exactly or within 1e-7 rad, or a
+//! joint exactly at a limit): success rate (every returned solution verified by forward
+//! kinematics), on the hard poses too, median and 99th-percentile time per pose, and the
+//! ratio to the `k` crate's solver in the same run. Arms: loader6, the shared arms, and
+//! the test chains of `loadplan_testkit::chains` (7-axis, offset and tilted wrists). Then
+//! criterion timings per solver.
 //!
 //! `LOADPLAN_IK_POSES` changes the number of poses (default 10000).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use loadplan_ik::{IkSolver, Solutions, SolverKind, solver_for};
 use loadplan_robot::{Isometry, LoadOptions, Robot};
+use loadplan_testkit::chains::{self, PoseKind};
 use std::hint::black_box;
 use std::time::Instant;
 
-fn arms() -> Vec<(String, std::path::PathBuf)> {
-    let mut arms = vec![("loader6".to_string(), loadplan_testkit::loader6_urdf())];
+/// Every arm: name, URDF, and the joints that are singular at 0. The test chains are
+/// written into `dir`.
+fn arms(dir: &loadplan_testkit::TempDir) -> Vec<(String, std::path::PathBuf, Vec<usize>)> {
+    let mut arms = vec![(
+        "loader6".to_string(),
+        loadplan_testkit::loader6_urdf(),
+        vec![4],
+    )];
     let shared = loadplan_testkit::workspace_root().join("../shared/robots");
     if shared.is_dir() {
         arms.extend(
             loadplan_testkit::shared_robot_list(&shared)
                 .into_iter()
-                .map(|r| (r.name, r.urdf)),
+                .map(|r| (r.name, r.urdf, vec![4])),
         );
+    }
+    for chain in chains::test_chains() {
+        let urdf = dir.write(&format!("{}.urdf", chain.name), chain.urdf());
+        arms.push((chain.name.to_string(), urdf, chain.singular_at_zero.clone()));
     }
     arms
 }
 
-fn poses(robot: &Robot, n: usize) -> Vec<Isometry> {
-    let mut rng = loadplan_testkit::TestRng::new(2024);
+fn poses(robot: &Robot, singular: &[usize], n: usize) -> Vec<(Isometry, PoseKind)> {
+    let limits: Vec<(f64, f64)> = robot
+        .active_joints()
+        .map(|j| (j.limits.lower, j.limits.upper))
+        .collect();
     let mut ws = robot.workspace();
-    (0..n)
-        .map(|_| {
-            let q: Vec<f64> = robot
-                .active_joints()
-                .map(|j| {
-                    let (lo, hi) = (j.limits.lower, j.limits.upper);
-                    if lo.is_finite() {
-                        rng.range(lo, hi)
-                    } else {
-                        rng.range(-std::f64::consts::PI, std::f64::consts::PI)
-                    }
-                })
-                .collect();
+    chains::ik_configurations(&limits, singular, n, 2024)
+        .into_iter()
+        .map(|(q, kind)| {
             robot.forward(&q, &mut ws);
-            robot.tip_pose(&ws)
+            (robot.tip_pose(&ws), kind)
         })
         .collect()
 }
 
 struct Row {
     success: f64,
+    hard_solved: usize,
+    hard: usize,
     median_us: f64,
     p99_us: f64,
 }
 
-fn measure(robot: &Robot, solver: &dyn IkSolver, targets: &[Isometry], tolerance: f64) -> Row {
+fn measure(
+    robot: &Robot,
+    solver: &dyn IkSolver,
+    targets: &[(Isometry, PoseKind)],
+    tolerance: f64,
+) -> Row {
     let mut found = Solutions::new(robot.dof());
     let mut ws = robot.workspace();
     let mut times = Vec::with_capacity(targets.len());
-    let mut ok = 0usize;
-    for target in targets {
+    let (mut ok, mut hard, mut hard_solved) = (0usize, 0usize, 0usize);
+    for (target, kind) in targets {
         let start = Instant::now();
         solver.solve(target, None, &mut found);
         times.push(start.elapsed().as_secs_f64() * 1e6);
         let verified = found.iter().all(|s| {
             let (dp, dr) = loadplan_ik::pose_error(robot, &mut ws, s, target);
-            dp <= tolerance && dr <= tolerance
+            dp <= tolerance && dr <= tolerance && robot.within_limits(s, 0.0)
         });
-        if !found.is_empty() && verified {
-            ok += 1;
+        let solved = !found.is_empty() && verified;
+        ok += usize::from(solved);
+        if *kind != PoseKind::Random {
+            hard += 1;
+            hard_solved += usize::from(solved);
         }
     }
     times.sort_by(f64::total_cmp);
     Row {
         success: ok as f64 / targets.len() as f64,
+        hard_solved,
+        hard,
         median_us: times[times.len() / 2],
         p99_us: times[(times.len() * 99) / 100],
     }
 }
 
-fn summary(n: usize) {
+fn summary(n: usize, dir: &loadplan_testkit::TempDir) {
     println!(
-        "\nIK on {n} reachable poses per arm (success: solutions returned and all verified by FK)"
+        "\nIK on {n} reachable poses per arm, one in ten hard (success: solutions returned and all verified by FK)"
     );
     println!(
-        "{:<22} {:<8} {:>9} {:>11} {:>11} {:>13}",
-        "arm", "solver", "success", "median us", "p99 us", "k / solver"
+        "{:<22} {:<8} {:>9} {:>11} {:>11} {:>11} {:>13}",
+        "arm", "solver", "success", "hard", "median us", "p99 us", "k / solver"
     );
-    for (name, urdf) in arms() {
+    for (name, urdf, singular) in arms(dir) {
         let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
-        let targets = poses(&robot, n);
+        let targets = poses(&robot, &singular, n);
         let k = solver_for(&robot, SolverKind::K, Default::default()).unwrap();
         let k_row = measure(&robot, k.as_ref(), &targets, 1e-6);
         let mut rows = Vec::new();
@@ -100,10 +119,12 @@ fn summary(n: usize) {
         let k_median = rows.last().unwrap().1.median_us;
         for (solver, r) in rows {
             println!(
-                "{:<22} {:<8} {:>8.2}% {:>11.2} {:>11.2} {:>12.1}x",
+                "{:<22} {:<8} {:>8.2}% {:>5}/{:<5} {:>11.2} {:>11.2} {:>12.1}x",
                 name,
                 solver,
                 100.0 * r.success,
+                r.hard_solved,
+                r.hard,
                 r.median_us,
                 r.p99_us,
                 k_median / r.median_us
@@ -118,10 +139,14 @@ fn bench(c: &mut Criterion) {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(10_000);
-    summary(n);
-    for (name, urdf) in arms() {
+    let dir = loadplan_testkit::TempDir::new("ik-bench");
+    summary(n, &dir);
+    for (name, urdf, singular) in arms(&dir) {
         let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
-        let targets = poses(&robot, 256);
+        let targets: Vec<Isometry> = poses(&robot, &singular, 256)
+            .into_iter()
+            .map(|(t, _)| t)
+            .collect();
         let mut group = c.benchmark_group(format!("ik/{name}"));
         let mut kinds = vec![(SolverKind::Numeric, "numeric"), (SolverKind::K, "k")];
         if solver_for(&robot, SolverKind::Opw, Default::default()).is_ok() {

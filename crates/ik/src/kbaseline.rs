@@ -3,7 +3,7 @@
 //! or from a random configuration within the limits, with loadplan's tolerances (1e-6 m,
 //! 1e-6 rad) and up to 100 iterations.
 
-use crate::{IkSolver, Solutions, branch_of, pose_error};
+use crate::{IkSolver, LIMIT_TOLERANCE, Solutions, branch_of, pose_error};
 use k::InverseKinematicsSolver;
 use loadplan_robot::{Isometry, Robot};
 use rand::{RngExt, SeedableRng};
@@ -73,9 +73,15 @@ impl IkSolver for KSolver<'_> {
         if self.solver.solve(&self.arm, &(base * target)).is_err() {
             return;
         }
-        let q = self.arm.joint_positions();
+        let mut q = self.arm.joint_positions();
+        if !self.robot.within_limits(&q, LIMIT_TOLERANCE) {
+            return;
+        }
+        for (v, j) in q.iter_mut().zip(self.robot.active_joints()) {
+            *v = v.clamp(j.limits.lower, j.limits.upper);
+        }
         let (dp, dr) = pose_error(self.robot, &mut ws, &q, target);
-        if dp <= 1e-6 && dr <= 1e-6 && self.robot.within_limits(&q, 1e-12) {
+        if dp <= 1e-6 && dr <= 1e-6 {
             let branch = branch_of(self.robot, &mut ws, &q);
             out.push(&q, branch);
         }

@@ -9,8 +9,8 @@
 //!   parameters, joint offsets and sign corrections, are found from the URDF itself
 //!   ([`opw::detect`]); every solution (up to eight, more where a joint's range spans
 //!   more than one turn) is returned.
-//! - [`numeric`]: Levenberg-Marquardt within joint limits, with random restarts inside
-//!   a time budget, for any serial chain.
+//! - [`numeric`]: Levenberg-Marquardt within joint limits, with random restarts
+//!   budgeted in work (attempts, iterations), for any serial chain.
 //! - [`kbaseline`]: the `k` crate's Jacobian solver, as the baseline for benchmarks.
 //!
 //! Every solver returns [`Solutions`], each solution within the joint limits and checked
@@ -39,6 +39,11 @@ pub use branch::{Branch, branch_at, branch_of};
 
 use loadplan_robot::{FkWorkspace, Isometry, Robot};
 
+/// How far (rad, or m for prismatic joints) a computed solution may lie outside a
+/// position limit and still be accepted, clamped onto the limit: a configuration exactly
+/// at a limit comes back from the closed-form solver a rounding error away from it.
+pub const LIMIT_TOLERANCE: f64 = 1e-9;
+
 /// A set of IK solutions: joint vectors (radians, metres for prismatic joints, in the
 /// robot's active-joint order) with their branch labels. Reused between calls so a hot
 /// loop does not allocate.
@@ -47,6 +52,7 @@ pub struct Solutions {
     dof: usize,
     values: Vec<f64>,
     branches: Vec<Branch>,
+    truncated: bool,
 }
 
 impl Solutions {
@@ -56,6 +62,7 @@ impl Solutions {
             dof,
             values: Vec::new(),
             branches: Vec::new(),
+            truncated: false,
         }
     }
 
@@ -94,6 +101,18 @@ impl Solutions {
     pub fn clear(&mut self) {
         self.values.clear();
         self.branches.clear();
+        self.truncated = false;
+    }
+
+    /// True when a wall-clock cap cut the search short: then which solutions were found
+    /// depends on the machine's speed (see [`numeric::NumericOptions::time_limit`]).
+    pub fn truncated(&self) -> bool {
+        self.truncated
+    }
+
+    /// Marks the set as cut short by a wall-clock cap.
+    pub fn set_truncated(&mut self) {
+        self.truncated = true;
     }
 
     /// Adds `q` unless an equal solution (within `1e-9` per joint) is already there.

@@ -10,7 +10,7 @@
 //! orientation. A URDF's joint angles relate to the OPW angles by
 //! `q_opw[i] = sign_corrections[i] * q_urdf[i] - offsets[i]`.
 
-use crate::{IkSolver, Solutions, pose_error};
+use crate::{IkSolver, LIMIT_TOLERANCE, Solutions, pose_error};
 use k::nalgebra as na;
 use loadplan_robot::{FkWorkspace, Isometry, JointKind, Robot};
 use rand::{RngExt, SeedableRng};
@@ -413,7 +413,16 @@ pub fn inverse(p: &OpwParameters, target: &Isometry, reference: &[f64; 6]) -> Ra
         }
         let q5 = sin5.atan2(rce[(2, 2)]);
         let q4 = rce[(1, 2)].atan2(rce[(0, 2)]);
-        let q6 = rce[(2, 1)].atan2(-rce[(2, 0)]);
+        // Near the singularity q4 and q6 are each ill-determined (their entries are
+        // O(sin q5)) but their sum (q5 near 0) or difference (near pi) is not:
+        // R00 + R11 = (1 + c5) cos(q4 + q6), R10 - R01 = (1 + c5) sin(q4 + q6), and
+        // R00 - R11 = (c5 - 1) cos(q4 - q6), R10 + R01 = (c5 - 1) sin(q4 - q6). Taking q6
+        // from them keeps the pose exact to rounding however small sin q5 is.
+        let q6 = if rce[(2, 2)] >= 0.0 {
+            wrap((rce[(1, 0)] - rce[(0, 1)]).atan2(rce[(0, 0)] + rce[(1, 1)]) - q4)
+        } else {
+            wrap(q4 - (-(rce[(1, 0)] + rce[(0, 1)])).atan2(rce[(1, 1)] - rce[(0, 0)]))
+        };
         out.push([q1, q2, q3, q4, q5, q6]);
         out.push([q1, q2, q3, wrap(q4 + PI), -q5, wrap(q6 + PI)]);
     }
@@ -457,7 +466,9 @@ impl IkSolver for OpwSolver<'_> {
 
     /// Every solution within the limits: for each of the (up to eight) OPW solutions,
     /// each joint takes every angle equal to it modulo 2 pi that lies within its limits
-    /// (a continuous joint: the one in `(-pi, pi]`). Solutions that forward kinematics
+    /// (a continuous joint: the one in `(-pi, pi]`); an angle within [`LIMIT_TOLERANCE`]
+    /// outside a limit (rounding, for a configuration exactly at the limit) is clamped
+    /// onto it. Solutions that forward kinematics
     /// does not confirm to 1e-9 m and 1e-9 rad are dropped.
     fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
         out.clear();
@@ -475,10 +486,10 @@ impl IkSolver for OpwSolver<'_> {
                     counts[i] = 1;
                     continue;
                 }
-                let mut k = ((lo - principal) / (2.0 * PI)).ceil() as i64;
+                let mut k = ((lo - LIMIT_TOLERANCE - principal) / (2.0 * PI)).ceil() as i64;
                 while counts[i] < 4 {
                     let v = principal + 2.0 * PI * k as f64;
-                    if v > hi + 1e-12 {
+                    if v > hi + LIMIT_TOLERANCE {
                         break;
                     }
                     options[i][counts[i]] = v.clamp(lo, hi);

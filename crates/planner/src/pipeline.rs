@@ -592,7 +592,6 @@ pub fn plan(task: &Task) -> Plan {
         .expect("Task::load built this world once already");
     let numeric = NumericOptions {
         all: true,
-        budget: std::time::Duration::from_millis(20),
         random_seed: task.seed,
         ..NumericOptions::default()
     };

@@ -86,43 +86,4 @@ impl Robot {
             ws.poses[self.chain.base].inverse() * tip
         }
     }
-
-    /// The geometric Jacobian of the tip in the base frame for the configuration last
-    /// passed to [`Robot::forward`]: column `i` holds the linear velocity of the tip
-    /// frame's origin (rows 0-2, m per unit of joint `i`) and the angular velocity (rows
-    /// 3-5, rad per unit of joint `i`) when active joint `i` moves at unit speed. Mimic
-    /// joints on the chain add their share to the column of the joint they follow.
-    ///
-    /// # Panics
-    /// When `out` does not have [`Robot::dof`] columns.
-    pub fn jacobian(&self, ws: &FkWorkspace, out: &mut na::Matrix6xX<f64>) {
-        assert_eq!(out.ncols(), self.dof(), "Jacobian columns");
-        out.fill(0.0);
-        let base_inv = ws.poses[self.chain.base].inverse();
-        let tip = (base_inv * ws.poses[self.chain.tip]).translation.vector;
-        for term in &self.jacobian_terms {
-            let joint = &self.joints[term.joint];
-            let frame = base_inv * ws.poses[joint.child];
-            let axis = frame.rotation * joint.axis.into_inner();
-            let (linear, angular) = if joint.kind.is_rotational() {
-                (axis.cross(&(tip - frame.translation.vector)), axis)
-            } else {
-                (axis, na::Vector3::zeros())
-            };
-            let mut column = out.column_mut(term.column);
-            for r in 0..3 {
-                column[r] += term.multiplier * linear[r];
-                column[r + 3] += term.multiplier * angular[r];
-            }
-        }
-    }
-}
-
-/// How one movable joint on the chain enters the Jacobian: its motion, scaled by
-/// `multiplier`, is a column of active joint `column`.
-#[derive(Clone, Debug)]
-pub(crate) struct JacobianTerm {
-    pub joint: usize,
-    pub column: usize,
-    pub multiplier: f64,
 }

@@ -3,7 +3,9 @@
 //! The robot model of loadplan: a URDF (with its collision meshes and an optional limits
 //! file) becomes an immutable [`Robot`] with joints, limits, collision geometry and a
 //! planning chain from a base link to a tip link. Forward kinematics runs on a reusable
-//! [`FkWorkspace`], so hot loops (inverse kinematics, clearance checks) allocate nothing.
+//! [`FkWorkspace`], so hot loops (inverse kinematics, clearance checks) allocate nothing;
+//! solvers that need only the tip and its Jacobian use the faster chain-only
+//! [`Robot::chain_forward`] on a [`ChainWorkspace`].
 //!
 //! Conventions: lengths in metres, angles in radians, time in seconds. A pose `T_a_b`
 //! ([`Isometry`]) maps coordinates in frame `b` to frame `a`; link poses from
@@ -20,6 +22,7 @@
 //! ```
 
 pub mod bridge;
+mod chain;
 mod error;
 mod fk;
 pub mod geometry;
@@ -27,6 +30,7 @@ pub mod limits;
 mod model;
 mod urdf;
 
+pub use chain::ChainWorkspace;
 pub use error::{FileError, Location, RobotError};
 pub use fk::FkWorkspace;
 pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec};

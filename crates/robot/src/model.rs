@@ -154,8 +154,8 @@ pub struct Robot {
     pub(crate) held: Vec<f64>,
     /// Mimic joints, each after the joint it follows when that is a mimic too.
     pub(crate) mimic_order: Vec<usize>,
-    /// The movable joints of the chain that follow an active joint, for the Jacobian.
-    pub(crate) jacobian_terms: Vec<crate::fk::JacobianTerm>,
+    /// The chain alone, for [`Robot::chain_forward`](crate::Robot::chain_forward).
+    pub(crate) chain_kinematics: crate::chain::ChainKinematics,
     pub(crate) notes: Vec<String>,
 }
 

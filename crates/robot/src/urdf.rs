@@ -6,8 +6,8 @@
 //! from. `urdf-rs` alone would silently drop an unparsable token inside an `xyz`
 //! attribute and panic-free but position-free errors elsewhere.
 
+use crate::chain::ChainKinematics;
 use crate::error::{Location, RobotError};
-use crate::fk::JacobianTerm;
 use crate::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec};
 use crate::limits::{self, LimitsFile};
 use crate::model::{Chain, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
@@ -127,7 +127,7 @@ impl Robot {
         let chain = choose_chain(&links, &joints, root, path, options)?;
         let mimic_order = mimic_order(&joints);
         let held = held_positions(&joints, &chain, &mut notes);
-        let jacobian_terms = jacobian_terms(&joints, &chain);
+        let chain_kinematics = ChainKinematics::new(&joints, &chain, &held);
         Ok(Robot {
             name: parsed.name.clone(),
             source: path.to_path_buf(),
@@ -138,7 +138,7 @@ impl Robot {
             chain,
             held,
             mimic_order,
-            jacobian_terms,
+            chain_kinematics,
             notes,
         })
     }
@@ -410,30 +410,6 @@ fn held_positions(joints: &[Joint], chain: &Chain, notes: &mut Vec<String>) -> V
         ));
     }
     held
-}
-
-/// The active joint a joint follows, and the factor of its motion, when it follows one.
-fn follows(joints: &[Joint], chain: &Chain, j: usize) -> Option<(usize, f64)> {
-    if let Some(column) = chain.active.iter().position(|&a| a == j) {
-        return Some((column, 1.0));
-    }
-    let m = joints[j].mimic.as_ref()?;
-    follows(joints, chain, m.joint).map(|(column, factor)| (column, factor * m.multiplier))
-}
-
-fn jacobian_terms(joints: &[Joint], chain: &Chain) -> Vec<JacobianTerm> {
-    chain
-        .joints
-        .iter()
-        .filter(|&&j| joints[j].kind.is_movable())
-        .filter_map(|&j| {
-            follows(joints, chain, j).map(|(column, multiplier)| JacobianTerm {
-                joint: j,
-                column,
-                multiplier,
-            })
-        })
-        .collect()
 }
 
 /// Line numbers of the elements the model is built from, for messages after the check.

@@ -253,7 +253,7 @@ fn the_irb6640_balancing_linkage_follows_joint_2() {
 }
 
 #[test]
-fn jacobian_matches_finite_differences_of_forward_kinematics() {
+fn chain_jacobian_matches_finite_differences_of_forward_kinematics() {
     let mut urdfs = vec![tk::loader6_urdf()];
     if let Some(dir) = tk::shared_robots() {
         urdfs.push(dir.join("ur5/ur5.urdf"));
@@ -263,11 +263,13 @@ fn jacobian_matches_finite_differences_of_forward_kinematics() {
     for urdf in urdfs {
         let robot = load(&urdf, None);
         let mut ws = robot.workspace();
+        let mut chain = robot.chain_workspace();
         let mut jacobian = k::nalgebra::Matrix6xX::zeros(robot.dof());
         for _ in 0..10 {
             let q = random_configuration(&robot, &mut rng);
+            robot.chain_forward(&q, &mut chain);
+            robot.chain_jacobian(&chain, &mut jacobian);
             robot.forward(&q, &mut ws);
-            robot.jacobian(&ws, &mut jacobian);
             let center = robot.tip_pose(&ws);
             let h = 1e-6;
             for i in 0..robot.dof() {
@@ -290,6 +292,52 @@ fn jacobian_matches_finite_differences_of_forward_kinematics() {
                     );
                 }
             }
+        }
+    }
+}
+
+#[test]
+fn chain_kinematics_equal_the_full_forward_kinematics_on_every_model() {
+    // loader6 also from a base above its root's child, so the chain starts mid-tree.
+    let mut urdfs = vec![
+        (tk::loader6_urdf(), None),
+        (tk::loader6_urdf(), Some("link_2")),
+    ];
+    if let Some(dir) = tk::shared_robots() {
+        urdfs.extend(
+            tk::shared_robot_list(&dir)
+                .into_iter()
+                .map(|r| (r.urdf, None)),
+        );
+    }
+    let dir = tk::TempDir::new("chain-fk");
+    for chain in tk::chains::test_chains() {
+        urdfs.push((
+            dir.write(&format!("{}.urdf", chain.name), chain.urdf()),
+            None,
+        ));
+    }
+    let mut rng = TestRng::new(8);
+    for (urdf, base) in urdfs {
+        let robot = load(&urdf, base);
+        let mut ws = robot.workspace();
+        let mut chain = robot.chain_workspace();
+        for _ in 0..50 {
+            let q = random_configuration(&robot, &mut rng);
+            robot.forward(&q, &mut ws);
+            robot.chain_forward(&q, &mut chain);
+            let full = robot.tip_pose(&ws);
+            let fast = chain.tip_pose();
+            assert!(
+                (full.translation.vector - fast.translation.vector).norm() < 1e-12,
+                "{}",
+                urdf.display()
+            );
+            assert!(
+                full.rotation.angle_to(&fast.rotation) < 1e-12,
+                "{}",
+                urdf.display()
+            );
         }
     }
 }

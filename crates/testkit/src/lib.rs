@@ -2,6 +2,8 @@
 //! models are, temporary folders, and reference formulas written independently of the
 //! code under test (plain arrays, no nalgebra).
 
+pub mod chains;
+
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -272,3 +274,41 @@ pub const ROD_URDF: &str = r#"<robot name="rod">
     <limit lower="-3.2" upper="3.2" velocity="3" effort="0"/>
   </joint>
 </robot>"#;
+
+/// Keeps every core of the machine busy until dropped: for tests that a result does not
+/// depend on how fast or how busy the machine is.
+#[derive(Debug)]
+pub struct BusyCores {
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    threads: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl BusyCores {
+    /// Starts one spinning thread per core.
+    pub fn start() -> Self {
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+        let threads = (0..cores)
+            .map(|_| {
+                let stop = stop.clone();
+                std::thread::spawn(move || {
+                    let mut x = 1u64;
+                    while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+                        std::hint::black_box(x);
+                    }
+                })
+            })
+            .collect();
+        Self { stop, threads }
+    }
+}
+
+impl Drop for BusyCores {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        for t in self.threads.drain(..) {
+            let _ = t.join();
+        }
+    }
+}

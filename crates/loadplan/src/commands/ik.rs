@@ -44,6 +44,11 @@ pub struct Args {
     /// crate's Jacobian solver, the baseline)
     #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub solver: SolverArg,
+    /// A wall-clock cap on the numeric search of each pose, milliseconds [default: none;
+    /// the search is budgeted in attempts]. When it cuts a search short the output says
+    /// so, and which solutions are found then depends on the machine's speed
+    #[arg(long, value_name = "MS")]
+    pub time_limit: Option<f64>,
     #[command(flatten)]
     pub robot: RobotOptions,
     /// Print JSON instead of text
@@ -58,7 +63,8 @@ pub enum SolverArg {
     Auto,
     /// The analytic OPW solver
     Opw,
-    /// Levenberg-Marquardt with random restarts (5 ms budget)
+    /// Levenberg-Marquardt with restarts, budgeted in attempts (the same result on any
+    /// machine)
     Numeric,
     /// The k crate's Jacobian solver
     K,
@@ -102,6 +108,17 @@ struct IkJson<'a> {
     base: Option<&'a str>,
     solutions: Vec<Vec<f64>>,
     branches: Vec<String>,
+    /// True when `--time-limit` cut the search short.
+    truncated: bool,
+    time_us: f64,
+}
+
+/// What one solve gave: the chosen solutions, their branch labels, whether a time limit
+/// cut the search short, and the time it took (microseconds).
+struct Solved {
+    solutions: Vec<Vec<f64>>,
+    branches: Vec<String>,
+    truncated: bool,
     time_us: f64,
 }
 
@@ -112,7 +129,7 @@ fn solve(
     reference: &[f64],
     all: bool,
     found: &mut Solutions,
-) -> (Vec<Vec<f64>>, Vec<String>, f64) {
+) -> Solved {
     let start = Instant::now();
     solver.solve(target, seed, found);
     let time_us = start.elapsed().as_secs_f64() * 1e6;
@@ -121,14 +138,15 @@ fn solve(
     } else {
         found.nearest(reference, None).into_iter().collect()
     };
-    (
-        chosen.iter().map(|&i| found.get(i).to_vec()).collect(),
-        chosen
+    Solved {
+        solutions: chosen.iter().map(|&i| found.get(i).to_vec()).collect(),
+        branches: chosen
             .iter()
             .map(|&i| found.branch(i).to_string())
             .collect(),
+        truncated: found.truncated(),
         time_us,
-    )
+    }
 }
 
 /// Runs `loadplan ik`.
@@ -148,8 +166,21 @@ pub fn run(args: &Args) -> CliResult {
         SolverArg::Numeric => SolverKind::Numeric,
         SolverArg::K => SolverKind::K,
     };
+    let time_limit = args
+        .time_limit
+        .map(|ms| {
+            if ms.is_finite() && ms >= 0.0 {
+                Ok(std::time::Duration::from_secs_f64(ms / 1e3))
+            } else {
+                Err(CliError(format!(
+                    "--time-limit {ms}: give a non-negative number of milliseconds"
+                )))
+            }
+        })
+        .transpose()?;
     let numeric = NumericOptions {
         all: args.all,
+        time_limit,
         ..NumericOptions::default()
     };
     let solver = solver_for(&robot, kind, numeric)
@@ -167,8 +198,9 @@ pub fn run(args: &Args) -> CliResult {
             .collect::<Result<Vec<_>, _>>()?;
         let mut times = Vec::with_capacity(targets.len());
         let mut unreachable = 0;
+        let mut truncated = 0;
         for (index, target) in targets.iter().enumerate() {
-            let (solutions, branches, time_us) = solve(
+            let solved = solve(
                 solver.as_ref(),
                 target,
                 seed.as_deref(),
@@ -176,16 +208,18 @@ pub fn run(args: &Args) -> CliResult {
                 args.all,
                 &mut found,
             );
-            unreachable += usize::from(solutions.is_empty());
-            times.push(time_us);
+            unreachable += usize::from(solved.solutions.is_empty());
+            truncated += usize::from(solved.truncated);
+            times.push(solved.time_us);
             let line = IkJson {
                 index: Some(index),
                 solver: solver.name(),
                 tip: None,
                 base: None,
-                solutions,
-                branches,
-                time_us,
+                solutions: solved.solutions,
+                branches: solved.branches,
+                truncated: solved.truncated,
+                time_us: solved.time_us,
             };
             println!(
                 "{}",
@@ -202,6 +236,11 @@ pub fn run(args: &Args) -> CliResult {
             times[times.len() / 2],
             times[(times.len() * 99) / 100]
         );
+        if truncated > 0 {
+            eprintln!(
+                "note: --time-limit cut {truncated} search(es) short: more solutions may exist, and another run may find others"
+            );
+        }
         return Ok(if unreachable == 0 {
             ExitCode::SUCCESS
         } else {
@@ -209,7 +248,7 @@ pub fn run(args: &Args) -> CliResult {
         });
     }
     let target = parse_pose(args.pose.as_deref().unwrap_or_default(), "--pose")?;
-    let (solutions, branches, time_us) = solve(
+    let solved = solve(
         solver.as_ref(),
         &target,
         seed.as_deref(),
@@ -217,15 +256,17 @@ pub fn run(args: &Args) -> CliResult {
         args.all,
         &mut found,
     );
-    let reachable = !solutions.is_empty();
+    let reachable = !solved.solutions.is_empty();
+    let time_us = solved.time_us;
     let chain = robot.chain();
     let out = IkJson {
         index: None,
         solver: solver.name(),
         tip: Some(&robot.links()[chain.tip].name),
         base: Some(&robot.links()[chain.base].name),
-        solutions,
-        branches,
+        solutions: solved.solutions,
+        branches: solved.branches,
+        truncated: solved.truncated,
         time_us,
     };
     if args.json {
@@ -247,6 +288,11 @@ pub fn run(args: &Args) -> CliResult {
             let values: Vec<String> = q.iter().map(|v| format!("{v:.9}")).collect();
             println!("  {b}  [{}]", values.join(", "));
         }
+    }
+    if out.truncated && !args.json {
+        println!(
+            "note: --time-limit cut the search short: more solutions may exist, and another run may find others"
+        );
     }
     Ok(if reachable {
         ExitCode::SUCCESS

@@ -1,0 +1,206 @@
+//! Kinematics of the planning chain alone, for solvers that evaluate the tip thousands of
+//! times per pose: only the chain's movable joints, fixed joints composed into them once
+//! at load time, each joint re-expressed to turn about (or slide along) the z axis of its
+//! own frame, rotations as matrices. One pass gives the tip pose and everything the
+//! Jacobian needs (the axis and a point of every joint), in the chain's base frame.
+//!
+//! It computes what [`Robot::forward`] and [`Robot::tip_pose`] compute (tested equal on
+//! every model), a few times faster, and nothing else: no link poses.
+
+use crate::model::{Chain, Isometry, Joint, JointKind, Robot};
+use k::nalgebra as na;
+
+/// One movable joint of the chain. Its frame `Z_i = Z_{i-1} * step * motion(value)`,
+/// where `motion` turns about (slides along) z, and
+/// `value = multiplier * q[column] + offset` (`column` `None`: a constant `offset`).
+#[derive(Clone, Debug)]
+struct Step {
+    rotation: na::Matrix3<f64>,
+    translation: na::Vector3<f64>,
+    prismatic: bool,
+    column: Option<usize>,
+    multiplier: f64,
+    offset: f64,
+}
+
+/// The planning chain reduced to its movable joints, built once with the robot.
+#[derive(Clone, Debug)]
+pub(crate) struct ChainKinematics {
+    steps: Vec<Step>,
+    /// The tip link's frame in the last joint's z frame (the base frame if none).
+    tip_rotation: na::Matrix3<f64>,
+    tip_translation: na::Vector3<f64>,
+}
+
+/// Scratch space for [`Robot::chain_forward`]: the tip pose of the last configuration, and
+/// the axis and origin of each of the chain's movable joints, all in the base frame.
+#[derive(Clone, Debug)]
+pub struct ChainWorkspace {
+    axes: Vec<na::Vector3<f64>>,
+    origins: Vec<na::Vector3<f64>>,
+    tip_rotation: na::Matrix3<f64>,
+    tip_translation: na::Vector3<f64>,
+}
+
+/// A rotation that carries z onto the unit vector `axis`.
+fn z_onto(axis: &na::Unit<na::Vector3<f64>>) -> na::Matrix3<f64> {
+    na::Rotation3::rotation_between(&na::Vector3::z(), axis)
+        .unwrap_or_else(|| {
+            // axis = -z: half a turn about x.
+            na::Rotation3::from_axis_angle(&na::Vector3::x_axis(), std::f64::consts::PI)
+        })
+        .into_inner()
+}
+
+/// Which active joint drives joint `j`, times what, plus what: an active joint drives
+/// itself; a mimic joint follows its joint; any other joint holds its value.
+fn drive(joints: &[Joint], chain: &Chain, held: &[f64], j: usize) -> (Option<usize>, f64, f64) {
+    if let Some(column) = chain.active.iter().position(|&a| a == j) {
+        return (Some(column), 1.0, 0.0);
+    }
+    match &joints[j].mimic {
+        Some(m) => {
+            let (column, a, b) = drive(joints, chain, held, m.joint);
+            (column, m.multiplier * a, m.multiplier * b + m.offset)
+        }
+        None => (None, 0.0, held[j]),
+    }
+}
+
+impl ChainKinematics {
+    /// The chain's kinematics from the model's joints (`held`: values of joints that
+    /// neither move nor follow).
+    pub(crate) fn new(joints: &[Joint], chain: &Chain, held: &[f64]) -> Self {
+        let mut steps = Vec::new();
+        // The fixed transform accumulated since the last movable joint's z frame.
+        let mut pending = Isometry::identity();
+        let mut previous_to_z = na::Matrix3::identity(); // C_{i-1}^T
+        let mut first = true;
+        for &j in &chain.joints {
+            let joint = &joints[j];
+            pending *= joint.origin;
+            if !joint.kind.is_movable() {
+                continue;
+            }
+            let c = z_onto(&joint.axis);
+            let rotation = pending.rotation.to_rotation_matrix().into_inner() * c;
+            let translation = pending.translation.vector;
+            let (rotation, translation) = if first {
+                (rotation, translation)
+            } else {
+                (previous_to_z * rotation, previous_to_z * translation)
+            };
+            let (column, multiplier, offset) = drive(joints, chain, held, j);
+            steps.push(Step {
+                rotation,
+                translation,
+                prismatic: joint.kind == JointKind::Prismatic,
+                column,
+                multiplier,
+                offset,
+            });
+            first = false;
+            previous_to_z = c.transpose();
+            pending = Isometry::identity();
+        }
+        let tip_rotation = previous_to_z * pending.rotation.to_rotation_matrix().into_inner();
+        let tip_translation = previous_to_z * pending.translation.vector;
+        Self {
+            steps,
+            tip_rotation,
+            tip_translation,
+        }
+    }
+}
+
+impl ChainWorkspace {
+    /// `T_base_tip` of the last configuration passed to [`Robot::chain_forward`].
+    pub fn tip_pose(&self) -> Isometry {
+        Isometry::from_parts(
+            na::Translation3::from(self.tip_translation),
+            na::UnitQuaternion::from_rotation_matrix(&na::Rotation3::from_matrix_unchecked(
+                self.tip_rotation,
+            )),
+        )
+    }
+
+    /// The tip's rotation in the base frame (columns: the tip frame's axes).
+    pub fn tip_rotation(&self) -> &na::Matrix3<f64> {
+        &self.tip_rotation
+    }
+
+    /// The tip frame's origin in the base frame, metres.
+    pub fn tip_translation(&self) -> &na::Vector3<f64> {
+        &self.tip_translation
+    }
+}
+
+impl Robot {
+    /// A workspace for [`Robot::chain_forward`].
+    pub fn chain_workspace(&self) -> ChainWorkspace {
+        let n = self.chain_kinematics.steps.len();
+        ChainWorkspace {
+            axes: vec![na::Vector3::zeros(); n],
+            origins: vec![na::Vector3::zeros(); n],
+            tip_rotation: na::Matrix3::identity(),
+            tip_translation: na::Vector3::zeros(),
+        }
+    }
+
+    /// The tip pose `T_base_tip` at `q` (one value per active joint), and the joint axes
+    /// for [`Robot::chain_jacobian`], into `ws`. Equal to [`Robot::forward`] followed by
+    /// [`Robot::tip_pose`], faster.
+    ///
+    /// # Panics
+    /// When `q.len()` is not [`Robot::dof`].
+    pub fn chain_forward(&self, q: &[f64], ws: &mut ChainWorkspace) {
+        assert_eq!(q.len(), self.dof(), "joint vector length");
+        let kin = &self.chain_kinematics;
+        let mut r = na::Matrix3::identity();
+        let mut p = na::Vector3::zeros();
+        for (i, s) in kin.steps.iter().enumerate() {
+            p += r * s.translation;
+            r *= s.rotation;
+            let value = s.multiplier * s.column.map_or(0.0, |c| q[c]) + s.offset;
+            ws.origins[i] = p;
+            ws.axes[i] = r.column(2).into_owned();
+            if s.prismatic {
+                p += ws.axes[i] * value;
+            } else {
+                let (sin, cos) = value.sin_cos();
+                let (x, y) = (r.column(0).into_owned(), r.column(1).into_owned());
+                r.set_column(0, &(x * cos + y * sin));
+                r.set_column(1, &(y * cos - x * sin));
+            }
+        }
+        ws.tip_translation = p + r * kin.tip_translation;
+        ws.tip_rotation = r * kin.tip_rotation;
+    }
+
+    /// The geometric Jacobian of the tip in the base frame for the configuration last
+    /// passed to [`Robot::chain_forward`]: column `i` holds the linear velocity of the
+    /// tip frame's origin (rows 0-2, m per unit of joint `i`) and the angular velocity
+    /// (rows 3-5, rad per unit of joint `i`) when active joint `i` moves at unit speed.
+    /// Mimic joints on the chain add their share to the column of the joint they follow.
+    ///
+    /// # Panics
+    /// When `out` does not have [`Robot::dof`] columns.
+    pub fn chain_jacobian(&self, ws: &ChainWorkspace, out: &mut na::Matrix6xX<f64>) {
+        assert_eq!(out.ncols(), self.dof(), "Jacobian columns");
+        out.fill(0.0);
+        for (i, s) in self.chain_kinematics.steps.iter().enumerate() {
+            let Some(column) = s.column else { continue };
+            let axis = ws.axes[i];
+            let (linear, angular) = if s.prismatic {
+                (axis, na::Vector3::zeros())
+            } else {
+                (axis.cross(&(ws.tip_translation - ws.origins[i])), axis)
+            };
+            let mut c = out.column_mut(column);
+            for r in 0..3 {
+                c[r] += s.multiplier * linear[r];
+                c[r + 3] += s.multiplier * angular[r];
+            }
+        }
+    }
+}
