@@ -167,6 +167,80 @@ fn every_opw_solution_reproduces_the_pose_and_the_original_is_among_them() {
     }
 }
 
+/// The OPW arms with their published parameters (loader6's documented ones).
+fn opw_arms_with_references() -> Vec<(std::path::PathBuf, tk::OpwReference)> {
+    let mut arms = vec![(tk::loader6_urdf(), tk::loader6_opw())];
+    if let Some(dir) = tk::shared_robots() {
+        for (name, reference) in tk::opw_references(&dir) {
+            let urdf = tk::shared_robot_list(&dir)
+                .into_iter()
+                .find(|r| r.name == name)
+                .unwrap()
+                .urdf;
+            arms.push((urdf, reference));
+        }
+    }
+    arms
+}
+
+/// The tool pose at `q` by the published closed-form formula (independent of the model).
+fn closed_form_pose(reference: &tk::OpwReference, q: &[f64]) -> loadplan_robot::Isometry {
+    use loadplan_robot::nalgebra as na;
+    let (p, r) = tk::opw_forward(reference, &[q[0], q[1], q[2], q[3], q[4], q[5]]);
+    let rotation = na::Rotation3::from_matrix_unchecked(na::Matrix3::from_row_slice(&r.concat()));
+    loadplan_robot::Isometry::from_parts(
+        na::Translation3::new(p[0], p[1], p[2]),
+        na::UnitQuaternion::from_rotation_matrix(&rotation),
+    )
+}
+
+#[test]
+fn poses_at_a_joint_limit_and_at_or_near_the_wrist_singularity_are_all_solved() {
+    use tk::chains::{self, PoseKind};
+    for (urdf, reference) in opw_arms_with_references() {
+        let robot = load(&urdf);
+        let solver = opw::OpwSolver::new(&robot, opw::detect(&robot).unwrap());
+        let limits: Vec<(f64, f64)> = robot
+            .active_joints()
+            .map(|j| (j.limits.lower, j.limits.upper))
+            .collect();
+        let mut found = Solutions::new(6);
+        let hard = chains::ik_configurations(&limits, &[4], 3000, 31)
+            .into_iter()
+            .filter(|(_, kind)| *kind != PoseKind::Random);
+        for (q, kind) in hard {
+            let target = closed_form_pose(&reference, &q);
+            solver.solve(&target, None, &mut found);
+            assert!(
+                !found.is_empty(),
+                "{}: {kind:?} pose of {q:?} not solved",
+                urdf.display()
+            );
+            for s in found.iter() {
+                // Within the limits exactly: a value a rounding error outside is clamped.
+                assert!(robot.within_limits(s, 0.0), "{}: {s:?}", urdf.display());
+                let reached = closed_form_pose(&reference, s);
+                let dp = (reached.translation.vector - target.translation.vector).norm();
+                let dr = reached.rotation.angle_to(&target.rotation);
+                assert!(
+                    dp < 1e-9 && dr < 1e-9,
+                    "{}: {kind:?}: {dp:.2e} m, {dr:.2e} rad",
+                    urdf.display()
+                );
+            }
+            if kind == PoseKind::AtLimit {
+                assert!(
+                    found
+                        .iter()
+                        .any(|s| s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7)),
+                    "{}: the configuration at its limit, {q:?}, is not among the solutions",
+                    urdf.display()
+                );
+            }
+        }
+    }
+}
+
 /// loader6 at a configuration chosen by hand: the tip pose it reaches.
 fn loader6_pose(q: [f64; 6]) -> (Robot, loadplan_robot::Isometry) {
     let robot = load(&tk::loader6_urdf());
