@@ -13,10 +13,10 @@
 //! flat mesh, such as a plate, a flat hull).
 
 use crate::scene::{Object, Scene, ShapeDims, shape};
-use loadplan_robot::geometry::{CollisionGeometry, MeshMode, ShapeSpec};
+use loadplan_robot::geometry::{CollisionGeometry, MeshData, MeshMode, ShapeSpec, mesh_shape};
+use loadplan_robot::hull::DEFAULT_HULL_VERTICES;
 use loadplan_robot::{FileError, Isometry, Location, nalgebra as na};
 use parry3d_f64::math::Vector;
-use parry3d_f64::shape::SharedShape;
 use std::path::Path;
 
 struct Lines<'a> {
@@ -200,23 +200,26 @@ fn parse_shape(
                     counts[0], counts[1]
                 )));
             }
-            let mut vertices = Vec::with_capacity(v);
+            // No allocation by the counts: a file may claim more than it holds.
+            let mut vertices = Vec::new();
             for _ in 0..v {
                 let (_, p) = lines.numbers(3, "a vertex 'x y z'")?;
                 vertices.push(Vector::new(p[0], p[1], p[2]));
             }
+            let mut triangles = Vec::new();
             for _ in 0..t {
                 let (line, tri) = lines.numbers(3, "a triangle 'i j k'")?;
                 if tri.iter().any(|&i| i < 0.0 || i.fract() != 0.0 || i as usize >= v) {
                     return Err(invalid_at(line)(format!("triangle indices must be vertex numbers 0..{}", v - 1)));
                 }
+                triangles.push([tri[0] as u32, tri[1] as u32, tri[2] as u32]);
             }
             let pose = object_pose * lines.pose("shape")?;
             lines.numbers(4, "the colour 'r g b a'")?;
             // The convex hull contains the mesh; a flat mesh (a plate) gives a flat hull.
-            let shape = SharedShape::convex_hull(&vertices).ok_or_else(|| {
-                invalid_at(counts_line)("the mesh is degenerate: its vertices span no area".into())
-            })?;
+            let mesh = MeshData { vertices, triangles };
+            let built = mesh_shape(&mesh, MeshMode::ConvexHull, DEFAULT_HULL_VERTICES, "the mesh")
+                .map_err(invalid_at(counts_line))?;
             Ok(CollisionGeometry {
                 name: None,
                 origin: pose,
@@ -224,12 +227,13 @@ fn parse_shape(
                     uri: format!("{id} (inline)"),
                     path: lines.path.to_path_buf(),
                     scale: [1.0; 3],
-                    vertices: v,
-                    triangles: t,
+                    vertices: built.vertices,
+                    triangles: built.triangles,
                     representation: MeshMode::ConvexHull,
+                    hull: built.hull,
                 },
-                hull_excess: loadplan_robot::geometry::hull_excess(&shape, &vertices),
-                shape,
+                shape: built.shape,
+                dilation: built.dilation,
             })
         }
         other => Err(lines.error(type_line, format!("object '{id}': unknown shape type '{other}': use box, sphere, cylinder, cone or mesh"))),

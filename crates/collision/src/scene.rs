@@ -285,7 +285,16 @@ pub(crate) fn shape(
                 }
             };
             let path = dir.join(file);
-            return geometry::load_mesh(None, origin, file, &path, scale, mode).map_err(what);
+            return geometry::load_mesh(
+                None,
+                origin,
+                file,
+                &path,
+                scale,
+                mode,
+                loadplan_robot::hull::DEFAULT_HULL_VERTICES,
+            )
+            .map_err(what);
         }
         other => {
             return Err(what(format!(

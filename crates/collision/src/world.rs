@@ -8,9 +8,10 @@
 //! `[[allow]]` pairs. [`CollisionWorld::allowed_pairs`] lists them with the reason.
 //!
 //! Distances are signed: parry's distance when apart, minus the penetration depth from
-//! parry's contact query when overlapping; hull rounding ([`CollisionGeometry::hull_excess`])
-//! is subtracted, so a distance never overstates the clearance of the geometry as
-//! modelled.
+//! parry's contact query when overlapping; each shape's dilation
+//! ([`CollisionGeometry::dilation`], the radius that makes a bounded mesh hull hold its
+//! whole mesh) is subtracted, so a distance never overstates the clearance of the geometry
+//! as modelled.
 
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
@@ -27,7 +28,7 @@ use std::collections::{BTreeMap, HashSet};
 pub(crate) struct Placed {
     pub pose: Pose,
     pub shape: SharedShape,
-    pub excess: f64,
+    pub dilation: f64,
 }
 
 /// A moving body: a link's collision geometry, or an attached object.
@@ -106,7 +107,7 @@ fn placed(g: &CollisionGeometry) -> Placed {
     Placed {
         pose: to_parry_pose(&g.shape_in_link()),
         shape: g.shape.clone(),
-        excess: g.hull_excess,
+        dilation: g.dilation,
     }
 }
 
@@ -223,9 +224,10 @@ impl<'r> CollisionWorld<'r> {
                 let mut lo = Vector::splat(f64::INFINITY);
                 let mut hi = Vector::splat(f64::NEG_INFINITY);
                 for s in &shapes {
+                    // The box holds the dilated shape, so box distances stay lower bounds.
                     let aabb = s.shape.compute_aabb(&s.pose);
-                    lo = lo.min(aabb.mins);
-                    hi = hi.max(aabb.maxs);
+                    lo = lo.min(aabb.mins - Vector::splat(s.dilation));
+                    hi = hi.max(aabb.maxs + Vector::splat(s.dilation));
                 }
                 Obstacle {
                     name: o.name.clone(),
@@ -506,7 +508,7 @@ impl<'r> CollisionWorld<'r> {
                         _ => 0.0,
                     }
                 };
-                let signed = gap - sa.excess - sb.excess;
+                let signed = gap - sa.dilation - sb.dilation;
                 if signed < best {
                     best = signed;
                     nearest = Some((sa, pa, sb, pb));

@@ -20,6 +20,14 @@ pub fn non_negative_metres(text: &str) -> Result<f64, String> {
     }
 }
 
+/// Parses a hull size: a whole number of at least 4 vertices (clap value parser).
+pub fn hull_size(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if n >= 4 => Ok(n),
+        _ => Err("give a whole number of vertices, at least 4".into()),
+    }
+}
+
 /// How to load the robot and which chain to plan for.
 #[derive(clap::Args, Debug, Clone)]
 pub struct RobotOptions {
@@ -39,6 +47,10 @@ pub struct RobotOptions {
     /// How meshes become collision shapes
     #[arg(long, value_enum, default_value_t = MeshArg::ConvexHull)]
     pub mesh: MeshArg,
+    /// Most vertices of a mesh's convex hull; the hull is dilated to hold the whole mesh
+    #[arg(long, value_name = "N", default_value_t = loadplan_robot::hull::DEFAULT_HULL_VERTICES,
+          value_parser = hull_size)]
+    pub hull_vertices: usize,
 }
 
 /// Mesh representation choice on the command line.
@@ -63,6 +75,7 @@ impl RobotOptions {
                 MeshArg::ConvexHull => MeshMode::ConvexHull,
                 MeshArg::Trimesh => MeshMode::TriMesh,
             },
+            hull_vertices: self.hull_vertices,
             limits: self.limits.clone(),
         }
     }

@@ -11,6 +11,7 @@
 //! tool = { xyz = [0.0, 0.0, 0.56] }          # optional: T_tip_tcp, the point key poses place
 //! method = "bspline"                         # bspline (default), bspline5, quintic
 //! margin = 0.01                              # optional: replaces the scene's margin
+//! hull_vertices = 128                        # optional: most vertices of a robot mesh's hull
 //! seed = 1                                   # seed of every random choice (repair)
 //! timing = "allocate"                        # allocate (default) or uniform, when no times are given
 //!
@@ -63,6 +64,7 @@ struct TaskFile {
     method: Option<String>,
     via_rule: Option<String>,
     margin: Option<f64>,
+    hull_vertices: Option<usize>,
     seed: Option<u64>,
     timing: Option<String>,
     #[serde(default)]
@@ -227,6 +229,16 @@ impl Task {
                 .chain(loadplan_robot::geometry::ros_package_path())
                 .collect(),
             mesh_mode: Default::default(),
+            hull_vertices: match file.hull_vertices {
+                None => loadplan_robot::hull::DEFAULT_HULL_VERTICES,
+                Some(n) if n >= 4 => n,
+                Some(n) => {
+                    return Err(invalid(
+                        "hull_vertices",
+                        format!("{n}: a hull needs at least 4 vertices"),
+                    ));
+                }
+            },
             limits: Some(limits_path.clone().unwrap_or_else(|| path.to_path_buf())),
         };
         let urdf = std::fs::read_to_string(&robot_path).map_err(|source| {

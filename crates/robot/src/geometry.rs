@@ -8,18 +8,26 @@
 //! - the element's `<origin>` places the element frame in the link frame.
 //!
 //! Meshes become convex hulls by default ([`MeshMode::ConvexHull`]: fast queries, and the
-//! hull contains every point of the mesh, so clearances are conservative), or triangle
-//! meshes ([`MeshMode::TriMesh`]: exact surface, slower).
+//! hull contains every point of the mesh, so clearances are conservative), bounded to at
+//! most [`LoadOptions::hull_vertices`](crate::LoadOptions::hull_vertices) vertices and
+//! dilated to hold the whole mesh ([`crate::hull`]), or triangle meshes
+//! ([`MeshMode::TriMesh`]: exact surface, slower). Each distinct mesh (file content,
+//! scale, mode and hull size) is built once per process, however many links, scenes or
+//! regression cases name it.
 
+use crate::hull;
 use crate::model::Isometry;
 use k::nalgebra as na;
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::SharedShape;
 use serde::Serialize;
+use std::collections::HashMap;
+use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, OnceLock};
 
 /// How a mesh becomes a collision shape.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MeshMode {
     /// The convex hull of the mesh's vertices (default).
@@ -75,13 +83,25 @@ pub enum ShapeSpec {
         path: PathBuf,
         /// Per-axis scale applied to the vertices.
         scale: [f64; 3],
-        /// Vertices in the file.
+        /// Distinct vertices (an STL file repeats each vertex for every triangle).
         vertices: usize,
         /// Triangles in the file.
         triangles: usize,
         /// How the mesh became a shape.
         representation: MeshMode,
+        /// For a convex hull: its size before and after bounding.
+        #[serde(skip_serializing_if = "Option::is_none")]
+        hull: Option<HullCounts>,
     },
+}
+
+/// The size of a mesh's collision hull.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct HullCounts {
+    /// Vertices of the full convex hull.
+    pub hull_vertices: usize,
+    /// Vertices kept in the hull that is checked (at most the bound).
+    pub checked_vertices: usize,
 }
 
 /// One collision element of a link.
@@ -96,11 +116,11 @@ pub struct CollisionGeometry {
     /// The parry shape in parry's own convention; place it with
     /// [`CollisionGeometry::shape_in_link`].
     pub shape: SharedShape,
-    /// How far (metres) the geometry as written may reach outside `shape`: for a convex
-    /// hull, the largest distance of a mesh vertex outside the computed hull (rounding in
-    /// the hull construction, micrometres at most); 0 for every other shape. A
-    /// conservative distance query subtracts it.
-    pub hull_excess: f64,
+    /// The radius `shape` is dilated by (metres): the collision body is every point within
+    /// this distance of `shape` (a round convex shape). For a mesh hull, the largest
+    /// distance of a mesh vertex outside the (bounded) hull, so the body holds the whole
+    /// mesh; 0 for every other shape. Every distance query subtracts it.
+    pub dilation: f64,
 }
 
 impl std::fmt::Debug for CollisionGeometry {
@@ -135,7 +155,7 @@ impl CollisionGeometry {
             origin,
             spec,
             shape,
-            hull_excess: 0.0,
+            dilation: 0.0,
         }
     }
 
@@ -164,7 +184,7 @@ impl CollisionGeometry {
     /// the shape at most `radius` beyond its largest value over the points. Boxes give
     /// their corners; cylinders and cones a circumscribed 16-gon at each end; spheres and
     /// capsules their centres with their radius; meshes their vertices (a hull adds its
-    /// [`CollisionGeometry::hull_excess`]).
+    /// [`CollisionGeometry::dilation`]).
     pub fn covering_points(&self) -> (Vec<na::Point3<f64>>, f64) {
         let local: (Vec<na::Point3<f64>>, f64) = match &self.spec {
             ShapeSpec::Box { size } => {
@@ -216,7 +236,7 @@ impl CollisionGeometry {
                     .map(|v| na::Point3::new(v.x, v.y, v.z))
                     .collect();
                 // Mesh vertices are in the parry shape frame, which is the element frame.
-                (points, self.hull_excess)
+                (points, self.dilation)
             }
         };
         // Cylinder and cone points are written in the element frame (z axis) above;
@@ -228,31 +248,65 @@ impl CollisionGeometry {
     }
 }
 
-/// A mesh read from a file, scaled, as vertices and triangles (metres).
+/// A mesh read from a file, scaled, as distinct vertices and triangles (metres).
 #[derive(Clone, Debug)]
 pub struct MeshData {
-    /// Scaled vertices.
+    /// Scaled vertices, each once.
     pub vertices: Vec<Vector>,
     /// Vertex indices of each triangle, wound counter-clockwise seen from outside (the
-    /// file's winding, reversed when the scale mirrors the mesh).
+    /// file's winding, reversed when the scale mirrors the mesh); triangles whose corners
+    /// coincide are dropped.
     pub triangles: Vec<[u32; 3]>,
 }
 
 /// Reads the mesh at `path` (STL, OBJ or COLLADA, told apart by content and extension),
-/// merges its parts and multiplies every vertex by `scale` per axis. The error is a
-/// sentence saying what is wrong.
+/// merges its parts, multiplies every vertex by `scale` per axis and merges equal
+/// vertices. The error is a sentence saying what is wrong.
 pub fn read_mesh(path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
+    let bytes = read_mesh_file(path)?;
+    parse_mesh(&bytes, path, scale)
+}
+
+fn read_mesh_file(path: &Path) -> Result<Vec<u8>, String> {
     if !path.is_file() {
         return Err(format!("file not found: {}", path.display()));
     }
+    std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))
+}
+
+/// A fast hash for vertex coordinates (the bits of three floats): multiply and rotate,
+/// as in the Firefox hasher. Not for untrusted keys where collisions matter; a collision
+/// here costs only a comparison.
+#[derive(Default)]
+struct CoordinateHasher(u64);
+
+impl Hasher for CoordinateHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.write_u64(u64::from(*b));
+        }
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+fn parse_mesh(bytes: &[u8], path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
     let scene = mesh_loader::Loader::default()
-        .load(path)
+        .load_from_slice(bytes, path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut vertices = Vec::new();
+    let mut index: HashMap<[u64; 3], u32, std::hash::BuildHasherDefault<CoordinateHasher>> =
+        HashMap::default();
     let mut triangles = Vec::new();
     let mirrored = scale[0] * scale[1] * scale[2] < 0.0;
     for mesh in &scene.meshes {
-        let first = u32::try_from(vertices.len()).map_err(|_| "too many vertices".to_string())?;
+        let mut local = Vec::with_capacity(mesh.vertices.len());
         for v in &mesh.vertices {
             let p = Vector::new(
                 f64::from(v[0]) * scale[0],
@@ -262,10 +316,30 @@ pub fn read_mesh(path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
             if !p.is_finite() {
                 return Err(format!("{} holds a non-finite vertex", path.display()));
             }
-            vertices.push(p);
+            let key = [p.x, p.y, p.z].map(|c| (c + 0.0).to_bits());
+            let next = u32::try_from(vertices.len())
+                .map_err(|_| format!("{} has too many vertices", path.display()))?;
+            let id = *index.entry(key).or_insert_with(|| {
+                vertices.push(p);
+                next
+            });
+            local.push(id);
         }
         for f in &mesh.faces {
-            let t = [f[0] + first, f[1] + first, f[2] + first];
+            let corner = |k: usize| {
+                local.get(f[k] as usize).copied().ok_or_else(|| {
+                    format!(
+                        "{}: a face refers to vertex {}, beyond the {} vertices",
+                        path.display(),
+                        f[k],
+                        local.len()
+                    )
+                })
+            };
+            let t = [corner(0)?, corner(1)?, corner(2)?];
+            if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                continue;
+            }
             triangles.push(if mirrored { [t[0], t[2], t[1]] } else { t });
         }
     }
@@ -278,8 +352,89 @@ pub fn read_mesh(path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
     })
 }
 
-/// Builds the collision element for a mesh file: reads it, scales it and makes a convex
-/// hull or a triangle mesh of it.
+/// The collision shape of a mesh: its bounded convex hull (at most `hull_vertices`
+/// vertices) with the dilation that makes it hold every vertex, or its triangles.
+#[derive(Clone)]
+pub struct MeshShape {
+    /// The parry shape (a convex polyhedron or a triangle mesh).
+    pub shape: SharedShape,
+    /// See [`CollisionGeometry::dilation`].
+    pub dilation: f64,
+    /// Distinct vertices of the mesh.
+    pub vertices: usize,
+    /// Triangles of the mesh.
+    pub triangles: usize,
+    /// For a hull: its size before and after bounding.
+    pub hull: Option<HullCounts>,
+}
+
+/// Builds the collision shape of `mesh`; the error names what is wrong with it (`what`
+/// names the mesh).
+pub fn mesh_shape(
+    mesh: &MeshData,
+    mode: MeshMode,
+    hull_vertices: usize,
+    what: &str,
+) -> Result<MeshShape, String> {
+    let (shape, dilation, hull) = match mode {
+        MeshMode::ConvexHull => {
+            let hull = hull::bounded_hull(&mesh.vertices, hull_vertices).ok_or_else(|| {
+                format!("{what} is degenerate: its vertices span no area, so it has no convex hull")
+            })?;
+            let counts = HullCounts {
+                hull_vertices: hull.full_vertices,
+                checked_vertices: hull.points.len(),
+            };
+            let shape = SharedShape::convex_mesh(hull.points, &hull.triangles)
+                .ok_or_else(|| format!("{what}: its convex hull is not a valid polyhedron"))?;
+            (shape, hull.dilation, Some(counts))
+        }
+        MeshMode::TriMesh => (
+            SharedShape::trimesh(mesh.vertices.clone(), mesh.triangles.clone())
+                .map_err(|e| format!("{what} is not a valid triangle mesh: {e}"))?,
+            0.0,
+            None,
+        ),
+    };
+    Ok(MeshShape {
+        shape,
+        dilation,
+        vertices: mesh.vertices.len(),
+        triangles: mesh.triangles.len(),
+        hull,
+    })
+}
+
+/// A mesh's identity for the process-wide cache: its file's content (hash and length),
+/// the scale, the mode and the hull bound.
+#[derive(Clone, PartialEq, Eq, Hash)]
+struct MeshKey {
+    content: u64,
+    length: usize,
+    scale: [u64; 3],
+    mode: MeshMode,
+    hull_vertices: usize,
+}
+
+/// Every mesh shape built in this process.
+fn built_meshes() -> &'static Mutex<HashMap<MeshKey, MeshShape>> {
+    static BUILT: OnceLock<Mutex<HashMap<MeshKey, MeshShape>>> = OnceLock::new();
+    BUILT.get_or_init(Default::default)
+}
+
+/// Forgets every mesh built so far in this process, so the next load builds again (for
+/// benchmarks of loading; a changed file is never mistaken for the old one, as the cache
+/// is keyed by content).
+pub fn clear_mesh_cache() {
+    built_meshes()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .clear();
+}
+
+/// Builds the collision element for a mesh file: reads it, scales it and makes a bounded
+/// convex hull or a triangle mesh of it. A file whose content, scale, mode and bound were
+/// built before in this process is not read again beyond its bytes.
 pub fn load_mesh(
     name: Option<String>,
     origin: Isometry,
@@ -287,24 +442,34 @@ pub fn load_mesh(
     path: &Path,
     scale: [f64; 3],
     mode: MeshMode,
+    hull_vertices: usize,
 ) -> Result<CollisionGeometry, String> {
-    let mesh = read_mesh(path, scale)?;
-    let (shape, hull_excess) = match mode {
-        MeshMode::ConvexHull => {
-            let hull = SharedShape::convex_hull(&mesh.vertices).ok_or_else(|| {
-                format!(
-                    "{} is degenerate: its vertices span no area, so it has no convex hull",
-                    path.display()
-                )
-            })?;
-            let excess = hull_excess(&hull, &mesh.vertices);
-            (hull, excess)
+    let bytes = read_mesh_file(path)?;
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    bytes.hash(&mut hasher);
+    let key = MeshKey {
+        content: hasher.finish(),
+        length: bytes.len(),
+        scale: scale.map(f64::to_bits),
+        mode,
+        hull_vertices,
+    };
+    let cached = built_meshes()
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .get(&key)
+        .cloned();
+    let built = match cached {
+        Some(built) => built,
+        None => {
+            let mesh = parse_mesh(&bytes, path, scale)?;
+            let built = mesh_shape(&mesh, mode, hull_vertices, &path.display().to_string())?;
+            built_meshes()
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .insert(key, built.clone());
+            built
         }
-        MeshMode::TriMesh => (
-            SharedShape::trimesh(mesh.vertices.clone(), mesh.triangles.clone())
-                .map_err(|e| format!("{} is not a valid triangle mesh: {e}", path.display()))?,
-            0.0,
-        ),
     };
     Ok(CollisionGeometry {
         name,
@@ -313,22 +478,14 @@ pub fn load_mesh(
             uri: uri.to_string(),
             path: path.to_path_buf(),
             scale,
-            vertices: mesh.vertices.len(),
-            triangles: mesh.triangles.len(),
+            vertices: built.vertices,
+            triangles: built.triangles,
             representation: mode,
+            hull: built.hull,
         },
-        shape,
-        hull_excess,
+        shape: built.shape,
+        dilation: built.dilation,
     })
-}
-
-/// The largest distance of any of `vertices` outside `hull` (metres): the rounding of the
-/// hull construction, which a conservative query adds back.
-pub fn hull_excess(hull: &SharedShape, vertices: &[Vector]) -> f64 {
-    vertices
-        .iter()
-        .map(|v| hull.distance_to_local_point(*v, true))
-        .fold(0.0, f64::max)
 }
 
 /// Why a mesh URI could not be resolved.

@@ -26,6 +26,7 @@ mod chain;
 mod error;
 mod fk;
 pub mod geometry;
+pub mod hull;
 pub mod limits;
 mod model;
 mod urdf;

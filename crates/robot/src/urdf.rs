@@ -15,9 +15,9 @@ use k::nalgebra as na;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
-/// How to load a robot: which chain to plan for, where to find meshes, which limits to
-/// add.
-#[derive(Clone, Debug, Default)]
+/// How to load a robot: which chain to plan for, where to find meshes, how they become
+/// collision shapes, which limits to add.
+#[derive(Clone, Debug)]
 pub struct LoadOptions {
     /// Base link of the planning chain; default: the root link.
     pub base: Option<String>,
@@ -29,8 +29,25 @@ pub struct LoadOptions {
     pub package_paths: Vec<PathBuf>,
     /// How meshes become collision shapes.
     pub mesh_mode: MeshMode,
+    /// Most vertices of a mesh's convex hull (default
+    /// [`DEFAULT_HULL_VERTICES`](crate::hull::DEFAULT_HULL_VERTICES)); the hull is dilated
+    /// to hold the whole mesh.
+    pub hull_vertices: usize,
     /// A limits file (TOML or MoveIt YAML) with acceleration, jerk and other overrides.
     pub limits: Option<PathBuf>,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self {
+            base: None,
+            tip: None,
+            package_paths: Vec::new(),
+            mesh_mode: MeshMode::default(),
+            hull_vertices: crate::hull::DEFAULT_HULL_VERTICES,
+            limits: None,
+        }
+    }
 }
 
 impl Robot {
@@ -90,7 +107,6 @@ impl Robot {
         )?;
 
         let urdf_dir = path.parent().unwrap_or(Path::new("."));
-        let mut meshes = MeshCache::default();
         let mut links = Vec::with_capacity(parsed.links.len());
         for l in &parsed.links {
             let mut collision = Vec::with_capacity(l.collision.len());
@@ -101,14 +117,7 @@ impl Robot {
                     .and_then(|v| v.get(i))
                     .copied();
                 let at = Location::new(path, line);
-                collision.push(build_collision(
-                    c,
-                    &l.name,
-                    at,
-                    urdf_dir,
-                    options,
-                    &mut meshes,
-                )?);
+                collision.push(build_collision(c, &l.name, at, urdf_dir, options)?);
             }
             links.push(Link {
                 name: l.name.clone(),
@@ -211,19 +220,12 @@ fn build_joint(
     }
 }
 
-/// Meshes already built in this load, by file, scale and mode.
-#[derive(Default)]
-struct MeshCache {
-    built: HashMap<(PathBuf, [u64; 3]), CollisionGeometry>,
-}
-
 fn build_collision(
     c: &urdf_rs::Collision,
     link: &str,
     at: Location,
     urdf_dir: &Path,
     options: &LoadOptions,
-    meshes: &mut MeshCache,
 ) -> Result<CollisionGeometry, RobotError> {
     let origin = pose_from_urdf(&c.origin);
     let name = c.name.clone();
@@ -248,24 +250,21 @@ fn build_collision(
                     missing: Box::new(u),
                 })?;
             let scale = scale.map_or([1.0; 3], |s| s.0);
-            let key = (path.clone(), scale.map(f64::to_bits));
-            if let Some(built) = meshes.built.get(&key) {
-                return Ok(CollisionGeometry {
-                    name,
-                    origin,
-                    ..built.clone()
-                });
-            }
-            let built =
-                geometry::load_mesh(name, origin, filename, &path, scale, options.mesh_mode)
-                    .map_err(|message| RobotError::Mesh {
-                        at,
-                        element,
-                        uri: filename.clone(),
-                        message,
-                    })?;
-            meshes.built.insert(key, built.clone());
-            return Ok(built);
+            return geometry::load_mesh(
+                name,
+                origin,
+                filename,
+                &path,
+                scale,
+                options.mesh_mode,
+                options.hull_vertices,
+            )
+            .map_err(|message| RobotError::Mesh {
+                at,
+                element,
+                uri: filename.clone(),
+                message,
+            });
         }
     };
     Ok(CollisionGeometry::primitive(name, origin, spec))

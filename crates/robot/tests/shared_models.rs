@@ -91,35 +91,55 @@ fn every_shared_model_loads_with_six_dof_and_every_collision_mesh() {
 }
 
 #[test]
-fn convex_hulls_contain_every_vertex_of_their_meshes_up_to_the_recorded_excess() {
+fn every_vertex_of_every_shared_mesh_lies_inside_its_bounded_dilated_hull() {
     let Some(dir) = tk::shared_robots() else {
         return;
     };
+    let mut checked = 0;
     for shared in tk::shared_robot_list(&dir) {
         let robot = load(&shared.urdf, None);
         for link in robot.links() {
             for geometry in &link.collision {
-                let ShapeSpec::Mesh { path, scale, .. } = &geometry.spec else {
+                let ShapeSpec::Mesh {
+                    path, scale, hull, ..
+                } = &geometry.spec
+                else {
                     continue;
                 };
-                let mesh = loadplan_robot::geometry::read_mesh(path, *scale).unwrap();
+                let hull = hull.expect("convex hulls by default");
                 assert!(
-                    geometry.hull_excess < 1e-4,
-                    "{}: excess {}",
-                    path.display(),
-                    geometry.hull_excess
+                    hull.checked_vertices <= loadplan_robot::hull::DEFAULT_HULL_VERTICES
+                        && hull.checked_vertices <= hull.hull_vertices,
+                    "{}: {hull:?}",
+                    path.display()
                 );
+                // A bounded hull of a real link stays within millimetres of the mesh.
+                assert!(
+                    geometry.dilation < 0.005,
+                    "{}: dilation {}",
+                    path.display(),
+                    geometry.dilation
+                );
+                // Every vertex, as the file gives it, by parry's own point query (a second
+                // algorithm to the dilation's point-to-triangle distances; its GJK
+                // projection converges to within a few 1e-7 m, so a vertex of the hull
+                // itself can read that far outside: a micrometre of slack, against
+                // dilations of millimetres).
+                let mesh = loadplan_robot::geometry::read_mesh(path, *scale).unwrap();
                 for v in &mesh.vertices {
                     let d = geometry.shape.distance_to_local_point(*v, true);
                     assert!(
-                        d <= geometry.hull_excess,
-                        "{}: vertex {v} is {d} m outside the hull",
-                        path.display()
+                        d <= geometry.dilation + 1e-6,
+                        "{}: vertex {v} is {d} m outside the hull, dilated by {}",
+                        path.display(),
+                        geometry.dilation
                     );
                 }
+                checked += 1;
             }
         }
     }
+    assert!(checked >= 50, "{checked} meshes");
 }
 
 fn rotation_matrix(iso: &loadplan_robot::Isometry) -> [[f64; 3]; 3] {

@@ -312,3 +312,39 @@ impl Drop for BusyCores {
         }
     }
 }
+
+/// A closed triangle mesh as binary STL: a torus with `rings x sectors x 2` triangles
+/// (major radius `big`, tube radius `small`, metres, about the z axis), wound outward.
+pub fn torus_stl(big: f64, small: f64, rings: usize, sectors: usize) -> Vec<u8> {
+    let point = |i: usize, j: usize| {
+        let u = std::f64::consts::TAU * (i % rings) as f64 / rings as f64;
+        let v = std::f64::consts::TAU * (j % sectors) as f64 / sectors as f64;
+        let r = big + small * v.cos();
+        [r * u.cos(), r * u.sin(), small * v.sin()]
+    };
+    let mut triangles = Vec::with_capacity(2 * rings * sectors);
+    for i in 0..rings {
+        for j in 0..sectors {
+            let (a, b, c, d) = (
+                point(i, j),
+                point(i + 1, j),
+                point(i + 1, j + 1),
+                point(i, j + 1),
+            );
+            triangles.push([a, b, c]);
+            triangles.push([a, c, d]);
+        }
+    }
+    let mut out = vec![0u8; 80];
+    out.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
+    for t in &triangles {
+        out.extend_from_slice(&[0u8; 12]); // normal: readers compute their own
+        for p in t {
+            for c in p {
+                out.extend_from_slice(&(*c as f32).to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&[0u8; 2]);
+    }
+    out
+}

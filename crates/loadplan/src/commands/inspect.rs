@@ -82,6 +82,8 @@ struct CollisionJson<'a> {
     #[serde(flatten)]
     shape: &'a ShapeSpec,
     origin: OriginJson,
+    /// The radius the checked shape is dilated by to hold the whole mesh, metres.
+    dilation: f64,
 }
 
 fn report(robot: &Robot) -> Report<'_> {
@@ -129,6 +131,7 @@ fn report(robot: &Robot) -> Report<'_> {
                         name: c.name.as_deref(),
                         shape: &c.spec,
                         origin: OriginJson::from(&c.origin),
+                        dilation: c.dilation,
                     })
                     .collect(),
             })
@@ -168,15 +171,22 @@ fn describe_shape(spec: &ShapeSpec) -> String {
             vertices,
             triangles,
             representation,
+            hull,
             ..
-        } => format!(
-            "mesh {} ({vertices} vertices, {triangles} triangles, scale {scale:?}) as {}",
-            path.display(),
-            match representation {
-                loadplan_robot::MeshMode::ConvexHull => "convex hull",
-                loadplan_robot::MeshMode::TriMesh => "triangle mesh",
-            }
-        ),
+        } => {
+            let shape = match (representation, hull) {
+                (loadplan_robot::MeshMode::ConvexHull, Some(h)) => format!(
+                    "convex hull of {} vertices, {} checked",
+                    h.hull_vertices, h.checked_vertices
+                ),
+                (loadplan_robot::MeshMode::ConvexHull, None) => "convex hull".into(),
+                (loadplan_robot::MeshMode::TriMesh, _) => "triangle mesh".into(),
+            };
+            format!(
+                "mesh {} ({triangles} triangles, {vertices} vertices, scale {scale:?}) as {shape}",
+                path.display()
+            )
+        }
     }
 }
 
@@ -228,8 +238,13 @@ fn print_text(r: &Report<'_>) {
             println!("  {:<16} no collision geometry", l.name);
         }
         for c in &l.collision {
+            let dilated = if c.dilation > 0.0 {
+                format!(", dilated {:.3} mm", 1e3 * c.dilation)
+            } else {
+                String::new()
+            };
             println!(
-                "  {:<16} {} at xyz {:?} rpy {:?}",
+                "  {:<16} {}{dilated} at xyz {:?} rpy {:?}",
                 l.name,
                 describe_shape(c.shape),
                 c.origin.xyz,
