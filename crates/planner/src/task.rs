@@ -11,7 +11,7 @@
 //! tool = { xyz = [0.0, 0.0, 0.56] }          # optional: T_tip_tcp, the point key poses place
 //! method = "bspline"                         # bspline (default), bspline5, quintic
 //! margin = 0.01                              # optional: replaces the scene's margin
-//! hull_vertices = 128                        # optional: most vertices of a robot mesh's hull
+//! hull_vertices = 256                        # optional: most vertices of a robot mesh's hull
 //! seed = 1                                   # seed of every random choice (repair)
 //! timing = "allocate"                        # allocate (default) or uniform, when no times are given
 //!
