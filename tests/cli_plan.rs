@@ -406,3 +406,88 @@ fn regress_runs_the_cases_and_writes_junit() {
             .contains("<failure message=")
     );
 }
+
+/// Text with every time taken out: JUnit `time="..."` attributes and the table's last
+/// column.
+fn without_times(text: &str) -> String {
+    text.lines()
+        .map(|line| {
+            let mut out = String::new();
+            let mut rest = line;
+            while let Some(at) = rest.find("time=\"") {
+                out.push_str(&rest[..at]);
+                let after = &rest[at + 6..];
+                rest = &after[after.find('"').map_or(after.len(), |e| e + 1)..];
+            }
+            out.push_str(rest);
+            match out.rfind(' ') {
+                Some(at)
+                    if out.ends_with('s') && out[at + 1..out.len() - 1].parse::<f64>().is_ok() =>
+                {
+                    out[..at].trim_end().to_string()
+                }
+                _ => out,
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn regress_in_parallel_and_in_shards_gives_what_a_serial_run_gives() {
+    let dir = TempDir::new("regress-parallel");
+    let only: &[&str] = if tk::shared_robots().is_none() {
+        &["--only", "loader6"]
+    } else {
+        &[]
+    };
+    let run = |extra: &[&str], junit: &str| {
+        let path = dir.path().join(junit);
+        let mut args = vec!["regress", "--junit", path.to_str().unwrap()];
+        args.extend_from_slice(only);
+        args.extend_from_slice(extra);
+        let out = loadplan(&args).expect_code(0);
+        (out.stdout, std::fs::read_to_string(path).unwrap())
+    };
+    let (serial_table, serial_junit) = run(&["--jobs", "1"], "serial.xml");
+    let (parallel_table, parallel_junit) = run(&["--jobs", "3"], "parallel.xml");
+    assert_eq!(without_times(&parallel_table), without_times(&serial_table));
+    assert_eq!(without_times(&parallel_junit), without_times(&serial_junit));
+    // Three shards: each case in exactly one, and their JUnit merged is the serial one.
+    let mut shards = Vec::new();
+    let mut rows = 0;
+    for k in 1..=3 {
+        let name = format!("shard{k}.xml");
+        let (table, _) = run(&["--partition", &format!("{k}/3")], &name);
+        rows += table.lines().filter(|l| l.contains(" pass ")).count();
+        shards.push(dir.path().join(name));
+    }
+    assert_eq!(
+        rows,
+        serial_table
+            .lines()
+            .filter(|l| l.contains(" pass "))
+            .count()
+    );
+    let merged = dir.path().join("merged.xml");
+    let mut args = vec!["regress", "--junit", merged.to_str().unwrap(), "--merge"];
+    args.extend(shards.iter().map(|s| s.to_str().unwrap()));
+    let out = loadplan(&args).expect_code(0);
+    assert!(out.stdout.contains("0 failed"), "{}", out.stdout);
+    assert_eq!(
+        without_times(&std::fs::read_to_string(&merged).unwrap()),
+        without_times(&serial_junit)
+    );
+    // Overlapping shards are refused.
+    let twice = vec![
+        "regress",
+        "--junit",
+        merged.to_str().unwrap(),
+        "--merge",
+        shards[0].to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+    ];
+    let bad = loadplan(&twice).expect_code(2);
+    assert!(bad.stderr.contains("overlap"), "{}", bad.stderr);
+    expect_bad_input(&["regress", "--partition", "4/3"], &["K/N"]);
+}

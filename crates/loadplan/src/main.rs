@@ -1,60 +1,6 @@
-//! `loadplan`: plans and proves the motions of industrial loading arms.
-//!
-//! The binary only wires the library crates together: it parses arguments, reads and
-//! writes files (atomically) and prints. Exit codes: 0 success, 1 a plan or check failed
-//! (an unreachable pose, a collision), 2 bad input.
+//! `loadplan`: plans and proves the motions of industrial loading arms (see the library
+//! crate for the commands).
 
-mod args;
-mod commands;
-mod error;
-mod io;
-mod plot;
-
-use clap::{Parser, Subcommand};
-use std::process::ExitCode;
-
-/// Plans and proves the motions of industrial loading arms.
-///
-/// Units are metres, radians and seconds everywhere. Exit codes: 0 success, 1 a plan or
-/// check failed, 2 bad input.
-#[derive(Parser, Debug)]
-#[command(name = "loadplan", version, about, long_about)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand, Debug)]
-enum Command {
-    Plan(commands::plan::PlanArgs),
-    Regress(commands::plan::RegressArgs),
-    Inspect(commands::inspect::Args),
-    Fk(commands::fk::Args),
-    Ik(commands::ik::Args),
-    Check(commands::check::CheckArgs),
-    Clearance(commands::check::ClearanceArgs),
-    Fit(commands::fit::Args),
-    Compare(commands::compare::Args),
-}
-
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Plan(a) => commands::plan::run_plan(&a),
-        Command::Regress(a) => commands::plan::run_regress(&a),
-        Command::Inspect(a) => commands::inspect::run(&a),
-        Command::Fk(a) => commands::fk::run(&a),
-        Command::Ik(a) => commands::ik::run(&a),
-        Command::Check(a) => commands::check::run_check(&a),
-        Command::Clearance(a) => commands::check::run_clearance(&a),
-        Command::Fit(a) => commands::fit::run(&a),
-        Command::Compare(a) => commands::compare::run(&a),
-    };
-    match result {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e}");
-            e.exit_code()
-        }
-    }
+fn main() -> std::process::ExitCode {
+    loadplan::main()
 }

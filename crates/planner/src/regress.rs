@@ -10,12 +10,18 @@
 //! repaired = true                            # optional: repair was (or was not) needed
 //! failure_contains = "unreachable"           # optional: text of the failure message
 //! ```
+//!
+//! [`run_cases`] runs cases on several threads with results in case order, exactly as a
+//! serial run gives them; [`Partition`] picks one shard of a library of cases for a CI
+//! matrix, and [`merge_junit`] joins the shards' JUnit files into one.
 
 use crate::{Task, plan};
 use loadplan_robot::FileError;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// A duration with its tolerance, seconds.
@@ -199,6 +205,79 @@ pub fn run_case(case: &Path) -> CaseResult {
     }
 }
 
+/// Runs `cases` on `jobs` threads (at least one). The results are in the order of
+/// `cases`, the same as a serial run's: each case is planned on its own, and a plan
+/// depends on nothing but its task (meshes that several cases share are built once, by
+/// the process-wide mesh cache).
+pub fn run_cases(cases: &[PathBuf], jobs: usize) -> Vec<CaseResult> {
+    let next = AtomicUsize::new(0);
+    let results: Vec<Mutex<Option<CaseResult>>> = cases.iter().map(|_| Mutex::new(None)).collect();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, cases.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(case) = cases.get(i) else { break };
+                    let result = run_case(case);
+                    *results[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+                }
+            });
+        }
+    });
+    results
+        .into_iter()
+        .map(|slot| {
+            slot.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .expect("every case was run")
+        })
+        .collect()
+}
+
+/// One shard of a partition of the cases, `K/N` (as cargo-nextest's count partitions):
+/// the cases whose position in name order, counted from 0, leaves the remainder `K - 1`
+/// divided by `N`. The `N` shards together hold every case once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Partition {
+    /// The shard, from 1.
+    pub index: usize,
+    /// The number of shards.
+    pub total: usize,
+}
+
+impl std::str::FromStr for Partition {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        let bad = || format!("'{text}': give K/N, the K-th of N shards (1 <= K <= N)");
+        let (k, n) = text
+            .strip_prefix("count:")
+            .unwrap_or(text)
+            .split_once('/')
+            .ok_or_else(bad)?;
+        let (index, total) = (
+            k.trim().parse::<usize>().map_err(|_| bad())?,
+            n.trim().parse::<usize>().map_err(|_| bad())?,
+        );
+        if index == 0 || index > total {
+            return Err(bad());
+        }
+        Ok(Self { index, total })
+    }
+}
+
+impl Partition {
+    /// The cases of this shard, in their order.
+    pub fn select(&self, cases: &[PathBuf]) -> Vec<PathBuf> {
+        cases
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % self.total == self.index - 1)
+            .map(|(_, c)| c.clone())
+            .collect()
+    }
+}
+
 /// A table of the results, one row per case.
 pub fn table(results: &[CaseResult]) -> String {
     let mut s = String::new();
@@ -241,35 +320,118 @@ fn xml_escape(text: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// One `<testcase>` of a JUnit file: the case, its time and, when it failed, its
+/// problems (one a line).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JunitCase {
+    /// The case folder's name.
+    pub name: String,
+    /// Seconds it took.
+    pub seconds: f64,
+    /// What did not hold; empty when it passed.
+    pub problems: Vec<String>,
+}
+
+impl From<&CaseResult> for JunitCase {
+    fn from(r: &CaseResult) -> Self {
+        Self {
+            name: r.name.clone(),
+            seconds: r.seconds,
+            problems: if r.passed {
+                Vec::new()
+            } else {
+                r.problems.clone()
+            },
+        }
+    }
+}
+
 /// The results as JUnit XML (one `<testsuite>`, one `<testcase>` per case).
 pub fn junit(results: &[CaseResult]) -> String {
-    let failed = results.iter().filter(|r| !r.passed).count();
-    let total: f64 = results.iter().map(|r| r.seconds).sum();
+    junit_of(&results.iter().map(JunitCase::from).collect::<Vec<_>>())
+}
+
+fn junit_of(cases: &[JunitCase]) -> String {
+    let failed = cases.iter().filter(|c| !c.problems.is_empty()).count();
+    let total: f64 = cases.iter().map(|c| c.seconds).sum();
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(
         s,
         "<testsuite name=\"loadplan regress\" tests=\"{}\" failures=\"{failed}\" time=\"{total:.3}\">",
-        results.len()
+        cases.len()
     );
-    for r in results {
+    for c in cases {
         let _ = write!(
             s,
             "  <testcase classname=\"loadplan.regress\" name=\"{}\" time=\"{:.3}\"",
-            xml_escape(&r.name),
-            r.seconds
+            xml_escape(&c.name),
+            c.seconds
         );
-        if r.passed {
+        if c.problems.is_empty() {
             s.push_str("/>\n");
         } else {
-            let message = r.problems.first().map_or("", String::as_str);
             let _ = writeln!(
                 s,
                 ">\n    <failure message=\"{}\">{}</failure>\n  </testcase>",
-                xml_escape(message),
-                xml_escape(&r.problems.join("\n"))
+                xml_escape(&c.problems[0]),
+                xml_escape(&c.problems.join("\n"))
             );
         }
     }
     s.push_str("</testsuite>\n");
     s
+}
+
+/// Joins JUnit files written by `regress --junit` (the shards of a partition) into one,
+/// its cases in name order, as one run over every case would write it. `files` are
+/// (path, text); a case in two files is an error (shards do not overlap), as is a file
+/// that is not `regress` JUnit.
+pub fn merge_junit(files: &[(PathBuf, String)]) -> Result<(String, Vec<JunitCase>), String> {
+    let mut cases: Vec<JunitCase> = Vec::new();
+    for (path, text) in files {
+        let doc = roxmltree::Document::parse(text)
+            .map_err(|e| format!("{}:{}: not XML: {e}", path.display(), e.pos().row))?;
+        let suite = doc.root_element();
+        if !suite.has_tag_name("testsuite") {
+            return Err(format!(
+                "{}: the root element is <{}>, not the <testsuite> that regress --junit writes",
+                path.display(),
+                suite.tag_name().name()
+            ));
+        }
+        for case in suite.children().filter(|n| n.has_tag_name("testcase")) {
+            let line = doc.text_pos_at(case.range().start).row;
+            let name = case
+                .attribute("name")
+                .ok_or_else(|| format!("{}:{line}: a <testcase> without a name", path.display()))?;
+            let seconds = case
+                .attribute("time")
+                .map_or(Ok(0.0), |t| t.parse::<f64>())
+                .map_err(|_| format!("{}:{line}: time is not a number", path.display()))?;
+            let problems = case
+                .children()
+                .find(|n| n.has_tag_name("failure"))
+                .map(|f| {
+                    f.text()
+                        .unwrap_or("failed")
+                        .lines()
+                        .map(str::to_string)
+                        .collect()
+                })
+                .unwrap_or_default();
+            if cases.iter().any(|c| c.name == name) {
+                return Err(format!(
+                    "{}:{line}: case '{name}' is in two files: the shards overlap",
+                    path.display()
+                ));
+            }
+            cases.push(JunitCase {
+                name: name.to_string(),
+                seconds,
+                problems,
+            });
+        }
+    }
+    cases.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok((junit_of(&cases), cases))
 }

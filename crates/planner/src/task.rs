@@ -45,8 +45,9 @@ use loadplan_robot::limits::{LimitEntry, LimitsFile};
 use loadplan_robot::{FileError, Isometry, LoadOptions, Robot};
 use loadplan_trajectory::{Method, ViaRule};
 use serde::Deserialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, OnceLock};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -137,6 +138,32 @@ pub struct Task {
     pub timing: Timing,
     /// The keys, in order.
     pub keys: Vec<Key>,
+}
+
+/// The robot of a URDF text with its load options and limits, built once per process
+/// for each distinct combination (the cases of a regression run often share an arm),
+/// then cloned (its meshes are shared, not copied).
+fn load_robot(
+    urdf: &str,
+    path: &Path,
+    options: &LoadOptions,
+    limits: &LimitsFile,
+) -> Result<Robot, loadplan_robot::RobotError> {
+    use std::hash::{Hash, Hasher};
+    static ROBOTS: OnceLock<Mutex<HashMap<u64, Robot>>> = OnceLock::new();
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    (urdf, path, format!("{options:?}"), format!("{limits:?}")).hash(&mut hasher);
+    let key = hasher.finish();
+    let robots = ROBOTS.get_or_init(Default::default);
+    if let Some(robot) = robots.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+        return Ok(robot.clone());
+    }
+    let robot = Robot::from_urdf_str(urdf, path, options, Some(limits))?;
+    robots
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .insert(key, robot.clone());
+    Ok(robot)
 }
 
 impl Task {
@@ -247,7 +274,7 @@ impl Task {
                 source,
             })
         })?;
-        let robot = Robot::from_urdf_str(&urdf, &robot_path, &options, Some(&limits))?;
+        let robot = load_robot(&urdf, &robot_path, &options, &limits)?;
         let mut scene = Scene::load(&scene_path)?;
         for a in &file.attached {
             scene.attached.push(a.to_attached(path)?);

@@ -92,11 +92,11 @@ pub fn run(args: &Args) -> CliResult {
         key_times: key.times().to_vec(),
         methods: BTreeMap::new(),
     };
+    let folder = io::OutputFolder::new(&args.out, OUTPUTS)?;
     let mut written = Vec::new();
     let mut write = |name: String, contents: &str| -> Result<(), CliError> {
-        let path = args.out.join(&name);
-        io::write_atomic(&path, contents.as_bytes())?;
-        written.push(path);
+        folder.write(&name, contents.as_bytes())?;
+        written.push(args.out.join(&name));
         Ok(())
     };
     for (stem, method, figures) in methods(args.via_rule) {
@@ -139,14 +139,19 @@ pub fn run(args: &Args) -> CliResult {
     write("metrics.json".into(), &json)?;
     let table = markdown(&report);
     write("comparison.md".into(), &table)?;
+    let count = written.len();
+    folder.commit()?;
     if args.json {
         print_json(&report);
     } else {
         print!("{table}");
-        println!("\nwrote {} files to {}", written.len(), display(&args.out));
+        println!("\nwrote {count} files to {}", display(&args.out));
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// The files `compare` writes into its folder.
+const OUTPUTS: &[&str] = &["*.csv", "*.svg", "metrics.json", "comparison.md"];
 
 fn display(p: &Path) -> String {
     p.display().to_string()

@@ -190,10 +190,14 @@ pub fn run(args: &Args) -> CliResult {
             (Some(report), written, label)
         }
     };
-    io::write_atomic(&args.out, io::trajectory_csv(&written, args.dt).as_bytes())?;
+    let mut files = vec![(
+        args.out.clone(),
+        io::trajectory_csv(&written, args.dt).into_bytes(),
+    )];
     if let Some(path) = &args.trajectory {
-        io::write_atomic(path, written.to_json().as_bytes())?;
+        files.push((path.clone(), written.to_json().into_bytes()));
     }
+    io::write_files(&files)?;
     let metrics = metrics::measure(&fitted, Some(&key));
     let out = Output {
         points: args.points.display().to_string(),

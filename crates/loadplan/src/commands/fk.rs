@@ -75,7 +75,7 @@ fn solve<'a>(
 }
 
 /// Reads joint vectors from a CSV file, reordering columns by a header when present.
-fn read_joint_rows(robot: &Robot, path: &std::path::Path) -> Result<Vec<Vec<f64>>, CliError> {
+pub fn read_joint_rows(robot: &Robot, path: &std::path::Path) -> Result<Vec<Vec<f64>>, CliError> {
     let table = io::read_number_table(path)?;
     let names = robot.active_joint_names();
     let order: Vec<usize> = match &table.header {

@@ -77,6 +77,17 @@ pub fn parse_pose(text: &str, what: &str) -> Result<Isometry, CliError> {
     pose_from_values(&v, what)
 }
 
+/// Reads a CSV of poses, one `x,y,z,qx,qy,qz,qw` a row (an optional header), as
+/// [`parse_pose`] reads each.
+pub fn read_poses(path: &std::path::Path) -> Result<Vec<Isometry>, CliError> {
+    let table = io::read_number_table(path)?;
+    table
+        .rows
+        .iter()
+        .map(|(line, row)| pose_from_values(row, &format!("{}:{line}", path.display())))
+        .collect()
+}
+
 fn pose_from_values(v: &[f64], what: &str) -> Result<Isometry, CliError> {
     let [x, y, z, qx, qy, qz, qw] = v else {
         return Err(CliError(format!(
@@ -190,12 +201,7 @@ pub fn run(args: &Args) -> CliResult {
         .unwrap_or_else(|| robot.active_joints().map(|j| j.limits.middle()).collect());
     let mut found = Solutions::new(robot.dof());
     if let Some(path) = &args.poses {
-        let table = io::read_number_table(path)?;
-        let targets = table
-            .rows
-            .iter()
-            .map(|(line, row)| pose_from_values(row, &format!("{}:{line}", path.display())))
-            .collect::<Result<Vec<_>, _>>()?;
+        let targets = read_poses(path)?;
         let mut times = Vec::with_capacity(targets.len());
         let mut unreachable = 0;
         let mut truncated = 0;

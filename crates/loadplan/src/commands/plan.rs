@@ -107,6 +107,15 @@ fn print_summary(r: &PlanReport, out: &Path) {
     }
 }
 
+/// The files `plan` writes into its output folder.
+const OUTPUTS: &[&str] = &[
+    "trajectory.csv",
+    "trajectory.json",
+    "report.json",
+    "*.svg",
+    "view.html",
+];
+
 /// Runs `loadplan plan`.
 pub fn run_plan(args: &PlanArgs) -> CliResult {
     let path = args
@@ -119,16 +128,13 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
     }
     let result = plan(&task);
     let report_json = serde_json::to_string_pretty(&result.report).expect("reports serialize");
+    let folder = io::OutputFolder::new(&args.out, OUTPUTS)?;
     if let Some(trajectory) = &result.trajectory {
-        let out = &args.out;
-        io::write_atomic(
-            &out.join("trajectory.csv"),
+        folder.write(
+            "trajectory.csv",
             io::trajectory_csv(trajectory, args.dt).as_bytes(),
         )?;
-        io::write_atomic(
-            &out.join("trajectory.json"),
-            trajectory.to_json().as_bytes(),
-        )?;
+        folder.write("trajectory.json", trajectory.to_json().as_bytes())?;
         let marks: Vec<f64> = result.report.keys.iter().filter_map(|k| k.time).collect();
         for (order, file) in [
             (0, "position"),
@@ -144,7 +150,7 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
                 args.dt,
                 &marks,
             )?;
-            io::write_atomic(&out.join(format!("{file}.svg")), svg.as_bytes())?;
+            folder.write(&format!("{file}.svg"), svg.as_bytes())?;
         }
         let profile = clearance_profile(&task, trajectory, 400)?;
         let series = [
@@ -167,9 +173,10 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
             &series,
             &marks,
         )?;
-        io::write_atomic(&out.join("clearance.svg"), svg.as_bytes())?;
+        folder.write("clearance.svg", svg.as_bytes())?;
     }
-    io::write_atomic(&args.out.join("report.json"), report_json.as_bytes())?;
+    folder.write("report.json", report_json.as_bytes())?;
+    folder.commit()?;
     if args.json {
         println!("{report_json}");
     } else {
@@ -183,40 +190,98 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
 }
 
 /// Run every regression case in a folder (each a folder with task.toml and expect.toml)
-/// against its expectations; print a table; exit 1 on any regression.
+/// against its expectations; print a table; exit 1 on any regression. Cases run in
+/// parallel; the table and the JUnit file are in case order, as a serial run writes them.
 #[derive(clap::Args, Debug)]
 pub struct RegressArgs {
     /// The folder of cases [default: the project's tests/regress]
+    #[arg(conflicts_with = "merge")]
     pub dir: Option<PathBuf>,
     /// Also write the results as JUnit XML
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
     /// Run only the cases whose name contains this
-    #[arg(long, value_name = "TEXT")]
+    #[arg(long, value_name = "TEXT", conflicts_with = "merge")]
     pub only: Option<String>,
+    /// Cases run at once [default: the machine's cores]
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..), conflicts_with = "merge")]
+    pub jobs: Option<u32>,
+    /// Run only shard K of N (the cases at positions K-1, K-1+N, ... in name order), for a
+    /// CI matrix; each shard writes its own --junit, and --merge joins them
+    #[arg(long, value_name = "K/N", conflicts_with = "merge")]
+    pub partition: Option<regress::Partition>,
+    /// Run nothing: join these JUnit files of shards into one (--junit FILE), in case
+    /// order, and print the summary; exit 1 if any case failed
+    #[arg(long, value_name = "FILE", num_args = 1.., requires = "junit")]
+    pub merge: Vec<PathBuf>,
 }
 
 /// Runs `loadplan regress`.
 pub fn run_regress(args: &RegressArgs) -> CliResult {
+    if !args.merge.is_empty() {
+        return merge(args);
+    }
     let dir = args
         .dir
         .clone()
         .unwrap_or_else(|| project_file("tests/regress"));
-    let cases = regress::cases(&dir).map_err(CliError)?;
-    let results: Vec<regress::CaseResult> = cases
-        .iter()
-        .filter(|c| {
-            args.only
-                .as_ref()
-                .is_none_or(|o| c.to_string_lossy().contains(o.as_str()))
-        })
-        .map(|c| regress::run_case(c))
-        .collect();
+    let mut cases = regress::cases(&dir).map_err(CliError)?;
+    cases.retain(|c| {
+        args.only
+            .as_ref()
+            .is_none_or(|o| c.to_string_lossy().contains(o.as_str()))
+    });
+    if let Some(partition) = &args.partition {
+        cases = partition.select(&cases);
+    }
+    let jobs = args.jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
+    let results = regress::run_cases(&cases, jobs);
     print!("{}", regress::table(&results));
     if let Some(path) = &args.junit {
         io::write_atomic(path, regress::junit(&results).as_bytes())?;
     }
     Ok(if results.iter().all(|r| r.passed) {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// `regress --merge`: joins the shards' JUnit files.
+fn merge(args: &RegressArgs) -> CliResult {
+    let files = args
+        .merge
+        .iter()
+        .map(|p| Ok((p.clone(), io::read_text(p)?)))
+        .collect::<Result<Vec<_>, CliError>>()?;
+    let (xml, cases) = regress::merge_junit(&files).map_err(CliError)?;
+    let out = args
+        .junit
+        .as_ref()
+        .expect("clap requires --junit with --merge");
+    io::write_atomic(out, xml.as_bytes())?;
+    let failed: Vec<&str> = cases
+        .iter()
+        .filter(|c| !c.problems.is_empty())
+        .map(|c| c.name.as_str())
+        .collect();
+    println!(
+        "{} cases from {} files, {} passed, {} failed{}; written to {}",
+        cases.len(),
+        files.len(),
+        cases.len() - failed.len(),
+        failed.len(),
+        if failed.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", failed.join(", "))
+        },
+        out.display()
+    );
+    Ok(if failed.is_empty() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)

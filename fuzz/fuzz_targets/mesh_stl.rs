@@ -1,0 +1,4 @@
+#![no_main]
+//! Fuzz target: see `loadplan::fuzz::mesh_stl`.
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| loadplan::fuzz::mesh_stl(data));

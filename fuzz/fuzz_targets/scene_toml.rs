@@ -1,0 +1,4 @@
+#![no_main]
+//! Fuzz target: see `loadplan::fuzz::scene_toml`.
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| loadplan::fuzz::scene_toml(data));
