@@ -118,7 +118,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
                 format!("expected the number of shapes, got '{count}'"),
             )
         })?;
-        let mut geometry = Vec::with_capacity(count);
+        let mut geometry = Vec::new(); // not by the count: the file may claim more than it holds
         for _ in 0..count {
             geometry.push(parse_shape(&mut lines, object_pose, id)?);
         }

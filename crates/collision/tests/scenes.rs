@@ -100,7 +100,7 @@ fn error(dir: &TempDir, name: &str, text: &str) -> String {
 #[test]
 fn bad_scenes_name_the_file_the_element_and_the_problem() {
     let dir = TempDir::new("scene-bad");
-    let cases: [(&str, &str, &[&str]); 8] = [
+    let cases: [(&str, &str, &[&str]); 10] = [
         (
             "shape.toml",
             "[[obstacle]]\nname = \"w\"\ntype = \"pyramid\"\n",
@@ -140,6 +140,17 @@ fn bad_scenes_name_the_file_the_element_and_the_problem() {
             "bad.scene",
             "cell\n* a\n1\nbox\n1 0.5\n0 0 0\n0 0 0 1\n1 1 1 1\n.\n",
             &["bad.scene:5", "box dimensions"],
+        ),
+        // Found by fuzzing: a shape count of four billion allocated before reading any.
+        (
+            "huge.scene",
+            "cell\n* tabler\n04444444044",
+            &["huge.scene", "ends"],
+        ),
+        (
+            "huge_mesh.scene",
+            "cell\n* m\n1\nmesh\n4000000000 4000000000\n0 0 0\n",
+            &["huge_mesh.scene"],
         ),
     ];
     for (name, text, fragments) in cases {

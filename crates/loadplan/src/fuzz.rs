@@ -62,8 +62,10 @@ fn scratch() -> PathBuf {
     DIR.with(Clone::clone)
 }
 
-/// Writes `data` to `name` in the scratch folder and returns the path.
+/// Writes `data` to `name` in the scratch folder and returns the path. (Also makes the
+/// panic hook let the mesh reader's contained panics pass, as the tool does.)
 fn file(name: &str, data: &[u8]) -> PathBuf {
+    loadplan_robot::geometry::quiet_mesh_reader_panics();
     let path = scratch().join(name);
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).expect("the scratch folder can be created");

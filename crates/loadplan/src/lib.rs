@@ -45,6 +45,7 @@ enum Command {
 /// Parses the command line, runs the command, prints an error (`error: ...`) when the
 /// input was bad, and returns the exit code.
 pub fn main() -> ExitCode {
+    loadplan_robot::geometry::quiet_mesh_reader_panics();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Plan(a) => commands::plan::run_plan(&a),

@@ -296,10 +296,117 @@ impl Hasher for CoordinateHasher {
     }
 }
 
+thread_local! {
+    static IN_MESH_READER: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Wraps the process's panic hook so that it stays silent (and, under a fuzzer, does
+/// not abort) for the panics of the third-party mesh reader, which [`read_mesh`] catches
+/// and reports as errors; every other panic reaches the hook as before. Call once, early
+/// (the command-line tool does; so do the fuzz targets).
+pub fn quiet_mesh_reader_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_MESH_READER.with(std::cell::Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+}
+
+/// Parses `bytes` with mesh-loader. Its COLLADA reader panics on some malformed files
+/// (an index past its accessor, a reference to nothing): such a panic is caught and
+/// reported as a malformed file. Counts that would make it allocate more than the file
+/// could hold are refused before it runs (an allocation failure cannot be caught).
+fn load_scene(bytes: &[u8], path: &Path) -> Result<mesh_loader::Scene, String> {
+    let is_collada = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("dae"))
+        || bytes.windows(8).take(4096).any(|w| w == b"<COLLADA");
+    if is_collada {
+        check_collada_counts(bytes, path)?;
+    }
+    IN_MESH_READER.with(|f| f.set(true));
+    let outcome =
+        std::panic::catch_unwind(|| mesh_loader::Loader::default().load_from_slice(bytes, path));
+    IN_MESH_READER.with(|f| f.set(false));
+    match outcome {
+        Ok(Ok(scene)) => Ok(scene),
+        Ok(Err(e)) => Err(format!("cannot read {}: {e}", path.display())),
+        Err(_) => Err(format!(
+            "cannot read {}: the file is malformed (its indices or references do not fit its data); re-export it",
+            path.display()
+        )),
+    }
+}
+
+/// Refuses COLLADA `count`, `stride`, `offset` and `set` attributes that claim more than
+/// a file of this size can hold (each value needs at least a byte), or more inputs per
+/// vertex than COLLADA meshes use (16).
+fn check_collada_counts(bytes: &[u8], path: &Path) -> Result<(), String> {
+    let text = std::str::from_utf8(bytes).map_err(|_| {
+        format!(
+            "cannot read {}: a COLLADA file must be UTF-8 text",
+            path.display()
+        )
+    })?;
+    let doc = roxmltree::Document::parse(text)
+        .map_err(|e| format!("cannot read {}: malformed XML: {e}", path.display()))?;
+    for node in doc.descendants().filter(|n| n.is_element()) {
+        let at = || doc.text_pos_at(node.range().start).row;
+        for (attr, most) in [
+            ("count", bytes.len() as u64),
+            ("stride", 16),
+            ("offset", 15),
+            ("set", 15),
+        ] {
+            if let Some(v) = node.attribute(attr) {
+                let n = v.trim().parse::<u64>().map_err(|_| {
+                    format!(
+                        "{}:{}: {attr}=\"{v}\" is not a whole number",
+                        path.display(),
+                        at()
+                    )
+                })?;
+                if n > most {
+                    return Err(format!(
+                        "{}:{}: <{}> {attr}=\"{n}\" is more than the file can hold (at most {most})",
+                        path.display(),
+                        at(),
+                        node.tag_name().name()
+                    ));
+                }
+            }
+        }
+        // A primitive's indices: count x corners x inputs values.
+        if let Some(count) = node
+            .attribute("count")
+            .and_then(|c| c.trim().parse::<u64>().ok())
+            && node.children().any(|c| c.has_tag_name("p"))
+        {
+            let inputs = node
+                .children()
+                .filter(|c| c.has_tag_name("input"))
+                .filter_map(|c| c.attribute("offset")?.trim().parse::<u64>().ok())
+                .max()
+                .map_or(1, |m| m + 1);
+            if count.saturating_mul(3).saturating_mul(inputs) > bytes.len() as u64 {
+                return Err(format!(
+                    "{}:{}: <{}> count=\"{count}\" needs more indices than the file holds",
+                    path.display(),
+                    at(),
+                    node.tag_name().name()
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn parse_mesh(bytes: &[u8], path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
-    let scene = mesh_loader::Loader::default()
-        .load_from_slice(bytes, path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let scene = load_scene(bytes, path)?;
     let mut vertices = Vec::new();
     let mut index: HashMap<[u64; 3], u32, std::hash::BuildHasherDefault<CoordinateHasher>> =
         HashMap::default();

@@ -82,7 +82,7 @@ fn parry_hull(vertices: &[Vector], max_vertices: usize) -> Option<Built> {
     }
     // Directions on a Fibonacci sphere; each one's extreme point is a hull vertex.
     let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    let mut kept: Vec<Vector> = Vec::with_capacity(max_vertices);
+    let mut kept: Vec<Vector> = Vec::with_capacity(max_vertices.min(full.0.len()));
     for k in 0..max_vertices {
         let z = 1.0 - 2.0 * (k as f64 + 0.5) / max_vertices as f64;
         let r = (1.0 - z * z).sqrt();

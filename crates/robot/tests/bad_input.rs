@@ -156,6 +156,55 @@ fn an_unreadable_mesh_is_named() {
     );
 }
 
+/// A cube in COLLADA, its positions' accessor edited as given (inputs found by fuzzing).
+fn collada_cube(accessor: &str, triangles: &str) -> String {
+    format!(
+        r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <library_geometries><geometry id="cube"><mesh>
+    <source id="pos"><float_array id="pos-array" count="24">-0.5 -0.5 -0.5 -0.5 -0.5 0.5 -0.5 0.5 -0.5 -0.5 0.5 0.5 0.5 -0.5 -0.5 0.5 -0.5 0.5 0.5 0.5 -0.5 0.5 0.5 0.5</float_array>
+      <technique_common><accessor source="#pos-array" {accessor} stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#pos"/></vertices>
+    <triangles {triangles}><input semantic="VERTEX" source="#v" offset="0"/><p>0 2 3 0 3 1 4 5 7 4 7 6 0 1 5 0 5 4 2 6 7 2 7 3 0 4 6 0 6 2 1 3 7 1 7 5</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#cube"/></node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+"##
+    )
+}
+
+#[test]
+fn malformed_collada_is_an_error_naming_the_file_not_a_panic() {
+    let dir = TempDir::new("bad-collada");
+    let urdf = dir.write(
+        "robot.urdf",
+        two_links(r#"<geometry><mesh filename="arm.dae"/></geometry>"#),
+    );
+    // Found by fuzzing: indices past the accessor's 4 positions (the reader panicked), and
+    // counts no file of this size could hold (the reader would have allocated them).
+    for (accessor, triangles, expected) in [
+        ("count=\"4\"", "count=\"12\"", "malformed"),
+        (
+            "count=\"8\"",
+            "count=\"4000000000\"",
+            "count=\"4000000000\"",
+        ),
+        ("count=\"8\"", "count=\"12\" offset=\"99\"", "offset=\"99\""),
+    ] {
+        dir.write("arm.dae", collada_cube(accessor, triangles));
+        let e = Robot::load(&urdf, &LoadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("arm.dae") && e.contains(expected), "{e}");
+    }
+    // The cube itself reads.
+    dir.write("arm.dae", collada_cube("count=\"8\"", "count=\"12\""));
+    assert!(Robot::load(&urdf, &LoadOptions::default()).is_ok());
+}
+
 #[test]
 fn an_unknown_package_lists_the_search_paths() {
     let dir = TempDir::new("bad-package");
