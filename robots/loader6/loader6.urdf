@@ -22,18 +22,33 @@
 -->
 <robot name="loader6">
   <link name="base_link">
+    <inertial>
+      <origin xyz="0 0 0.175" rpy="0 0 0"/>
+      <mass value="150"/>
+      <inertia ixx="4.90625" ixy="0" ixz="0" iyy="4.90625" iyz="0" izz="6.75"/>
+    </inertial>
     <collision name="pedestal">
       <origin xyz="0 0 0.175" rpy="0 0 0"/>
       <geometry><cylinder radius="0.30" length="0.35"/></geometry>
     </collision>
   </link>
   <link name="link_1">
+    <inertial>
+      <origin xyz="0.08 0 0.12" rpy="0 0 0"/>
+      <mass value="110"/>
+      <inertia ixx="2.83433" ixy="0" ixz="0" iyy="3.35133" iyz="0" izz="4.06633"/>
+    </inertial>
     <collision name="turret">
       <origin xyz="0.08 0 0.12" rpy="0 0 0"/>
       <geometry><box size="0.50 0.44 0.34"/></geometry>
     </collision>
   </link>
   <link name="link_2">
+    <inertial>
+      <origin xyz="0.261748 0 0" rpy="0 0 0"/>
+      <mass value="65"/>
+      <inertia ixx="0.594585" ixy="0" ixz="0" iyy="5.6021" iyz="0" izz="5.64891"/>
+    </inertial>
     <collision name="shoulder">
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.15" length="0.30"/></geometry>
@@ -44,6 +59,11 @@
     </collision>
   </link>
   <link name="link_3">
+    <inertial>
+      <origin xyz="0.0667092 0 0.0444728" rpy="0 0 0"/>
+      <mass value="40"/>
+      <inertia ixx="0.419175" ixy="0" ixz="-0.0947996" iyy="0.70239" iyz="0" izz="0.631593"/>
+    </inertial>
     <collision name="elbow">
       <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
       <geometry><cylinder radius="0.13" length="0.26"/></geometry>
@@ -54,18 +74,33 @@
     </collision>
   </link>
   <link name="link_4">
+    <inertial>
+      <origin xyz="0.19 0 0" rpy="0 0 0"/>
+      <mass value="22"/>
+      <inertia ixx="0.079475" ixy="0" ixz="0" iyy="0.304471" iyz="0" izz="0.304471"/>
+    </inertial>
     <collision name="forearm">
       <origin xyz="0.19 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.085" length="0.38"/></geometry>
     </collision>
   </link>
   <link name="link_5">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="9"/>
+      <inertia ixx="0.0339" ixy="0" ixz="0" iyy="0.0294" iyz="0" izz="0.0339"/>
+    </inertial>
     <collision name="wrist">
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <geometry><box size="0.14 0.16 0.14"/></geometry>
     </collision>
   </link>
   <link name="link_6">
+    <inertial>
+      <origin xyz="0.03 0 0" rpy="0 0 0"/>
+      <mass value="2.5"/>
+      <inertia ixx="0.006125" ixy="0" ixz="0" iyy="0.00339583" iyz="0" izz="0.00339583"/>
+    </inertial>
     <collision name="flange">
       <origin xyz="0.03 0 0" rpy="0 1.5707963267948966 0"/>
       <geometry><cylinder radius="0.07" length="0.04"/></geometry>
@@ -73,6 +108,11 @@
   </link>
   <link name="tool0"/>
   <link name="gripper">
+    <inertial>
+      <origin xyz="0 0 0.0484091" rpy="0 0 0"/>
+      <mass value="12"/>
+      <inertia ixx="0.0379514" ixy="0" ixz="0" iyy="0.0674333" iyz="0" izz="0.0621364"/>
+    </inertial>
     <collision name="palm">
       <origin xyz="0 0 0.03" rpy="0 0 0"/>
       <geometry><box size="0.20 0.14 0.06"/></geometry>

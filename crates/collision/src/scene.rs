@@ -41,6 +41,8 @@
 //! length = 0.6
 //! xyz = [0.0, 0.0, 0.36]            # pose in the link's frame
 //! touch_links = ["gripper"]         # links it may touch (besides its own)
+//! density = 7850.0                  # optional, kg/m^3 (steel), or mass = 44.4 (kg): its
+//!                                   # inertia then comes from the shape, as a uniform solid
 //!
 //! [[allow]]                         # a pair never checked
 //! a = "link_1"
@@ -48,6 +50,7 @@
 //! ```
 
 use loadplan_robot::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec};
+use loadplan_robot::mass;
 use loadplan_robot::{FileError, Isometry, Location, nalgebra as na};
 use serde::Deserialize;
 use std::collections::HashSet;
@@ -72,6 +75,9 @@ pub struct Attached {
     pub link: String,
     /// Other links it may touch (never checked against it).
     pub touch_links: Vec<String>,
+    /// Its mass properties in the link's frame (a uniform solid of the given mass or
+    /// density), when the file gives `mass` or `density`.
+    pub inertial: Option<loadplan_robot::Inertial>,
 }
 
 /// A scene, ready to be combined with a robot.
@@ -162,6 +168,10 @@ pub struct ObjectFields {
     pub link: Option<String>,
     /// Attached objects: links it may touch.
     pub touch_links: Option<Vec<String>>,
+    /// Attached objects: mass, kg.
+    pub mass: Option<f64>,
+    /// Attached objects: density of its material, kg/m^3.
+    pub density: Option<f64>,
 }
 
 impl ObjectFields {
@@ -173,11 +183,50 @@ impl ObjectFields {
             element: format!("attached object '{}'", self.name),
             message: "needs link = \"LINK\", the link that carries it".into(),
         })?;
+        let object = object(self, "attached object", path)?;
+        let inertial = self.heft(path)?.map(|heft| {
+            let g = &object.geometry[0];
+            let mesh = match &g.spec {
+                ShapeSpec::Mesh { path, scale, .. } => Some(geometry::read_mesh(path, *scale)),
+                _ => None,
+            }
+            .transpose();
+            mesh.and_then(|mesh| mass::solid_inertial(&g.spec, mesh.as_ref(), heft))
+                .map(|i| i.transformed(&g.origin))
+                .map_err(|message| FileError::Invalid {
+                    path: path.to_path_buf(),
+                    element: format!("attached object '{}'", self.name),
+                    message,
+                })
+        });
         Ok(Attached {
-            object: object(self, "attached object", path)?,
+            object,
             link,
             touch_links: self.touch_links.clone().unwrap_or_default(),
+            inertial: inertial.transpose()?,
         })
+    }
+
+    /// `mass` or `density`, checked (positive, not both).
+    fn heft(&self, path: &Path) -> Result<Option<mass::Heft>, FileError> {
+        let bad = |message: String| FileError::Invalid {
+            path: path.to_path_buf(),
+            element: format!("attached object '{}'", self.name),
+            message,
+        };
+        let positive = |what: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(bad(format!("{what} must be a positive number, got {v}")))
+            }
+        };
+        match (self.mass, self.density) {
+            (Some(_), Some(_)) => Err(bad("give mass or density, not both".into())),
+            (Some(m), None) => Ok(Some(mass::Heft::Mass(positive("mass (kg)", m)?))),
+            (None, Some(d)) => Ok(Some(mass::Heft::Density(positive("density (kg/m^3)", d)?))),
+            (None, None) => Ok(None),
+        }
     }
 }
 
@@ -390,25 +439,19 @@ impl Scene {
                         "an obstacle is fixed in the world; an object carried by a link is an [[attached]] entry".into(),
                     ));
                 }
+                if o.mass.is_some() || o.density.is_some() {
+                    return Err(invalid(
+                        &format!("obstacle '{}'", o.name),
+                        "mass and density are for carried ([[attached]]) objects; an obstacle does not move".into(),
+                    ));
+                }
                 object(o, "obstacle", path)
             })
             .collect::<Result<Vec<_>, _>>()?;
         let attached = file
             .attached
             .iter()
-            .map(|a| {
-                let link = a.link.clone().ok_or_else(|| {
-                    invalid(
-                        &format!("attached object '{}'", a.name),
-                        "needs link = \"LINK\", the link that carries it".into(),
-                    )
-                })?;
-                Ok(Attached {
-                    object: object(a, "attached object", path)?,
-                    link,
-                    touch_links: a.touch_links.clone().unwrap_or_default(),
-                })
-            })
+            .map(|a| a.to_attached(path))
             .collect::<Result<Vec<_>, FileError>>()?;
         let scene = Scene {
             source: path.to_path_buf(),

@@ -111,8 +111,12 @@ pub fn check_joint_vector(robot: &Robot, q: &[f64], what: &str) -> Result<(), Cl
 /// Interpolation method on the command line.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MethodArg {
-    /// Cubic B-spline (the paper's Method 2): C2, rest at both ends
+    /// Cubic B-spline (the paper's Method 2): C2, zero velocity at both ends (a step in
+    /// acceleration there)
     Bspline,
+    /// Cubic B-spline at rest: C2, zero velocity and acceleration at both ends (two more
+    /// knots)
+    BsplineRest,
     /// Fifth-degree polynomial per segment (the paper's Method 1), vias by --via-rule
     Quintic,
     /// Degree-5 B-spline: C4 (continuous jerk), rest at both ends
@@ -135,6 +139,7 @@ impl MethodArg {
         use loadplan_trajectory::{Method, ViaRule};
         match self {
             MethodArg::Bspline => Method::BSpline,
+            MethodArg::BsplineRest => Method::BSplineRest,
             MethodArg::Bspline5 => Method::BSpline5,
             MethodArg::Quintic => Method::Quintic(match via {
                 ViaRuleArg::MeanSlope => ViaRule::MeanSlope,

@@ -9,7 +9,7 @@
 //! scene = "loading_cell.toml"                # obstacles (TOML/JSON or MoveIt .scene)
 //! tip = "tool0"                              # optional: the chain's tip link
 //! tool = { xyz = [0.0, 0.0, 0.56] }          # optional: T_tip_tcp, the point key poses place
-//! method = "bspline"                         # bspline (default), bspline5, quintic
+//! method = "bspline-rest"                    # bspline-rest (default), bspline, bspline5, quintic
 //! margin = 0.01                              # optional: replaces the scene's margin
 //! hull_vertices = 256                        # optional: most vertices of a robot mesh's hull
 //! seed = 1                                   # seed of every random choice (repair)
@@ -190,10 +190,11 @@ impl Task {
             )
         })?);
         let method = match (
-            file.method.as_deref().unwrap_or("bspline"),
+            file.method.as_deref().unwrap_or("bspline-rest"),
             file.via_rule.as_deref(),
         ) {
             ("bspline", None) => Method::BSpline,
+            ("bspline-rest", None) => Method::BSplineRest,
             ("bspline5", None) => Method::BSpline5,
             ("quintic", None | Some("mean-slope")) => Method::Quintic(ViaRule::MeanSlope),
             ("quintic", Some("spline")) => Method::Quintic(ViaRule::Spline),
@@ -203,7 +204,7 @@ impl Task {
                     format!("'{other}': use mean-slope or spline"),
                 ));
             }
-            ("bspline" | "bspline5", Some(_)) => {
+            ("bspline" | "bspline-rest" | "bspline5", Some(_)) => {
                 return Err(invalid(
                     "via_rule",
                     "applies to method = \"quintic\" only".into(),
@@ -212,7 +213,9 @@ impl Task {
             (other, _) => {
                 return Err(invalid(
                     "method",
-                    format!("unknown method '{other}': use bspline, bspline5 or quintic"),
+                    format!(
+                        "unknown method '{other}': use bspline-rest, bspline, bspline5 or quintic"
+                    ),
                 ));
             }
         };

@@ -5,7 +5,9 @@
 //! planning chain from a base link to a tip link. Forward kinematics runs on a reusable
 //! [`FkWorkspace`], so hot loops (inverse kinematics, clearance checks) allocate nothing;
 //! solvers that need only the tip and its Jacobian use the faster chain-only
-//! [`Robot::chain_forward`] on a [`ChainWorkspace`].
+//! [`Robot::chain_forward`] on a [`ChainWorkspace`]. [`Dynamics`] adds the links' mass
+//! properties (and carried loads): joint torques by recursive Newton-Euler, the mass
+//! matrix by composite rigid bodies.
 //!
 //! Conventions: lengths in metres, angles in radians, time in seconds. A pose `T_a_b`
 //! ([`Isometry`]) maps coordinates in frame `b` to frame `a`; link poses from
@@ -23,19 +25,22 @@
 
 pub mod bridge;
 mod chain;
+pub mod dynamics;
 mod error;
 mod fk;
 pub mod geometry;
 pub mod hull;
 pub mod limits;
+pub mod mass;
 mod model;
 mod urdf;
 
 pub use chain::ChainWorkspace;
+pub use dynamics::{Dynamics, DynamicsWorkspace, Load};
 pub use error::{FileError, Location, RobotError};
 pub use fk::FkWorkspace;
 pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec};
 pub use k::nalgebra;
 pub use limits::LimitsFile;
-pub use model::{Chain, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
+pub use model::{Chain, Inertial, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
 pub use urdf::LoadOptions;

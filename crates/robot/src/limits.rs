@@ -13,9 +13,10 @@
 //! acceleration = 4.0
 //! jerk = 40.0
 //!
-//! [joints.joint_1]      # any of lower, upper, velocity, acceleration, jerk
+//! [joints.joint_1]      # any of lower, upper, velocity, acceleration, jerk, effort
 //! velocity = 2.0
 //! acceleration = 3.0
+//! effort = 1200.0       # N m (N for prismatic joints): where the URDF's is 0 (unknown)
 //! ```
 //!
 //! and MoveIt's `joint_limits.yaml` (`.yaml`/`.yml`: `joint_limits: NAME:
@@ -48,6 +49,8 @@ pub struct LimitEntry {
     pub acceleration: Option<f64>,
     /// Largest |jerk| (rad/s^3 or m/s^3).
     pub jerk: Option<f64>,
+    /// Largest |torque| (N m, or N for prismatic joints).
+    pub effort: Option<f64>,
 }
 
 /// The contents of a limits file.
@@ -106,6 +109,7 @@ impl LimitsFile {
                 ("velocity", e.velocity),
                 ("acceleration", e.acceleration),
                 ("jerk", e.jerk),
+                ("effort", e.effort),
             ] {
                 if value.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
                     return Err(bad(format!(
@@ -123,6 +127,12 @@ impl LimitsFile {
         if self.defaults.lower.is_some() || self.defaults.upper.is_some() {
             return Err(bad(
                 "[defaults] may give velocity, acceleration and jerk; give position limits per joint".into(),
+            ));
+        }
+        if self.defaults.effort.is_some() {
+            return Err(bad(
+                "[defaults] may give velocity, acceleration and jerk; give effort limits per joint"
+                    .into(),
             ));
         }
         Ok(())
@@ -156,6 +166,7 @@ pub(crate) fn apply(
             ("velocity", entry.velocity, &mut l.velocity),
             ("acceleration", entry.acceleration, &mut l.acceleration),
             ("jerk", entry.jerk, &mut l.jerk),
+            ("effort", entry.effort, &mut l.effort),
         ] {
             if let Some(v) = given {
                 if value.is_finite() && *value != v {

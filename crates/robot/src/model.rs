@@ -59,8 +59,10 @@ pub struct Mimic {
 }
 
 /// Limits of one joint. Positions in rad (m for prismatic joints), velocity in rad/s
-/// (m/s), acceleration in rad/s^2 (m/s^2), jerk in rad/s^3 (m/s^3). A continuous joint
-/// has infinite position limits; a limit that is not given anywhere is infinite.
+/// (m/s), acceleration in rad/s^2 (m/s^2), jerk in rad/s^3 (m/s^3), effort in N m (N). A
+/// continuous joint has infinite position limits; a limit that is not given anywhere is
+/// infinite (an effort of 0 in a URDF, as ROS-Industrial files write it, means unknown:
+/// infinite).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct JointLimits {
     /// Lowest position.
@@ -73,6 +75,8 @@ pub struct JointLimits {
     pub acceleration: f64,
     /// Largest |jerk|.
     pub jerk: f64,
+    /// Largest |torque| (|force| for prismatic joints).
+    pub effort: f64,
 }
 
 impl JointLimits {
@@ -113,6 +117,49 @@ pub struct Joint {
     pub mimic: Option<Mimic>,
 }
 
+/// The mass properties of a rigid body: its mass (kg), its centre of mass and its
+/// rotational inertia about the centre of mass (kg m^2), both in the body's link frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertial {
+    /// Mass, kg (positive).
+    pub mass: f64,
+    /// The centre of mass in the link frame, metres.
+    pub com: na::Vector3<f64>,
+    /// The inertia tensor about the centre of mass, axes of the link frame, kg m^2
+    /// (symmetric, positive definite, its principal moments obeying the triangle
+    /// inequality).
+    pub inertia: na::Matrix3<f64>,
+}
+
+impl Inertial {
+    /// The same body with `other` rigidly added (masses summed, centre of mass averaged,
+    /// inertias moved to the common centre by the parallel axis theorem).
+    pub fn combined(&self, other: &Inertial) -> Inertial {
+        let mass = self.mass + other.mass;
+        let com = (self.com * self.mass + other.com * other.mass) / mass;
+        let shifted = |b: &Inertial| {
+            let d = b.com - com;
+            b.inertia + b.mass * (na::Matrix3::identity() * d.dot(&d) - d * d.transpose())
+        };
+        Inertial {
+            mass,
+            com,
+            inertia: shifted(self) + shifted(other),
+        }
+    }
+
+    /// The same body expressed in a frame placed at `T_new_old` (`pose` maps coordinates
+    /// in the body's frame to the new frame).
+    pub fn transformed(&self, pose: &Isometry) -> Inertial {
+        let r = pose.rotation.to_rotation_matrix().into_inner();
+        Inertial {
+            mass: self.mass,
+            com: (pose * na::Point3::from(self.com)).coords,
+            inertia: r * self.inertia * r.transpose(),
+        }
+    }
+}
+
 /// One link of the model.
 #[derive(Clone, Debug)]
 pub struct Link {
@@ -122,6 +169,8 @@ pub struct Link {
     pub parent_joint: Option<usize>,
     /// Collision geometry, one entry per `<collision>` element, in file order.
     pub collision: Vec<CollisionGeometry>,
+    /// Mass properties from `<inertial>`, when the link has them.
+    pub inertial: Option<Inertial>,
 }
 
 /// The planning chain: the joints from a base link down to a tip link.

@@ -105,6 +105,17 @@ impl Robot {
             limits_file.map(|f| (limits_path.unwrap_or(Path::new("limits")), f)),
             &mut notes,
         )?;
+        let unknown: Vec<&str> = joints
+            .iter()
+            .filter(|j| j.kind.is_movable() && j.mimic.is_none() && j.limits.effort.is_infinite())
+            .map(|j| j.name.as_str())
+            .collect();
+        if !unknown.is_empty() {
+            notes.push(format!(
+                "no effort limit for {} (0 or none in the URDF means unknown): torques are not checked against them; give them in a limits file (effort = N m)",
+                unknown.join(", ")
+            ));
+        }
 
         let urdf_dir = path.parent().unwrap_or(Path::new("."));
         let mut links = Vec::with_capacity(parsed.links.len());
@@ -123,6 +134,10 @@ impl Robot {
                 name: l.name.clone(),
                 parent_joint: None,
                 collision,
+                inertial: lines
+                    .inertials
+                    .contains(&l.name)
+                    .then(|| build_inertial(&l.inertial)),
             });
         }
         for (j, joint) in joints.iter().enumerate() {
@@ -162,6 +177,26 @@ fn pose_from_urdf(p: &urdf_rs::Pose) -> Isometry {
     )
 }
 
+/// A URDF effort limit: 0 (as ROS-Industrial files write it) means unknown, infinite.
+fn effort(value: f64) -> f64 {
+    if value > 0.0 { value } else { f64::INFINITY }
+}
+
+/// A link's `<inertial>`, in the link frame: the inertia tensor is given in the frame of
+/// the element's `<origin>` (centre of mass at its xyz, axes turned by its rpy).
+fn build_inertial(i: &urdf_rs::Inertial) -> crate::model::Inertial {
+    let t = &i.inertia;
+    let inertia = na::Matrix3::new(
+        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+    );
+    crate::model::Inertial {
+        mass: i.mass.value,
+        com: na::Vector3::zeros(),
+        inertia,
+    }
+    .transformed(&pose_from_urdf(&i.origin))
+}
+
 fn build_joint(
     j: &urdf_rs::Joint,
     link_index: &HashMap<&str, usize>,
@@ -180,6 +215,7 @@ fn build_joint(
             velocity: j.limit.velocity,
             acceleration: f64::INFINITY,
             jerk: f64::INFINITY,
+            effort: effort(j.limit.effort),
         },
         JointKind::Continuous => JointLimits {
             lower: f64::NEG_INFINITY,
@@ -191,6 +227,7 @@ fn build_joint(
             },
             acceleration: f64::INFINITY,
             jerk: f64::INFINITY,
+            effort: effort(j.limit.effort),
         },
         JointKind::Fixed => JointLimits {
             lower: 0.0,
@@ -198,6 +235,7 @@ fn build_joint(
             velocity: 0.0,
             acceleration: 0.0,
             jerk: 0.0,
+            effort: 0.0,
         },
     };
     Joint {
@@ -416,6 +454,8 @@ fn held_positions(joints: &[Joint], chain: &Chain, notes: &mut Vec<String>) -> V
 struct SourceLines {
     /// Line of each `<collision>` of each link, in file order.
     collisions: HashMap<String, Vec<u32>>,
+    /// The links that have an `<inertial>` element.
+    inertials: HashSet<String>,
 }
 
 /// Checks everything `urdf-rs` would accept silently or report without a position:
@@ -472,6 +512,10 @@ fn check_document(text: &str, path: &Path) -> Result<SourceLines, RobotError> {
             }
         }
         lines.collisions.insert(name.to_string(), collision_lines);
+        if let Some(inertial) = link.children().find(|n| n.has_tag_name("inertial")) {
+            checker.inertial(inertial)?;
+            lines.inertials.insert(name.to_string());
+        }
     }
     let mut joint_names: HashMap<String, u32> = HashMap::new();
     let mut parent_of: HashMap<String, (String, String)> = HashMap::new();
@@ -816,6 +860,57 @@ impl<'a, 'input> Checker<'a, 'input> {
         }
     }
 
+    /// `<inertial>`: a positive mass and a physically possible inertia tensor (positive
+    /// definite, its principal moments obeying the triangle inequality, to a relative
+    /// 1e-6 for the rounding of files that print six decimals).
+    fn inertial(&self, inertial: roxmltree::Node<'_, '_>) -> Result<(), RobotError> {
+        self.origin(inertial)?;
+        let mass = self.child(inertial, "mass")?;
+        let m = self
+            .numbers(mass, "value", 1)?
+            .ok_or_else(|| self.invalid(mass, "the 'value' attribute is missing".into()))?[0];
+        if m <= 0.0 {
+            return Err(self.invalid(
+                mass,
+                format!(
+                    "mass must be positive, got {m} kg (remove the <inertial> of a massless link)"
+                ),
+            ));
+        }
+        let tensor = self.child(inertial, "inertia")?;
+        let mut v = [0.0; 6];
+        for (k, attr) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+            .iter()
+            .enumerate()
+        {
+            v[k] = self.numbers(tensor, attr, 1)?.ok_or_else(|| {
+                self.invalid(tensor, format!("the '{attr}' attribute is missing"))
+            })?[0];
+        }
+        let [ixx, ixy, ixz, iyy, iyz, izz] = v;
+        let matrix = na::Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+        let mut moments: Vec<f64> = matrix.symmetric_eigenvalues().iter().copied().collect();
+        moments.sort_by(f64::total_cmp);
+        let trace = moments.iter().sum::<f64>();
+        if moments[0] <= 0.0 {
+            return Err(self.invalid(
+                tensor,
+                format!(
+                    "the inertia tensor is not positive definite (principal moments {moments:?} kg m^2)"
+                ),
+            ));
+        }
+        if moments[0] + moments[1] < moments[2] - 1e-6 * trace {
+            return Err(self.invalid(
+                tensor,
+                format!(
+                    "no rigid body has these principal moments {moments:?} kg m^2: the two smaller must add up to at least the largest"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn limit(&self, joint: roxmltree::Node<'_, '_>, kind: &str) -> Result<(), RobotError> {
         let limit = joint.children().find(|n| n.has_tag_name("limit"));
         let Some(limit) = limit else {
@@ -833,7 +928,14 @@ impl<'a, 'input> Checker<'a, 'input> {
         if velocity <= 0.0 {
             return Err(self.invalid(limit, format!("velocity must be positive, got {velocity}")));
         }
-        self.numbers(limit, "effort", 1)?;
+        if let Some([effort]) = self.numbers(limit, "effort", 1)?.as_deref()
+            && *effort < 0.0
+        {
+            return Err(self.invalid(
+                limit,
+                format!("effort must not be negative, got {effort} (0 means unknown)"),
+            ));
+        }
         if kind == "continuous" {
             return Ok(());
         }

@@ -4,7 +4,8 @@
 //!
 //! The Panda and the iiwa follow their makers' published URDF descriptions (joint origins
 //! and limits); the two six-axis chains are built for the tests. Every link carries a
-//! sphere of 3 cm at its origin so the chains can also be planned with.
+//! sphere of 3 cm at its origin so the chains can also be planned with, and made-up mass
+//! properties for dynamics tests.
 
 use crate::TestRng;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -47,7 +48,16 @@ impl TestChain {
         );
         let sphere = "<collision><geometry><sphere radius=\"0.03\"/></geometry></collision>";
         for i in 1..=self.joints.len() {
-            s.push_str(&format!("  <link name=\"link_{i}\">{sphere}</link>\n"));
+            // Mass properties with an offset centre and a turned inertia frame, so that
+            // dynamics tests exercise every term.
+            let inertial = format!(
+                "<inertial><origin xyz=\"0.01 0.02 0.05\" rpy=\"0.1 0.2 0.3\"/><mass value=\"{}\"/>\
+                 <inertia ixx=\"0.02\" ixy=\"0.001\" ixz=\"0\" iyy=\"0.025\" iyz=\"0\" izz=\"0.015\"/></inertial>",
+                4.0 - 0.4 * i as f64
+            );
+            s.push_str(&format!(
+                "  <link name=\"link_{i}\">{sphere}{inertial}</link>\n"
+            ));
         }
         s.push_str("  <link name=\"tool0\"/>\n");
         for (i, j) in self.joints.iter().enumerate() {

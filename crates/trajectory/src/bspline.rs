@@ -27,7 +27,7 @@ pub struct BSpline {
     dof: usize,
     /// Index of the knot where the first key point sits (`degree`).
     first_span: usize,
-    /// Number of segments (key points - 1).
+    /// Number of pieces between the first and the last key time.
     segments: usize,
 }
 
@@ -40,29 +40,70 @@ impl BSpline {
         ends: &EndConditions,
     ) -> Result<Self, TrajectoryError> {
         assert!(degree == 3 || degree == 5, "degree 3 or 5");
-        let [v0, v1, a0, a1] = ends.resolve(key.dof())?;
         if degree == 3 && (ends.start_acceleration.is_some() || ends.end_acceleration.is_some()) {
             return Err(TrajectoryError::Unsupported(
-                "a cubic B-spline cannot also fix the end accelerations; use the degree-5 B-spline"
+                "the cubic B-spline (the paper's) cannot also fix the end accelerations; use bspline-rest or bspline5"
                     .into(),
             ));
         }
+        Self::solve(key, degree, ends, key.times().to_vec())
+    }
+
+    /// Interpolates `key` with a cubic B-spline that meets the end velocities and
+    /// accelerations of `ends` (default: rest, both zero), so that a motion from rest to
+    /// rest has no step in acceleration at either end. Fixing four end values needs two
+    /// control points more than the clamped cubic: two knots are added, at the middle of
+    /// the first and of the last segment (at the thirds of a single segment). The curve is cubic and C2 throughout; its
+    /// pieces are the segments with those two split.
+    pub fn interpolate_at_rest(
+        key: &KeyPoints,
+        ends: &EndConditions,
+    ) -> Result<Self, TrajectoryError> {
+        let t = key.times();
+        let n = t.len();
+        let mut breaks = Vec::with_capacity(n + 2);
+        if n == 2 {
+            // One segment: the two knots at its thirds.
+            let h = t[1] - t[0];
+            breaks.extend([t[0], t[0] + h / 3.0, t[0] + 2.0 * h / 3.0, t[1]]);
+        } else {
+            breaks.push(t[0]);
+            breaks.push(0.5 * (t[0] + t[1]));
+            breaks.extend_from_slice(&t[1..n - 1]);
+            breaks.push(0.5 * (t[n - 2] + t[n - 1]));
+            breaks.push(t[n - 1]);
+        }
+        Self::solve(key, 3, ends, breaks)
+    }
+
+    /// The B-spline of `degree` whose interior knots are `breaks` (the key times, perhaps
+    /// with more), through every key point, with as many end derivatives fixed at each
+    /// end as the count of control points allows (velocity, then acceleration).
+    fn solve(
+        key: &KeyPoints,
+        degree: usize,
+        ends: &EndConditions,
+        breaks: Vec<f64>,
+    ) -> Result<Self, TrajectoryError> {
+        let [v0, v1, a0, a1] = ends.resolve(key.dof())?;
         let n = key.len();
         let dof = key.dof();
         let p = degree;
-        let m = (p - 1) / 2;
-        let count = n + p - 1;
+        let spans = breaks.len() - 1;
+        let count = spans + p;
+        // Conditions at each end: all but the n interpolation rows.
+        let m = (count - n) / 2;
         let times = key.times();
-        let (h_first, h_last) = (times[1] - times[0], times[n - 1] - times[n - 2]);
+        let (h_first, h_last) = (breaks[1] - breaks[0], breaks[spans] - breaks[spans - 1]);
         let mut knots = Vec::with_capacity(count + p + 1);
-        knots.extend((1..=p).rev().map(|k| times[0] - k as f64 * h_first));
-        knots.extend_from_slice(times);
-        knots.extend((1..=p).map(|k| times[n - 1] + k as f64 * h_last));
+        knots.extend((1..=p).rev().map(|k| breaks[0] - k as f64 * h_first));
+        knots.extend_from_slice(&breaks);
+        knots.extend((1..=p).map(|k| breaks[spans] + k as f64 * h_last));
 
         let mut matrix = BandedMatrix::zeros(count, p, p);
         let mut rhs = vec![0.0; count * dof];
         let first = p;
-        let last = p + n - 2;
+        let last = p + spans - 1;
         let start_values = [&v0, &a0];
         let end_values = [&v1, &a1];
         for d in 1..=m {
@@ -80,7 +121,9 @@ impl BSpline {
             rhs[row * dof..(row + 1) * dof].copy_from_slice(end_values[d - 1]);
         }
         for i in 0..n {
-            let span = (first + i).min(last);
+            // The span that starts at the key's time (the last key: the last span).
+            let at = breaks.partition_point(|&b| b < times[i]);
+            let span = (first + at).min(last);
             let ders = basis_derivatives(&knots, span, times[i], p, 0);
             let row = m + i;
             for j in 0..=p {
@@ -100,7 +143,7 @@ impl BSpline {
             control: rhs,
             dof,
             first_span: first,
-            segments: n - 1,
+            segments: spans,
         })
     }
 

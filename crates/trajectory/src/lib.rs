@@ -45,6 +45,10 @@ pub enum Method {
     /// Cubic B-spline (the paper's Method 2): C2, given end velocities (default rest);
     /// the acceleration at both ends is in general not zero.
     BSpline,
+    /// Cubic B-spline at rest at both ends: C2, given end velocities and accelerations
+    /// (default zero), two more knots than [`Method::BSpline`]; a motion from rest to rest
+    /// without a step in acceleration (or torque) at either end.
+    BSplineRest,
     /// Degree-5 B-spline: C4 (continuous jerk), given end velocities and accelerations
     /// (default rest).
     BSpline5,
@@ -53,10 +57,12 @@ pub enum Method {
 }
 
 impl Method {
-    /// The method's name on the command line: `bspline`, `bspline5`, `quintic`.
+    /// The method's name on the command line: `bspline`, `bspline-rest`, `bspline5`,
+    /// `quintic`.
     pub fn name(self) -> &'static str {
         match self {
             Method::BSpline => "bspline",
+            Method::BSplineRest => "bspline-rest",
             Method::BSpline5 => "bspline5",
             Method::Quintic(_) => "quintic",
         }
@@ -81,6 +87,9 @@ pub fn fit(
     match method {
         Method::BSpline => {
             BSpline::interpolate(key, 3, ends)?.to_trajectory(joint_names, "bspline")
+        }
+        Method::BSplineRest => {
+            BSpline::interpolate_at_rest(key, ends)?.to_trajectory(joint_names, "bspline-rest")
         }
         Method::BSpline5 => {
             BSpline::interpolate(key, 5, ends)?.to_trajectory(joint_names, "bspline5")

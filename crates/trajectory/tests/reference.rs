@@ -12,10 +12,9 @@ fn key(times: &[f64], values: &[f64]) -> KeyPoints {
     .unwrap()
 }
 
-/// The clamped cubic spline by the classic "moments" formulation: second derivatives
-/// M_i at the knots from a tridiagonal system (Thomas algorithm), then the closed form
-/// on each interval. Returns a function of t.
-fn moments_spline(t: &[f64], y: &[f64], v0: f64, vn: f64) -> impl Fn(f64) -> f64 {
+/// The second derivatives M_i at the knots of the clamped cubic spline (the classic
+/// "moments" formulation: a tridiagonal system, by the Thomas algorithm).
+fn moments(t: &[f64], y: &[f64], v0: f64, vn: f64) -> Vec<f64> {
     let n = t.len();
     let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
     let (mut a, mut b, mut c, mut d) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
@@ -41,6 +40,13 @@ fn moments_spline(t: &[f64], y: &[f64], v0: f64, vn: f64) -> impl Fn(f64) -> f64
     for i in (0..n - 1).rev() {
         moments[i] = (d[i] - c[i] * moments[i + 1]) / b[i];
     }
+    moments
+}
+
+/// The clamped cubic spline through `y` at `t` with end slopes `v0`, `vn`, by the moments
+/// formulation: the closed form on each interval. Returns a function of t.
+fn moments_spline(t: &[f64], y: &[f64], v0: f64, vn: f64) -> impl Fn(f64) -> f64 {
+    let moments = moments(t, y, v0, vn);
     let (t, y) = (t.to_vec(), y.to_vec());
     move |x: f64| {
         let i = (0..t.len() - 1).rfind(|&i| t[i] <= x).unwrap_or(0);
@@ -79,6 +85,80 @@ fn cubic_bspline_equals_the_clamped_spline_of_the_moments_formulation() {
                 assert!((q.value(0, 0, t) - reference(t)).abs() < 1e-12, "t = {t}");
             }
         }
+    }
+}
+
+#[test]
+fn the_cubic_bspline_at_rest_is_the_clamped_spline_with_zero_end_accelerations() {
+    // The reference: the clamped cubic spline (moments formulation) through the key
+    // points and two more knots, at the middle of the first and last segments (the thirds
+    // of a single one), whose two values are those that make both end accelerations 0.
+    for (times, values) in [
+        (
+            vec![0.0, 1.0, 2.0, 3.0, 4.0, 5.0],
+            vec![0.3, -1.2, 0.8, 2.0, 1.1, -0.4],
+        ),
+        (
+            vec![0.0, 0.7, 1.9, 2.4, 4.0],
+            vec![0.0, 1.5, 1.0, -0.5, 0.2],
+        ),
+        (vec![0.0, 1.3], vec![0.4, -0.9]),
+    ] {
+        let n = times.len();
+        let mut knots = times.clone();
+        let (first, last) = if n == 2 {
+            knots.insert(1, 1.3 / 3.0);
+            knots.insert(2, 2.6 / 3.0);
+            (1, 2)
+        } else {
+            knots.insert(1, 0.5 * (times[0] + times[1]));
+            knots.insert(n, 0.5 * (times[n - 2] + times[n - 1]));
+            (1, n)
+        };
+        let with = |e: [f64; 2]| {
+            let mut y = values.clone();
+            y.insert(first, e[0]);
+            y.insert(last, e[1]);
+            y
+        };
+        let end_moments = |e: [f64; 2]| {
+            let m = moments(&knots, &with(e), 0.0, 0.0);
+            [m[0], m[m.len() - 1]]
+        };
+        let base = end_moments([0.0, 0.0]);
+        let (c1, c2) = (end_moments([1.0, 0.0]), end_moments([0.0, 1.0]));
+        let a = [
+            [c1[0] - base[0], c2[0] - base[0]],
+            [c1[1] - base[1], c2[1] - base[1]],
+        ];
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let e = [
+            (-base[0] * a[1][1] + base[1] * a[0][1]) / det,
+            (-base[1] * a[0][0] + base[0] * a[1][0]) / det,
+        ];
+        let y = with(e);
+        let reference = moments_spline(&knots, &y, 0.0, 0.0);
+        let q = fit(
+            &key(&times, &values),
+            Method::BSplineRest,
+            &EndConditions::default(),
+            vec!["a".into()],
+        )
+        .unwrap();
+        let end = times[n - 1];
+        for k in 0..=500 {
+            let t = end * f64::from(k) / 500.0;
+            assert!((q.value(0, 0, t) - reference(t)).abs() < 1e-11, "t = {t}");
+        }
+        for t in [0.0, end] {
+            assert!(q.value(0, 1, t).abs() < 1e-12 && q.value(0, 2, t).abs() < 1e-10);
+        }
+        // C2 at every break, the added knots included.
+        let jumps = &metrics::measure(&q, None).joints[0].max_jump;
+        assert!(
+            jumps.acceleration < 1e-9 && jumps.velocity < 1e-12,
+            "{jumps:?}"
+        );
     }
 }
 

@@ -161,6 +161,7 @@ fn label(method: Method) -> &'static str {
     match method {
         Method::Quintic(_) => "fifth-degree polynomials (Method 1)",
         Method::BSpline => "cubic B-spline (Method 2)",
+        Method::BSplineRest => "cubic B-spline at rest at both ends",
         Method::BSpline5 => "degree-5 B-spline",
     }
 }
