@@ -114,11 +114,14 @@ fn the_example_plans_certified_clear_and_reaches_every_key_pose() {
     )
     .unwrap();
     let text = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
     for line in text.lines().skip(1) {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        for (j, joint) in robot.active_joints().enumerate() {
+        for joint in robot.active_joints() {
             let l = &joint.limits;
-            let [pos, vel, acc, jerk] = [v[1 + 4 * j], v[2 + 4 * j], v[3 + 4 * j], v[4 + 4 * j]];
+            let [pos, vel, acc, jerk] =
+                ["pos", "vel", "acc", "jerk"].map(|q| v[column(&format!("{}.{q}", joint.name))]);
             assert!(l.contains(pos, 1e-9));
             assert!(
                 vel.abs() <= l.velocity * (1.0 + 1e-9)
@@ -327,8 +330,11 @@ fn bad_task_files_exit_2_and_leave_no_output() {
         ),
         (
             "method.toml",
-            base.replace("method = \"bspline\"", "method = \"spline9\""),
-            &["unknown method 'spline9'", "bspline, bspline5 or quintic"],
+            base.replace("seed = 1", "seed = 1\nmethod = \"spline9\""),
+            &[
+                "unknown method 'spline9'",
+                "bspline-rest, bspline, bspline5 or quintic",
+            ],
         ),
         (
             "missing.toml",

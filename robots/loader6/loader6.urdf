@@ -132,42 +132,42 @@
     <parent link="base_link"/>
     <child link="link_1"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-3.1416" upper="3.1416" velocity="2.0" effort="0"/>
+    <limit lower="-3.1416" upper="3.1416" velocity="2.0" effort="2500"/>
   </joint>
   <joint name="joint_2" type="revolute">
     <origin xyz="0.20 0 0.30" rpy="0 0 0"/>
     <parent link="link_1"/>
     <child link="link_2"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.40" upper="2.70" velocity="2.0" effort="0"/>
+    <limit lower="-0.40" upper="2.70" velocity="2.0" effort="3500"/>
   </joint>
   <joint name="joint_3" type="revolute">
     <origin xyz="0.85 0 0" rpy="0 0 0"/>
     <parent link="link_2"/>
     <child link="link_3"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.20" upper="2.80" velocity="2.2" effort="0"/>
+    <limit lower="-1.20" upper="2.80" velocity="2.2" effort="1500"/>
   </joint>
   <joint name="joint_4" type="revolute">
     <origin xyz="0.30 0 0.12" rpy="0 0 0"/>
     <parent link="link_3"/>
     <child link="link_4"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-3.50" upper="3.50" velocity="3.5" effort="0"/>
+    <limit lower="-3.50" upper="3.50" velocity="3.5" effort="380"/>
   </joint>
   <joint name="joint_5" type="revolute">
     <origin xyz="0.50 0 0" rpy="0 0 0"/>
     <parent link="link_4"/>
     <child link="link_5"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-2.20" upper="2.20" velocity="3.5" effort="0"/>
+    <limit lower="-2.20" upper="2.20" velocity="3.5" effort="380"/>
   </joint>
   <joint name="joint_6" type="revolute">
     <origin xyz="0.10 0 0" rpy="0 0 0"/>
     <parent link="link_5"/>
     <child link="link_6"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-3.1416" upper="3.1416" velocity="5.0" effort="0"/>
+    <limit lower="-3.1416" upper="3.1416" velocity="5.0" effort="100"/>
   </joint>
   <joint name="joint_6-tool0" type="fixed">
     <origin xyz="0.05 0 0" rpy="0 1.5707963267948966 0"/>

@@ -388,6 +388,19 @@ fn object(fields: &ObjectFields, role: &str, path: &Path) -> Result<Object, File
 }
 
 impl Scene {
+    /// A scene with nothing in it: the robot at the identity, no margin.
+    pub fn empty() -> Scene {
+        Scene {
+            source: PathBuf::new(),
+            name: String::new(),
+            margin: 0.0,
+            robot_pose: Isometry::identity(),
+            obstacles: Vec::new(),
+            attached: Vec::new(),
+            allowed: Vec::new(),
+        }
+    }
+
     /// Reads a scene: MoveIt's text format for `.scene` files, JSON for `.json`, TOML
     /// otherwise.
     pub fn load(path: &Path) -> Result<Scene, FileError> {

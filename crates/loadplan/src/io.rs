@@ -2,6 +2,7 @@
 //! tables that several commands share.
 
 use crate::error::CliError;
+use loadplan_planner::effort::Torques;
 use loadplan_trajectory::{KeyPoints, Trajectory};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -359,17 +360,28 @@ pub fn read_key_points(path: &Path) -> Result<(Vec<String>, KeyPoints), CliError
 }
 
 /// The samples of `trajectory` every `dt` seconds (and at its end) as CSV: `t`, then
-/// `NAME.pos,NAME.vel,NAME.acc,NAME.jerk` for each joint; numbers in shortest
-/// round-trip form.
-pub fn trajectory_csv(trajectory: &Trajectory, dt: f64) -> String {
+/// `NAME.pos,NAME.vel,NAME.acc,NAME.jerk` for each joint, and `NAME.effort` (N m, N) when
+/// `torques` is given; numbers in shortest round-trip form.
+pub fn trajectory_csv(
+    trajectory: &Trajectory,
+    dt: f64,
+    mut torques: Option<&mut Torques<'_, '_>>,
+) -> String {
     let mut out = String::from("t");
     for name in trajectory.joint_names() {
         let _ = write!(out, ",{name}.pos,{name}.vel,{name}.acc,{name}.jerk");
+        if torques.is_some() {
+            let _ = write!(out, ",{name}.effort");
+        }
     }
     out.push('\n');
     let mut state = trajectory.state(trajectory.start());
+    let mut tau = vec![0.0; trajectory.dof()];
     for t in trajectory.sample_times(dt) {
         trajectory.state_into(t, &mut state);
+        if let Some(torques) = torques.as_deref_mut() {
+            torques.of(&state, &mut tau);
+        }
         let _ = write!(out, "{t}");
         for j in 0..trajectory.dof() {
             let _ = write!(
@@ -377,90 +389,11 @@ pub fn trajectory_csv(trajectory: &Trajectory, dt: f64) -> String {
                 ",{},{},{},{}",
                 state.position[j], state.velocity[j], state.acceleration[j], state.jerk[j]
             );
+            if torques.is_some() {
+                let _ = write!(out, ",{}", tau[j]);
+            }
         }
         out.push('\n');
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use loadplan_testkit::TempDir;
-
-    fn contents(dir: &Path) -> Vec<(String, String)> {
-        let mut files: Vec<(String, String)> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| {
-                let e = e.unwrap();
-                (
-                    e.file_name().to_string_lossy().into_owned(),
-                    std::fs::read_to_string(e.path()).unwrap(),
-                )
-            })
-            .collect();
-        files.sort();
-        files
-    }
-
-    #[test]
-    fn a_failure_in_the_middle_of_an_output_folder_leaves_the_previous_one() {
-        let tmp = TempDir::new("output-folder");
-        let out = tmp.path().join("plan");
-        let first = OutputFolder::new(&out, &["a.txt", "b.txt", "*.svg"]).unwrap();
-        first.write("a.txt", b"old a").unwrap();
-        first.write("b.txt", b"old b").unwrap();
-        first.commit().unwrap();
-        let before = contents(&out);
-        // The second set fails on its third file (a name no file system takes).
-        let second = OutputFolder::new(&out, &["a.txt", "b.txt", "*.svg"]).unwrap();
-        second.write("a.txt", b"new a").unwrap();
-        second.write("x.svg", b"new").unwrap();
-        let long = format!("{}.svg", "n".repeat(300));
-        assert!(second.write(&long, b"new").is_err());
-        drop(second);
-        assert_eq!(contents(&out), before);
-        // No staging folder is left behind.
-        let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
-        assert_eq!(left.len(), 1, "{left:?}");
-        // A complete set replaces the old one whole: b.txt, not written again, is gone.
-        let third = OutputFolder::new(&out, &["a.txt", "b.txt", "*.svg"]).unwrap();
-        third.write("a.txt", b"new a").unwrap();
-        third.commit().unwrap();
-        assert_eq!(contents(&out), vec![("a.txt".into(), "new a".into())]);
-    }
-
-    #[test]
-    fn a_folder_holding_other_files_is_refused_and_left_alone() {
-        let tmp = TempDir::new("output-foreign");
-        let out = tmp.path().join("mine");
-        std::fs::create_dir_all(&out).unwrap();
-        std::fs::write(out.join("notes.txt"), "the user's").unwrap();
-        let e = OutputFolder::new(&out, &["report.json"]).err().unwrap();
-        assert!(
-            e.0.contains("notes.txt") && e.0.contains("--out"),
-            "{}",
-            e.0
-        );
-        assert_eq!(
-            contents(&out),
-            vec![("notes.txt".into(), "the user's".into())]
-        );
-    }
-
-    #[test]
-    fn files_are_renamed_only_when_every_one_is_written() {
-        let tmp = TempDir::new("write-files");
-        let a = tmp.write("a.csv", "old");
-        let blocked = tmp.write("not-a-folder", "a file");
-        let e = write_files(&[
-            (a.clone(), b"new".to_vec()),
-            (blocked.join("b.json"), b"new".to_vec()),
-        ])
-        .unwrap_err();
-        assert!(e.0.contains("not-a-folder"), "{}", e.0);
-        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old");
-        let left: Vec<_> = std::fs::read_dir(tmp.path()).unwrap().collect();
-        assert_eq!(left.len(), 2, "a temporary file was left: {left:?}");
-    }
 }

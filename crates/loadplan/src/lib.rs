@@ -40,6 +40,7 @@ enum Command {
     Clearance(commands::check::ClearanceArgs),
     Fit(commands::fit::Args),
     Compare(commands::compare::Args),
+    Dynamics(commands::dynamics::Args),
 }
 
 /// Parses the command line, runs the command, prints an error (`error: ...`) when the
@@ -57,6 +58,7 @@ pub fn main() -> ExitCode {
         Command::Clearance(a) => commands::check::run_clearance(&a),
         Command::Fit(a) => commands::fit::run(&a),
         Command::Compare(a) => commands::compare::run(&a),
+        Command::Dynamics(a) => commands::dynamics::run(&a),
     };
     match result {
         Ok(code) => code,

@@ -10,6 +10,7 @@
 //! Metres, radians, seconds.
 
 pub mod choose;
+pub mod effort;
 mod error;
 pub mod pipeline;
 pub mod regress;

@@ -12,6 +12,7 @@
 //! segment, the pair and everything tried.
 
 use crate::choose::{self, KeySolutions};
+use crate::effort::{self, EffortReport};
 use crate::rrt::{self, RrtOptions, RrtStats};
 use crate::task::{KeyTarget, Task, Timing};
 use loadplan_collision::{CheckOptions, CheckReport, CollisionWorld, WorldWorkspace};
@@ -34,6 +35,9 @@ pub const SEQUENCES: usize = 5;
 
 /// Rounds of via-point densification per repaired segment.
 const DENSIFY_ROUNDS: usize = 5;
+
+/// The sampling step of the torque peak search, seconds.
+pub const EFFORT_STEP: f64 = 0.004;
 
 /// What one key became.
 #[derive(Clone, Debug, Serialize)]
@@ -61,8 +65,8 @@ pub struct KeyReport {
 /// Why planning failed.
 #[derive(Clone, Debug, Serialize)]
 pub struct Failure {
-    /// `ik` (a key has no usable solution), `timing` (the fit failed) or `collision`
-    /// (repair did not succeed).
+    /// `ik` (a key has no usable solution), `timing` (the fit failed), `dynamics` (gravity
+    /// alone exceeds an effort limit) or `collision` (repair did not succeed).
     pub stage: &'static str,
     /// A sentence saying what went wrong.
     pub message: String,
@@ -139,6 +143,10 @@ pub struct PlanReport {
     /// The clearance certificate of the final trajectory.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<CheckReport>,
+    /// Joint torques of the final trajectory against the effort limits (when the robot has
+    /// mass properties).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub effort: Option<EffortReport>,
     /// Repair attempts, in order.
     pub repair: Vec<RepairStep>,
     /// Stage timings.
@@ -212,6 +220,12 @@ struct Timed {
 struct Planner<'t, 'w> {
     task: &'t Task,
     world: &'w CollisionWorld<'t>,
+    /// The dynamics with the carried objects and gravity in the root frame, when the
+    /// robot has mass.
+    dynamics: Option<(
+        loadplan_robot::Dynamics<'t>,
+        loadplan_robot::nalgebra::Vector3<f64>,
+    )>,
     names: Vec<String>,
     bounds: Vec<JointBounds>,
     ws: WorldWorkspace,
@@ -378,8 +392,71 @@ impl Planner<'_, '_> {
                 pair: None,
             })
         })?;
+        let timed = self.meet_effort(timed)?;
         let check = self.check(&timed.trajectory);
         Ok((timed, check))
+    }
+
+    /// `timed` slowed uniformly, when a torque would exceed its effort limit, by the
+    /// smallest factor that brings every torque within (sampled, then confirmed with the
+    /// refined peaks); a failure naming the joint when gravity alone exceeds a limit.
+    fn meet_effort(&mut self, mut timed: Timed) -> Result<Timed, Box<Failure>> {
+        let Some((dynamics, gravity)) = &self.dynamics else {
+            return Ok(timed);
+        };
+        let stage = Instant::now();
+        let fail = |e: effort::GravityExceeds| {
+            Box::new(Failure {
+                stage: "dynamics",
+                message: e.to_string(),
+                key: None,
+                segment: None,
+                pair: None,
+            })
+        };
+        let mut total = 1.0;
+        let mut k =
+            effort::time_scale_for_effort(dynamics, *gravity, &timed.trajectory, EFFORT_STEP)
+                .map_err(fail)?;
+        for _ in 0..5 {
+            if k <= 1.0 {
+                break;
+            }
+            let t0 = timed.trajectory.start();
+            timed.trajectory = timed.trajectory.time_scaled(k);
+            timed.times = timed.times.iter().map(|t| t0 + k * (t - t0)).collect();
+            total *= k;
+            // Between samples a peak may still exceed: slow by the square root of the
+            // largest ratio (the inertial part shrinks with the square of the scale).
+            let report = effort::check(
+                dynamics,
+                *gravity,
+                self.task.gravity,
+                &timed.trajectory,
+                EFFORT_STEP,
+            );
+            let worst = report
+                .joints
+                .iter()
+                .filter_map(|j| j.ratio)
+                .fold(0.0, f64::max);
+            k = if worst > 1.0 {
+                worst.sqrt() * 1.0001
+            } else {
+                1.0
+            };
+        }
+        if total > 1.0 {
+            timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
+            let note = format!(
+                "the motion was slowed uniformly by {total:.4} to keep every torque within its effort limit"
+            );
+            if !self.notes.contains(&note) {
+                self.notes.push(note);
+            }
+        }
+        self.timings.timing += ms(stage);
+        Ok(timed)
     }
 
     fn segment_failure(&self, segment: usize, pair: [String; 2], what: &str) -> Box<Failure> {
@@ -597,9 +674,11 @@ pub fn plan(task: &Task) -> Plan {
     };
     let solver =
         solver_for(robot, SolverKind::Auto, numeric).expect("the automatic choice always builds");
+    let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
     let mut planner = Planner {
         task,
         world: &world,
+        dynamics: dynamics.has_mass().then_some((dynamics, gravity)),
         names: robot
             .active_joint_names()
             .iter()
@@ -652,6 +731,7 @@ pub fn plan(task: &Task) -> Plan {
         duration: 0.0,
         limits: None,
         clearance: None,
+        effort: None,
         repair: Vec::new(),
         timings_ms: Timings::default(),
         notes: Vec::new(),
@@ -692,6 +772,17 @@ pub fn plan(task: &Task) -> Plan {
     })();
     if let Ok(found) = &result {
         describe_keys(&mut report, &planner, &keys, found);
+        if let Some((dynamics, gravity)) = &planner.dynamics {
+            let stage = Instant::now();
+            report.effort = Some(effort::check(
+                dynamics,
+                *gravity,
+                task.gravity,
+                &found.timed.trajectory,
+                EFFORT_STEP,
+            ));
+            planner.timings.timing += ms(stage);
+        }
     }
     let mut timings = planner.timings;
     timings.total = ms(start);

@@ -11,6 +11,7 @@
 //! tool = { xyz = [0.0, 0.0, 0.56] }          # optional: T_tip_tcp, the point key poses place
 //! method = "bspline-rest"                    # bspline-rest (default), bspline, bspline5, quintic
 //! margin = 0.01                              # optional: replaces the scene's margin
+//! gravity = [0.0, 0.0, -9.81]                # optional: m/s^2 in the world frame (torques)
 //! hull_vertices = 256                        # optional: most vertices of a robot mesh's hull
 //! seed = 1                                   # seed of every random choice (repair)
 //! timing = "allocate"                        # allocate (default) or uniform, when no times are given
@@ -65,6 +66,7 @@ struct TaskFile {
     method: Option<String>,
     via_rule: Option<String>,
     margin: Option<f64>,
+    gravity: Option<[f64; 3]>,
     hull_vertices: Option<usize>,
     seed: Option<u64>,
     timing: Option<String>,
@@ -136,6 +138,8 @@ pub struct Task {
     pub seed: u64,
     /// Timing when no times are given.
     pub timing: Timing,
+    /// Gravity in the world (scene) frame, m/s^2 (default `[0, 0, -9.81]`).
+    pub gravity: [f64; 3],
     /// The keys, in order.
     pub keys: Vec<Key>,
 }
@@ -243,12 +247,14 @@ impl Task {
                 (&mut slot.velocity, entry.velocity),
                 (&mut slot.acceleration, entry.acceleration),
                 (&mut slot.jerk, entry.jerk),
+                (&mut slot.effort, entry.effort),
             ] {
                 if from.is_some() {
                     *to = from;
                 }
             }
         }
+        limits.validate(path)?;
         let options = LoadOptions {
             base: file.base.clone(),
             tip: file.tip.clone(),
@@ -414,6 +420,13 @@ impl Task {
                 ));
             }
         }
+        let gravity = file.gravity.unwrap_or([0.0, 0.0, -9.81]);
+        if gravity.iter().any(|g| !g.is_finite()) {
+            return Err(invalid(
+                "gravity",
+                format!("{gravity:?}: give three finite numbers, m/s^2"),
+            ));
+        }
         // Building the collision world checks the attached objects' links and the SRDF's
         // and scene's allowed pairs against this robot now, as bad input.
         loadplan_collision::CollisionWorld::new(&robot, &scene, &srdf, srdf_path.as_deref())?;
@@ -430,6 +443,7 @@ impl Task {
             method,
             seed: file.seed.unwrap_or(1),
             timing,
+            gravity,
             keys,
         })
     }

@@ -89,7 +89,10 @@ impl LimitsFile {
         Ok(file)
     }
 
-    fn validate(&self, path: &Path) -> Result<(), RobotError> {
+    /// Checks every value: finite positions, positive finite rates and efforts, lower not
+    /// above upper, no position or effort limits among the defaults. `path` names the
+    /// file in the error.
+    pub fn validate(&self, path: &Path) -> Result<(), RobotError> {
         let bad = |message: String| RobotError::Limits {
             at: Location::new(path, None),
             message,

@@ -123,7 +123,7 @@ fn mesh_solid(mesh: &MeshData) -> Result<(f64, na::Vector3<f64>, na::Matrix3<f64
         .iter()
         .map(|v| v.abs().max_element())
         .fold(0.0, f64::max);
-    if !(volume > 1e-12 * extent * extent * extent) {
+    if volume.is_nan() || volume <= 1e-12 * extent * extent * extent {
         return Err(format!(
             "it encloses no volume ({volume:.3e} m^3): a carried mesh must be a closed surface wound counter-clockwise seen from outside"
         ));

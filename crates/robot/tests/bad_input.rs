@@ -350,3 +350,74 @@ fn limits_come_from_the_urdf_the_file_and_the_defaults() {
             .any(|n| n.contains("velocity 0.5") && n.contains("replaces the URDF's 1"))
     );
 }
+
+/// The two-link robot with `inertial` inside its arm link.
+fn with_inertial(inertial: &str) -> String {
+    robot_with(
+        &format!(r#"<link name="base"/><link name="arm">{inertial}</link>"#),
+        GOOD_JOINT,
+    )
+}
+
+#[test]
+fn impossible_mass_properties_are_refused_naming_the_element() {
+    for (inertial, expected) in [
+        (
+            r#"<inertial><mass value="-2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#,
+            "mass must be positive",
+        ),
+        (
+            r#"<inertial><mass value="2"/><inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#,
+            "not positive definite",
+        ),
+        (
+            r#"<inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial>"#,
+            "the two smaller must add up to at least the largest",
+        ),
+        (
+            r#"<inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0"/></inertial>"#,
+            "'izz' attribute is missing",
+        ),
+        (
+            r#"<inertial><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#,
+            "<mass> element is missing",
+        ),
+    ] {
+        let e = error_of(&with_inertial(inertial), &[expected]);
+        assert!(e.contains("robot.urdf:"), "{e}");
+    }
+    // A zero principal moment (an ideal thin rod) is not positive definite.
+    let (_dir, robot) = load_text(&with_inertial(
+        r#"<inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial>"#,
+    ));
+    assert!(robot.is_err());
+    // A valid one, its tensor given in a turned frame at the centre of mass.
+    let (_dir, robot) = load_text(&with_inertial(
+        r#"<inertial><origin xyz="0.1 0 0" rpy="0 0.5 0"/><mass value="2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial>"#,
+    ));
+    let robot = robot.unwrap();
+    let inertial = robot.links()[1].inertial.unwrap();
+    assert_eq!(inertial.mass, 2.0);
+    assert!((inertial.com.x - 0.1).abs() < 1e-15);
+}
+
+#[test]
+fn a_negative_effort_is_refused_and_an_effort_of_zero_means_unknown() {
+    error_of(
+        &with_joint_edit("effort=\"0\"", "effort=\"-5\""),
+        &["effort must not be negative"],
+    );
+    let (_dir, robot) = load_text(&robot_with(TWO_LINKS, GOOD_JOINT));
+    let robot = robot.unwrap();
+    assert!(robot.joints()[0].limits.effort.is_infinite());
+    assert!(
+        robot
+            .notes()
+            .iter()
+            .any(|n| n.contains("no effort limit for j1")),
+        "{:?}",
+        robot.notes()
+    );
+    let (_dir, robot) = load_text(&with_joint_edit("effort=\"0\"", "effort=\"120\""));
+    assert_eq!(robot.unwrap().joints()[0].limits.effort, 120.0);
+}

@@ -235,6 +235,24 @@ impl Trajectory {
         }
     }
 
+    /// The state at the end of piece `piece`, at `breaks[piece + 1]` approached from
+    /// before: where a derivative jumps at that break, it differs from [`Trajectory::state`]
+    /// there, which takes the next piece.
+    pub fn state_at_piece_end(&self, piece: usize) -> State {
+        let h = self.breaks[piece + 1] - self.breaks[piece];
+        let mut out = self.state(self.breaks[piece + 1]);
+        for j in 0..self.dof() {
+            let p = self.piece(piece, j);
+            let v = p.derivative();
+            let a = v.derivative();
+            out.position[j] = p.eval(h);
+            out.velocity[j] = v.eval(h);
+            out.acceleration[j] = a.eval(h);
+            out.jerk[j] = a.derivative().eval(h);
+        }
+        out
+    }
+
     /// The sample times `t_0, t_0 + dt, ...`, ending with `t_m` (always included, once).
     pub fn sample_times(&self, dt: f64) -> Vec<f64> {
         assert!(dt > 0.0 && dt.is_finite(), "positive step");

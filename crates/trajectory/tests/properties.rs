@@ -31,13 +31,14 @@ fn names(dof: usize) -> Vec<String> {
 /// The continuity each method promises: the number of derivatives without jumps.
 fn continuous_derivatives(method: Method) -> usize {
     match method {
-        Method::BSpline | Method::Quintic(ViaRule::MeanSlope) => 2,
+        Method::BSpline | Method::BSplineRest | Method::Quintic(ViaRule::MeanSlope) => 2,
         Method::BSpline5 | Method::Quintic(ViaRule::Spline) => 3,
     }
 }
 
-const METHODS: [Method; 4] = [
+const METHODS: [Method; 5] = [
     Method::BSpline,
+    Method::BSplineRest,
     Method::BSpline5,
     Method::Quintic(ViaRule::MeanSlope),
     Method::Quintic(ViaRule::Spline),

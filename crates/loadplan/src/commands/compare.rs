@@ -102,7 +102,10 @@ pub fn run(args: &Args) -> CliResult {
     for (stem, method, figures) in methods(args.via_rule) {
         let q = fit(&key, method, &ends, names.clone())
             .map_err(|e| CliError(format!("{}: {e}", points.display())))?;
-        write(format!("{stem}.csv"), &io::trajectory_csv(&q, args.dt))?;
+        write(
+            format!("{stem}.csv"),
+            &io::trajectory_csv(&q, args.dt, None),
+        )?;
         for order in 0..4 {
             let (what, _) = plot::quantity(order);
             let file = match (figures, order) {

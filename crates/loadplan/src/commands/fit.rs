@@ -192,7 +192,7 @@ pub fn run(args: &Args) -> CliResult {
     };
     let mut files = vec![(
         args.out.clone(),
-        io::trajectory_csv(&written, args.dt).into_bytes(),
+        io::trajectory_csv(&written, args.dt, None).into_bytes(),
     )];
     if let Some(path) = &args.trajectory {
         files.push((path.clone(), written.to_json().into_bytes()));

@@ -59,6 +59,8 @@ struct JointJson<'a> {
     velocity: f64,
     acceleration: f64,
     jerk: f64,
+    /// N m (N); `None` (null) when unknown.
+    effort: Option<f64>,
     active: bool,
     mimic: Option<MimicJson<'a>>,
 }
@@ -74,6 +76,16 @@ struct MimicJson<'a> {
 struct LinkJson<'a> {
     name: &'a str,
     collision: Vec<CollisionJson<'a>>,
+    inertial: Option<InertialJson>,
+}
+
+/// Mass properties: kg, and metres and kg m^2 in the link frame.
+#[derive(Serialize)]
+struct InertialJson {
+    mass: f64,
+    com: [f64; 3],
+    /// Row by row, about the centre of mass.
+    inertia: [[f64; 3]; 3],
 }
 
 #[derive(Serialize)]
@@ -112,6 +124,7 @@ fn report(robot: &Robot) -> Report<'_> {
                 velocity: j.limits.velocity,
                 acceleration: j.limits.acceleration,
                 jerk: j.limits.jerk,
+                effort: j.limits.effort.is_finite().then_some(j.limits.effort),
                 active: chain.active.contains(&i),
                 mimic: j.mimic.as_ref().map(|m| MimicJson {
                     joint: &robot.joints()[m.joint].name,
@@ -134,6 +147,11 @@ fn report(robot: &Robot) -> Report<'_> {
                         dilation: c.dilation,
                     })
                     .collect(),
+                inertial: l.inertial.map(|i| InertialJson {
+                    mass: i.mass,
+                    com: [i.com.x, i.com.y, i.com.z],
+                    inertia: std::array::from_fn(|r| std::array::from_fn(|c| i.inertia[(r, c)])),
+                }),
             })
             .collect(),
         opw: match loadplan_ik::opw::detect(robot) {
@@ -217,7 +235,7 @@ fn print_text(r: &Report<'_>) {
         let u = if j.kind == "prismatic" { "m" } else { "rad" };
         println!(
             "  {:<16} {:<11} {} -> {}, axis [{} {} {}], position [{}, {}] {u}, velocity {} {u}/s, \
-             acceleration {} {u}/s^2, jerk {} {u}/s^3  {role}",
+             acceleration {} {u}/s^2, jerk {} {u}/s^3, effort {}  {role}",
             j.name,
             j.kind,
             j.parent,
@@ -229,11 +247,21 @@ fn print_text(r: &Report<'_>) {
             j.upper,
             j.velocity,
             j.acceleration,
-            j.jerk
+            j.jerk,
+            j.effort.map_or_else(
+                || "unknown".into(),
+                |e| format!("{e} {}", if j.kind == "prismatic" { "N" } else { "N m" })
+            )
         );
     }
     println!("links:");
     for l in &r.links {
+        if let Some(i) = &l.inertial {
+            println!(
+                "  {:<16} mass {} kg, centre of mass {:?} m",
+                l.name, i.mass, i.com
+            );
+        }
         if l.collision.is_empty() {
             println!("  {:<16} no collision geometry", l.name);
         }

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod compare;
+pub mod dynamics;
 pub mod fit;
 pub mod fk;
 pub mod ik;

@@ -4,7 +4,7 @@ use crate::args::project_file;
 use crate::error::{CliError, CliResult};
 use crate::{io, plot};
 use loadplan_collision::CollisionWorld;
-use loadplan_planner::{PlanReport, Task, plan, regress};
+use loadplan_planner::{PlanReport, Task, effort, plan, regress};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -95,6 +95,34 @@ fn print_summary(r: &PlanReport, out: &Path) {
             c.margin,
             100.0 * tightest
         );
+        if let Some(e) = &r.effort {
+            let worst = e
+                .joints
+                .iter()
+                .filter_map(|j| j.ratio.map(|ratio| (ratio, j)))
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            let step = e
+                .joints
+                .iter()
+                .filter_map(|j| Some((j.largest_step?, j.step_at?, j)))
+                .max_by(|a, b| a.0.total_cmp(&b.0));
+            let use_of_limit = match worst {
+                Some((ratio, j)) => format!(
+                    "peak use of an effort limit {:.1}% ({} {:.0} N m at {:.3} s)",
+                    100.0 * ratio,
+                    j.name,
+                    j.peak,
+                    j.at_time
+                ),
+                None => "no effort limits given".into(),
+            };
+            if let Some((value, at, j)) = step {
+                println!(
+                    "  torques: {use_of_limit}; largest torque step {value:.1} N m ({} at {at:.3} s)",
+                    j.name
+                );
+            }
+        }
         println!("  written to {}", out.display());
     }
     let t = &r.timings_ms;
@@ -105,6 +133,37 @@ fn print_summary(r: &PlanReport, out: &Path) {
     for n in &r.notes {
         println!("  note: {n}");
     }
+}
+
+/// The joint torques every `dt`, one line per joint.
+pub fn torque_chart(
+    task: &Task,
+    trajectory: &loadplan_trajectory::Trajectory,
+    torques: &mut effort::Torques<'_, '_>,
+    dt: f64,
+) -> Result<String, CliError> {
+    let names = task.robot.active_joint_names();
+    let mut series: Vec<plot::Series> = names
+        .iter()
+        .map(|n| plot::Series {
+            name: n.to_string(),
+            points: Vec::new(),
+        })
+        .collect();
+    let mut tau = vec![0.0; names.len()];
+    for t in trajectory.sample_times(dt) {
+        torques.at(trajectory, t, &mut tau);
+        for (s, v) in series.iter_mut().zip(&tau) {
+            s.points.push((t, *v));
+        }
+    }
+    plot::line_chart(
+        &format!("{} - joint torques", task.name),
+        "t (s)",
+        "torque (N m)",
+        &series,
+        &[],
+    )
 }
 
 /// The files `plan` writes into its output folder.
@@ -130,10 +189,18 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
     let report_json = serde_json::to_string_pretty(&result.report).expect("reports serialize");
     let folder = io::OutputFolder::new(&args.out, OUTPUTS)?;
     if let Some(trajectory) = &result.trajectory {
+        let (dynamics, gravity) = effort::dynamics_of(&task.robot, &task.scene, task.gravity);
+        let mut torques = dynamics
+            .has_mass()
+            .then(|| effort::Torques::new(&dynamics, gravity));
         folder.write(
             "trajectory.csv",
-            io::trajectory_csv(trajectory, args.dt).as_bytes(),
+            io::trajectory_csv(trajectory, args.dt, torques.as_mut()).as_bytes(),
         )?;
+        if let Some(torques) = torques.as_mut() {
+            let svg = torque_chart(&task, trajectory, torques, args.dt)?;
+            folder.write("torque.svg", svg.as_bytes())?;
+        }
         folder.write("trajectory.json", trajectory.to_json().as_bytes())?;
         let marks: Vec<f64> = result.report.keys.iter().filter_map(|k| k.time).collect();
         for (order, file) in [

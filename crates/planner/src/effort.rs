@@ -1,0 +1,390 @@
+//! Joint torques along a trajectory, against the effort limits.
+//!
+//! Torques come from the robot's inverse dynamics ([`Dynamics`]) with the carried objects
+//! and gravity. Unlike the kinematic limits, which are checked exactly from the
+//! polynomials, torque peaks are found by sampling every `step` seconds and refining each
+//! local maximum by a golden-section search between its neighbouring samples: close, not
+//! exact, and the report says so. Torque steps (where the acceleration jumps: at the start
+//! and end of a motion from rest, and at any break where the curve is not C2) are exact,
+//! from the two one-sided states.
+//!
+//! Slowing a motion uniformly by `k` divides the inertial and velocity terms by `k^2`;
+//! the gravity term stays. [`time_scale_for_effort`] finds the smallest `k >= 1` that
+//! brings every sampled torque within its limit, or names the joint and time where
+//! gravity alone exceeds it.
+
+use loadplan_collision::Scene;
+use loadplan_robot::{Dynamics, DynamicsWorkspace, Load, Robot, nalgebra as na};
+use loadplan_trajectory::{State, Trajectory};
+use serde::Serialize;
+
+/// How the peaks are found, as the report states it.
+pub const PEAK_METHOD: &str = "sampled every sample_step s, each local maximum refined by a golden-section search between its neighbouring samples: close to the true peak, not exact";
+
+/// The dynamics of `robot` carrying the scene's attached objects that have a mass, and
+/// gravity in the robot's root frame (from `gravity_world`, m/s^2, in the scene's world
+/// frame).
+pub fn dynamics_of<'r>(
+    robot: &'r Robot,
+    scene: &Scene,
+    gravity_world: [f64; 3],
+) -> (Dynamics<'r>, na::Vector3<f64>) {
+    let loads: Vec<Load> = scene
+        .attached
+        .iter()
+        .filter_map(|a| {
+            Some(Load {
+                link: robot.link_index(&a.link)?,
+                inertial: a.inertial?,
+            })
+        })
+        .collect();
+    let g = na::Vector3::from(gravity_world);
+    (
+        Dynamics::new(robot, &loads),
+        scene.robot_pose.rotation.inverse() * g,
+    )
+}
+
+/// The torques along a trajectory: evaluates states and inverse dynamics, reusing its
+/// buffers.
+pub struct Torques<'a, 'r> {
+    dynamics: &'a Dynamics<'r>,
+    gravity: na::Vector3<f64>,
+    ws: DynamicsWorkspace,
+    state: State,
+}
+
+impl<'a, 'r> Torques<'a, 'r> {
+    /// Torques of the robot's active joints under `gravity` (root frame).
+    pub fn new(dynamics: &'a Dynamics<'r>, gravity: na::Vector3<f64>) -> Self {
+        let zeros = vec![0.0; dynamics.robot().dof()];
+        Self {
+            ws: dynamics.workspace(),
+            state: State {
+                t: 0.0,
+                position: zeros.clone(),
+                velocity: zeros.clone(),
+                acceleration: zeros.clone(),
+                jerk: zeros,
+            },
+            dynamics,
+            gravity,
+        }
+    }
+
+    /// The torques at time `t` into `tau`.
+    pub fn at(&mut self, trajectory: &Trajectory, t: f64, tau: &mut [f64]) {
+        trajectory.state_into(t, &mut self.state);
+        self.dynamics.inverse_dynamics(
+            &self.state.position,
+            &self.state.velocity,
+            &self.state.acceleration,
+            &self.gravity,
+            &mut self.ws,
+            tau,
+        );
+    }
+
+    /// The torques of the state `state` (position, velocity, acceleration) into `tau`.
+    pub fn of(&mut self, state: &State, tau: &mut [f64]) {
+        self.dynamics.inverse_dynamics(
+            &state.position,
+            &state.velocity,
+            &state.acceleration,
+            &self.gravity,
+            &mut self.ws,
+            tau,
+        );
+    }
+
+    /// The torques that hold still the configuration at time `t` (gravity alone).
+    pub fn gravity_at(&mut self, trajectory: &Trajectory, t: f64, tau: &mut [f64]) {
+        trajectory.position_into(
+            t.clamp(trajectory.start(), trajectory.end()),
+            &mut self.state.position,
+        );
+        self.dynamics
+            .gravity_torques(&self.state.position, &self.gravity, &mut self.ws, tau);
+    }
+}
+
+/// One joint's torque against its limit.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct JointEffort {
+    /// Joint name.
+    pub name: String,
+    /// Largest |torque| found, N m (N for prismatic joints).
+    pub peak: f64,
+    /// When, seconds.
+    pub at_time: f64,
+    /// The effort limit, N m; `None` when the URDF gives none (0 means unknown).
+    pub limit: Option<f64>,
+    /// `peak / limit`, when there is a limit.
+    pub ratio: Option<f64>,
+    /// The largest jump of the torque at an instant (from rest at the start, to rest at
+    /// the end, and at breaks where the acceleration is not continuous), N m; `None` for
+    /// states given one by one (no trajectory joins them).
+    pub largest_step: Option<f64>,
+    /// When, seconds.
+    pub step_at: Option<f64>,
+}
+
+/// The torques of a trajectory against the effort limits.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EffortReport {
+    /// Gravity, m/s^2, in the world frame.
+    pub gravity: [f64; 3],
+    /// How the peaks were found.
+    pub method: &'static str,
+    /// The sampling step of the peak search, seconds (none for states given one by one).
+    pub sample_step: Option<f64>,
+    /// Per active joint, in order.
+    pub joints: Vec<JointEffort>,
+    /// True when every peak is within its limit (joints without a limit count as within).
+    pub within: bool,
+}
+
+/// Torque peaks, per joint, sampled every `step` and refined.
+fn peaks(torques: &mut Torques<'_, '_>, trajectory: &Trajectory, step: f64) -> Vec<(f64, f64)> {
+    let n = trajectory.dof();
+    let times = trajectory.sample_times(step);
+    let mut tau = vec![0.0; n];
+    let samples: Vec<Vec<f64>> = times
+        .iter()
+        .map(|&t| {
+            torques.at(trajectory, t, &mut tau);
+            tau.clone()
+        })
+        .collect();
+    (0..n)
+        .map(|j| {
+            let value = |k: usize| samples[k][j].abs();
+            let mut best = (0.0_f64, trajectory.start());
+            for k in 0..samples.len() {
+                let (before, after) = (
+                    if k > 0 {
+                        value(k - 1)
+                    } else {
+                        f64::NEG_INFINITY
+                    },
+                    if k + 1 < samples.len() {
+                        value(k + 1)
+                    } else {
+                        f64::NEG_INFINITY
+                    },
+                );
+                if value(k) < before || value(k) < after {
+                    continue;
+                }
+                // A local maximum: refine between its neighbours.
+                let (lo, hi) = (
+                    times[k.saturating_sub(1)],
+                    times[(k + 1).min(times.len() - 1)],
+                );
+                let (t, v) = refine(torques, trajectory, j, lo, hi, (times[k], value(k)));
+                if v > best.0 {
+                    best = (v, t);
+                }
+            }
+            best
+        })
+        .collect()
+}
+
+/// The largest |torque| of joint `j` in `[lo, hi]` by golden-section search, starting
+/// from the sample `start`.
+fn refine(
+    torques: &mut Torques<'_, '_>,
+    trajectory: &Trajectory,
+    j: usize,
+    lo: f64,
+    hi: f64,
+    start: (f64, f64),
+) -> (f64, f64) {
+    const GOLDEN: f64 = 0.618_033_988_749_894_9;
+    let mut tau = vec![0.0; trajectory.dof()];
+    let mut f = |t: f64| {
+        torques.at(trajectory, t, &mut tau);
+        tau[j].abs()
+    };
+    let (mut a, mut b) = (lo, hi);
+    let mut best = start;
+    let (mut c, mut d) = (b - GOLDEN * (b - a), a + GOLDEN * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..30 {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - GOLDEN * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + GOLDEN * (b - a);
+            fd = f(d);
+        }
+        for (t, v) in [(c, fc), (d, fd)] {
+            if v > best.1 {
+                best = (t, v);
+            }
+        }
+    }
+    best
+}
+
+/// The largest torque step of each joint and when: the jump between the one-sided
+/// states at every break, and from and to rest at the ends.
+fn steps(torques: &mut Torques<'_, '_>, trajectory: &Trajectory) -> Vec<(f64, f64)> {
+    let n = trajectory.dof();
+    let breaks = trajectory.breaks();
+    let (mut before, mut after) = (vec![0.0; n], vec![0.0; n]);
+    let mut largest = vec![(0.0_f64, trajectory.start()); n];
+    for (i, &t) in breaks.iter().enumerate() {
+        // Before the first break and after the last the robot rests: gravity alone.
+        match i {
+            0 => torques.gravity_at(trajectory, t, &mut before),
+            _ => torques.of(&trajectory.state_at_piece_end(i - 1), &mut before),
+        }
+        if i + 1 == breaks.len() {
+            torques.gravity_at(trajectory, t, &mut after);
+        } else {
+            torques.at(trajectory, t, &mut after);
+        }
+        for j in 0..n {
+            let jump = (after[j] - before[j]).abs();
+            if jump > largest[j].0 {
+                largest[j] = (jump, t);
+            }
+        }
+    }
+    largest
+}
+
+/// The torques of `trajectory` against the robot's effort limits.
+pub fn check(
+    dynamics: &Dynamics<'_>,
+    gravity_root: na::Vector3<f64>,
+    gravity_world: [f64; 3],
+    trajectory: &Trajectory,
+    step: f64,
+) -> EffortReport {
+    let mut torques = Torques::new(dynamics, gravity_root);
+    let peaks = peaks(&mut torques, trajectory, step);
+    let steps = steps(&mut torques, trajectory);
+    let steps: Vec<Option<(f64, f64)>> = steps.into_iter().map(Some).collect();
+    report(
+        dynamics,
+        gravity_world,
+        PEAK_METHOD,
+        Some(step),
+        &peaks,
+        &steps,
+    )
+}
+
+/// The report of `peaks` (|torque| and time per joint) and `steps` against the limits.
+pub fn report(
+    dynamics: &Dynamics<'_>,
+    gravity_world: [f64; 3],
+    method: &'static str,
+    sample_step: Option<f64>,
+    peaks: &[(f64, f64)],
+    steps: &[Option<(f64, f64)>],
+) -> EffortReport {
+    let joints: Vec<JointEffort> = dynamics
+        .robot()
+        .active_joints()
+        .zip(peaks.iter().zip(steps))
+        .map(|(joint, (&(peak, at_time), step))| {
+            let limit = joint
+                .limits
+                .effort
+                .is_finite()
+                .then_some(joint.limits.effort);
+            JointEffort {
+                name: joint.name.clone(),
+                peak,
+                at_time,
+                limit,
+                ratio: limit.map(|l| peak / l),
+                largest_step: step.map(|s| s.0),
+                step_at: step.map(|s| s.1),
+            }
+        })
+        .collect();
+    EffortReport {
+        gravity: gravity_world,
+        method,
+        sample_step,
+        within: joints.iter().all(|j| j.ratio.is_none_or(|r| r <= 1.0)),
+        joints,
+    }
+}
+
+/// Why no time scale can bring the torques within their limits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GravityExceeds {
+    /// The joint.
+    pub joint: String,
+    /// When, seconds.
+    pub at_time: f64,
+    /// The torque gravity alone needs there, N m.
+    pub gravity_torque: f64,
+    /// The limit, N m.
+    pub limit: f64,
+}
+
+impl std::fmt::Display for GravityExceeds {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "joint '{}' cannot hold the load against gravity at t = {:.3} s: {:.1} N m needed, the limit is {:.1} N m; no slower motion helps (lighten the load or change the key poses)",
+            self.joint, self.at_time, self.gravity_torque, self.limit
+        )
+    }
+}
+
+/// The smallest uniform time scale `k >= 1` (new duration = `k` x old) under which every
+/// torque sampled every `step` is within its limit: with `D` the inertial and velocity
+/// part of a torque and `G` its gravity part, `D / k^2 + G` must lie within the limit.
+pub fn time_scale_for_effort(
+    dynamics: &Dynamics<'_>,
+    gravity_root: na::Vector3<f64>,
+    trajectory: &Trajectory,
+    step: f64,
+) -> Result<f64, GravityExceeds> {
+    let n = trajectory.dof();
+    let limits: Vec<f64> = dynamics
+        .robot()
+        .active_joints()
+        .map(|j| j.limits.effort)
+        .collect();
+    let mut torques = Torques::new(dynamics, gravity_root);
+    let (mut tau, mut gravity) = (vec![0.0; n], vec![0.0; n]);
+    let mut k2: f64 = 1.0;
+    for t in trajectory.sample_times(step) {
+        torques.at(trajectory, t, &mut tau);
+        torques.gravity_at(trajectory, t, &mut gravity);
+        for j in 0..n {
+            let (limit, g) = (limits[j], gravity[j]);
+            if limit.is_infinite() {
+                continue;
+            }
+            if g.abs() >= limit {
+                return Err(GravityExceeds {
+                    joint: dynamics.robot().active_joint_names()[j].to_string(),
+                    at_time: t,
+                    gravity_torque: g,
+                    limit,
+                });
+            }
+            let d = tau[j] - g;
+            let room = if d > 0.0 { limit - g } else { limit + g };
+            k2 = k2.max(d.abs() / room);
+        }
+    }
+    Ok(k2.sqrt())
+}
