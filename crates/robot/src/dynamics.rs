@@ -42,12 +42,29 @@ pub struct Dynamics<'r> {
     drive: Vec<Option<(usize, f64)>>,
     /// Per moving joint: the moving joints on the path from the root to it, itself last.
     ancestors: Vec<Vec<usize>>,
+    /// The joints in topological order (each after its parent link's joint), with what
+    /// the passes need of them.
+    steps: Vec<Step>,
+}
+
+/// A joint as the Newton-Euler passes use it.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    parent: usize,
+    child: usize,
+    kind: JointKind,
+    /// The axis in the child link's frame.
+    axis: V3,
+    drive: Option<(usize, f64)>,
 }
 
 /// Scratch space of [`Dynamics`]: forward kinematics and per-link motion and forces.
 #[derive(Clone, Debug)]
 pub struct DynamicsWorkspace {
     fk: FkWorkspace,
+    /// Per link: its rotation in the root frame, and the axis of the joint above it.
+    rotation: Vec<na::Matrix3<f64>>,
+    axis: Vec<V3>,
     angular_velocity: Vec<V3>,
     angular_acceleration: Vec<V3>,
     linear_acceleration: Vec<V3>,
@@ -79,11 +96,26 @@ impl<'r> Dynamics<'r> {
                     .collect()
             })
             .collect();
+        let steps = robot
+            .joint_order
+            .iter()
+            .map(|&j| {
+                let joint = &robot.joints[j];
+                Step {
+                    parent: joint.parent,
+                    child: joint.child,
+                    kind: joint.kind,
+                    axis: joint.axis.into_inner(),
+                    drive: drive[j],
+                }
+            })
+            .collect();
         Self {
             robot,
             bodies,
             drive,
             ancestors,
+            steps,
         }
     }
 
@@ -102,6 +134,8 @@ impl<'r> Dynamics<'r> {
         let links = self.robot.links.len();
         DynamicsWorkspace {
             fk: self.robot.workspace(),
+            rotation: vec![na::Matrix3::identity(); links],
+            axis: vec![V3::zeros(); links],
             angular_velocity: vec![V3::zeros(); links],
             angular_acceleration: vec![V3::zeros(); links],
             linear_acceleration: vec![V3::zeros(); links],
@@ -134,24 +168,26 @@ impl<'r> Dynamics<'r> {
         );
         let robot = self.robot;
         robot.forward(q, &mut ws.fk);
+        for (l, pose) in ws.fk.link_poses().iter().enumerate() {
+            ws.rotation[l] = *pose.rotation.to_rotation_matrix().matrix();
+        }
         let root = robot.root;
         ws.angular_velocity[root] = V3::zeros();
         ws.angular_acceleration[root] = V3::zeros();
         // The base accelerates upward: gravity acts on every body.
         ws.linear_acceleration[root] = -gravity;
-        for &j in &robot.joint_order {
-            let joint = &robot.joints[j];
-            let (p, c) = (joint.parent, joint.child);
-            let (pose_p, pose_c) = (ws.fk.link_pose(p), ws.fk.link_pose(c));
-            let r = pose_c.translation.vector - pose_p.translation.vector;
-            let (rate, acceleration) = self.drive[j].map_or((0.0, 0.0), |(column, factor)| {
+        for step in &self.steps {
+            let (p, c) = (step.parent, step.child);
+            let r = ws.fk.link_pose(c).translation.vector - ws.fk.link_pose(p).translation.vector;
+            let (rate, acceleration) = step.drive.map_or((0.0, 0.0), |(column, factor)| {
                 (factor * qd[column], factor * qdd[column])
             });
-            let s = pose_c.rotation * joint.axis.into_inner();
+            let s = ws.rotation[c] * step.axis;
+            ws.axis[c] = s;
             let (w, dw) = (ws.angular_velocity[p], ws.angular_acceleration[p]);
             let mut a = ws.linear_acceleration[p] + dw.cross(&r) + w.cross(&w.cross(&r));
             let (mut w_c, mut dw_c) = (w, dw);
-            match joint.kind {
+            match step.kind {
                 JointKind::Revolute | JointKind::Continuous => {
                     w_c += s * rate;
                     dw_c += s * acceleration + w.cross(&(s * rate));
@@ -165,39 +201,37 @@ impl<'r> Dynamics<'r> {
             ws.angular_acceleration[c] = dw_c;
             ws.linear_acceleration[c] = a;
         }
-        // Each body's inertial force and moment (about its link's origin).
+        // Each body's inertial force and moment about its link's origin, computed in the
+        // link frame (where its inertia is constant) and turned back into the root frame.
         for (l, body) in self.bodies.iter().enumerate() {
             let (f, m) = match body {
                 None => (V3::zeros(), V3::zeros()),
                 Some(b) => {
-                    let pose = ws.fk.link_pose(l);
-                    let rot = pose.rotation.to_rotation_matrix().into_inner();
-                    let c = rot * b.com;
-                    let inertia = rot * b.inertia * rot.transpose();
-                    let (w, dw) = (ws.angular_velocity[l], ws.angular_acceleration[l]);
-                    let a_com = ws.linear_acceleration[l] + dw.cross(&c) + w.cross(&w.cross(&c));
-                    let f = b.mass * a_com;
-                    (f, inertia * dw + w.cross(&(inertia * w)) + c.cross(&f))
+                    let rt = ws.rotation[l].transpose();
+                    let w = rt * ws.angular_velocity[l];
+                    let dw = rt * ws.angular_acceleration[l];
+                    let a = rt * ws.linear_acceleration[l];
+                    let c = b.com;
+                    let f = b.mass * (a + dw.cross(&c) + w.cross(&w.cross(&c)));
+                    let m = b.inertia * dw + w.cross(&(b.inertia * w)) + c.cross(&f);
+                    (ws.rotation[l] * f, ws.rotation[l] * m)
                 }
             };
             ws.force[l] = f;
             ws.moment[l] = m;
         }
         tau.fill(0.0);
-        for &j in robot.joint_order.iter().rev() {
-            let joint = &robot.joints[j];
-            let (p, c) = (joint.parent, joint.child);
-            let (pose_p, pose_c) = (ws.fk.link_pose(p), ws.fk.link_pose(c));
-            if let Some((column, factor)) = self.drive[j] {
-                let s = pose_c.rotation * joint.axis.into_inner();
-                let effort = if joint.kind == JointKind::Prismatic {
-                    s.dot(&ws.force[c])
+        for step in self.steps.iter().rev() {
+            let (p, c) = (step.parent, step.child);
+            if let Some((column, factor)) = step.drive {
+                let effort = if step.kind == JointKind::Prismatic {
+                    ws.axis[c].dot(&ws.force[c])
                 } else {
-                    s.dot(&ws.moment[c])
+                    ws.axis[c].dot(&ws.moment[c])
                 };
                 tau[column] += factor * effort;
             }
-            let r = pose_c.translation.vector - pose_p.translation.vector;
+            let r = ws.fk.link_pose(c).translation.vector - ws.fk.link_pose(p).translation.vector;
             let (f, m) = (ws.force[c], ws.moment[c]);
             ws.force[p] += f;
             ws.moment[p] += m + r.cross(&f);
