@@ -127,3 +127,28 @@ pub fn trajectory_chart(
     let (what, unit) = quantity(order);
     line_chart(title, "t (s)", &format!("{what} ({unit})"), &series, marks)
 }
+
+/// The joint torques of `trajectory` every `dt`, one line per joint (`names`).
+pub fn torque_chart(
+    title: &str,
+    names: &[&str],
+    trajectory: &loadplan_trajectory::Trajectory,
+    torques: &mut loadplan_planner::effort::Torques<'_, '_>,
+    dt: f64,
+) -> Result<String, CliError> {
+    let mut series: Vec<Series> = names
+        .iter()
+        .map(|n| Series {
+            name: n.to_string(),
+            points: Vec::new(),
+        })
+        .collect();
+    let mut tau = vec![0.0; names.len()];
+    for t in trajectory.sample_times(dt) {
+        torques.at(trajectory, t, &mut tau);
+        for (s, v) in series.iter_mut().zip(&tau) {
+            s.points.push((t, *v));
+        }
+    }
+    line_chart(title, "t (s)", "torque (N m)", &series, &[])
+}

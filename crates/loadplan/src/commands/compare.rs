@@ -6,6 +6,10 @@ use super::print_json;
 use crate::args::{ViaRuleArg, bounds_for_columns, project_file};
 use crate::error::{CliError, CliResult};
 use crate::{io, plot};
+use loadplan_collision::Scene;
+use loadplan_planner::effort::{self, EffortReport};
+use loadplan_planner::pipeline::EFFORT_STEP;
+use loadplan_robot::Robot;
 use loadplan_trajectory::metrics::{self, Metrics};
 use loadplan_trajectory::{EndConditions, Method, fit};
 use serde::Serialize;
@@ -15,8 +19,10 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Reproduce the paper's comparison: fit the key points (default: the paper's Table 1,
-/// docs/table1.csv) with fifth-degree polynomials (Method 1), cubic B-splines (Method 2)
-/// and degree-5 B-splines; write samples, metrics, a Markdown table and the figures.
+/// docs/table1.csv) with fifth-degree polynomials (Method 1), cubic B-splines (Method 2),
+/// cubic B-splines at rest at both ends and degree-5 B-splines; write samples, metrics,
+/// the joint torques of each motion on a robot (default: loader6 carrying its steel
+/// column), a Markdown table and the figures.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Key points, CSV t,NAME1,...  [default: the project's docs/table1.csv]
@@ -34,6 +40,14 @@ pub struct Args {
     /// Via rule of the quintic method
     #[arg(long, value_enum, default_value_t = ViaRuleArg::MeanSlope)]
     pub via_rule: ViaRuleArg,
+    /// The robot whose joints follow the key points (one per column, in order), for the
+    /// torques [default: robots/loader6/loader6.urdf]
+    #[arg(long, value_name = "URDF")]
+    pub robot: Option<PathBuf>,
+    /// A scene whose attached objects the robot carries [default:
+    /// docs/loader6_column.toml, the steel column]
+    #[arg(long, value_name = "SCENE")]
+    pub scene: Option<PathBuf>,
     /// Print metrics.json on stdout instead of the summary
     #[arg(long)]
     pub json: bool,
@@ -43,12 +57,15 @@ pub struct Args {
 struct MethodResult {
     metrics: Metrics,
     timing: TimingReport,
+    torques: EffortReport,
 }
 
 #[derive(Serialize)]
 struct Report {
     points: String,
     limits: String,
+    robot: String,
+    scene: String,
     via_rule: &'static str,
     key_times: Vec<f64>,
     methods: BTreeMap<&'static str, MethodResult>,
@@ -57,7 +74,7 @@ struct Report {
 /// The methods compared, with their file stems and the paper's figure numbers for
 /// angle, velocity and acceleration (none for the degree-5 B-spline, which the paper
 /// does not have).
-fn methods(via: ViaRuleArg) -> [(&'static str, Method, Option<[u32; 3]>); 3] {
+fn methods(via: ViaRuleArg) -> [(&'static str, Method, Option<[u32; 3]>); 4] {
     [
         (
             "quintic",
@@ -65,6 +82,7 @@ fn methods(via: ViaRuleArg) -> [(&'static str, Method, Option<[u32; 3]>); 3] {
             Some([1, 2, 3]),
         ),
         ("bspline", Method::BSpline, Some([4, 5, 6])),
+        ("bspline-rest", Method::BSplineRest, None),
         ("bspline5", Method::BSpline5, None),
     ]
 }
@@ -82,9 +100,33 @@ pub fn run(args: &Args) -> CliResult {
     let (names, key) = io::read_key_points(&points)?;
     let bounds = bounds_for_columns(&limits, &names)?;
     let ends = EndConditions::default();
+    let urdf = args
+        .robot
+        .clone()
+        .unwrap_or_else(|| project_file("robots/loader6/loader6.urdf"));
+    let scene_path = args
+        .scene
+        .clone()
+        .unwrap_or_else(|| project_file("docs/loader6_column.toml"));
+    let robot = Robot::load(&urdf, &Default::default())?;
+    if robot.dof() != names.len() {
+        return Err(CliError(format!(
+            "{}: {} joint columns, but {} has {} active joints ({}): give --robot for these key points",
+            points.display(),
+            names.len(),
+            urdf.display(),
+            robot.dof(),
+            robot.active_joint_names().join(", ")
+        )));
+    }
+    let scene = Scene::load(&scene_path).map_err(|e| CliError(e.to_string()))?;
+    let gravity = [0.0, 0.0, -9.81];
+    let (dynamics, gravity_root) = effort::dynamics_of(&robot, &scene, gravity);
     let mut report = Report {
         points: points.display().to_string(),
         limits: limits.display().to_string(),
+        robot: urdf.display().to_string(),
+        scene: scene_path.display().to_string(),
         via_rule: match methods(args.via_rule)[0].1 {
             Method::Quintic(rule) => rule.as_str(),
             _ => unreachable!("the first method is quintic"),
@@ -130,11 +172,23 @@ pub fn run(args: &Args) -> CliResult {
             )?;
         }
         let (timing, _, _) = timing_report(&q, &key, method, &ends, &bounds)?;
+        let mut torques = effort::Torques::new(&dynamics, gravity_root);
+        write(
+            format!("{stem}_torque.svg"),
+            &plot::torque_chart(
+                &format!("joint torques on {}, {}", robot.name(), label(method)),
+                &names.iter().map(String::as_str).collect::<Vec<_>>(),
+                &q,
+                &mut torques,
+                args.dt,
+            )?,
+        )?;
         report.methods.insert(
             stem,
             MethodResult {
                 metrics: metrics::measure(&q, Some(&key)),
                 timing,
+                torques: effort::check(&dynamics, gravity_root, gravity, &q, EFFORT_STEP),
             },
         );
     }
@@ -230,6 +284,40 @@ fn markdown(r: &Report) -> String {
                 j.peak_jerk.value
             );
         }
+    }
+    let _ = writeln!(
+        s,
+        "\nJoint torques on `{}` carrying `{}` (gravity -9.81 m/s^2 along z), N m: the largest |torque| and the largest step of the torque at an instant, over the joints (peaks sampled every 4 ms and refined, not exact).\n",
+        r.robot, r.scene
+    );
+    let _ = writeln!(
+        s,
+        "| method | peak torque | joint | largest step | joint | at t (s) |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for (name, m) in &r.methods {
+        let joints = &m.torques.joints;
+        let peak = joints
+            .iter()
+            .max_by(|a, b| a.peak.total_cmp(&b.peak))
+            .expect("joints");
+        let step = joints
+            .iter()
+            .max_by(|a, b| {
+                a.largest_step
+                    .unwrap_or(0.0)
+                    .total_cmp(&b.largest_step.unwrap_or(0.0))
+            })
+            .expect("joints");
+        let _ = writeln!(
+            s,
+            "| {name} | {:.1} | {} | {:.1} | {} | {:.3} |",
+            peak.peak,
+            peak.name,
+            step.largest_step.unwrap_or(0.0),
+            step.name,
+            step.step_at.unwrap_or(0.0)
+        );
     }
     s
 }

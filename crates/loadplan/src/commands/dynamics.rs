@@ -18,13 +18,13 @@ use std::process::ExitCode;
 /// limit.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The robot's URDF file (its <inertial> elements give the mass properties)
+    /// The robot's URDF file (its `<inertial>` elements give the mass properties)
     pub urdf: PathBuf,
     /// The trajectory: JSON from `fit --trajectory` or `plan`, or a CSV of states
     #[arg(long, value_name = "FILE")]
     pub trajectory: PathBuf,
-    /// A scene whose [[attached]] objects with a mass or density are carried, and whose
-    /// [robot] pose places the robot in the world
+    /// A scene whose `[[attached]]` objects with a mass or density are carried, and whose
+    /// `[robot]` pose places the robot in the world
     #[arg(long, value_name = "SCENE")]
     pub scene: Option<PathBuf>,
     /// Gravity in the world frame, m/s^2

@@ -135,37 +135,6 @@ fn print_summary(r: &PlanReport, out: &Path) {
     }
 }
 
-/// The joint torques every `dt`, one line per joint.
-pub fn torque_chart(
-    task: &Task,
-    trajectory: &loadplan_trajectory::Trajectory,
-    torques: &mut effort::Torques<'_, '_>,
-    dt: f64,
-) -> Result<String, CliError> {
-    let names = task.robot.active_joint_names();
-    let mut series: Vec<plot::Series> = names
-        .iter()
-        .map(|n| plot::Series {
-            name: n.to_string(),
-            points: Vec::new(),
-        })
-        .collect();
-    let mut tau = vec![0.0; names.len()];
-    for t in trajectory.sample_times(dt) {
-        torques.at(trajectory, t, &mut tau);
-        for (s, v) in series.iter_mut().zip(&tau) {
-            s.points.push((t, *v));
-        }
-    }
-    plot::line_chart(
-        &format!("{} - joint torques", task.name),
-        "t (s)",
-        "torque (N m)",
-        &series,
-        &[],
-    )
-}
-
 /// The files `plan` writes into its output folder.
 const OUTPUTS: &[&str] = &[
     "trajectory.csv",
@@ -198,7 +167,13 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
             io::trajectory_csv(trajectory, args.dt, torques.as_mut()).as_bytes(),
         )?;
         if let Some(torques) = torques.as_mut() {
-            let svg = torque_chart(&task, trajectory, torques, args.dt)?;
+            let svg = plot::torque_chart(
+                &format!("{} - joint torques", task.name),
+                &task.robot.active_joint_names(),
+                trajectory,
+                torques,
+                args.dt,
+            )?;
             folder.write("torque.svg", svg.as_bytes())?;
         }
         folder.write("trajectory.json", trajectory.to_json().as_bytes())?;
