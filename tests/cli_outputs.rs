@@ -43,7 +43,11 @@ fn a_plan_killed_at_any_moment_leaves_the_previous_outputs_or_the_new_ones_whole
     let (set_a, set_b) = (snapshot(&a), snapshot(&b));
     assert_ne!(set_a, set_b);
     let out = dir.path().join("out");
+    let whole = std::time::Instant::now();
     plan(&out, "0.004");
+    // Kills spread over three times what a whole run takes here (other tests load the
+    // machine as well).
+    let span = 3.0 * whole.elapsed().as_secs_f64();
     let mut rng = tk::TestRng::new(11);
     let mut seen_new = false;
     for round in 0..16 {
@@ -54,9 +58,7 @@ fn a_plan_killed_at_any_moment_leaves_the_previous_outputs_or_the_new_ones_whole
             .stdout(std::process::Stdio::null())
             .spawn()
             .unwrap();
-        std::thread::sleep(std::time::Duration::from_micros(
-            (rng.unit() * 150_000.0) as u64,
-        ));
+        std::thread::sleep(std::time::Duration::from_secs_f64(rng.unit() * span));
         let _ = child.kill();
         let _ = child.wait();
         let now = snapshot(&out);
@@ -67,8 +69,8 @@ fn a_plan_killed_at_any_moment_leaves_the_previous_outputs_or_the_new_ones_whole
         );
         seen_new |= now == set_b;
     }
-    // The kills landed on both sides of the swap at least once in 16 tries (the plan
-    // takes tens of milliseconds; the delays span 150).
+    // The kills landed on both sides of the swap at least once in 16 tries (the delays
+    // span three runs).
     assert!(seen_new, "no killed run got as far as its swap");
     // A complete run clears what killed runs left beside the folder.
     plan(&out, "0.004");

@@ -24,4 +24,4 @@ mod world;
 pub use scene::{Attached, Object, Scene};
 pub use srdf::{DisabledPair, read_disabled_pairs};
 pub use sweep::{CheckOptions, CheckReport, ClearanceReport, Collision, PairDistance};
-pub use world::{AllowedPair, CollisionWorld, WorldWorkspace};
+pub use world::{AllowedPair, CollisionWorld, WorldWorkspace, point_motion_terms};

@@ -323,7 +323,10 @@ impl<'r> CollisionWorld<'r> {
             }
         }
 
-        let terms: Vec<Vec<(usize, f64)>> = bodies.iter().map(|b| motion_terms(robot, b)).collect();
+        let terms: Vec<Vec<(usize, f64)>> = bodies
+            .iter()
+            .map(|b| motion_terms(robot, b.link, &b.covering))
+            .collect();
         let mut pairs = Vec::new();
         for (i, bi) in bodies.iter().enumerate() {
             let path = &terms[i];
@@ -543,9 +546,13 @@ fn joints_between(robot: &Robot, a: usize, b: usize) -> Vec<usize> {
 /// distance (metres) from that joint's axis to any point of the body, over every
 /// configuration of the joints further down (for a prismatic joint: 1, its travel moves
 /// every point by as much). Joint indices into [`Robot::joints`].
-fn motion_terms(robot: &Robot, body: &Body) -> Vec<(usize, f64)> {
-    let path = robot.joints_to_link(body.link);
-    let (points, radius) = &body.covering;
+fn motion_terms(
+    robot: &Robot,
+    link: usize,
+    covering: &(Vec<na::Point3<f64>>, f64),
+) -> Vec<(usize, f64)> {
+    let path = robot.joints_to_link(link);
+    let (points, radius) = covering;
     let joints = robot.joints();
     let mut terms = Vec::new();
     for (n, &j) in path.iter().enumerate() {
@@ -596,6 +603,17 @@ fn motion_terms(robot: &Robot, body: &Body) -> Vec<(usize, f64)> {
         terms.push((j, r));
     }
     terms
+}
+
+/// The bound on how far a point fixed in link `link` (at `point`, link frame) can move as
+/// the joints move: over any interval it moves by at most `sum c * travel` of the active
+/// joints `(index in joint-vector order, c)` returned (metres per unit of joint travel;
+/// the same bound the certified check uses for bodies).
+pub fn point_motion_terms(robot: &Robot, link: usize, point: na::Point3<f64>) -> Vec<(usize, f64)> {
+    aggregate(
+        robot,
+        motion_terms(robot, link, &(vec![point], 0.0)).into_iter(),
+    )
 }
 
 fn prismatic_reach(joint: &loadplan_robot::Joint) -> f64 {

@@ -6,8 +6,13 @@
 //! `sum_i |dq_i| / v_i` (seconds at full speed, joint by joint) plus
 //! [`BRANCH_FLIP_COST`] per changed shoulder, elbow or wrist flag, so a branch flips only
 //! when no sequence without the flip exists.
+//!
+//! A key reached by a linear move has one candidate per candidate of the key before it
+//! from which the line can be followed ([`crate::linear::track`]): the configuration at
+//! its end, with the tracked path. Such a candidate can only follow its own source.
 
-use crate::task::{Key, KeyTarget};
+use crate::linear::{self, Line, TrackFailure};
+use crate::task::{Key, KeyTarget, Motion};
 use loadplan_collision::{CollisionWorld, WorldWorkspace};
 use loadplan_ik::{Branch, IkSolver, Solutions, branch_of};
 use loadplan_robot::{Isometry, Robot};
@@ -25,6 +30,14 @@ pub struct Candidate {
     pub branch: Branch,
     /// Clearance at this configuration, metres.
     pub clearance: f64,
+    /// For a key reached by a linear move: the candidate of the previous key it starts
+    /// from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<usize>,
+    /// For a key reached by a linear move: the tracked path from the source, each step's
+    /// fraction along the line and configuration (the last is `q`).
+    #[serde(skip)]
+    pub line: Vec<(f64, Vec<f64>)>,
 }
 
 /// What IK and the collision filter made of one key.
@@ -38,6 +51,12 @@ pub struct KeySolutions {
     pub in_collision: usize,
     /// The nearest pair of the best rejected solution, when all were rejected.
     pub nearest_rejection: Option<([String; 2], f64)>,
+    /// For a linear move none of whose starts could follow its line: the failure that got
+    /// furthest along it.
+    pub track_failure: Option<TrackFailure>,
+    /// For a linear move: the line, `T_world_tcp` at its ends.
+    #[serde(skip)]
+    pub line: Option<Line>,
     /// The usable ones.
     #[serde(skip)]
     pub candidates: Vec<Candidate>,
@@ -52,12 +71,16 @@ pub fn world_from_base(robot: &Robot, world_from_root: &Isometry) -> Isometry {
 }
 
 /// IK and filtering for every key. The seed of each solve is the previous key's first
-/// candidate (the first key's: the middle of the joint ranges).
+/// candidate (the first key's: the middle of the joint ranges). A key reached by a linear
+/// move is instead tracked along its line with `tracker` from each candidate of the key
+/// before it.
+#[allow(clippy::too_many_arguments)]
 pub fn solve_keys(
     keys: &[Key],
     robot: &Robot,
     world: &CollisionWorld<'_>,
     solver: &dyn IkSolver,
+    tracker: &dyn IkSolver,
     world_from_root: &Isometry,
     tool: &Isometry,
     ws: &mut WorldWorkspace,
@@ -66,53 +89,98 @@ pub fn solve_keys(
     let base_from_world = world_from_base(robot, world_from_root).inverse();
     let mut found = Solutions::new(robot.dof());
     let mut seed: Vec<f64> = robot.active_joints().map(|j| j.limits.middle()).collect();
-    keys.iter()
-        .map(|key| {
-            found.clear();
-            match &key.target {
-                KeyTarget::Joints(q) => {
-                    let branch = branch_of(robot, &mut fk, q);
-                    found.push(q, branch);
-                }
-                KeyTarget::Pose(tcp) => {
-                    let target = base_from_world * tcp * tool.inverse();
-                    solver.solve(&target, Some(&seed), &mut found);
-                }
-            }
-            let mut result = KeySolutions {
-                name: key.name.clone(),
-                found: found.len(),
-                in_collision: 0,
-                nearest_rejection: None,
-                candidates: Vec::new(),
-            };
-            for i in 0..found.len() {
-                let q = found.get(i);
-                let report = world.clearance(q, 0.0, ws);
-                if report.clear {
-                    result.candidates.push(Candidate {
-                        q: q.to_vec(),
-                        branch: found.branch(i),
-                        clearance: report.min_clearance,
-                    });
-                } else {
-                    result.in_collision += 1;
-                    if let Some(n) = report.nearest
-                        && result
-                            .nearest_rejection
-                            .as_ref()
-                            .is_none_or(|r| n.distance > r.1)
-                    {
-                        result.nearest_rejection = Some((n.pair, n.distance));
+    let mut out: Vec<KeySolutions> = Vec::with_capacity(keys.len());
+    for (i, key) in keys.iter().enumerate() {
+        let mut result = KeySolutions {
+            name: key.name.clone(),
+            found: 0,
+            in_collision: 0,
+            nearest_rejection: None,
+            track_failure: None,
+            line: None,
+            candidates: Vec::new(),
+        };
+        // Each configuration reached (its clearance filled in below).
+        let mut reached: Vec<Candidate> = Vec::new();
+        let candidate = |q: Vec<f64>, branch, source, line| Candidate {
+            q,
+            branch,
+            clearance: 0.0,
+            source,
+            line,
+        };
+        match (&key.target, key.motion) {
+            (KeyTarget::Pose(tcp), Motion::Linear(_)) => {
+                let previous = &out[i - 1];
+                let from = match &keys[i - 1].target {
+                    KeyTarget::Pose(p) => *p,
+                    KeyTarget::Joints(q) => {
+                        robot.forward(q, &mut fk);
+                        world_from_root * fk.link_pose(robot.chain().tip) * tool
+                    }
+                };
+                let line = Line { from, to: *tcp };
+                result.line = Some(line);
+                for (p, c) in previous.candidates.iter().enumerate() {
+                    match linear::track(robot, tracker, &base_from_world, tool, &line, &c.q) {
+                        Ok(path) => {
+                            let q = path.last().expect("a tracked path has steps").1.clone();
+                            let branch = branch_of(robot, &mut fk, &q);
+                            reached.push(candidate(q, branch, Some(p), path));
+                        }
+                        Err(failure) => {
+                            if result
+                                .track_failure
+                                .as_ref()
+                                .is_none_or(|f| failure.at > f.at)
+                            {
+                                result.track_failure = Some(failure);
+                            }
+                        }
                     }
                 }
             }
-            if let Some(c) = result.candidates.first() {
-                seed.clone_from(&c.q);
+            (KeyTarget::Joints(q), _) => {
+                let branch = branch_of(robot, &mut fk, q);
+                reached.push(candidate(q.clone(), branch, None, Vec::new()));
             }
-            result
-        })
-        .collect()
+            (KeyTarget::Pose(tcp), Motion::Free) => {
+                let target = base_from_world * tcp * tool.inverse();
+                solver.solve(&target, Some(&seed), &mut found);
+                for s in 0..found.len() {
+                    reached.push(candidate(
+                        found.get(s).to_vec(),
+                        found.branch(s),
+                        None,
+                        Vec::new(),
+                    ));
+                }
+            }
+        }
+        result.found = reached.len();
+        for mut c in reached {
+            let report = world.clearance(&c.q, 0.0, ws);
+            if report.clear {
+                c.clearance = report.min_clearance;
+                result.candidates.push(c);
+            } else {
+                result.in_collision += 1;
+                if let Some(n) = report.nearest
+                    && result
+                        .nearest_rejection
+                        .as_ref()
+                        .is_none_or(|r| n.distance > r.1)
+                {
+                    result.nearest_rejection = Some((n.pair, n.distance));
+                }
+            }
+        }
+        if let Some(c) = result.candidates.first() {
+            seed.clone_from(&c.q);
+        }
+        out.push(result);
+    }
+    out
 }
 
 fn flips(a: Branch, b: Branch) -> usize {
@@ -121,13 +189,23 @@ fn flips(a: Branch, b: Branch) -> usize {
         + usize::from(a.wrist != b.wrist)
 }
 
+/// Weighted joint travel from `a` to `b` (along `b`'s tracked path, for a linear move)
+/// plus the cost of flipped branch flags.
 fn edge_cost(a: &Candidate, b: &Candidate, weights: &[f64]) -> f64 {
-    let travel: f64 =
-        a.q.iter()
-            .zip(&b.q)
-            .zip(weights)
-            .map(|((x, y), w)| w * (x - y).abs())
-            .sum();
+    let path: Vec<&[f64]> = std::iter::once(a.q.as_slice())
+        .chain(b.line.iter().map(|(_, q)| q.as_slice()))
+        .chain(std::iter::once(b.q.as_slice()))
+        .collect();
+    let travel: f64 = path
+        .windows(2)
+        .map(|w| {
+            w[0].iter()
+                .zip(w[1])
+                .zip(weights)
+                .map(|((x, y), w)| w * (x - y).abs())
+                .sum::<f64>()
+        })
+        .sum();
     travel + BRANCH_FLIP_COST * flips(a.branch, b.branch) as f64
 }
 
@@ -151,6 +229,9 @@ pub fn best_sequences(keys: &[KeySolutions], weights: &[f64], k: usize) -> Vec<(
             .map(|c| {
                 let mut options: Vec<(f64, usize, usize)> = Vec::new();
                 for (p, entries) in previous.iter().enumerate() {
+                    if c.source.is_some_and(|source| source != p) {
+                        continue;
+                    }
                     let step = edge_cost(&keys[layer - 1].candidates[p], c, weights);
                     for (rank, e) in entries.iter().enumerate() {
                         options.push((e.0 + step, p, rank));

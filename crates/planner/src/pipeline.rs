@@ -13,8 +13,9 @@
 
 use crate::choose::{self, KeySolutions};
 use crate::effort::{self, EffortReport};
+use crate::linear::{self, Deviation, Line, LineCertificate, Tcp};
 use crate::rrt::{self, RrtOptions, RrtStats};
-use crate::task::{KeyTarget, Task, Timing};
+use crate::task::{KeyTarget, LinearTolerance, Motion, Task, Timing};
 use loadplan_collision::{CheckOptions, CheckReport, CollisionWorld, WorldWorkspace};
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{SolverKind, solver_for};
@@ -38,6 +39,21 @@ const DENSIFY_ROUNDS: usize = 5;
 
 /// The sampling step of the torque peak search, seconds.
 pub const EFFORT_STEP: f64 = 0.004;
+
+/// The first spacing of a linear move's via points: the TCP travel (metres) or turn
+/// (radians) between them, whichever needs more.
+pub const LINEAR_VIA_SPACING: (f64, f64) = (0.025, 0.05);
+
+/// Starts the numeric solver may try for one step of a linear move (the first is the
+/// last step's configuration).
+const TRACK_ATTEMPTS: usize = 8;
+
+/// Rounds of halving a linear move's via spacing where the fit leaves its tolerance.
+const LINEAR_ROUNDS: usize = 8;
+
+/// Rounds of stretching linear moves' times to meet `tcp_speed` before the rest is met
+/// by slowing the whole motion.
+const STRETCH_ROUNDS: usize = 3;
 
 /// What one key became.
 #[derive(Clone, Debug, Serialize)]
@@ -65,8 +81,9 @@ pub struct KeyReport {
 /// Why planning failed.
 #[derive(Clone, Debug, Serialize)]
 pub struct Failure {
-    /// `ik` (a key has no usable solution), `timing` (the fit failed), `dynamics` (gravity
-    /// alone exceeds an effort limit) or `collision` (repair did not succeed).
+    /// `ik` (a key has no usable solution), `linear` (a linear move cannot be followed or
+    /// fitted within its tolerance), `timing` (the fit failed), `dynamics` (gravity alone
+    /// exceeds an effort limit) or `collision` (repair did not succeed).
     pub stage: &'static str,
     /// A sentence saying what went wrong.
     pub message: String,
@@ -96,6 +113,35 @@ pub struct RepairStep {
     pub search: Option<RrtStats>,
 }
 
+/// What one linear move became.
+#[derive(Clone, Debug, Serialize)]
+pub struct LinearReport {
+    /// The key it starts at.
+    pub from: String,
+    /// The key it ends at.
+    pub to: String,
+    /// Length of its segment, metres.
+    pub length: f64,
+    /// Angle between its end orientations, radians.
+    pub angle: f64,
+    /// Its time interval on the trajectory, seconds.
+    pub time: [f64; 2],
+    /// Distance of the TCP from the segment, metres: certified bound, largest measured,
+    /// tolerance.
+    pub position: Deviation,
+    /// Angle of the TCP's orientation from the shortest arc, radians.
+    pub orientation: Deviation,
+    /// An upper bound on the TCP's speed, m/s.
+    pub tcp_speed_bound: f64,
+    /// The largest TCP speed measured at an instant of the certification, m/s.
+    pub tcp_speed_measured: f64,
+    /// The task's `tcp_speed`, when given.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tcp_speed_limit: Option<f64>,
+    /// Joint-space via points fitted inside it (configurations tracked on the line).
+    pub via_points: usize,
+}
+
 /// Time spent in each stage, milliseconds.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Timings {
@@ -105,6 +151,8 @@ pub struct Timings {
     pub choose: f64,
     /// Key times, fitting, exact limit checks and time scaling.
     pub timing: f64,
+    /// Certifying linear moves (their tracking is part of `ik`).
+    pub linear: f64,
     /// Certified clearance checks.
     pub check: f64,
     /// Repair searches.
@@ -140,6 +188,9 @@ pub struct PlanReport {
     /// Exact peaks of the trajectory against every limit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub limits: Option<LimitReport>,
+    /// The linear moves, certified.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub linear: Vec<LinearReport>,
     /// The clearance certificate of the final trajectory.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<CheckReport>,
@@ -181,34 +232,65 @@ fn bounds(robot: &loadplan_robot::Robot) -> Vec<JointBounds> {
         .collect()
 }
 
-/// A first guess of each segment's duration from the limits: the longer of the time at
-/// full speed (times 1.5, for the spline's peak over its mean) and the time to cover the
-/// distance from rest to rest at full acceleration (`sqrt(6 d / a)`, the cubic's); at
-/// least 50 ms.
-fn guess_durations(points: &[Vec<f64>], bounds: &[JointBounds]) -> Vec<f64> {
-    points
-        .windows(2)
-        .map(|w| {
-            w[0].iter()
-                .zip(&w[1])
-                .zip(bounds)
-                .map(|((a, b), l)| {
-                    let d = (b - a).abs();
-                    let by_speed = if l.velocity.is_finite() {
-                        1.5 * d / l.velocity
-                    } else {
-                        0.0
-                    };
-                    let by_acceleration = if l.acceleration.is_finite() {
-                        (6.0 * d / l.acceleration).sqrt()
-                    } else {
-                        0.0
-                    };
-                    by_speed.max(by_acceleration)
-                })
-                .fold(0.05, f64::max)
-        })
-        .collect()
+/// A first guess of each knot span's duration from the limits (`groups[i]`: the group of
+/// the span from knot `i` to `i + 1`, consecutive spans of a linear move sharing one):
+/// for each group, the longer of the time at full speed over its joint travel (times
+/// 1.5, for the spline's peak over its mean) and the time to cover that travel from rest
+/// to rest at full acceleration (`sqrt(6 d / a)`, the cubic's), at least 50 ms, shared
+/// among its spans in proportion to their travel at full speed.
+fn guess_durations(points: &[Vec<f64>], bounds: &[JointBounds], groups: &[usize]) -> Vec<f64> {
+    let at_speed = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(bounds)
+            .map(|((x, y), l)| {
+                if l.velocity.is_finite() {
+                    (y - x).abs() / l.velocity
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0, f64::max)
+    };
+    let mut out = Vec::with_capacity(groups.len());
+    let mut first = 0;
+    while first < groups.len() {
+        let last = (first..groups.len())
+            .take_while(|&i| groups[i] == groups[first])
+            .last()
+            .expect("the group has its first span");
+        let travel: Vec<f64> = (0..bounds.len())
+            .map(|j| {
+                (first..=last)
+                    .map(|i| (points[i + 1][j] - points[i][j]).abs())
+                    .sum()
+            })
+            .collect();
+        let duration = travel
+            .iter()
+            .zip(bounds)
+            .map(|(&d, l)| {
+                let by_speed = if l.velocity.is_finite() {
+                    1.5 * d / l.velocity
+                } else {
+                    0.0
+                };
+                let by_acceleration = if l.acceleration.is_finite() {
+                    (6.0 * d / l.acceleration).sqrt()
+                } else {
+                    0.0
+                };
+                by_speed.max(by_acceleration)
+            })
+            .fold(0.05, f64::max);
+        let shares: Vec<f64> = (first..=last)
+            .map(|i| at_speed(&points[i], &points[i + 1]) + 1e-9)
+            .collect();
+        let total: f64 = shares.iter().sum();
+        out.extend(shares.iter().map(|w| duration * w / total));
+        first = last + 1;
+    }
+    out
 }
 
 struct Timed {
@@ -234,9 +316,15 @@ struct Planner<'t, 'w> {
 }
 
 impl Planner<'_, '_> {
-    /// Times for `points` (keys with via points; `key_index[i]` is where key `i` sits),
-    /// the fit, and the time scaling within the limits.
-    fn time_and_fit(&mut self, points: &[Vec<f64>], key_index: &[usize]) -> Result<Timed, String> {
+    /// Times for `points` (keys with via points; `key_index[i]` is where key `i` sits;
+    /// `groups` as [`guess_durations`] takes them), the fit, and the time scaling within
+    /// the limits.
+    fn time_and_fit(
+        &mut self,
+        points: &[Vec<f64>],
+        key_index: &[usize],
+        groups: &[usize],
+    ) -> Result<Timed, String> {
         let start = Instant::now();
         let given: Option<Vec<f64>> = self.task.keys.iter().map(|k| k.time).collect();
         let ends = EndConditions::default();
@@ -258,34 +346,11 @@ impl Planner<'_, '_> {
                         times[i + 1] = t;
                     }
                 }
-                let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
-                let q = fit(&key, method, &ends, self.names.clone()).map_err(|e| e.to_string())?;
-                let report = limits::check(&q, &self.bounds, 1e-9);
-                if report.within {
-                    Timed {
-                        times: key.times().to_vec(),
-                        trajectory: q,
-                        limits: report,
-                    }
-                } else {
-                    let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
-                    let note = format!(
-                        "the given key times exceed the joint limits: the motion was slowed uniformly by {k:.4}"
-                    );
-                    if !self.notes.contains(&note) {
-                        self.notes.push(note);
-                    }
-                    let t0 = key.times()[0];
-                    Timed {
-                        times: key.times().iter().map(|t| t0 + k * (t - t0)).collect(),
-                        limits: limits::check(&scaled, &self.bounds, 1e-9),
-                        trajectory: scaled,
-                    }
-                }
+                self.fit_at(times, points, "the given key times exceed the joint limits")?
             }
             None => {
                 let mut times = vec![0.0];
-                for h in guess_durations(points, &self.bounds) {
+                for h in guess_durations(points, &self.bounds, groups) {
                     times.push(times[times.len() - 1] + h);
                 }
                 let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
@@ -293,15 +358,16 @@ impl Planner<'_, '_> {
                     Timing::Allocate => {
                         let options = AllocationOptions {
                             subdivisions: 2,
-                            sweeps: 2,
+                            sweeps: 4,
                         };
-                        let a = timing::allocate(
+                        let a = timing::allocate_grouped(
                             &key,
                             method,
                             &ends,
                             &self.names,
                             &self.bounds,
                             options,
+                            groups,
                         )
                         .map_err(|e| e.to_string())?;
                         (a.trajectory, a.key_times)
@@ -322,6 +388,38 @@ impl Planner<'_, '_> {
         };
         self.timings.timing += ms(start);
         Ok(result)
+    }
+
+    /// The fit through `points` at `times`; when it exceeds a limit, slowed uniformly until
+    /// it does not, with a note that says so and `why` it did.
+    fn fit_at(&mut self, times: Vec<f64>, points: &[Vec<f64>], why: &str) -> Result<Timed, String> {
+        let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
+        let q = fit(
+            &key,
+            self.task.method,
+            &EndConditions::default(),
+            self.names.clone(),
+        )
+        .map_err(|e| e.to_string())?;
+        let report = limits::check(&q, &self.bounds, 1e-9);
+        if report.within {
+            return Ok(Timed {
+                times: key.times().to_vec(),
+                trajectory: q,
+                limits: report,
+            });
+        }
+        let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
+        let note = format!("{why}: the motion was slowed uniformly by {k:.4}");
+        if !self.notes.contains(&note) {
+            self.notes.push(note);
+        }
+        let t0 = key.times()[0];
+        Ok(Timed {
+            times: key.times().iter().map(|t| t0 + k * (t - t0)).collect(),
+            limits: limits::check(&scaled, &self.bounds, 1e-9),
+            trajectory: scaled,
+        })
     }
 
     /// The certified check; a collision ends the check there (the report names the first
@@ -359,31 +457,166 @@ fn segment_at(key_times: &[f64], t: f64) -> usize {
         .unwrap_or(0)
 }
 
+/// A linear move of a solution sequence, and which of its tracked configurations are
+/// via points.
+struct LinearMove {
+    /// The key it ends at (it starts at the key before).
+    key: usize,
+    line: Line,
+    tolerance: LinearTolerance,
+    /// Fraction along the line and configuration of each tracked step, from the start
+    /// (0) to the key (1).
+    path: Vec<(f64, Vec<f64>)>,
+    /// Indices into `path` of its knots: 0, the via points, the last.
+    knots: Vec<usize>,
+}
+
+impl LinearMove {
+    /// The linear moves of `sequence`, via points every [`LINEAR_VIA_SPACING`].
+    fn of(task: &Task, keys: &[KeySolutions], sequence: &[usize]) -> Vec<LinearMove> {
+        let mut moves = Vec::new();
+        for (key, k) in task.keys.iter().enumerate() {
+            let (Motion::Linear(tolerance), Some(line)) = (k.motion, keys[key].line) else {
+                continue;
+            };
+            let c = &keys[key].candidates[sequence[key]];
+            let start = &keys[key - 1].candidates[sequence[key - 1]].q;
+            let path: Vec<(f64, Vec<f64>)> = std::iter::once((0.0, start.clone()))
+                .chain(c.line.iter().cloned())
+                .collect();
+            let n = path.len() - 1;
+            let parts = (line.length() / LINEAR_VIA_SPACING.0)
+                .max(line.angle() / LINEAR_VIA_SPACING.1)
+                .ceil()
+                .clamp(1.0, n as f64) as usize;
+            let mut knots: Vec<usize> = (0..=parts).map(|p| (p * n + parts / 2) / parts).collect();
+            knots.dedup();
+            moves.push(LinearMove {
+                key,
+                line,
+                tolerance,
+                path,
+                knots,
+            });
+        }
+        moves
+    }
+
+    /// Its via points.
+    fn vias(&self) -> Vec<Vec<f64>> {
+        self.knots[1..self.knots.len() - 1]
+            .iter()
+            .map(|&k| self.path[k].1.clone())
+            .collect()
+    }
+
+    /// Halves the knot spans `split` says need it (given the span's index); false when
+    /// none of them can be (their knots are neighbouring tracked steps).
+    fn refine(&mut self, mut split: impl FnMut(usize) -> bool) -> bool {
+        let added: Vec<usize> = self
+            .knots
+            .windows(2)
+            .enumerate()
+            .filter(|&(w, k)| k[1] - k[0] > 1 && split(w))
+            .map(|(_, k)| (k[0] + k[1]) / 2)
+            .collect();
+        self.knots.extend_from_slice(&added);
+        self.knots.sort_unstable();
+        !added.is_empty()
+    }
+}
+
+/// The knots of a motion: the key configurations with the via points of each segment
+/// (`vias[s]` between keys `s` and `s + 1`; a linear move's own for its segment).
+struct Knots {
+    points: Vec<Vec<f64>>,
+    /// Where each key sits among the points.
+    key_index: Vec<usize>,
+    /// The timing group of each span between points: its own for a span of a free move,
+    /// one for all the spans of a linear move.
+    groups: Vec<usize>,
+}
+
+impl Knots {
+    fn new(keys_q: &[Vec<f64>], vias: &[Vec<Vec<f64>>], moves: &[LinearMove]) -> Self {
+        let mut knots = Knots {
+            points: Vec::new(),
+            key_index: Vec::new(),
+            groups: Vec::new(),
+        };
+        for (i, q) in keys_q.iter().enumerate() {
+            knots.key_index.push(knots.points.len());
+            knots.points.push(q.clone());
+            if i + 1 == keys_q.len() {
+                break;
+            }
+            let group = knots.groups.last().map_or(0, |g| g + 1);
+            match moves.iter().find(|m| m.key == i + 1) {
+                Some(m) => {
+                    knots.points.extend(m.vias());
+                    knots
+                        .groups
+                        .extend(std::iter::repeat_n(group, m.knots.len() - 1));
+                }
+                None => {
+                    let free = vias.get(i).map_or(&[][..], |v| v.as_slice());
+                    knots.points.extend(free.iter().cloned());
+                    knots.groups.extend(group..=group + free.len());
+                }
+            }
+        }
+        knots
+    }
+}
+
+/// A timed, checked motion.
+struct Attempt {
+    timed: Timed,
+    /// Where each key sits among the knots.
+    key_index: Vec<usize>,
+    check: CheckReport,
+    /// The certificate of each linear move.
+    lines: Vec<LineCertificate>,
+}
+
+impl Attempt {
+    /// The time of each key, seconds.
+    fn key_times(&self) -> Vec<f64> {
+        self.key_index
+            .iter()
+            .map(|&i| self.timed.times[i])
+            .collect()
+    }
+}
+
 /// A certified trajectory and where it came from.
 struct Found {
     /// Index of the candidate chosen for each key.
     sequence: Vec<usize>,
-    /// Where each key sits among the knots.
-    key_index: Vec<usize>,
-    timed: Timed,
-    check: CheckReport,
+    attempt: Attempt,
+    moves: Vec<LinearMove>,
 }
 
 /// What trying the solution sequences gave: a certified trajectory, or the first
-/// collision of the best sequence (its segment and pair).
+/// collision of the best sequence that could be fitted.
 enum Tried {
     Clear(Box<Found>),
-    Collided(usize, [String; 2]),
+    /// The best sequence that collided (its rank), the segment and the pair.
+    Collided(usize, usize, [String; 2]),
 }
 
 impl Planner<'_, '_> {
-    /// Times, fits and checks `points` (`key_index[i]`: where key `i` sits).
+    /// Times, fits and checks the motion through `keys_q` with the via points `vias` of
+    /// free segments and those of the linear moves `moves`, refined until every linear
+    /// move is certified within its tolerance (and stretched in time to meet
+    /// `tcp_speed`).
     fn attempt(
         &mut self,
-        points: &[Vec<f64>],
-        key_index: &[usize],
-    ) -> Result<(Timed, CheckReport), Box<Failure>> {
-        let timed = self.time_and_fit(points, key_index).map_err(|message| {
+        keys_q: &[Vec<f64>],
+        vias: &[Vec<Vec<f64>>],
+        moves: &mut [LinearMove],
+    ) -> Result<Attempt, Box<Failure>> {
+        let timing_failure = |message| {
             Box::new(Failure {
                 stage: "timing",
                 message,
@@ -391,10 +624,173 @@ impl Planner<'_, '_> {
                 segment: None,
                 pair: None,
             })
-        })?;
+        };
+        let mut knots = Knots::new(keys_q, vias, moves);
+        let mut timed = self
+            .time_and_fit(&knots.points, &knots.key_index, &knots.groups)
+            .map_err(timing_failure)?;
+        let (mut rounds, mut stretches) = (0, 0);
+        loop {
+            let lines = self.certify(&timed, &knots.key_index, moves);
+            if let Some(m) = lines.iter().position(|c| !c.within) {
+                if rounds == LINEAR_ROUNDS {
+                    let why = format!("after {LINEAR_ROUNDS} rounds of denser via points");
+                    return Err(self.linear_failure(&timed, &moves[m], &lines[m], &why));
+                }
+                if !self.refine(&timed, &knots.key_index, moves, &lines) {
+                    let why = "with a via point at every tracked step";
+                    return Err(self.linear_failure(&timed, &moves[m], &lines[m], why));
+                }
+                rounds += 1;
+                knots = Knots::new(keys_q, vias, moves);
+                timed = self
+                    .time_and_fit(&knots.points, &knots.key_index, &knots.groups)
+                    .map_err(timing_failure)?;
+                continue;
+            }
+            let Some(limit) = self.task.tcp_speed else {
+                break;
+            };
+            let ratios: Vec<f64> = lines.iter().map(|c| c.tcp_speed_bound / limit).collect();
+            let worst = ratios.iter().copied().fold(0.0, f64::max);
+            if worst <= 1.0 {
+                break;
+            }
+            let stage = Instant::now();
+            if stretches < STRETCH_ROUNDS {
+                // Longer times for the knot spans of the moves that are too fast.
+                stretches += 1;
+                let mut factor = vec![1.0; knots.points.len() - 1];
+                for (m, r) in moves.iter().zip(&ratios) {
+                    for f in &mut factor[knots.key_index[m.key - 1]..knots.key_index[m.key]] {
+                        *f = if *r > 1.0 { 1.02 * r } else { 1.0 };
+                    }
+                }
+                let mut times = vec![timed.times[0]];
+                for (w, f) in timed.times.windows(2).zip(&factor) {
+                    times.push(times[times.len() - 1] + f * (w[1] - w[0]));
+                }
+                timed = self
+                    .fit_at(
+                        times,
+                        &knots.points,
+                        "the linear moves slowed for tcp_speed exceed a joint limit",
+                    )
+                    .map_err(timing_failure)?;
+            } else {
+                let k = worst * (1.0 + 1e-6);
+                let t0 = timed.trajectory.start();
+                timed.trajectory = timed.trajectory.time_scaled(k);
+                timed.times = timed.times.iter().map(|t| t0 + k * (t - t0)).collect();
+                timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
+                self.notes.push(format!(
+                    "the motion was slowed uniformly by {k:.4} to keep the TCP within tcp_speed on the linear moves"
+                ));
+            }
+            self.timings.timing += ms(stage);
+        }
         let timed = self.meet_effort(timed)?;
+        // The final certificates (slowing keeps the path and lowers the speed).
+        let lines = self.certify(&timed, &knots.key_index, moves);
         let check = self.check(&timed.trajectory);
-        Ok((timed, check))
+        Ok(Attempt {
+            timed,
+            key_index: knots.key_index,
+            check,
+            lines,
+        })
+    }
+
+    /// The certificate of each linear move of `timed`.
+    fn certify(
+        &mut self,
+        timed: &Timed,
+        key_index: &[usize],
+        moves: &[LinearMove],
+    ) -> Vec<LineCertificate> {
+        let stage = Instant::now();
+        let mut tcp = Tcp::new(&self.task.robot, self.task.scene.robot_pose, self.task.tool);
+        let lines = moves
+            .iter()
+            .map(|m| {
+                let span = (
+                    timed.times[key_index[m.key - 1]],
+                    timed.times[key_index[m.key]],
+                );
+                linear::certify(&mut tcp, &timed.trajectory, span, &m.line, &m.tolerance)
+            })
+            .collect();
+        self.timings.linear += ms(stage);
+        lines
+    }
+
+    /// More via points where the linear moves leave their tolerance: each knot span that
+    /// overlaps the interval the certificate could not prove, or whose midpoint strays
+    /// more than half the tolerance. False when no span can be split.
+    fn refine(
+        &mut self,
+        timed: &Timed,
+        key_index: &[usize],
+        moves: &mut [LinearMove],
+        lines: &[LineCertificate],
+    ) -> bool {
+        let stage = Instant::now();
+        let mut tcp = Tcp::new(&self.task.robot, self.task.scene.robot_pose, self.task.tool);
+        let mut refined = false;
+        for (m, c) in moves.iter_mut().zip(lines) {
+            if c.within {
+                continue;
+            }
+            let first = key_index[m.key - 1];
+            let times: Vec<f64> = (0..m.knots.len()).map(|k| timed.times[first + k]).collect();
+            let outside = c.outside.unwrap_or([times[0], times[times.len() - 1]]);
+            let (line, tolerance) = (m.line, m.tolerance);
+            refined |= m.refine(|w| {
+                let (ta, tb) = (times[w], times[w + 1]);
+                let pose = tcp.pose(&timed.trajectory, 0.5 * (ta + tb));
+                (tb >= outside[0] && ta <= outside[1])
+                    || line.position_error(&pose.translation.vector) > 0.5 * tolerance.position
+                    || line.orientation_error(&pose.rotation) > 0.5 * tolerance.orientation
+            });
+        }
+        self.timings.linear += ms(stage);
+        refined
+    }
+
+    /// The failure of a linear move the fit cannot bring within its tolerance.
+    fn linear_failure(
+        &self,
+        timed: &Timed,
+        m: &LinearMove,
+        c: &LineCertificate,
+        why: &str,
+    ) -> Box<Failure> {
+        let names = [
+            self.task.keys[m.key - 1].name.clone(),
+            self.task.keys[m.key].name.clone(),
+        ];
+        let mut tcp = Tcp::new(&self.task.robot, self.task.scene.robot_pose, self.task.tool);
+        let outside = c.outside.unwrap_or([timed.trajectory.start(); 2]);
+        let p = tcp.pose(&timed.trajectory, 0.5 * (outside[0] + outside[1]));
+        let along = m.line.fraction_of(&p.translation.vector);
+        Box::new(Failure {
+            stage: "linear",
+            message: format!(
+                "the linear move from '{}' to '{}' leaves its tolerance ({} m, {} rad) about {:.0}% along the line: measured {:.5} m and {:.5} rad, certified at most {:.5} m and {:.5} rad, {why}; loosen linear_tolerance or shorten the move",
+                names[0],
+                names[1],
+                m.tolerance.position,
+                m.tolerance.orientation,
+                100.0 * along,
+                c.position.measured,
+                c.orientation.measured,
+                c.position.certified,
+                c.orientation.certified,
+            ),
+            key: Some(names[1].clone()),
+            segment: Some(names),
+            pair: None,
+        })
     }
 
     /// `timed` slowed uniformly, when a torque would exceed its effort limit, by the
@@ -477,7 +873,9 @@ impl Planner<'_, '_> {
     }
 
     /// The solution sequences in order; the first certified clear, or the first
-    /// collision of the best one (its segment and pair).
+    /// collision of the best one (its segment and pair). A linear move that cannot be
+    /// fitted within its tolerance fails the sequence; when every sequence fails so, the
+    /// best one's failure is returned.
     fn try_sequences(
         &mut self,
         keys: &[KeySolutions],
@@ -485,11 +883,24 @@ impl Planner<'_, '_> {
         repair: &mut Vec<RepairStep>,
     ) -> Result<Tried, Box<Failure>> {
         let mut first = None;
+        let mut linear_failure = None;
         for (rank, (_, seq)) in sequences.iter().enumerate() {
-            let points = configurations(keys, seq);
-            let key_index: Vec<usize> = (0..points.len()).collect();
-            let (timed, check) = self.attempt(&points, &key_index)?;
-            if check.clear {
+            let keys_q = configurations(keys, seq);
+            let mut moves = LinearMove::of(self.task, keys, seq);
+            let attempt = match self.attempt(&keys_q, &[], &mut moves) {
+                Err(failure) if failure.stage == "linear" => {
+                    repair.push(RepairStep {
+                        action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
+                        result: failure.message.clone(),
+                        inserted: Vec::new(),
+                        search: None,
+                    });
+                    linear_failure.get_or_insert(failure);
+                    continue;
+                }
+                other => other?,
+            };
+            if attempt.check.clear {
                 if rank > 0 {
                     repair.push(RepairStep {
                         action: format!("solution sequence {}", rank + 1),
@@ -500,13 +911,12 @@ impl Planner<'_, '_> {
                 }
                 return Ok(Tried::Clear(Box::new(Found {
                     sequence: seq.clone(),
-                    key_index,
-                    timed,
-                    check,
+                    attempt,
+                    moves,
                 })));
             }
-            let c = &check.collisions[0];
-            let s = segment_at(&timed.times, c.t_start);
+            let c = &attempt.check.collisions[0];
+            let s = segment_at(&attempt.key_times(), c.t_start);
             repair.push(RepairStep {
                 action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
                 result: format!(
@@ -520,10 +930,19 @@ impl Planner<'_, '_> {
                 inserted: Vec::new(),
                 search: None,
             });
-            first.get_or_insert((s, c.pair.clone()));
+            first.get_or_insert((rank, s, c.pair.clone()));
         }
-        let (segment, pair) = first.expect("at least one sequence was tried");
-        Ok(Tried::Collided(segment, pair))
+        match (first, linear_failure) {
+            (Some((rank, segment, pair)), _) => Ok(Tried::Collided(rank, segment, pair)),
+            (None, Some(failure)) => Err(failure),
+            (None, None) => Err(Box::new(Failure {
+                stage: "ik",
+                message: "no sequence of key solutions joins the keys".into(),
+                key: None,
+                segment: None,
+                pair: None,
+            })),
+        }
     }
 
     /// Sampling-based repair of the key configurations `keys_q`, starting from a
@@ -531,9 +950,10 @@ impl Planner<'_, '_> {
     fn repair(
         &mut self,
         keys_q: &[Vec<f64>],
+        moves: &mut [LinearMove],
         (mut segment, mut pair): (usize, [String; 2]),
         log: &mut Vec<RepairStep>,
-    ) -> Result<(Vec<usize>, Timed, CheckReport), Box<Failure>> {
+    ) -> Result<Attempt, Box<Failure>> {
         let world = self.world;
         let robot = &self.task.robot;
         let key_name = |i: usize| self.task.keys[i].name.clone();
@@ -554,6 +974,13 @@ impl Planner<'_, '_> {
                 key_name(segment),
                 key_name(segment + 1)
             );
+            if moves.iter().any(|m| m.key == segment + 1) {
+                return Err(self.segment_failure(
+                    segment,
+                    pair,
+                    "repair does not change linear moves: move its keys, or what is in the way",
+                ));
+            }
             if vias[segment].is_empty() {
                 let stage = Instant::now();
                 // Keep REPAIR_CLEARANCE beyond the margin, or half what the segment's ends have.
@@ -630,23 +1057,14 @@ impl Planner<'_, '_> {
                     search: None,
                 });
             }
-            let mut points = Vec::new();
-            let mut key_index = Vec::new();
-            for (i, q) in keys_q.iter().enumerate() {
-                key_index.push(points.len());
-                points.push(q.clone());
-                if let Some(v) = vias.get(i) {
-                    points.extend(v.iter().cloned());
-                }
-            }
-            let (timed, check) = self.attempt(&points, &key_index)?;
+            let attempt = self.attempt(keys_q, &vias, moves)?;
             let last = log.last_mut().expect("a step was logged");
-            if check.clear {
+            if attempt.check.clear {
                 last.result.push_str("; certified clear");
-                return Ok((key_index, timed, check));
+                return Ok(attempt);
             }
-            let c = &check.collisions[0];
-            let key_times: Vec<f64> = key_index.iter().map(|&i| timed.times[i]).collect();
+            let c = &attempt.check.collisions[0];
+            let key_times = attempt.key_times();
             segment = segment_at(&key_times, c.t_start);
             pair = c.pair.clone();
             last.result.push_str(&format!(
@@ -674,6 +1092,14 @@ pub fn plan(task: &Task) -> Plan {
     };
     let solver =
         solver_for(robot, SolverKind::Auto, numeric).expect("the automatic choice always builds");
+    // Linear moves follow their line with the solution nearest the last step.
+    let tracking = NumericOptions {
+        random_seed: task.seed,
+        attempts: TRACK_ATTEMPTS,
+        ..NumericOptions::default()
+    };
+    let tracker =
+        solver_for(robot, SolverKind::Auto, tracking).expect("the automatic choice always builds");
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
     let mut planner = Planner {
         task,
@@ -695,6 +1121,7 @@ pub fn plan(task: &Task) -> Plan {
         robot,
         &world,
         solver.as_ref(),
+        tracker.as_ref(),
         &task.scene.robot_pose,
         &task.tool,
         &mut planner.ws,
@@ -730,6 +1157,7 @@ pub fn plan(task: &Task) -> Plan {
         knot_times: Vec::new(),
         duration: 0.0,
         limits: None,
+        linear: Vec::new(),
         clearance: None,
         effort: None,
         repair: Vec::new(),
@@ -756,16 +1184,16 @@ pub fn plan(task: &Task) -> Plan {
         planner.timings.choose = ms(stage);
         match planner.try_sequences(&keys, &sequences, &mut report.repair)? {
             Tried::Clear(found) => Ok(*found),
-            Tried::Collided(segment, pair) => {
-                let sequence = sequences[0].1.clone();
+            Tried::Collided(rank, segment, pair) => {
+                let sequence = sequences[rank].1.clone();
                 let keys_q = configurations(&keys, &sequence);
-                let (key_index, timed, check) =
-                    planner.repair(&keys_q, (segment, pair), &mut report.repair)?;
+                let mut moves = LinearMove::of(task, &keys, &sequence);
+                let attempt =
+                    planner.repair(&keys_q, &mut moves, (segment, pair), &mut report.repair)?;
                 Ok(Found {
                     sequence,
-                    key_index,
-                    timed,
-                    check,
+                    attempt,
+                    moves,
                 })
             }
         }
@@ -778,11 +1206,12 @@ pub fn plan(task: &Task) -> Plan {
                 dynamics,
                 *gravity,
                 task.gravity,
-                &found.timed.trajectory,
+                &found.attempt.timed.trajectory,
                 EFFORT_STEP,
             ));
             planner.timings.timing += ms(stage);
         }
+        report.linear = linear_reports(task, found);
     }
     let mut timings = planner.timings;
     timings.total = ms(start);
@@ -790,14 +1219,15 @@ pub fn plan(task: &Task) -> Plan {
     report.notes = planner.notes;
     match result {
         Ok(found) => {
+            let Attempt { timed, check, .. } = found.attempt;
             report.outcome = "clear";
-            report.duration = found.timed.trajectory.duration();
-            report.knot_times = found.timed.times;
-            report.limits = Some(found.timed.limits);
-            report.clearance = Some(found.check);
+            report.duration = timed.trajectory.duration();
+            report.knot_times = timed.times;
+            report.limits = Some(timed.limits);
+            report.clearance = Some(check);
             Plan {
                 report,
-                trajectory: Some(found.timed.trajectory),
+                trajectory: Some(timed.trajectory),
             }
         }
         Err(failure) => {
@@ -810,9 +1240,49 @@ pub fn plan(task: &Task) -> Plan {
     }
 }
 
+/// What became of each linear move of `found`.
+fn linear_reports(task: &Task, found: &Found) -> Vec<LinearReport> {
+    let times = found.attempt.key_times();
+    found
+        .moves
+        .iter()
+        .zip(&found.attempt.lines)
+        .map(|(m, c)| LinearReport {
+            from: task.keys[m.key - 1].name.clone(),
+            to: task.keys[m.key].name.clone(),
+            length: m.line.length(),
+            angle: m.line.angle(),
+            time: [times[m.key - 1], times[m.key]],
+            position: c.position,
+            orientation: c.orientation,
+            tcp_speed_bound: c.tcp_speed_bound,
+            tcp_speed_measured: c.tcp_speed_measured,
+            tcp_speed_limit: task.tcp_speed,
+            via_points: m.knots.len() - 2,
+        })
+        .collect()
+}
+
 /// The first key with no usable solution, as a failure.
 fn unusable_key(keys: &[KeySolutions], margin: f64) -> Option<Failure> {
-    let k = keys.iter().find(|k| k.candidates.is_empty())?;
+    let i = keys.iter().position(|k| k.candidates.is_empty())?;
+    let k = &keys[i];
+    if let (0, Some(line), Some(f)) = (k.found, k.line, &k.track_failure) {
+        let from = &keys[i - 1].name;
+        return Some(Failure {
+            stage: "linear",
+            message: format!(
+                "the linear move from '{from}' to '{}' cannot be followed {:.0}% along the line ({:.4} m from '{from}'): {}",
+                k.name,
+                100.0 * f.at,
+                f.at * line.length(),
+                f.reason
+            ),
+            key: Some(k.name.clone()),
+            segment: Some([from.clone(), k.name.clone()]),
+            pair: None,
+        });
+    }
     let message = if k.found == 0 {
         format!(
             "key pose '{}' is unreachable: no IK solution within the joint limits",
@@ -851,12 +1321,12 @@ fn describe_keys(
     let mut q = vec![0.0; robot.dof()];
     for (i, k) in report.keys.iter_mut().enumerate() {
         let c = &keys[i].candidates[found.sequence[i]];
-        let t = found.timed.times[found.key_index[i]];
+        let t = found.attempt.timed.times[found.attempt.key_index[i]];
         k.chosen = Some(c.q.clone());
         k.branch = Some(c.branch.to_string());
         k.time = Some(t);
         if let KeyTarget::Pose(tcp) = &planner.task.keys[i].target {
-            found.timed.trajectory.position_into(t, &mut q);
+            found.attempt.timed.trajectory.position_into(t, &mut q);
             robot.forward(&q, &mut fk);
             let reached =
                 planner.task.scene.robot_pose * fk.link_pose(robot.chain().tip) * planner.task.tool;

@@ -26,6 +26,9 @@ pub fn uniform_scale(trajectory: &Trajectory, bounds: &[JointBounds]) -> (Trajec
     }
 }
 
+/// Nodes of the duration profile of a group of segments in [`allocate_grouped`].
+pub const GROUP_NODES: usize = 4;
+
 /// How [`allocate`] searches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct AllocationOptions {
@@ -78,27 +81,99 @@ pub fn allocate(
     bounds: &[JointBounds],
     options: AllocationOptions,
 ) -> Result<Allocation, TrajectoryError> {
+    let groups: Vec<usize> = (0..key.len() - 1).collect();
+    allocate_grouped(key, method, ends, joint_names, bounds, options, &groups)
+}
+
+/// [`allocate`] with segments in groups: `groups[i]` names the group of the segment from
+/// key point `i` to `i + 1` (the segments of a group are consecutive). A segment alone in
+/// its group is subdivided and its parts searched as in [`allocate`]; the segments of a
+/// larger group (dense key points along one path) keep their knots, and their durations
+/// are scaled by a smooth profile along the group: the factor is `exp` of a piecewise
+/// linear function of the time along the group, its values at [`GROUP_NODES`] evenly
+/// spaced nodes searched (fewer for a group of fewer segments), so neighbouring
+/// segments' durations never jump.
+pub fn allocate_grouped(
+    key: &KeyPoints,
+    method: Method,
+    ends: &EndConditions,
+    joint_names: &[String],
+    bounds: &[JointBounds],
+    options: AllocationOptions,
+    groups: &[usize],
+) -> Result<Allocation, TrajectoryError> {
+    if groups.len() + 1 != key.len() {
+        return Err(TrajectoryError::WrongLength {
+            what: "segment groups".into(),
+            got: groups.len(),
+            expected: key.len() - 1,
+        });
+    }
     let fit = |k: &KeyPoints| crate::fit(k, method, ends, joint_names.to_vec());
     let initial = fit(key)?;
-    let parts = options.subdivisions.max(1);
-    let mut times = Vec::with_capacity((key.len() - 1) * parts + 1);
-    let mut points = Vec::with_capacity(times.capacity());
-    for w in key.times().windows(2) {
-        for p in 0..parts {
-            let t = w[0] + (w[1] - w[0]) * p as f64 / parts as f64;
-            times.push(t);
-            points.push(
-                (0..key.dof())
-                    .map(|j| initial.value(j, 0, t))
-                    .collect::<Vec<f64>>(),
-            );
+    // The knots (key points and parts of lone segments), where each key point sits, and
+    // the variables: the knot spans each one scales, with weights.
+    let mut times = Vec::new();
+    let mut points = Vec::new();
+    let mut key_knot = Vec::with_capacity(key.len());
+    let mut variables: Vec<Vec<(usize, f64)>> = Vec::new();
+    let mut first = 0;
+    while first < groups.len() {
+        let last = (first..groups.len())
+            .take_while(|&i| groups[i] == groups[first])
+            .last()
+            .expect("the group has its first segment");
+        let parts = if first == last {
+            options.subdivisions.max(1)
+        } else {
+            1
+        };
+        let (start, end) = (key.times()[first], key.times()[last + 1]);
+        let nodes = (last + 1 - first).min(GROUP_NODES);
+        let node_variables = variables.len();
+        if first < last {
+            variables.extend((0..nodes).map(|_| Vec::new()));
         }
+        for i in first..=last {
+            key_knot.push(times.len());
+            let (a, b) = (key.times()[i], key.times()[i + 1]);
+            for p in 0..parts {
+                let t = a + (b - a) * p as f64 / parts as f64;
+                if first == last {
+                    variables.push(vec![(times.len(), 1.0)]);
+                } else {
+                    // The hat functions of the nodes at the segment's middle.
+                    let x = (0.5 * (a + b) - start) / (end - start) * (nodes - 1) as f64;
+                    for (m, v) in variables[node_variables..].iter_mut().enumerate() {
+                        let w = 1.0 - (x - m as f64).abs();
+                        if w > 0.0 {
+                            v.push((times.len(), w));
+                        }
+                    }
+                }
+                times.push(t);
+                points.push(if p == 0 {
+                    key.point(i).to_vec()
+                } else {
+                    (0..key.dof()).map(|j| initial.value(j, 0, t)).collect()
+                });
+            }
+        }
+        first = last + 1;
     }
+    key_knot.push(times.len());
     times.push(key.times()[key.len() - 1]);
     points.push(key.point(key.len() - 1).to_vec());
     let knots = KeyPoints::new(times.clone(), &points)?;
     let t0 = times[0];
-    let times_of = |log_h: &[f64]| {
+    let base: Vec<f64> = times.windows(2).map(|w| (w[1] - w[0]).ln()).collect();
+    let times_of = |shift: &[f64]| {
+        let mut log_h = base.clone();
+        for (v, spans) in variables.iter().enumerate() {
+            for &(s, w) in spans {
+                log_h[s] += w * shift[v];
+            }
+        }
         let mut t = Vec::with_capacity(log_h.len() + 1);
         t.push(t0);
         for l in log_h {
@@ -107,17 +182,17 @@ pub fn allocate(
         t
     };
     let mut evaluations = 0;
-    let mut cost = |log_h: &[f64]| -> Result<f64, TrajectoryError> {
+    let mut cost = |shift: &[f64]| -> Result<f64, TrajectoryError> {
         evaluations += 1;
-        let q = fit(&knots.with_times(times_of(log_h))?)?;
+        let q = fit(&knots.with_times(times_of(shift))?)?;
         Ok(limits::uniform_scale_needed(&q, bounds) * q.duration())
     };
-    let mut log_h: Vec<f64> = times.windows(2).map(|w| (w[1] - w[0]).ln()).collect();
-    let mut best = cost(&log_h)?;
+    let mut shift = vec![0.0; variables.len()];
+    let mut best = cost(&shift)?;
     const GOLDEN: f64 = 0.618_033_988_749_894_9;
     for _ in 0..options.sweeps {
-        for i in 0..log_h.len() {
-            let centre = log_h[i];
+        for i in 0..shift.len() {
+            let centre = shift[i];
             let mut at = |x: f64, h: &mut Vec<f64>| -> Result<f64, TrajectoryError> {
                 h[i] = x;
                 let c = cost(h);
@@ -130,31 +205,31 @@ pub fn allocate(
             );
             let mut c = b - GOLDEN * (b - a);
             let mut d = a + GOLDEN * (b - a);
-            let (mut fc, mut fd) = (at(c, &mut log_h)?, at(d, &mut log_h)?);
+            let (mut fc, mut fd) = (at(c, &mut shift)?, at(d, &mut shift)?);
             for _ in 0..16 {
                 if fc < fd {
                     b = d;
                     d = c;
                     fd = fc;
                     c = b - GOLDEN * (b - a);
-                    fc = at(c, &mut log_h)?;
+                    fc = at(c, &mut shift)?;
                 } else {
                     a = c;
                     c = d;
                     fc = fd;
                     d = a + GOLDEN * (b - a);
-                    fd = at(d, &mut log_h)?;
+                    fd = at(d, &mut shift)?;
                 }
             }
             let (x, fx) = if fc < fd { (c, fc) } else { (d, fd) };
             if fx < best {
                 best = fx;
-                log_h[i] = x;
+                shift[i] = x;
             }
         }
     }
     let (uniform, k_uniform) = uniform_scale(&initial, bounds);
-    let all_times = times_of(&log_h);
+    let all_times = times_of(&shift);
     let searched = fit(&knots.with_times(all_times.clone())?)?;
     let (trajectory, k) = uniform_scale(&searched, bounds);
     if uniform.duration() <= trajectory.duration() {
@@ -169,8 +244,9 @@ pub fn allocate(
             evaluations,
         });
     }
-    let key_times = (0..key.len())
-        .map(|i| t0 + k * (all_times[i * parts] - t0))
+    let key_times = key_knot
+        .iter()
+        .map(|&i| t0 + k * (all_times[i] - t0))
         .collect();
     Ok(Allocation {
         key_times,

@@ -269,6 +269,17 @@ impl Trajectory {
     /// `(min, max)` of joint `joint`'s position over `[ta, tb]` (within `[t_0, t_m]`),
     /// exactly: from the ends and the roots of the velocity in each piece.
     pub fn position_range(&self, joint: usize, ta: f64, tb: f64) -> (f64, f64) {
+        self.range(joint, 0, ta, tb)
+    }
+
+    /// `(min, max)` of joint `joint`'s velocity over `[ta, tb]` (within `[t_0, t_m]`),
+    /// exactly: from the ends and the roots of the acceleration in each piece.
+    pub fn velocity_range(&self, joint: usize, ta: f64, tb: f64) -> (f64, f64) {
+        self.range(joint, 1, ta, tb)
+    }
+
+    /// `(min, max)` of derivative `order` of joint `joint` over `[ta, tb]`.
+    fn range(&self, joint: usize, order: usize, ta: f64, tb: f64) -> (f64, f64) {
         let (ta, tb) = (
             ta.clamp(self.start(), self.end()),
             tb.clamp(self.start(), self.end()),
@@ -279,7 +290,11 @@ impl Trajectory {
         for i in first..=last {
             let a = ta.max(self.breaks[i]) - self.breaks[i];
             let b = tb.min(self.breaks[i + 1]) - self.breaks[i];
-            let (l, h) = self.piece(i, joint).range(a, b.max(a));
+            let mut p = self.piece(i, joint);
+            for _ in 0..order {
+                p = p.derivative();
+            }
+            let (l, h) = p.range(a, b.max(a));
             lo = lo.min(l);
             hi = hi.max(h);
         }

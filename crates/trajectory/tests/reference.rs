@@ -334,6 +334,65 @@ fn table1_uniform_scaling_and_the_optimum_match_the_published_figures() {
 }
 
 #[test]
+fn a_group_of_segments_is_timed_by_a_smooth_profile() {
+    // Dense points along one path (13 points, 12 segments), timed as one group: every
+    // duration changes by exp of a piecewise linear function of the time along the group
+    // with GROUP_NODES nodes, so within a node interval the log ratios are collinear.
+    let n = 12;
+    let given: Vec<f64> = (0..=n).map(|i| i as f64 * 0.25).collect();
+    let rows: Vec<Vec<f64>> = given
+        .iter()
+        .map(|&t| (0..6).map(|j| (t + j as f64).sin()).collect())
+        .collect();
+    let key = KeyPoints::new(given.clone(), &rows).unwrap();
+    let ends = EndConditions::default();
+    let a = timing::allocate_grouped(
+        &key,
+        Method::BSpline,
+        &ends,
+        &names(),
+        &two_and_four(),
+        Default::default(),
+        &vec![0; n],
+    )
+    .unwrap();
+    let (uniform, _) = timing::uniform_scale(
+        &fit(&key, Method::BSpline, &ends, names()).unwrap(),
+        &two_and_four(),
+    );
+    assert!(a.trajectory.duration() < uniform.duration());
+    assert!(limits::check(&a.trajectory, &two_and_four(), 1e-9).within);
+    for (i, &t) in a.key_times.iter().enumerate() {
+        for j in 0..6 {
+            assert!((a.trajectory.value(j, 0, t) - key.point(i)[j]).abs() < 1e-9);
+        }
+    }
+    // (x, log ratio) per segment: x the given middle in node units.
+    let nodes = timing::GROUP_NODES as f64;
+    let points: Vec<(f64, f64)> = (0..n)
+        .map(|i| {
+            let x = (0.5 * (given[i] + given[i + 1]) / given[n]) * (nodes - 1.0);
+            let ratio = (a.key_times[i + 1] - a.key_times[i]) / (given[i + 1] - given[i]);
+            (x, ratio.ln())
+        })
+        .collect();
+    let mut checked = 0;
+    for w in points.windows(3) {
+        if w[0].0.floor() == w[2].0.floor() {
+            let slope = (w[1].1 - w[0].1) / (w[1].0 - w[0].0);
+            let predicted = w[1].1 + slope * (w[2].0 - w[1].0);
+            assert!((predicted - w[2].1).abs() < 1e-9, "{points:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 3, "{checked}");
+    // Not all equal: the profile did change the shape (the ends start and stop).
+    let spread = points.iter().map(|p| p.1).fold(f64::MIN, f64::max)
+        - points.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+    assert!(spread > 0.05, "{points:?}");
+}
+
+#[test]
 fn allocated_durations_come_within_ten_percent_of_the_optimum_of_their_own_path() {
     for method in [Method::BSpline, Method::BSpline5] {
         let a = timing::allocate(
