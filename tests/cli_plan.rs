@@ -290,7 +290,7 @@ fn bad_task_files_exit_2_and_leave_no_output() {
                     .display()
             ),
         );
-    let cases: [(&str, String, &[&str]); 6] = [
+    let cases: [(&str, String, &[&str]); 15] = [
         (
             "robot.toml",
             base.replace(
@@ -340,6 +340,54 @@ fn bad_task_files_exit_2_and_leave_no_output() {
             "missing.toml",
             base.replace("scene = ", "# scene = "),
             &["scene", "missing"],
+        ),
+        (
+            "motion.toml",
+            base.replace("motion = \"linear\"\nrelative_to = \"pick\"", "motion = \"straight\"\nrelative_to = \"pick\""),
+            &["key 'lift'", "motion = \"straight\"", "\"free\" or \"linear\""],
+        ),
+        (
+            "first-linear.toml",
+            base.replace("name = \"pick\"", "name = \"pick\"\nmotion = \"linear\""),
+            &["key 'pick'", "first key cannot be reached by a linear move"],
+        ),
+        (
+            "relative-unknown.toml",
+            base.replace("relative_to = \"pick\"", "relative_to = \"pik\""),
+            &["key 'lift'", "relative_to = \"pik\"", "no key has that name", "pick, lift"],
+        ),
+        (
+            "relative-cycle.toml",
+            base.replace(
+                "name = \"pick\"                     # in its rack slot, 2.5 cm above the table\nxyz = [0.675, 0.804, 0.375]\nrpy = [3.141592653589793, 0.0, 0.8727]",
+                "name = \"pick\"\nrelative_to = \"lift\"\nxyz = [0.0, 0.0, 0.1]",
+            ),
+            &["leads back to itself"],
+        ),
+        (
+            "frame.toml",
+            base.replace("frame = \"world\"\nxyz = [0.0, 0.0, 0.525]", "frame = \"flange\"\nxyz = [0.0, 0.0, 0.525]"),
+            &["key 'lift'", "frame = \"flange\"", "\"tool\"", "\"world\""],
+        ),
+        (
+            "tolerance.toml",
+            base.replace("seed = 1", "seed = 1\nlinear_tolerance = { position = -0.001 }"),
+            &["linear_tolerance", "position (m) = -0.001", "positive"],
+        ),
+        (
+            "tolerance-free.toml",
+            base.replace("name = \"over the fence\"", "name = \"over the fence\"\nlinear_tolerance = { orientation = 0.02 }"),
+            &["key 'over the fence'", "linear_tolerance applies to motion = \"linear\""],
+        ),
+        (
+            "speed.toml",
+            base.replace("seed = 1", "seed = 1\ntcp_speed = 0.0"),
+            &["tcp_speed", "positive speed"],
+        ),
+        (
+            "duplicate.toml",
+            base.replace("name = \"port mouth\"", "name = \"lift\""),
+            &["key 'lift'", "unique names"],
         ),
     ];
     for (name, text, fragments) in cases {

@@ -161,12 +161,19 @@ pub fn track(
             .map(|(j, (a, b))| ((a - b).abs(), j))
             .fold((0.0, 0), |m, x| if x.0 > m.0 { x } else { m });
         let branch = branch_of(robot, &mut fk, &q);
-        if jump > MAX_JOINT_STEP || flipped(start_branch, branch).is_some() {
-            let which = flipped(start_branch, branch).unwrap_or("a");
+        if let Some(which) = flipped(start_branch, branch) {
             return Err(TrackFailure {
                 at: s,
                 reason: format!(
-                    "the arm reaches {which} singularity ({} would change by {jump:.3} rad in one {:.1} mm step, branch {start_branch} to {branch}): a linear move stays on one branch",
+                    "the arm reaches {which} singularity (its branch would change from {start_branch} to {branch}): a linear move stays on one branch"
+                ),
+            });
+        }
+        if jump > MAX_JOINT_STEP {
+            return Err(TrackFailure {
+                at: s,
+                reason: format!(
+                    "near a singularity, {} would change by {jump:.3} rad in one {:.1} mm step: a linear move stays on one branch",
                     robot.active_joint_names()[joint],
                     1e3 * line.length() / steps as f64
                 ),
@@ -415,6 +422,10 @@ impl Ord for Ranked {
 /// Splits of intervals [`certify`] may make for one move.
 const CERTIFY_BUDGET: usize = 20_000;
 
+/// The deviation bounds are refined until they are within this factor of the largest
+/// deviation measured (or under 1% of the tolerance).
+const BOUND_FACTOR: f64 = 1.9;
+
 /// The speed bound is refined until it is within this factor of the largest speed
 /// measured.
 const SPEED_SLACK: f64 = 1.05;
@@ -422,7 +433,8 @@ const SPEED_SLACK: f64 = 1.05;
 /// The certified deviation of `trajectory` over `[ta, tb]` from `line`, and its speed.
 ///
 /// Over an interval `[t, t + h]`, from the state at `t` (position error `e`, velocity `v`,
-/// orientation error `o`, angular velocity `w`) and its [`Drift`], each the smaller of
+/// orientation error `o`, angular velocity `w`) and the bounds on how fast `v` and `w` can change over it
+/// (`drift_v`, `drift_w`, from the joints' acceleration and velocity bounds), each the smaller of
 /// two bounds:
 ///
 /// - position: `e + moved`, or `max(e, dist(p + v h)) + h drift_v` (the distance from
@@ -433,9 +445,9 @@ const SPEED_SLACK: f64 = 1.05;
 ///
 /// Intervals are halved, the one whose bound is furthest beyond its goal first, until
 /// every bound meets its goal (the position and orientation bounds within the tolerance
-/// and within twice the largest deviation measured, the speed within [`SPEED_SLACK`] of
+/// and within 1.9 times the largest deviation measured, the speed within 5% of
 /// the largest measured), a deviation beyond the tolerance is measured, or
-/// [`CERTIFY_BUDGET`] splits are made.
+/// 20,000 splits are made.
 pub fn certify(
     tcp: &mut Tcp<'_>,
     trajectory: &Trajectory,
@@ -464,13 +476,15 @@ pub fn certify(
             speed: drift.speed.min(speed + drift.velocity),
         }
     };
+    // Goals of 1.9 times the worst measured keep the bounds within twice the deviation
+    // even where a finer sampling than this one finds a slightly larger one.
     let rank = |i: &Interval, worst: &[f64; 3]| {
         let goal_p = tolerance
             .position
-            .min((2.0 * worst[0]).max(0.01 * tolerance.position));
+            .min((BOUND_FACTOR * worst[0]).max(0.01 * tolerance.position));
         let goal_o = tolerance
             .orientation
-            .min((2.0 * worst[1]).max(0.01 * tolerance.orientation));
+            .min((BOUND_FACTOR * worst[1]).max(0.01 * tolerance.orientation));
         (i.position / goal_p)
             .max(i.orientation / goal_o)
             .max(i.speed / (SPEED_SLACK * worst[2]).max(1e-9))

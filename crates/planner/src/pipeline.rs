@@ -630,7 +630,7 @@ impl Planner<'_, '_> {
             .time_and_fit(&knots.points, &knots.key_index, &knots.groups)
             .map_err(timing_failure)?;
         let (mut rounds, mut stretches) = (0, 0);
-        loop {
+        let mut lines = loop {
             let lines = self.certify(&timed, &knots.key_index, moves);
             if let Some(m) = lines.iter().position(|c| !c.within) {
                 if rounds == LINEAR_ROUNDS {
@@ -649,12 +649,12 @@ impl Planner<'_, '_> {
                 continue;
             }
             let Some(limit) = self.task.tcp_speed else {
-                break;
+                break lines;
             };
             let ratios: Vec<f64> = lines.iter().map(|c| c.tcp_speed_bound / limit).collect();
             let worst = ratios.iter().copied().fold(0.0, f64::max);
             if worst <= 1.0 {
-                break;
+                break lines;
             }
             let stage = Instant::now();
             if stretches < STRETCH_ROUNDS {
@@ -688,10 +688,13 @@ impl Planner<'_, '_> {
                 ));
             }
             self.timings.timing += ms(stage);
-        }
+        };
+        let duration = timed.trajectory.duration();
         let timed = self.meet_effort(timed)?;
-        // The final certificates (slowing keeps the path and lowers the speed).
-        let lines = self.certify(&timed, &knots.key_index, moves);
+        if timed.trajectory.duration() != duration {
+            // Slowed for the torques: the same path, slower; certified again.
+            lines = self.certify(&timed, &knots.key_index, moves);
+        }
         let check = self.check(&timed.trajectory);
         Ok(Attempt {
             timed,

@@ -9,6 +9,7 @@
 //! key_tolerance = 1e-6                       # key poses reached within (m and rad); default 1e-6
 //! repaired = true                            # optional: repair was (or was not) needed
 //! failure_contains = "unreachable"           # optional: text of the failure message
+//! linear_moves = 2                           # optional: linear moves certified within tolerance
 //! ```
 //!
 //! [`run_cases`] runs cases on several threads with results in case order, exactly as a
@@ -50,6 +51,8 @@ pub struct Expectation {
     pub repaired: Option<bool>,
     /// Text the failure message must contain.
     pub failure_contains: Option<String>,
+    /// How many linear moves must be certified within their tolerance.
+    pub linear_moves: Option<usize>,
 }
 
 /// The result of one case.
@@ -174,6 +177,21 @@ pub fn run_case(case: &Path) -> CaseResult {
                     ));
                 }
             }
+        }
+    }
+    if let Some(n) = expect.linear_moves {
+        let within = r
+            .linear
+            .iter()
+            .filter(|l| {
+                l.position.certified <= l.position.tolerance
+                    && l.orientation.certified <= l.orientation.tolerance
+            })
+            .count();
+        if within != n {
+            problems.push(format!(
+                "{within} linear move(s) certified within tolerance, expected {n}"
+            ));
         }
     }
     let was_repaired = !r.repair.is_empty();

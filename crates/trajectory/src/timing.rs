@@ -206,7 +206,7 @@ pub fn allocate_grouped(
             let mut c = b - GOLDEN * (b - a);
             let mut d = a + GOLDEN * (b - a);
             let (mut fc, mut fd) = (at(c, &mut shift)?, at(d, &mut shift)?);
-            for _ in 0..16 {
+            for _ in 0..10 {
                 if fc < fd {
                     b = d;
                     d = c;

@@ -82,6 +82,27 @@ fn print_summary(r: &PlanReport, out: &Path) {
     for step in &r.repair {
         println!("  repair: {}: {}", step.action, step.result);
     }
+    for l in &r.linear {
+        let limit = l
+            .tcp_speed_limit
+            .map(|v| format!(" (tcp_speed {v} m/s)"))
+            .unwrap_or_default();
+        println!(
+            "  linear '{}' -> '{}' ({:.3} m, {} via points): off the line at most {:.2} mm certified ({:.2} measured, tolerance {}), {:.4} rad ({:.4} measured, tolerance {}); TCP speed at most {:.3} m/s ({:.3} measured){limit}",
+            l.from,
+            l.to,
+            l.length,
+            l.via_points,
+            1e3 * l.position.certified,
+            1e3 * l.position.measured,
+            1e3 * l.position.tolerance,
+            l.orientation.certified,
+            l.orientation.measured,
+            l.orientation.tolerance,
+            l.tcp_speed_bound,
+            l.tcp_speed_measured,
+        );
+    }
     if let (Some(c), Some(l)) = (&r.clearance, &r.limits) {
         let tightest = l
             .joints
@@ -127,8 +148,8 @@ fn print_summary(r: &PlanReport, out: &Path) {
     }
     let t = &r.timings_ms;
     println!(
-        "  time (ms): IK {:.2}, choice {:.2}, timing {:.2}, check {:.2}, repair {:.2}, total {:.2} after loading",
-        t.ik, t.choose, t.timing, t.check, t.repair, t.total
+        "  time (ms): IK {:.2}, choice {:.2}, timing {:.2}, linear {:.2}, check {:.2}, repair {:.2}, total {:.2} after loading",
+        t.ik, t.choose, t.timing, t.linear, t.check, t.repair, t.total
     );
     for n in &r.notes {
         println!("  note: {n}");
