@@ -14,6 +14,7 @@ pub mod error;
 pub mod fuzz;
 pub mod io;
 mod plot;
+pub mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -41,6 +42,7 @@ enum Command {
     Fit(commands::fit::Args),
     Compare(commands::compare::Args),
     Dynamics(commands::dynamics::Args),
+    View(commands::view::ViewArgs),
 }
 
 /// Parses the command line, runs the command, prints an error (`error: ...`) when the
@@ -59,6 +61,7 @@ pub fn main() -> ExitCode {
         Command::Fit(a) => commands::fit::run(&a),
         Command::Compare(a) => commands::compare::run(&a),
         Command::Dynamics(a) => commands::dynamics::run(&a),
+        Command::View(a) => commands::view::run_view(&a),
     };
     match result {
         Ok(code) => code,

@@ -95,6 +95,34 @@ pub enum ShapeSpec {
     },
 }
 
+/// One `<visual>` element of a link: what a viewer draws.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visual {
+    /// `T_link_element`: the element's `<origin>`.
+    pub origin: Isometry,
+    /// Its shape, in the element frame.
+    pub geometry: VisualGeometry,
+    /// RGBA of its material (each 0 to 1): the element's own `<color>`, else that of the
+    /// robot-level `<material>` it names; `None` when neither gives one.
+    pub color: Option<[f64; 4]>,
+}
+
+/// The shape of a `<visual>` element.
+#[derive(Clone, Debug, PartialEq)]
+pub enum VisualGeometry {
+    /// A box, cylinder, capsule or sphere, as for collision (never a mesh).
+    Primitive(ShapeSpec),
+    /// A mesh file, scaled per axis.
+    Mesh {
+        /// The `filename` attribute as written.
+        uri: String,
+        /// The file it resolves to, or why it does not (an unknown package).
+        path: Result<PathBuf, String>,
+        /// Per-axis scale.
+        scale: [f64; 3],
+    },
+}
+
 /// The size of a mesh's collision hull.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub struct HullCounts {

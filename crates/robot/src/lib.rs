@@ -39,7 +39,7 @@ pub use chain::ChainWorkspace;
 pub use dynamics::{Dynamics, DynamicsWorkspace, Load};
 pub use error::{FileError, Location, RobotError};
 pub use fk::FkWorkspace;
-pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec};
+pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometry};
 pub use k::nalgebra;
 pub use limits::LimitsFile;
 pub use model::{Chain, Inertial, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};

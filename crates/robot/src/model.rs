@@ -2,7 +2,7 @@
 //! chain. Built once by [`Robot::load`](crate::Robot::load); algorithms read it and
 //! write only to their own workspaces.
 
-use crate::geometry::CollisionGeometry;
+use crate::geometry::{CollisionGeometry, Visual};
 use k::nalgebra as na;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -169,6 +169,9 @@ pub struct Link {
     pub parent_joint: Option<usize>,
     /// Collision geometry, one entry per `<collision>` element, in file order.
     pub collision: Vec<CollisionGeometry>,
+    /// What viewers draw, one entry per `<visual>` element, in file order (never checked
+    /// for collision; meshes are not read until a viewer asks).
+    pub visual: Vec<Visual>,
     /// Mass properties from `<inertial>`, when the link has them.
     pub inertial: Option<Inertial>,
 }

@@ -8,7 +8,7 @@
 
 use crate::chain::ChainKinematics;
 use crate::error::{Location, RobotError};
-use crate::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec};
+use crate::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometry};
 use crate::limits::{self, LimitsFile};
 use crate::model::{Chain, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
 use k::nalgebra as na;
@@ -134,6 +134,11 @@ impl Robot {
                 name: l.name.clone(),
                 parent_joint: None,
                 collision,
+                visual: l
+                    .visual
+                    .iter()
+                    .map(|v| build_visual(v, &parsed.materials, urdf_dir, options))
+                    .collect(),
                 inertial: lines
                     .inertials
                     .contains(&l.name)
@@ -255,6 +260,53 @@ fn build_joint(
             multiplier: m.multiplier.unwrap_or(1.0),
             offset: m.offset.unwrap_or(0.0),
         }),
+    }
+}
+
+fn build_visual(
+    v: &urdf_rs::Visual,
+    materials: &[urdf_rs::Material],
+    urdf_dir: &Path,
+    options: &LoadOptions,
+) -> Visual {
+    let geometry = match &v.geometry {
+        urdf_rs::Geometry::Box { size } => {
+            VisualGeometry::Primitive(ShapeSpec::Box { size: size.0 })
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            VisualGeometry::Primitive(ShapeSpec::Cylinder {
+                radius: *radius,
+                length: *length,
+            })
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            VisualGeometry::Primitive(ShapeSpec::Capsule {
+                radius: *radius,
+                length: *length,
+            })
+        }
+        urdf_rs::Geometry::Sphere { radius } => {
+            VisualGeometry::Primitive(ShapeSpec::Sphere { radius: *radius })
+        }
+        urdf_rs::Geometry::Mesh { filename, scale } => VisualGeometry::Mesh {
+            uri: filename.clone(),
+            path: geometry::resolve_mesh_uri(filename, urdf_dir, &options.package_paths)
+                .map_err(|u| format!("package '{}' not found", u.package)),
+            scale: scale.map_or([1.0; 3], |s| s.0),
+        },
+    };
+    let color = v.material.as_ref().and_then(|m| {
+        m.color.as_ref().map(|c| c.rgba.0).or_else(|| {
+            materials
+                .iter()
+                .find(|named| named.name == m.name)
+                .and_then(|named| named.color.as_ref().map(|c| c.rgba.0))
+        })
+    });
+    Visual {
+        origin: pose_from_urdf(&v.origin),
+        geometry,
+        color,
     }
 }
 

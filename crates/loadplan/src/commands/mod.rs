@@ -8,6 +8,7 @@ pub mod fk;
 pub mod ik;
 pub mod inspect;
 pub mod plan;
+pub mod view;
 
 use loadplan_robot::Isometry;
 use serde::Serialize;

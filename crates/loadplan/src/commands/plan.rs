@@ -2,7 +2,7 @@
 
 use crate::args::project_file;
 use crate::error::{CliError, CliResult};
-use crate::{io, plot};
+use crate::{io, plot, view};
 use loadplan_collision::CollisionWorld;
 use loadplan_planner::{PlanReport, Task, effort, plan, regress};
 use std::path::{Path, PathBuf};
@@ -15,7 +15,8 @@ pub struct PlanArgs {
     /// The task file (TOML; see the README) [default: the example loading cell,
     /// scenes/loading_task.toml]
     pub task: Option<PathBuf>,
-    /// Output folder: trajectory.csv, trajectory.json, report.json, plots
+    /// Output folder: trajectory.csv, trajectory.json, report.json, plots (SVG), and
+    /// view.html (the motion in 3D, opened from disk in a browser)
     #[arg(long, default_value = "out/plan", value_name = "DIR")]
     pub out: PathBuf,
     /// Sample step of trajectory.csv and the plots, seconds
@@ -31,26 +32,19 @@ pub struct PlanArgs {
 
 /// The clearance (m) at `samples` evenly spaced times, for the clearance plot.
 fn clearance_profile(
-    task: &Task,
+    world: &CollisionWorld<'_>,
     trajectory: &loadplan_trajectory::Trajectory,
     samples: usize,
-) -> Result<Vec<(f64, f64)>, CliError> {
-    let world = CollisionWorld::new(
-        &task.robot,
-        &task.scene,
-        &task.srdf.0,
-        task.srdf.1.as_deref(),
-    )
-    .map_err(|e| CliError(e.to_string()))?;
+) -> Vec<(f64, f64)> {
     let mut ws = world.workspace();
     let mut q = vec![0.0; trajectory.dof()];
-    Ok((0..=samples)
+    (0..=samples)
         .map(|i| {
             let t = trajectory.start() + trajectory.duration() * i as f64 / samples as f64;
             trajectory.position_into(t, &mut q);
             (t, world.clearance(&q, 0.0, &mut ws).min_clearance)
         })
-        .collect())
+        .collect()
 }
 
 fn print_summary(r: &PlanReport, out: &Path) {
@@ -215,7 +209,14 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
             )?;
             folder.write(&format!("{file}.svg"), svg.as_bytes())?;
         }
-        let profile = clearance_profile(&task, trajectory, 400)?;
+        let world = CollisionWorld::new(
+            &task.robot,
+            &task.scene,
+            &task.srdf.0,
+            task.srdf.1.as_deref(),
+        )
+        .map_err(|e| CliError(e.to_string()))?;
+        let profile = clearance_profile(&world, trajectory, 400);
         let series = [
             plot::Series {
                 name: "nearest pair".into(),
@@ -237,6 +238,30 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
             &marks,
         )?;
         folder.write("clearance.svg", svg.as_bytes())?;
+        let check = result
+            .report
+            .clearance
+            .as_ref()
+            .expect("a planned trajectory has its clearance check");
+        let keys: Vec<(String, f64)> = result
+            .report
+            .keys
+            .iter()
+            .filter_map(|k| Some((k.name.clone(), k.time?)))
+            .collect();
+        let page = view::page(&view::ViewInput {
+            title: &task.name,
+            world: &world,
+            scene: &task.scene,
+            trajectory,
+            tool: task.tool,
+            keys: &keys,
+            check,
+        });
+        for note in &page.notes {
+            eprintln!("note: view.html: {note}");
+        }
+        folder.write("view.html", page.html.as_bytes())?;
     }
     folder.write("report.json", report_json.as_bytes())?;
     folder.commit()?;

@@ -1,0 +1,86 @@
+//! `loadplan view`: a 3D page of any trajectory.
+
+use super::check::{WorldArgs, read_trajectory};
+use crate::error::{CliError, CliResult};
+use crate::{io, view};
+use loadplan_collision::{CheckOptions, CollisionWorld};
+use loadplan_robot::Isometry;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Write a 3D view of a trajectory: one HTML page, opened from disk with no network, that
+/// plays the robot's motion in its scene with the certified clearance, the nearest pair
+/// and any collision interval in red. Exit 1 when the trajectory collides (the page is
+/// written all the same).
+#[derive(clap::Args, Debug)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub world: WorldArgs,
+    /// The trajectory: JSON from `plan` or `fit --trajectory` (exact), or CSV as for
+    /// `check`
+    #[arg(long, value_name = "FILE")]
+    pub trajectory: PathBuf,
+    /// The page to write
+    #[arg(long, default_value = "view.html", value_name = "FILE")]
+    pub out: PathBuf,
+}
+
+/// Runs `loadplan view`.
+pub fn run_view(args: &ViewArgs) -> CliResult {
+    let (robot, scene, srdf) = args.world.load()?;
+    let trajectory = read_trajectory(&args.trajectory, &robot)?;
+    let world = CollisionWorld::new(&robot, &scene, &srdf, args.world.srdf.as_deref())
+        .map_err(|e| CliError(e.to_string()))?;
+    let report = world.check(
+        &trajectory,
+        &CheckOptions::default(),
+        &mut world.workspace(),
+    );
+    let title = format!(
+        "{} in {}: {}",
+        robot.name(),
+        scene.name,
+        args.trajectory
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+    );
+    let keys = [
+        ("start".to_string(), trajectory.start()),
+        ("end".to_string(), trajectory.end()),
+    ];
+    let page = view::page(&view::ViewInput {
+        title: &title,
+        world: &world,
+        scene: &scene,
+        trajectory: &trajectory,
+        tool: Isometry::identity(),
+        keys: &keys,
+        check: &report,
+    });
+    for note in &page.notes {
+        eprintln!("note: {note}");
+    }
+    io::write_atomic(&args.out, page.html.as_bytes())?;
+    let verdict = if report.clear {
+        format!(
+            "certified clear, every pair at least {:.4} m apart",
+            report.min_clearance
+        )
+    } else {
+        format!(
+            "{} collision interval(s), shown in red",
+            report.collisions.len()
+        )
+    };
+    println!(
+        "{}: {:.2} MB, {:.3} s of motion; {verdict}",
+        args.out.display(),
+        page.html.len() as f64 / 1e6,
+        trajectory.duration()
+    );
+    Ok(if report.clear {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
