@@ -28,11 +28,11 @@ const STYLE: &str = include_str!("../view/style.css");
 /// The page's body: controls, the canvas, the clearance chart.
 const BODY: &str = include_str!("../view/body.html");
 
-/// The most triangles of visual meshes a page carries: above it, every visual mesh is
-/// reduced by merging the vertices that share a cell of a grid (the cell grows until
-/// the total fits), and the page says so. Collision meshes and checked hulls are never
-/// reduced.
-pub const VISUAL_TRIANGLE_BUDGET: usize = 300_000;
+/// The most triangles of visual meshes, and of collision meshes as drawn, a page
+/// carries: above it, each of those meshes is reduced by merging the vertices that share
+/// a cell of a grid (the cell grows until the total fits), and the page says so. The
+/// checked hulls are never reduced.
+pub const TRIANGLE_BUDGET: usize = 300_000;
 
 /// The longest time between two frames of the page, seconds.
 pub const FRAME_STEP: f64 = 0.02;
@@ -163,14 +163,37 @@ pub fn page(input: &ViewInput<'_>) -> Page {
     let scene = input.scene;
     let mut bodies = Vec::new();
     let mut frame_links: Vec<usize> = Vec::new();
+    // Meshes to draw, by body, with their pose in the body's frame, encoded once the
+    // large ones are reduced.
     let mut visual_meshes: Vec<(usize, Isometry, Triangles)> = Vec::new();
+    let mut collision_meshes: Vec<(usize, Isometry, Triangles)> = Vec::new();
+    let mut add = |bodies: &mut Vec<BodyJson>,
+                   name: &str,
+                   kind: &'static str,
+                   link: Option<usize>,
+                   geometry: &[CollisionGeometry],
+                   color: Option<[f64; 4]>,
+                   notes: &mut Vec<String>| {
+        let body = bodies.len();
+        let (collision, checked, dilation) = geometry_meshes(geometry, notes);
+        collision_meshes.extend(collision.into_iter().map(|(pose, t)| (body, pose, t)));
+        bodies.push(BodyJson {
+            name: name.to_string(),
+            kind,
+            link,
+            visual: Vec::new(),
+            collision: Vec::new(),
+            checked,
+            color,
+            dilation,
+        });
+    };
     for (index, link) in robot.links().iter().enumerate() {
         let carries = scene.attached.iter().any(|a| a.link == link.name);
         if link.collision.is_empty() && link.visual.is_empty() && !carries {
             continue;
         }
         frame_links.push(index);
-        let body = bodies.len();
         // A link shows all its visuals or, when one cannot be read, its collision
         // geometry.
         let visuals: Result<Vec<Triangles>, String> = link
@@ -183,7 +206,7 @@ pub fn page(input: &ViewInput<'_>) -> Page {
                 link.visual
                     .iter()
                     .zip(triangles)
-                    .map(|(v, t)| (body, v.origin, t)),
+                    .map(|(v, t)| (bodies.len(), v.origin, t)),
             ),
             Err(why) => notes.push(format!(
                 "link '{}': a visual cannot be shown ({why}); its collision geometry is shown instead",
@@ -191,52 +214,54 @@ pub fn page(input: &ViewInput<'_>) -> Page {
             )),
         }
         let color = link.visual.iter().find_map(|v| v.color);
-        let (collision, checked, dilation) = geometry_meshes(&link.collision, &mut notes);
-        bodies.push(BodyJson {
-            name: link.name.clone(),
-            kind: "link",
-            link: Some(frame_links.len() - 1),
-            visual: Vec::new(),
-            collision,
-            checked,
+        let at = Some(frame_links.len() - 1);
+        add(
+            &mut bodies,
+            &link.name,
+            "link",
+            at,
+            &link.collision,
             color,
-            dilation,
-        });
-    }
-    reduce_visuals(&mut visual_meshes, &mut notes);
-    for (body, origin, (vertices, triangles)) in &visual_meshes {
-        bodies[*body]
-            .visual
-            .push(encode(origin, vertices, triangles));
+            &mut notes,
+        );
     }
     for a in &scene.attached {
         let link = robot
             .link_index(&a.link)
             .and_then(|i| frame_links.iter().position(|&l| l == i));
-        let (collision, checked, dilation) = geometry_meshes(&a.object.geometry, &mut notes);
-        bodies.push(BodyJson {
-            name: a.object.name.clone(),
-            kind: "attached",
+        let geometry = &a.object.geometry;
+        add(
+            &mut bodies,
+            &a.object.name,
+            "attached",
             link,
-            visual: Vec::new(),
-            collision,
-            checked,
-            color: None,
-            dilation,
-        });
+            geometry,
+            None,
+            &mut notes,
+        );
     }
     for o in &scene.obstacles {
-        let (collision, checked, dilation) = geometry_meshes(&o.geometry, &mut notes);
-        bodies.push(BodyJson {
-            name: o.name.clone(),
-            kind: "obstacle",
-            link: None,
-            visual: Vec::new(),
-            collision,
-            checked,
-            color: None,
-            dilation,
-        });
+        add(
+            &mut bodies,
+            &o.name,
+            "obstacle",
+            None,
+            &o.geometry,
+            None,
+            &mut notes,
+        );
+    }
+    reduce(&mut visual_meshes, "visual", &mut notes);
+    reduce(&mut collision_meshes, "collision", &mut notes);
+    for (body, origin, (vertices, triangles)) in &visual_meshes {
+        bodies[*body]
+            .visual
+            .push(encode(origin, vertices, triangles));
+    }
+    for (body, origin, (vertices, triangles)) in &collision_meshes {
+        bodies[*body]
+            .collision
+            .push(encode(origin, vertices, triangles));
     }
 
     let times = frame_times(input);
@@ -405,36 +430,40 @@ fn visual_triangles(geometry: &VisualGeometry) -> Result<Triangles, String> {
     }
 }
 
-/// The collision elements' meshes as written (a mesh element's file, read again) and as
-/// checked (the shapes, hulls included), each in the frame the elements are placed in,
-/// and the largest dilation.
+/// The collision elements' meshes as written (a mesh element's file, read again) with
+/// their poses, and as checked (the shapes, hulls included, encoded), each in the frame
+/// the elements are placed in, and the largest dilation.
 fn geometry_meshes(
     geometry: &[CollisionGeometry],
     notes: &mut Vec<String>,
-) -> (Vec<MeshJson>, Vec<MeshJson>, f64) {
+) -> (Vec<(Isometry, Triangles)>, Vec<MeshJson>, f64) {
     let mut collision = Vec::new();
     let mut checked = Vec::new();
     let mut dilation: f64 = 0.0;
     for g in geometry {
-        let (vertices, triangles) = placed(&g.shape_in_link(), shape_triangles(&g.shape));
-        checked.push(encode(&Isometry::identity(), &vertices, &triangles));
+        let shape = placed(&g.shape_in_link(), shape_triangles(&g.shape));
+        checked.push(encode(&Isometry::identity(), &shape.0, &shape.1));
         dilation = dilation.max(g.dilation);
-        match &g.spec {
+        let written = match &g.spec {
             ShapeSpec::Mesh { path, scale, .. } => match read_mesh(path, *scale) {
-                Ok(m) => {
-                    let v: Vec<[f64; 3]> = m.vertices.iter().map(|v| [v.x, v.y, v.z]).collect();
-                    collision.push(encode(&g.origin, &v, &m.triangles));
-                }
+                Ok(m) => Some((
+                    g.origin,
+                    (
+                        m.vertices.iter().map(|v| [v.x, v.y, v.z]).collect(),
+                        m.triangles,
+                    ),
+                )),
                 Err(why) => {
                     notes.push(format!(
                         "{}: {why}; its checked hull is shown",
                         path.display()
                     ));
-                    collision.push(encode(&Isometry::identity(), &vertices, &triangles));
+                    None
                 }
             },
-            _ => collision.push(encode(&Isometry::identity(), &vertices, &triangles)),
-        }
+            _ => None,
+        };
+        collision.push(written.unwrap_or((Isometry::identity(), shape)));
     }
     (collision, checked, dilation)
 }
@@ -478,13 +507,13 @@ fn placed(pose: &Isometry, (vertices, triangles): Triangles) -> Triangles {
     (moved, triangles)
 }
 
-/// Reduces the visual meshes when they hold more than [`VISUAL_TRIANGLE_BUDGET`]
-/// triangles: vertices in one cell of a grid merge, cells of 0.5 mm doubling until the
-/// total fits.
-fn reduce_visuals(meshes: &mut [(usize, Isometry, Triangles)], notes: &mut Vec<String>) {
+/// Reduces the `what` meshes (visual, or collision as drawn) when they hold more than
+/// [`TRIANGLE_BUDGET`] triangles: vertices in one cell of a grid merge, cells of 0.5 mm
+/// doubling until the total fits.
+fn reduce(meshes: &mut [(usize, Isometry, Triangles)], what: &str, notes: &mut Vec<String>) {
     let total = |m: &[(usize, Isometry, Triangles)]| m.iter().map(|(_, _, t)| t.1.len()).sum();
     let before: usize = total(meshes);
-    if before <= VISUAL_TRIANGLE_BUDGET {
+    if before <= TRIANGLE_BUDGET {
         return;
     }
     let originals: Vec<Triangles> = meshes.iter().map(|(_, _, t)| t.clone()).collect();
@@ -494,9 +523,9 @@ fn reduce_visuals(meshes: &mut [(usize, Isometry, Triangles)], notes: &mut Vec<S
             mesh.2 = cluster(original, cell);
         }
         let after: usize = total(meshes);
-        if after <= VISUAL_TRIANGLE_BUDGET || cell > 1.0 {
+        if after <= TRIANGLE_BUDGET || cell > 1.0 {
             notes.push(format!(
-                "visual meshes reduced from {before} to {after} triangles (vertices within cells of {:.1} mm merged) to keep the page small",
+                "{what} meshes reduced from {before} to {after} triangles (vertices within cells of {:.1} mm merged) to keep the page small",
                 cell * 1e3
             ));
             return;
