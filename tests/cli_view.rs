@@ -27,6 +27,27 @@ fn page_data(page: &Path) -> Value {
     serde_json::from_str(&html[start..end].replace("<\\/", "</")).unwrap()
 }
 
+/// The arguments of `loadplan view` for a robot, a scene, a trajectory and the page.
+fn view_args<'a>(
+    urdf: &'a Path,
+    scene: &'a Path,
+    trajectory: &'a Path,
+    page: &'a Path,
+) -> [&'a str; 9] {
+    let text = |p: &'a Path| p.to_str().unwrap();
+    [
+        "view",
+        "--robot",
+        text(urdf),
+        "--scene",
+        text(scene),
+        "--trajectory",
+        text(trajectory),
+        "--out",
+        text(page),
+    ]
+}
+
 /// Node.js's arguments for the driver (`--experimental-websocket` where WebSocket is not
 /// global yet), or `None`, after one line, when Node.js or Chromium is missing outside CI.
 fn browser_available() -> Option<Vec<&'static str>> {
@@ -240,17 +261,12 @@ fn a_colliding_trajectory_is_drawn_red_in_its_collision_interval() {
         ),
     );
     let page = tmp.path().join("collision.html");
-    let run = loadplan(&[
-        "view",
-        "--robot",
-        tk::loader6_urdf().to_str().unwrap(),
-        "--scene",
-        scene.to_str().unwrap(),
-        "--trajectory",
-        out.join("trajectory.json").to_str().unwrap(),
-        "--out",
-        page.to_str().unwrap(),
-    ])
+    let run = loadplan(&view_args(
+        &tk::loader6_urdf(),
+        &scene,
+        &out.join("trajectory.json"),
+        &page,
+    ))
     .expect_code(1);
     assert!(run.stdout.contains("collision interval"), "{}", run.stdout);
     let data = page_data(&page);
@@ -311,18 +327,7 @@ fn a_shared_arm_shows_its_visual_meshes_its_collision_meshes_and_its_hulls() {
     );
     let scene = tmp.write("scene.toml", "name = \"empty\"\n");
     let page = tmp.path().join("kuka.html");
-    loadplan(&[
-        "view",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--scene",
-        scene.to_str().unwrap(),
-        "--trajectory",
-        trajectory.to_str().unwrap(),
-        "--out",
-        page.to_str().unwrap(),
-    ])
-    .expect_code(0);
+    loadplan(&view_args(&urdf, &scene, &trajectory, &page)).expect_code(0);
     let data = page_data(&page);
     // Each link with a <visual> carries it: as many meshes as the URDF has elements.
     for link in robot.links() {
@@ -359,58 +364,17 @@ fn a_shared_arm_shows_its_visual_meshes_its_collision_meshes_and_its_hulls() {
     }
 }
 
-/// A binary STL of a UV sphere with `rings` x `segments` quads (two triangles each).
-fn sphere_stl(radius: f64, rings: usize, segments: usize) -> Vec<u8> {
-    use std::f64::consts::PI;
-    let point = |i: usize, j: usize| {
-        let (theta, phi) = (
-            PI * i as f64 / rings as f64,
-            2.0 * PI * j as f64 / segments as f64,
-        );
-        [
-            (radius * theta.sin() * phi.cos()) as f32,
-            (radius * theta.sin() * phi.sin()) as f32,
-            (radius * theta.cos()) as f32,
-        ]
-    };
-    let mut triangles = Vec::new();
-    for i in 0..rings {
-        for j in 0..segments {
-            let (a, b, c, d) = (
-                point(i, j),
-                point(i + 1, j),
-                point(i + 1, j + 1),
-                point(i, j + 1),
-            );
-            triangles.push([a, b, c]);
-            triangles.push([a, c, d]);
-        }
-    }
-    let mut stl = vec![0u8; 80];
-    stl.extend((triangles.len() as u32).to_le_bytes());
-    for t in &triangles {
-        stl.extend([0u8; 12]);
-        for v in t {
-            for x in v {
-                stl.extend(x.to_le_bytes());
-            }
-        }
-        stl.extend([0u8; 2]);
-    }
-    stl
-}
-
 #[test]
 fn a_large_visual_mesh_is_reduced_and_the_page_says_so() {
     let tmp = TempDir::new("view-large");
-    // 500 x 400 quads: 400,000 triangles (20 MB of STL), over the page's budget.
-    tmp.write("meshes/ball.stl", sphere_stl(0.2, 500, 400));
+    // A torus of 400,000 triangles (20 MB of STL), over the page's budget.
+    tmp.write("meshes/ring.stl", tk::torus_stl(0.2, 0.05, 500, 400));
     let urdf = tmp.write(
-        "ball.urdf",
-        r#"<robot name="ball">
+        "ring.urdf",
+        r#"<robot name="ring">
   <link name="base"/>
   <link name="arm">
-    <visual><geometry><mesh filename="meshes/ball.stl"/></geometry></visual>
+    <visual><geometry><mesh filename="meshes/ring.stl"/></geometry></visual>
     <collision><geometry><sphere radius="0.2"/></geometry></collision>
   </link>
   <joint name="j" type="revolute">
@@ -422,19 +386,8 @@ fn a_large_visual_mesh_is_reduced_and_the_page_says_so() {
     );
     let trajectory = tmp.write("motion.csv", "t,j\n0,0\n1,1\n");
     let scene = tmp.write("scene.toml", "name = \"empty\"\n");
-    let page = tmp.path().join("ball.html");
-    let run = loadplan(&[
-        "view",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--scene",
-        scene.to_str().unwrap(),
-        "--trajectory",
-        trajectory.to_str().unwrap(),
-        "--out",
-        page.to_str().unwrap(),
-    ])
-    .expect_code(0);
+    let page = tmp.path().join("ring.html");
+    let run = loadplan(&view_args(&urdf, &scene, &trajectory, &page)).expect_code(0);
     assert!(
         run.stderr.contains("visual meshes reduced from "),
         "{}",
@@ -445,12 +398,14 @@ fn a_large_visual_mesh_is_reduced_and_the_page_says_so() {
     let data = page_data(&page);
     let notes = data["notes"].as_array().unwrap();
     assert!(notes[0].as_str().unwrap().contains("reduced"), "{notes:?}");
-    // What is left is still the ball: every vertex within a cell's diagonal of its
-    // surface (the note gives the cell).
+    // What is left is still the torus: 0.5 x 0.5 x 0.1 m.
     let mesh = &data["bodies"][0]["visual"][0];
     let size: Vec<f64> = common::json_as(&mesh["size"]);
-    for s in size {
-        assert!((s - 0.4).abs() < 0.02, "the reduced ball spans {s} m");
+    for (s, expected) in size.iter().zip([0.5, 0.5, 0.1]) {
+        assert!(
+            (s - expected).abs() < 0.01,
+            "the reduced torus spans {size:?} m"
+        );
     }
 }
 
@@ -459,32 +414,22 @@ fn view_rejects_bad_input_and_writes_nothing() {
     let tmp = TempDir::new("view-bad");
     let page = tmp.path().join("page.html");
     common::expect_bad_input(
-        &[
-            "view",
-            "--robot",
-            tk::loader6_urdf().to_str().unwrap(),
-            "--scene",
-            "scenes/loading_cell.toml",
-            "--trajectory",
-            tmp.path().join("missing.json").to_str().unwrap(),
-            "--out",
-            page.to_str().unwrap(),
-        ],
+        &view_args(
+            &tk::loader6_urdf(),
+            Path::new("scenes/loading_cell.toml"),
+            &tmp.path().join("missing.json"),
+            &page,
+        ),
         &["missing.json"],
     );
     let trajectory = tmp.write("short.csv", "t,joint_1\n0,0\n1,1\n");
     common::expect_bad_input(
-        &[
-            "view",
-            "--robot",
-            tk::loader6_urdf().to_str().unwrap(),
-            "--scene",
-            "scenes/loading_cell.toml",
-            "--trajectory",
-            trajectory.to_str().unwrap(),
-            "--out",
-            page.to_str().unwrap(),
-        ],
+        &view_args(
+            &tk::loader6_urdf(),
+            Path::new("scenes/loading_cell.toml"),
+            &trajectory,
+            &page,
+        ),
         &["short.csv", "joint_2"],
     );
     assert!(!page.exists());

@@ -427,7 +427,9 @@
   window.addEventListener('hashchange', followHash);
   new ResizeObserver(resize).observe(stage);
 
-  const summary = check.clear
+  const summary = !Number.isFinite(check.min_measured)
+    ? 'No pair to check: nothing here can collide.'
+    : check.clear
     ? (check.certified
       ? `Certified clear: every checked pair stays at least ${(check.min_clearance * 1e3).toFixed(2)} mm apart over ${data.duration.toFixed(3)} s (margin ${(check.margin * 1e3).toFixed(1)} mm, blue dotted); nearest measured ${(check.min_measured * 1e3).toFixed(2)} mm at t = ${check.at_time.toFixed(3)} s (${check.pair.join(' / ')}).`
       : `Clear at every sample: nearest ${(check.min_measured * 1e3).toFixed(2)} mm at t = ${check.at_time.toFixed(3)} s (margin ${(check.margin * 1e3).toFixed(1)} mm).`)

@@ -61,7 +61,9 @@ pub fn run_view(args: &ViewArgs) -> CliResult {
         eprintln!("note: {note}");
     }
     io::write_atomic(&args.out, page.html.as_bytes())?;
-    let verdict = if report.clear {
+    let verdict = if !report.min_measured.is_finite() {
+        "no pair to check".to_string()
+    } else if report.clear {
         format!(
             "certified clear, every pair at least {:.4} m apart",
             report.min_clearance
