@@ -433,9 +433,9 @@ const SPEED_SLACK: f64 = 1.05;
 /// The certified deviation of `trajectory` over `[ta, tb]` from `line`, and its speed.
 ///
 /// Over an interval `[t, t + h]`, from the state at `t` (position error `e`, velocity `v`,
-/// orientation error `o`, angular velocity `w`) and the bounds on how fast `v` and `w` can change over it
-/// (`drift_v`, `drift_w`, from the joints' acceleration and velocity bounds), each the smaller of
-/// two bounds:
+/// orientation error `o`, angular velocity `w`) and bounds on how far `v` and `w` can
+/// drift over it (`drift_v`, `drift_w`, from the joints' travel, rates and
+/// accelerations), each the smaller of two bounds:
 ///
 /// - position: `e + moved`, or `max(e, dist(p + v h)) + h drift_v` (the distance from
 ///   the segment of the point moving at `v` is convex in time, so its largest is at an
@@ -476,8 +476,8 @@ pub fn certify(
             speed: drift.speed.min(speed + drift.velocity),
         }
     };
-    // Goals of 1.9 times the worst measured keep the bounds within twice the deviation
-    // even where a finer sampling than this one finds a slightly larger one.
+    // Goals of BOUND_FACTOR (not 2) times the worst measured keep the bounds within twice
+    // the deviation where a finer sampling finds a slightly larger one.
     let rank = |i: &Interval, worst: &[f64; 3]| {
         let goal_p = tolerance
             .position
