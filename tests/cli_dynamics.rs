@@ -16,15 +16,9 @@ fn read_json(path: &Path) -> serde_json::Value {
 
 /// The example task with absolute paths, edited by `edit`, written into `dir`.
 fn example_task(dir: &TempDir, name: &str, edit: impl Fn(String) -> String) -> String {
-    let root = tk::workspace_root();
-    let text = std::fs::read_to_string(root.join("scenes/loading_task.toml"))
-        .unwrap()
-        .replace("\"../robots/", &format!("\"{}/robots/", root.display()))
-        .replace(
-            "\"loading_cell.toml\"",
-            &format!("\"{}\"", root.join("scenes/loading_cell.toml").display()),
-        );
-    dir.write(name, edit(text)).display().to_string()
+    dir.write(name, edit(tk::example_task_text()))
+        .display()
+        .to_string()
 }
 
 /// Plans `task` into `dir/out-NAME`, expecting `code`; the report.
@@ -167,23 +161,10 @@ fn a_torque_beyond_its_limit_is_slowed_until_it_fits() {
     assert!(stretch > 1.2 && stretch < 1.4, "{stretch}");
 }
 
-/// The two-link arm of the robot crate's tests (joints about -y in the x-z plane).
-const TWO_LINK: &str = r#"<robot name="two_link">
-  <link name="base"/>
-  <link name="upper"><inertial><origin xyz="0.4 0 0"/><mass value="12"/>
-    <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.9" iyz="0" izz="0.9"/></inertial></link>
-  <link name="fore"><inertial><origin xyz="0.35 0 0"/><mass value="7"/>
-    <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.4" iyz="0" izz="0.4"/></inertial></link>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
-    <axis xyz="0 -1 0"/><limit lower="-3" upper="3" velocity="2" effort="500"/></joint>
-  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="0.9 0 0"/><axis xyz="0 -1 0"/><limit lower="-3" upper="3" velocity="2" effort="300"/></joint>
-</robot>"#;
-
 #[test]
 fn dynamics_at_given_states_gives_the_textbook_torques() {
     let dir = TempDir::new("dynamics-states");
-    let urdf = dir.write("two_link.urdf", TWO_LINK);
+    let urdf = dir.write("two_link.urdf", tk::two_link::urdf());
     let states: [[f64; 6]; 2] = [
         [0.3, -0.7, 1.0, 0.5, -2.0, 3.0],
         [1.2, 0.4, -0.5, 1.5, 0.7, -1.0],
@@ -214,21 +195,9 @@ fn dynamics_at_given_states_gives_the_textbook_torques() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     assert_eq!(lines.len(), 3, "two states and a summary");
-    let (l1, lc1, lc2, m1, m2, i1, i2, g): (f64, f64, f64, f64, f64, f64, f64, f64) =
-        (0.9, 0.4, 0.35, 12.0, 7.0, 0.9, 0.4, 9.81);
     for (line, s) in lines.iter().zip(&states) {
         let [q1, q2, v1, v2, a1, a2] = *s;
-        let (c2, s2) = (q2.cos(), q2.sin());
-        let m11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + 2.0 * l1 * lc2 * c2) + i1 + i2;
-        let m12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
-        let m22 = m2 * lc2 * lc2 + i2;
-        let h = -m2 * l1 * lc2 * s2;
-        let t1 = m11 * a1
-            + m12 * a2
-            + h * (2.0 * v1 * v2 + v2 * v2)
-            + (m1 * lc1 + m2 * l1) * g * q1.cos()
-            + m2 * lc2 * g * (q1 + q2).cos();
-        let t2 = m12 * a1 + m22 * a2 - h * v1 * v1 + m2 * lc2 * g * (q1 + q2).cos();
+        let [t1, t2] = tk::two_link::torques([q1, q2], [v1, v2], [a1, a2]);
         let effort: Vec<f64> = json_as(&line["effort"]);
         assert!(
             (effort[0] - t1).abs() < 1e-9 * t1.abs().max(1.0),
@@ -245,7 +214,7 @@ fn dynamics_at_given_states_gives_the_textbook_torques() {
 #[test]
 fn bad_dynamics_input_exits_2_naming_what_is_wrong() {
     let dir = TempDir::new("dynamics-bad");
-    let urdf = dir.write("two_link.urdf", TWO_LINK);
+    let urdf = dir.write("two_link.urdf", tk::two_link::urdf());
     let partial = dir.write("partial.csv", "t,shoulder.pos,elbow.pos\n0,0.1,0.2\n");
     expect_bad_input(
         &[

@@ -201,15 +201,7 @@ fn the_example_lifts_and_inserts_within_the_tolerance_at_every_tenth_of_a_millim
 #[test]
 fn a_tcp_speed_cap_holds_on_every_linear_move() {
     let dir = TempDir::new("linear-speed");
-    let root = tk::workspace_root();
-    let text = std::fs::read_to_string(root.join("scenes/loading_task.toml"))
-        .unwrap()
-        .replace("\"../robots/", &format!("\"{}/robots/", root.display()))
-        .replace(
-            "\"loading_cell.toml\"",
-            &format!("\"{}/scenes/loading_cell.toml\"", root.display()),
-        )
-        .replace("seed = 1", "seed = 1\ntcp_speed = 0.3");
+    let text = tk::example_task_text().replace("seed = 1", "seed = 1\ntcp_speed = 0.3");
     let task = dir.write("task.toml", text);
     let out = dir.path().join("out");
     loadplan(&[

@@ -266,30 +266,7 @@ fn an_unreachable_key_pose_fails_with_exit_1_and_names_it() {
 #[test]
 fn bad_task_files_exit_2_and_leave_no_output() {
     let dir = TempDir::new("plan-bad");
-    let base = std::fs::read_to_string(tk::workspace_root().join("scenes/loading_task.toml"))
-        .unwrap()
-        .replace(
-            "\"../robots/loader6/loader6.urdf\"",
-            &format!("\"{}\"", tk::loader6_urdf().display()),
-        )
-        .replace(
-            "\"../robots/loader6/limits.toml\"",
-            &format!(
-                "\"{}\"",
-                tk::workspace_root()
-                    .join("robots/loader6/limits.toml")
-                    .display()
-            ),
-        )
-        .replace(
-            "\"loading_cell.toml\"",
-            &format!(
-                "\"{}\"",
-                tk::workspace_root()
-                    .join("scenes/loading_cell.toml")
-                    .display()
-            ),
-        );
+    let base = tk::example_task_text();
     let cases: [(&str, String, &[&str]); 15] = [
         (
             "robot.toml",

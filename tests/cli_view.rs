@@ -27,6 +27,16 @@ fn page_data(page: &Path) -> Value {
     serde_json::from_str(&html[start..end].replace("<\\/", "</")).unwrap()
 }
 
+/// The key named `name` in a plan's report.
+fn key<'a>(report: &'a Value, name: &str) -> &'a Value {
+    report["keys"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|k| k["name"] == name)
+        .unwrap_or_else(|| panic!("no key '{name}'"))
+}
+
 /// The arguments of `loadplan view` for a robot, a scene, a trajectory and the page.
 fn view_args<'a>(
     urdf: &'a Path,
@@ -172,12 +182,7 @@ fn the_example_page_plays_in_a_real_browser_and_shows_the_reported_clearance() {
     // The nearest approach the report names, and the key over the fence.
     let clearance = &report["clearance"];
     let t1 = clearance["at_time"].as_f64().unwrap();
-    let fence = report["keys"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|k| k["name"] == "over the fence")
-        .unwrap();
+    let fence = key(&report, "over the fence");
     let t2 = fence["time"].as_f64().unwrap();
     let shots = shots_folder("cli_view_example");
     let seen = open_in_browser(&flags, &page, &shots, &[t1.to_string(), t2.to_string()]);
@@ -239,12 +244,7 @@ fn a_colliding_trajectory_is_drawn_red_in_its_collision_interval() {
         .json();
     // A crate where the gripper passes over the fence.
     let robot = Robot::load(&tk::loader6_urdf(), &LoadOptions::default()).unwrap();
-    let fence = report["keys"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|k| k["name"] == "over the fence")
-        .unwrap();
+    let fence = key(&report, "over the fence");
     let q: Vec<f64> = common::json_as(&fence["chosen"]);
     let mut fk = robot.workspace();
     robot.forward(&q, &mut fk);

@@ -4,8 +4,8 @@
 //! error, never a panic, an abort, a hang or unbounded memory.
 //!
 //! The coverage-guided targets in `fuzz/` (cargo-fuzz, libFuzzer) call these, and
-//! `tests/fuzz_corpora.rs` replays every corpus in `fuzz/corpus/` through them on stable
-//! Rust, as an ordinary test.
+//! `tests/fuzz_corpora.rs` replays every corpus in `fuzz/corpus/`, and the repository's
+//! files that seed it ([`TARGETS`]), through them on stable Rust, as an ordinary test.
 
 use crate::commands::{check, fk, ik};
 use crate::io;
@@ -19,25 +19,29 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// A fuzz entry point: the bytes of one input.
 pub type Target = fn(&[u8]);
 
-/// Every target, by name (the name of its fuzz target and corpus folder).
-pub const TARGETS: &[(&str, Target)] = &[
-    ("urdf", urdf),
-    ("srdf", srdf),
-    ("scene_toml", scene_toml),
-    ("scene_json", scene_json),
-    ("moveit_scene", moveit_scene),
-    ("task", task),
-    ("expect", expect),
-    ("limits_toml", limits_toml),
-    ("limits_yaml", limits_yaml),
-    ("trajectory_json", trajectory_json),
-    ("trajectory_csv", trajectory_csv),
-    ("key_points", key_points),
-    ("joints", joints),
-    ("poses", poses),
-    ("mesh_stl", mesh_stl),
-    ("mesh_obj", mesh_obj),
-    ("mesh_dae", mesh_dae),
+/// Every target: its name (that of its fuzz target and of its corpus folder,
+/// `fuzz/corpus/NAME`, which holds what the repository does not: crash inputs and small
+/// synthetic files), the entry point, and the repository's folders whose files seed it
+/// (read recursively; files of other kinds among them only give errors). Fuzz with the
+/// corpus folder first and the seed folders after it, as read-only inputs.
+pub const TARGETS: &[(&str, Target, &[&str])] = &[
+    ("urdf", urdf, &["robots"]),
+    ("srdf", srdf, &[]),
+    ("scene_toml", scene_toml, &["scenes", "tests/regress"]),
+    ("scene_json", scene_json, &[]),
+    ("moveit_scene", moveit_scene, &[]),
+    ("task", task, &["scenes", "tests/regress"]),
+    ("expect", expect, &["tests/regress"]),
+    ("limits_toml", limits_toml, &["robots", "docs"]),
+    ("limits_yaml", limits_yaml, &[]),
+    ("trajectory_json", trajectory_json, &[]),
+    ("trajectory_csv", trajectory_csv, &[]),
+    ("key_points", key_points, &["docs"]),
+    ("joints", joints, &[]),
+    ("poses", poses, &[]),
+    ("mesh_stl", mesh_stl, &[]),
+    ("mesh_obj", mesh_obj, &[]),
+    ("mesh_dae", mesh_dae, &[]),
 ];
 
 /// The project's folder, where the example task's robot and scene are.

@@ -243,52 +243,29 @@ fn guess_durations(points: &[Vec<f64>], bounds: &[JointBounds], groups: &[usize]
         a.iter()
             .zip(b)
             .zip(bounds)
-            .map(|((x, y), l)| {
-                if l.velocity.is_finite() {
-                    (y - x).abs() / l.velocity
-                } else {
-                    0.0
-                }
-            })
+            .map(|((x, y), l)| (y - x).abs() / l.velocity)
             .fold(0.0, f64::max)
     };
     let mut out = Vec::with_capacity(groups.len());
-    let mut first = 0;
-    while first < groups.len() {
-        let last = (first..groups.len())
-            .take_while(|&i| groups[i] == groups[first])
-            .last()
-            .expect("the group has its first span");
-        let travel: Vec<f64> = (0..bounds.len())
-            .map(|j| {
-                (first..=last)
-                    .map(|i| (points[i + 1][j] - points[i][j]).abs())
-                    .sum()
-            })
-            .collect();
-        let duration = travel
+    for group in groups.chunk_by(|a, b| a == b) {
+        let spans = out.len()..out.len() + group.len();
+        let duration = bounds
             .iter()
-            .zip(bounds)
-            .map(|(&d, l)| {
-                let by_speed = if l.velocity.is_finite() {
-                    1.5 * d / l.velocity
-                } else {
-                    0.0
-                };
-                let by_acceleration = if l.acceleration.is_finite() {
-                    (6.0 * d / l.acceleration).sqrt()
-                } else {
-                    0.0
-                };
-                by_speed.max(by_acceleration)
+            .enumerate()
+            .map(|(j, l)| {
+                let d: f64 = spans
+                    .clone()
+                    .map(|i| (points[i + 1][j] - points[i][j]).abs())
+                    .sum();
+                // An infinite limit gives 0 here: it does not bound the time.
+                (1.5 * d / l.velocity).max((6.0 * d / l.acceleration).sqrt())
             })
             .fold(0.05, f64::max);
-        let shares: Vec<f64> = (first..=last)
+        let shares: Vec<f64> = spans
             .map(|i| at_speed(&points[i], &points[i + 1]) + 1e-9)
             .collect();
         let total: f64 = shares.iter().sum();
         out.extend(shares.iter().map(|w| duration * w / total));
-        first = last + 1;
     }
     out
 }
@@ -297,6 +274,18 @@ struct Timed {
     trajectory: Trajectory,
     times: Vec<f64>,
     limits: LimitReport,
+}
+
+impl Timed {
+    /// Slowed uniformly by `k` (> 1) about its start: the same path, every time after the
+    /// start stretched by `k` (the limit report is left for the caller to redo).
+    fn slow_down(&mut self, k: f64) {
+        let t0 = self.trajectory.start();
+        self.trajectory = self.trajectory.time_scaled(k);
+        for t in &mut self.times {
+            *t = t0 + k * (*t - t0);
+        }
+    }
 }
 
 struct Planner<'t, 'w> {
@@ -390,6 +379,13 @@ impl Planner<'_, '_> {
         Ok(result)
     }
 
+    /// Adds `note` to the plan's notes, once.
+    fn note(&mut self, note: String) {
+        if !self.notes.contains(&note) {
+            self.notes.push(note);
+        }
+    }
+
     /// The fit through `points` at `times`; when it exceeds a limit, slowed uniformly until
     /// it does not, with a note that says so and `why` it did.
     fn fit_at(&mut self, times: Vec<f64>, points: &[Vec<f64>], why: &str) -> Result<Timed, String> {
@@ -409,17 +405,16 @@ impl Planner<'_, '_> {
                 limits: report,
             });
         }
-        let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
-        let note = format!("{why}: the motion was slowed uniformly by {k:.4}");
-        if !self.notes.contains(&note) {
-            self.notes.push(note);
-        }
-        let t0 = key.times()[0];
-        Ok(Timed {
-            times: key.times().iter().map(|t| t0 + k * (t - t0)).collect(),
-            limits: limits::check(&scaled, &self.bounds, 1e-9),
-            trajectory: scaled,
-        })
+        let k = limits::uniform_scale_needed(&q, &self.bounds);
+        self.note(format!("{why}: the motion was slowed uniformly by {k:.4}"));
+        let mut timed = Timed {
+            times: key.times().to_vec(),
+            trajectory: q,
+            limits: report,
+        };
+        timed.slow_down(k);
+        timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
+        Ok(timed)
     }
 
     /// The certified check; a collision ends the check there (the report names the first
@@ -679,11 +674,9 @@ impl Planner<'_, '_> {
                     .map_err(timing_failure)?;
             } else {
                 let k = worst * (1.0 + 1e-6);
-                let t0 = timed.trajectory.start();
-                timed.trajectory = timed.trajectory.time_scaled(k);
-                timed.times = timed.times.iter().map(|t| t0 + k * (t - t0)).collect();
+                timed.slow_down(k);
                 timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
-                self.notes.push(format!(
+                self.note(format!(
                     "the motion was slowed uniformly by {k:.4} to keep the TCP within tcp_speed on the linear moves"
                 ));
             }
@@ -821,9 +814,7 @@ impl Planner<'_, '_> {
             if k <= 1.0 {
                 break;
             }
-            let t0 = timed.trajectory.start();
-            timed.trajectory = timed.trajectory.time_scaled(k);
-            timed.times = timed.times.iter().map(|t| t0 + k * (t - t0)).collect();
+            timed.slow_down(k);
             total *= k;
             // Between samples a peak may still exceed: slow by the square root of the
             // largest ratio (the inertial part shrinks with the square of the scale).
@@ -847,12 +838,9 @@ impl Planner<'_, '_> {
         }
         if total > 1.0 {
             timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
-            let note = format!(
+            self.note(format!(
                 "the motion was slowed uniformly by {total:.4} to keep every torque within its effort limit"
-            );
-            if !self.notes.contains(&note) {
-                self.notes.push(note);
-            }
+            ));
         }
         self.timings.timing += ms(stage);
         Ok(timed)

@@ -7,53 +7,10 @@ use loadplan_robot::nalgebra as na;
 use loadplan_robot::{Dynamics, Inertial, LoadOptions, Robot};
 use loadplan_testkit::{self as tk, TempDir, TestRng};
 
-const G: f64 = 9.81;
+use loadplan_testkit::two_link::{self, G, I2, LC2, M2};
 
 fn gravity() -> na::Vector3<f64> {
     na::Vector3::new(0.0, 0.0, -G)
-}
-
-/// A planar two-link arm in the x-z plane, both joints about -y (so q up is positive):
-/// link lengths l1, centres of mass at lc1, lc2 along each link, masses m1, m2 and
-/// moments I1, I2 about the axis through the centre of mass.
-const L1: f64 = 0.9;
-const LC1: f64 = 0.4;
-const LC2: f64 = 0.35;
-const M1: f64 = 12.0;
-const M2: f64 = 7.0;
-const I1: f64 = 0.9;
-const I2: f64 = 0.4;
-
-fn two_link_urdf() -> String {
-    format!(
-        r#"<robot name="two_link">
-  <link name="base"/>
-  <link name="upper"><inertial><origin xyz="{LC1} 0 0"/><mass value="{M1}"/>
-    <inertia ixx="0.05" ixy="0" ixz="0" iyy="{I1}" iyz="0" izz="{I1}"/></inertial></link>
-  <link name="fore"><inertial><origin xyz="{LC2} 0 0"/><mass value="{M2}"/>
-    <inertia ixx="0.03" ixy="0" ixz="0" iyy="{I2}" iyz="0" izz="{I2}"/></inertial></link>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
-    <axis xyz="0 -1 0"/><limit lower="-3" upper="3" velocity="2" effort="500"/></joint>
-  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="{L1} 0 0"/><axis xyz="0 -1 0"/><limit lower="-3" upper="3" velocity="2" effort="300"/></joint>
-</robot>"#
-    )
-}
-
-/// The textbook torques of the planar two-link arm (Spong, Hutchinson and Vidyasagar,
-/// *Robot Modeling and Control*, 7.4).
-fn two_link_torques(q: [f64; 2], qd: [f64; 2], qdd: [f64; 2]) -> [f64; 2] {
-    let (c2, s2) = (q[1].cos(), q[1].sin());
-    let m11 = M1 * LC1 * LC1 + M2 * (L1 * L1 + LC2 * LC2 + 2.0 * L1 * LC2 * c2) + I1 + I2;
-    let m12 = M2 * (LC2 * LC2 + L1 * LC2 * c2) + I2;
-    let m22 = M2 * LC2 * LC2 + I2;
-    let h = -M2 * L1 * LC2 * s2;
-    let g1 = (M1 * LC1 + M2 * L1) * G * q[0].cos() + M2 * LC2 * G * (q[0] + q[1]).cos();
-    let g2 = M2 * LC2 * G * (q[0] + q[1]).cos();
-    [
-        m11 * qdd[0] + m12 * qdd[1] + h * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]) + g1,
-        m12 * qdd[0] + m22 * qdd[1] - h * qd[0] * qd[0] + g2,
-    ]
 }
 
 fn load_text(dir: &TempDir, name: &str, text: &str) -> Robot {
@@ -63,7 +20,7 @@ fn load_text(dir: &TempDir, name: &str, text: &str) -> Robot {
 #[test]
 fn the_two_link_arm_has_the_textbook_torques() {
     let dir = TempDir::new("two-link");
-    let robot = load_text(&dir, "two_link.urdf", &two_link_urdf());
+    let robot = load_text(&dir, "two_link.urdf", &two_link::urdf());
     let dynamics = Dynamics::new(&robot, &[]);
     let mut ws = dynamics.workspace();
     let mut rng = TestRng::new(4);
@@ -72,7 +29,7 @@ fn the_two_link_arm_has_the_textbook_torques() {
         let mut draw = |a: f64| [rng.range(-a, a), rng.range(-a, a)];
         let (q, qd, qdd) = (draw(3.0), draw(2.0), draw(5.0));
         dynamics.inverse_dynamics(&q, &qd, &qdd, &gravity(), &mut ws, &mut tau);
-        let expected = two_link_torques(q, qd, qdd);
+        let expected = two_link::torques(q, qd, qdd);
         for k in 0..2 {
             assert!(
                 (tau[k] - expected[k]).abs() < 1e-9 * (1.0 + expected[k].abs()),
@@ -102,7 +59,7 @@ fn robots(dir: &TempDir) -> Vec<Robot> {
         ));
     }
     // The two-link arm with a third link that turns with the elbow, by mimic.
-    let mimic = two_link_urdf().replace(
+    let mimic = two_link::urdf().replace(
         "</robot>",
         r#"<link name="hand"><inertial><origin xyz="0.1 0.02 0"/><mass value="2.5"/>
     <inertia ixx="0.01" ixy="0.001" ixz="0" iyy="0.02" iyz="0" izz="0.025"/></inertial></link>
@@ -228,7 +185,7 @@ fn power_equals_the_rate_of_change_of_energy_along_trajectories() {
 #[test]
 fn a_load_weighs_as_the_same_body_written_into_the_urdf() {
     let dir = TempDir::new("load");
-    let bare = load_text(&dir, "two_link.urdf", &two_link_urdf());
+    let bare = load_text(&dir, "two_link.urdf", &two_link::urdf());
     let load = Inertial {
         mass: 5.0,
         com: na::Vector3::new(0.5, 0.0, 0.02),
@@ -245,7 +202,7 @@ fn a_load_weighs_as_the_same_body_written_into_the_urdf() {
         + shift(M2, na::Vector3::new(LC2, 0.0, 0.0))
         + load.inertia
         + shift(load.mass, load.com);
-    let combined = two_link_urdf().replace(
+    let combined = two_link::urdf().replace(
         &format!(
             r#"<origin xyz="{LC2} 0 0"/><mass value="{M2}"/>
     <inertia ixx="0.03" ixy="0" ixz="0" iyy="{I2}" iyz="0" izz="{I2}"/>"#

@@ -3,6 +3,7 @@
 //! code under test (plain arrays, no nalgebra).
 
 pub mod chains;
+pub mod two_link;
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -19,6 +20,19 @@ pub fn workspace_root() -> PathBuf {
 /// The project's own loading arm, `robots/loader6/loader6.urdf`.
 pub fn loader6_urdf() -> PathBuf {
     workspace_root().join("robots/loader6/loader6.urdf")
+}
+
+/// The example task, `scenes/loading_task.toml`, with its robot, limits and scene paths
+/// made absolute, so that an edited copy can be written anywhere.
+pub fn example_task_text() -> String {
+    let root = workspace_root();
+    std::fs::read_to_string(root.join("scenes/loading_task.toml"))
+        .expect("the example task is readable")
+        .replace("\"../robots/", &format!("\"{}/robots/", root.display()))
+        .replace(
+            "\"loading_cell.toml\"",
+            &format!("\"{}\"", root.join("scenes/loading_cell.toml").display()),
+        )
 }
 
 /// The folder of real robot models, `../shared/robots` beside the workspace.
