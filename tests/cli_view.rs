@@ -231,8 +231,10 @@ fn the_example_page_plays_in_a_real_browser_and_shows_the_reported_clearance() {
     assert!(drawn(&shots[0]) > 0.2, "blank canvas: {}", drawn(&shots[0]));
     let moved = changed(&shots[0], &shots[1]);
     assert!(moved > 0.01, "only {moved} of the pixels changed");
-    // Nothing collides: nothing is drawn red but the red axes of the key frames.
-    assert_eq!(red_pixels(&shots[0]), red_pixels(&shots[1]));
+    // Nothing collides, so nothing is in a collision interval.
+    for shot in shots {
+        assert_eq!(shot["state"]["colliding"], Value::Array(vec![]));
+    }
 }
 
 #[test]

@@ -55,13 +55,16 @@ pub struct ViewInput<'a> {
     pub check: &'a CheckReport,
 }
 
-/// A written page and what it had to leave out or change (a visual mesh that could not
-/// be read, a reduction of large meshes): each also shown on the page.
+/// A written page, what it had to leave out or change (a visual mesh that could not be
+/// read, a reduction of large meshes: each also shown on the page), and the clearance it
+/// shows.
 pub struct Page {
     /// The HTML document.
     pub html: String,
     /// Sentences on what was left out or reduced.
     pub notes: Vec<String>,
+    /// The nearest pair's signed distance (m) at each frame's time (s).
+    pub clearance: Vec<(f64, f64)>,
 }
 
 /// A triangle mesh: vertices (m) and counter-clockwise triangles.
@@ -303,6 +306,12 @@ pub fn page(input: &ViewInput<'_>) -> Page {
             })
             .collect(),
     };
+    let clearance = frames
+        .t
+        .iter()
+        .copied()
+        .zip(frames.clearance.iter().copied())
+        .collect();
     let data = DataJson {
         title: input.title,
         start: input.trajectory.start(),
@@ -321,7 +330,11 @@ pub fn page(input: &ViewInput<'_>) -> Page {
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<link rel=\"icon\" href=\"data:,\">\n<title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n{BODY}<script type=\"application/json\" id=\"loadplan-data\">{json}</script>\n<script>\n{THREE}</script>\n<script>\n{APP}</script>\n</body>\n</html>\n",
         html_escape(input.title)
     );
-    Page { html, notes }
+    Page {
+        html,
+        notes,
+        clearance,
+    }
 }
 
 /// The frames' times: every [`FRAME_STEP`] or less, and every time that matters (keys,

@@ -54,7 +54,12 @@ fn z_onto(axis: &na::Unit<na::Vector3<f64>>) -> na::Matrix3<f64> {
 
 /// Which active joint drives joint `j`, times what, plus what: an active joint drives
 /// itself; a mimic joint follows its joint; any other joint holds its value.
-fn drive(joints: &[Joint], chain: &Chain, held: &[f64], j: usize) -> (Option<usize>, f64, f64) {
+pub(crate) fn drive(
+    joints: &[Joint],
+    chain: &Chain,
+    held: &[f64],
+    j: usize,
+) -> (Option<usize>, f64, f64) {
     if let Some(column) = chain.active.iter().position(|&a| a == j) {
         return (Some(column), 1.0, 0.0);
     }

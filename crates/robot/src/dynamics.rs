@@ -85,8 +85,13 @@ impl<'r> Dynamics<'r> {
                 None => load.inertial,
             });
         }
-        let drive: Vec<Option<(usize, f64)>> =
-            (0..robot.joints.len()).map(|j| drive(robot, j)).collect();
+        let drive: Vec<Option<(usize, f64)>> = (0..robot.joints.len())
+            .map(|j| {
+                let (column, factor, _) =
+                    crate::chain::drive(&robot.joints, &robot.chain, &robot.held, j);
+                column.map(|c| (c, factor))
+            })
+            .collect();
         let ancestors = (0..robot.joints.len())
             .map(|j| {
                 robot
@@ -323,16 +328,6 @@ impl<'r> Dynamics<'r> {
             angular.x, angular.y, angular.z, linear.x, linear.y, linear.z,
         )
     }
-}
-
-/// Which active joint drives joint `j`, and by what factor: an active joint itself; a
-/// mimic joint through the joint it follows; `None` for fixed and held joints.
-fn drive(robot: &Robot, j: usize) -> Option<(usize, f64)> {
-    if let Some(column) = robot.chain.active.iter().position(|&a| a == j) {
-        return Some((column, 1.0));
-    }
-    let m = robot.joints[j].mimic.as_ref()?;
-    drive(robot, m.joint).map(|(column, factor)| (column, factor * m.multiplier))
 }
 
 /// The 6 x 6 spatial inertia about the origin of a body given in that frame (motion

@@ -30,23 +30,6 @@ pub struct PlanArgs {
     pub json: bool,
 }
 
-/// The clearance (m) at `samples` evenly spaced times, for the clearance plot.
-fn clearance_profile(
-    world: &CollisionWorld<'_>,
-    trajectory: &loadplan_trajectory::Trajectory,
-    samples: usize,
-) -> Vec<(f64, f64)> {
-    let mut ws = world.workspace();
-    let mut q = vec![0.0; trajectory.dof()];
-    (0..=samples)
-        .map(|i| {
-            let t = trajectory.start() + trajectory.duration() * i as f64 / samples as f64;
-            trajectory.position_into(t, &mut q);
-            (t, world.clearance(&q, 0.0, &mut ws).min_clearance)
-        })
-        .collect()
-}
-
 fn print_summary(r: &PlanReport, out: &Path) {
     println!(
         "{} ({}, {} solver, {} method): {}",
@@ -216,28 +199,6 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
             task.srdf.1.as_deref(),
         )
         .map_err(|e| CliError(e.to_string()))?;
-        let profile = clearance_profile(&world, trajectory, 400);
-        let series = [
-            plot::Series {
-                name: "nearest pair".into(),
-                points: profile,
-            },
-            plot::Series {
-                name: "margin".into(),
-                points: vec![
-                    (trajectory.start(), task.scene.margin),
-                    (trajectory.end(), task.scene.margin),
-                ],
-            },
-        ];
-        let svg = plot::line_chart(
-            &format!("{} - clearance", task.name),
-            "t (s)",
-            "clearance (m)",
-            &series,
-            &marks,
-        )?;
-        folder.write("clearance.svg", svg.as_bytes())?;
         let check = result
             .report
             .clearance
@@ -262,6 +223,27 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
             eprintln!("note: view.html: {note}");
         }
         folder.write("view.html", page.html.as_bytes())?;
+        let series = [
+            plot::Series {
+                name: "nearest pair".into(),
+                points: page.clearance,
+            },
+            plot::Series {
+                name: "margin".into(),
+                points: vec![
+                    (trajectory.start(), task.scene.margin),
+                    (trajectory.end(), task.scene.margin),
+                ],
+            },
+        ];
+        let svg = plot::line_chart(
+            &format!("{} - clearance", task.name),
+            "t (s)",
+            "clearance (m)",
+            &series,
+            &marks,
+        )?;
+        folder.write("clearance.svg", svg.as_bytes())?;
     }
     folder.write("report.json", report_json.as_bytes())?;
     folder.commit()?;
