@@ -192,20 +192,21 @@ fn flips(a: Branch, b: Branch) -> usize {
 /// Weighted joint travel from `a` to `b` (along `b`'s tracked path, for a linear move)
 /// plus the cost of flipped branch flags.
 fn edge_cost(a: &Candidate, b: &Candidate, weights: &[f64]) -> f64 {
-    let path: Vec<&[f64]> = std::iter::once(a.q.as_slice())
-        .chain(b.line.iter().map(|(_, q)| q.as_slice()))
-        .chain(std::iter::once(b.q.as_slice()))
-        .collect();
-    let travel: f64 = path
-        .windows(2)
-        .map(|w| {
-            w[0].iter()
-                .zip(w[1])
-                .zip(weights)
-                .map(|((x, y), w)| w * (x - y).abs())
-                .sum::<f64>()
-        })
-        .sum();
+    let step = |x: &[f64], y: &[f64]| -> f64 {
+        x.iter()
+            .zip(y)
+            .zip(weights)
+            .map(|((x, y), w)| w * (x - y).abs())
+            .sum()
+    };
+    // A tracked path ends at `b.q`; a free move's is empty.
+    let mut last = a.q.as_slice();
+    let mut travel = 0.0;
+    for q in b.line.iter().map(|(_, q)| q.as_slice()) {
+        travel += step(last, q);
+        last = q;
+    }
+    travel += step(last, &b.q);
     travel + BRANCH_FLIP_COST * flips(a.branch, b.branch) as f64
 }
 
