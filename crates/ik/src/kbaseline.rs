@@ -18,9 +18,9 @@ pub struct KSolver<'a> {
 }
 
 impl<'a> KSolver<'a> {
-    /// The baseline for `robot`, built by `k` from the same URDF.
+    /// The baseline for `robot`, built by `k` from the same URDF description.
     pub fn new(robot: &'a Robot) -> Result<Self, String> {
-        let chain = k::Chain::<f64>::from_urdf_file(robot.source()).map_err(|e| e.to_string())?;
+        let chain = k::Chain::<f64>::from(robot.description());
         let tip = &robot.links()[robot.chain().tip].name;
         let end = chain
             .find_link(tip)

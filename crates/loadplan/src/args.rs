@@ -77,6 +77,7 @@ impl RobotOptions {
             },
             hull_vertices: self.hull_vertices,
             limits: self.limits.clone(),
+            require_chain: true,
         }
     }
 
@@ -151,8 +152,10 @@ impl MethodArg {
 
 /// Per-column limits for trajectories without a robot: each joint column takes its
 /// `[joints.NAME]` entry of the limits file, and `[defaults]` for what that entry lacks;
-/// anything given nowhere is not limited. An entry for a name that is not a column is an
-/// error.
+/// anything given nowhere is not limited, but for the velocity, which the timing (uniform
+/// scaling, allocation, the time-optimal yardstick) needs for every joint: a column
+/// without one is an error naming it and the entry to add. An entry for a name that is
+/// not a column is an error.
 pub fn bounds_for_columns(
     path: &std::path::Path,
     names: &[String],
@@ -163,6 +166,17 @@ pub fn bounds_for_columns(
             "{}: [joints.{unknown}] names no column of the points ({}); fix the name or remove the entry",
             path.display(),
             names.join(", ")
+        )));
+    }
+    if file.defaults.velocity.is_none()
+        && let Some(n) = names
+            .iter()
+            .find(|n| file.joints.get(*n).is_none_or(|e| e.velocity.is_none()))
+    {
+        return Err(CliError(format!(
+            "{}: no velocity limit for column '{n}': the timing needs one for every joint; add \
+             `velocity = ...` to [joints.{n}] (or to [defaults], for every joint)",
+            path.display()
         )));
     }
     Ok(names

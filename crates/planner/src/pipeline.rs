@@ -1092,6 +1092,10 @@ pub fn plan(task: &Task) -> Plan {
     let tracker =
         solver_for(robot, SolverKind::Auto, tracking).expect("the automatic choice always builds");
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
+    let mut notes = robot.notes().to_vec();
+    if dynamics.has_mass() {
+        notes.extend(dynamics.warnings());
+    }
     let mut planner = Planner {
         task,
         world: &world,
@@ -1104,7 +1108,7 @@ pub fn plan(task: &Task) -> Plan {
         bounds: bounds(robot),
         ws: world.workspace(),
         timings: Timings::default(),
-        notes: robot.notes().to_vec(),
+        notes,
     };
     let stage = Instant::now();
     let keys = choose::solve_keys(

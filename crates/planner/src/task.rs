@@ -460,6 +460,40 @@ fn load_robot(
     Ok(robot)
 }
 
+/// Planning times the motion from every active joint's velocity limit (the acceleration
+/// and jerk limits default from it): a joint whose URDF gives none (`velocity="0"` or no
+/// attribute: unknown) needs one from the task or a limits file.
+fn require_velocity_limits(
+    robot: &Robot,
+    invalid: &dyn Fn(&str, String) -> TaskError,
+) -> Result<(), TaskError> {
+    let unknown: Vec<&loadplan_robot::Joint> = robot
+        .active_joints()
+        .filter(|j| !j.limits.velocity.is_finite())
+        .collect();
+    let Some(first) = unknown.first() else {
+        return Ok(());
+    };
+    let unit = if first.kind.is_rotational() {
+        "rad/s"
+    } else {
+        "m/s"
+    };
+    Err(invalid(
+        "joint_limits",
+        format!(
+            "no velocity limit for {} (the URDF gives velocity=\"0\" or none, which means unknown): planning times the motion from it; \
+             give it in the task ([joint_limits.{name}] velocity = ..., {unit}) or in a limits file ([joints.{name}] velocity = ...)",
+            unknown
+                .iter()
+                .map(|j| format!("'{}'", j.name))
+                .collect::<Vec<_>>()
+                .join(", "),
+            name = first.name,
+        ),
+    ))
+}
+
 impl Task {
     /// Reads and checks a task file, loading the robot, scene and SRDF it names.
     pub fn load(path: &Path) -> Result<Task, TaskError> {
@@ -566,6 +600,7 @@ impl Task {
                 }
             },
             limits: Some(limits_path.clone().unwrap_or_else(|| path.to_path_buf())),
+            require_chain: true,
         };
         let urdf = std::fs::read_to_string(&robot_path).map_err(|source| {
             TaskError::Robot(loadplan_robot::RobotError::Read {
@@ -574,6 +609,7 @@ impl Task {
             })
         })?;
         let robot = load_robot(&urdf, &robot_path, &options, &limits)?;
+        require_velocity_limits(&robot, &invalid)?;
         let mut scene = Scene::load(&scene_path)?;
         for a in &file.attached {
             scene.attached.push(a.to_attached(path)?);

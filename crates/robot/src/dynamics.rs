@@ -11,8 +11,10 @@
 //! rad/s, rad/s^2; m... for prismatic joints); torques are per active joint, N m (N for
 //! prismatic joints), the effort the joint's motor applies. A mimic joint's torque
 //! counts, times its multiplier, toward the joint it follows (virtual work); a held
-//! joint does not move. Links without `<inertial>` are massless; extra loads (the
-//! carried column) are rigid additions to their links. Nothing is allocated per call.
+//! joint does not move. Links without `<inertial>` (or with a mass of 0) are massless;
+//! mass properties that no rigid body has are used as given, with
+//! [`Dynamics::warnings`]; extra loads (the carried column) are rigid additions to their
+//! links. Nothing is allocated per call.
 
 use crate::fk::FkWorkspace;
 use crate::model::{Inertial, JointKind, Robot};
@@ -132,6 +134,32 @@ impl<'r> Dynamics<'r> {
     /// True when some link (or load) has mass: torques are then more than zero.
     pub fn has_mass(&self) -> bool {
         self.bodies.iter().any(Option::is_some)
+    }
+
+    /// Warnings about mass properties that no rigid body has ([`Inertial::doubt`]) on the
+    /// links an active joint moves: the torques use them as given (as Pinocchio does),
+    /// so they may be wrong. One sentence per link, naming it and what to do.
+    pub fn warnings(&self) -> Vec<String> {
+        let robot = self.robot;
+        robot
+            .links
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| {
+                robot
+                    .joints_to_link(i)
+                    .iter()
+                    .any(|&j| self.drive[j].is_some())
+            })
+            .filter_map(|(_, l)| {
+                let doubt = l.inertial?.doubt()?;
+                Some(format!(
+                    "link '{}': {doubt}; the torques use it as given and may be wrong: correct its <inertial> in {}",
+                    l.name,
+                    robot.source.display()
+                ))
+            })
+            .collect()
     }
 
     /// A workspace for this model.

@@ -433,14 +433,51 @@ fn check_collada_counts(bytes: &[u8], path: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// The triangles of a binary STL: a file is one when its size is 84 + 50 x the triangle
+/// count in bytes 80..84, whatever its first bytes say (many exporters write the
+/// solid's name, `solid ...`, into the 80-byte header, which readers that go by the
+/// first bytes take for ASCII). `None` for any other file. Applies to files named
+/// `.stl` (in any case) and to files whose extension names no other format.
+fn binary_stl(bytes: &[u8], path: &Path) -> Option<mesh_loader::Mesh> {
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if matches!(extension.as_deref(), Some("obj" | "dae")) || bytes.len() < 84 {
+        return None;
+    }
+    let count = u32::from_le_bytes(bytes[80..84].try_into().ok()?) as usize;
+    if bytes.len() != count.checked_mul(50)?.checked_add(84)? {
+        return None;
+    }
+    let mut mesh = mesh_loader::Mesh::default();
+    mesh.vertices.reserve(3 * count);
+    mesh.faces.reserve(count);
+    for (t, record) in bytes[84..].chunks_exact(50).enumerate() {
+        for corner in 0..3 {
+            let at = 12 + 12 * corner;
+            mesh.vertices.push(std::array::from_fn(|k| {
+                let b = &record[at + 4 * k..at + 4 * k + 4];
+                f32::from_le_bytes([b[0], b[1], b[2], b[3]])
+            }));
+        }
+        let first = 3 * t as u32;
+        mesh.faces.push([first, first + 1, first + 2]);
+    }
+    Some(mesh)
+}
+
 fn parse_mesh(bytes: &[u8], path: &Path, scale: [f64; 3]) -> Result<MeshData, String> {
-    let scene = load_scene(bytes, path)?;
+    let meshes = match binary_stl(bytes, path) {
+        Some(mesh) => vec![mesh],
+        None => load_scene(bytes, path)?.meshes,
+    };
     let mut vertices = Vec::new();
     let mut index: HashMap<[u64; 3], u32, std::hash::BuildHasherDefault<CoordinateHasher>> =
         HashMap::default();
     let mut triangles = Vec::new();
     let mirrored = scale[0] * scale[1] * scale[2] < 0.0;
-    for mesh in &scene.meshes {
+    for mesh in &meshes {
         let mut local = Vec::with_capacity(mesh.vertices.len());
         for v in &mesh.vertices {
             let p = Vector::new(

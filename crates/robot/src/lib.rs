@@ -44,3 +44,4 @@ pub use k::nalgebra;
 pub use limits::LimitsFile;
 pub use model::{Chain, Inertial, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
 pub use urdf::LoadOptions;
+pub use urdf_rs;

@@ -9,7 +9,7 @@
 //! ```toml
 //! # Units: rad, rad/s, rad/s^2, rad/s^3 (m, m/s, ... for prismatic joints).
 //! [defaults]            # optional: for every joint without its own value
-//! velocity = 2.0        # (only where the URDF has none: continuous joints)
+//! velocity = 2.0        # (only where the URDF has none: continuous joints, velocity 0)
 //! acceleration = 4.0
 //! jerk = 40.0
 //!
@@ -58,7 +58,7 @@ pub struct LimitEntry {
 #[serde(deny_unknown_fields)]
 pub struct LimitsFile {
     /// Velocity, acceleration and jerk for joints that have none of their own (a URDF
-    /// always gives velocities of revolute and prismatic joints).
+    /// gives velocities of revolute and prismatic joints, unless it writes 0: unknown).
     #[serde(default)]
     pub defaults: LimitEntry,
     /// Entries by joint name.

@@ -121,17 +121,56 @@ pub struct Joint {
 /// rotational inertia about the centre of mass (kg m^2), both in the body's link frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertial {
-    /// Mass, kg (positive).
+    /// Mass, kg (positive for a real body; see [`Inertial::doubt`]).
     pub mass: f64,
     /// The centre of mass in the link frame, metres.
     pub com: na::Vector3<f64>,
     /// The inertia tensor about the centre of mass, axes of the link frame, kg m^2
-    /// (symmetric, positive definite, its principal moments obeying the triangle
-    /// inequality).
+    /// (symmetric; for a real body positive semi-definite, its principal moments obeying
+    /// the triangle inequality: see [`Inertial::doubt`]).
     pub inertia: na::Matrix3<f64>,
 }
 
+/// Principal moments below `-MOMENT_TOLERANCE` times the largest are rounding of zero
+/// (files print their tensors with a few decimals).
+const MOMENT_TOLERANCE: f64 = 1e-9;
+
+/// How far the principal moments may break the triangle inequality, relative to their
+/// sum (for files printed with six decimals).
+const TRIANGLE_TOLERANCE: f64 = 1e-6;
+
 impl Inertial {
+    /// What no rigid body has about these mass properties, if anything: a negative mass,
+    /// an inertia tensor that is not positive semi-definite (a principal moment below
+    /// -1e-9 times the largest: less is rounding of zero), or principal moments that break
+    /// the triangle inequality (the two smaller adding up to less than the largest, by
+    /// more than 1e-6 of their sum). A sentence, or `None` when they are possible.
+    pub fn doubt(&self) -> Option<String> {
+        if self.mass < 0.0 {
+            return Some(format!("the mass is negative ({} kg)", self.mass));
+        }
+        let mut moments: Vec<f64> = self
+            .inertia
+            .symmetric_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
+        moments.sort_by(f64::total_cmp);
+        let largest = moments[2].abs().max(moments[0].abs());
+        if moments[0] < -MOMENT_TOLERANCE * largest {
+            return Some(format!(
+                "the inertia tensor is not positive definite (principal moments {moments:?} kg m^2)"
+            ));
+        }
+        let sum: f64 = moments.iter().map(|m| m.max(0.0)).sum();
+        if moments[0] + moments[1] < moments[2] - TRIANGLE_TOLERANCE * sum {
+            return Some(format!(
+                "no rigid body has the principal moments {moments:?} kg m^2: the two smaller must add up to at least the largest"
+            ));
+        }
+        None
+    }
+
     /// The same body with `other` rigidly added (masses summed, centre of mass averaged,
     /// inertias moved to the common centre by the parallel axis theorem).
     pub fn combined(&self, other: &Inertial) -> Inertial {
@@ -172,7 +211,8 @@ pub struct Link {
     /// What viewers draw, one entry per `<visual>` element, in file order (never checked
     /// for collision; meshes are not read until a viewer asks).
     pub visual: Vec<Visual>,
-    /// Mass properties from `<inertial>`, when the link has them.
+    /// Mass properties from `<inertial>`, when the link has them; `None` for a massless
+    /// link (no `<inertial>`, or a mass of 0).
     pub inertial: Option<Inertial>,
 }
 
@@ -209,6 +249,8 @@ pub struct Robot {
     /// The chain alone, for [`Robot::chain_forward`](crate::Robot::chain_forward).
     pub(crate) chain_kinematics: crate::chain::ChainKinematics,
     pub(crate) notes: Vec<String>,
+    /// The document as read, in urdf-rs's types (shared by clones).
+    pub(crate) description: std::sync::Arc<urdf_rs::Robot>,
 }
 
 impl Robot {
@@ -272,9 +314,16 @@ impl Robot {
     }
 
     /// Things the loader decided that the user should know: joints held still, limits
-    /// taken from defaults, limits overridden by a limits file.
+    /// taken from defaults, limits overridden by a limits file, and what is doubtful
+    /// about the file's physics (massless links, impossible inertias, unknown velocity
+    /// limits), each with its file, line and element.
     pub fn notes(&self) -> &[String] {
         &self.notes
+    }
+
+    /// The URDF as read, in urdf-rs's types (what the `k` crate builds its chain from).
+    pub fn description(&self) -> &urdf_rs::Robot {
+        &self.description
     }
 
     /// The joints on the path from the root link down to `link`, root first.

@@ -101,14 +101,16 @@ fn an_unparsable_token_is_not_skipped() {
 }
 
 #[test]
-fn a_missing_limit_attribute_is_named() {
-    let text = with_joint_edit(r#"lower="-1" "#, "");
-    error_of(
-        &text,
-        &[
-            "<joint name=\"j1\"> <limit>",
-            "'lower' attribute is missing",
-        ],
+fn a_missing_position_limit_is_zero_as_urdfdom_reads_it_with_a_note() {
+    let (_dir, robot) = load_text(&with_joint_edit(r#"lower="-1" "#, ""));
+    let robot = robot.expect("urdfdom reads a missing lower as 0");
+    assert_eq!(robot.joints()[0].limits.lower, 0.0);
+    assert!(
+        robot.notes().iter().any(|n| n.contains("robot.urdf:")
+            && n.contains("<joint name=\"j1\"> <limit>")
+            && n.contains("no 'lower' attribute: 0")),
+        "{:?}",
+        robot.notes()
     );
 }
 
@@ -360,11 +362,11 @@ fn with_inertial(inertial: &str) -> String {
 }
 
 #[test]
-fn impossible_mass_properties_are_refused_naming_the_element() {
+fn impossible_mass_properties_load_with_a_note_naming_the_element_and_line() {
     for (inertial, expected) in [
         (
             r#"<inertial><mass value="-2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#,
-            "mass must be positive",
+            "the mass is negative",
         ),
         (
             r#"<inertial><mass value="2"/><inertia ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#,
@@ -374,6 +376,20 @@ fn impossible_mass_properties_are_refused_naming_the_element() {
             r#"<inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"/></inertial>"#,
             "the two smaller must add up to at least the largest",
         ),
+    ] {
+        let (_dir, robot) = load_text(&with_inertial(inertial));
+        let robot = robot.expect("kinematics never stop on mass properties");
+        assert!(
+            robot.notes().iter().any(|n| n.contains("robot.urdf:3:")
+                && n.contains("<link name=\"arm\"> <inertial>")
+                && n.contains(expected)),
+            "'{expected}' not among {:?}",
+            robot.notes()
+        );
+        assert!(robot.links()[1].inertial.is_some(), "kept as given");
+    }
+    // Malformed (not merely impossible) mass properties are still errors, as in urdfdom.
+    for (inertial, expected) in [
         (
             r#"<inertial><mass value="2"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0"/></inertial>"#,
             "'izz' attribute is missing",
@@ -382,15 +398,33 @@ fn impossible_mass_properties_are_refused_naming_the_element() {
             r#"<inertial><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#,
             "<mass> element is missing",
         ),
+        (
+            r#"<inertial><mass value="heavy"/></inertial>"#,
+            "'heavy' is not a finite number",
+        ),
     ] {
         let e = error_of(&with_inertial(inertial), &[expected]);
         assert!(e.contains("robot.urdf:"), "{e}");
     }
-    // A zero principal moment (an ideal thin rod) is not positive definite.
-    let (_dir, robot) = load_text(&with_inertial(
-        r#"<inertial><mass value="2"/><inertia ixx="0" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial>"#,
-    ));
-    assert!(robot.is_err());
+    // A zero principal moment (an ideal thin rod) and rounding of zero are possible.
+    for tensor in [
+        r#"ixx="0" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5""#,
+        r#"ixx="-4.4e-16" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5""#,
+    ] {
+        let (_dir, robot) = load_text(&with_inertial(&format!(
+            r#"<inertial><mass value="2"/><inertia {tensor}/></inertial>"#
+        )));
+        let robot = robot.unwrap();
+        assert!(
+            robot.links()[1].inertial.unwrap().doubt().is_none(),
+            "{tensor}"
+        );
+        assert!(
+            !robot.notes().iter().any(|n| n.contains("<inertial>")),
+            "{:?}",
+            robot.notes()
+        );
+    }
     // A valid one, its tensor given in a turned frame at the centre of mass.
     let (_dir, robot) = load_text(&with_inertial(
         r#"<inertial><origin xyz="0.1 0 0" rpy="0 0.5 0"/><mass value="2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial>"#,

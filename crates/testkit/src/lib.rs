@@ -3,6 +3,7 @@
 //! code under test (plain arrays, no nalgebra).
 
 pub mod chains;
+pub mod quirks;
 pub mod two_link;
 
 use serde::Deserialize;
@@ -349,16 +350,5 @@ pub fn torus_stl(big: f64, small: f64, rings: usize, sectors: usize) -> Vec<u8> 
             triangles.push([a, c, d]);
         }
     }
-    let mut out = vec![0u8; 80];
-    out.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
-    for t in &triangles {
-        out.extend_from_slice(&[0u8; 12]); // normal: readers compute their own
-        for p in t {
-            for c in p {
-                out.extend_from_slice(&(*c as f32).to_le_bytes());
-            }
-        }
-        out.extend_from_slice(&[0u8; 2]);
-    }
-    out
+    quirks::binary_stl(&triangles, b"")
 }

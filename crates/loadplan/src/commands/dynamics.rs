@@ -125,6 +125,9 @@ pub fn run(args: &Args) -> CliResult {
             args.urdf.display()
         )));
     }
+    for warning in dynamics.warnings() {
+        eprintln!("warning: {warning}");
+    }
     let is_json = args.trajectory.extension().is_some_and(|e| e == "json");
     let n = robot.dof();
     let mut tau = vec![0.0; n];

@@ -9,7 +9,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Show the joints (type, axis, limits), links (collision shapes) and planning chain
-/// (base, tip, dof) of a URDF.
+/// (base, tip, dof) of a URDF. A tree with several leaves and no tool0 is shown whole
+/// without a chain unless --tip names one.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The robot's URDF file
@@ -208,15 +209,55 @@ fn describe_shape(spec: &ShapeSpec) -> String {
     }
 }
 
+/// The tree of links and joints, indented, when some link has more than one child.
+fn print_tree(r: &Report<'_>) {
+    let children = |link: &str| -> Vec<&JointJson<'_>> {
+        r.joints.iter().filter(|j| j.parent == link).collect()
+    };
+    if !r.links.iter().any(|l| children(l.name).len() > 1) {
+        return;
+    }
+    let Some(root) = r
+        .links
+        .iter()
+        .find(|l| r.joints.iter().all(|j| j.child != l.name))
+    else {
+        return;
+    };
+    println!("tree:");
+    let mut stack = vec![(root.name, 1)];
+    while let Some((link, depth)) = stack.pop() {
+        let under = r.joints.iter().find(|j| j.child == link);
+        match under {
+            Some(j) => println!(
+                "{:w$}{link} (joint {}, {})",
+                "",
+                j.name,
+                j.kind,
+                w = 2 * depth
+            ),
+            None => println!("{:w$}{link}", "", w = 2 * depth),
+        }
+        for j in children(link).iter().rev() {
+            stack.push((j.child, depth + 1));
+        }
+    }
+}
+
 fn print_text(r: &Report<'_>) {
     println!("robot {} ({})", r.robot, r.urdf);
-    println!(
-        "planning chain {} -> {}: {} dof ({})",
-        r.base,
-        r.tip,
-        r.dof,
-        r.active_joints.join(", ")
-    );
+    if r.dof == 0 && r.base == r.tip {
+        println!("planning chain: none chosen (name its tip with --tip LINK)");
+    } else {
+        println!(
+            "planning chain {} -> {}: {} dof ({})",
+            r.base,
+            r.tip,
+            r.dof,
+            r.active_joints.join(", ")
+        );
+    }
+    print_tree(r);
     println!("joints:");
     for j in &r.joints {
         let role = if j.active {
@@ -312,7 +353,11 @@ fn print_text(r: &Report<'_>) {
 
 /// Runs `loadplan inspect`.
 pub fn run(args: &Args) -> CliResult {
-    let robot = args.robot.load(&args.urdf)?;
+    let options = loadplan_robot::LoadOptions {
+        require_chain: false,
+        ..args.robot.load_options()
+    };
+    let robot = Robot::load(&args.urdf, &options)?;
     let r = report(&robot);
     if args.json {
         print_json(&r);
