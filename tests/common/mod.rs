@@ -2,6 +2,8 @@
 
 #![allow(dead_code)]
 
+pub mod linear;
+
 use std::process::{Command, Output};
 
 /// The result of one run: exit code, stdout and stderr.

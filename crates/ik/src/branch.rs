@@ -54,6 +54,32 @@ fn sign(x: f64) -> i8 {
     }
 }
 
+/// How far a configuration is from each of the three singularities that separate the
+/// branches: the quantities whose signs are the [`Branch`] flags (see there), scaled to
+/// be comparable. At the singularity a measure passes through 0.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SingularityMeasures {
+    /// The wrist centre's distance in front of axis 1 (metres; 0: on the axis, for arms
+    /// without a lateral offset).
+    pub shoulder: f64,
+    /// The sine of the angle at the elbow between the shoulder-wrist line and the upper
+    /// arm (0: the arm stretched or folded).
+    pub elbow: f64,
+    /// The sine of the wrist bend (0: axes 4 and 6 in line).
+    pub wrist: f64,
+}
+
+impl SingularityMeasures {
+    /// The branch these measures give.
+    pub fn branch(&self) -> Branch {
+        Branch {
+            shoulder: sign(self.shoulder),
+            elbow: sign(self.elbow),
+            wrist: sign(self.wrist),
+        }
+    }
+}
+
 /// The branch of `q`; `ws` is used for forward kinematics.
 pub fn branch_of(robot: &Robot, ws: &mut FkWorkspace, q: &[f64]) -> Branch {
     robot.forward(q, ws);
@@ -62,9 +88,15 @@ pub fn branch_of(robot: &Robot, ws: &mut FkWorkspace, q: &[f64]) -> Branch {
 
 /// The branch of the configuration last passed to [`Robot::forward`] with `ws`.
 pub fn branch_at(robot: &Robot, ws: &FkWorkspace) -> Branch {
+    singularity_measures(robot, ws).map_or_else(Branch::default, |m| m.branch())
+}
+
+/// The singularity measures of the configuration last passed to [`Robot::forward`] with
+/// `ws`; `None` for chains of fewer than six joints.
+pub fn singularity_measures(robot: &Robot, ws: &FkWorkspace) -> Option<SingularityMeasures> {
     let n = robot.dof();
     if n < 6 {
-        return Branch::default();
+        return None;
     }
     let base_inv = ws.link_pose(robot.chain().base).inverse();
     let axis = |i: usize| {
@@ -91,9 +123,18 @@ pub fn branch_at(robot: &Robot, ws: &FkWorkspace) -> Branch {
     } else {
         o5
     };
-    Branch {
-        shoulder: sign((p - o1).dot(&z2.cross(&z1))),
-        elbow: sign((p - o2).cross(&(o3 - o2)).dot(&z2)),
-        wrist: sign(z4.cross(&z6).dot(&z5)),
-    }
+    let forward = z2.cross(&z1);
+    // The elbow: the triangle shoulder, elbow, wrist seen along axis 2.
+    let (shoulder_wrist, upper_arm) = ((p - o2), (o3 - o2));
+    let flat = |v: loadplan_robot::nalgebra::Vector3<f64>| v - z2 * z2.dot(&v);
+    let lengths = flat(shoulder_wrist).norm() * flat(upper_arm).norm();
+    Some(SingularityMeasures {
+        shoulder: (p - o1).dot(&forward) / forward.norm().max(1e-12),
+        elbow: if lengths > 0.0 {
+            shoulder_wrist.cross(&upper_arm).dot(&z2) / lengths
+        } else {
+            0.0
+        },
+        wrist: z4.cross(&z6).dot(&z5),
+    })
 }

@@ -35,7 +35,7 @@ pub mod kbaseline;
 pub mod numeric;
 pub mod opw;
 
-pub use branch::{Branch, branch_at, branch_of};
+pub use branch::{Branch, SingularityMeasures, branch_at, branch_of, singularity_measures};
 
 use loadplan_robot::{FkWorkspace, Isometry, Robot};
 

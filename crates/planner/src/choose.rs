@@ -8,11 +8,14 @@
 //! when no sequence without the flip exists.
 //!
 //! A key reached by a linear move has one candidate per candidate of the key before it
-//! from which the line can be followed ([`crate::linear::track`]): the configuration at
-//! its end, with the tracked path. Such a candidate can only follow its own source.
+//! from which the line can be followed ([`crate::track::track`]): the configuration at
+//! its end, with the tracked path. Such a candidate can only follow its own source; the
+//! others are dropped with what stopped them, so the choice is among the starts that
+//! can follow the line.
 
-use crate::linear::{self, Line, TrackFailure};
+use crate::linear::Line;
 use crate::task::{Key, KeyTarget, Motion};
+use crate::track::{self, TrackFailure};
 use loadplan_collision::{CollisionWorld, WorldWorkspace};
 use loadplan_ik::{Branch, IkSolver, Solutions, branch_of};
 use loadplan_robot::{Isometry, Robot};
@@ -51,9 +54,12 @@ pub struct KeySolutions {
     pub in_collision: usize,
     /// The nearest pair of the best rejected solution, when all were rejected.
     pub nearest_rejection: Option<([String; 2], f64)>,
-    /// For a linear move none of whose starts could follow its line: the failure that got
-    /// furthest along it.
-    pub track_failure: Option<TrackFailure>,
+    /// For a linear move: each candidate of the previous key that cannot follow the line
+    /// (its index there) and what stops it.
+    pub track_failures: Vec<(usize, TrackFailure)>,
+    /// For a linear move: each candidate of the previous key from which the line is
+    /// followed to an end closer than the margin to something, with that pair.
+    pub end_collisions: Vec<(usize, [String; 2])>,
     /// For a linear move: the line, `T_world_tcp` at its ends.
     #[serde(skip)]
     pub line: Option<Line>,
@@ -72,15 +78,12 @@ pub fn world_from_base(robot: &Robot, world_from_root: &Isometry) -> Isometry {
 
 /// IK and filtering for every key. The seed of each solve is the previous key's first
 /// candidate (the first key's: the middle of the joint ranges). A key reached by a linear
-/// move is instead tracked along its line with `tracker` from each candidate of the key
-/// before it.
-#[allow(clippy::too_many_arguments)]
+/// move is instead tracked along its line from each candidate of the key before it.
 pub fn solve_keys(
     keys: &[Key],
     robot: &Robot,
     world: &CollisionWorld<'_>,
     solver: &dyn IkSolver,
-    tracker: &dyn IkSolver,
     world_from_root: &Isometry,
     tool: &Isometry,
     ws: &mut WorldWorkspace,
@@ -96,7 +99,8 @@ pub fn solve_keys(
             found: 0,
             in_collision: 0,
             nearest_rejection: None,
-            track_failure: None,
+            track_failures: Vec::new(),
+            end_collisions: Vec::new(),
             line: None,
             candidates: Vec::new(),
         };
@@ -122,21 +126,13 @@ pub fn solve_keys(
                 let line = Line { from, to: *tcp };
                 result.line = Some(line);
                 for (p, c) in previous.candidates.iter().enumerate() {
-                    match linear::track(robot, tracker, &base_from_world, tool, &line, &c.q) {
+                    match track::track(robot, solver, &base_from_world, tool, &line, &c.q) {
                         Ok(path) => {
                             let q = path.last().expect("a tracked path has steps").1.clone();
                             let branch = branch_of(robot, &mut fk, &q);
                             reached.push(candidate(q, branch, Some(p), path));
                         }
-                        Err(failure) => {
-                            if result
-                                .track_failure
-                                .as_ref()
-                                .is_none_or(|f| failure.at > f.at)
-                            {
-                                result.track_failure = Some(failure);
-                            }
-                        }
+                        Err(failure) => result.track_failures.push((p, failure)),
                     }
                 }
             }
@@ -165,6 +161,9 @@ pub fn solve_keys(
                 result.candidates.push(c);
             } else {
                 result.in_collision += 1;
+                if let (Some(source), Some(n)) = (c.source, &report.nearest) {
+                    result.end_collisions.push((source, n.pair.clone()));
+                }
                 if let Some(n) = report.nearest
                     && result
                         .nearest_rejection

@@ -17,6 +17,7 @@ pub mod pipeline;
 pub mod regress;
 pub mod rrt;
 pub mod task;
+pub mod track;
 
 pub use error::TaskError;
 pub use pipeline::{Plan, PlanReport, plan};

@@ -2,9 +2,8 @@
 //! their positions, its orientation along the shortest arc between theirs (slerp), within
 //! a tolerance, and proven so for every instant.
 //!
-//! - [`track`] follows the line with inverse kinematics from a start configuration, in
-//!   small steps, each solution the one nearest the last: on one branch, or a failure
-//!   that names where along the line a singularity or a joint limit stops it.
+//! - [`crate::track`] follows the line with the joints from a start configuration, on
+//!   one branch, or names what stops it.
 //! - [`certify`] bounds the deviation of a fitted trajectory from the line: over an
 //!   interval `[t, t + h]` the TCP's distance from the segment is at most its distance at
 //!   `t` plus `sum c_j travel_j` (the motion bound of the clearance check, for the TCP
@@ -18,19 +17,11 @@
 use crate::choose::world_from_base;
 use crate::task::LinearTolerance;
 use loadplan_collision::point_motion_terms;
-use loadplan_ik::{Branch, IkSolver, Solutions, branch_of};
 use loadplan_robot::{ChainWorkspace, Isometry, Robot, nalgebra as na};
 use loadplan_trajectory::Trajectory;
 use serde::Serialize;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
-
-/// The largest TCP step of the tracking, metres, and the largest turn, radians.
-const TRACK_STEP: (f64, f64) = (0.005, 0.01);
-
-/// The largest change of any joint between two tracking steps, radians (metres): more is
-/// a jump to another solution, near a singularity.
-const MAX_JOINT_STEP: f64 = 0.25;
 
 /// A straight line of the TCP in the world frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,90 +102,6 @@ impl Line {
             }
         }
         best
-    }
-}
-
-/// Why a line cannot be followed.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TrackFailure {
-    /// The fraction along the line (0 to 1) where it stops.
-    pub at: f64,
-    /// What stops it.
-    pub reason: String,
-}
-
-/// The joint configurations along `line` from `start` (which reaches `line.from`): the
-/// fraction along the line and the configuration of each step, the last at the end.
-/// `base_from_world` and `tool` (`T_tip_tcp`) turn TCP poses into the solver's targets.
-pub fn track(
-    robot: &Robot,
-    solver: &dyn IkSolver,
-    base_from_world: &Isometry,
-    tool: &Isometry,
-    line: &Line,
-    start: &[f64],
-) -> Result<Vec<(f64, Vec<f64>)>, TrackFailure> {
-    let steps = ((line.length() / TRACK_STEP.0).ceil() as usize)
-        .max((line.angle() / TRACK_STEP.1).ceil() as usize)
-        .max(4);
-    let mut fk = robot.workspace();
-    let start_branch = branch_of(robot, &mut fk, start);
-    let mut found = Solutions::new(robot.dof());
-    let mut previous = start.to_vec();
-    let mut out = Vec::with_capacity(steps);
-    let tool_inverse = tool.inverse();
-    for k in 1..=steps {
-        let s = k as f64 / steps as f64;
-        let target = base_from_world * line.at(s) * tool_inverse;
-        solver.solve(&target, Some(&previous), &mut found);
-        let Some(i) = found.nearest(&previous, None) else {
-            return Err(TrackFailure {
-                at: s,
-                reason: "no inverse kinematics solution there: a joint limit or the edge of the workspace".into(),
-            });
-        };
-        let q = found.get(i).to_vec();
-        let (jump, joint) = q
-            .iter()
-            .zip(&previous)
-            .enumerate()
-            .map(|(j, (a, b))| ((a - b).abs(), j))
-            .fold((0.0, 0), |m, x| if x.0 > m.0 { x } else { m });
-        let branch = branch_of(robot, &mut fk, &q);
-        if let Some(which) = flipped(start_branch, branch) {
-            return Err(TrackFailure {
-                at: s,
-                reason: format!(
-                    "the arm reaches {which} singularity (its branch would change from {start_branch} to {branch}): a linear move stays on one branch"
-                ),
-            });
-        }
-        if jump > MAX_JOINT_STEP {
-            return Err(TrackFailure {
-                at: s,
-                reason: format!(
-                    "near a singularity, {} would change by {jump:.3} rad in one {:.1} mm step: a linear move stays on one branch",
-                    robot.active_joint_names()[joint],
-                    1e3 * line.length() / steps as f64
-                ),
-            });
-        }
-        out.push((s, q.clone()));
-        previous = q;
-    }
-    Ok(out)
-}
-
-/// Which branch flag (shoulder, elbow, wrist) differs between `a` and `b`, if any.
-fn flipped(a: Branch, b: Branch) -> Option<&'static str> {
-    if a.wrist != b.wrist {
-        Some("the wrist")
-    } else if a.elbow != b.elbow {
-        Some("the elbow")
-    } else if a.shoulder != b.shoulder {
-        Some("the shoulder")
-    } else {
-        None
     }
 }
 

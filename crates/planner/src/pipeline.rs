@@ -16,6 +16,7 @@ use crate::effort::{self, EffortReport};
 use crate::linear::{self, Deviation, Line, LineCertificate, Tcp};
 use crate::rrt::{self, RrtOptions, RrtStats};
 use crate::task::{KeyTarget, LinearTolerance, Motion, Task, Timing};
+use crate::track::TrackFailure;
 use loadplan_collision::{CheckOptions, CheckReport, CollisionWorld, WorldWorkspace};
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{SolverKind, solver_for};
@@ -43,10 +44,6 @@ pub const EFFORT_STEP: f64 = 0.004;
 /// The first spacing of a linear move's via points: the TCP travel (metres) or turn
 /// (radians) between them, whichever needs more.
 pub const LINEAR_VIA_SPACING: (f64, f64) = (0.025, 0.05);
-
-/// Starts the numeric solver may try for one step of a linear move (the first is the
-/// last step's configuration).
-const TRACK_ATTEMPTS: usize = 8;
 
 /// Rounds of halving a linear move's via spacing where the fit leaves its tolerance.
 const LINEAR_ROUNDS: usize = 8;
@@ -76,6 +73,60 @@ pub struct KeyReport {
     pub position_error: Option<f64>,
     /// Angle from the key orientation the trajectory reaches there, radians.
     pub orientation_error: Option<f64>,
+    /// For a key reached by a linear move: each solution of the previous key that the
+    /// line was tracked from, and what became of it.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub line_starts: Vec<LineStart>,
+}
+
+/// One start of a linear move's tracking.
+#[derive(Clone, Debug, Serialize)]
+pub struct LineStart {
+    /// The start: a solution of the previous key.
+    pub start: Vec<f64>,
+    /// Its branch label.
+    pub branch: String,
+    /// Whether the line can be followed from it to its end.
+    pub followed: bool,
+    /// What stops it, when it cannot.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failure: Option<TrackFailure>,
+    /// When it is followed to an end closer than the margin to something: that pair
+    /// (the end is then no candidate).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_in_collision: Option<[String; 2]>,
+}
+
+impl LineStart {
+    /// Every start of key `i`'s linear move (none for other keys).
+    fn of(keys: &[KeySolutions], i: usize) -> Vec<LineStart> {
+        if keys[i].line.is_none() {
+            return Vec::new();
+        }
+        keys[i - 1]
+            .candidates
+            .iter()
+            .enumerate()
+            .map(|(p, c)| {
+                let failure = keys[i]
+                    .track_failures
+                    .iter()
+                    .find(|(s, _)| *s == p)
+                    .map(|(_, f)| f.clone());
+                LineStart {
+                    start: c.q.clone(),
+                    branch: c.branch.to_string(),
+                    followed: failure.is_none(),
+                    failure,
+                    end_in_collision: keys[i]
+                        .end_collisions
+                        .iter()
+                        .find(|(s, _)| *s == p)
+                        .map(|(_, pair)| pair.clone()),
+                }
+            })
+            .collect()
+    }
 }
 
 /// Why planning failed.
@@ -1083,14 +1134,6 @@ pub fn plan(task: &Task) -> Plan {
     };
     let solver =
         solver_for(robot, SolverKind::Auto, numeric).expect("the automatic choice always builds");
-    // Linear moves follow their line with the solution nearest the last step.
-    let tracking = NumericOptions {
-        random_seed: task.seed,
-        attempts: TRACK_ATTEMPTS,
-        ..NumericOptions::default()
-    };
-    let tracker =
-        solver_for(robot, SolverKind::Auto, tracking).expect("the automatic choice always builds");
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
     let mut notes = robot.notes().to_vec();
     if dynamics.has_mass() {
@@ -1116,7 +1159,6 @@ pub fn plan(task: &Task) -> Plan {
         robot,
         &world,
         solver.as_ref(),
-        tracker.as_ref(),
         &task.scene.robot_pose,
         &task.tool,
         &mut planner.ws,
@@ -1134,7 +1176,8 @@ pub fn plan(task: &Task) -> Plan {
             .keys
             .iter()
             .zip(&keys)
-            .map(|(k, s)| KeyReport {
+            .enumerate()
+            .map(|(i, (k, s))| KeyReport {
                 name: k.name.clone(),
                 kind: match k.target {
                     KeyTarget::Pose(_) => "pose",
@@ -1147,6 +1190,7 @@ pub fn plan(task: &Task) -> Plan {
                 time: None,
                 position_error: None,
                 orientation_error: None,
+                line_starts: LineStart::of(&keys, i),
             })
             .collect(),
         knot_times: Vec::new(),
@@ -1262,21 +1306,8 @@ fn linear_reports(task: &Task, found: &Found) -> Vec<LinearReport> {
 fn unusable_key(keys: &[KeySolutions], margin: f64) -> Option<Failure> {
     let i = keys.iter().position(|k| k.candidates.is_empty())?;
     let k = &keys[i];
-    if let (0, Some(line), Some(f)) = (k.found, k.line, &k.track_failure) {
-        let from = &keys[i - 1].name;
-        return Some(Failure {
-            stage: "linear",
-            message: format!(
-                "the linear move from '{from}' to '{}' cannot be followed {:.0}% along the line ({:.4} m from '{from}'): {}",
-                k.name,
-                100.0 * f.at,
-                f.at * line.length(),
-                f.reason
-            ),
-            key: Some(k.name.clone()),
-            segment: Some([from.clone(), k.name.clone()]),
-            pair: None,
-        });
+    if let (0, Some(line)) = (k.found, k.line) {
+        return Some(linear_failure(&keys[i - 1], k, &line, margin));
     }
     let message = if k.found == 0 {
         format!(
@@ -1301,6 +1332,62 @@ fn unusable_key(keys: &[KeySolutions], margin: f64) -> Option<Failure> {
         segment: None,
         pair: k.nearest_rejection.as_ref().map(|(p, _)| p.clone()),
     })
+}
+
+/// A linear move that no usable solution of its previous key `from` can follow: what
+/// stops each (alike ones together), and the solutions dropped before for collision.
+fn linear_failure(from: &KeySolutions, k: &KeySolutions, line: &Line, margin: f64) -> Failure {
+    let mut groups: Vec<(String, usize)> = Vec::new();
+    for (p, f) in &k.track_failures {
+        let what = format!(
+            "{}: {} {:.1}% along the line ({:.4} m from '{}')",
+            from.candidates[*p].branch,
+            f.reason,
+            100.0 * f.at,
+            f.at * line.length(),
+            from.name
+        );
+        match groups.iter_mut().find(|(w, _)| *w == what) {
+            Some((_, n)) => *n += 1,
+            None => groups.push((what, 1)),
+        }
+    }
+    let starts: Vec<String> = groups
+        .into_iter()
+        .map(|(what, n)| {
+            if n > 1 {
+                what.replacen(':', &format!(" ({n} solutions):"), 1)
+            } else {
+                what
+            }
+        })
+        .collect();
+    let dropped = if from.in_collision > 0 {
+        let pair = from
+            .nearest_rejection
+            .as_ref()
+            .map(|(p, d)| format!(" (the least deep: {} and {} at {d:.4} m)", p[0], p[1]))
+            .unwrap_or_default();
+        format!(
+            "; {} other solution(s) of '{}' are closer than the margin ({margin} m) to something{pair}",
+            from.in_collision, from.name
+        )
+    } else {
+        String::new()
+    };
+    Failure {
+        stage: "linear",
+        message: format!(
+            "the linear move from '{}' to '{}' cannot be followed from any usable solution of '{}': {}{dropped}",
+            from.name,
+            k.name,
+            from.name,
+            starts.join("; ")
+        ),
+        key: Some(k.name.clone()),
+        segment: Some([from.name.clone(), k.name.clone()]),
+        pair: None,
+    }
 }
 
 /// Fills each key's chosen solution, time and the error with which the trajectory

@@ -3,6 +3,7 @@
 use loadplan_ik::opw::{self, OpwSolver};
 use loadplan_planner::linear::{self, Line, Tcp};
 use loadplan_planner::task::LinearTolerance;
+use loadplan_planner::track::track;
 use loadplan_robot::nalgebra as na;
 use loadplan_robot::{Isometry, Robot};
 use loadplan_testkit as tk;
@@ -39,7 +40,7 @@ fn a_path_sampled_every_10_cm_passes_its_samples_strays_between_them_and_the_bou
         &mut found,
     );
     let q0 = found.get(found.nearest(&start, None).unwrap()).to_vec();
-    let path = linear::track(&robot, &solver, &Isometry::identity(), &tool, &line, &q0).unwrap();
+    let path = track(&robot, &solver, &Isometry::identity(), &tool, &line, &q0).unwrap();
     // As a Cartesian path sampled every `eef_step` = 10 cm: IK at the samples, a joint
     // spline through them (0.25 s apart), nothing checked in between.
     let mut points = vec![q0.clone()];
