@@ -51,6 +51,19 @@ pub struct RobotOptions {
     #[arg(long, value_name = "N", default_value_t = loadplan_robot::hull::DEFAULT_HULL_VERTICES,
           value_parser = hull_size)]
     pub hull_vertices: usize,
+    /// An argument of a xacro description, NAME:=VALUE (repeatable)
+    #[arg(long = "xacro-arg", value_name = "NAME:=VALUE", value_parser = xacro_arg)]
+    pub xacro_args: Vec<(String, String)>,
+}
+
+/// Parses `NAME:=VALUE` (clap value parser).
+pub fn xacro_arg(text: &str) -> Result<(String, String), String> {
+    match text.split_once(":=") {
+        Some((name, value)) if !name.trim().is_empty() => {
+            Ok((name.trim().to_string(), value.to_string()))
+        }
+        _ => Err("give NAME:=VALUE".into()),
+    }
 }
 
 /// Mesh representation choice on the command line.
@@ -78,6 +91,7 @@ impl RobotOptions {
             hull_vertices: self.hull_vertices,
             limits: self.limits.clone(),
             require_chain: true,
+            xacro_args: self.xacro_args.clone(),
         }
     }
 

@@ -26,6 +26,7 @@ pub type Target = fn(&[u8]);
 /// corpus folder first and the seed folders after it, as read-only inputs.
 pub const TARGETS: &[(&str, Target, &[&str])] = &[
     ("urdf", urdf, &["robots"]),
+    ("xacro", xacro, &[]),
     ("srdf", srdf, &[]),
     ("scene_toml", scene_toml, &["scenes", "tests/regress"]),
     ("scene_json", scene_json, &[]),
@@ -94,6 +95,16 @@ fn loader6() -> &'static Robot {
 /// A URDF (meshes resolved beside it, in the scratch folder).
 pub fn urdf(data: &[u8]) {
     let _ = Robot::load(&file("robot.urdf", data), &LoadOptions::default());
+}
+
+/// A xacro description expanded (packages and includes in the scratch folder), and the
+/// expansion loaded as a URDF.
+pub fn xacro(data: &[u8]) {
+    let path = file("robot.urdf.xacro", data);
+    let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    if let Ok(text) = loadplan_robot::xacro::expand(&path, &[], &[folder]) {
+        let _ = Robot::from_urdf_str(&text, &path, &LoadOptions::default(), None);
+    }
 }
 
 /// An SRDF's disabled pairs.

@@ -43,6 +43,7 @@ enum Command {
     Compare(commands::compare::Args),
     Dynamics(commands::dynamics::Args),
     View(commands::view::ViewArgs),
+    Xacro(commands::xacro::Args),
 }
 
 /// Parses the command line, runs the command, prints an error (`error: ...`) when the
@@ -62,6 +63,7 @@ pub fn main() -> ExitCode {
         Command::Compare(a) => commands::compare::run(&a),
         Command::Dynamics(a) => commands::dynamics::run(&a),
         Command::View(a) => commands::view::run_view(&a),
+        Command::Xacro(a) => commands::xacro::run(&a),
     };
     match result {
         Ok(code) => code,

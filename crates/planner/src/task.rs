@@ -2,7 +2,8 @@
 //!
 //! ```toml
 //! name = "loading cell"
-//! robot = "../robots/loader6/loader6.urdf"
+//! robot = "../robots/loader6/loader6.urdf"    # or a xacro file (.xacro)
+//! robot_args = { ur_type = "ur5" }           # optional: the xacro's arguments
 //! limits = "../robots/loader6/limits.toml"   # optional: acceleration and jerk limits
 //! srdf = "arm.srdf"                          # optional: allowed link pairs
 //! package_paths = ["../ws/src"]              # optional: for package:// meshes
@@ -62,6 +63,8 @@ struct TaskFile {
     scene: Option<String>,
     tip: Option<String>,
     base: Option<String>,
+    #[serde(default)]
+    robot_args: BTreeMap<String, String>,
     tool: Option<PoseFields>,
     method: Option<String>,
     via_rule: Option<String>,
@@ -601,13 +604,13 @@ impl Task {
             },
             limits: Some(limits_path.clone().unwrap_or_else(|| path.to_path_buf())),
             require_chain: true,
+            xacro_args: file
+                .robot_args
+                .iter()
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect(),
         };
-        let urdf = std::fs::read_to_string(&robot_path).map_err(|source| {
-            TaskError::Robot(loadplan_robot::RobotError::Read {
-                path: robot_path.clone(),
-                source,
-            })
-        })?;
+        let urdf = loadplan_robot::read_description(&robot_path, &options)?;
         let robot = load_robot(&urdf, &robot_path, &options, &limits)?;
         require_velocity_limits(&robot, &invalid)?;
         let mut scene = Scene::load(&scene_path)?;

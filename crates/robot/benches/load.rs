@@ -1,8 +1,9 @@
 //! Loading robot models with their collision meshes: every shared arm, and a generated
 //! gripper of two large meshes (66,000 triangles), with the default bounded hulls
 //! (at most `DEFAULT_HULL_VERTICES` vertices, dilated to hold the mesh) against full
-//! hulls, in the same run. The process-wide mesh cache is cleared before every load, so
-//! each load reads and builds everything.
+//! hulls, in the same run; and Universal Robots' xacro description (UR5) expanded and
+//! loaded, against loading the reference expansion. The process-wide mesh cache is
+//! cleared before every load, so each load reads and builds everything.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use loadplan_robot::geometry::clear_mesh_cache;
@@ -122,6 +123,41 @@ fn bench(c: &mut Criterion) {
         });
     }
     group.finish();
+    let xacro = loadplan_testkit::workspace_root().join("../shared/xacro");
+    if xacro.is_dir() {
+        let file = xacro.join("ur_description/urdf/ur.urdf.xacro");
+        let args = vec![
+            ("ur_type".to_string(), "ur5".to_string()),
+            ("name".to_string(), "ur5".to_string()),
+        ];
+        let o = LoadOptions {
+            package_paths: vec![xacro.clone()],
+            tip: Some("tool0".into()),
+            xacro_args: args.clone(),
+            ..LoadOptions::default()
+        };
+        let mut group = c.benchmark_group("xacro");
+        group.sample_size(20);
+        group.bench_function("expand_ur5", |b| {
+            b.iter(|| {
+                black_box(loadplan_robot::xacro::expand(&file, &args, &o.package_paths).unwrap())
+            })
+        });
+        group.bench_function("expand_and_load_ur5", |b| {
+            b.iter(|| {
+                clear_mesh_cache();
+                black_box(Robot::load(&file, &o).unwrap())
+            })
+        });
+        let expansion = xacro.join("expected/ur5.urdf");
+        group.bench_function("load_reference_expansion_ur5", |b| {
+            b.iter(|| {
+                clear_mesh_cache();
+                black_box(Robot::load(&expansion, &o).unwrap())
+            })
+        });
+        group.finish();
+    }
 }
 
 criterion_group!(benches, bench);

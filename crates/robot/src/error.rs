@@ -179,6 +179,9 @@ pub enum RobotError {
         /// What is wrong and what to do.
         message: String,
     },
+    /// A xacro description cannot be expanded.
+    #[error(transparent)]
+    Xacro(#[from] crate::xacro::XacroError),
     /// A joint-limits file is invalid.
     #[error("{at}: {message}")]
     Limits {

@@ -680,15 +680,12 @@ pub fn resolve_mesh_uri(
 ) -> Result<PathBuf, UnresolvedPackage> {
     if let Some(rest) = uri.strip_prefix("package://") {
         let (package, relative) = rest.split_once('/').unwrap_or((rest, ""));
-        for dir in package_paths {
-            if let Some(found) = find_package(dir, package, 3) {
-                return Ok(found.join(relative));
-            }
-        }
-        return Err(UnresolvedPackage {
-            package: package.to_string(),
-            searched: package_paths.to_vec(),
-        });
+        return package_folder(package, package_paths)
+            .map(|found| found.join(relative))
+            .ok_or_else(|| UnresolvedPackage {
+                package: package.to_string(),
+                searched: package_paths.to_vec(),
+            });
     }
     let plain = uri.strip_prefix("file://").unwrap_or(uri);
     let path = Path::new(plain);
@@ -708,6 +705,14 @@ pub fn ros_package_path() -> Vec<PathBuf> {
                 .collect()
         })
         .unwrap_or_default()
+}
+
+/// The folder of ROS package `package`: the first of `package_paths` that is it or holds
+/// it up to three levels down (known by its folder name or its `package.xml`).
+pub fn package_folder(package: &str, package_paths: &[PathBuf]) -> Option<PathBuf> {
+    package_paths
+        .iter()
+        .find_map(|dir| find_package(dir, package, 3))
 }
 
 fn find_package(dir: &Path, package: &str, depth: u32) -> Option<PathBuf> {

@@ -34,6 +34,8 @@ pub mod limits;
 pub mod mass;
 mod model;
 mod urdf;
+pub mod xacro;
+pub mod yaml;
 
 pub use chain::ChainWorkspace;
 pub use dynamics::{Dynamics, DynamicsWorkspace, Load};
@@ -43,5 +45,5 @@ pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometr
 pub use k::nalgebra;
 pub use limits::LimitsFile;
 pub use model::{Chain, Inertial, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
-pub use urdf::LoadOptions;
+pub use urdf::{LoadOptions, is_xacro, read_description};
 pub use urdf_rs;

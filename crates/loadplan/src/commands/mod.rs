@@ -9,6 +9,7 @@ pub mod ik;
 pub mod inspect;
 pub mod plan;
 pub mod view;
+pub mod xacro;
 
 use loadplan_robot::Isometry;
 use serde::Serialize;

@@ -39,6 +39,9 @@ pub struct LoadOptions {
     /// leaves) is an error (default), or loads with an empty chain (the root alone, no
     /// active joints) and a note: for commands that show the model without planning.
     pub require_chain: bool,
+    /// Arguments of a xacro description (`NAME`, `VALUE`), as `NAME:=VALUE` on xacro's
+    /// command line.
+    pub xacro_args: Vec<(String, String)>,
 }
 
 impl Default for LoadOptions {
@@ -51,17 +54,39 @@ impl Default for LoadOptions {
             hull_vertices: crate::hull::DEFAULT_HULL_VERTICES,
             limits: None,
             require_chain: true,
+            xacro_args: Vec::new(),
         }
     }
 }
 
+/// True when `path` names a xacro file (`.xacro`, or `.urdf.xacro`).
+pub fn is_xacro(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xacro"))
+}
+
+/// The URDF text of the robot description at `path`: the file itself, or its expansion
+/// when it is a xacro file (with `options.xacro_args`, packages found in
+/// `options.package_paths`).
+pub fn read_description(path: &Path, options: &LoadOptions) -> Result<String, RobotError> {
+    if is_xacro(path) {
+        return Ok(crate::xacro::expand(
+            path,
+            &options.xacro_args,
+            &options.package_paths,
+        )?);
+    }
+    std::fs::read_to_string(path).map_err(|source| RobotError::Read {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
 impl Robot {
-    /// Loads the URDF at `path` and builds the model and its planning chain.
+    /// Loads the URDF (or xacro description, expanded first) at `path` and builds the
+    /// model and its planning chain.
     pub fn load(path: &Path, options: &LoadOptions) -> Result<Robot, RobotError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = read_description(path, options)?;
         let limits = options
             .limits
             .as_deref()
@@ -147,6 +172,26 @@ impl Robot {
                     .contains(&l.name)
                     .then(|| build_inertial(&l.inertial)),
             });
+        }
+        for link in &links {
+            let missing: Vec<&str> = link
+                .visual
+                .iter()
+                .filter_map(|v| match &v.geometry {
+                    VisualGeometry::Mesh { uri, path, .. } => path
+                        .as_ref()
+                        .map_or(true, |p| !p.is_file())
+                        .then_some(uri.as_str()),
+                    VisualGeometry::Primitive(_) => None,
+                })
+                .collect();
+            if !missing.is_empty() {
+                notes.push(format!(
+                    "link '{}': visual mesh {} not found: viewers draw its collision geometry (kinematics, collision and planning need only the collision meshes)",
+                    link.name,
+                    missing.join(", ")
+                ));
+            }
         }
         for (j, joint) in joints.iter().enumerate() {
             links[joint.child].parent_joint = Some(j);

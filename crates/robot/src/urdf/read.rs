@@ -80,7 +80,7 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Document, RobotError> {
     }) {
         return Err(reader.invalid(
             x,
-            "this is a xacro file: expand it first (xacro FILE.xacro > FILE.urdf)".into(),
+            "this is a xacro file: name it FILE.xacro (or FILE.urdf.xacro) and loadplan expands it, or expand it first (loadplan xacro FILE > FILE.urdf)".into(),
         ));
     }
     reader.quaternions = root

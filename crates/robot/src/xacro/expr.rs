@@ -1,0 +1,990 @@
+//! xacro's `${...}` expressions: the Python subset that robot descriptions use, with
+//! Python's meaning. Numbers (int and float kept apart, as Python does), strings, `True`,
+//! `False`, `None`, lists, dicts; `+ - * / // % **`, comparisons, `and`, `or`, `not`,
+//! `in`, `x if c else y`; indexing, attribute access on dicts (as xacro's YAML wrapper
+//! allows), calls of `pi`, `e` and the math functions (bare or as `math.NAME`), `abs`,
+//! `min`, `max`, `len`, `int`, `float`, `str`, `bool`, `round`, `load_yaml` and
+//! `xacro.load_yaml`.
+
+use std::fmt;
+
+/// A value of an expression.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// `None`.
+    None,
+    /// `True` / `False`.
+    Bool(bool),
+    /// A Python int.
+    Int(i64),
+    /// A Python float.
+    Float(f64),
+    /// A string.
+    Str(String),
+    /// A list.
+    List(Vec<Value>),
+    /// A dict, in insertion order.
+    Dict(Vec<(String, Value)>),
+    /// A function or a module (`math`, `xacro`), by name.
+    Builtin(&'static str),
+}
+
+impl Value {
+    /// Python's truth value.
+    pub fn truthy(&self) -> bool {
+        match self {
+            Value::None => false,
+            Value::Bool(b) => *b,
+            Value::Int(i) => *i != 0,
+            Value::Float(x) => *x != 0.0,
+            Value::Str(s) => !s.is_empty(),
+            Value::List(l) => !l.is_empty(),
+            Value::Dict(d) => !d.is_empty(),
+            Value::Builtin(_) => true,
+        }
+    }
+
+    fn number(&self) -> Option<f64> {
+        match self {
+            Value::Bool(b) => Some(f64::from(u8::from(*b))),
+            Value::Int(i) => Some(*i as f64),
+            Value::Float(x) => Some(*x),
+            _ => None,
+        }
+    }
+
+    fn type_name(&self) -> &'static str {
+        match self {
+            Value::None => "None",
+            Value::Bool(_) => "bool",
+            Value::Int(_) => "int",
+            Value::Float(_) => "float",
+            Value::Str(_) => "str",
+            Value::List(_) => "list",
+            Value::Dict(_) => "dict",
+            Value::Builtin(_) => "function",
+        }
+    }
+
+    /// Python's `repr`, for values inside lists and dicts.
+    fn repr(&self) -> String {
+        match self {
+            Value::Str(s) => format!("'{s}'"),
+            other => other.to_string(),
+        }
+    }
+}
+
+/// Python's `repr` of a float: the shortest digits that read back, `.0` on whole
+/// numbers, an exponent below 1e-4 and from 1e16.
+pub fn float_repr(x: f64) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    if x == 0.0 {
+        return if x.is_sign_negative() {
+            "-0.0".into()
+        } else {
+            "0.0".into()
+        };
+    }
+    let scientific = format!("{x:e}");
+    let (mantissa, exponent) = scientific
+        .split_once('e')
+        .expect("a float in {:e} has an e");
+    let exponent: i32 = exponent.parse().expect("the exponent is a number");
+    if (-4..16).contains(&exponent) {
+        let plain = format!("{x}");
+        if plain.contains('.') {
+            plain
+        } else {
+            format!("{plain}.0")
+        }
+    } else {
+        let sign = if exponent < 0 { '-' } else { '+' };
+        format!("{mantissa}e{sign}{:02}", exponent.abs())
+    }
+}
+
+impl fmt::Display for Value {
+    /// Python's `str`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::None => write!(f, "None"),
+            Value::Bool(true) => write!(f, "True"),
+            Value::Bool(false) => write!(f, "False"),
+            Value::Int(i) => write!(f, "{i}"),
+            Value::Float(x) => write!(f, "{}", float_repr(*x)),
+            Value::Str(s) => write!(f, "{s}"),
+            Value::List(items) => {
+                let parts: Vec<String> = items.iter().map(Value::repr).collect();
+                write!(f, "[{}]", parts.join(", "))
+            }
+            Value::Dict(entries) => {
+                let parts: Vec<String> = entries
+                    .iter()
+                    .map(|(k, v)| format!("'{k}': {}", v.repr()))
+                    .collect();
+                write!(f, "{{{}}}", parts.join(", "))
+            }
+            Value::Builtin(name) => write!(f, "<built-in function {name}>"),
+        }
+    }
+}
+
+/// What an expression needs from its surroundings: the value of a name, and YAML files.
+pub trait Context {
+    /// The value of a property; `Err` with the message when it is undefined.
+    fn lookup(&mut self, name: &str) -> Result<Value, String>;
+    /// The contents of a YAML file named in the document.
+    fn load_yaml(&mut self, file: &str) -> Result<Value, String>;
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Token {
+    Number(Value),
+    Str(String),
+    Name(String),
+    Op(&'static str),
+}
+
+const OPERATORS: &[&str] = &[
+    "**", "//", "==", "!=", "<=", ">=", "+", "-", "*", "/", "%", "<", ">", "(", ")", "[", "]", ",",
+    ".", ":", "{", "}",
+];
+
+fn lex(text: &str) -> Result<Vec<Token>, String> {
+    let chars: Vec<char> = text.chars().collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        if c.is_whitespace() {
+            i += 1;
+        } else if c.is_ascii_digit()
+            || (c == '.' && chars.get(i + 1).is_some_and(char::is_ascii_digit))
+        {
+            let start = i;
+            while i < chars.len()
+                && (chars[i].is_ascii_alphanumeric()
+                    || chars[i] == '.'
+                    || ((chars[i] == '+' || chars[i] == '-') && matches!(chars[i - 1], 'e' | 'E')))
+            {
+                i += 1;
+            }
+            let s: String = chars[start..i].iter().collect();
+            let number = if let Ok(n) = s.parse::<i64>() {
+                Value::Int(n)
+            } else {
+                Value::Float(
+                    s.parse::<f64>()
+                        .map_err(|_| format!("'{s}' is not a number"))?,
+                )
+            };
+            out.push(Token::Number(number));
+        } else if c == '\'' || c == '"' {
+            let mut s = String::new();
+            i += 1;
+            loop {
+                match chars.get(i) {
+                    None => return Err("a string without its closing quote".into()),
+                    Some(&q) if q == c => break,
+                    Some('\\') => {
+                        s.push(*chars.get(i + 1).unwrap_or(&'\\'));
+                        i += 2;
+                    }
+                    Some(&ch) => {
+                        s.push(ch);
+                        i += 1;
+                    }
+                }
+            }
+            i += 1;
+            out.push(Token::Str(s));
+        } else if c.is_alphabetic() || c == '_' {
+            let start = i;
+            while i < chars.len() && (chars[i].is_alphanumeric() || chars[i] == '_') {
+                i += 1;
+            }
+            out.push(Token::Name(chars[start..i].iter().collect()));
+        } else {
+            let rest: String = chars[i..chars.len().min(i + 2)].iter().collect();
+            let op = OPERATORS
+                .iter()
+                .find(|op| rest.starts_with(**op))
+                .ok_or_else(|| format!("'{c}' is not part of an expression"))?;
+            out.push(Token::Op(op));
+            i += op.len();
+        }
+    }
+    Ok(out)
+}
+
+/// Evaluates `text`, an expression, in `ctx`.
+pub fn evaluate(text: &str, ctx: &mut dyn Context) -> Result<Value, String> {
+    let tokens = lex(text)?;
+    let mut p = Parser {
+        tokens: &tokens,
+        at: 0,
+        ctx,
+    };
+    let value = p.ternary()?;
+    if p.at != tokens.len() {
+        return Err(format!("unexpected {:?} in '{text}'", tokens[p.at]));
+    }
+    Ok(value)
+}
+
+/// A recursive-descent evaluator (Python's precedence), evaluating as it parses; both
+/// sides of `and`, `or` and `if`/`else` are evaluated (descriptions have no side
+/// effects).
+struct Parser<'t, 'c> {
+    tokens: &'t [Token],
+    at: usize,
+    ctx: &'c mut dyn Context,
+}
+
+impl Parser<'_, '_> {
+    fn peek(&self) -> Option<&Token> {
+        self.tokens.get(self.at)
+    }
+
+    fn eat_op(&mut self, op: &str) -> bool {
+        if matches!(self.peek(), Some(Token::Op(o)) if *o == op) {
+            self.at += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn eat_name(&mut self, name: &str) -> bool {
+        if matches!(self.peek(), Some(Token::Name(n)) if n == name) {
+            self.at += 1;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn expect(&mut self, op: &str) -> Result<(), String> {
+        if self.eat_op(op) {
+            Ok(())
+        } else {
+            Err(format!("expected '{op}'"))
+        }
+    }
+
+    fn ternary(&mut self) -> Result<Value, String> {
+        let value = self.or()?;
+        if self.eat_name("if") {
+            let condition = self.or()?;
+            if !self.eat_name("else") {
+                return Err("expected 'else' in a conditional expression".into());
+            }
+            let other = self.ternary()?;
+            return Ok(if condition.truthy() { value } else { other });
+        }
+        Ok(value)
+    }
+
+    fn or(&mut self) -> Result<Value, String> {
+        let mut value = self.and()?;
+        while self.eat_name("or") {
+            let right = self.and()?;
+            if !value.truthy() {
+                value = right;
+            }
+        }
+        Ok(value)
+    }
+
+    fn and(&mut self) -> Result<Value, String> {
+        let mut value = self.not()?;
+        while self.eat_name("and") {
+            let right = self.not()?;
+            if value.truthy() {
+                value = right;
+            }
+        }
+        Ok(value)
+    }
+
+    fn not(&mut self) -> Result<Value, String> {
+        if self.eat_name("not") {
+            return Ok(Value::Bool(!self.not()?.truthy()));
+        }
+        self.comparison()
+    }
+
+    fn comparison(&mut self) -> Result<Value, String> {
+        let mut left = self.sum()?;
+        let mut result = None;
+        loop {
+            let op = match self.peek() {
+                Some(Token::Op(o)) if ["==", "!=", "<", "<=", ">", ">="].contains(o) => *o,
+                Some(Token::Name(n)) if n == "in" => "in",
+                Some(Token::Name(n)) if n == "not" => {
+                    if matches!(self.tokens.get(self.at + 1), Some(Token::Name(m)) if m == "in") {
+                        self.at += 1;
+                        "not in"
+                    } else {
+                        break;
+                    }
+                }
+                _ => break,
+            };
+            self.at += 1;
+            let right = self.sum()?;
+            let holds = compare(&left, op, &right)?;
+            result = Some(result.unwrap_or(true) && holds);
+            left = right;
+        }
+        Ok(result.map_or(left, Value::Bool))
+    }
+
+    fn sum(&mut self) -> Result<Value, String> {
+        let mut value = self.product()?;
+        loop {
+            if self.eat_op("+") {
+                let r = self.product()?;
+                value = arithmetic(&value, "+", &r)?;
+            } else if self.eat_op("-") {
+                let r = self.product()?;
+                value = arithmetic(&value, "-", &r)?;
+            } else {
+                return Ok(value);
+            }
+        }
+    }
+
+    fn product(&mut self) -> Result<Value, String> {
+        let mut value = self.unary()?;
+        loop {
+            let op = match self.peek() {
+                Some(Token::Op(o)) if ["*", "/", "//", "%"].contains(o) => *o,
+                _ => return Ok(value),
+            };
+            self.at += 1;
+            let r = self.unary()?;
+            value = arithmetic(&value, op, &r)?;
+        }
+    }
+
+    fn unary(&mut self) -> Result<Value, String> {
+        if self.eat_op("-") {
+            let v = self.unary()?;
+            return match v {
+                Value::Int(i) => Ok(Value::Int(-i)),
+                Value::Bool(b) => Ok(Value::Int(-i64::from(b))),
+                Value::Float(x) => Ok(Value::Float(-x)),
+                other => Err(format!(
+                    "bad operand type for unary -: '{}'",
+                    other.type_name()
+                )),
+            };
+        }
+        if self.eat_op("+") {
+            return self.unary();
+        }
+        self.power()
+    }
+
+    fn power(&mut self) -> Result<Value, String> {
+        let base = self.postfix()?;
+        if self.eat_op("**") {
+            let exponent = self.unary()?;
+            return arithmetic(&base, "**", &exponent);
+        }
+        Ok(base)
+    }
+
+    fn postfix(&mut self) -> Result<Value, String> {
+        let mut value = self.atom()?;
+        loop {
+            if self.eat_op("[") {
+                let index = self.ternary()?;
+                self.expect("]")?;
+                value = subscript(&value, &index)?;
+            } else if self.eat_op(".") {
+                let Some(Token::Name(name)) = self.peek().cloned() else {
+                    return Err("expected a name after '.'".into());
+                };
+                self.at += 1;
+                value = attribute(&value, &name)?;
+            } else if self.eat_op("(") {
+                let mut args = Vec::new();
+                if !self.eat_op(")") {
+                    loop {
+                        args.push(self.ternary()?);
+                        if self.eat_op(")") {
+                            break;
+                        }
+                        self.expect(",")?;
+                    }
+                }
+                value = self.call(&value, &args)?;
+            } else {
+                return Ok(value);
+            }
+        }
+    }
+
+    fn atom(&mut self) -> Result<Value, String> {
+        let Some(token) = self.peek().cloned() else {
+            return Err("the expression ends too soon".into());
+        };
+        self.at += 1;
+        match token {
+            Token::Number(v) => Ok(v),
+            Token::Str(s) => {
+                // Adjacent string literals join, as in Python.
+                let mut s = s;
+                while let Some(Token::Str(more)) = self.peek().cloned() {
+                    self.at += 1;
+                    s.push_str(&more);
+                }
+                Ok(Value::Str(s))
+            }
+            Token::Name(name) => match name.as_str() {
+                "True" | "true" => Ok(Value::Bool(true)),
+                "False" | "false" => Ok(Value::Bool(false)),
+                "None" => Ok(Value::None),
+                "pi" => Ok(Value::Float(std::f64::consts::PI)),
+                "e" => Ok(Value::Float(std::f64::consts::E)),
+                "inf" => Ok(Value::Float(f64::INFINITY)),
+                "nan" => Ok(Value::Float(f64::NAN)),
+                other => match self.ctx.lookup(other) {
+                    Ok(v) => Ok(v),
+                    Err(undefined) => builtin(other).map(Value::Builtin).ok_or(undefined),
+                },
+            },
+            Token::Op("(") => {
+                let v = self.ternary()?;
+                self.expect(")")?;
+                Ok(v)
+            }
+            Token::Op("[") => {
+                let mut items = Vec::new();
+                if !self.eat_op("]") {
+                    loop {
+                        items.push(self.ternary()?);
+                        if self.eat_op("]") {
+                            break;
+                        }
+                        self.expect(",")?;
+                        if self.eat_op("]") {
+                            break;
+                        }
+                    }
+                }
+                Ok(Value::List(items))
+            }
+            Token::Op("{") => {
+                let mut entries = Vec::new();
+                if !self.eat_op("}") {
+                    loop {
+                        let key = self.ternary()?.to_string();
+                        self.expect(":")?;
+                        entries.push((key, self.ternary()?));
+                        if self.eat_op("}") {
+                            break;
+                        }
+                        self.expect(",")?;
+                    }
+                }
+                Ok(Value::Dict(entries))
+            }
+            Token::Op(op) => Err(format!("unexpected '{op}'")),
+        }
+    }
+
+    fn call(&mut self, function: &Value, args: &[Value]) -> Result<Value, String> {
+        let Value::Builtin(name) = function else {
+            return Err(format!("'{}' object is not callable", function.type_name()));
+        };
+        if *name == "load_yaml" {
+            let [Value::Str(file)] = args else {
+                return Err("load_yaml takes one file name".into());
+            };
+            return self.ctx.load_yaml(file);
+        }
+        call_builtin(name, args)
+    }
+}
+
+/// The built-in functions and modules by name.
+fn builtin(name: &str) -> Option<&'static str> {
+    const NAMES: &[&str] = &[
+        "sin",
+        "cos",
+        "tan",
+        "asin",
+        "acos",
+        "atan",
+        "atan2",
+        "sinh",
+        "cosh",
+        "tanh",
+        "sqrt",
+        "exp",
+        "log",
+        "log10",
+        "pow",
+        "fabs",
+        "floor",
+        "ceil",
+        "radians",
+        "degrees",
+        "hypot",
+        "abs",
+        "min",
+        "max",
+        "len",
+        "int",
+        "float",
+        "str",
+        "bool",
+        "round",
+        "load_yaml",
+        "math",
+        "xacro",
+    ];
+    NAMES.iter().copied().find(|n| *n == name)
+}
+
+fn attribute(value: &Value, name: &str) -> Result<Value, String> {
+    match value {
+        Value::Builtin("math") => match name {
+            "pi" => Ok(Value::Float(std::f64::consts::PI)),
+            "e" => Ok(Value::Float(std::f64::consts::E)),
+            _ => builtin(name)
+                .filter(|n| !["load_yaml", "math", "xacro", "len", "str", "bool"].contains(n))
+                .map(Value::Builtin)
+                .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
+        },
+        Value::Builtin("xacro") if name == "load_yaml" => Ok(Value::Builtin("load_yaml")),
+        Value::Dict(entries) => entries
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.clone())
+            .ok_or_else(|| format!("the dict has no key '{name}' (keys: {})", keys(entries))),
+        other => Err(format!(
+            "'{}' object has no attribute '{name}'",
+            other.type_name()
+        )),
+    }
+}
+
+fn keys(entries: &[(String, Value)]) -> String {
+    entries
+        .iter()
+        .map(|(k, _)| k.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn subscript(value: &Value, index: &Value) -> Result<Value, String> {
+    match (value, index) {
+        (Value::Dict(entries), key) => {
+            let key = key.to_string();
+            entries
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, v)| v.clone())
+                .ok_or_else(|| format!("KeyError: '{key}' (keys: {})", keys(entries)))
+        }
+        (Value::List(items), Value::Int(i)) => {
+            let n = items.len() as i64;
+            let j = if *i < 0 { i + n } else { *i };
+            usize::try_from(j)
+                .ok()
+                .and_then(|j| items.get(j))
+                .cloned()
+                .ok_or_else(|| format!("list index {i} out of range ({n} items)"))
+        }
+        (Value::Str(s), Value::Int(i)) => {
+            let chars: Vec<char> = s.chars().collect();
+            let n = chars.len() as i64;
+            let j = if *i < 0 { i + n } else { *i };
+            usize::try_from(j)
+                .ok()
+                .and_then(|j| chars.get(j))
+                .map(|c| Value::Str(c.to_string()))
+                .ok_or_else(|| format!("string index {i} out of range"))
+        }
+        (v, i) => Err(format!(
+            "'{}' object cannot be indexed by '{}'",
+            v.type_name(),
+            i.type_name()
+        )),
+    }
+}
+
+fn compare(a: &Value, op: &str, b: &Value) -> Result<bool, String> {
+    if op == "in" || op == "not in" {
+        let found = match b {
+            Value::List(items) => items.iter().any(|x| equal(x, a)),
+            Value::Dict(entries) => entries.iter().any(|(k, _)| *k == a.to_string()),
+            Value::Str(s) => s.contains(&a.to_string()),
+            other => {
+                return Err(format!(
+                    "argument of type '{}' is not iterable",
+                    other.type_name()
+                ));
+            }
+        };
+        return Ok(found == (op == "in"));
+    }
+    if op == "==" {
+        return Ok(equal(a, b));
+    }
+    if op == "!=" {
+        return Ok(!equal(a, b));
+    }
+    let ordering = match (a.number(), b.number(), a, b) {
+        (Some(x), Some(y), _, _) => x.partial_cmp(&y),
+        (_, _, Value::Str(x), Value::Str(y)) => Some(x.cmp(y)),
+        _ => {
+            return Err(format!(
+                "'{op}' not supported between '{}' and '{}'",
+                a.type_name(),
+                b.type_name()
+            ));
+        }
+    };
+    let Some(o) = ordering else { return Ok(false) };
+    Ok(match op {
+        "<" => o.is_lt(),
+        "<=" => o.is_le(),
+        ">" => o.is_gt(),
+        _ => o.is_ge(),
+    })
+}
+
+fn equal(a: &Value, b: &Value) -> bool {
+    match (a.number(), b.number()) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+fn arithmetic(a: &Value, op: &str, b: &Value) -> Result<Value, String> {
+    let unsupported = || {
+        format!(
+            "unsupported operand types for {op}: '{}' and '{}'",
+            a.type_name(),
+            b.type_name()
+        )
+    };
+    match (a, b) {
+        (Value::Str(x), Value::Str(y)) if op == "+" => return Ok(Value::Str(format!("{x}{y}"))),
+        (Value::List(x), Value::List(y)) if op == "+" => {
+            return Ok(Value::List(x.iter().chain(y).cloned().collect()));
+        }
+        (Value::Str(s), Value::Int(n)) | (Value::Int(n), Value::Str(s)) if op == "*" => {
+            let n = usize::try_from(*n).unwrap_or(0);
+            if s.len().saturating_mul(n) > 1 << 20 {
+                return Err("a repeated string of more than a megabyte".into());
+            }
+            return Ok(Value::Str(s.repeat(n)));
+        }
+        _ => {}
+    }
+    let int = |v: &Value| match v {
+        Value::Int(i) => Some(*i),
+        Value::Bool(b) => Some(i64::from(*b)),
+        _ => None,
+    };
+    if let (Some(x), Some(y)) = (int(a), int(b)) {
+        let zero = || "division by zero".to_string();
+        return match op {
+            "+" => x
+                .checked_add(y)
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "-" => x
+                .checked_sub(y)
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "*" => x
+                .checked_mul(y)
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "/" if y == 0 => Err(zero()),
+            "/" => Ok(Value::Float(x as f64 / y as f64)),
+            "//" if y == 0 => Err(zero()),
+            "//" => Ok(Value::Int(
+                x.div_euclid(y) - i64::from(y < 0 && x.rem_euclid(y) != 0),
+            )),
+            "%" if y == 0 => Err(zero()),
+            "%" => Ok(Value::Int(((x % y) + y) % y)),
+            "**" if y >= 0 => u32::try_from(y)
+                .ok()
+                .and_then(|e| x.checked_pow(e))
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "**" => Ok(Value::Float((x as f64).powf(y as f64))),
+            _ => Err(unsupported()),
+        };
+    }
+    let (Some(x), Some(y)) = (a.number(), b.number()) else {
+        return Err(unsupported());
+    };
+    Ok(Value::Float(match op {
+        "+" => x + y,
+        "-" => x - y,
+        "*" => x * y,
+        "/" | "//" | "%" if y == 0.0 => return Err("float division by zero".into()),
+        "/" => x / y,
+        "//" => (x / y).floor(),
+        "%" => x - y * (x / y).floor(),
+        "**" => x.powf(y),
+        _ => return Err(unsupported()),
+    }))
+}
+
+fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> {
+    let number = |i: usize| -> Result<f64, String> {
+        args.get(i)
+            .and_then(Value::number)
+            .ok_or_else(|| format!("{name}() needs a number as argument {}", i + 1))
+    };
+    let arity = |n: usize| -> Result<(), String> {
+        if args.len() == n {
+            Ok(())
+        } else {
+            Err(format!(
+                "{name}() takes {n} argument(s), {} given",
+                args.len()
+            ))
+        }
+    };
+    let float1 = |f: fn(f64) -> f64| -> Result<Value, String> {
+        arity(1)?;
+        Ok(Value::Float(f(number(0)?)))
+    };
+    match name {
+        "sin" => float1(f64::sin),
+        "cos" => float1(f64::cos),
+        "tan" => float1(f64::tan),
+        "asin" => float1(f64::asin),
+        "acos" => float1(f64::acos),
+        "atan" => float1(f64::atan),
+        "sinh" => float1(f64::sinh),
+        "cosh" => float1(f64::cosh),
+        "tanh" => float1(f64::tanh),
+        "sqrt" => float1(f64::sqrt),
+        "exp" => float1(f64::exp),
+        "log10" => float1(f64::log10),
+        "fabs" => float1(f64::abs),
+        "radians" => float1(f64::to_radians),
+        "degrees" => float1(f64::to_degrees),
+        "log" if args.len() == 2 => Ok(Value::Float(number(0)?.ln() / number(1)?.ln())),
+        "log" => float1(f64::ln),
+        "atan2" => {
+            arity(2)?;
+            Ok(Value::Float(number(0)?.atan2(number(1)?)))
+        }
+        "hypot" => {
+            arity(2)?;
+            Ok(Value::Float(number(0)?.hypot(number(1)?)))
+        }
+        "pow" => {
+            arity(2)?;
+            Ok(Value::Float(number(0)?.powf(number(1)?)))
+        }
+        "floor" | "ceil" => {
+            arity(1)?;
+            let x = number(0)?;
+            let r = if name == "floor" { x.floor() } else { x.ceil() };
+            Ok(Value::Int(r as i64))
+        }
+        "abs" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Int(i) => Ok(Value::Int(i.abs())),
+                v => Ok(Value::Float(
+                    v.number().ok_or("abs() needs a number")?.abs(),
+                )),
+            }
+        }
+        "min" | "max" => {
+            let items: Vec<Value> = match args {
+                [Value::List(items)] => items.clone(),
+                _ => args.to_vec(),
+            };
+            let mut best = items
+                .first()
+                .cloned()
+                .ok_or(format!("{name}() of nothing"))?;
+            for v in &items[1..] {
+                let better = compare(v, if name == "min" { "<" } else { ">" }, &best)?;
+                if better {
+                    best = v.clone();
+                }
+            }
+            Ok(best)
+        }
+        "len" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Str(s) => Ok(Value::Int(s.chars().count() as i64)),
+                Value::List(l) => Ok(Value::Int(l.len() as i64)),
+                Value::Dict(d) => Ok(Value::Int(d.len() as i64)),
+                v => Err(format!("object of type '{}' has no len()", v.type_name())),
+            }
+        }
+        "int" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Str(s) => s
+                    .trim()
+                    .parse::<i64>()
+                    .map(Value::Int)
+                    .map_err(|_| format!("invalid literal for int(): '{s}'")),
+                v => Ok(Value::Int(
+                    v.number().ok_or("int() needs a number")?.trunc() as i64,
+                )),
+            }
+        }
+        "float" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Str(s) => s
+                    .trim()
+                    .parse::<f64>()
+                    .map(Value::Float)
+                    .map_err(|_| format!("could not convert string to float: '{s}'")),
+                v => Ok(Value::Float(v.number().ok_or("float() needs a number")?)),
+            }
+        }
+        "str" => {
+            arity(1)?;
+            Ok(Value::Str(args[0].to_string()))
+        }
+        "bool" => {
+            arity(1)?;
+            Ok(Value::Bool(args[0].truthy()))
+        }
+        "round" => {
+            let x = number(0)?;
+            match args.get(1) {
+                None => Ok(Value::Int(round_half_even(x) as i64)),
+                Some(_) => {
+                    let scale = 10f64.powi(number(1)? as i32);
+                    Ok(Value::Float(round_half_even(x * scale) / scale))
+                }
+            }
+        }
+        other => Err(format!("'{other}' is a module, not a function")),
+    }
+}
+
+/// Python's rounding: halves to the even neighbour.
+fn round_half_even(x: f64) -> f64 {
+    let r = x.round();
+    if (x - x.trunc()).abs() == 0.5 && r % 2.0 != 0.0 {
+        r - x.signum()
+    } else {
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Names(Vec<(&'static str, Value)>);
+
+    impl Context for Names {
+        fn lookup(&mut self, name: &str) -> Result<Value, String> {
+            self.0
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, v)| v.clone())
+                .ok_or_else(|| format!("undefined '{name}'"))
+        }
+        fn load_yaml(&mut self, _: &str) -> Result<Value, String> {
+            Err("no files".into())
+        }
+    }
+
+    fn eval(text: &str) -> Value {
+        let mut names = Names(vec![
+            ("a", Value::Int(3)),
+            (
+                "d",
+                Value::Dict(vec![(
+                    "k".into(),
+                    Value::List(vec![Value::Int(1), Value::Float(2.5)]),
+                )]),
+            ),
+            ("s", Value::Str("arm".into())),
+        ]);
+        evaluate(text, &mut names).unwrap_or_else(|e| panic!("{text}: {e}"))
+    }
+
+    #[test]
+    fn expressions_mean_what_python_computes() {
+        // Values checked by hand with Python 3.
+        for (text, expected) in [
+            ("1 + 2 * 3", "7"),
+            ("7 / 2", "3.5"),
+            ("7 // 2", "3"),
+            ("-7 // 2", "-4"),
+            ("-7 % 3", "2"),
+            ("2 ** 10", "1024"),
+            ("2 ** -1", "0.5"),
+            ("pi / 2", "1.5707963267948966"),
+            ("-pi", "-3.141592653589793"),
+            ("math.cos(0)", "1.0"),
+            ("sqrt(16) + fabs(-1)", "5.0"),
+            ("atan2(1, 1) * 4", "3.141592653589793"),
+            ("radians(180)", "3.141592653589793"),
+            ("1e-05 * 1", "1e-05"),
+            ("1.5e16", "1.5e+16"),
+            ("0.1 + 0.2", "0.30000000000000004"),
+            ("a > 2 and a < 4", "True"),
+            ("not a == 3", "False"),
+            ("1 < a <= 3", "True"),
+            ("'x' if a == 3 else 'y'", "x"),
+            ("s + '_link'", "arm_link"),
+            ("d['k'][1]", "2.5"),
+            ("d.k[-1]", "2.5"),
+            ("len(d['k'])", "2"),
+            ("[1, 2] + [3]", "[1, 2, 3]"),
+            ("{'a': 1}", "{'a': 1}"),
+            ("'k' in d", "True"),
+            ("int('4') + float('0.5')", "4.5"),
+            ("round(2.5)", "2"),
+            ("max(1, 2.5, -1)", "2.5"),
+            ("str(0.5)", "0.5"),
+            ("True + 1", "2"),
+            ("0 or 'default'", "default"),
+            ("floor(-1.5)", "-2"),
+        ] {
+            assert_eq!(eval(text).to_string(), expected, "{text}");
+        }
+    }
+
+    #[test]
+    fn bad_expressions_say_what_is_wrong() {
+        let mut names = Names(Vec::new());
+        for (text, fragment) in [
+            ("b + 1", "undefined 'b'"),
+            ("1 +", "ends too soon"),
+            ("1 / 0", "division by zero"),
+            ("'a' - 1", "unsupported operand"),
+            ("(1", "expected ')'"),
+            ("1 $ 2", "'$' is not part"),
+            ("sin(1, 2)", "takes 1 argument"),
+        ] {
+            let e = evaluate(text, &mut names).unwrap_err();
+            assert!(e.contains(fragment), "{text}: {e}");
+        }
+    }
+}

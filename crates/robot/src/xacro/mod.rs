@@ -1,0 +1,1042 @@
+//! A xacro processor, as ROS's own `xacro` (the ROS 2 implementation, in-order
+//! processing) expands robot descriptions: properties (lazy, with `scope="parent"` and
+//! `"global"`, and block properties), macros (parameters with defaults `name:=value`,
+//! inherited `name:=^` and `name:=^|default`, block parameters `*name` and `**name`,
+//! nested and recursive calls with dynamic scoping, namespaced macros from
+//! `xacro:include ns=`), `xacro:include` (relative paths, `$(find)`), `xacro:arg` with
+//! defaults, the substitutions `$(arg)`, `$(find)`, `$(env)`, `$(optenv)`, `$(dirname)`
+//! and `$(eval)`, `${...}` expressions ([`expr`]), `load_yaml` ([`crate::yaml`]),
+//! `xacro:if`/`xacro:unless`, `xacro:element`, `xacro:attribute`, `xacro:insert_block`
+//! and `xacro:call`. Comments are kept but for those just before a xacro element, and the
+//! `xmlns:xacro` declaration is dropped, as xacro does. Anything else in the xacro
+//! namespace is an error naming it.
+//!
+//! Errors name the file and line, the chain of macro calls and includes that led there,
+//! and, for an undefined name, the nearest defined one. A cyclic include and unbounded
+//! recursion are errors.
+
+pub mod expr;
+
+use crate::error::Location;
+use crate::yaml::{self, YamlValue};
+use expr::Value;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+/// Macro calls nested deeper than this are unbounded recursion.
+const MAX_DEPTH: usize = 200;
+
+/// An expansion of more elements than this is runaway recursion, not a robot.
+const MAX_ELEMENTS: usize = 1_000_000;
+
+/// What is wrong with a xacro document: where, what, and how it was reached.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{at}: {message}{}", chain_text(.chain))]
+pub struct XacroError {
+    /// The file and line of the element.
+    pub at: Location,
+    /// What is wrong and what to do.
+    pub message: String,
+    /// Innermost first: `in macro 'NAME' called at FILE:LINE`, `in FILE included at
+    /// FILE:LINE`.
+    pub chain: Vec<String>,
+}
+
+fn chain_text(chain: &[String]) -> String {
+    chain.iter().map(|c| format!("\n  {c}")).collect()
+}
+
+/// A node of a document being expanded.
+#[derive(Clone, Debug)]
+enum Node {
+    Element(Element),
+    Text(String),
+    Comment(String),
+}
+
+#[derive(Clone, Debug)]
+struct Element {
+    /// The qualified name (`xacro:` for the xacro namespace).
+    name: String,
+    attributes: Vec<(String, String)>,
+    children: Vec<Node>,
+    line: u32,
+    file: Rc<PathBuf>,
+}
+
+impl Element {
+    fn attribute(&self, name: &str) -> Option<&str> {
+        self.attributes
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn xacro(&self) -> Option<&str> {
+        self.name.strip_prefix("xacro:")
+    }
+}
+
+fn is_xacro_namespace(ns: Option<&str>) -> bool {
+    ns.is_some_and(|ns| ns.contains("ros.org/wiki/xacro") || ns.contains("wiki.ros.org/xacro"))
+}
+
+/// Reads `text` (the file `file`) into a tree.
+fn parse_document(text: &str, file: &Rc<PathBuf>) -> Result<Element, XacroError> {
+    let doc = roxmltree::Document::parse(text).map_err(|e| XacroError {
+        at: Location::new(file, Some(e.pos().row)),
+        message: format!("malformed XML: {e}"),
+        chain: Vec::new(),
+    })?;
+    fn convert(
+        doc: &roxmltree::Document<'_>,
+        node: roxmltree::Node<'_, '_>,
+        file: &Rc<PathBuf>,
+    ) -> Element {
+        let qualify = |ns: Option<&str>, local: &str| {
+            if is_xacro_namespace(ns) {
+                format!("xacro:{local}")
+            } else {
+                local.to_string()
+            }
+        };
+        Element {
+            name: qualify(node.tag_name().namespace(), node.tag_name().name()),
+            attributes: node
+                .attributes()
+                .map(|a| (qualify(a.namespace(), a.name()), a.value().to_string()))
+                .collect(),
+            children: node
+                .children()
+                .filter_map(|c| match c.node_type() {
+                    roxmltree::NodeType::Element => Some(Node::Element(convert(doc, c, file))),
+                    roxmltree::NodeType::Text => {
+                        Some(Node::Text(c.text().unwrap_or("").to_string()))
+                    }
+                    roxmltree::NodeType::Comment => {
+                        Some(Node::Comment(c.text().unwrap_or("").to_string()))
+                    }
+                    _ => None,
+                })
+                .collect(),
+            line: doc.text_pos_at(node.range().start).row,
+            file: file.clone(),
+        }
+    }
+    Ok(convert(&doc, doc.root_element(), file))
+}
+
+/// A property: text evaluated when first used, a value, or a block of elements.
+#[derive(Clone, Debug)]
+enum Property {
+    Lazy(String),
+    Value(Value),
+    Block(Vec<Node>),
+}
+
+#[derive(Debug)]
+struct Param {
+    name: String,
+    /// 0: a value; 1: `*name`, one element; 2: `**name`, the contents of one.
+    block: u8,
+    /// `name:=default`: the default text; `^` and `^|default` as written.
+    default: Option<String>,
+}
+
+#[derive(Debug)]
+struct Macro {
+    name: String,
+    params: Vec<Param>,
+    body: Vec<Node>,
+}
+
+#[derive(Default)]
+struct Frame {
+    properties: HashMap<String, Property>,
+    macros: HashMap<String, Rc<Macro>>,
+}
+
+/// A place in a document: the file and a line.
+type Place = (Rc<PathBuf>, u32);
+
+/// The expansion's state: scopes (the last is the innermost, a macro call's parent is its
+/// caller, as in xacro), arguments, the include and call chains.
+struct Expander<'p> {
+    frames: Vec<Frame>,
+    /// Frames a lazy property's evaluation may see: those up to the one that holds it.
+    visible: usize,
+    args: HashMap<String, String>,
+    package_paths: &'p [PathBuf],
+    /// The files being expanded, innermost last, with the line that included each.
+    files: Vec<(Rc<PathBuf>, Option<Place>)>,
+    /// Macro calls being expanded, innermost last: the macro and where it was called.
+    calls: Vec<(String, Rc<PathBuf>, u32)>,
+    /// Properties being evaluated (to refuse circular definitions).
+    resolving: Vec<String>,
+    /// Where errors are reported: the element being expanded.
+    here: Place,
+    /// Elements expanded so far.
+    elements: usize,
+}
+
+/// Expands the xacro file at `path` with `args` (`NAME:=VALUE` pairs given on the
+/// command line), finding packages in `package_paths`: the URDF text.
+pub fn expand(
+    path: &Path,
+    args: &[(String, String)],
+    package_paths: &[PathBuf],
+) -> Result<String, XacroError> {
+    let file = Rc::new(path.to_path_buf());
+    let text = std::fs::read_to_string(path).map_err(|e| XacroError {
+        at: Location::new(path, None),
+        message: format!("cannot read the file: {e}"),
+        chain: Vec::new(),
+    })?;
+    let root = parse_document(&text, &file)?;
+    let mut x = Expander {
+        frames: vec![Frame::default()],
+        visible: 1,
+        args: args.iter().cloned().collect(),
+        package_paths,
+        files: vec![(file.clone(), None)],
+        calls: Vec::new(),
+        resolving: Vec::new(),
+        here: (file.clone(), root.line),
+        elements: 0,
+    };
+    // The document's arguments with their defaults first, so that its root element may
+    // use them (xacro reads them as it meets them).
+    for child in &root.children {
+        if let Node::Element(e) = child
+            && e.name == "xacro:arg"
+        {
+            x.define_arg(e)?;
+        }
+    }
+    let mut out = Vec::new();
+    x.process(&[Node::Element(root)], &mut out)?;
+    let mut text = String::from("<?xml version=\"1.0\" ?>\n");
+    text.push_str(&format!(
+        "<!-- This document was expanded by loadplan's xacro processor from {} -->\n",
+        path.display()
+    ));
+    for node in &out {
+        write_node(node, 0, &mut text);
+    }
+    Ok(text)
+}
+
+impl Expander<'_> {
+    fn error(&self, message: String) -> XacroError {
+        let mut chain = Vec::new();
+        for (name, file, line) in self.calls.iter().rev() {
+            chain.push(format!(
+                "in macro '{name}' called at {}:{line}",
+                file.display()
+            ));
+        }
+        for (file, from) in self.files.iter().rev() {
+            if let Some((by, line)) = from {
+                chain.push(format!(
+                    "in {} included at {}:{line}",
+                    file.display(),
+                    by.display()
+                ));
+            }
+        }
+        XacroError {
+            at: Location::new(&self.here.0, Some(self.here.1)),
+            message,
+            chain,
+        }
+    }
+
+    fn current_file(&self) -> Rc<PathBuf> {
+        self.files
+            .last()
+            .expect("a file is being expanded")
+            .0
+            .clone()
+    }
+
+    fn define_arg(&mut self, e: &Element) -> Result<(), XacroError> {
+        let name = e
+            .attribute("name")
+            .ok_or_else(|| self.error("<xacro:arg> needs a name".into()))?
+            .to_string();
+        if !self.args.contains_key(&name)
+            && let Some(default) = e.attribute("default")
+        {
+            let value = self.eval_text(default)?.to_string();
+            self.args.insert(name, value);
+        }
+        Ok(())
+    }
+
+    /// Expands `nodes` into `out`; returns the attributes that `xacro:attribute` elements
+    /// among them set on the enclosing element.
+    fn process(
+        &mut self,
+        nodes: &[Node],
+        out: &mut Vec<Node>,
+    ) -> Result<Vec<(String, String)>, XacroError> {
+        let mut attributes = Vec::new();
+        for node in nodes {
+            match node {
+                Node::Text(t) => {
+                    let value = self.eval_text(t)?;
+                    out.push(Node::Text(value.to_string()));
+                }
+                Node::Comment(c) => out.push(Node::Comment(c.clone())),
+                Node::Element(e) => {
+                    self.here = (e.file.clone(), e.line);
+                    self.elements += 1;
+                    if self.elements > MAX_ELEMENTS {
+                        return Err(self.error(format!(
+                            "the expansion exceeds {MAX_ELEMENTS} elements: runaway macro recursion"
+                        )));
+                    }
+                    match e.xacro() {
+                        Some(tag) => {
+                            // Comments just before a xacro element go with it.
+                            while matches!(out.last(), Some(Node::Comment(_)))
+                                || matches!(out.last(), Some(Node::Text(t)) if t.trim().is_empty())
+                            {
+                                out.pop();
+                            }
+                            if let Some(a) = self.xacro_element(tag, e, out)? {
+                                attributes.push(a);
+                            }
+                        }
+                        None => {
+                            let mut element = Element {
+                                name: e.name.clone(),
+                                attributes: Vec::with_capacity(e.attributes.len()),
+                                children: Vec::new(),
+                                line: e.line,
+                                file: e.file.clone(),
+                            };
+                            for (name, value) in &e.attributes {
+                                let value = self.eval_text(value)?.to_string();
+                                element.attributes.push((name.clone(), value));
+                            }
+                            let added = self.process(&e.children, &mut element.children)?;
+                            set_attributes(&mut element, added);
+                            out.push(Node::Element(element));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(attributes)
+    }
+
+    fn required<'e>(&self, e: &'e Element, name: &str) -> Result<&'e str, XacroError> {
+        e.attribute(name)
+            .ok_or_else(|| self.error(format!("<{}> needs the '{name}' attribute", e.name)))
+    }
+
+    /// One element of the xacro namespace; an attribute when it is `xacro:attribute`.
+    fn xacro_element(
+        &mut self,
+        tag: &str,
+        e: &Element,
+        out: &mut Vec<Node>,
+    ) -> Result<Option<(String, String)>, XacroError> {
+        match tag {
+            "property" => self.define_property(e)?,
+            "macro" => self.define_macro(e)?,
+            "arg" => self.define_arg(e)?,
+            "include" => self.include(e, out)?,
+            "if" | "unless" => {
+                let condition = self.required(e, "value")?;
+                let value = self.eval_text(condition)?;
+                let holds = boolean(&value).ok_or_else(|| {
+                    self.error(format!(
+                        "the condition \"{condition}\" evaluated to \"{value}\", which is not a boolean expression"
+                    ))
+                })?;
+                if holds == (tag == "if") {
+                    let attributes = self.process(&e.children, out)?;
+                    if !attributes.is_empty() {
+                        return Err(self.error("<xacro:attribute> inside a conditional at the top of an element is not read".into()));
+                    }
+                }
+            }
+            "insert_block" => {
+                let name = self.eval_text(self.required(e, "name")?)?.to_string();
+                let block = self.block(&name)?;
+                self.process(&block, out)?;
+            }
+            "element" => {
+                let name = self.eval_text(self.required(e, "xacro:name")?)?.to_string();
+                let mut element = Element {
+                    name,
+                    attributes: Vec::new(),
+                    children: Vec::new(),
+                    line: e.line,
+                    file: e.file.clone(),
+                };
+                for (n, v) in e
+                    .attributes
+                    .iter()
+                    .filter(|(n, _)| !n.starts_with("xacro:"))
+                {
+                    let value = self.eval_text(v)?.to_string();
+                    element.attributes.push((n.clone(), value));
+                }
+                let added = self.process(&e.children, &mut element.children)?;
+                set_attributes(&mut element, added);
+                out.push(Node::Element(element));
+            }
+            "attribute" => {
+                let name = self.eval_text(self.required(e, "name")?)?.to_string();
+                let value = self.eval_text(self.required(e, "value")?)?.to_string();
+                return Ok(Some((name, value)));
+            }
+            "call" => {
+                let name = self.eval_text(self.required(e, "macro")?)?.to_string();
+                let mut call = e.clone();
+                call.attributes.retain(|(n, _)| n != "macro");
+                self.call(&name, &call, out)?;
+            }
+            other => self.call(other, e, out)?,
+        }
+        Ok(None)
+    }
+
+    fn define_property(&mut self, e: &Element) -> Result<(), XacroError> {
+        let name = self.required(e, "name")?.to_string();
+        let scope = e.attribute("scope");
+        let target = match scope {
+            None | Some("local") => self.frames.len() - 1,
+            Some("parent") => self.frames.len().saturating_sub(2),
+            Some("global") => 0,
+            Some(other) => {
+                return Err(self.error(format!("scope=\"{other}\": use parent or global")));
+            }
+        };
+        let lazy = scope.is_none() && e.attribute("lazy_eval") != Some("false");
+        let property = match (e.attribute("value"), e.attribute("default")) {
+            (Some(_), Some(_)) => {
+                return Err(self.error(format!("property '{name}' has both a value and a default")));
+            }
+            (Some(v), None) | (None, Some(v)) => {
+                if e.attribute("default").is_some() && self.lookup_property(&name).is_some() {
+                    return Ok(());
+                }
+                if lazy {
+                    Property::Lazy(v.to_string())
+                } else {
+                    Property::Value(literal(self.eval_text(v)?))
+                }
+            }
+            (None, None) => Property::Block(e.children.clone()),
+        };
+        self.frames[target].properties.insert(name, property);
+        Ok(())
+    }
+
+    fn define_macro(&mut self, e: &Element) -> Result<(), XacroError> {
+        let name = self.required(e, "name")?.to_string();
+        let mut params = Vec::new();
+        for token in e.attribute("params").unwrap_or("").split_whitespace() {
+            let (head, default) = match token.split_once(":=") {
+                Some((h, d)) => (h, Some(d.to_string())),
+                None => match token.split_once('=') {
+                    Some((h, d)) => (h, Some(d.to_string())),
+                    None => (token, None),
+                },
+            };
+            let block = head.chars().take_while(|c| *c == '*').count() as u8;
+            if block > 2 {
+                return Err(self.error(format!(
+                    "macro '{name}': '{token}': a block parameter has one or two '*'"
+                )));
+            }
+            if block > 0 && default.is_some() {
+                return Err(self.error(format!(
+                    "macro '{name}': the block parameter '{head}' cannot have a default"
+                )));
+            }
+            params.push(Param {
+                name: head.trim_start_matches('*').to_string(),
+                block,
+                default,
+            });
+        }
+        let top = self.frames.len() - 1;
+        self.frames[top].macros.insert(
+            name.clone(),
+            Rc::new(Macro {
+                name,
+                params,
+                body: e.children.clone(),
+            }),
+        );
+        Ok(())
+    }
+
+    fn include(&mut self, e: &Element, out: &mut Vec<Node>) -> Result<(), XacroError> {
+        let name = self.eval_text(self.required(e, "filename")?)?.to_string();
+        let file = self.current_file();
+        let dir = file.parent().unwrap_or(Path::new("."));
+        let path = if Path::new(&name).is_absolute() {
+            PathBuf::from(&name)
+        } else {
+            dir.join(&name)
+        };
+        if self.files.iter().any(|(f, _)| same_file(f, &path)) {
+            return Err(self.error(format!(
+                "cyclic include: {} includes itself through the files above",
+                path.display()
+            )));
+        }
+        let text = std::fs::read_to_string(&path).map_err(|err| {
+            self.error(format!(
+                "cannot include '{name}' ({}): {err}",
+                path.display()
+            ))
+        })?;
+        let included = Rc::new(path);
+        let root = parse_document(&text, &included)?;
+        let ns = e.attribute("ns").map(str::to_string);
+        self.files.push((included, Some((e.file.clone(), e.line))));
+        if ns.is_some() {
+            self.frames.push(Frame::default());
+            self.visible = self.frames.len();
+        }
+        let result = self.process(&root.children, out);
+        let result = match (&ns, result) {
+            (Some(ns), Ok(_)) => self.close_namespace(ns),
+            (Some(_), Err(e)) => {
+                self.frames.pop();
+                Err(e)
+            }
+            (None, r) => r.map(|_| ()),
+        };
+        self.files.pop();
+        result
+    }
+
+    /// Ends the scope of a file included with `ns`: its macros become `NS.NAME`, its
+    /// properties the entries of a dict `NS`.
+    fn close_namespace(&mut self, ns: &str) -> Result<(), XacroError> {
+        let index = self.frames.len() - 1;
+        let names: Vec<String> = self.frames[index]
+            .properties
+            .iter()
+            .filter(|(_, p)| !matches!(p, Property::Block(_)))
+            .map(|(k, _)| k.clone())
+            .collect();
+        let mut entries = Vec::with_capacity(names.len());
+        for k in names {
+            entries.push((k.clone(), self.resolve(&k, index)?));
+        }
+        entries.sort_by(|a, b| a.0.cmp(&b.0));
+        let frame = self.frames.pop().expect("the namespace's frame");
+        self.visible = self.frames.len();
+        let top = self.frames.len() - 1;
+        for (m, body) in frame.macros {
+            self.frames[top].macros.insert(format!("{ns}.{m}"), body);
+        }
+        self.frames[top]
+            .properties
+            .insert(ns.to_string(), Property::Value(Value::Dict(entries)));
+        Ok(())
+    }
+
+    fn block(&mut self, name: &str) -> Result<Vec<Node>, XacroError> {
+        for frame in self.frames.iter().rev() {
+            if let Some(Property::Block(nodes)) = frame.properties.get(name) {
+                return Ok(nodes.clone());
+            }
+        }
+        Err(self.error(format!("undefined block '{name}'{}", self.nearest(name))))
+    }
+
+    fn find_macro(&self, name: &str) -> Option<Rc<Macro>> {
+        self.frames
+            .iter()
+            .rev()
+            .find_map(|f| f.macros.get(name).cloned())
+    }
+
+    fn call(&mut self, name: &str, e: &Element, out: &mut Vec<Node>) -> Result<(), XacroError> {
+        let Some(m) = self.find_macro(name) else {
+            let known: Vec<&str> = self
+                .frames
+                .iter()
+                .flat_map(|f| f.macros.keys().map(String::as_str))
+                .collect();
+            let hint = nearest_of(name, known.iter().copied())
+                .map(|n| format!(" (the nearest defined macro is '{n}')"))
+                .unwrap_or_default();
+            return Err(self.error(format!(
+                "<xacro:{name}> is neither a xacro construct nor a defined macro{hint}"
+            )));
+        };
+        if self.calls.len() >= MAX_DEPTH {
+            return Err(self.error(format!(
+                "macro '{name}' nests more than {MAX_DEPTH} calls deep: unbounded recursion"
+            )));
+        }
+        let mut frame = Frame::default();
+        for (attr, value) in e
+            .attributes
+            .iter()
+            .filter(|(n, _)| !n.starts_with("xacro:"))
+        {
+            if !m.params.iter().any(|p| p.block == 0 && p.name == *attr) {
+                return Err(self.error(format!("macro '{name}' has no parameter '{attr}'")));
+            }
+            let value = literal(self.eval_text(value)?);
+            frame
+                .properties
+                .insert(attr.clone(), Property::Value(value));
+        }
+        // Block arguments, expanded where the call is.
+        let mut blocks = Vec::new();
+        self.process(&e.children, &mut blocks)?;
+        let mut blocks = blocks.into_iter().filter_map(|n| match n {
+            Node::Element(b) => Some(b),
+            _ => None,
+        });
+        for p in &m.params {
+            match p.block {
+                1 | 2 => {
+                    let b = blocks.next().ok_or_else(|| {
+                        self.error(format!(
+                            "macro '{name}': no block for the parameter '{}'",
+                            p.name
+                        ))
+                    })?;
+                    let nodes = if p.block == 1 {
+                        vec![Node::Element(b)]
+                    } else {
+                        b.children
+                    };
+                    frame
+                        .properties
+                        .insert(p.name.clone(), Property::Block(nodes));
+                }
+                _ if frame.properties.contains_key(&p.name) => {}
+                _ => {
+                    let value = match p.default.as_deref() {
+                        None => {
+                            return Err(self.error(format!("macro '{name}': the parameter '{}' is not given and has no default", p.name)));
+                        }
+                        Some(d) if d == "^" || d.starts_with("^|") => {
+                            match self.lookup_property(&p.name) {
+                                Some(v) => v?,
+                                None if d.len() > 2 => literal(self.eval_text(&d[2..])?),
+                                None => {
+                                    return Err(self.error(format!(
+                                    "macro '{name}': the parameter '{}' inherits (:=^) a property that is not defined{}",
+                                    p.name,
+                                    self.nearest(&p.name)
+                                )));
+                                }
+                            }
+                        }
+                        Some(d) => literal(self.eval_text(d)?),
+                    };
+                    frame
+                        .properties
+                        .insert(p.name.clone(), Property::Value(value));
+                }
+            }
+        }
+        if let Some(extra) = blocks.next() {
+            return Err(self.error(format!(
+                "macro '{name}': the block <{}> is one too many",
+                extra.name
+            )));
+        }
+        self.calls.push((m.name.clone(), e.file.clone(), e.line));
+        self.frames.push(frame);
+        self.visible = self.frames.len();
+        let result = self.process(&m.body, out);
+        self.frames.pop();
+        self.visible = self.frames.len();
+        self.calls.pop();
+        let added = result?;
+        if !added.is_empty() {
+            return Err(self.error(format!(
+                "macro '{name}' sets attributes (xacro:attribute) outside any element"
+            )));
+        }
+        Ok(())
+    }
+
+    /// The value of property `name` seen from the innermost scope, if defined.
+    fn lookup_property(&mut self, name: &str) -> Option<Result<Value, XacroError>> {
+        let top = self.visible.min(self.frames.len());
+        let index = (0..top).rev().find(|&i| {
+            self.frames[i]
+                .properties
+                .get(name)
+                .is_some_and(|p| !matches!(p, Property::Block(_)))
+        })?;
+        Some(self.resolve(name, index))
+    }
+
+    /// The value of the property `name` of frame `index`, evaluated now if it is lazy
+    /// (seeing only that frame and those outside it).
+    fn resolve(&mut self, name: &str, index: usize) -> Result<Value, XacroError> {
+        match self.frames[index].properties.get(name) {
+            Some(Property::Value(v)) => Ok(v.clone()),
+            Some(Property::Lazy(text)) => {
+                let text = text.clone();
+                if self.resolving.iter().any(|r| r == name) {
+                    return Err(self.error(format!(
+                        "the property '{name}' is defined through itself ({} -> {name})",
+                        self.resolving.join(" -> ")
+                    )));
+                }
+                self.resolving.push(name.to_string());
+                let saved = self.visible;
+                self.visible = index + 1;
+                let value = self.eval_text(&text).map(literal);
+                self.visible = saved;
+                self.resolving.pop();
+                let value = value?;
+                self.frames[index]
+                    .properties
+                    .insert(name.to_string(), Property::Value(value.clone()));
+                Ok(value)
+            }
+            _ => Err(self.error(format!("'{name}' is a block, not a value"))),
+        }
+    }
+
+    /// `(the nearest defined name is 'x')`, or nothing.
+    fn nearest(&self, name: &str) -> String {
+        let names: Vec<&str> = self
+            .frames
+            .iter()
+            .flat_map(|f| f.properties.keys().map(String::as_str))
+            .collect();
+        nearest_of(name, names.iter().copied())
+            .map(|n| format!(" (the nearest defined name is '{n}')"))
+            .unwrap_or_default()
+    }
+
+    /// Evaluates a text with `${...}` expressions and `$(...)` substitutions: a lone
+    /// expression gives its value, anything else the text with each part's `str`.
+    fn eval_text(&mut self, text: &str) -> Result<Value, XacroError> {
+        let mut parts: Vec<Value> = Vec::new();
+        let mut literal_text = String::new();
+        let mut rest = text;
+        while let Some(i) = rest.find('$') {
+            literal_text.push_str(&rest[..i]);
+            let after = &rest[i + 1..];
+            if let Some(escaped) = after
+                .strip_prefix('$')
+                .filter(|a| a.starts_with('{') || a.starts_with('('))
+            {
+                literal_text.push('$');
+                rest = escaped;
+                continue;
+            }
+            let (open, close) = match after.chars().next() {
+                Some('{') => ('{', '}'),
+                Some('(') => ('(', ')'),
+                _ => {
+                    literal_text.push('$');
+                    rest = after;
+                    continue;
+                }
+            };
+            let end = matching(after, open, close).ok_or_else(|| {
+                self.error(format!("'${open}' without its '{close}' in \"{text}\""))
+            })?;
+            let inner = &after[1..end];
+            if !literal_text.is_empty() {
+                parts.push(Value::Str(std::mem::take(&mut literal_text)));
+            }
+            parts.push(if open == '{' {
+                self.evaluate(inner)?
+            } else {
+                Value::Str(self.substitute(inner)?)
+            });
+            rest = &after[end + 1..];
+        }
+        literal_text.push_str(rest);
+        if !literal_text.is_empty() {
+            parts.push(Value::Str(literal_text));
+        }
+        Ok(match parts.len() {
+            0 => Value::Str(String::new()),
+            1 => parts.pop().expect("one part"),
+            _ => Value::Str(parts.iter().map(|p| p.to_string()).collect()),
+        })
+    }
+
+    fn evaluate(&mut self, expression: &str) -> Result<Value, XacroError> {
+        let mut ctx = Scope {
+            x: self,
+            failure: None,
+        };
+        let result = expr::evaluate(expression, &mut ctx);
+        if let Some(e) = ctx.failure {
+            return Err(e);
+        }
+        result.map_err(|m| self.error(format!("in ${{{expression}}}: {m}")))
+    }
+
+    /// A `$(...)` substitution.
+    fn substitute(&mut self, inner: &str) -> Result<String, XacroError> {
+        let inner = self.eval_text(inner)?.to_string();
+        let (command, rest) = inner
+            .trim()
+            .split_once(char::is_whitespace)
+            .unwrap_or((inner.trim(), ""));
+        let rest = rest.trim();
+        match command {
+            "arg" => self.args.get(rest).cloned().ok_or_else(|| {
+                let hint = nearest_of(rest, self.args.keys().map(String::as_str))
+                    .map(|n| format!(" (the nearest defined argument is '{n}')"))
+                    .unwrap_or_default();
+                self.error(format!(
+                    "undefined argument '{rest}'{hint}: give it as {rest}:=VALUE (--xacro-arg), or declare it with <xacro:arg name=\"{rest}\" default=\"...\"/>"
+                ))
+            }),
+            "find" => crate::geometry::package_folder(rest, self.package_paths)
+                .map(|p| p.canonicalize().unwrap_or(p).display().to_string())
+                .ok_or_else(|| {
+                    self.error(format!(
+                        "$(find {rest}): package '{rest}' not found; give the folder that holds it with --package-path DIR or add it to ROS_PACKAGE_PATH"
+                    ))
+                }),
+            "env" => std::env::var(rest)
+                .map_err(|_| self.error(format!("$(env {rest}): the environment variable is not set"))),
+            "optenv" => {
+                let (var, default) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
+                Ok(std::env::var(var).unwrap_or_else(|_| default.trim().to_string()))
+            }
+            "dirname" => Ok(self
+                .current_file()
+                .parent()
+                .map(|d| d.display().to_string())
+                .unwrap_or_default()),
+            "eval" => Ok(self.evaluate(rest)?.to_string()),
+            other => Err(self.error(format!(
+                "$({other} ...) is not a substitution xacro reads here: use arg, find, env, optenv, dirname or eval"
+            ))),
+        }
+    }
+}
+
+/// An expression's view of the expansion: properties (then arguments, for `$(eval)`),
+/// and YAML files relative to the current file.
+struct Scope<'a, 'p> {
+    x: &'a mut Expander<'p>,
+    failure: Option<XacroError>,
+}
+
+impl expr::Context for Scope<'_, '_> {
+    fn lookup(&mut self, name: &str) -> Result<Value, String> {
+        match self.x.lookup_property(name) {
+            Some(Ok(v)) => Ok(v),
+            Some(Err(e)) => {
+                let message = e.message.clone();
+                self.failure.get_or_insert(e);
+                Err(message)
+            }
+            None => match self.x.args.get(name) {
+                Some(a) if !self.x.calls.is_empty() || self.x.frames.len() > 1 => Err(format!(
+                    "undefined property '{name}' (an argument of that name is $(arg {name}), '{a}')"
+                )),
+                _ => Err(format!(
+                    "undefined property '{name}'{}",
+                    self.x.nearest(name)
+                )),
+            },
+        }
+    }
+
+    fn load_yaml(&mut self, file: &str) -> Result<Value, String> {
+        let current = self.x.current_file();
+        let path = current.parent().unwrap_or(Path::new(".")).join(file);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("load_yaml: cannot read {}: {e}", path.display()))?;
+        let y = yaml::parse(&text).map_err(|e| format!("load_yaml: {}: {e}", path.display()))?;
+        Ok(from_yaml(&y.value))
+    }
+}
+
+fn from_yaml(v: &YamlValue) -> Value {
+    match v {
+        YamlValue::Null => Value::None,
+        YamlValue::Bool(b) => Value::Bool(*b),
+        YamlValue::Int(i) => Value::Int(*i),
+        YamlValue::Float(x) => Value::Float(*x),
+        YamlValue::Str(s) => Value::Str(s.clone()),
+        YamlValue::List(items) => Value::List(items.iter().map(|y| from_yaml(&y.value)).collect()),
+        YamlValue::Map(entries) => Value::Dict(
+            entries
+                .iter()
+                .map(|(k, y)| (k.clone(), from_yaml(&y.value)))
+                .collect(),
+        ),
+    }
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// A text read as xacro reads property values: a quoted string without its quotes, else
+/// an int, a float or a boolean when it is one, else the text.
+fn literal(v: Value) -> Value {
+    let Value::Str(s) = &v else { return v };
+    if s.len() >= 2 && s.starts_with('\'') && s.ends_with('\'') {
+        return Value::Str(s[1..s.len() - 1].to_string());
+    }
+    if s.contains('_') {
+        return v;
+    }
+    let t = s.trim();
+    if let Ok(i) = t.parse::<i64>() {
+        return Value::Int(i);
+    }
+    if t.chars().all(|c| c.is_ascii_digit() || ".eE+-".contains(c))
+        && let Ok(x) = t.parse::<f64>()
+    {
+        return Value::Float(x);
+    }
+    match t {
+        "true" | "True" => Value::Bool(true),
+        "false" | "False" => Value::Bool(false),
+        _ => v,
+    }
+}
+
+/// A condition's truth as xacro reads it: booleans, `true`/`false`, whole numbers.
+fn boolean(v: &Value) -> Option<bool> {
+    match v {
+        Value::Bool(b) => Some(*b),
+        Value::Int(i) => Some(*i != 0),
+        Value::Float(x) => Some(*x != 0.0),
+        Value::Str(s) => match s.trim() {
+            "true" | "True" => Some(true),
+            "false" | "False" => Some(false),
+            t => t.parse::<i64>().ok().map(|i| i != 0),
+        },
+        _ => None,
+    }
+}
+
+/// The index in `s` (which starts with `open`) of the `close` that matches it, skipping
+/// nested pairs and quoted strings.
+fn matching(s: &str, open: char, close: char) -> Option<usize> {
+    let mut depth = 0;
+    let mut quote = None;
+    for (i, c) in s.char_indices() {
+        match (quote, c) {
+            (Some(q), _) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '\'' | '"') if open == '{' => quote = Some(c),
+            (None, c) if c == open => depth += 1,
+            (None, c) if c == close => {
+                depth -= 1;
+                if depth == 0 {
+                    return Some(i);
+                }
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
+/// The name among `names` nearest `name` by edit distance (at most a third of its
+/// length away).
+fn nearest_of<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    let distance = |a: &str, b: &str| {
+        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for i in 1..=a.len() {
+            let mut previous = row[0];
+            row[0] = i;
+            for j in 1..=b.len() {
+                let keep = row[j];
+                row[j] = (row[j] + 1)
+                    .min(row[j - 1] + 1)
+                    .min(previous + usize::from(a[i - 1] != b[j - 1]));
+                previous = keep;
+            }
+        }
+        row[b.len()]
+    };
+    names
+        .map(|n| (distance(name, n), n))
+        .filter(|(d, _)| *d <= name.chars().count().div_ceil(3).max(1))
+        .min()
+        .map(|(_, n)| n)
+}
+
+fn set_attributes(element: &mut Element, added: Vec<(String, String)>) {
+    for (name, value) in added {
+        match element.attributes.iter_mut().find(|(n, _)| *n == name) {
+            Some(slot) => slot.1 = value,
+            None => element.attributes.push((name, value)),
+        }
+    }
+}
+
+fn escape(text: &str, attribute: bool) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' if attribute => out.push_str("&quot;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Writes `node` indented by `depth` (two spaces a level): one element a line, text
+/// inside its element, whitespace between elements dropped.
+fn write_node(node: &Node, depth: usize, out: &mut String) {
+    let indent = "  ".repeat(depth);
+    match node {
+        Node::Text(t) if t.trim().is_empty() => {}
+        Node::Text(t) => {
+            out.push_str(&format!("{indent}{}\n", escape(t.trim(), false)));
+        }
+        Node::Comment(c) => out.push_str(&format!("{indent}<!--{c}-->\n")),
+        Node::Element(e) => {
+            out.push_str(&format!("{indent}<{}", e.name));
+            for (n, v) in &e.attributes {
+                out.push_str(&format!(" {n}=\"{}\"", escape(v, true)));
+            }
+            let children: Vec<&Node> = e
+                .children
+                .iter()
+                .filter(|c| !matches!(c, Node::Text(t) if t.trim().is_empty()))
+                .collect();
+            match children.as_slice() {
+                [] => out.push_str("/>\n"),
+                [Node::Text(t)] => {
+                    out.push_str(&format!(">{}</{}>\n", escape(t.trim(), false), e.name))
+                }
+                _ => {
+                    out.push_str(">\n");
+                    for c in children {
+                        write_node(c, depth + 1, out);
+                    }
+                    out.push_str(&format!("{indent}</{}>\n", e.name));
+                }
+            }
+        }
+    }
+}

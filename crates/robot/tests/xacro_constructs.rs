@@ -1,0 +1,281 @@
+//! One test per xacro construct, each written from the behaviour that ROS's xacro
+//! documents (wiki.ros.org/xacro and the ROS 2 implementation's README): the expansion's
+//! elements and attributes, or the error.
+
+use loadplan_robot::xacro::expand;
+use loadplan_testkit::TempDir;
+
+const HEAD: &str = r#"<robot name="t" xmlns:xacro="http://www.ros.org/wiki/xacro">"#;
+
+/// Expands `body` (inside a robot element) with `args`; `files` are written beside it.
+fn run(body: &str, args: &[(&str, &str)], files: &[(&str, &str)]) -> Result<String, String> {
+    let dir = TempDir::new("xacro-construct");
+    for (name, text) in files {
+        dir.write(name, text);
+    }
+    let main = dir.write("main.urdf.xacro", format!("{HEAD}\n{body}\n</robot>\n"));
+    let args: Vec<(String, String)> = args
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    expand(&main, &args, &[dir.path().to_path_buf()]).map_err(|e| e.to_string())
+}
+
+/// The expansion without its first two lines (declaration, banner), whitespace collapsed.
+fn body(text: &str) -> String {
+    text.lines()
+        .skip(2)
+        .map(str::trim)
+        .collect::<Vec<_>>()
+        .join("")
+}
+
+fn ok(body_text: &str) -> String {
+    body(&run(body_text, &[], &[]).unwrap_or_else(|e| panic!("{e}")))
+}
+
+#[test]
+fn properties_are_lazy_scoped_and_typed_as_literals() {
+    assert_eq!(
+        ok(
+            r#"<xacro:property name="w" value="${2*h}"/><xacro:property name="h" value="0.25"/>
+              <link name="a" w="${w}" s="${h} m" q="${'x' + str(h)}"/>"#
+        ),
+        r#"<robot name="t"><link name="a" w="0.5" s="0.25 m" q="x0.25"/></robot>"#
+    );
+    // A property set in a macro is local, unless scope="parent" or "global".
+    assert_eq!(
+        ok(r#"<xacro:property name="p" value="outer"/>
+              <xacro:macro name="m"><xacro:property name="p" value="inner"/><xacro:property name="q" value="up" scope="parent"/></xacro:macro>
+              <xacro:m/><link name="${p}" q="${q}"/>"#),
+        r#"<robot name="t"><link name="outer" q="up"/></robot>"#
+    );
+    // A default does not replace a value already defined.
+    assert_eq!(
+        ok(
+            r#"<xacro:property name="a" value="1"/><xacro:property name="a" default="2"/><xacro:property name="b" default="3"/><link name="${a}${b}"/>"#
+        ),
+        r#"<robot name="t"><link name="13"/></robot>"#
+    );
+    let e = run(r#"<xacro:property name="a" value="${b}"/><xacro:property name="b" value="${a}"/><link name="${a}"/>"#, &[], &[]).unwrap_err();
+    assert!(e.contains("defined through itself"), "{e}");
+}
+
+#[test]
+fn block_properties_are_inserted_where_named() {
+    assert_eq!(
+        ok(
+            r#"<xacro:property name="geom"><box size="1 1 1"/></xacro:property>
+              <link name="a"><collision><geometry><xacro:insert_block name="geom"/></geometry></collision></link>"#
+        ),
+        r#"<robot name="t"><link name="a"><collision><geometry><box size="1 1 1"/></geometry></collision></link></robot>"#
+    );
+}
+
+#[test]
+fn macro_parameters_take_defaults_and_inherit() {
+    assert_eq!(
+        ok(r#"<xacro:property name="side" value="left"/>
+              <xacro:macro name="m" params="a b:=2 side:=^ other:=^|fallback">
+                <link name="${a}_${b}_${side}_${other}"/>
+              </xacro:macro>
+              <xacro:m a="x"/><xacro:m a="y" b="3" side="right"/>"#),
+        r#"<robot name="t"><link name="x_2_left_fallback"/><link name="y_3_right_fallback"/></robot>"#
+    );
+    let e = run(
+        r#"<xacro:macro name="m" params="a:=^"><link name="${a}"/></xacro:macro><xacro:m/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("inherits (:=^) a property that is not defined"),
+        "{e}"
+    );
+    let e = run(
+        r#"<xacro:macro name="m" params="a"><link/></xacro:macro><xacro:m b="1"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(e.contains("macro 'm' has no parameter 'b'"), "{e}");
+}
+
+#[test]
+fn block_parameters_take_one_element_or_the_contents_of_one() {
+    assert_eq!(
+        ok(r#"<xacro:macro name="m" params="*origin **body">
+                <joint name="j"><xacro:insert_block name="origin"/></joint><link name="l"><xacro:insert_block name="body"/></link>
+              </xacro:macro>
+              <xacro:m><origin xyz="1 2 3"/><stuff><a/><b/></stuff></xacro:m>"#),
+        r#"<robot name="t"><joint name="j"><origin xyz="1 2 3"/></joint><link name="l"><a/><b/></link></robot>"#
+    );
+}
+
+#[test]
+fn macros_nest_and_recurse_and_unbounded_recursion_is_an_error() {
+    assert_eq!(
+        ok(r#"<xacro:macro name="chain" params="n">
+                <link name="l${n}"/>
+                <xacro:if value="${n > 1}"><xacro:chain n="${n-1}"/></xacro:if>
+              </xacro:macro>
+              <xacro:macro name="outer"><xacro:macro name="inner"><link name="in"/></xacro:macro><xacro:inner/></xacro:macro>
+              <xacro:chain n="3"/><xacro:outer/>"#),
+        r#"<robot name="t"><link name="l3"/><link name="l2"/><link name="l1"/><link name="in"/></robot>"#
+    );
+    let e = run(
+        r#"<xacro:macro name="f"><xacro:f/></xacro:macro><xacro:f/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(e.contains("unbounded recursion"), "{e}");
+    assert!(
+        e.contains("in macro 'f' called at"),
+        "the chain of calls: {e}"
+    );
+}
+
+#[test]
+fn includes_are_relative_found_and_namespaced() {
+    let part = format!(
+        r#"{HEAD}<xacro:property name="len" value="0.5"/><xacro:macro name="arm" params="n"><link name="arm_${{n}}" l="${{len}}"/></xacro:macro></robot>"#
+    );
+    let files = [
+        ("parts/arm.xacro", part.as_str()),
+        ("pkg/package.xml", "<package><name>my_pkg</name></package>"),
+        (
+            "pkg/urdf/more.xacro",
+            &format!(r#"{HEAD}<link name="found"/></robot>"#),
+        ),
+    ];
+    let text = run(
+        r#"<xacro:include filename="parts/arm.xacro"/><xacro:arm n="1"/>
+           <xacro:include filename="parts/arm.xacro" ns="second"/><xacro:second.arm n="2"/><link name="x" l="${second.len}"/>
+           <xacro:include filename="$(find my_pkg)/urdf/more.xacro"/>"#,
+        &[],
+        &files,
+    )
+    .unwrap();
+    assert_eq!(
+        body(&text),
+        r#"<robot name="t"><link name="arm_1" l="0.5"/><link name="arm_2" l="0.5"/><link name="x" l="0.5"/><link name="found"/></robot>"#
+    );
+    let e = run(r#"<xacro:include filename="missing.xacro"/>"#, &[], &[]).unwrap_err();
+    assert!(e.contains("cannot include 'missing.xacro'"), "{e}");
+    let cyclic = format!(r#"{HEAD}<xacro:include filename="b.xacro"/></robot>"#);
+    let back = format!(r#"{HEAD}<xacro:include filename="a.xacro"/></robot>"#);
+    let e = run(
+        r#"<xacro:include filename="a.xacro"/>"#,
+        &[],
+        &[("a.xacro", &cyclic), ("b.xacro", &back)],
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("cyclic include") && e.contains("included at"),
+        "{e}"
+    );
+}
+
+#[test]
+fn arguments_and_substitutions_read_as_roslaunch_reads_them() {
+    // SAFETY of the test: the variable is set for this process only and read back here.
+    unsafe { std::env::set_var("LOADPLAN_XACRO_TEST", "from_env") };
+    let text = run(
+        r#"<xacro:arg name="a" default="one"/><xacro:arg name="b" default="$(arg a)_two"/>
+           <link name="$(arg a)" b="$(arg b)" e="$(env LOADPLAN_XACRO_TEST)" o="$(optenv LOADPLAN_UNSET fallback)"
+                 v="$(eval 1 + 2)" lit="$${not} $$(this)" d="$(dirname)"/>"#,
+        &[("a", "given")],
+        &[],
+    )
+    .unwrap();
+    let b = body(&text);
+    assert!(
+        b.starts_with(r#"<robot name="t"><link name="given" b="given_two" e="from_env" o="fallback" v="3" lit="${not} $(this)" d="/"#),
+        "{b}"
+    );
+    let e = run(r#"<link name="$(arg nope)"/>"#, &[("nop", "1")], &[]).unwrap_err();
+    assert!(
+        e.contains("undefined argument 'nope'") && e.contains("'nop'"),
+        "{e}"
+    );
+}
+
+#[test]
+fn yaml_files_are_read_with_indexing_and_attribute_access() {
+    let yaml = "limits:\n  j1: {max: !degrees 90}\n  names: [a, b]\n";
+    assert_eq!(
+        body(&run(
+            r#"<xacro:property name="c" value="${xacro.load_yaml('c.yaml')}"/>
+               <xacro:property name="d" value="${load_yaml('c.yaml')}"/>
+               <link name="${c['limits']['names'][1]}" m="${c.limits.j1.max}" n="${len(d['limits']['names'])}"/>"#,
+            &[],
+            &[("c.yaml", yaml)],
+        )
+        .unwrap()),
+        r#"<robot name="t"><link name="b" m="1.5707963267948966" n="2"/></robot>"#
+    );
+}
+
+#[test]
+fn conditionals_take_booleans_numbers_and_expressions() {
+    assert_eq!(
+        ok(r#"<xacro:property name="on" value="true"/>
+              <xacro:if value="true"><a/></xacro:if><xacro:if value="0"><b/></xacro:if>
+              <xacro:unless value="false"><c/></xacro:unless><xacro:if value="${on and 2 > 1}"><d/></xacro:if>
+              <xacro:if value="1"><e/></xacro:if>"#),
+        r#"<robot name="t"><a/><c/><d/><e/></robot>"#
+    );
+    let e = run(r#"<xacro:if value="maybe"><a/></xacro:if>"#, &[], &[]).unwrap_err();
+    assert!(e.contains("not a boolean expression"), "{e}");
+}
+
+#[test]
+fn elements_and_attributes_are_built_with_computed_names() {
+    assert_eq!(
+        ok(r#"<xacro:property name="tag" value="sphere"/>
+              <link name="a"><xacro:attribute name="type" value="${tag}"/><xacro:element xacro:name="${tag}" radius="0.1"/></link>"#),
+        r#"<robot name="t"><link name="a" type="sphere"><sphere radius="0.1"/></link></robot>"#
+    );
+}
+
+#[test]
+fn comments_stay_but_for_those_before_xacro_elements_and_the_namespace_goes() {
+    let text = run(
+        r#"<!-- kept --><link name="a"/>
+           <!-- goes with the property --><xacro:property name="p" value="1"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap();
+    assert!(text.contains("<!-- kept -->"), "{text}");
+    assert!(!text.contains("goes with"), "{text}");
+    assert!(!text.contains("xmlns:xacro"), "{text}");
+}
+
+#[test]
+fn what_the_reference_supports_and_this_does_not_is_named() {
+    for (body_text, fragment) in [
+        (
+            r#"<xacro:frobnicate/>"#,
+            "<xacro:frobnicate> is neither a xacro construct nor a defined macro",
+        ),
+        (
+            r#"<link name="$(anon x)"/>"#,
+            "$(anon ...) is not a substitution",
+        ),
+        (
+            r#"<link name="${undefined_thing}"/>"#,
+            "undefined property 'undefined_thing'",
+        ),
+        (
+            r#"<xacro:property name="radius" value="1"/><link name="${radius2}"/>"#,
+            "the nearest defined name is 'radius'",
+        ),
+        (r#"<link name="${1 +}"/>"#, "in ${1 +}"),
+    ] {
+        let e = run(body_text, &[], &[]).unwrap_err();
+        assert!(e.contains(fragment), "{body_text}: {e}");
+        assert!(e.contains("main.urdf.xacro:"), "the file and line: {e}");
+    }
+}
