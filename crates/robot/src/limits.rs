@@ -21,11 +21,13 @@
 //!
 //! and MoveIt's `joint_limits.yaml` (`.yaml`/`.yml`: `joint_limits: NAME:
 //! has_velocity_limits/max_velocity, has_acceleration_limits/max_acceleration,
-//! has_jerk_limits/max_jerk, has_position_limits/min_position/max_position`). A value
+//! has_jerk_limits/max_jerk, has_position_limits/min_position/max_position`; the values
+//! may carry xacro's `!degrees`). A value
 //! from a file replaces the URDF's, and the robot's notes say so.
 
 use crate::error::{Location, RobotError};
 use crate::model::Joint;
+use crate::yaml::{self, YamlValue};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -231,103 +233,69 @@ pub(crate) fn apply(
     Ok(())
 }
 
-/// Reads the subset of YAML that MoveIt's `joint_limits.yaml` uses: a `joint_limits:` key
-/// holding one mapping per joint of scalar values. Other top-level keys are ignored.
+/// Reads MoveIt's `joint_limits.yaml`: a `joint_limits:` mapping holding one mapping of
+/// scalar values per joint (read by [`crate::yaml`]); other top-level keys are ignored.
 fn parse_moveit_yaml(text: &str, path: &Path) -> Result<LimitsFile, RobotError> {
-    let err = |line: usize, message: String| RobotError::Limits {
-        at: Location::new(path, u32::try_from(line).ok()),
+    let err = |line: u32, message: String| RobotError::Limits {
+        at: Location::new(path, Some(line)),
         message,
     };
-    #[derive(Default)]
-    struct Raw {
-        values: BTreeMap<String, (String, usize)>,
-    }
-    let mut joints: Vec<(String, usize, Raw)> = Vec::new();
-    let mut in_limits = false;
-    let mut joint_indent: Option<usize> = None;
-    for (index, raw_line) in text.lines().enumerate() {
-        let line_no = index + 1;
-        let content = raw_line.split('#').next().unwrap_or("").trim_end();
-        if content.trim().is_empty() {
-            continue;
-        }
-        let indent = content.len() - content.trim_start().len();
-        let (key, value) = content.trim().split_once(':').ok_or_else(|| {
-            err(
-                line_no,
-                format!("expected 'key: value', got '{}'", content.trim()),
-            )
-        })?;
-        let (key, value) = (key.trim().to_string(), value.trim().to_string());
-        if indent == 0 {
-            in_limits = key == "joint_limits";
-            joint_indent = None;
-            continue;
-        }
-        if !in_limits {
-            continue;
-        }
-        match joint_indent {
-            None => joint_indent = Some(indent),
-            Some(ji) if indent < ji => {
-                return Err(err(line_no, "inconsistent indentation".into()));
-            }
-            _ => {}
-        }
-        if Some(indent) == joint_indent {
-            if !value.is_empty() {
-                return Err(err(
-                    line_no,
-                    format!("expected a joint name followed by ':', got '{key}: {value}'"),
-                ));
-            }
-            joints.push((key, line_no, Raw::default()));
-        } else {
-            let Some((_, _, raw)) = joints.last_mut() else {
-                return Err(err(line_no, "a value before any joint name".into()));
-            };
-            raw.values.insert(key, (value, line_no));
-        }
-    }
+    let document = yaml::parse(text).map_err(|e| err(e.line, e.message))?;
     let mut file = LimitsFile::default();
-    for (name, _, raw) in joints {
+    let Some(limits) = document.get("joint_limits") else {
+        return Ok(file);
+    };
+    let YamlValue::Map(joints) = &limits.value else {
+        return Err(err(
+            limits.line,
+            "joint_limits must map joint names to their limits".into(),
+        ));
+    };
+    for (name, entry) in joints {
+        let YamlValue::Map(_) = &entry.value else {
+            return Err(err(
+                entry.line,
+                format!("expected a joint name followed by ':' and its limits, got '{name}'"),
+            ));
+        };
         let flag = |key: &str| -> Result<bool, RobotError> {
-            match raw.values.get(key) {
+            match entry.get(key) {
                 None => Ok(false),
-                Some((v, line)) => match v.as_str() {
-                    "true" | "True" => Ok(true),
-                    "false" | "False" => Ok(false),
-                    _ => Err(err(
-                        *line,
-                        format!("{name}: {key} must be true or false, got '{v}'"),
+                Some(y) => match &y.value {
+                    YamlValue::Bool(b) => Ok(*b),
+                    other => Err(err(
+                        y.line,
+                        format!("{name}: {key} must be true or false, got {other:?}"),
                     )),
                 },
             }
         };
         let number = |key: &str| -> Result<Option<f64>, RobotError> {
-            match raw.values.get(key) {
+            match entry.get(key) {
                 None => Ok(None),
-                Some((v, line)) => v
-                    .parse::<f64>()
-                    .map(Some)
-                    .map_err(|_| err(*line, format!("{name}: {key} must be a number, got '{v}'"))),
+                Some(y) => y.as_f64().map(Some).ok_or_else(|| {
+                    err(
+                        y.line,
+                        format!("{name}: {key} must be a number, got {:?}", y.value),
+                    )
+                }),
             }
         };
-        let mut entry = LimitEntry::default();
+        let mut limit = LimitEntry::default();
         if flag("has_position_limits")? {
-            entry.lower = number("min_position")?;
-            entry.upper = number("max_position")?;
+            limit.lower = number("min_position")?;
+            limit.upper = number("max_position")?;
         }
         if flag("has_velocity_limits")? {
-            entry.velocity = number("max_velocity")?;
+            limit.velocity = number("max_velocity")?;
         }
         if flag("has_acceleration_limits")? {
-            entry.acceleration = number("max_acceleration")?;
+            limit.acceleration = number("max_acceleration")?;
         }
         if flag("has_jerk_limits")? {
-            entry.jerk = number("max_jerk")?;
+            limit.jerk = number("max_jerk")?;
         }
-        file.joints.insert(name, entry);
+        file.joints.insert(name.clone(), limit);
     }
     Ok(file)
 }
