@@ -15,11 +15,16 @@
 //! and, for an undefined name, the nearest defined one. A cyclic include and unbounded
 //! recursion are errors.
 
+mod document;
 pub mod expr;
+mod ops;
+mod reading;
 
 use crate::error::Location;
-use crate::yaml::{self, YamlValue};
+use crate::yaml;
+use document::{Element, Node, parse_document, set_attributes, write_node};
 use expr::Value;
+use reading::{boolean, from_yaml, literal, matching, nearest_of};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -45,86 +50,6 @@ pub struct XacroError {
 
 fn chain_text(chain: &[String]) -> String {
     chain.iter().map(|c| format!("\n  {c}")).collect()
-}
-
-/// A node of a document being expanded.
-#[derive(Clone, Debug)]
-enum Node {
-    Element(Element),
-    Text(String),
-    Comment(String),
-}
-
-#[derive(Clone, Debug)]
-struct Element {
-    /// The qualified name (`xacro:` for the xacro namespace).
-    name: String,
-    attributes: Vec<(String, String)>,
-    children: Vec<Node>,
-    line: u32,
-    file: Rc<PathBuf>,
-}
-
-impl Element {
-    fn attribute(&self, name: &str) -> Option<&str> {
-        self.attributes
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, v)| v.as_str())
-    }
-
-    fn xacro(&self) -> Option<&str> {
-        self.name.strip_prefix("xacro:")
-    }
-}
-
-fn is_xacro_namespace(ns: Option<&str>) -> bool {
-    ns.is_some_and(|ns| ns.contains("ros.org/wiki/xacro") || ns.contains("wiki.ros.org/xacro"))
-}
-
-/// Reads `text` (the file `file`) into a tree.
-fn parse_document(text: &str, file: &Rc<PathBuf>) -> Result<Element, XacroError> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| XacroError {
-        at: Location::new(file, Some(e.pos().row)),
-        message: format!("malformed XML: {e}"),
-        chain: Vec::new(),
-    })?;
-    fn convert(
-        doc: &roxmltree::Document<'_>,
-        node: roxmltree::Node<'_, '_>,
-        file: &Rc<PathBuf>,
-    ) -> Element {
-        let qualify = |ns: Option<&str>, local: &str| {
-            if is_xacro_namespace(ns) {
-                format!("xacro:{local}")
-            } else {
-                local.to_string()
-            }
-        };
-        Element {
-            name: qualify(node.tag_name().namespace(), node.tag_name().name()),
-            attributes: node
-                .attributes()
-                .map(|a| (qualify(a.namespace(), a.name()), a.value().to_string()))
-                .collect(),
-            children: node
-                .children()
-                .filter_map(|c| match c.node_type() {
-                    roxmltree::NodeType::Element => Some(Node::Element(convert(doc, c, file))),
-                    roxmltree::NodeType::Text => {
-                        Some(Node::Text(c.text().unwrap_or("").to_string()))
-                    }
-                    roxmltree::NodeType::Comment => {
-                        Some(Node::Comment(c.text().unwrap_or("").to_string()))
-                    }
-                    _ => None,
-                })
-                .collect(),
-            line: doc.text_pos_at(node.range().start).row,
-            file: file.clone(),
-        }
-    }
-    Ok(convert(&doc, doc.root_element(), file))
 }
 
 /// A property: text evaluated when first used, a value, or a block of elements.
@@ -867,176 +792,9 @@ impl expr::Context for Scope<'_, '_> {
     }
 }
 
-fn from_yaml(v: &YamlValue) -> Value {
-    match v {
-        YamlValue::Null => Value::None,
-        YamlValue::Bool(b) => Value::Bool(*b),
-        YamlValue::Int(i) => Value::Int(*i),
-        YamlValue::Float(x) => Value::Float(*x),
-        YamlValue::Str(s) => Value::Str(s.clone()),
-        YamlValue::List(items) => Value::List(items.iter().map(|y| from_yaml(&y.value)).collect()),
-        YamlValue::Map(entries) => Value::Dict(
-            entries
-                .iter()
-                .map(|(k, y)| (k.clone(), from_yaml(&y.value)))
-                .collect(),
-        ),
-    }
-}
-
 fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => a == b,
-    }
-}
-
-/// A text read as xacro reads property values: a quoted string without its quotes, else
-/// an int, a float or a boolean when it is one, else the text.
-fn literal(v: Value) -> Value {
-    let Value::Str(s) = &v else { return v };
-    if s.len() >= 2 && s.starts_with('\'') && s.ends_with('\'') {
-        return Value::Str(s[1..s.len() - 1].to_string());
-    }
-    if s.contains('_') {
-        return v;
-    }
-    let t = s.trim();
-    if let Ok(i) = t.parse::<i64>() {
-        return Value::Int(i);
-    }
-    if t.chars().all(|c| c.is_ascii_digit() || ".eE+-".contains(c))
-        && let Ok(x) = t.parse::<f64>()
-    {
-        return Value::Float(x);
-    }
-    match t {
-        "true" | "True" => Value::Bool(true),
-        "false" | "False" => Value::Bool(false),
-        _ => v,
-    }
-}
-
-/// A condition's truth as xacro reads it: booleans, `true`/`false`, whole numbers.
-fn boolean(v: &Value) -> Option<bool> {
-    match v {
-        Value::Bool(b) => Some(*b),
-        Value::Int(i) => Some(*i != 0),
-        Value::Float(x) => Some(*x != 0.0),
-        Value::Str(s) => match s.trim() {
-            "true" | "True" => Some(true),
-            "false" | "False" => Some(false),
-            t => t.parse::<i64>().ok().map(|i| i != 0),
-        },
-        _ => None,
-    }
-}
-
-/// The index in `s` (which starts with `open`) of the `close` that matches it, skipping
-/// nested pairs and quoted strings.
-fn matching(s: &str, open: char, close: char) -> Option<usize> {
-    let mut depth = 0;
-    let mut quote = None;
-    for (i, c) in s.char_indices() {
-        match (quote, c) {
-            (Some(q), _) if c == q => quote = None,
-            (Some(_), _) => {}
-            (None, '\'' | '"') if open == '{' => quote = Some(c),
-            (None, c) if c == open => depth += 1,
-            (None, c) if c == close => {
-                depth -= 1;
-                if depth == 0 {
-                    return Some(i);
-                }
-            }
-            _ => {}
-        }
-    }
-    None
-}
-
-/// The name among `names` nearest `name` by edit distance (at most a third of its
-/// length away).
-fn nearest_of<'a>(name: &str, names: impl Iterator<Item = &'a str>) -> Option<&'a str> {
-    let distance = |a: &str, b: &str| {
-        let (a, b): (Vec<char>, Vec<char>) = (a.chars().collect(), b.chars().collect());
-        let mut row: Vec<usize> = (0..=b.len()).collect();
-        for i in 1..=a.len() {
-            let mut previous = row[0];
-            row[0] = i;
-            for j in 1..=b.len() {
-                let keep = row[j];
-                row[j] = (row[j] + 1)
-                    .min(row[j - 1] + 1)
-                    .min(previous + usize::from(a[i - 1] != b[j - 1]));
-                previous = keep;
-            }
-        }
-        row[b.len()]
-    };
-    names
-        .map(|n| (distance(name, n), n))
-        .filter(|(d, _)| *d <= name.chars().count().div_ceil(3).max(1))
-        .min()
-        .map(|(_, n)| n)
-}
-
-fn set_attributes(element: &mut Element, added: Vec<(String, String)>) {
-    for (name, value) in added {
-        match element.attributes.iter_mut().find(|(n, _)| *n == name) {
-            Some(slot) => slot.1 = value,
-            None => element.attributes.push((name, value)),
-        }
-    }
-}
-
-fn escape(text: &str, attribute: bool) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' if attribute => out.push_str("&quot;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
-
-/// Writes `node` indented by `depth` (two spaces a level): one element a line, text
-/// inside its element, whitespace between elements dropped.
-fn write_node(node: &Node, depth: usize, out: &mut String) {
-    let indent = "  ".repeat(depth);
-    match node {
-        Node::Text(t) if t.trim().is_empty() => {}
-        Node::Text(t) => {
-            out.push_str(&format!("{indent}{}\n", escape(t.trim(), false)));
-        }
-        Node::Comment(c) => out.push_str(&format!("{indent}<!--{c}-->\n")),
-        Node::Element(e) => {
-            out.push_str(&format!("{indent}<{}", e.name));
-            for (n, v) in &e.attributes {
-                out.push_str(&format!(" {n}=\"{}\"", escape(v, true)));
-            }
-            let children: Vec<&Node> = e
-                .children
-                .iter()
-                .filter(|c| !matches!(c, Node::Text(t) if t.trim().is_empty()))
-                .collect();
-            match children.as_slice() {
-                [] => out.push_str("/>\n"),
-                [Node::Text(t)] => {
-                    out.push_str(&format!(">{}</{}>\n", escape(t.trim(), false), e.name))
-                }
-                _ => {
-                    out.push_str(">\n");
-                    for c in children {
-                        write_node(c, depth + 1, out);
-                    }
-                    out.push_str(&format!("{indent}</{}>\n", e.name));
-                }
-            }
-        }
     }
 }

@@ -1,0 +1,384 @@
+//! Python's operations on expression values, as xacro's expressions use them:
+//! indexing, attribute access (dicts as xacro's YAML wrapper allows, the `math` and
+//! `xacro` modules), comparison, arithmetic (ints and floats kept apart) and the
+//! built-in functions.
+
+use super::expr::Value;
+
+/// The built-in functions and modules by name.
+pub(super) fn builtin(name: &str) -> Option<&'static str> {
+    const NAMES: &[&str] = &[
+        "sin",
+        "cos",
+        "tan",
+        "asin",
+        "acos",
+        "atan",
+        "atan2",
+        "sinh",
+        "cosh",
+        "tanh",
+        "sqrt",
+        "exp",
+        "log",
+        "log10",
+        "pow",
+        "fabs",
+        "floor",
+        "ceil",
+        "radians",
+        "degrees",
+        "hypot",
+        "abs",
+        "min",
+        "max",
+        "len",
+        "int",
+        "float",
+        "str",
+        "bool",
+        "round",
+        "load_yaml",
+        "math",
+        "xacro",
+    ];
+    NAMES.iter().copied().find(|n| *n == name)
+}
+
+pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
+    match value {
+        Value::Builtin("math") => match name {
+            "pi" => Ok(Value::Float(std::f64::consts::PI)),
+            "e" => Ok(Value::Float(std::f64::consts::E)),
+            _ => builtin(name)
+                .filter(|n| !["load_yaml", "math", "xacro", "len", "str", "bool"].contains(n))
+                .map(Value::Builtin)
+                .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
+        },
+        Value::Builtin("xacro") if name == "load_yaml" => Ok(Value::Builtin("load_yaml")),
+        Value::Dict(entries) => entries
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.clone())
+            .ok_or_else(|| format!("the dict has no key '{name}' (keys: {})", keys(entries))),
+        other => Err(format!(
+            "'{}' object has no attribute '{name}'",
+            other.type_name()
+        )),
+    }
+}
+
+fn keys(entries: &[(String, Value)]) -> String {
+    entries
+        .iter()
+        .map(|(k, _)| k.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+pub(super) fn subscript(value: &Value, index: &Value) -> Result<Value, String> {
+    match (value, index) {
+        (Value::Dict(entries), key) => {
+            let key = key.to_string();
+            entries
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, v)| v.clone())
+                .ok_or_else(|| format!("KeyError: '{key}' (keys: {})", keys(entries)))
+        }
+        (Value::List(items), Value::Int(i)) => {
+            let n = items.len() as i64;
+            let j = if *i < 0 { i + n } else { *i };
+            usize::try_from(j)
+                .ok()
+                .and_then(|j| items.get(j))
+                .cloned()
+                .ok_or_else(|| format!("list index {i} out of range ({n} items)"))
+        }
+        (Value::Str(s), Value::Int(i)) => {
+            let chars: Vec<char> = s.chars().collect();
+            let n = chars.len() as i64;
+            let j = if *i < 0 { i + n } else { *i };
+            usize::try_from(j)
+                .ok()
+                .and_then(|j| chars.get(j))
+                .map(|c| Value::Str(c.to_string()))
+                .ok_or_else(|| format!("string index {i} out of range"))
+        }
+        (v, i) => Err(format!(
+            "'{}' object cannot be indexed by '{}'",
+            v.type_name(),
+            i.type_name()
+        )),
+    }
+}
+
+pub(super) fn compare(a: &Value, op: &str, b: &Value) -> Result<bool, String> {
+    if op == "in" || op == "not in" {
+        let found = match b {
+            Value::List(items) => items.iter().any(|x| equal(x, a)),
+            Value::Dict(entries) => entries.iter().any(|(k, _)| *k == a.to_string()),
+            Value::Str(s) => s.contains(&a.to_string()),
+            other => {
+                return Err(format!(
+                    "argument of type '{}' is not iterable",
+                    other.type_name()
+                ));
+            }
+        };
+        return Ok(found == (op == "in"));
+    }
+    if op == "==" {
+        return Ok(equal(a, b));
+    }
+    if op == "!=" {
+        return Ok(!equal(a, b));
+    }
+    let ordering = match (a.number(), b.number(), a, b) {
+        (Some(x), Some(y), _, _) => x.partial_cmp(&y),
+        (_, _, Value::Str(x), Value::Str(y)) => Some(x.cmp(y)),
+        _ => {
+            return Err(format!(
+                "'{op}' not supported between '{}' and '{}'",
+                a.type_name(),
+                b.type_name()
+            ));
+        }
+    };
+    let Some(o) = ordering else { return Ok(false) };
+    Ok(match op {
+        "<" => o.is_lt(),
+        "<=" => o.is_le(),
+        ">" => o.is_gt(),
+        _ => o.is_ge(),
+    })
+}
+
+fn equal(a: &Value, b: &Value) -> bool {
+    match (a.number(), b.number()) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+pub(super) fn arithmetic(a: &Value, op: &str, b: &Value) -> Result<Value, String> {
+    let unsupported = || {
+        format!(
+            "unsupported operand types for {op}: '{}' and '{}'",
+            a.type_name(),
+            b.type_name()
+        )
+    };
+    match (a, b) {
+        (Value::Str(x), Value::Str(y)) if op == "+" => return Ok(Value::Str(format!("{x}{y}"))),
+        (Value::List(x), Value::List(y)) if op == "+" => {
+            return Ok(Value::List(x.iter().chain(y).cloned().collect()));
+        }
+        (Value::Str(s), Value::Int(n)) | (Value::Int(n), Value::Str(s)) if op == "*" => {
+            let n = usize::try_from(*n).unwrap_or(0);
+            if s.len().saturating_mul(n) > 1 << 20 {
+                return Err("a repeated string of more than a megabyte".into());
+            }
+            return Ok(Value::Str(s.repeat(n)));
+        }
+        _ => {}
+    }
+    let int = |v: &Value| match v {
+        Value::Int(i) => Some(*i),
+        Value::Bool(b) => Some(i64::from(*b)),
+        _ => None,
+    };
+    if let (Some(x), Some(y)) = (int(a), int(b)) {
+        let zero = || "division by zero".to_string();
+        return match op {
+            "+" => x
+                .checked_add(y)
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "-" => x
+                .checked_sub(y)
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "*" => x
+                .checked_mul(y)
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "/" if y == 0 => Err(zero()),
+            "/" => Ok(Value::Float(x as f64 / y as f64)),
+            "//" if y == 0 => Err(zero()),
+            "//" => Ok(Value::Int(
+                x.div_euclid(y) - i64::from(y < 0 && x.rem_euclid(y) != 0),
+            )),
+            "%" if y == 0 => Err(zero()),
+            "%" => Ok(Value::Int(((x % y) + y) % y)),
+            "**" if y >= 0 => u32::try_from(y)
+                .ok()
+                .and_then(|e| x.checked_pow(e))
+                .map(Value::Int)
+                .ok_or_else(|| "integer overflow".into()),
+            "**" => Ok(Value::Float((x as f64).powf(y as f64))),
+            _ => Err(unsupported()),
+        };
+    }
+    let (Some(x), Some(y)) = (a.number(), b.number()) else {
+        return Err(unsupported());
+    };
+    Ok(Value::Float(match op {
+        "+" => x + y,
+        "-" => x - y,
+        "*" => x * y,
+        "/" | "//" | "%" if y == 0.0 => return Err("float division by zero".into()),
+        "/" => x / y,
+        "//" => (x / y).floor(),
+        "%" => x - y * (x / y).floor(),
+        "**" => x.powf(y),
+        _ => return Err(unsupported()),
+    }))
+}
+
+pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> {
+    let number = |i: usize| -> Result<f64, String> {
+        args.get(i)
+            .and_then(Value::number)
+            .ok_or_else(|| format!("{name}() needs a number as argument {}", i + 1))
+    };
+    let arity = |n: usize| -> Result<(), String> {
+        if args.len() == n {
+            Ok(())
+        } else {
+            Err(format!(
+                "{name}() takes {n} argument(s), {} given",
+                args.len()
+            ))
+        }
+    };
+    let float1 = |f: fn(f64) -> f64| -> Result<Value, String> {
+        arity(1)?;
+        Ok(Value::Float(f(number(0)?)))
+    };
+    match name {
+        "sin" => float1(f64::sin),
+        "cos" => float1(f64::cos),
+        "tan" => float1(f64::tan),
+        "asin" => float1(f64::asin),
+        "acos" => float1(f64::acos),
+        "atan" => float1(f64::atan),
+        "sinh" => float1(f64::sinh),
+        "cosh" => float1(f64::cosh),
+        "tanh" => float1(f64::tanh),
+        "sqrt" => float1(f64::sqrt),
+        "exp" => float1(f64::exp),
+        "log10" => float1(f64::log10),
+        "fabs" => float1(f64::abs),
+        "radians" => float1(f64::to_radians),
+        "degrees" => float1(f64::to_degrees),
+        "log" if args.len() == 2 => Ok(Value::Float(number(0)?.ln() / number(1)?.ln())),
+        "log" => float1(f64::ln),
+        "atan2" => {
+            arity(2)?;
+            Ok(Value::Float(number(0)?.atan2(number(1)?)))
+        }
+        "hypot" => {
+            arity(2)?;
+            Ok(Value::Float(number(0)?.hypot(number(1)?)))
+        }
+        "pow" => {
+            arity(2)?;
+            Ok(Value::Float(number(0)?.powf(number(1)?)))
+        }
+        "floor" | "ceil" => {
+            arity(1)?;
+            let x = number(0)?;
+            let r = if name == "floor" { x.floor() } else { x.ceil() };
+            Ok(Value::Int(r as i64))
+        }
+        "abs" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Int(i) => Ok(Value::Int(i.abs())),
+                v => Ok(Value::Float(
+                    v.number().ok_or("abs() needs a number")?.abs(),
+                )),
+            }
+        }
+        "min" | "max" => {
+            let items: Vec<Value> = match args {
+                [Value::List(items)] => items.clone(),
+                _ => args.to_vec(),
+            };
+            let mut best = items
+                .first()
+                .cloned()
+                .ok_or(format!("{name}() of nothing"))?;
+            for v in &items[1..] {
+                let better = compare(v, if name == "min" { "<" } else { ">" }, &best)?;
+                if better {
+                    best = v.clone();
+                }
+            }
+            Ok(best)
+        }
+        "len" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Str(s) => Ok(Value::Int(s.chars().count() as i64)),
+                Value::List(l) => Ok(Value::Int(l.len() as i64)),
+                Value::Dict(d) => Ok(Value::Int(d.len() as i64)),
+                v => Err(format!("object of type '{}' has no len()", v.type_name())),
+            }
+        }
+        "int" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Str(s) => s
+                    .trim()
+                    .parse::<i64>()
+                    .map(Value::Int)
+                    .map_err(|_| format!("invalid literal for int(): '{s}'")),
+                v => Ok(Value::Int(
+                    v.number().ok_or("int() needs a number")?.trunc() as i64,
+                )),
+            }
+        }
+        "float" => {
+            arity(1)?;
+            match &args[0] {
+                Value::Str(s) => s
+                    .trim()
+                    .parse::<f64>()
+                    .map(Value::Float)
+                    .map_err(|_| format!("could not convert string to float: '{s}'")),
+                v => Ok(Value::Float(v.number().ok_or("float() needs a number")?)),
+            }
+        }
+        "str" => {
+            arity(1)?;
+            Ok(Value::Str(args[0].to_string()))
+        }
+        "bool" => {
+            arity(1)?;
+            Ok(Value::Bool(args[0].truthy()))
+        }
+        "round" => {
+            let x = number(0)?;
+            match args.get(1) {
+                None => Ok(Value::Int(round_half_even(x) as i64)),
+                Some(_) => {
+                    let scale = 10f64.powi(number(1)? as i32);
+                    Ok(Value::Float(round_half_even(x * scale) / scale))
+                }
+            }
+        }
+        other => Err(format!("'{other}' is a module, not a function")),
+    }
+}
+
+/// Python's rounding: halves to the even neighbour.
+fn round_half_even(x: f64) -> f64 {
+    let r = x.round();
+    if (x - x.trunc()).abs() == 0.5 && r % 2.0 != 0.0 {
+        r - x.signum()
+    } else {
+        r
+    }
+}
