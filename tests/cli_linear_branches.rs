@@ -252,17 +252,21 @@ fn the_kr6_line_starts_where_it_can_be_followed_and_names_the_limit_where_not() 
     let end = start * offset;
     let dir = TempDir::new("kr6-line");
     // As the issue gives it: in the empty cell, 14 of the 16 solutions have link_4 and
-    // link_6 in contact (their meshes cross, 8 mm at worst, with joint_a5 near 117
+    // link_6 in contact (their meshes cross, 12 mm at worst, with joint_a5 near 117
     // degrees), and from the remaining two (S+E-W-) joint_a5 meets its lower limit.
-    let scene = empty_cell(&dir, &[]);
-    let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
-    let found = verdicts(
-        &robot,
-        &world,
-        &reference,
-        &limits_of(&robot),
-        (&start, &end),
-    );
+    // The independent verdicts in the empty cell with the pairs `allow` allowed.
+    let verdicts_allowing = |allow: &[(&str, &str)]| {
+        let scene = empty_cell(&dir, allow);
+        let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+        verdicts(
+            &robot,
+            &world,
+            &reference,
+            &limits_of(&robot),
+            (&start, &end),
+        )
+    };
+    let found = verdicts_allowing(&[]);
     assert_eq!(found.len(), 2);
     let (code, report) = plan(&dir, &task(&dir, &urdf, &start, &offset, ""));
     assert_eq!(code, 1, "{report}");
@@ -278,15 +282,7 @@ fn the_kr6_line_starts_where_it_can_be_followed_and_names_the_limit_where_not() 
     // With that pair allowed (as the IRB 2400's MoveIt SRDF allows its link_4 and link_6),
     // S-E-W+ and S+E+W+ follow the line (and their twins, joint_a6 a turn apart, and the
     // wrist-flipped ones); the plan starts on one of them and holds the tolerance.
-    let scene = empty_cell(&dir, &[("link_4", "link_6")]);
-    let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
-    let found = verdicts(
-        &robot,
-        &world,
-        &reference,
-        &limits_of(&robot),
-        (&start, &end),
-    );
+    let found = verdicts_allowing(&[("link_4", "link_6")]);
     assert_eq!(found.len(), 16);
     let follows = found
         .iter()

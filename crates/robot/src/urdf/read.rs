@@ -175,8 +175,8 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Document, RobotError> {
         lines.limits.insert(description.name.clone(), limit_line);
         joints.push(description);
     }
-    check_mimic_cycles(&reader, &joint_nodes)?;
-    check_tree(&reader, root, &link_names, &parent_of)?;
+    super::tree::check_mimic_cycles(&reader, &joint_nodes)?;
+    super::tree::check_tree(&reader, root, &link_names, &parent_of)?;
     let materials = root
         .children()
         .filter(|n| n.has_tag_name("material"))
@@ -194,102 +194,7 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Document, RobotError> {
     })
 }
 
-/// One root, and every link reached from it.
-fn check_tree(
-    reader: &Reader<'_, '_>,
-    root: roxmltree::Node<'_, '_>,
-    link_names: &HashMap<String, usize>,
-    parent_of: &HashMap<String, (String, String)>,
-) -> Result<(), RobotError> {
-    let mut roots: Vec<&String> = link_names
-        .keys()
-        .filter(|l| !parent_of.contains_key(*l))
-        .collect();
-    roots.sort_by_key(|l| link_names[*l]);
-    match roots.len() {
-        0 if link_names.is_empty() => {
-            return Err(reader.invalid(root, "the robot has no links".into()));
-        }
-        0 => {
-            return Err(reader.invalid(
-                root,
-                "every link is the child of a joint, so the joints form a cycle: one link must be the root".into(),
-            ));
-        }
-        1 => {}
-        _ => {
-            return Err(reader.invalid(
-                root,
-                format!(
-                    "{} root links ({}): every link but one must be the child of a joint; connect them",
-                    roots.len(),
-                    roots.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")
-                ),
-            ));
-        }
-    }
-    let mut reached: HashSet<&str> = HashSet::from([roots[0].as_str()]);
-    loop {
-        let before = reached.len();
-        for (child, (_, parent)) in parent_of {
-            if reached.contains(parent.as_str()) {
-                reached.insert(child.as_str());
-            }
-        }
-        if reached.len() == before {
-            break;
-        }
-    }
-    if reached.len() != link_names.len() {
-        let mut cycle: Vec<&str> = link_names
-            .keys()
-            .map(String::as_str)
-            .filter(|l| !reached.contains(l))
-            .collect();
-        cycle.sort_by_key(|l| link_names[*l]);
-        return Err(reader.invalid(
-            root,
-            format!(
-                "links {} form a cycle of joints, apart from the root '{}'",
-                cycle.join(", "),
-                roots[0]
-            ),
-        ));
-    }
-    Ok(())
-}
-
-fn check_mimic_cycles(
-    reader: &Reader<'_, '_>,
-    joints: &[roxmltree::Node<'_, '_>],
-) -> Result<(), RobotError> {
-    let follows: HashMap<&str, &str> = joints
-        .iter()
-        .filter_map(|j| {
-            let m = j.children().find(|n| n.has_tag_name("mimic"))?;
-            Some((j.attribute("name")?, m.attribute("joint")?))
-        })
-        .collect();
-    for node in joints {
-        let Some(start) = node.attribute("name").filter(|n| follows.contains_key(n)) else {
-            continue;
-        };
-        let mut seen = HashSet::from([start]);
-        let mut current = start;
-        while let Some(next) = follows.get(current) {
-            if !seen.insert(next) {
-                return Err(reader.invalid(
-                    *node,
-                    format!("mimic joints follow each other in a cycle through '{start}'"),
-                ));
-            }
-            current = next;
-        }
-    }
-    Ok(())
-}
-
-struct Reader<'a, 'input> {
+pub(super) struct Reader<'a, 'input> {
     doc: &'a roxmltree::Document<'input>,
     path: &'a Path,
     /// Whether `<origin quat_xyzw>` is read (URDF 1.1 and later).
@@ -331,7 +236,7 @@ impl<'a, 'input> Reader<'a, 'input> {
         )
     }
 
-    fn invalid(&self, node: roxmltree::Node<'_, '_>, message: String) -> RobotError {
+    pub(super) fn invalid(&self, node: roxmltree::Node<'_, '_>, message: String) -> RobotError {
         RobotError::Invalid {
             at: Location::new(self.path, Some(self.line(node))),
             element: Self::describe(node),
