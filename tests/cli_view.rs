@@ -95,7 +95,8 @@ fn browser_available() -> Option<Vec<&'static str>> {
 }
 
 /// Opens `page` at each of `fragments` (`1.5`, or `1.5&show=checked`: what follows `#t=`
-/// in its address) in headless Chromium: what the page showed.
+/// in its address) in headless Chromium: what the page showed (the driver's
+/// `shots/seen.json`).
 fn open_in_browser(flags: &[&str], page: &Path, shots: &Path, fragments: &[String]) -> Value {
     let script = tk::workspace_root().join("tests/view_browser.mjs");
     let output = Command::new("node")
@@ -111,7 +112,8 @@ fn open_in_browser(flags: &[&str], page: &Path, shots: &Path, fragments: &[Strin
         "the browser driver failed:\n{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    serde_json::from_slice(&output.stdout).expect("the driver prints JSON")
+    let seen = std::fs::read(shots.join("seen.json")).expect("the driver wrote seen.json");
+    serde_json::from_slice(&seen).expect("seen.json is JSON")
 }
 
 /// The probe's pixels as RGB triples.

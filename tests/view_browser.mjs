@@ -7,7 +7,8 @@
 // Each T is a time in seconds, or a time and a geometry: 1.5&show=checked. Opens
 // PAGE#t=T1, then sets the address to #t=T2 and so on; at each time writes
 // OUT_DIR/view-K.png (K from 1) and records the page's state (time, clearance readout,
-// colliding pairs) and the canvas scaled to 192 x 108 RGB pixels. Prints one JSON object:
+// colliding pairs) and the canvas scaled to 192 x 108 RGB pixels. Writes one JSON object
+// to OUT_DIR/seen.json (a file, not stdout: process.exit can cut a pipe's last chunks):
 // { errors: [...], warnings: [...], shots: [{ t, state, text, value, probe, png }] }.
 // CHROMIUM names the browser (default /usr/bin/chromium).
 import { spawn } from 'node:child_process';
@@ -152,7 +153,7 @@ try {
     writeFileSync(png, Buffer.from(shot.data, 'base64'));
     shots.push({ t: Number(t), show, ...seen, png });
   }
-  console.log(JSON.stringify({ errors, warnings, shots }));
+  writeFileSync(join(outDir, 'seen.json'), JSON.stringify({ errors, warnings, shots }));
   finish(0);
 } catch (e) {
   fail(e.stack || String(e));
