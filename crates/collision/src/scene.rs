@@ -207,6 +207,27 @@ impl ObjectFields {
         })
     }
 
+    /// This entry as an obstacle, fixed in the world; `path` is the file it came from
+    /// (messages, and the folder of mesh files).
+    pub fn to_obstacle(&self, path: &Path) -> Result<Object, FileError> {
+        let invalid = |message: &str| FileError::Invalid {
+            path: path.to_path_buf(),
+            element: format!("obstacle '{}'", self.name),
+            message: message.into(),
+        };
+        if self.link.is_some() || self.touch_links.is_some() {
+            return Err(invalid(
+                "an obstacle is fixed in the world; an object carried by a link is an [[attached]] entry",
+            ));
+        }
+        if self.mass.is_some() || self.density.is_some() {
+            return Err(invalid(
+                "mass and density are for carried ([[attached]]) objects; an obstacle does not move",
+            ));
+        }
+        object(self, "obstacle", path)
+    }
+
     /// `mass` or `density`, checked (positive, not both).
     fn heft(&self, path: &Path) -> Result<Option<mass::Heft>, FileError> {
         let bad = |message: String| FileError::Invalid {
@@ -445,21 +466,7 @@ impl Scene {
         let obstacles = file
             .obstacles
             .iter()
-            .map(|o| {
-                if o.link.is_some() || o.touch_links.is_some() {
-                    return Err(invalid(
-                        &format!("obstacle '{}'", o.name),
-                        "an obstacle is fixed in the world; an object carried by a link is an [[attached]] entry".into(),
-                    ));
-                }
-                if o.mass.is_some() || o.density.is_some() {
-                    return Err(invalid(
-                        &format!("obstacle '{}'", o.name),
-                        "mass and density are for carried ([[attached]]) objects; an obstacle does not move".into(),
-                    ));
-                }
-                object(o, "obstacle", path)
-            })
+            .map(|o| o.to_obstacle(path))
             .collect::<Result<Vec<_>, _>>()?;
         let attached = file
             .attached
@@ -480,6 +487,26 @@ impl Scene {
         };
         scene.check_names()?;
         Ok(scene)
+    }
+
+    /// Adds an entry as a scene file's `[[obstacle]]` (without `link`) or `[[attached]]`
+    /// (with `link`) is read, with the same checks and a unique name; `path` names the
+    /// caller in messages and anchors relative mesh files. On an error nothing is added.
+    pub fn add(&mut self, fields: &ObjectFields, path: &Path) -> Result<(), FileError> {
+        if fields.link.is_some() {
+            self.attached.push(fields.to_attached(path)?);
+        } else {
+            self.obstacles.push(fields.to_obstacle(path)?);
+        }
+        if let Err(e) = self.check_names() {
+            if fields.link.is_some() {
+                self.attached.pop();
+            } else {
+                self.obstacles.pop();
+            }
+            return Err(e);
+        }
+        Ok(())
     }
 
     /// Refuses duplicate object names (obstacles and attached objects share one space).

@@ -187,6 +187,7 @@ pub enum Timing {
 }
 
 /// A loaded, checked task.
+#[derive(Clone)]
 pub struct Task {
     /// The task file.
     pub path: PathBuf,
@@ -500,8 +501,13 @@ fn require_velocity_limits(
 impl Task {
     /// Reads and checks a task file, loading the robot, scene and SRDF it names.
     pub fn load(path: &Path) -> Result<Task, TaskError> {
-        let text = FileError::read_text(path)?;
-        let file: TaskFile = FileError::parse_toml(path, &text)?;
+        Task::from_text(path, &FileError::read_text(path)?)
+    }
+
+    /// Checks a task given as TOML text, as if read from `path`: relative paths in it are
+    /// resolved against `path`'s folder, and messages name `path`.
+    pub fn from_text(path: &Path, text: &str) -> Result<Task, TaskError> {
+        let file: TaskFile = FileError::parse_toml(path, text)?;
         let invalid = |element: &str, message: String| {
             TaskError::File(FileError::Invalid {
                 path: path.to_path_buf(),

@@ -37,6 +37,15 @@ fn bench_fk(c: &mut Criterion) {
                 black_box(ws.link_pose(robot.chain().tip));
             })
         });
+        // The tip alone, as IK and the Python package's fk and fk_many compute it.
+        let mut chain_ws = robot.chain_workspace();
+        group.bench_function("loadplan_chain_tip", |b| {
+            b.iter(|| {
+                i = (i + 1) % qs.len();
+                robot.chain_forward(black_box(&qs[i]), &mut chain_ws);
+                black_box(chain_ws.tip_translation());
+            })
+        });
         let chain = k::Chain::<f64>::from_urdf_file(&urdf).unwrap();
         let movable: Vec<_> = robot
             .active_joint_names()

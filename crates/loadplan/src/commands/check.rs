@@ -120,13 +120,19 @@ pub fn read_trajectory(path: &Path, robot: &Robot) -> Result<Trajectory, CliErro
     trajectory.map_err(|e| CliError(format!("{}: {e}", path.display())))
 }
 
+/// What `check --json` prints: the report, the trajectory's name and duration (s), and
+/// the pairs the check skipped.
 #[derive(Serialize)]
-struct CheckJson<'a> {
+pub struct CheckJson<'a> {
+    /// The check's report.
     #[serde(flatten)]
-    report: &'a CheckReport,
-    trajectory: String,
-    duration: f64,
-    allowed_pairs: &'a [AllowedPair],
+    pub report: &'a CheckReport,
+    /// Where the trajectory came from (its file).
+    pub trajectory: String,
+    /// Its duration, seconds.
+    pub duration: f64,
+    /// The pairs never checked (adjacent, rigid, SRDF, attached, scene).
+    pub allowed_pairs: &'a [AllowedPair],
 }
 
 fn pair_text(pair: &[String; 2]) -> String {
@@ -225,12 +231,17 @@ pub struct ClearanceArgs {
     pub json: bool,
 }
 
+/// What `clearance --json` prints: the report, the joint vector, and the pairs the
+/// check skipped.
 #[derive(Serialize)]
-struct ClearanceJson<'a> {
+pub struct ClearanceJson<'a> {
+    /// The clearance report.
     #[serde(flatten)]
-    report: &'a loadplan_collision::ClearanceReport,
-    joints: &'a [f64],
-    allowed_pairs: &'a [AllowedPair],
+    pub report: &'a loadplan_collision::ClearanceReport,
+    /// The configuration, in the robot's active-joint order.
+    pub joints: &'a [f64],
+    /// The pairs never checked (adjacent, rigid, SRDF, attached, scene).
+    pub allowed_pairs: &'a [AllowedPair],
 }
 
 /// Runs `loadplan clearance`.

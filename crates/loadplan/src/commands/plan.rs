@@ -4,7 +4,7 @@ use crate::args::project_file;
 use crate::error::{CliError, CliResult};
 use crate::{io, plot, view};
 use loadplan_collision::CollisionWorld;
-use loadplan_planner::{PlanReport, Task, effort, plan, regress};
+use loadplan_planner::{Plan, PlanReport, Task, effort, plan, regress};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -153,8 +153,30 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
         task.seed = seed;
     }
     let result = plan(&task);
-    let report_json = serde_json::to_string_pretty(&result.report).expect("reports serialize");
-    let folder = io::OutputFolder::new(&args.out, OUTPUTS)?;
+    write_plan(&task, &result, &args.out, args.dt)?;
+    if args.json {
+        println!("{}", report_json(&result.report));
+    } else {
+        print_summary(&result.report, &args.out);
+    }
+    Ok(if result.trajectory.is_some() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// `report.json`'s text: the report, pretty-printed.
+pub fn report_json(report: &PlanReport) -> String {
+    serde_json::to_string_pretty(report).expect("reports serialize")
+}
+
+/// Writes what `plan` writes into the folder `out` (all at once, replacing the files of
+/// an earlier plan there): `report.json` always; when the plan succeeded also
+/// `trajectory.csv` and the plots (sampled every `dt` seconds), `trajectory.json` and
+/// `view.html`. The view's notes (meshes it reduced) go to stderr.
+pub fn write_plan(task: &Task, result: &Plan, out: &Path, dt: f64) -> Result<(), CliError> {
+    let folder = io::OutputFolder::new(out, OUTPUTS)?;
     if let Some(trajectory) = &result.trajectory {
         let (dynamics, gravity) = effort::dynamics_of(&task.robot, &task.scene, task.gravity);
         let mut torques = dynamics
@@ -162,7 +184,7 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
             .then(|| effort::Torques::new(&dynamics, gravity));
         folder.write(
             "trajectory.csv",
-            io::trajectory_csv(trajectory, args.dt, torques.as_mut()).as_bytes(),
+            io::trajectory_csv(trajectory, dt, torques.as_mut()).as_bytes(),
         )?;
         if let Some(torques) = torques.as_mut() {
             let svg = plot::torque_chart(
@@ -170,7 +192,7 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
                 &task.robot.active_joint_names(),
                 trajectory,
                 torques,
-                args.dt,
+                dt,
             )?;
             folder.write("torque.svg", svg.as_bytes())?;
         }
@@ -187,7 +209,7 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
                 trajectory,
                 order,
                 &format!("{} - joint {what}", task.name),
-                args.dt,
+                dt,
                 &marks,
             )?;
             folder.write(&format!("{file}.svg"), svg.as_bytes())?;
@@ -245,18 +267,8 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
         )?;
         folder.write("clearance.svg", svg.as_bytes())?;
     }
-    folder.write("report.json", report_json.as_bytes())?;
-    folder.commit()?;
-    if args.json {
-        println!("{report_json}");
-    } else {
-        print_summary(&result.report, &args.out);
-    }
-    Ok(if result.trajectory.is_some() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    folder.write("report.json", report_json(&result.report).as_bytes())?;
+    folder.commit()
 }
 
 /// Run every regression case in a folder (each a folder with task.toml and expect.toml)
