@@ -493,10 +493,7 @@ impl<'r> CollisionWorld<'r> {
             for sb in b_shapes {
                 let pb = b_pose * sb.pose;
                 ws.distance_queries += 1;
-                let d =
-                    parry3d_f64::query::distance(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref())
-                        .map(|d| d.distance)
-                        .unwrap_or(0.0);
+                let d = shape_distance(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref());
                 let gap = if d > 0.0 || !depth {
                     d
                 } else {
@@ -532,6 +529,28 @@ impl<'r> CollisionWorld<'r> {
         });
         (best, points)
     }
+}
+
+/// The distance between two shapes (0 when they overlap). Two boxes go through GJK, as
+/// other convex pairs do: parry's cuboid-cuboid closest points can pick the wrong
+/// features and measure a gap too wide (0.36 mm at 0.56 m in
+/// `tests/distances.rs`, 7 mm in other rounding of the same poses).
+fn shape_distance(
+    pa: &Pose,
+    a: &dyn parry3d_f64::shape::Shape,
+    pb: &Pose,
+    b: &dyn parry3d_f64::shape::Shape,
+) -> f64 {
+    if let (Some(ca), Some(cb)) = (a.as_cuboid(), b.as_cuboid()) {
+        return parry3d_f64::query::details::distance_support_map_support_map(
+            &pa.inv_mul(pb),
+            ca,
+            cb,
+        );
+    }
+    parry3d_f64::query::distance(pa, a, pb, b)
+        .map(|d| d.distance)
+        .unwrap_or(0.0)
 }
 
 /// The joints on the tree path between two links (both ways from their common ancestor).

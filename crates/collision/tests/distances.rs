@@ -1,7 +1,7 @@
 //! Signed distances at one configuration, against values worked out by hand.
 
 use loadplan_collision::{CollisionWorld, Scene};
-use loadplan_robot::{LoadOptions, Robot};
+use loadplan_robot::{Isometry, LoadOptions, Robot, nalgebra as na};
 use loadplan_testkit::TempDir;
 
 /// A robot whose one moving link `probe` carries `geometry` (URDF collision body) and
@@ -112,4 +112,180 @@ fn the_nearest_pair_has_witness_points_on_both_shapes() {
         (a[0] - 0.1).abs() < 1e-9 && (b[0] - 0.8).abs() < 1e-9,
         "{a:?} {b:?}"
     );
+}
+
+/// The corners of a box of half extents `h` at `pose`, and its 12 edges (corner indices).
+fn box_corners(pose: &Isometry, h: [f64; 3]) -> Vec<na::Point3<f64>> {
+    (0..8)
+        .map(|c| {
+            let s = |bit: usize, v: f64| if c & bit == 0 { -v } else { v };
+            pose * na::Point3::new(s(1, h[0]), s(2, h[1]), s(4, h[2]))
+        })
+        .collect()
+}
+
+const BOX_EDGES: [(usize, usize); 12] = [
+    (0, 1),
+    (2, 3),
+    (4, 5),
+    (6, 7),
+    (0, 2),
+    (1, 3),
+    (4, 6),
+    (5, 7),
+    (0, 4),
+    (1, 5),
+    (2, 6),
+    (3, 7),
+];
+
+/// Distance from `p` to the solid box of half extents `h` at `pose`.
+fn point_box(p: &na::Point3<f64>, pose: &Isometry, h: [f64; 3]) -> f64 {
+    let local = pose.inverse_transform_point(p);
+    (0..3)
+        .map(|i| (local[i].abs() - h[i]).max(0.0).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Distance between segments `p0 p1` and `q0 q1`, by minimizing over one parameter with
+/// the other's optimum in closed form (golden-section search on the convex function).
+fn segment_segment(
+    p0: &na::Point3<f64>,
+    p1: &na::Point3<f64>,
+    q0: &na::Point3<f64>,
+    q1: &na::Point3<f64>,
+) -> f64 {
+    let to_q = |x: na::Point3<f64>| {
+        let d = q1 - q0;
+        let t = ((x - q0).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+        (x - (q0 + d * t)).norm()
+    };
+    let f = |s: f64| to_q(p0 + (p1 - p0) * s);
+    let (mut a, mut b) = (0.0, 1.0);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..200 {
+        let (c, d) = (b - g * (b - a), a + g * (b - a));
+        if f(c) < f(d) { b = d } else { a = c }
+    }
+    f(0.5 * (a + b)).min(f(0.0)).min(f(1.0))
+}
+
+/// The distance between two disjoint boxes: the least of corner-to-box and edge-to-edge
+/// distances (closest points of convex polytopes are a vertex and a face, or two edges).
+fn box_box(pa: &Isometry, ha: [f64; 3], pb: &Isometry, hb: [f64; 3]) -> f64 {
+    let (ca, cb) = (box_corners(pa, ha), box_corners(pb, hb));
+    let corners = ca
+        .iter()
+        .map(|p| point_box(p, pb, hb))
+        .chain(cb.iter().map(|p| point_box(p, pa, ha)));
+    let edges = BOX_EDGES
+        .iter()
+        .flat_map(|&(i, j)| BOX_EDGES.iter().map(move |&(k, l)| (i, j, k, l)))
+        .map(|(i, j, k, l)| segment_segment(&ca[i], &ca[j], &cb[k], &cb[l]));
+    corners.chain(edges).fold(f64::INFINITY, f64::min)
+}
+
+/// The distance measured between a probe box (half extents `ha`, at `xyz_a`, `rpy_a`)
+/// and an obstacle box, and the exact one.
+fn box_pair(
+    dir: &TempDir,
+    a: ([f64; 3], [f64; 3], [f64; 3]),
+    b: ([f64; 3], [f64; 3], [f64; 3]),
+) -> (f64, f64) {
+    let ((ha, xyz_a, rpy_a), (hb, xyz_b, rpy_b)) = (a, b);
+    let robot = probe_robot(
+        dir,
+        &format!(
+            r#"<origin xyz="{} {} {}" rpy="{} {} {}"/><geometry><box size="{} {} {}"/></geometry>"#,
+            xyz_a[0],
+            xyz_a[1],
+            xyz_a[2],
+            rpy_a[0],
+            rpy_a[1],
+            rpy_a[2],
+            2.0 * ha[0],
+            2.0 * ha[1],
+            2.0 * ha[2]
+        ),
+    );
+    let scene = format!(
+        "[[obstacle]]\nname = \"b\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = [{}, {}, {}]\nrpy = [{}, {}, {}]\n",
+        2.0 * hb[0],
+        2.0 * hb[1],
+        2.0 * hb[2],
+        xyz_b[0],
+        xyz_b[1],
+        xyz_b[2],
+        rpy_b[0],
+        rpy_b[1],
+        rpy_b[2]
+    );
+    let pose = |xyz: [f64; 3], r: [f64; 3]| {
+        Isometry::from_parts(
+            na::Translation3::new(xyz[0], xyz[1], xyz[2]),
+            na::UnitQuaternion::from_euler_angles(r[0], r[1], r[2]),
+        )
+    };
+    let exact = box_box(&pose(xyz_a, rpy_a), ha, &pose(xyz_b, rpy_b), hb);
+    (distance(dir, &robot, &scene, 0.0), exact)
+}
+
+#[test]
+fn box_to_box_in_general_orientations_equals_the_polytope_distance() {
+    let dir = TempDir::new("d-box-general");
+    // Found from Python: loader6's upper arm against a crate turned 45 degrees.
+    let (measured, exact) = box_pair(
+        &dir,
+        (
+            [0.425, 0.1, 0.1],
+            [0.602982854309303, -0.4217068401537244, 0.4084416385544788],
+            [0.0, 0.6045265697576301, -0.41516359725205065],
+        ),
+        (
+            [0.2, 0.15, 0.25],
+            [1.2, 0.3, 0.25],
+            [0.0, 0.0, std::f64::consts::FRAC_PI_4],
+        ),
+    );
+    assert!(
+        (measured - exact).abs() < 1e-9,
+        "measured {measured}, exact {exact}"
+    );
+    let mut rng = loadplan_testkit::TestRng::new(17);
+    for case in 0..40 {
+        let ha = [
+            rng.range(0.05, 0.5),
+            rng.range(0.05, 0.3),
+            rng.range(0.05, 0.3),
+        ];
+        let hb = [
+            rng.range(0.05, 0.3),
+            rng.range(0.05, 0.3),
+            rng.range(0.05, 0.4),
+        ];
+        let rpy_a = [
+            rng.range(-3.0, 3.0),
+            rng.range(-1.5, 1.5),
+            rng.range(-3.0, 3.0),
+        ];
+        let rpy_b = [
+            rng.range(-3.0, 3.0),
+            rng.range(-1.5, 1.5),
+            rng.range(-3.0, 3.0),
+        ];
+        let xyz_b = [
+            rng.range(0.6, 1.6),
+            rng.range(-0.8, 0.8),
+            rng.range(-0.8, 0.8),
+        ];
+        let (measured, exact) = box_pair(&dir, (ha, [0.0; 3], rpy_a), (hb, xyz_b, rpy_b));
+        if exact < 1e-3 {
+            continue; // overlapping (or touching): a depth, not a distance
+        }
+        assert!(
+            (measured - exact).abs() < 1e-9,
+            "case {case}: measured {measured}, exact {exact}"
+        );
+    }
 }

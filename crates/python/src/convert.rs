@@ -12,7 +12,10 @@ use pyo3::types::PyString;
 /// `value` as a float64 array of any shape: a float64 ndarray as it is, anything else
 /// through `numpy.asarray(value, dtype=float64)`. A value numpy cannot read as numbers
 /// is a `TypeError` naming `what`.
-fn float_array<'py>(value: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+fn float_array<'py>(
+    value: &Bound<'py, PyAny>,
+    what: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     if let Ok(array) = value.cast::<PyArrayDyn<f64>>() {
         return Ok(array.clone());
     }
@@ -43,7 +46,11 @@ fn shape_text(shape: &[usize]) -> String {
         [n] => format!("({n},)"),
         _ => format!(
             "({})",
-            shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")
+            shape
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
         ),
     }
 }
@@ -175,10 +182,22 @@ pub fn matrix_of(pose: &Isometry) -> [f64; 16] {
 /// The homogeneous matrix of rotation `r` and translation `t`, row-major.
 pub fn matrix_of_parts(r: &na::Matrix3<f64>, t: &na::Vector3<f64>) -> [f64; 16] {
     [
-        r[(0, 0)], r[(0, 1)], r[(0, 2)], t.x,
-        r[(1, 0)], r[(1, 1)], r[(1, 2)], t.y,
-        r[(2, 0)], r[(2, 1)], r[(2, 2)], t.z,
-        0.0, 0.0, 0.0, 1.0,
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        t.x,
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        t.y,
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+        t.z,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     ]
 }
 
@@ -195,7 +214,11 @@ pub fn pose_array<'py>(py: Python<'py>, pose: &Isometry) -> Bound<'py, PyArray2<
 }
 
 /// Rows of equal length as an `(rows, columns)` numpy array.
-pub fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>], columns: usize) -> Bound<'py, PyArray2<f64>> {
+pub fn rows_array<'py>(
+    py: Python<'py>,
+    rows: &[Vec<f64>],
+    columns: usize,
+) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = rows.iter().flatten().copied().collect();
     Array2::from_shape_vec((rows.len(), columns), flat)
         .expect("rows of equal length")
@@ -204,7 +227,10 @@ pub fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>], columns: usize) -> Bo
 
 /// A value that serializes to JSON, as the Python object `json.loads` makes of it (dicts,
 /// lists, floats, strings, None): the same layout as the command line's `--json` output.
-pub fn json_object<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+pub fn json_object<'py, T: serde::Serialize>(
+    py: Python<'py>,
+    value: &T,
+) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(value).expect("output types serialize");
     py.import("json")?
         .call_method1("loads", (PyString::new(py, &text),))

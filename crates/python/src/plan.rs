@@ -37,7 +37,11 @@ impl PyTask {
     /// relative to `base_dir` (default: the working directory). Raises `InputError`.
     #[staticmethod]
     #[pyo3(signature = (task, base_dir=None))]
-    fn from_dict(py: Python<'_>, task: &Bound<'_, PyDict>, base_dir: Option<PathBuf>) -> PyResult<Self> {
+    fn from_dict(
+        py: Python<'_>,
+        task: &Bound<'_, PyDict>,
+        base_dir: Option<PathBuf>,
+    ) -> PyResult<Self> {
         let json: String = py
             .import("json")?
             .call_method1("dumps", (task,))

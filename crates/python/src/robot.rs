@@ -190,7 +190,11 @@ impl PyRobot {
     }
 
     /// `T_base_tip` at `q`: the tip link's pose in the base link's frame, a 4x4 array.
-    fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = self.q(q, "q")?;
         let mut ws = self.robot.chain_workspace();
         self.robot.chain_forward(&q, &mut ws);
@@ -202,7 +206,11 @@ impl PyRobot {
 
     /// `T_base_tip` for each row of `Q` (an `(N, n)` array): an `(N, 4, 4)` array, computed
     /// in one loop in Rust without the GIL.
-    fn fk_many<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    fn fk_many<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let (values, rows) = convert::matrix(q, "Q", &self.robot)?;
         let robot = &self.robot;
         let n = robot.dof();
@@ -226,7 +234,11 @@ impl PyRobot {
 
     /// `T_root_link` of every link at `q`, in the frame of the URDF's root link: a dict of
     /// 4x4 arrays by link name.
-    fn fk_links<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    fn fk_links<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let q = self.q(q, "q")?;
         let mut ws = self.robot.workspace();
         self.robot.forward(&q, &mut ws);
@@ -240,7 +252,11 @@ impl PyRobot {
     /// The geometric Jacobian of the tip at `q` in the base frame, a `(6, n)` array: column
     /// `i` is the tip origin's linear velocity (rows 0-2, m/s) and the angular velocity
     /// (rows 3-5, rad/s) when joint `i` moves at unit speed.
-    fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = self.q(q, "q")?;
         let mut ws = self.robot.chain_workspace();
         self.robot.chain_forward(&q, &mut ws);

@@ -128,7 +128,11 @@ impl PyScene {
     /// The obstacles' names, in order.
     #[getter]
     fn obstacles(&self) -> Vec<String> {
-        self.scene.obstacles.iter().map(|o| o.name.clone()).collect()
+        self.scene
+            .obstacles
+            .iter()
+            .map(|o| o.name.clone())
+            .collect()
     }
 
     /// The carried objects' names, in order.
@@ -149,7 +153,12 @@ impl PyScene {
 
     /// Adds a box obstacle: `size` its full extents along its pose's x, y, z (metres).
     #[pyo3(signature = (name, size, pose=None))]
-    fn add_box(&mut self, name: &str, size: [f64; 3], pose: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn add_box(
+        &mut self,
+        name: &str,
+        size: [f64; 3],
+        pose: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let mut f = fields(name, "box", pose)?;
         f.size = Some(size);
         self.add(&f)
@@ -172,7 +181,12 @@ impl PyScene {
 
     /// Adds a sphere obstacle of `radius` (metres).
     #[pyo3(signature = (name, radius, pose=None))]
-    fn add_sphere(&mut self, name: &str, radius: f64, pose: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn add_sphere(
+        &mut self,
+        name: &str,
+        radius: f64,
+        pose: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let mut f = fields(name, "sphere", pose)?;
         f.radius = Some(radius);
         self.add(&f)

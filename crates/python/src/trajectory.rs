@@ -198,5 +198,8 @@ impl PyTrajectory {
 /// nanoseconds below 1e9 (rounded to the nearest nanosecond).
 fn sec_nanosec(seconds: f64) -> (i64, u32) {
     let total = (seconds * 1e9).round() as i64;
-    (total.div_euclid(1_000_000_000), total.rem_euclid(1_000_000_000) as u32)
+    (
+        total.div_euclid(1_000_000_000),
+        total.rem_euclid(1_000_000_000) as u32,
+    )
 }
