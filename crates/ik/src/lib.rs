@@ -172,21 +172,57 @@ pub fn solver_for(
     kind: SolverKind,
     numeric: numeric::NumericOptions,
 ) -> Result<Box<dyn IkSolver + '_>, String> {
-    Ok(match kind {
-        SolverKind::Auto => match opw::detect(robot) {
-            Ok(model) => Box::new(opw::OpwSolver::new(robot, model)),
-            Err(_) => Box::new(numeric::NumericSolver::new(robot, numeric)),
-        },
-        SolverKind::Opw => Box::new(opw::OpwSolver::new(
-            robot,
-            opw::detect(robot).map_err(|r| format!("not an OPW arm: {r}"))?,
-        )),
-        SolverKind::Numeric => Box::new(numeric::NumericSolver::new(robot, numeric)),
-        SolverKind::K => Box::new(
-            kbaseline::KSolver::new(robot)
-                .map_err(|e| format!("the k crate cannot build the chain: {e}"))?,
-        ),
-    })
+    SolverSetup::new(robot).solver(robot, kind, numeric)
+}
+
+/// What building a solver for one robot costs most, found once and shared by the solvers
+/// built from it (by any thread): whether the chain is OPW, with its model, and the
+/// numeric solver's library of starts (drawn on first use).
+pub struct SolverSetup {
+    opw: Result<opw::OpwModel, String>,
+    library: std::sync::OnceLock<std::sync::Arc<numeric::Library>>,
+}
+
+impl SolverSetup {
+    /// The setup of `robot`'s solvers: detects whether its chain is OPW.
+    pub fn new(robot: &Robot) -> Self {
+        SolverSetup {
+            opw: opw::detect(robot),
+            library: std::sync::OnceLock::new(),
+        }
+    }
+
+    /// The solver of `kind` for `robot` (the robot this setup was made for), as
+    /// [`solver_for`] builds it.
+    pub fn solver<'a>(
+        &self,
+        robot: &'a Robot,
+        kind: SolverKind,
+        numeric: numeric::NumericOptions,
+    ) -> Result<Box<dyn IkSolver + 'a>, String> {
+        let numeric_solver = |options: numeric::NumericOptions| {
+            let library = self
+                .library
+                .get_or_init(|| {
+                    std::sync::Arc::new(numeric::Library::new(robot, options.random_seed))
+                })
+                .clone();
+            Box::new(numeric::NumericSolver::with_library(
+                robot, options, library,
+            ))
+        };
+        Ok(match (kind, &self.opw) {
+            (SolverKind::Auto | SolverKind::Opw, Ok(model)) => {
+                Box::new(opw::OpwSolver::new(robot, *model))
+            }
+            (SolverKind::Auto, Err(_)) | (SolverKind::Numeric, _) => numeric_solver(numeric),
+            (SolverKind::Opw, Err(reason)) => return Err(format!("not an OPW arm: {reason}")),
+            (SolverKind::K, _) => Box::new(
+                kbaseline::KSolver::new(robot)
+                    .map_err(|e| format!("the k crate cannot build the chain: {e}"))?,
+            ),
+        })
+    }
 }
 
 /// Position error (m) and orientation error (rad) of the tip at `q` against `target`.

@@ -33,6 +33,7 @@ use k::nalgebra as na;
 use loadplan_robot::{ChainWorkspace, FkWorkspace, Isometry, Robot};
 use rand::{RngExt, SeedableRng};
 use std::cell::RefCell;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Configurations in the library of starts.
@@ -100,25 +101,49 @@ pub struct NumericSolver<'a> {
     lower: Vec<f64>,
     upper: Vec<f64>,
     scratch: RefCell<Scratch>,
-    library: Library,
+    library: Arc<Library>,
     /// The library entries nearest the current target: (distance, index).
     starts: RefCell<Vec<(f64, usize)>>,
 }
 
-/// Configurations drawn once within the limits, with their tip poses in the base frame.
-struct Library {
+/// The library of starts: configurations drawn once within the limits (with their tip
+/// poses in the base frame), the costly part of building a [`NumericSolver`]. Built once
+/// per robot and random seed, it can be shared by the solvers of many threads
+/// ([`NumericSolver::with_library`]).
+pub struct Library {
+    /// The seed it was drawn with ([`NumericOptions::random_seed`]).
+    seed: u64,
     /// Row-major, one configuration per row.
     q: Vec<f64>,
     positions: Vec<na::Vector3<f64>>,
     rotations: Vec<na::UnitQuaternion<f64>>,
 }
 
+/// The range each joint's starts are drawn from: its limits, `[-pi, pi]` where a limit
+/// is infinite.
+fn search_bounds(robot: &Robot) -> (Vec<f64>, Vec<f64>) {
+    robot
+        .active_joints()
+        .map(|j| {
+            let (lo, hi) = (j.limits.lower, j.limits.upper);
+            if lo.is_finite() && hi.is_finite() {
+                (lo, hi)
+            } else {
+                (-std::f64::consts::PI, std::f64::consts::PI)
+            }
+        })
+        .unzip()
+}
+
 impl Library {
-    fn new(robot: &Robot, lower: &[f64], upper: &[f64], seed: u64) -> Self {
+    /// The library of `robot`'s solvers with random seed `seed`.
+    pub fn new(robot: &Robot, seed: u64) -> Self {
+        let (lower, upper) = search_bounds(robot);
         let n = robot.dof();
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
         let mut ws = robot.chain_workspace();
         let mut library = Library {
+            seed,
             q: Vec::with_capacity(LIBRARY_SIZE * n),
             positions: Vec::with_capacity(LIBRARY_SIZE),
             rotations: Vec::with_capacity(LIBRARY_SIZE),
@@ -172,19 +197,20 @@ struct Scratch {
 impl<'a> NumericSolver<'a> {
     /// A solver for `robot`.
     pub fn new(robot: &'a Robot, options: NumericOptions) -> Self {
-        let (lower, upper): (Vec<f64>, Vec<f64>) = robot
-            .active_joints()
-            .map(|j| {
-                let (lo, hi) = (j.limits.lower, j.limits.upper);
-                if lo.is_finite() && hi.is_finite() {
-                    (lo, hi)
-                } else {
-                    (-std::f64::consts::PI, std::f64::consts::PI)
-                }
-            })
-            .unzip();
+        let library = Arc::new(Library::new(robot, options.random_seed));
+        Self::with_library(robot, options, library)
+    }
+
+    /// A solver for `robot` with a library built for it ([`Library::new`]); a library
+    /// drawn with another seed than `options.random_seed` is replaced by a fresh one.
+    pub fn with_library(robot: &'a Robot, options: NumericOptions, library: Arc<Library>) -> Self {
+        let library = if library.seed == options.random_seed {
+            library
+        } else {
+            Arc::new(Library::new(robot, options.random_seed))
+        };
+        let (lower, upper) = search_bounds(robot);
         let n = robot.dof();
-        let library = Library::new(robot, &lower, &upper, options.random_seed);
         Self {
             robot,
             options,

@@ -121,7 +121,8 @@ pub fn pose(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry> {
 pub fn poses(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry>> {
     let array = float_array(value, what)?;
     let shape = array.shape().to_vec();
-    let (size, one): (usize, fn(&[f64], &str) -> PyResult<Isometry>) = match shape.as_slice() {
+    type Reader = fn(&[f64], &str) -> PyResult<Isometry>;
+    let (size, one): (usize, Reader) = match shape.as_slice() {
         [_, 7] => (7, pose_from_seven),
         [_, 4, 4] => (16, pose_from_matrix),
         _ => {
@@ -175,30 +176,8 @@ fn pose_from_matrix(v: &[f64], what: &str) -> PyResult<Isometry> {
 
 /// `pose` as a 4x4 homogeneous matrix, row-major.
 pub fn matrix_of(pose: &Isometry) -> [f64; 16] {
-    let r = pose.rotation.to_rotation_matrix();
-    matrix_of_parts(r.matrix(), &pose.translation.vector)
-}
-
-/// The homogeneous matrix of rotation `r` and translation `t`, row-major.
-pub fn matrix_of_parts(r: &na::Matrix3<f64>, t: &na::Vector3<f64>) -> [f64; 16] {
-    [
-        r[(0, 0)],
-        r[(0, 1)],
-        r[(0, 2)],
-        t.x,
-        r[(1, 0)],
-        r[(1, 1)],
-        r[(1, 2)],
-        t.y,
-        r[(2, 0)],
-        r[(2, 1)],
-        r[(2, 2)],
-        t.z,
-        0.0,
-        0.0,
-        0.0,
-        1.0,
-    ]
+    let m = pose.to_homogeneous();
+    std::array::from_fn(|k| m[(k / 4, k % 4)])
 }
 
 /// A row-major 4x4 matrix as a numpy array.

@@ -86,9 +86,7 @@ impl PyTask {
     /// The task's robot (sharing its model).
     #[getter]
     fn robot(&self) -> PyRobot {
-        PyRobot {
-            robot: Arc::new(self.task.robot.clone()),
-        }
+        PyRobot::from_robot(self.task.robot.clone())
     }
 
     /// The task's scene, with the task's carried objects and margin.

@@ -3,7 +3,7 @@
 use crate::convert::{self, pose_array, rows_array};
 use crate::{InputError, input_error};
 use loadplan_ik::numeric::NumericOptions;
-use loadplan_ik::{IkSolver, Solutions, SolverKind, solver_for};
+use loadplan_ik::{IkSolver, Solutions, SolverKind, SolverSetup};
 use loadplan_robot::{Dynamics, LoadOptions, MeshMode, Robot, nalgebra as na};
 use numpy::ndarray::{Array1, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
@@ -22,11 +22,24 @@ use std::sync::Arc;
 #[pyclass(frozen, name = "Robot", module = "loadplan")]
 pub struct PyRobot {
     pub robot: Arc<Robot>,
+    /// Whether the chain is OPW, and the numeric solver's library: found once, so that
+    /// each `ik` call builds its solver in microseconds.
+    setup: Arc<SolverSetup>,
 }
 
-/// The solver of `name` (`auto`, `opw`, `numeric`, `k`) for `robot`.
-fn solver<'r>(robot: &'r Robot, name: &str, all: bool) -> PyResult<Box<dyn IkSolver + 'r>> {
-    let kind = match name {
+impl PyRobot {
+    /// `robot` for Python, with its solvers' setup.
+    pub fn from_robot(robot: Robot) -> Self {
+        PyRobot {
+            setup: Arc::new(SolverSetup::new(&robot)),
+            robot: Arc::new(robot),
+        }
+    }
+}
+
+/// The solver kind named `name` (`auto`, `opw`, `numeric`, `k`).
+fn solver_kind(name: &str) -> PyResult<SolverKind> {
+    Ok(match name {
         "auto" => SolverKind::Auto,
         "opw" => SolverKind::Opw,
         "numeric" => SolverKind::Numeric,
@@ -36,13 +49,7 @@ fn solver<'r>(robot: &'r Robot, name: &str, all: bool) -> PyResult<Box<dyn IkSol
                 "solver='{other}': use 'auto', 'opw', 'numeric' or 'k'"
             )));
         }
-    };
-    let numeric = NumericOptions {
-        all,
-        ..NumericOptions::default()
-    };
-    solver_for(robot, kind, numeric)
-        .map_err(|e| InputError::new_err(format!("{}: {e}", robot.source().display())))
+    })
 }
 
 /// The solutions of one pose, as [`loadplan ik`](loadplan) chooses them: all of them with
@@ -61,6 +68,17 @@ fn chosen(found: &Solutions, reference: &[f64], all: bool) -> Vec<Vec<f64>> {
 impl PyRobot {
     fn q(&self, value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
         convert::vector(value, what, &self.robot)
+    }
+
+    /// The solver `name` for this robot, finding all solutions or the first.
+    fn solver(&self, name: &str, all: bool) -> PyResult<Box<dyn IkSolver + '_>> {
+        let numeric = NumericOptions {
+            all,
+            ..NumericOptions::default()
+        };
+        self.setup
+            .solver(&self.robot, solver_kind(name)?, numeric)
+            .map_err(|e| InputError::new_err(format!("{}: {e}", self.robot.source().display())))
     }
 
     /// The seed as given, else the middle of each joint's range (the CLI's reference).
@@ -126,12 +144,8 @@ impl PyRobot {
             require_chain: true,
             xacro_args: xacro_args.unwrap_or_default().into_iter().collect(),
         };
-        let robot = py
-            .detach(|| Robot::load(&urdf, &options))
-            .map_err(input_error)?;
-        Ok(PyRobot {
-            robot: Arc::new(robot),
-        })
+        py.detach(|| Robot::load(&urdf, &options).map(PyRobot::from_robot))
+            .map_err(input_error)
     }
 
     /// The robot's name (the URDF's `<robot name>`).
@@ -198,14 +212,21 @@ impl PyRobot {
         let q = self.q(q, "q")?;
         let mut ws = self.robot.chain_workspace();
         self.robot.chain_forward(&q, &mut ws);
+        let (r, t) = (ws.tip_rotation(), ws.tip_translation());
         Ok(convert::matrix_array(
             py,
-            convert::matrix_of_parts(ws.tip_rotation(), ws.tip_translation()),
+            std::array::from_fn(|k| match (k / 4, k % 4) {
+                (3, c) => f64::from(c == 3),
+                (row, 3) => t[row],
+                (row, c) => r[(row, c)],
+            }),
         ))
     }
 
     /// `T_base_tip` for each row of `Q` (an `(N, n)` array): an `(N, 4, 4)` array, computed
-    /// in one loop in Rust without the GIL.
+    /// in Rust without the GIL, four rows at a time in SIMD lanes (so it agrees with `fk`
+    /// to rounding, about 1e-15; threads of the caller's own can run batches side by
+    /// side).
     fn fk_many<'py>(
         &self,
         py: Python<'py>,
@@ -213,21 +234,12 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let (values, rows) = convert::matrix(q, "Q", &self.robot)?;
         let robot = &self.robot;
-        let n = robot.dof();
-        let flat = py.detach(|| {
-            let mut ws = robot.chain_workspace();
-            let mut flat = Vec::with_capacity(16 * rows);
-            for k in 0..rows {
-                let q = &values[k * n..(k + 1) * n];
-                robot.chain_forward(q, &mut ws);
-                flat.extend(convert::matrix_of_parts(
-                    ws.tip_rotation(),
-                    ws.tip_translation(),
-                ));
-            }
-            flat
+        let tips = py.detach(|| {
+            let mut tips = vec![0.0; 16 * rows];
+            robot.chain_tips(&values, &mut tips);
+            tips
         });
-        Ok(Array3::from_shape_vec((rows, 4, 4), flat)
+        Ok(Array3::from_shape_vec((rows, 4, 4), tips)
             .expect("16 values a row")
             .into_pyarray(py))
     }
@@ -287,7 +299,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let target = convert::pose(pose, "pose")?;
         let (seed, reference) = self.reference(seed)?;
-        let solver = self::solver(&self.robot, solver, all)?;
+        let solver = self.solver(solver, all)?;
         let mut found = Solutions::new(self.robot.dof());
         solver.solve(&target, seed.as_deref(), &mut found);
         Ok(rows_array(
@@ -311,19 +323,21 @@ impl PyRobot {
         let targets = convert::poses(poses, "poses")?;
         let (seed, reference) = self.reference(seed)?;
         let robot = &self.robot;
-        // Check the solver's name (and that it fits the chain) before letting go of the GIL.
-        drop(self::solver(robot, solver, all)?);
+        // The solver is built where it works, without the GIL (it keeps scratch space in
+        // cells, so it stays on one thread).
         let solved = py.detach(|| {
-            let solver = self::solver(robot, solver, all).expect("checked above");
+            let solver = self.solver(solver, all)?;
             let mut found = Solutions::new(robot.dof());
-            targets
-                .iter()
-                .map(|target| {
-                    solver.solve(target, seed.as_deref(), &mut found);
-                    chosen(&found, &reference, all)
-                })
-                .collect::<Vec<_>>()
-        });
+            Ok::<_, PyErr>(
+                targets
+                    .iter()
+                    .map(|target| {
+                        solver.solve(target, seed.as_deref(), &mut found);
+                        chosen(&found, &reference, all)
+                    })
+                    .collect::<Vec<_>>(),
+            )
+        })?;
         Ok(solved
             .iter()
             .map(|rows| rows_array(py, rows, robot.dof()))

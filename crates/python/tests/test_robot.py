@@ -56,7 +56,7 @@ def test_fk_and_fk_links_equal_the_cli_on_every_shared_arm(shared_urdfs, cli, tm
             np.testing.assert_allclose(
                 tip, pose_matrix(expected["position"], expected["quaternion"]), atol=1e-12
             )
-            np.testing.assert_array_equal(from_many, tip)
+            np.testing.assert_allclose(from_many, tip, rtol=0, atol=1e-14)
             links = robot.fk_links(q)
             assert set(links) == set(expected["links"]), name
             for link, pose in expected["links"].items():

@@ -105,8 +105,9 @@ def test_a_scene_built_in_code_is_its_file(tmp_path, cli_json):
         by_pair = lambda r: {tuple(p["pair"]): p["distance"] for p in r["close_pairs"]}
         assert by_pair(a).keys() == by_pair(b).keys()
         for pair, d in by_pair(a).items():
-            # The same shapes reached by other rounding: GJK meets them to ~1e-11.
-            assert d == pytest.approx(by_pair(b)[pair], abs=1e-9), pair
+            # The same shapes placed by other rounding: GJK stops within ~1e-7 of the
+            # distance (30 nm seen at 0.74 m); the check's tolerance is 1e-5 m.
+            assert d == pytest.approx(by_pair(b)[pair], abs=1e-6), pair
         # The command line reads the file to the same numbers.
         cli = cli_json("clearance", "--robot", LOADER6, "--scene", tmp_path / "scene.toml",
                        "--joints", ",".join(repr(float(v)) for v in q), "--band", "10")

@@ -63,7 +63,7 @@ def test_one_robot_shared_by_threads():
         assert len(a) == len(b)
         for x, y in zip(a, b):
             np.testing.assert_array_equal(x, y)
-    np.testing.assert_array_equal(np.array(threaded_single), serial_fk[0])
+    np.testing.assert_allclose(np.array(threaded_single), serial_fk[0], rtol=0, atol=1e-14)
 
 
 def test_checks_in_threads_equal_serial_checks():

@@ -46,6 +46,14 @@ fn bench_fk(c: &mut Criterion) {
                 black_box(chain_ws.tip_translation());
             })
         });
+        // The batch form, per configuration (256 in a batch).
+        let flat = qs.concat();
+        let mut tips = vec![0.0; 16 * qs.len()];
+        group.throughput(criterion::Throughput::Elements(qs.len() as u64));
+        group.bench_function("loadplan_chain_tips_batch", |b| {
+            b.iter(|| robot.chain_tips(black_box(&flat), &mut tips))
+        });
+        group.throughput(criterion::Throughput::Elements(1));
         let chain = k::Chain::<f64>::from_urdf_file(&urdf).unwrap();
         let movable: Vec<_> = robot
             .active_joint_names()

@@ -182,6 +182,97 @@ impl Robot {
         ws.tip_rotation = r * kin.tip_rotation;
     }
 
+    /// `T_base_tip` of every configuration in `qs` (`Robot::dof` values each, one after
+    /// the other) into `out` (16 values each: a row-major 4x4 homogeneous matrix): the tip pose
+    /// of [`Robot::chain_forward`], four configurations at a time in SIMD lanes (and
+    /// sines and cosines by a polynomial within 1 ulp of the scalar ones, so the poses
+    /// agree with `chain_forward`'s to rounding, about 1e-15). A configuration's result
+    /// does not depend on the others in the batch.
+    ///
+    /// # Panics
+    /// When `qs` does not hold `out.len() / 16` configurations.
+    pub fn chain_tips(&self, qs: &[f64], out: &mut [f64]) {
+        use wide::f64x4;
+        let n = self.dof();
+        assert_eq!(
+            16 * qs.len(),
+            n * out.len(),
+            "one configuration per output pose"
+        );
+        let kin = &self.chain_kinematics;
+        let splat = f64x4::splat;
+        for (chunk, poses) in out.chunks_mut(64).enumerate() {
+            // Lanes past the end of the batch repeat its last configuration.
+            let config = |lane: usize| 4 * chunk + lane.min(poses.len() / 16 - 1);
+            let mut r = [[splat(0.0); 3]; 3];
+            for (i, row) in r.iter_mut().enumerate() {
+                row[i] = splat(1.0);
+            }
+            let mut p = [splat(0.0); 3];
+            let advance = |r: &mut [[f64x4; 3]; 3],
+                           p: &mut [f64x4; 3],
+                           rotation: &na::Matrix3<f64>,
+                           translation: &na::Vector3<f64>| {
+                for i in 0..3 {
+                    p[i] += r[i][0] * splat(translation.x)
+                        + r[i][1] * splat(translation.y)
+                        + r[i][2] * splat(translation.z);
+                    let old = r[i];
+                    for j in 0..3 {
+                        r[i][j] = old[0] * splat(rotation[(0, j)])
+                            + old[1] * splat(rotation[(1, j)])
+                            + old[2] * splat(rotation[(2, j)]);
+                    }
+                }
+            };
+            for s in &kin.steps {
+                advance(&mut r, &mut p, &s.rotation, &s.translation);
+                let q = match s.column {
+                    Some(c) => f64x4::new([0, 1, 2, 3].map(|lane| qs[config(lane) * n + c])),
+                    None => splat(0.0),
+                };
+                let value = splat(s.multiplier) * q + splat(s.offset);
+                if s.prismatic {
+                    for i in 0..3 {
+                        p[i] += r[i][2] * value;
+                    }
+                } else {
+                    let (sin, cos) = value.sin_cos();
+                    for row in r.iter_mut() {
+                        let (x, y) = (row[0], row[1]);
+                        row[0] = x * cos + y * sin;
+                        row[1] = y * cos - x * sin;
+                    }
+                }
+            }
+            advance(&mut r, &mut p, &kin.tip_rotation, &kin.tip_translation);
+            let (r, p) = (
+                r.map(|row| row.map(f64x4::to_array)),
+                p.map(f64x4::to_array),
+            );
+            for (lane, pose) in poses.chunks_exact_mut(16).enumerate() {
+                pose.copy_from_slice(&[
+                    r[0][0][lane],
+                    r[0][1][lane],
+                    r[0][2][lane],
+                    p[0][lane],
+                    r[1][0][lane],
+                    r[1][1][lane],
+                    r[1][2][lane],
+                    p[1][lane],
+                    r[2][0][lane],
+                    r[2][1][lane],
+                    r[2][2][lane],
+                    p[2][lane],
+                    0.0,
+                    0.0,
+                    0.0,
+                    1.0,
+                ]);
+            }
+        }
+    }
+
     /// The geometric Jacobian of the tip in the base frame for the configuration last
     /// passed to [`Robot::chain_forward`]: column `i` holds the linear velocity of the
     /// tip frame's origin (rows 0-2, m per unit of joint `i`) and the angular velocity

@@ -342,10 +342,15 @@ fn chain_kinematics_equal_the_full_forward_kinematics_on_every_model() {
         let robot = load(&urdf, base);
         let mut ws = robot.workspace();
         let mut chain = robot.chain_workspace();
-        for _ in 0..50 {
-            let q = random_configuration(&robot, &mut rng);
-            robot.forward(&q, &mut ws);
-            robot.chain_forward(&q, &mut chain);
+        // 50 configurations, and the batch form on 50 (12 chunks of 4 and a last of 2).
+        let qs: Vec<Vec<f64>> = (0..50)
+            .map(|_| random_configuration(&robot, &mut rng))
+            .collect();
+        let mut tips = vec![0.0; 16 * qs.len()];
+        robot.chain_tips(&qs.concat(), &mut tips);
+        for (q, batch) in qs.iter().zip(tips.chunks_exact(16)) {
+            robot.forward(q, &mut ws);
+            robot.chain_forward(q, &mut chain);
             let full = robot.tip_pose(&ws);
             let fast = chain.tip_pose();
             assert!(
@@ -358,7 +363,19 @@ fn chain_kinematics_equal_the_full_forward_kinematics_on_every_model() {
                 "{}",
                 urdf.display()
             );
+            let homogeneous = full.to_homogeneous();
+            for (k, value) in batch.iter().enumerate() {
+                assert!(
+                    (value - homogeneous[(k / 4, k % 4)]).abs() < 1e-12,
+                    "{}: entry {k} of the batch pose",
+                    urdf.display()
+                );
+            }
         }
+        // A configuration's pose does not depend on its batch.
+        let mut alone = [0.0; 16];
+        robot.chain_tips(&qs[49], &mut alone);
+        assert_eq!(alone[..], tips[49 * 16..], "{}", urdf.display());
     }
 }
 
