@@ -57,7 +57,9 @@ fn shape_text(shape: &[usize]) -> String {
 
 /// The values of `array` in row-major order, each finite.
 fn finite_values(array: &Bound<'_, PyArrayDyn<f64>>, what: &str) -> PyResult<Vec<f64>> {
-    let readonly = array.readonly();
+    let readonly = array
+        .try_readonly()
+        .map_err(|e| InputError::new_err(format!("{what}: the array cannot be read now: {e}")))?;
     let values = match readonly.as_slice() {
         Ok(contiguous) => contiguous.to_vec(),
         Err(_) => readonly.as_array().iter().copied().collect(),

@@ -111,7 +111,7 @@ impl PyTask {
 #[pyclass(frozen, name = "Plan", module = "loadplan")]
 pub struct PyPlan {
     task: Arc<Task>,
-    plan: Arc<Plan>,
+    plan: Plan,
 }
 
 #[pymethods]
@@ -120,12 +120,11 @@ impl PyPlan {
     #[getter]
     fn trajectory(&self) -> PyTrajectory {
         PyTrajectory {
-            trajectory: Arc::new(
-                self.plan
-                    .trajectory
-                    .clone()
-                    .expect("a Plan is made for successful plans only"),
-            ),
+            trajectory: self
+                .plan
+                .trajectory
+                .clone()
+                .expect("a Plan is made for successful plans only"),
         }
     }
 
@@ -195,8 +194,5 @@ pub fn plan(py: Python<'_>, task: &PyTask, seed: Option<u64>) -> PyResult<PyPlan
         value.setattr("report", json_object(py, &result.report)?)?;
         return Err(err);
     }
-    Ok(PyPlan {
-        task,
-        plan: Arc::new(result),
-    })
+    Ok(PyPlan { task, plan: result })
 }

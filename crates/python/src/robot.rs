@@ -10,7 +10,6 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 /// A robot arm loaded from a URDF (or xacro) file, with its planning chain from `base` to
 /// `tip`. Immutable: one `Robot` may be used by many threads at once.
@@ -21,20 +20,10 @@ use std::sync::Arc;
 /// unit quaternion, scalar last) are accepted too.
 #[pyclass(frozen, name = "Robot", module = "loadplan")]
 pub struct PyRobot {
-    pub robot: Arc<Robot>,
+    pub robot: Robot,
     /// Whether the chain is OPW, and the numeric solver's library: found once, so that
     /// each `ik` call builds its solver in microseconds.
-    setup: Arc<SolverSetup>,
-}
-
-impl PyRobot {
-    /// `robot` for Python, with its solvers' setup.
-    pub fn from_robot(robot: Robot) -> Self {
-        PyRobot {
-            setup: Arc::new(SolverSetup::new(&robot)),
-            robot: Arc::new(robot),
-        }
-    }
+    setup: SolverSetup,
 }
 
 /// The solver kind named `name` (`auto`, `opw`, `numeric`, `k`).
@@ -52,8 +41,8 @@ fn solver_kind(name: &str) -> PyResult<SolverKind> {
     })
 }
 
-/// The solutions of one pose, as [`loadplan ik`](loadplan) chooses them: all of them with
-/// `all`, else the one nearest `reference`.
+/// The solutions of one pose, as `loadplan ik` chooses them: all of them with `all`, else
+/// the one nearest `reference`.
 fn chosen(found: &Solutions, reference: &[f64], all: bool) -> Vec<Vec<f64>> {
     if all {
         found.iter().map(<[f64]>::to_vec).collect()
@@ -66,6 +55,14 @@ fn chosen(found: &Solutions, reference: &[f64], all: bool) -> Vec<Vec<f64>> {
 }
 
 impl PyRobot {
+    /// `robot` for Python, with its solvers' setup.
+    pub fn from_robot(robot: Robot) -> Self {
+        PyRobot {
+            setup: SolverSetup::new(&robot),
+            robot,
+        }
+    }
+
     fn q(&self, value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<f64>> {
         convert::vector(value, what, &self.robot)
     }

@@ -9,7 +9,6 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
-use std::sync::Arc;
 
 /// Most samples one call makes (`sample`, `to_joint_trajectory`): a step that would make
 /// more is refused rather than filling the memory.
@@ -20,7 +19,7 @@ const MAX_SAMPLES: f64 = 1e7;
 /// Immutable.
 #[pyclass(frozen, name = "Trajectory", module = "loadplan")]
 pub struct PyTrajectory {
-    pub trajectory: Arc<Trajectory>,
+    pub trajectory: Trajectory,
 }
 
 impl PyTrajectory {
@@ -54,9 +53,7 @@ impl PyTrajectory {
         })?;
         let trajectory = Trajectory::from_json(&text)
             .map_err(|e| InputError::new_err(format!("{}: {e}", path.display())))?;
-        Ok(PyTrajectory {
-            trajectory: Arc::new(trajectory),
-        })
+        Ok(PyTrajectory { trajectory })
     }
 
     /// Writes the trajectory as loadplan's JSON, atomically (a temporary file in the same
