@@ -280,7 +280,7 @@ fn srdf_pairs(srdf: Option<&Path>) -> PyResult<Vec<DisabledPair>> {
 
 /// The clearance of `robot` in `scene` at configuration `q`: a dict with the fields of
 /// `loadplan clearance --json` (`clear`, `min_clearance`, `nearest` with its `pair`,
-/// `distance` and witness `points` in the world frame, `colliding`: the pairs within the
+/// `distance` and `witness` points in the world frame, `colliding`: the pairs within the
 /// margin, `close_pairs`: those within `band` metres of the nearest, ...). `margin`
 /// replaces the scene's; `srdf` names a file whose `<disable_collisions>` pairs are not
 /// checked.
@@ -320,7 +320,8 @@ pub fn clearance<'py>(
 /// The certified check of `trajectory` for `robot` in `scene`: every pair (links, carried
 /// objects, obstacles) is proven at least the margin apart at every instant, not only at
 /// samples. A dict with the fields of `loadplan check --json` (`clear`, `certified`,
-/// `min_clearance`, `pair`, `at_time`, `collisions` with their intervals, ...). With
+/// `min_clearance`, `pair`, `at_time`, `collisions` with their intervals, ...; its
+/// `trajectory` names the trajectory's method, where the CLI's names its file). With
 /// `sampled` (seconds) it checks samples instead, as sampling checkers do. Runs without
 /// the GIL.
 #[pyfunction]

@@ -190,10 +190,12 @@ impl Robot {
     /// does not depend on the others in the batch.
     ///
     /// # Panics
-    /// When `qs` does not hold `out.len() / 16` configurations.
+    /// When `out.len()` is not a multiple of 16, or `qs` does not hold `out.len() / 16`
+    /// configurations.
     pub fn chain_tips(&self, qs: &[f64], out: &mut [f64]) {
         use wide::f64x4;
         let n = self.dof();
+        assert_eq!(out.len() % 16, 0, "16 values per output pose");
         assert_eq!(
             16 * qs.len(),
             n * out.len(),

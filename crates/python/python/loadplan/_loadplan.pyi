@@ -238,7 +238,10 @@ def check(
     srdf: Optional[_Path] = None,
     sampled: Optional[float] = None,
 ) -> Dict[str, Any]:
-    """The certified check of a trajectory: the fields of check --json (no GIL)."""
+    """The certified check of a trajectory: the fields of check --json (no GIL).
+
+    Its "trajectory" names the trajectory's method, where the CLI's names its file.
+    """
 
 def plan(task: Task, seed: Optional[int] = None) -> Plan:
     """Plans task as `loadplan plan` does; raises PlanningFailed (no GIL)."""
