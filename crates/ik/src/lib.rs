@@ -172,24 +172,22 @@ pub fn solver_for(
     kind: SolverKind,
     numeric: numeric::NumericOptions,
 ) -> Result<Box<dyn IkSolver + '_>, String> {
-    SolverSetup::new(robot).solver(robot, kind, numeric)
+    SolverSetup::new().solver(robot, kind, numeric)
 }
 
-/// What building a solver for one robot costs most, found once and shared by the solvers
-/// built from it (by any thread): whether the chain is OPW, with its model, and the
-/// numeric solver's library of starts (drawn on first use).
+/// What building a solver for one robot costs most, found once (on first use) and shared
+/// by the solvers built from it, by any thread: whether the chain is OPW, with its model,
+/// and the numeric solver's library of starts.
+#[derive(Default)]
 pub struct SolverSetup {
-    opw: Result<opw::OpwModel, String>,
+    opw: std::sync::OnceLock<Result<opw::OpwModel, String>>,
     library: std::sync::OnceLock<std::sync::Arc<numeric::Library>>,
 }
 
 impl SolverSetup {
-    /// The setup of `robot`'s solvers: detects whether its chain is OPW.
-    pub fn new(robot: &Robot) -> Self {
-        SolverSetup {
-            opw: opw::detect(robot),
-            library: std::sync::OnceLock::new(),
-        }
+    /// An empty setup: nothing is found until a solver needs it.
+    pub fn new() -> Self {
+        Self::default()
     }
 
     /// The solver of `kind` for `robot` (the robot this setup was made for), as
@@ -211,13 +209,16 @@ impl SolverSetup {
                 robot, options, library,
             ))
         };
-        Ok(match (kind, &self.opw) {
-            (SolverKind::Auto | SolverKind::Opw, Ok(model)) => {
-                Box::new(opw::OpwSolver::new(robot, *model))
+        Ok(match kind {
+            SolverKind::Auto | SolverKind::Opw => {
+                match (self.opw.get_or_init(|| opw::detect(robot)), kind) {
+                    (Ok(model), _) => Box::new(opw::OpwSolver::new(robot, *model)),
+                    (Err(_), SolverKind::Auto) => numeric_solver(numeric),
+                    (Err(reason), _) => return Err(format!("not an OPW arm: {reason}")),
+                }
             }
-            (SolverKind::Auto, Err(_)) | (SolverKind::Numeric, _) => numeric_solver(numeric),
-            (SolverKind::Opw, Err(reason)) => return Err(format!("not an OPW arm: {reason}")),
-            (SolverKind::K, _) => Box::new(
+            SolverKind::Numeric => numeric_solver(numeric),
+            SolverKind::K => Box::new(
                 kbaseline::KSolver::new(robot)
                     .map_err(|e| format!("the k crate cannot build the chain: {e}"))?,
             ),

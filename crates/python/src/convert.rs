@@ -108,22 +108,26 @@ pub fn matrix(value: &Bound<'_, PyAny>, what: &str, robot: &Robot) -> PyResult<(
 /// quaternion within 1e-6, scalar last).
 pub fn pose(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry> {
     let array = float_array(value, what)?;
-    let values = |array: &Bound<'_, PyArrayDyn<f64>>| finite_values(array, what);
-    match array.shape() {
-        [7] => pose_from_seven(&values(&array)?, what),
-        [4, 4] => pose_from_matrix(&values(&array)?, what),
-        shape => Err(InputError::new_err(format!(
-            "{what}: expected a 4x4 homogeneous matrix or [x, y, z, qx, qy, qz, qw], got shape {}",
-            shape_text(shape)
-        ))),
-    }
+    let read: Reader = match array.shape() {
+        [7] => pose_from_seven,
+        [4, 4] => pose_from_matrix,
+        shape => {
+            return Err(InputError::new_err(format!(
+                "{what}: expected a 4x4 homogeneous matrix or [x, y, z, qx, qy, qz, qw], got shape {}",
+                shape_text(shape)
+            )));
+        }
+    };
+    read(&finite_values(&array, what)?).map_err(|m| InputError::new_err(format!("{what}: {m}")))
 }
+
+/// Reads one pose from its values, or says what is wrong with them.
+type Reader = fn(&[f64]) -> Result<Isometry, String>;
 
 /// A batch of poses: an `(N, 4, 4)` array or an `(N, 7)` array of `[x, y, z, qx, qy, qz, qw]`.
 pub fn poses(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry>> {
     let array = float_array(value, what)?;
     let shape = array.shape().to_vec();
-    type Reader = fn(&[f64], &str) -> PyResult<Isometry>;
     let (size, one): (usize, Reader) = match shape.as_slice() {
         [_, 7] => (7, pose_from_seven),
         [_, 4, 4] => (16, pose_from_matrix),
@@ -137,36 +141,38 @@ pub fn poses(value: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<Isometry>> {
     finite_values(&array, what)?
         .chunks(size)
         .enumerate()
-        .map(|(i, v)| one(v, &format!("{what}[{i}]")))
+        .map(|(i, v)| one(v).map_err(|m| InputError::new_err(format!("{what}[{i}]: {m}"))))
         .collect()
 }
 
-fn pose_from_seven(v: &[f64], what: &str) -> PyResult<Isometry> {
+/// `[x, y, z, qx, qy, qz, qw]` as a pose, or what is wrong with it.
+fn pose_from_seven(v: &[f64]) -> Result<Isometry, String> {
     let (x, y, z, qx, qy, qz, qw) = (v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
     let norm = (qx * qx + qy * qy + qz * qz + qw * qw).sqrt();
     if (norm - 1.0).abs() > 1e-6 {
-        return Err(InputError::new_err(format!(
-            "{what}: the quaternion [{qx}, {qy}, {qz}, {qw}] has norm {norm}: give a unit quaternion, scalar last (x, y, z, w)"
-        )));
+        return Err(format!(
+            "the quaternion [{qx}, {qy}, {qz}, {qw}] has norm {norm}: give a unit quaternion, scalar last (x, y, z, w)"
+        ));
     }
     let q = na::UnitQuaternion::from_quaternion(na::Quaternion::new(qw, qx, qy, qz));
     Ok(Isometry::from_parts(na::Translation3::new(x, y, z), q))
 }
 
-fn pose_from_matrix(v: &[f64], what: &str) -> PyResult<Isometry> {
+/// A row-major 4x4 homogeneous matrix as a pose, or what is wrong with it.
+fn pose_from_matrix(v: &[f64]) -> Result<Isometry, String> {
     if v[12..] != [0.0, 0.0, 0.0, 1.0] {
-        return Err(InputError::new_err(format!(
-            "{what}: the bottom row is {:?}, not [0, 0, 0, 1]",
+        return Err(format!(
+            "the bottom row is {:?}, not [0, 0, 0, 1]",
             &v[12..]
-        )));
+        ));
     }
     let r = na::Matrix3::new(v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10]);
     let error = (r.transpose() * r - na::Matrix3::identity()).amax();
     if error > 1e-6 || r.determinant() < 0.0 {
-        return Err(InputError::new_err(format!(
-            "{what}: the upper-left 3x3 block is not a rotation (R^T R differs from I by {error:.1e}, det {:.6})",
+        return Err(format!(
+            "the upper-left 3x3 block is not a rotation (R^T R differs from I by {error:.1e}, det {:.6})",
             r.determinant()
-        )));
+        ));
     }
     let rotation =
         na::UnitQuaternion::from_rotation_matrix(&na::Rotation3::from_matrix_unchecked(r));
@@ -194,15 +200,15 @@ pub fn pose_array<'py>(py: Python<'py>, pose: &Isometry) -> Bound<'py, PyArray2<
     matrix_array(py, matrix_of(pose))
 }
 
-/// Rows of equal length as an `(rows, columns)` numpy array.
-pub fn rows_array<'py>(
-    py: Python<'py>,
-    rows: &[Vec<f64>],
+/// `values`, row after row, as a `(rows, columns)` numpy array (without a copy).
+pub fn rows_array(
+    py: Python<'_>,
+    values: Vec<f64>,
+    rows: usize,
     columns: usize,
-) -> Bound<'py, PyArray2<f64>> {
-    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    Array2::from_shape_vec((rows.len(), columns), flat)
-        .expect("rows of equal length")
+) -> Bound<'_, PyArray2<f64>> {
+    Array2::from_shape_vec((rows, columns), values)
+        .expect("rows x columns values")
         .into_pyarray(py)
 }
 

@@ -180,13 +180,12 @@ pub fn plan(py: Python<'_>, task: &PyTask, seed: Option<u64>) -> PyResult<PyPlan
     };
     let result = py.detach(|| loadplan_planner::plan(&task));
     if result.trajectory.is_none() {
-        let (stage, message) = result
+        let failure = result
             .report
             .failure
             .as_ref()
-            .map_or(("unknown", "no trajectory".to_string()), |f| {
-                (f.stage, f.message.clone())
-            });
+            .expect("a plan without a trajectory names its failure");
+        let (stage, message) = (failure.stage, failure.message.clone());
         let err = PlanningFailed::new_err(format!("{stage}: {message}"));
         let value = err.value(py);
         value.setattr("stage", stage)?;

@@ -41,24 +41,26 @@ fn solver_kind(name: &str) -> PyResult<SolverKind> {
     })
 }
 
-/// The solutions of one pose, as `loadplan ik` chooses them: all of them with `all`, else
-/// the one nearest `reference`.
-fn chosen(found: &Solutions, reference: &[f64], all: bool) -> Vec<Vec<f64>> {
-    if all {
-        found.iter().map(<[f64]>::to_vec).collect()
+/// The solutions of one pose, as `loadplan ik` chooses them (all of them with `all`,
+/// else the one nearest `reference`): their values row after row, and how many.
+fn chosen(found: &Solutions, reference: &[f64], all: bool) -> (Vec<f64>, usize) {
+    let picked: Vec<usize> = if all {
+        (0..found.len()).collect()
     } else {
-        found
-            .nearest(reference, None)
-            .map(|i| vec![found.get(i).to_vec()])
-            .unwrap_or_default()
-    }
+        found.nearest(reference, None).into_iter().collect()
+    };
+    let values = picked
+        .iter()
+        .flat_map(|&i| found.get(i).iter().copied())
+        .collect();
+    (values, picked.len())
 }
 
 impl PyRobot {
     /// `robot` for Python, with its solvers' setup.
     pub fn from_robot(robot: Robot) -> Self {
         PyRobot {
-            setup: SolverSetup::new(&robot),
+            setup: SolverSetup::new(),
             robot,
         }
     }
@@ -271,11 +273,12 @@ impl PyRobot {
         self.robot.chain_forward(&q, &mut ws);
         let mut jacobian = na::Matrix6xX::zeros(self.robot.dof());
         self.robot.chain_jacobian(&ws, &mut jacobian);
-        let rows: Vec<Vec<f64>> = jacobian
-            .row_iter()
-            .map(|r| r.iter().copied().collect())
+        let n = self.robot.dof();
+        let values = (0..6)
+            .flat_map(|r| (0..n).map(move |c| (r, c)))
+            .map(|rc| jacobian[rc])
             .collect();
-        Ok(rows_array(py, &rows, self.robot.dof()))
+        Ok(rows_array(py, values, 6, n))
     }
 
     /// The joint vectors that put the tip at `pose` (`T_base_tip`): an `(k, n)` array, one
@@ -299,11 +302,8 @@ impl PyRobot {
         let solver = self.solver(solver, all)?;
         let mut found = Solutions::new(self.robot.dof());
         solver.solve(&target, seed.as_deref(), &mut found);
-        Ok(rows_array(
-            py,
-            &chosen(&found, &reference, all),
-            self.robot.dof(),
-        ))
+        let (values, rows) = chosen(&found, &reference, all);
+        Ok(rows_array(py, values, rows, self.robot.dof()))
     }
 
     /// `ik` for each of `poses` (an `(N, 4, 4)` or `(N, 7)` array), in one loop in Rust
@@ -336,8 +336,8 @@ impl PyRobot {
             )
         })?;
         Ok(solved
-            .iter()
-            .map(|rows| rows_array(py, rows, robot.dof()))
+            .into_iter()
+            .map(|(values, rows)| rows_array(py, values, rows, robot.dof()))
             .collect())
     }
 

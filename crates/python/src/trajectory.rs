@@ -137,18 +137,20 @@ impl PyTrajectory {
     )> {
         let times = self.times(dt)?;
         let n = self.trajectory.dof();
+        let mut state = self.trajectory.state(self.trajectory.start());
         let (mut p, mut v, mut a) = (Vec::new(), Vec::new(), Vec::new());
         for &t in &times {
-            let s = self.trajectory.state(t);
-            p.push(s.position);
-            v.push(s.velocity);
-            a.push(s.acceleration);
+            self.trajectory.state_into(t, &mut state);
+            p.extend_from_slice(&state.position);
+            v.extend_from_slice(&state.velocity);
+            a.extend_from_slice(&state.acceleration);
         }
+        let rows = times.len();
         Ok((
             Array1::from(times).into_pyarray(py),
-            rows_array(py, &p, n),
-            rows_array(py, &v, n),
-            rows_array(py, &a, n),
+            rows_array(py, p, rows, n),
+            rows_array(py, v, rows, n),
+            rows_array(py, a, rows, n),
         ))
     }
 

@@ -16,10 +16,17 @@ def example_plan():
     return loadplan.plan(loadplan.Task.load(EXAMPLE_TASK))
 
 
-def test_plan_writes_the_same_files_as_the_cli(example_plan, cli, tmp_path):
-    cli_out, py_out = tmp_path / "cli", tmp_path / "py"
-    done = cli("plan", EXAMPLE_TASK, "--out", cli_out)
+@pytest.fixture(scope="module")
+def cli_out(cli, tmp_path_factory):
+    """The folder `loadplan plan` wrote for the example."""
+    out = tmp_path_factory.mktemp("cli") / "plan"
+    done = cli("plan", EXAMPLE_TASK, "--out", out)
     assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_plan_writes_the_same_files_as_the_cli(example_plan, cli_out, tmp_path):
+    py_out = tmp_path / "py"
     example_plan.write(py_out)
     assert sorted(p.name for p in py_out.iterdir()) == sorted(p.name for p in cli_out.iterdir())
     for name in ("trajectory.json", "trajectory.csv"):
@@ -112,9 +119,8 @@ def test_to_joint_trajectory_has_the_ros_layout(example_plan):
     assert last["sec"] == int(trajectory.duration)
 
 
-def test_trajectory_load_reads_what_the_cli_wrote(cli, tmp_path, example_plan):
-    cli("plan", EXAMPLE_TASK, "--out", tmp_path)
-    loaded = loadplan.Trajectory.load(tmp_path / "trajectory.json")
+def test_trajectory_load_reads_what_the_cli_wrote(cli_out, example_plan):
+    loaded = loadplan.Trajectory.load(cli_out / "trajectory.json")
     assert loaded.joint_names == example_plan.trajectory.joint_names
     np.testing.assert_array_equal(loaded.breaks, example_plan.trajectory.breaks)
     for t in (0.0, 1.234, loaded.end):
@@ -130,8 +136,11 @@ def test_a_task_from_a_dict_plans_as_its_file(example_plan):
     assert from_dict.trajectory.breaks.tolist() == example_plan.trajectory.breaks.tolist()
     for t in (0.5, 2.0, 3.9):
         np.testing.assert_array_equal(from_dict.trajectory.at(t)[0], example_plan.trajectory.at(t)[0])
-    # A seed is the task's seed replaced (the same plan here: the example needs no search).
-    assert loadplan.plan(task, seed=task.seed).report["outcome"] == "clear"
+    # Another seed replaces the task's; the example needs no random search (no repair),
+    # so its plan is the same.
+    reseeded = loadplan.plan(task, seed=task.seed + 1)
+    assert reseeded.report["repair"] == []
+    assert reseeded.trajectory.breaks.tolist() == example_plan.trajectory.breaks.tolist()
 
 
 def test_check_and_clearance_equal_the_cli(example_plan, cli_json, tmp_path):
