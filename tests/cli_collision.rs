@@ -150,6 +150,70 @@ fn a_moveit_scene_is_read_by_its_extension() {
 }
 
 #[test]
+fn a_planning_scene_yaml_is_read_by_its_extension() {
+    let dir = TempDir::new("cli-planning-scene");
+    let (urdf, toml, trajectory) = plate_case(&dir);
+    // The same plate as a PlanningScene message: the object pose carries the turn, the
+    // box's pose (its orientation all zero, read as the identity) is relative to it.
+    let a = 1.01_f64;
+    let (s, c) = ((a / 2.0).sin(), (a / 2.0).cos());
+    let yaml = dir.write(
+        "plate.yaml",
+        format!(
+            "world:\n  collision_objects:\n    - id: plate\n      header: {{frame_id: world}}\n      pose:\n        position: {{x: {}, y: {}, z: 0}}\n        orientation: {{x: 0, y: 0, z: {s}, w: {c}}}\n      primitives: [{{type: 1, dimensions: [0.2, 0.005, 0.2]}}]\n      primitive_poses: [{{orientation: {{x: 0, y: 0, z: 0, w: 0}}}}]\n",
+            a.cos(),
+            a.sin()
+        ),
+    );
+    let check = |scene: &str| {
+        loadplan(&[
+            "check",
+            "--robot",
+            &urdf,
+            "--scene",
+            scene,
+            "--trajectory",
+            &trajectory,
+            "--json",
+        ])
+        .expect_code(1)
+    };
+    let from_yaml = check(yaml.to_str().unwrap());
+    assert!(
+        from_yaml
+            .stderr
+            .contains("plate.yaml:9: an all-zero quaternion"),
+        "{}",
+        from_yaml.stderr
+    );
+    let (y, t) = (from_yaml.json(), check(&toml).json());
+    assert_eq!(y["collisions"][0]["pair"][1], "plate");
+    for field in ["t_start", "t_end", "min_distance"] {
+        let (a, b) = (&y["collisions"][0][field], &t["collisions"][0][field]);
+        assert!(
+            (a.as_f64().unwrap() - b.as_f64().unwrap()).abs() < 1e-9,
+            "{field}: {a} against {b}"
+        );
+    }
+    let bad = dir.write(
+        "bad.yaml",
+        "world:\n  collision_objects:\n    - id: p\n      primitives: [{type: 9}]\n      primitive_poses: [{}]\n",
+    );
+    expect_bad_input(
+        &[
+            "check",
+            "--robot",
+            &urdf,
+            "--scene",
+            bad.to_str().unwrap(),
+            "--trajectory",
+            &trajectory,
+        ],
+        &["bad.yaml:4", "object 'p'", "primitive type"],
+    );
+}
+
+#[test]
 fn bad_scenes_and_trajectories_exit_2() {
     let dir = TempDir::new("cli-collision-bad");
     let (urdf, scene, trajectory) = plate_case(&dir);

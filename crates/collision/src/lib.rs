@@ -1,6 +1,6 @@
 //! # loadplan-collision
 //!
-//! Scenes and certified clearance. A [`Scene`] (TOML or JSON, or MoveIt's `.scene` text)
+//! Scenes and certified clearance. A [`Scene`] (TOML or JSON, MoveIt's `.scene` text or its PlanningScene YAML)
 //! holds obstacles, the robot's base pose, a safety margin, objects attached to links
 //! (the carried column) and allowed pairs; an SRDF adds its `<disable_collisions>` pairs.
 //! A [`CollisionWorld`] combines it with a robot and answers:
@@ -16,6 +16,7 @@
 //! `[robot]` pose (identity by default). Metres and radians throughout.
 
 pub mod moveit;
+pub mod planning_scene;
 pub mod scene;
 pub mod srdf;
 pub mod sweep;

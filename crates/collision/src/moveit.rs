@@ -145,6 +145,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
         obstacles,
         attached: Vec::new(),
         allowed: Vec::new(),
+        root_frames: Vec::new(),
+        notes: Vec::new(),
     };
     scene.check_names()?;
     Ok(scene)
@@ -216,26 +218,44 @@ fn parse_shape(
             }
             let pose = object_pose * lines.pose("shape")?;
             lines.numbers(4, "the colour 'r g b a'")?;
-            // The convex hull contains the mesh; a flat mesh (a plate) gives a flat hull.
-            let mesh = MeshData { vertices, triangles };
-            let built = mesh_shape(&mesh, MeshMode::ConvexHull, DEFAULT_HULL_VERTICES, "the mesh")
-                .map_err(invalid_at(counts_line))?;
-            Ok(CollisionGeometry {
-                name: None,
-                origin: pose,
-                spec: ShapeSpec::Mesh {
-                    uri: format!("{id} (inline)"),
-                    path: lines.path.to_path_buf(),
-                    scale: [1.0; 3],
-                    vertices: built.vertices,
-                    triangles: built.triangles,
-                    representation: MeshMode::ConvexHull,
-                    hull: built.hull,
-                },
-                shape: built.shape,
-                dilation: built.dilation,
-            })
+            inline_mesh(id, vertices, triangles, pose, lines.path).map_err(invalid_at(counts_line))
         }
         other => Err(lines.error(type_line, format!("object '{id}': unknown shape type '{other}': use box, sphere, cylinder, cone or mesh"))),
     }
+}
+
+/// A mesh given inline in a scene file (object `id`, placed at `origin`) as its convex
+/// hull, which contains the mesh; a flat mesh (a plate) gives a flat hull.
+pub(crate) fn inline_mesh(
+    id: &str,
+    vertices: Vec<Vector>,
+    triangles: Vec<[u32; 3]>,
+    origin: Isometry,
+    path: &Path,
+) -> Result<CollisionGeometry, String> {
+    let mesh = MeshData {
+        vertices,
+        triangles,
+    };
+    let built = mesh_shape(
+        &mesh,
+        MeshMode::ConvexHull,
+        DEFAULT_HULL_VERTICES,
+        "the mesh",
+    )?;
+    Ok(CollisionGeometry {
+        name: None,
+        origin,
+        spec: ShapeSpec::Mesh {
+            uri: format!("{id} (inline)"),
+            path: path.to_path_buf(),
+            scale: [1.0; 3],
+            vertices: built.vertices,
+            triangles: built.triangles,
+            representation: MeshMode::ConvexHull,
+            hull: built.hull,
+        },
+        shape: built.shape,
+        dilation: built.dilation,
+    })
 }

@@ -1,6 +1,7 @@
 //! The scene: obstacles in the world frame, the robot's base pose, a safety margin, objects
 //! attached to robot links (the carried column), and allowed pairs. Read from TOML or
-//! JSON (the same structure), or from MoveIt's `.scene` text format ([`crate::moveit`]).
+//! JSON (the same structure), from MoveIt's `.scene` text format ([`crate::moveit`]) or
+//! from its PlanningScene message in YAML ([`crate::planning_scene`]).
 //!
 //! ```toml
 //! name = "loading cell"
@@ -97,6 +98,13 @@ pub struct Scene {
     pub attached: Vec<Attached>,
     /// Pairs of names (links, obstacles, attached objects) never checked.
     pub allowed: Vec<(String, String)>,
+    /// `(object, frame)` for obstacles a PlanningScene file placed in a frame it does not
+    /// define: the frame must be the robot's root link (checked by
+    /// [`crate::CollisionWorld::new`]); their shapes are given relative to it, which
+    /// such a file puts at the world origin.
+    pub root_frames: Vec<(String, String)>,
+    /// What the reader noticed and did not use (each with the file and line).
+    pub notes: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -419,16 +427,20 @@ impl Scene {
             obstacles: Vec::new(),
             attached: Vec::new(),
             allowed: Vec::new(),
+            root_frames: Vec::new(),
+            notes: Vec::new(),
         }
     }
 
-    /// Reads a scene: MoveIt's text format for `.scene` files, JSON for `.json`, TOML
-    /// otherwise.
+    /// Reads a scene: MoveIt's text format for `.scene` files, MoveIt's PlanningScene
+    /// message for `.yaml` and `.yml` ([`crate::planning_scene`]), JSON for `.json`,
+    /// TOML otherwise.
     pub fn load(path: &Path) -> Result<Scene, FileError> {
         let text = FileError::read_text(path)?;
         let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         match extension {
             "scene" => crate::moveit::parse(&text, path),
+            "yaml" | "yml" => crate::planning_scene::parse(&text, path),
             "json" => {
                 let file: SceneFile =
                     serde_json::from_str(&text).map_err(|e| FileError::Parse {
@@ -484,6 +496,8 @@ impl Scene {
             obstacles,
             attached,
             allowed: file.allow.into_iter().map(|a| (a.a, a.b)).collect(),
+            root_frames: Vec::new(),
+            notes: Vec::new(),
         };
         scene.check_names()?;
         Ok(scene)

@@ -192,6 +192,20 @@ impl<'r> CollisionWorld<'r> {
                 "has the name of a robot link; rename it".into(),
             ));
         }
+        let root = &robot.links()[robot.root()].name;
+        if let Some((object, frame)) = scene
+            .root_frames
+            .iter()
+            .find(|(_, f)| f.trim_start_matches('/') != root)
+        {
+            return Err(invalid(
+                format!("object '{object}'"),
+                format!(
+                    "is placed in frame '{frame}', which is neither 'world', a frame of fixed_frame_transforms nor the root link '{root}' of robot '{}'",
+                    robot.name()
+                ),
+            ));
+        }
         let mut attached_at = Vec::new();
         for a in &scene.attached {
             let link = robot.link_index(&a.link).ok_or_else(|| {

@@ -31,6 +31,7 @@ pub const TARGETS: &[(&str, Target, &[&str])] = &[
     ("scene_toml", scene_toml, &["scenes", "tests/regress"]),
     ("scene_json", scene_json, &[]),
     ("moveit_scene", moveit_scene, &[]),
+    ("planning_scene", planning_scene, &[]),
     ("task", task, &["scenes", "tests/regress"]),
     ("expect", expect, &["tests/regress"]),
     ("limits_toml", limits_toml, &["robots", "docs"]),
@@ -125,6 +126,11 @@ pub fn scene_json(data: &[u8]) {
 /// A MoveIt `.scene` file.
 pub fn moveit_scene(data: &[u8]) {
     let _ = Scene::load(&file("cell.scene", data));
+}
+
+/// A MoveIt PlanningScene YAML file.
+pub fn planning_scene(data: &[u8]) {
+    let _ = Scene::load(&file("cell.yaml", data));
 }
 
 /// A task file, in a folder laid out as the project's `scenes/` (the example's robot and

@@ -1136,6 +1136,7 @@ pub fn plan(task: &Task) -> Plan {
         solver_for(robot, SolverKind::Auto, numeric).expect("the automatic choice always builds");
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
     let mut notes = robot.notes().to_vec();
+    notes.extend(task.scene.notes.iter().cloned());
     if dynamics.has_mass() {
         notes.extend(dynamics.warnings());
     }

@@ -7,7 +7,7 @@
 //! limits = "../robots/loader6/limits.toml"   # optional: acceleration and jerk limits
 //! srdf = "arm.srdf"                          # optional: allowed link pairs
 //! package_paths = ["../ws/src"]              # optional: for package:// meshes
-//! scene = "loading_cell.toml"                # obstacles (TOML/JSON or MoveIt .scene)
+//! scene = "loading_cell.toml"                # obstacles (TOML/JSON, MoveIt .scene or .yaml)
 //! tip = "tool0"                              # optional: the chain's tip link
 //! tool = { xyz = [0.0, 0.0, 0.56] }          # optional: T_tip_tcp, the point key poses place
 //! method = "bspline-rest"                    # bspline-rest (default), bspline, bspline5, quintic

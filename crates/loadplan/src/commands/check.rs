@@ -20,13 +20,14 @@ pub struct WorldArgs {
     /// The robot's URDF file
     #[arg(long = "robot", value_name = "URDF")]
     pub urdf: PathBuf,
-    /// The scene: TOML or JSON (see the README), or a MoveIt .scene file
+    /// The scene: TOML or JSON (see the README), a MoveIt .scene file, or a MoveIt
+    /// PlanningScene message as .yaml
     #[arg(long, value_name = "SCENE")]
     pub scene: PathBuf,
     /// SRDF whose <disable_collisions> pairs are allowed
     #[arg(long, value_name = "FILE")]
     pub srdf: Option<PathBuf>,
-    /// Safety margin, metres [default: the scene's, 0 for .scene files]
+    /// Safety margin, metres [default: the scene's, 0 for .scene and .yaml files]
     #[arg(long, value_name = "M", allow_hyphen_values = true, value_parser = crate::args::non_negative_metres)]
     pub margin: Option<f64>,
     #[command(flatten)]
@@ -39,6 +40,9 @@ impl WorldArgs {
     pub fn load(&self) -> Result<(Robot, Scene, Vec<loadplan_collision::DisabledPair>), CliError> {
         let robot = self.robot.load(&self.urdf)?;
         let mut scene = Scene::load(&self.scene).map_err(|e| CliError(e.to_string()))?;
+        for note in &scene.notes {
+            eprintln!("note: {note}");
+        }
         if let Some(m) = self.margin {
             if scene.margin != 0.0 && scene.margin != m {
                 eprintln!(
