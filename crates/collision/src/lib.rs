@@ -10,6 +10,8 @@
 //! - [`CollisionWorld::check`]: the certified continuous check of a whole trajectory
 //!   (conservative advancement with exact motion bounds, see [`sweep`]), which never
 //!   reports clear when a collision exists;
+//! - [`CollisionWorld::segment_clear`]: the certified check of one straight joint-space
+//!   segment, all pairs at once, for a planner's edges;
 //! - [`CollisionWorld::check_sampled`]: the sampled baseline other tools use.
 //!
 //! Frames: the world frame is the scene's; the robot's root link sits at the scene's
@@ -18,11 +20,13 @@
 pub mod moveit;
 pub mod planning_scene;
 pub mod scene;
+pub mod segment;
 pub mod srdf;
 pub mod sweep;
 mod world;
 
 pub use scene::{Attached, Object, Scene};
+pub use segment::{SegmentOptions, SegmentResult};
 pub use srdf::{DisabledPair, read_disabled_pairs};
 pub use sweep::{CheckOptions, CheckReport, ClearanceReport, Collision, PairDistance};
 pub use world::{AllowedPair, CollisionWorld, WorldWorkspace, point_motion_terms};

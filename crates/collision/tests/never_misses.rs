@@ -1,10 +1,11 @@
-//! Property: wherever the certified check says clear, sampling so dense that no point
-//! moves more than 0.1 mm between samples finds no collision either.
+//! Property: wherever the certified check (of a trajectory, or of one straight segment)
+//! says clear, sampling so dense that no point moves more than 0.1 mm between samples
+//! finds no collision either.
 
-use loadplan_collision::{CheckOptions, CollisionWorld, Scene};
+use loadplan_collision::{CheckOptions, CollisionWorld, Scene, SegmentOptions, SegmentResult};
 use loadplan_robot::{LoadOptions, Robot};
 use loadplan_testkit::{self as tk, TempDir};
-use loadplan_trajectory::{EndConditions, KeyPoints, Method, fit};
+use loadplan_trajectory::{EndConditions, KeyPoints, Method, Trajectory, fit};
 use proptest::prelude::*;
 
 /// loader6, and the IRB 2400 (convex hulls of its meshes) with its SRDF's disabled pairs.
@@ -29,6 +30,35 @@ struct Case {
     keys: Vec<Vec<f64>>,
     /// Boxes: centre (cylindrical r, angle, z) and half sizes.
     boxes: Vec<[f64; 6]>,
+}
+
+/// The case's boxes as a scene (after `head`).
+fn scene_of(c: &Case, dir: &TempDir, head: &str) -> Scene {
+    let mut text = head.to_string();
+    for (i, b) in c.boxes.iter().enumerate() {
+        text.push_str(&format!(
+            "[[obstacle]]\nname = \"box{i}\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = [{}, {}, {}]\nrpy = [0.0, 0.0, {}]\n",
+            2.0 * b[3], 2.0 * b[4], 2.0 * b[5], b[0] * b[1].cos(), b[0] * b[1].sin(), b[2], b[1]
+        ));
+    }
+    Scene::load(&dir.write("scene.toml", &text)).unwrap()
+}
+
+/// The case's keys as joint vectors of `robot`.
+fn configurations(robot: &Robot, c: &Case) -> Vec<Vec<f64>> {
+    c.keys
+        .iter()
+        .map(|k| {
+            robot
+                .active_joints()
+                .zip(k)
+                .map(|(j, f)| {
+                    let (lo, hi) = (j.limits.lower.max(-3.0), j.limits.upper.min(3.0));
+                    0.5 * (lo + hi) + f * (hi - lo)
+                })
+                .collect()
+        })
+        .collect()
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -61,30 +91,10 @@ proptest! {
     #[test]
     fn certified_clear_is_never_contradicted_by_dense_sampling(c in case()) {
         let dir = TempDir::new("never-misses");
-        let mut text = String::new();
-        for (i, b) in c.boxes.iter().enumerate() {
-            text.push_str(&format!(
-                "[[obstacle]]\nname = \"box{i}\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = [{}, {}, {}]\nrpy = [0.0, 0.0, {}]\n",
-                2.0 * b[3], 2.0 * b[4], 2.0 * b[5], b[0] * b[1].cos(), b[0] * b[1].sin(), b[2], b[1]
-            ));
-        }
-        let scene = Scene::load(&dir.write("scene.toml", &text)).unwrap();
+        let scene = scene_of(&c, &dir, "");
         for (robot, srdf) in arms() {
             let world = CollisionWorld::new(&robot, &scene, &srdf, None).unwrap();
-            let points: Vec<Vec<f64>> = c
-                .keys
-                .iter()
-                .map(|k| {
-                    robot
-                        .active_joints()
-                        .zip(k)
-                        .map(|(j, f)| {
-                            let (lo, hi) = (j.limits.lower.max(-3.0), j.limits.upper.min(3.0));
-                            0.5 * (lo + hi) + f * (hi - lo)
-                        })
-                        .collect()
-                })
-                .collect();
+            let points = configurations(&robot, &c);
             let key = KeyPoints::new(vec![0.0, 0.6, 1.2], &points).unwrap();
             let names = robot.active_joint_names().iter().map(|s| s.to_string()).collect();
             let q = fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap();
@@ -95,6 +105,46 @@ proptest! {
                 let dense = world.check_sampled(&q, step, &mut ws);
                 prop_assert!(dense.clear, "{}: certified clear, dense sampling finds {:?}", robot.name(), dense.collisions.first());
                 prop_assert!(certified.min_clearance <= certified.min_measured + 1e-12);
+            }
+        }
+    }
+
+}
+
+proptest! {
+    // Fewer cases: the dense sampling of a whole segment is the costly part.
+    #![proptest_config(ProptestConfig::with_cases(8))]
+
+    #[test]
+    fn a_clear_segment_is_never_contradicted_by_dense_sampling(c in case()) {
+        let dir = TempDir::new("segment-never-misses");
+        let scene = scene_of(&c, &dir, "margin = 0.01\n");
+        for (robot, srdf) in arms() {
+            let world = CollisionWorld::new(&robot, &scene, &srdf, None).unwrap();
+            let points = configurations(&robot, &c);
+            let (a, b) = (&points[0], &points[1]);
+            let names = robot.active_joint_names().iter().map(|s| s.to_string()).collect();
+            // The same segment as a trajectory of straight pieces, for the other checks.
+            let line = Trajectory::from_samples(names, &[0.0, 1.0], &[a.clone(), b.clone()]).unwrap();
+            let mut ws = world.workspace();
+            let segment = world.segment_clear(a, b, &SegmentOptions::default(), &mut ws);
+            let dense = world.check_sampled(&line, 1e-4 / world.max_point_speed(&line), &mut ws);
+            let certified = world.check(&line, &CheckOptions::default(), &mut ws);
+            match segment {
+                SegmentResult::Clear => prop_assert!(dense.clear, "{}: segment clear, dense sampling finds {:?}", robot.name(), dense.collisions.first()),
+                SegmentResult::Blocked { s } => {
+                    let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect();
+                    let d = world.clearance(&q, 0.0, &mut ws).min_clearance;
+                    prop_assert!(d <= world.margin() + 1e-5, "{}: blocked at s = {s}, where the clearance is {d}", robot.name());
+                }
+                SegmentResult::Unproven => {}
+            }
+            // The trajectory check, a second algorithm, agrees wherever it has room.
+            if certified.clear && certified.min_clearance > world.margin() + 1e-3 {
+                prop_assert_eq!(segment, SegmentResult::Clear, "{}", robot.name());
+            }
+            if !dense.clear {
+                prop_assert!(!segment.is_clear());
             }
         }
     }

@@ -1,9 +1,9 @@
 //! Joint-space RRT-Connect (Kuffner and LaValle, 2000) with shortcutting, for repair.
-//! Edges are straight lines in joint space, each proven clear by the certified check;
-//! every random draw comes from a generator seeded by the task.
+//! Edges are straight lines in joint space, each proven clear by the certified segment
+//! check ([`CollisionWorld::segment_clear`]); every random draw comes from a generator
+//! seeded by the task.
 
-use loadplan_collision::{CheckOptions, CollisionWorld, WorldWorkspace};
-use loadplan_trajectory::Trajectory;
+use loadplan_collision::{CollisionWorld, SegmentOptions, WorldWorkspace};
 use rand::{RngExt, SeedableRng};
 
 /// Settings of [`connect`].
@@ -45,22 +45,18 @@ pub struct RrtStats {
 
 struct Edges<'a, 'r> {
     world: &'a CollisionWorld<'r>,
-    names: Vec<String>,
     ws: &'a mut WorldWorkspace,
     checked: usize,
-    options: CheckOptions,
+    options: SegmentOptions,
 }
 
 impl Edges<'_, '_> {
     /// True when the straight joint-space segment from `a` to `b` is certified clear.
     fn clear(&mut self, a: &[f64], b: &[f64]) -> bool {
         self.checked += 1;
-        let Ok(segment) =
-            Trajectory::from_samples(self.names.clone(), &[0.0, 1.0], &[a.to_vec(), b.to_vec()])
-        else {
-            return true; // identical configurations: nothing moves
-        };
-        self.world.check(&segment, &self.options, self.ws).clear
+        self.world
+            .segment_clear(a, b, &self.options, self.ws)
+            .is_clear()
     }
 }
 
@@ -128,22 +124,11 @@ pub fn connect(
     ws: &mut WorldWorkspace,
 ) -> (Option<Vec<Vec<f64>>>, RrtStats) {
     let mut stats = RrtStats::default();
-    let names = world
-        .robot()
-        .active_joint_names()
-        .iter()
-        .map(|n| n.to_string())
-        .collect();
     let mut edges = Edges {
         world,
-        names,
         ws,
         checked: 0,
-        options: CheckOptions {
-            bound_tolerance: f64::INFINITY,
-            stop_at_first: true,
-            ..CheckOptions::default()
-        },
+        options: SegmentOptions::default(),
     };
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(options.seed);
     let result = search(

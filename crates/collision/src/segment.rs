@@ -1,0 +1,121 @@
+//! The certified check of one straight joint-space segment, for a planner's edges.
+//!
+//! Along `q(s) = a + s (b - a)`, `s` in `[0, 1]`, joint `j` travels `|b_j - a_j|` per unit
+//! of `s`, so no point of a pair's first member moves relative to the second by more
+//! than `rate * |s' - s|`, `rate = sum_j r_j |b_j - a_j|` with the motion coefficients
+//! `r_j` the trajectory check uses. A lower bound `d` on the pair's distance at `s` thus
+//! proves it clear of the margin on `[s - rho, s + rho]`, `rho = (d - margin) / rate`.
+//! Intervals are taken breadth first from the whole segment (so a blocked edge is found
+//! early): at the middle of each, the forward kinematics once, then per pair still open
+//! there the cheaper bound that proves it over the whole interval: the bounding boxes,
+//! then the exact distance. What no bound proves is split
+//! around the proven part.
+//!
+//! A segment is clear only when every instant is proven; it is blocked at a
+//! configuration where an exact distance is within `tolerance` of the margin, or when the
+//! work budget runs out first (not proven, so not clear: the answer stays certified).
+
+use crate::world::{CollisionWorld, WorldWorkspace};
+use std::collections::VecDeque;
+
+/// Settings of [`CollisionWorld::segment_clear`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SegmentOptions {
+    /// An exact distance below `margin + tolerance` blocks the segment, metres.
+    pub tolerance: f64,
+    /// Configurations placed before the segment counts as not proven.
+    pub budget: usize,
+}
+
+impl Default for SegmentOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-5,
+            budget: 4096,
+        }
+    }
+}
+
+/// What a segment check found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SegmentResult {
+    /// Every instant proven clear of the margin.
+    Clear,
+    /// A configuration at `s` (`q(s) = a + s (b - a)`) closer than the margin.
+    Blocked {
+        /// Where along the segment, in `[0, 1]`.
+        s: f64,
+    },
+    /// The budget ran out before every instant was proven.
+    Unproven,
+}
+
+impl SegmentResult {
+    /// True for [`SegmentResult::Clear`].
+    pub fn is_clear(&self) -> bool {
+        matches!(self, SegmentResult::Clear)
+    }
+}
+
+impl CollisionWorld<'_> {
+    /// The certified check of the straight joint-space segment from `a` to `b` (one value
+    /// per active joint each): see the [module docs](crate::segment).
+    pub fn segment_clear(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        o: &SegmentOptions,
+        ws: &mut WorldWorkspace,
+    ) -> SegmentResult {
+        let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
+        let rates: Vec<f64> = self
+            .pairs
+            .iter()
+            .map(|p| p.motion.iter().map(|&(j, c)| c * delta[j].abs()).sum())
+            .collect();
+        let mut q = a.to_vec();
+        let mut open: VecDeque<(f64, f64, Vec<u32>)> = VecDeque::new();
+        open.push_back((0.0, 1.0, (0..self.pairs.len() as u32).collect()));
+        let mut placed = 0;
+        while let Some((lo, hi, pairs)) = open.pop_front() {
+            if placed == o.budget {
+                return SegmentResult::Unproven;
+            }
+            placed += 1;
+            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            for (x, (start, d)) in q.iter_mut().zip(a.iter().zip(&delta)) {
+                *x = start + mid * d;
+            }
+            self.set_configuration(&q, ws);
+            let mut still = Vec::new();
+            let mut reach = f64::INFINITY;
+            for &pair in &pairs {
+                let p = pair as usize;
+                let need = rates[p] * half;
+                let allowance = |d: f64| d - self.margin;
+                if allowance(self.box_bound(p, ws)) > need {
+                    continue;
+                }
+                let d = self.pair_distance(p, ws, false, false).0;
+                if allowance(d) <= o.tolerance {
+                    return SegmentResult::Blocked { s: mid };
+                }
+                if allowance(d) > need {
+                    continue;
+                }
+                reach = reach.min(allowance(d) / rates[p]);
+                still.push(pair);
+            }
+            if still.is_empty() {
+                continue;
+            }
+            if mid - reach > lo {
+                open.push_back((lo, mid - reach, still.clone()));
+            }
+            if mid + reach < hi {
+                open.push_back((mid + reach, hi, still));
+            }
+        }
+        SegmentResult::Clear
+    }
+}
