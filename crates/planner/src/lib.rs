@@ -10,6 +10,7 @@
 //! Metres, radians, seconds.
 
 pub mod choose;
+pub mod clutter;
 pub mod effort;
 mod error;
 pub mod linear;

@@ -1,0 +1,138 @@
+//! Planning through generated clutter ([`loadplan_planner::clutter`]): the UR5 of
+//! `../shared/robots` with a gripper box on all four kinds of scene, and loader6 with its
+//! column on the three reached from above. For each arm and kind, problems from seeds
+//! 1, 2, ... until `PROBLEMS` are feasible (start and goal with collision-free IK
+//! solutions); each is planned once after loading. Reported: how many were solved and
+//! certified, the median and 95th percentile of the planning time after loading, and the
+//! share of that time spent in IK, in the search (repair), in timing and fitting, and in
+//! the certified check.
+//!
+//! Run: `cargo bench -p loadplan-planner --bench clutter`.
+
+use loadplan_planner::clutter::{self, Arm, Kind};
+use loadplan_planner::{Task, plan};
+use loadplan_testkit as tk;
+
+const PROBLEMS: usize = 10;
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
+    sorted[i]
+}
+
+fn main() {
+    let root = tk::workspace_root();
+    let mut arms = vec![(
+        "loader6",
+        Arm {
+            urdf: root.join("robots/loader6/loader6.urdf"),
+            srdf: None,
+            limits: Some(root.join("robots/loader6/limits.toml")),
+            tip: "tool0".into(),
+            attached: "[[attached]]\nname = \"column\"\nlink = \"gripper\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = [0.0, 0.0, 0.31]\ntouch_links = [\"link_6\"]".into(),
+            tool_z: 0.56,
+            reach: 1.5,
+        },
+        vec![Kind::Cage, Kind::Box, Kind::Table],
+    )];
+    match tk::shared_robots() {
+        Some(dir) => arms.insert(
+            0,
+            (
+                "ur5",
+                Arm {
+                    urdf: dir.join("ur5/ur5.urdf"),
+                    srdf: Some(dir.join("ur5/ur5.srdf")),
+                    limits: None,
+                    tip: "tool0".into(),
+                    attached: "[[attached]]\nname = \"gripper\"\nlink = \"tool0\"\ntype = \"box\"\nsize = [0.08, 0.08, 0.1]\nxyz = [0.0, 0.0, 0.05]\ntouch_links = [\"wrist_3_link\"]".into(),
+                    tool_z: 0.1,
+                    reach: 0.85,
+                },
+                Kind::ALL.to_vec(),
+            ),
+        ),
+        None => println!("../shared/robots not found: the UR5 problems are left out"),
+    }
+    let dir = tk::TempDir::new("bench-clutter");
+    println!(
+        "{:<8} {:<6} {:>8} {:>7} {:>11} {:>11} {:>6} {:>7} {:>7} {:>7}",
+        "arm",
+        "scene",
+        "feasible",
+        "solved",
+        "median ms",
+        "p95 ms",
+        "ik",
+        "search",
+        "timing",
+        "check"
+    );
+    let mut all_times = Vec::new();
+    let mut failures = Vec::new();
+    let (mut all_feasible, mut all_solved) = (0, 0);
+    for (name, arm, kinds) in &arms {
+        for &kind in kinds {
+            let (mut times, mut solved, mut feasible) = (Vec::new(), 0, 0);
+            let mut shares = [0.0; 4];
+            let mut seed = 0;
+            while feasible < PROBLEMS && seed < 10 * PROBLEMS as u64 {
+                seed += 1;
+                let folder = dir.path().join(format!("{name}-{}-{seed}", kind.name()));
+                let path = clutter::generate(kind, arm, seed, &folder).unwrap();
+                let task = Task::load(&path).unwrap();
+                if !clutter::feasible(&task) {
+                    continue;
+                }
+                feasible += 1;
+                let p = plan(&task);
+                let t = &p.report.timings_ms;
+                if p.report.outcome == "clear" {
+                    solved += 1;
+                } else if let Some(f) = &p.report.failure {
+                    failures.push(format!("{name} {} seed {seed}: {}", kind.name(), f.message));
+                }
+                times.push(t.total);
+                for (s, part) in
+                    shares
+                        .iter_mut()
+                        .zip([t.ik, t.repair, t.timing + t.linear, t.check])
+                {
+                    *s += part;
+                }
+            }
+            let total: f64 = times.iter().sum();
+            all_times.extend(times.iter().copied());
+            all_feasible += feasible;
+            all_solved += solved;
+            times.sort_by(f64::total_cmp);
+            if times.is_empty() {
+                println!("{name:<8} {:<6} {feasible:>8}", kind.name());
+                continue;
+            }
+            let pct = |x: f64| format!("{:.0}%", 100.0 * x / total);
+            println!(
+                "{name:<8} {:<6} {feasible:>8} {solved:>7} {:>11.1} {:>11.1} {:>6} {:>7} {:>7} {:>7}",
+                kind.name(),
+                percentile(&times, 0.5),
+                percentile(&times, 0.95),
+                pct(shares[0]),
+                pct(shares[1]),
+                pct(shares[2]),
+                pct(shares[3]),
+            );
+        }
+    }
+    for f in &failures {
+        println!("not solved: {f}");
+    }
+    all_times.sort_by(f64::total_cmp);
+    if !all_times.is_empty() {
+        println!(
+            "all: {all_solved} of {all_feasible} feasible problems solved and certified ({:.1}%); median {:.1} ms, p95 {:.1} ms after loading",
+            100.0 * all_solved as f64 / all_feasible as f64,
+            percentile(&all_times, 0.5),
+            percentile(&all_times, 0.95),
+        );
+    }
+}

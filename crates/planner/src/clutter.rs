@@ -1,0 +1,355 @@
+//! Generated clutter problems, as motion-planning benchmark suites build them: shelves of
+//! cans, a cage entered through a window in its roof, an open box, a table with objects
+//! on and under it. Each is varied at random from its seed (uniform noise on the scene's
+//! pose and on every object's position) and written as a scene and a task file; a
+//! problem counts when its start and goal poses have collision-free IK solutions
+//! ([`feasible`]).
+//!
+//! Frames: the robot's root link is at the world origin, z up. A scene stands at
+//! `reach * 0.65` from the base along a random bearing; its own frame has x pointing away
+//! from the robot, z up. Sizes scale with the arm's reach (the UR5's 0.85 m gives the
+//! sizes of public benchmark scenes). The start is a pose beside the robot (a right
+//! angle from the scene's bearing) with the tool pointing down; the goal is in front of a target can (shelf, tool pointing into the
+//! shelf) or above a target object (the others, tool pointing down).
+
+use crate::choose;
+use crate::task::{KeyTarget, Task};
+use loadplan_ik::numeric::NumericOptions;
+use loadplan_ik::{SolverKind, solver_for};
+use loadplan_robot::nalgebra as na;
+use rand::{RngExt, SeedableRng};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// The kinds of scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A shelf with three boards and cans on them; the goal is in front of a can.
+    Shelf,
+    /// A closed cage on a pedestal with a window in its roof; the goal is inside.
+    Cage,
+    /// An open box with objects in it; the goal is above one.
+    Box,
+    /// A table with objects on it and under it; the goal is above one on it.
+    Table,
+}
+
+impl Kind {
+    /// Every kind.
+    pub const ALL: [Kind; 4] = [Kind::Shelf, Kind::Cage, Kind::Box, Kind::Table];
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Shelf => "shelf",
+            Kind::Cage => "cage",
+            Kind::Box => "box",
+            Kind::Table => "table",
+        }
+    }
+}
+
+/// The arm a problem is for: its files, what it carries and how far it reaches.
+#[derive(Clone, Debug)]
+pub struct Arm {
+    /// The URDF (absolute path).
+    pub urdf: PathBuf,
+    /// Its SRDF, if any.
+    pub srdf: Option<PathBuf>,
+    /// Its limits file, if any.
+    pub limits: Option<PathBuf>,
+    /// The chain's tip link.
+    pub tip: String,
+    /// The carried object's `[[attached]]` entry (TOML), fixed to the tip or near it.
+    pub attached: String,
+    /// `T_tip_tcp` as `xyz` along the tip's z, metres: the point key poses place.
+    pub tool_z: f64,
+    /// The reach that scales the scene, metres.
+    pub reach: f64,
+}
+
+/// A scene's objects, written as TOML `[[obstacle]]` entries.
+struct Cell {
+    text: String,
+    count: usize,
+    /// The scene frame: `T_world_scene`.
+    frame: na::Isometry3<f64>,
+}
+
+impl Cell {
+    /// A box of full extents `size` centred at `centre` (scene frame), turned by `yaw`
+    /// about the scene's z.
+    fn cuboid(&mut self, name: &str, size: [f64; 3], centre: [f64; 3], yaw: f64) {
+        let (xyz, rpy) = self.place(centre, yaw);
+        self.count += 1;
+        let _ = write!(
+            self.text,
+            "[[obstacle]]\nname = \"{name}{}\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = {xyz}\nrpy = {rpy}\n\n",
+            self.count, size[0], size[1], size[2]
+        );
+    }
+
+    /// An upright cylinder of `radius` and `height` centred at `centre` (scene frame).
+    fn cylinder(&mut self, name: &str, radius: f64, height: f64, centre: [f64; 3]) {
+        let (xyz, rpy) = self.place(centre, 0.0);
+        self.count += 1;
+        let _ = write!(
+            self.text,
+            "[[obstacle]]\nname = \"{name}{}\"\ntype = \"cylinder\"\nradius = {radius}\nlength = {height}\nxyz = {xyz}\nrpy = {rpy}\n\n",
+            self.count
+        );
+    }
+
+    fn place(&self, centre: [f64; 3], yaw: f64) -> (String, String) {
+        let p = self.frame * na::Point3::from(centre);
+        let (_, _, frame_yaw) = self.frame.rotation.euler_angles();
+        (
+            format!("[{:.6}, {:.6}, {:.6}]", p.x, p.y, p.z),
+            format!("[0.0, 0.0, {:.6}]", frame_yaw + yaw),
+        )
+    }
+
+    /// A point of the scene frame in the world.
+    fn world(&self, local: [f64; 3]) -> na::Point3<f64> {
+        self.frame * na::Point3::from(local)
+    }
+}
+
+/// Writes problem `seed` of `kind` for `arm` into `dir` (`scene.toml` and `task.toml`);
+/// returns the task file. The same arguments give the same bytes.
+pub fn generate(kind: Kind, arm: &Arm, seed: u64, dir: &Path) -> std::io::Result<PathBuf> {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(seed);
+    let s = arm.reach / 0.85;
+    let mut noise = |amplitude: f64| rng.random_range(-amplitude..=amplitude);
+    let bearing = noise(0.5);
+    let distance = 0.65 * arm.reach + noise(0.05 * s);
+    let frame = na::Isometry3::new(
+        na::Vector3::new(
+            distance * bearing.cos() + noise(0.05 * s),
+            distance * bearing.sin() + noise(0.05 * s),
+            0.0,
+        ),
+        na::Vector3::z() * (bearing + noise(0.15)),
+    );
+    let mut cell = Cell {
+        text: String::new(),
+        count: 0,
+        frame,
+    };
+    let down = |yaw: f64| [std::f64::consts::PI, 0.0, yaw];
+    let (goal, goal_rpy) = match kind {
+        Kind::Shelf => {
+            let (depth, width, board) = (0.3 * s, 0.8 * s, 0.02 * s);
+            let heights = [0.25 * s, 0.55 * s, 0.85 * s];
+            for z in heights {
+                cell.cuboid(
+                    "board",
+                    [depth, width, board],
+                    [0.0, 0.0, z - board / 2.0],
+                    0.0,
+                );
+            }
+            for y in [-width / 2.0, width / 2.0] {
+                cell.cuboid("side", [depth, board, 1.0 * s], [0.0, y, 0.5 * s], 0.0);
+            }
+            cell.cuboid(
+                "back",
+                [board, width, 1.0 * s],
+                [depth / 2.0, 0.0, 0.5 * s],
+                0.0,
+            );
+            let (r, h) = (0.03 * s, 0.12 * s);
+            let mut target = [0.0; 3];
+            for (b, z) in heights.iter().enumerate() {
+                for k in 0..3 {
+                    let y = (k as f64 - 1.0) * 0.25 * s + noise(0.04 * s);
+                    let x = noise(0.04 * s);
+                    let centre = [x, y, z + h / 2.0];
+                    if b == 1 && k == 1 {
+                        target = centre; // the middle can of the middle board: reached
+                        continue; // from the front, so nothing stands in front of it
+                    }
+                    cell.cylinder("can", r, h, centre);
+                }
+            }
+            cell.cylinder("can", r, h, target);
+            let reach_from = [target[0] - r - 0.04 * s, target[1], target[2]];
+            let (_, _, yaw) = frame.rotation.euler_angles();
+            (
+                cell.world(reach_from),
+                [0.0, std::f64::consts::FRAC_PI_2, yaw],
+            )
+        }
+        Kind::Cage => {
+            let (side, height, wall, base) = (0.6 * s, 0.3 * s, 0.01 * s, 0.15 * s);
+            let window = 0.4 * s;
+            cell.cuboid("pedestal", [side, side, base], [0.0, 0.0, base / 2.0], 0.0);
+            let mid = base + height / 2.0;
+            for (x, y, sx, sy) in [
+                (side / 2.0, 0.0, wall, side),
+                (-side / 2.0, 0.0, wall, side),
+                (0.0, side / 2.0, side, wall),
+                (0.0, -side / 2.0, side, wall),
+            ] {
+                cell.cuboid("wall", [sx, sy, height], [x, y, mid], 0.0);
+            }
+            // The roof: four plates around the window.
+            let rim = (side - window) / 2.0;
+            let top = base + height + wall / 2.0;
+            let off = window / 2.0 + rim / 2.0;
+            cell.cuboid("roof", [rim, side, wall], [off, 0.0, top], 0.0);
+            cell.cuboid("roof", [rim, side, wall], [-off, 0.0, top], 0.0);
+            cell.cuboid("roof", [window, rim, wall], [0.0, off, top], 0.0);
+            cell.cuboid("roof", [window, rim, wall], [0.0, -off, top], 0.0);
+            let size = 0.06 * s;
+            let target = [noise(0.05 * s), noise(0.05 * s), base + size / 2.0];
+            cell.cuboid("part", [size; 3], target, noise(0.5));
+            let yaw = noise(0.5);
+            (
+                cell.world([target[0], target[1], target[2] + size / 2.0 + 0.2 * s]),
+                down(yaw),
+            )
+        }
+        Kind::Box => {
+            let (sx, sy, height, wall) = (0.45 * s, 0.35 * s, 0.2 * s, 0.01 * s);
+            cell.cuboid("bottom", [sx, sy, wall], [0.0, 0.0, wall / 2.0], 0.0);
+            for (x, y, lx, ly) in [
+                (sx / 2.0, 0.0, wall, sy),
+                (-sx / 2.0, 0.0, wall, sy),
+                (0.0, sy / 2.0, sx, wall),
+                (0.0, -sy / 2.0, sx, wall),
+            ] {
+                cell.cuboid("side", [lx, ly, height], [x, y, height / 2.0], 0.0);
+            }
+            let size = 0.06 * s;
+            let target = [noise(0.05 * s), noise(0.05 * s), wall + size / 2.0];
+            cell.cuboid("part", [size; 3], target, noise(0.5));
+            for k in [-1.0, 1.0] {
+                let at = [
+                    k * 0.14 * s + noise(0.02 * s),
+                    noise(0.08 * s),
+                    wall + size / 2.0,
+                ];
+                cell.cuboid("part", [size; 3], at, noise(0.5));
+            }
+            (
+                cell.world([target[0], target[1], target[2] + size / 2.0 + 0.06 * s]),
+                down(noise(0.5)),
+            )
+        }
+        Kind::Table => {
+            let (sx, sy, height, top) = (0.6 * s, 0.8 * s, 0.3 * s, 0.03 * s);
+            cell.cuboid("top", [sx, sy, top], [0.0, 0.0, height - top / 2.0], 0.0);
+            for (x, y) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                let leg = 0.04 * s;
+                cell.cuboid(
+                    "leg",
+                    [leg, leg, height - top],
+                    [
+                        x * (sx / 2.0 - leg),
+                        y * (sy / 2.0 - leg),
+                        (height - top) / 2.0,
+                    ],
+                    0.0,
+                );
+            }
+            let mut target = [0.0; 3];
+            for k in 0..4 {
+                let size = 0.05 * s + noise(0.02 * s).abs();
+                let at = [
+                    (k as f64 % 2.0 - 0.5) * 0.3 * s + noise(0.04 * s),
+                    ((k / 2) as f64 - 0.5) * 0.4 * s + noise(0.04 * s),
+                    height + size / 2.0,
+                ];
+                cell.cuboid("object", [size; 3], at, noise(0.5));
+                if k == 0 {
+                    target = [at[0], at[1], at[2] + size / 2.0];
+                }
+            }
+            for k in [-1.0, 1.0] {
+                let size = 0.12 * s;
+                let at = [noise(0.1 * s), k * 0.2 * s + noise(0.04 * s), size / 2.0];
+                cell.cuboid("under", [size; 3], at, noise(0.5));
+            }
+            (
+                cell.world([target[0], target[1], target[2] + 0.06 * s]),
+                down(noise(0.5)),
+            )
+        }
+    };
+    // Beside the robot, a right angle from the scene's bearing.
+    let side = bearing - std::f64::consts::FRAC_PI_2;
+    let start = [
+        0.5 * arm.reach * side.cos() + noise(0.03 * s),
+        0.5 * arm.reach * side.sin() + noise(0.03 * s),
+        0.55 * arm.reach + noise(0.03 * s),
+    ];
+    std::fs::create_dir_all(dir)?;
+    let scene = format!(
+        "# Generated: {} problem, seed {seed}.\nname = \"{} {seed}\"\nmargin = 0.005\n\n{}",
+        kind.name(),
+        kind.name(),
+        cell.text
+    );
+    let optional = |key: &str, path: &Option<PathBuf>| {
+        path.as_ref()
+            .map(|p| format!("{key} = \"{}\"\n", p.display()))
+            .unwrap_or_default()
+    };
+    let task = format!(
+        "# Generated: {kind} problem, seed {seed}.\nname = \"{kind} {seed}\"\nrobot = \"{}\"\n{}{}scene = \"scene.toml\"\ntip = \"{}\"\ntool = {{ xyz = [0.0, 0.0, {}] }}\nseed = {seed}\n\n{}\n\n[[key]]\nname = \"start\"\nxyz = [{:.6}, {:.6}, {:.6}]\nrpy = [{:.6}, 0.0, 0.0]\n\n[[key]]\nname = \"goal\"\nxyz = [{:.6}, {:.6}, {:.6}]\nrpy = [{:.6}, {:.6}, {:.6}]\n",
+        arm.urdf.display(),
+        optional("srdf", &arm.srdf),
+        optional("limits", &arm.limits),
+        arm.tip,
+        arm.tool_z,
+        arm.attached.trim(),
+        start[0],
+        start[1],
+        start[2],
+        std::f64::consts::PI,
+        goal.x,
+        goal.y,
+        goal.z,
+        goal_rpy[0],
+        goal_rpy[1],
+        goal_rpy[2],
+        kind = kind.name(),
+    );
+    std::fs::write(dir.join("scene.toml"), scene)?;
+    let path = dir.join("task.toml");
+    std::fs::write(&path, task)?;
+    Ok(path)
+}
+
+/// True when every pose key of `task` has an IK solution within the joint limits that is
+/// clear of the scene by its margin (the planner's own IK stage).
+pub fn feasible(task: &Task) -> bool {
+    let world = loadplan_collision::CollisionWorld::new(
+        &task.robot,
+        &task.scene,
+        &task.srdf.0,
+        task.srdf.1.as_deref(),
+    )
+    .expect("a loaded task's world builds");
+    let numeric = NumericOptions {
+        all: true,
+        random_seed: task.seed,
+        ..NumericOptions::default()
+    };
+    let solver = solver_for(&task.robot, SolverKind::Auto, numeric)
+        .expect("the automatic choice always builds");
+    let keys = choose::solve_keys(
+        &task.keys,
+        &task.robot,
+        &world,
+        solver.as_ref(),
+        &task.scene.robot_pose,
+        &task.tool,
+        &mut world.workspace(),
+    );
+    task.keys
+        .iter()
+        .zip(&keys)
+        .all(|(k, s)| !matches!(k.target, KeyTarget::Pose(_)) || !s.candidates.is_empty())
+}
