@@ -4,10 +4,11 @@
 //! did and how long it took.
 //!
 //! Repair, in order: the next-best solution sequences of the dynamic programming; then,
-//! for the segment of the first collision, a joint-space RRT-Connect path between its
-//! key points (edges certified clear with the margin plus [`REPAIR_CLEARANCE`]),
-//! shortcut, whose waypoints are inserted as joint-space via points, refitted and checked
-//! again; while that segment still collides, the via points are densified (midpoints of
+//! for the segment of the first collision, a joint-space RRT-Connect path from its first
+//! key point to any solution of its last key (a goal set, when no linear move or via
+//! points fix that key; edges certified clear with the margin plus
+//! [`REPAIR_CLEARANCE`]), shortcut, whose waypoints are inserted as joint-space via
+//! points, refitted and checked again; while that segment still collides, the via points are densified (midpoints of
 //! the path's edges). It stops when the trajectory is certified clear, or fails with the
 //! segment, the pair and everything tried.
 
@@ -987,11 +988,14 @@ impl Planner<'_, '_> {
         }
     }
 
-    /// Sampling-based repair of the key configurations `keys_q`, starting from a
-    /// collision in `segment` of `pair`.
+    /// Sampling-based repair of the solution sequence `sequence` (one candidate of `keys`
+    /// per key), starting from a collision in `segment` of `pair`. A search may end at
+    /// another solution of the segment's last key (a goal set) where nothing else fixes
+    /// that key: `sequence` then says which.
     fn repair(
         &mut self,
-        keys_q: &[Vec<f64>],
+        keys: &[KeySolutions],
+        sequence: &mut [usize],
         moves: &mut [LinearMove],
         (mut segment, mut pair): (usize, [String; 2]),
         log: &mut Vec<RepairStep>,
@@ -999,6 +1003,8 @@ impl Planner<'_, '_> {
         let world = self.world;
         let robot = &self.task.robot;
         let key_name = |i: usize| self.task.keys[i].name.clone();
+        let mut keys_q = configurations(keys, sequence);
+        let keys_q = &mut keys_q;
         let mut vias: Vec<Vec<Vec<f64>>> = vec![Vec::new(); keys_q.len() - 1];
         let mut rounds = vec![0usize; keys_q.len() - 1];
         let (lower, upper): (Vec<f64>, Vec<f64>) = robot
@@ -1037,16 +1043,36 @@ impl Planner<'_, '_> {
                     ..RrtOptions::default()
                 };
                 let mut ws = inflated.workspace();
-                let (path, stats) = rrt::connect(
+                // The goal set: every solution of the segment's last key that keeps the
+                // inflated margin, the one in the sequence first, unless a linear move or
+                // the via points of the next segment fix that key.
+                let end = segment + 1;
+                let fixed = moves.iter().any(|m| m.key == end + 1)
+                    || vias.get(end).is_some_and(|v| !v.is_empty());
+                let mut roots = vec![sequence[end]];
+                if !fixed {
+                    for (c, candidate) in keys[end].candidates.iter().enumerate() {
+                        if c != sequence[end]
+                            && inflated.clearance(&candidate.q, 0.0, &mut ws).clear
+                        {
+                            roots.push(c);
+                        }
+                    }
+                }
+                let goals: Vec<Vec<f64>> = roots
+                    .iter()
+                    .map(|&c| keys[end].candidates[c].q.clone())
+                    .collect();
+                let (found, stats) = rrt::connect(
                     &inflated,
-                    &keys_q[segment],
-                    &keys_q[segment + 1],
+                    std::slice::from_ref(&keys_q[segment]),
+                    &goals,
                     (&lower, &upper),
                     &options,
                     &mut ws,
                 );
                 self.timings.repair += ms(stage);
-                let Some(path) = path else {
+                let Some(found) = found else {
                     log.push(RepairStep {
                         action: format!("RRT-Connect {between}"),
                         result: "no path found".into(),
@@ -1059,10 +1085,30 @@ impl Planner<'_, '_> {
                         "no collision-free joint-space path was found",
                     ));
                 };
+                let path = found.path;
                 vias[segment] = path[1..path.len() - 1].to_vec();
+                let mut result = format!("a path with {} via point(s)", vias[segment].len());
+                if found.goal != 0 {
+                    sequence[end] = roots[found.goal];
+                    keys_q[end] = goals[found.goal].clone();
+                    result.push_str(&format!(
+                        ", ending at solution {} of '{}' ({})",
+                        sequence[end] + 1,
+                        key_name(end),
+                        keys[end].candidates[sequence[end]].branch
+                    ));
+                }
+                let action = if goals.len() > 1 {
+                    format!(
+                        "RRT-Connect {between} (to any of {} solutions), shortcut",
+                        goals.len()
+                    )
+                } else {
+                    format!("RRT-Connect {between}, shortcut")
+                };
                 log.push(RepairStep {
-                    action: format!("RRT-Connect {between}, shortcut"),
-                    result: format!("a path with {} via point(s)", vias[segment].len()),
+                    action,
+                    result,
                     inserted: vias[segment].clone(),
                     search: Some(stats),
                 });
@@ -1225,11 +1271,15 @@ pub fn plan(task: &Task) -> Plan {
         match planner.try_sequences(&keys, &sequences, &mut report.repair)? {
             Tried::Clear(found) => Ok(*found),
             Tried::Collided(rank, segment, pair) => {
-                let sequence = sequences[rank].1.clone();
-                let keys_q = configurations(&keys, &sequence);
+                let mut sequence = sequences[rank].1.clone();
                 let mut moves = LinearMove::of(task, &keys, &sequence);
-                let attempt =
-                    planner.repair(&keys_q, &mut moves, (segment, pair), &mut report.repair)?;
+                let attempt = planner.repair(
+                    &keys,
+                    &mut sequence,
+                    &mut moves,
+                    (segment, pair),
+                    &mut report.repair,
+                )?;
                 Ok(Found {
                     sequence,
                     attempt,

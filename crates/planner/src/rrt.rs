@@ -78,12 +78,20 @@ fn toward(from: &[f64], to: &[f64], step: f64) -> Vec<f64> {
     from.iter().zip(to).map(|(a, b)| a + f * (b - a)).collect()
 }
 
+/// A forest: every root is its own parent.
 struct Tree {
     nodes: Vec<Vec<f64>>,
     parents: Vec<usize>,
 }
 
 impl Tree {
+    fn rooted_at(roots: &[Vec<f64>]) -> Tree {
+        Tree {
+            nodes: roots.to_vec(),
+            parents: (0..roots.len()).collect(),
+        }
+    }
+
     fn nearest(&self, q: &[f64]) -> usize {
         (0..self.nodes.len())
             .min_by(|&a, &b| distance(&self.nodes[a], q).total_cmp(&distance(&self.nodes[b], q)))
@@ -102,27 +110,42 @@ impl Tree {
         Some(self.nodes.len() - 1)
     }
 
-    fn path_to_root(&self, mut node: usize) -> Vec<Vec<f64>> {
+    /// The path from `node` to its root, and the root's index.
+    fn path_to_root(&self, mut node: usize) -> (Vec<Vec<f64>>, usize) {
         let mut path = vec![self.nodes[node].clone()];
-        while node != 0 {
+        while self.parents[node] != node {
             node = self.parents[node];
             path.push(self.nodes[node].clone());
         }
-        path
+        (path, node)
     }
 }
 
-/// A collision-free joint-space path from `start` to `goal` (both included), every edge
+/// A path found: its configurations, from a start root to a goal root (both included),
+/// and the indices of those roots.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Found {
+    /// The configurations, in order.
+    pub path: Vec<Vec<f64>>,
+    /// Which of the start roots it begins at.
+    pub start: usize,
+    /// Which of the goal roots it ends at.
+    pub goal: usize,
+}
+
+/// A collision-free joint-space path from one of `starts` to one of `goals` (the roots
+/// of the two trees: a goal set, such as every IK solution of a pose), every edge
 /// certified clear in `world`, shortcut; or `None` after `options.samples` samples.
-/// `bounds` (lower, upper per joint) bound the sampled joint values.
+/// The direct edges from the first start to each goal are tried first. `bounds` (lower,
+/// upper per joint) bound the sampled joint values.
 pub fn connect(
     world: &CollisionWorld<'_>,
-    start: &[f64],
-    goal: &[f64],
+    starts: &[Vec<f64>],
+    goals: &[Vec<f64>],
     bounds: (&[f64], &[f64]),
     options: &RrtOptions,
     ws: &mut WorldWorkspace,
-) -> (Option<Vec<Vec<f64>>>, RrtStats) {
+) -> (Option<Found>, RrtStats) {
     let mut stats = RrtStats::default();
     let mut edges = Edges {
         world,
@@ -132,38 +155,38 @@ pub fn connect(
     };
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(options.seed);
     let result = search(
-        start, goal, bounds, options, &mut edges, &mut rng, &mut stats,
+        starts, goals, bounds, options, &mut edges, &mut rng, &mut stats,
     )
-    .map(|path| {
-        let before = path.len();
-        let short = shortcut(path, options.shortcuts, &mut edges, &mut rng);
-        stats.removed_by_shortcuts = before - short.len();
-        short
+    .map(|found| {
+        let before = found.path.len();
+        let path = shortcut(found.path, options.shortcuts, &mut edges, &mut rng);
+        stats.removed_by_shortcuts = before - path.len();
+        Found { path, ..found }
     });
     stats.edges_checked = edges.checked;
     (result, stats)
 }
 
 fn search(
-    start: &[f64],
-    goal: &[f64],
+    starts: &[Vec<f64>],
+    goals: &[Vec<f64>],
     (lower, upper): (&[f64], &[f64]),
     options: &RrtOptions,
     edges: &mut Edges<'_, '_>,
     rng: &mut rand::rngs::Xoshiro256PlusPlus,
     stats: &mut RrtStats,
-) -> Option<Vec<Vec<f64>>> {
-    if edges.clear(start, goal) {
-        return Some(vec![start.to_vec(), goal.to_vec()]);
+) -> Option<Found> {
+    for (g, goal) in goals.iter().enumerate() {
+        if edges.clear(&starts[0], goal) {
+            return Some(Found {
+                path: vec![starts[0].clone(), goal.clone()],
+                start: 0,
+                goal: g,
+            });
+        }
     }
-    let mut a = Tree {
-        nodes: vec![start.to_vec()],
-        parents: vec![0],
-    };
-    let mut b = Tree {
-        nodes: vec![goal.to_vec()],
-        parents: vec![0],
-    };
+    let mut a = Tree::rooted_at(starts);
+    let mut b = Tree::rooted_at(goals);
     let mut a_is_start = true;
     for _ in 0..options.samples {
         stats.samples += 1;
@@ -179,13 +202,17 @@ fn search(
                 match b.extend(&target, options.step, edges) {
                     Some(reached) if distance(&b.nodes[reached], &target) == 0.0 => {
                         stats.nodes = a.nodes.len() + b.nodes.len();
-                        let (from_a, from_b) = (a.path_to_root(new), b.path_to_root(reached));
+                        let ((from_a, root_a), (from_b, root_b)) =
+                            (a.path_to_root(new), b.path_to_root(reached));
                         let mut path: Vec<Vec<f64>> = from_a.into_iter().rev().collect();
                         path.extend(from_b.into_iter().skip(1));
-                        if !a_is_start {
+                        let (start, goal) = if a_is_start {
+                            (root_a, root_b)
+                        } else {
                             path.reverse();
-                        }
-                        return Some(path);
+                            (root_b, root_a)
+                        };
+                        return Some(Found { path, start, goal });
                     }
                     Some(_) => {}
                     None => break,

@@ -1,0 +1,109 @@
+//! Generated clutter problems for loader6 (its column carried), planned and checked
+//! independently of the planner's own report: each key pose by forward kinematics at the
+//! key's time, the joint limits by sampling the velocity and the position, and the
+//! clearance by an exact check every 1 mm of motion.
+
+use loadplan_collision::CollisionWorld;
+use loadplan_planner::clutter::{self, Arm, Kind};
+use loadplan_planner::{KeyTarget, Task, plan};
+use loadplan_testkit::{self as tk, TempDir};
+
+fn loader6() -> Arm {
+    let root = tk::workspace_root();
+    Arm {
+        urdf: root.join("robots/loader6/loader6.urdf"),
+        srdf: None,
+        limits: Some(root.join("robots/loader6/limits.toml")),
+        tip: "tool0".into(),
+        attached: "[[attached]]\nname = \"column\"\nlink = \"gripper\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = [0.0, 0.0, 0.31]\ntouch_links = [\"link_6\"]".into(),
+        tool_z: 0.56,
+        reach: 1.5,
+    }
+}
+
+#[test]
+fn the_same_seed_writes_the_same_problem() {
+    let dir = TempDir::new("clutter-same");
+    for kind in Kind::ALL {
+        let a = clutter::generate(kind, &loader6(), 3, &dir.path().join("a")).unwrap();
+        let text = |p: &std::path::Path| {
+            [
+                std::fs::read_to_string(p).unwrap(),
+                std::fs::read_to_string(p.with_file_name("scene.toml")).unwrap(),
+            ]
+        };
+        let first = text(&a);
+        let b = clutter::generate(kind, &loader6(), 3, &dir.path().join("b")).unwrap();
+        assert_eq!(first, text(&b), "{}", kind.name());
+        let c = clutter::generate(kind, &loader6(), 4, &dir.path().join("c")).unwrap();
+        assert_ne!(
+            first,
+            text(&c),
+            "{}: another seed, another problem",
+            kind.name()
+        );
+        Task::load(&a).unwrap();
+    }
+}
+
+#[test]
+fn planned_clutter_problems_hold_up_to_independent_checks() {
+    let dir = TempDir::new("clutter-plans");
+    let mut planned = 0;
+    for (kind, seed) in [
+        (Kind::Table, 1),
+        (Kind::Table, 2),
+        (Kind::Cage, 1),
+        (Kind::Box, 1),
+    ] {
+        let path = clutter::generate(
+            kind,
+            &loader6(),
+            seed,
+            &dir.path().join(format!("{}-{seed}", kind.name())),
+        )
+        .unwrap();
+        let task = Task::load(&path).unwrap();
+        assert!(clutter::feasible(&task), "{} {seed}", kind.name());
+        let p = plan(&task);
+        let Some(q) = p.trajectory else {
+            panic!("{} {seed}: {:?}", kind.name(), p.report.failure);
+        };
+        planned += 1;
+        let robot = &task.robot;
+        let mut fk = robot.workspace();
+        let mut at = vec![0.0; robot.dof()];
+        for (key, report) in task.keys.iter().zip(&p.report.keys) {
+            let KeyTarget::Pose(goal) = &key.target else {
+                continue;
+            };
+            q.position_into(report.time.unwrap(), &mut at);
+            robot.forward(&at, &mut fk);
+            let reached = task.scene.robot_pose * fk.link_pose(robot.chain().tip) * task.tool;
+            assert!((reached.translation.vector - goal.translation.vector).norm() < 1e-6);
+            assert!(reached.rotation.angle_to(&goal.rotation) < 1e-6);
+        }
+        for (j, joint) in robot.active_joints().enumerate() {
+            for t in q.sample_times(1e-3) {
+                let (x, v) = (q.value(j, 0, t), q.value(j, 1, t));
+                assert!(x >= joint.limits.lower - 1e-9 && x <= joint.limits.upper + 1e-9);
+                assert!(
+                    v.abs() <= joint.limits.velocity * (1.0 + 1e-9),
+                    "{} at {t}: {v}",
+                    joint.name
+                );
+            }
+        }
+        let world = CollisionWorld::new(robot, &task.scene, &task.srdf.0, None).unwrap();
+        let step = 1e-3 / world.max_point_speed(&q);
+        let dense = world.check_sampled(&q, step, &mut world.workspace());
+        assert!(
+            dense.clear,
+            "{} {seed}: {:?}",
+            kind.name(),
+            dense.collisions.first()
+        );
+        assert!(dense.min_clearance >= p.report.clearance.as_ref().unwrap().min_clearance);
+    }
+    assert_eq!(planned, 4);
+}
