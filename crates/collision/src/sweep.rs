@@ -24,7 +24,7 @@
 //! a base fixed in the world. It never reports "clear" when a collision exists.
 
 use crate::world::{CollisionWorld, WorldWorkspace};
-use loadplan_trajectory::{Trajectory, limits};
+use loadplan_trajectory::{Trajectory, Travel, limits};
 use serde::Serialize;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -303,11 +303,11 @@ impl CollisionWorld<'_> {
             .sum()
     }
 
-    fn motion_bound(&self, pair: usize, trajectory: &Trajectory, ta: f64, tb: f64) -> f64 {
+    fn motion_bound(&self, pair: usize, travel: &Travel<'_>, ta: f64, tb: f64) -> f64 {
         self.pairs[pair]
             .motion
             .iter()
-            .map(|&(j, c)| c * trajectory.max_deviation(j, ta, tb))
+            .map(|&(j, c)| c * travel.max_deviation(j, ta, tb))
             .sum()
     }
 
@@ -317,7 +317,7 @@ impl CollisionWorld<'_> {
     fn step_from(
         &self,
         pair: usize,
-        trajectory: &Trajectory,
+        travel: &Travel<'_>,
         rate: f64,
         t: f64,
         end: f64,
@@ -334,7 +334,7 @@ impl CollisionWorld<'_> {
         let mut bad = None;
         for _ in 0..40 {
             let trial = (2.0 * good).min(rest);
-            if self.motion_bound(pair, trajectory, t, t + trial) <= budget {
+            if self.motion_bound(pair, travel, t, t + trial) <= budget {
                 good = trial;
                 if trial >= rest {
                     return rest;
@@ -347,7 +347,7 @@ impl CollisionWorld<'_> {
         if let Some(mut b) = bad {
             for _ in 0..4 {
                 let mid = 0.5 * (good + b);
-                if self.motion_bound(pair, trajectory, t, t + mid) <= budget {
+                if self.motion_bound(pair, travel, t, t + mid) <= budget {
                     good = mid;
                 } else {
                     b = mid;
@@ -388,6 +388,7 @@ impl CollisionWorld<'_> {
         );
         let (queries0, bounds0) = (ws.distance_queries, ws.bound_queries);
         let peaks = joint_speed_peaks(trajectory);
+        let travel = Travel::new(trajectory);
         let (start, end) = (trajectory.start(), trajectory.end());
         let mut q = vec![0.0; trajectory.dof()];
         let mut steps = Vec::new();
@@ -421,7 +422,7 @@ impl CollisionWorld<'_> {
                         break;
                     }
                     t += self
-                        .step_from(pair, trajectory, rate, t, end, o.interval_resolution)
+                        .step_from(pair, &travel, rate, t, end, o.interval_resolution)
                         .max(1e-9);
                     t = t.min(end);
                     continue;
@@ -433,15 +434,8 @@ impl CollisionWorld<'_> {
                 if t >= end {
                     break;
                 }
-                let h = self.step_from(
-                    pair,
-                    trajectory,
-                    rate,
-                    t,
-                    end,
-                    (1.0 - o.reserve) * allowance,
-                );
-                let m = self.motion_bound(pair, trajectory, t, t + h);
+                let h = self.step_from(pair, &travel, rate, t, end, (1.0 - o.reserve) * allowance);
+                let m = self.motion_bound(pair, &travel, t, t + h);
                 steps.push(Step {
                     pair,
                     t,
@@ -465,7 +459,7 @@ impl CollisionWorld<'_> {
         collisions.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
         let clear = collisions.is_empty();
         let min_clearance = if clear {
-            self.refine(trajectory, steps, &mut measured, o, ws)
+            self.refine(&travel, steps, &mut measured, o, ws)
         } else {
             collisions
                 .iter()
@@ -493,12 +487,13 @@ impl CollisionWorld<'_> {
     /// smallest measured clearance; returns the certified lower bound.
     fn refine(
         &self,
-        trajectory: &Trajectory,
+        travel: &Travel<'_>,
         steps: Vec<Step>,
         measured: &mut Measure,
         o: &CheckOptions,
         ws: &mut WorldWorkspace,
     ) -> f64 {
+        let trajectory = travel.trajectory();
         let mut heap: BinaryHeap<Step> = steps.into_iter().collect();
         let mut q = vec![0.0; trajectory.dof()];
         let mut budget = 20_000usize;
@@ -534,14 +529,14 @@ impl CollisionWorld<'_> {
             let d_mid = probe(mid, ws);
             heap.push(Step {
                 h: half,
-                m: self.motion_bound(step.pair, trajectory, step.t, mid),
+                m: self.motion_bound(step.pair, travel, step.t, mid),
                 ..step
             });
             heap.push(Step {
                 t: mid,
                 h: half,
                 d: d_mid,
-                m: self.motion_bound(step.pair, trajectory, mid, step.t + step.h),
+                m: self.motion_bound(step.pair, travel, mid, step.t + step.h),
                 ..step
             });
         }

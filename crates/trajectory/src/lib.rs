@@ -37,7 +37,7 @@ pub use error::TrajectoryError;
 pub use keypoints::{EndConditions, KeyPoints};
 pub use limits::{JointBounds, LimitReport};
 pub use quintic::ViaRule;
-pub use trajectory::{State, Trajectory};
+pub use trajectory::{State, Trajectory, Travel};
 
 /// An interpolation method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

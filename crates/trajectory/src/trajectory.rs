@@ -278,8 +278,16 @@ impl Trajectory {
         self.range(joint, 1, ta, tb)
     }
 
-    /// `(min, max)` of derivative `order` of joint `joint` over `[ta, tb]`.
-    fn range(&self, joint: usize, order: usize, ta: f64, tb: f64) -> (f64, f64) {
+    /// `(min, max)` of derivative `order` of joint `joint` over `[ta, tb]`; `whole`, when
+    /// given, holds that range over each whole piece (`piece * dof + joint`), used for
+    /// the pieces the interval covers.
+    fn range_with(
+        &self,
+        joint: usize,
+        order: usize,
+        (ta, tb): (f64, f64),
+        whole: Option<&[(f64, f64)]>,
+    ) -> (f64, f64) {
         let (ta, tb) = (
             ta.clamp(self.start(), self.end()),
             tb.clamp(self.start(), self.end()),
@@ -288,25 +296,45 @@ impl Trajectory {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         for i in first..=last {
-            let a = ta.max(self.breaks[i]) - self.breaks[i];
-            let b = tb.min(self.breaks[i + 1]) - self.breaks[i];
-            let mut p = self.piece(i, joint);
-            for _ in 0..order {
-                p = p.derivative();
-            }
-            let (l, h) = p.range(a, b.max(a));
+            let (l, h) = match whole {
+                Some(w) if ta <= self.breaks[i] && tb >= self.breaks[i + 1] => {
+                    w[i * self.dof() + joint]
+                }
+                _ => self.piece_range(i, joint, order, (ta, tb)),
+            };
             lo = lo.min(l);
             hi = hi.max(h);
         }
         (lo, hi)
     }
 
+    /// `(min, max)` of derivative `order` of joint `joint` over the part of piece `i`
+    /// within `[ta, tb]`.
+    fn piece_range(
+        &self,
+        i: usize,
+        joint: usize,
+        order: usize,
+        (ta, tb): (f64, f64),
+    ) -> (f64, f64) {
+        let a = ta.max(self.breaks[i]) - self.breaks[i];
+        let b = tb.min(self.breaks[i + 1]) - self.breaks[i];
+        let mut p = self.piece(i, joint);
+        for _ in 0..order {
+            p = p.derivative();
+        }
+        p.range(a, b.max(a))
+    }
+
+    /// `(min, max)` of derivative `order` of joint `joint` over `[ta, tb]`.
+    fn range(&self, joint: usize, order: usize, ta: f64, tb: f64) -> (f64, f64) {
+        self.range_with(joint, order, (ta, tb), None)
+    }
+
     /// The largest `|q_j(t) - q_j(ta)|` over `t` in `[ta, tb]`: how far joint `joint`
     /// travels from where it is at `ta` (exact, see [`Trajectory::position_range`]).
     pub fn max_deviation(&self, joint: usize, ta: f64, tb: f64) -> f64 {
-        let start = self.value(joint, 0, ta);
-        let (lo, hi) = self.position_range(joint, ta, tb);
-        (hi - start).max(start - lo)
+        Travel::deviation(self, joint, (ta, tb), None)
     }
 
     /// The same trajectory with its joints in the order of `names` (each a joint of this
@@ -458,5 +486,49 @@ impl Trajectory {
             file.breaks,
             flat,
         )
+    }
+}
+
+/// [`Trajectory::max_deviation`] over many intervals of one trajectory: the position
+/// range of every whole piece is found once, so an interval costs the partial pieces at
+/// its ends, however many it spans. The values are those of
+/// [`Trajectory::max_deviation`], bit for bit.
+pub struct Travel<'a> {
+    trajectory: &'a Trajectory,
+    /// Position range of each whole piece, `piece * dof + joint`.
+    whole: Vec<(f64, f64)>,
+}
+
+impl<'a> Travel<'a> {
+    /// The ranges of `trajectory`'s pieces.
+    pub fn new(trajectory: &'a Trajectory) -> Self {
+        let whole = (0..trajectory.pieces())
+            .flat_map(|i| {
+                let span = (trajectory.breaks[i], trajectory.breaks[i + 1]);
+                (0..trajectory.dof()).map(move |j| trajectory.piece_range(i, j, 0, span))
+            })
+            .collect();
+        Travel { trajectory, whole }
+    }
+
+    /// The trajectory.
+    pub fn trajectory(&self) -> &'a Trajectory {
+        self.trajectory
+    }
+
+    /// The largest `|q_joint(s) - q_joint(ta)|` for `s` in `[ta, tb]`.
+    pub fn max_deviation(&self, joint: usize, ta: f64, tb: f64) -> f64 {
+        Self::deviation(self.trajectory, joint, (ta, tb), Some(&self.whole))
+    }
+
+    fn deviation(
+        trajectory: &Trajectory,
+        joint: usize,
+        (ta, tb): (f64, f64),
+        whole: Option<&[(f64, f64)]>,
+    ) -> f64 {
+        let start = trajectory.value(joint, 0, ta);
+        let (lo, hi) = trajectory.range_with(joint, 0, (ta, tb), whole);
+        (hi - start).max(start - lo)
     }
 }
