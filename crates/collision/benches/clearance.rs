@@ -183,6 +183,20 @@ fn bench(c: &mut Criterion) {
         let start = Instant::now();
         let exact = full_world.check(&trajectory, &CheckOptions::default(), &mut full_ws);
         let full_time = start.elapsed();
+        // Convex pieces (`--mesh decomposed`): tighter bodies, more shape pairs.
+        let pieces = Robot::load(
+            &s.urdf,
+            &LoadOptions {
+                mesh_mode: loadplan_robot::MeshMode::Decomposed,
+                ..LoadOptions::default()
+            },
+        )
+        .unwrap();
+        let pieces_world = CollisionWorld::new(&pieces, &scene, &s.srdf, None).unwrap();
+        let mut pieces_ws = pieces_world.workspace();
+        let start = Instant::now();
+        let decomposed = pieces_world.check(&trajectory, &CheckOptions::default(), &mut pieces_ws);
+        let pieces_time = start.elapsed();
         println!(
             "\n{}: {} checked pairs, 20 obstacles, 4 s trajectory\n  certified: clear {}, lower bound {:.4} m (measured {:.4} m), {} distance queries (+{} box bounds), {:.2} ms\n  sampled every {:.3} ms (1 mm point motion): clear {}, {} samples, {} distance queries (+{} box bounds), {:.2} ms\n  ratio: {:.1}x fewer distance queries, {:.1}x less time\n  full hulls: clear {}, lower bound {:.4} m, {} distance queries, {:.2} ms ({:.1}x the bounded hulls' time)\n",
             s.name,
@@ -207,6 +221,14 @@ fn bench(c: &mut Criterion) {
             full_time.as_secs_f64() * 1e3,
             full_time.as_secs_f64() / certified_time.as_secs_f64()
         );
+        println!(
+            "  convex pieces: clear {}, lower bound {:.4} m, {} distance queries, {:.2} ms ({:.1}x the hulls' time)",
+            decomposed.clear,
+            decomposed.min_clearance,
+            decomposed.distance_queries,
+            pieces_time.as_secs_f64() * 1e3,
+            pieces_time.as_secs_f64() / certified_time.as_secs_f64()
+        );
         let mut group = c.benchmark_group(format!("check_4s/{}", s.name));
         group.sample_size(10);
         group.bench_function("certified", |b| {
@@ -215,6 +237,11 @@ fn bench(c: &mut Criterion) {
         group.bench_function("certified_full_hulls", |b| {
             b.iter(|| {
                 black_box(full_world.check(&trajectory, &CheckOptions::default(), &mut full_ws))
+            })
+        });
+        group.bench_function("certified_decomposed", |b| {
+            b.iter(|| {
+                black_box(pieces_world.check(&trajectory, &CheckOptions::default(), &mut pieces_ws))
             })
         });
         group.bench_function("sampled_1mm", |b| {

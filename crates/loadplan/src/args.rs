@@ -73,6 +73,9 @@ pub enum MeshArg {
     ConvexHull,
     /// The triangles themselves (exact surface, slower)
     Trimesh,
+    /// Convex pieces of each mesh (V-HACD), dilated to hold its surface: tighter than
+    /// one hull where a link is concave, slower to load
+    Decomposed,
 }
 
 impl RobotOptions {
@@ -87,6 +90,7 @@ impl RobotOptions {
             mesh_mode: match self.mesh {
                 MeshArg::ConvexHull => MeshMode::ConvexHull,
                 MeshArg::Trimesh => MeshMode::TriMesh,
+                MeshArg::Decomposed => MeshMode::Decomposed,
             },
             hull_vertices: self.hull_vertices,
             limits: self.limits.clone(),

@@ -483,25 +483,38 @@ fn geometry_meshes(
 
 /// The triangles of a parry shape in its own frame (a hull's without its dilation).
 fn shape_triangles(shape: &SharedShape) -> Triangles {
-    let (vertices, triangles) = if let Some(s) = shape.as_cuboid() {
-        s.to_trimesh()
-    } else if let Some(s) = shape.as_cylinder() {
-        s.to_trimesh(32)
-    } else if let Some(s) = shape.as_cone() {
-        s.to_trimesh(32)
-    } else if let Some(s) = shape.as_ball() {
-        s.to_trimesh(32, 16)
-    } else if let Some(s) = shape.as_capsule() {
-        s.to_trimesh(32, 8)
-    } else if let Some(s) = shape.as_convex_polyhedron() {
-        s.to_trimesh()
-    } else if let Some(s) = shape.as_round_convex_polyhedron() {
-        s.inner_shape.to_trimesh()
-    } else if let Some(s) = shape.as_trimesh() {
-        (s.vertices().to_vec(), s.indices().to_vec())
-    } else {
-        (Vec::new(), Vec::new())
-    };
+    let (vertices, triangles) =
+        if let Some(s) = shape.as_cuboid() {
+            s.to_trimesh()
+        } else if let Some(s) = shape.as_cylinder() {
+            s.to_trimesh(32)
+        } else if let Some(s) = shape.as_cone() {
+            s.to_trimesh(32)
+        } else if let Some(s) = shape.as_ball() {
+            s.to_trimesh(32, 16)
+        } else if let Some(s) = shape.as_capsule() {
+            s.to_trimesh(32, 8)
+        } else if let Some(s) = shape.as_convex_polyhedron() {
+            s.to_trimesh()
+        } else if let Some(s) = shape.as_round_convex_polyhedron() {
+            s.inner_shape.to_trimesh()
+        } else if let Some(s) = shape.as_trimesh() {
+            (s.vertices().to_vec(), s.indices().to_vec())
+        } else if let Some(s) = shape.as_compound() {
+            // Convex pieces, each placed in the compound's frame, as one set of triangles.
+            let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+            for (pose, piece) in s.shapes() {
+                let offset = vertices.len() as u32;
+                let (v, t) = shape_triangles(piece);
+                vertices.extend(v.iter().map(|p| {
+                    pose.transform_point(parry3d_f64::math::Vector::new(p[0], p[1], p[2]))
+                }));
+                triangles.extend(t.iter().map(|t| t.map(|i| i + offset)));
+            }
+            (vertices, triangles)
+        } else {
+            (Vec::new(), Vec::new())
+        };
     (
         vertices.iter().map(|v| [v.x, v.y, v.z]).collect(),
         triangles,

@@ -14,6 +14,8 @@
 //! margin = 0.01                              # optional: replaces the scene's margin
 //! gravity = [0.0, 0.0, -9.81]                # optional: m/s^2 in the world frame (torques)
 //! hull_vertices = 256                        # optional: most vertices of a robot mesh's hull
+//! mesh = "decomposed"                        # optional: robot meshes as convex_hull (default),
+//!                                            # decomposed (convex pieces) or trimesh
 //! seed = 1                                   # seed of every random choice (repair)
 //! timing = "allocate"                        # allocate (default) or uniform, when no times are given
 //!
@@ -73,6 +75,7 @@ struct TaskFile {
     linear_tolerance: Option<ToleranceFields>,
     tcp_speed: Option<f64>,
     hull_vertices: Option<usize>,
+    mesh: Option<String>,
     seed: Option<u64>,
     timing: Option<String>,
     #[serde(default)]
@@ -597,7 +600,19 @@ impl Task {
                 .map(|p| resolve(p))
                 .chain(loadplan_robot::geometry::ros_package_path())
                 .collect(),
-            mesh_mode: Default::default(),
+            mesh_mode: match file.mesh.as_deref() {
+                None | Some("convex_hull") => loadplan_robot::MeshMode::ConvexHull,
+                Some("trimesh") => loadplan_robot::MeshMode::TriMesh,
+                Some("decomposed") => loadplan_robot::MeshMode::Decomposed,
+                Some(other) => {
+                    return Err(invalid(
+                        "mesh",
+                        format!(
+                            "\"{other}\": use \"convex_hull\" (default), \"decomposed\" or \"trimesh\""
+                        ),
+                    ));
+                }
+            },
             hull_vertices: match file.hull_vertices {
                 None => loadplan_robot::hull::DEFAULT_HULL_VERTICES,
                 Some(n) if n >= 4 => n,

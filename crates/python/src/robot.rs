@@ -99,7 +99,7 @@ impl PyRobot {
     /// `tip` and `base` pick the planning chain (default: `tool0` when it exists, else the
     /// one leaf; the URDF's root). `package_paths` are searched for `package://` meshes
     /// before `ROS_PACKAGE_PATH`. `limits` is a limits file (TOML, or MoveIt's
-    /// joint_limits.yaml). `mesh` is `"convex-hull"` or `"trimesh"`; `hull_vertices` caps
+    /// joint_limits.yaml). `mesh` is `"convex-hull"`, `"trimesh"` or `"decomposed"`; `hull_vertices` caps
     /// each dilated hull. Raises `InputError` naming the file and line.
     #[new]
     #[pyo3(signature = (urdf, tip=None, base=None, package_paths=Vec::new(), limits=None,
@@ -120,9 +120,10 @@ impl PyRobot {
         let mesh_mode = match mesh {
             "convex-hull" => MeshMode::ConvexHull,
             "trimesh" => MeshMode::TriMesh,
+            "decomposed" => MeshMode::Decomposed,
             other => {
                 return Err(InputError::new_err(format!(
-                    "mesh='{other}': use 'convex-hull' or 'trimesh'"
+                    "mesh='{other}': use 'convex-hull', 'trimesh' or 'decomposed'"
                 )));
             }
         };

@@ -54,6 +54,14 @@ fn options(hull_vertices: usize) -> LoadOptions {
     }
 }
 
+/// Convex pieces (`--mesh decomposed`) instead of hulls.
+fn decomposed() -> LoadOptions {
+    LoadOptions {
+        mesh_mode: loadplan_robot::MeshMode::Decomposed,
+        ..LoadOptions::default()
+    }
+}
+
 /// The fastest of `runs` loads, milliseconds, and the last robot.
 fn time_load(urdf: &std::path::Path, o: &LoadOptions, runs: usize) -> (f64, Robot) {
     let mut best = f64::INFINITY;
@@ -70,20 +78,31 @@ fn time_load(urdf: &std::path::Path, o: &LoadOptions, runs: usize) -> (f64, Robo
 
 fn summary(dir: &loadplan_testkit::TempDir) {
     let bound = loadplan_robot::hull::DEFAULT_HULL_VERTICES;
-    println!("\nLoad times (URDF + collision meshes as convex hulls), fastest of 5");
     println!(
-        "{:<24} {:>7} {:>9} {:>11} {:>13} {:>12} {:>14}",
+        "\nLoad times (URDF + collision meshes as convex hulls, fastest of 5; as convex pieces, one load)"
+    );
+    println!(
+        "{:<24} {:>7} {:>9} {:>11} {:>13} {:>12} {:>14} {:>15}",
         "model",
         "meshes",
         "triangles",
         "hull verts",
         "checked verts",
         "bounded ms",
-        "full hulls ms"
+        "full hulls ms",
+        "decomposed ms"
     );
     for (name, urdf) in models(dir) {
         let (bounded_ms, robot) = time_load(&urdf, &options(bound), 5);
         let (full_ms, _) = time_load(&urdf, &options(usize::MAX), 5);
+        let (pieces_ms, pieces) = time_load(&urdf, &decomposed(), 1);
+        let (mut count, mut pieces_dilation) = (0, 0.0_f64);
+        for g in pieces.links().iter().flat_map(|l| &l.collision) {
+            if let Some(c) = g.shape.as_compound() {
+                count += c.shapes().len();
+                pieces_dilation = pieces_dilation.max(g.dilation);
+            }
+        }
         let (mut meshes, mut triangles, mut hull, mut checked, mut dilation) =
             (0, 0, 0, 0, 0.0_f64);
         for g in robot.links().iter().flat_map(|l| &l.collision) {
@@ -101,8 +120,9 @@ fn summary(dir: &loadplan_testkit::TempDir) {
             }
         }
         println!(
-            "{name:<24} {meshes:>7} {triangles:>9} {hull:>11} {checked:>13} {bounded_ms:>12.1} {full_ms:>14.1}   largest dilation {:.2} mm",
-            1e3 * dilation
+            "{name:<24} {meshes:>7} {triangles:>9} {hull:>11} {checked:>13} {bounded_ms:>12.1} {full_ms:>14.1} {pieces_ms:>15.1}   largest dilation {:.2} mm; {count} pieces, largest dilation {:.2} mm",
+            1e3 * dilation,
+            1e3 * pieces_dilation
         );
     }
     println!();

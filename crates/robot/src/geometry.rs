@@ -11,7 +11,8 @@
 //! hull contains every point of the mesh, so clearances are conservative), bounded to at
 //! most [`LoadOptions::hull_vertices`](crate::LoadOptions::hull_vertices) vertices and
 //! dilated to hold the whole mesh ([`crate::hull`]), or triangle meshes
-//! ([`MeshMode::TriMesh`]: exact surface, slower). Each distinct mesh (file content,
+//! ([`MeshMode::TriMesh`]: exact surface, slower), or convex pieces that hold the mesh
+//! surface ([`MeshMode::Decomposed`]: for concave links). Each distinct mesh (file content,
 //! scale, mode and hull size) is built once per process, however many links, scenes or
 //! regression cases name it.
 
@@ -20,6 +21,7 @@ use crate::model::Isometry;
 use k::nalgebra as na;
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::SharedShape;
+use parry3d_f64::transformation::vhacd::VHACDParameters;
 use serde::Serialize;
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
@@ -35,6 +37,10 @@ pub enum MeshMode {
     ConvexHull,
     /// The triangles themselves.
     TriMesh,
+    /// Convex pieces from an approximate convex decomposition (V-HACD), dilated together
+    /// by the radius that makes them hold the whole mesh surface
+    /// ([`decomposition_dilation`]): tighter than one hull where a link is concave.
+    Decomposed,
 }
 
 /// What a `<collision>` element describes, with its dimensions in metres, in the element
@@ -252,12 +258,23 @@ impl CollisionGeometry {
             ),
             ShapeSpec::Sphere { radius } => (vec![na::Point3::origin()], *radius),
             ShapeSpec::Mesh { .. } => {
-                let vertices: &[Vector] = if let Some(hull) = self.shape.as_convex_polyhedron() {
-                    hull.points()
+                let vertices: Vec<Vector> = if let Some(hull) = self.shape.as_convex_polyhedron() {
+                    hull.points().to_vec()
                 } else if let Some(mesh) = self.shape.as_trimesh() {
-                    mesh.vertices()
+                    mesh.vertices().to_vec()
+                } else if let Some(pieces) = self.shape.as_compound() {
+                    pieces
+                        .shapes()
+                        .iter()
+                        .flat_map(|(pose, piece)| {
+                            let hull = piece
+                                .as_convex_polyhedron()
+                                .expect("decomposed pieces are convex polyhedra");
+                            hull.points().iter().map(|v| pose.transform_point(*v))
+                        })
+                        .collect()
                 } else {
-                    unreachable!("meshes are hulls or triangle meshes")
+                    unreachable!("meshes are hulls, triangle meshes or convex pieces")
                 };
                 let points = vertices
                     .iter()
@@ -528,7 +545,8 @@ fn parse_mesh(bytes: &[u8], path: &Path, scale: [f64; 3]) -> Result<MeshData, St
 /// vertices) with the dilation that makes it hold every vertex, or its triangles.
 #[derive(Clone)]
 pub struct MeshShape {
-    /// The parry shape (a convex polyhedron or a triangle mesh).
+    /// The parry shape (a convex polyhedron, a triangle mesh, or a compound of convex
+    /// pieces).
     pub shape: SharedShape,
     /// See [`CollisionGeometry::dilation`].
     pub dilation: f64,
@@ -567,6 +585,25 @@ pub fn mesh_shape(
             0.0,
             None,
         ),
+        MeshMode::Decomposed => {
+            let params = VHACDParameters {
+                max_convex_hulls: DECOMPOSITION_PIECES,
+                ..VHACDParameters::default()
+            };
+            let shape = SharedShape::convex_decomposition_with_params(
+                &mesh.vertices,
+                &mesh.triangles,
+                &params,
+            );
+            let pieces = shape.as_compound().map_or(0, |c| c.shapes().len());
+            if pieces == 0 {
+                return Err(format!(
+                    "{what} gives no convex pieces (is it flat or open?); use the convex hull"
+                ));
+            }
+            let dilation = decomposition_dilation(mesh, &shape);
+            (shape, dilation, None)
+        }
     };
     Ok(MeshShape {
         shape,
@@ -575,6 +612,80 @@ pub fn mesh_shape(
         triangles: mesh.triangles.len(),
         hull,
     })
+}
+
+/// Most convex pieces of a decomposed mesh.
+pub const DECOMPOSITION_PIECES: u32 = 16;
+
+/// Triangles are split until their edges are shorter than this (metres) where no single
+/// piece holds all three corners ([`decomposition_dilation`]).
+const DECOMPOSITION_STEP: f64 = 0.004;
+
+/// The radius by which the pieces of `shape` (a compound of convex pieces) must be
+/// dilated so that their union holds every point of `mesh`'s surface. A triangle whose
+/// three corners lie within `d` of one piece lies wholly within `d` of it (the distance
+/// to a convex set is convex); a triangle that no piece holds so is split in four, down
+/// to edges of [`DECOMPOSITION_STEP`], where every point lies within `edge / sqrt(3)`
+/// of a corner and so within that much more of the union (distances are 1-Lipschitz).
+pub fn decomposition_dilation(mesh: &MeshData, shape: &SharedShape) -> f64 {
+    let Some(compound) = shape.as_compound() else {
+        return 0.0;
+    };
+    let pieces = compound.shapes();
+    let distances = |p: &Vector| -> Vec<f64> {
+        pieces
+            .iter()
+            .map(|(pose, piece)| piece.distance_to_point(pose, *p, true))
+            .collect()
+    };
+    let corners: Vec<Vec<f64>> = mesh.vertices.iter().map(distances).collect();
+    let mut worst: f64 = 0.0;
+    let mut stack: Vec<([Vector; 3], [Vec<f64>; 3])> = Vec::new();
+    for t in &mesh.triangles {
+        let [a, b, c] = t.map(|i| i as usize);
+        stack.push((
+            [mesh.vertices[a], mesh.vertices[b], mesh.vertices[c]],
+            [corners[a].clone(), corners[b].clone(), corners[c].clone()],
+        ));
+        while let Some((p, d)) = stack.pop() {
+            // The best single piece for the whole (sub)triangle.
+            let one = (0..pieces.len())
+                .map(|k| d[0][k].max(d[1][k]).max(d[2][k]))
+                .fold(f64::INFINITY, f64::min);
+            let edge = (p[0] - p[1])
+                .length()
+                .max((p[1] - p[2]).length())
+                .max((p[2] - p[0]).length());
+            // No bound can beat the corners' own distances to the union.
+            let nearest = |k: usize| d[k].iter().copied().fold(f64::INFINITY, f64::min);
+            let floor = (0..3).map(nearest).fold(0.0, f64::max);
+            let bound = one.min(floor + edge / 3f64.sqrt());
+            if bound <= worst || bound <= floor + 1e-4 || edge <= DECOMPOSITION_STEP {
+                worst = worst.max(bound);
+                continue;
+            }
+            let mid = [
+                (p[0] + p[1]) / 2.0,
+                (p[1] + p[2]) / 2.0,
+                (p[2] + p[0]) / 2.0,
+            ];
+            let dm = mid.map(|m| distances(&m));
+            stack.push((
+                [p[0], mid[0], mid[2]],
+                [d[0].clone(), dm[0].clone(), dm[2].clone()],
+            ));
+            stack.push((
+                [mid[0], p[1], mid[1]],
+                [dm[0].clone(), d[1].clone(), dm[1].clone()],
+            ));
+            stack.push((
+                [mid[2], mid[1], p[2]],
+                [dm[2].clone(), dm[1].clone(), d[2].clone()],
+            ));
+            stack.push((mid, dm));
+        }
+    }
+    worst
 }
 
 /// A mesh's identity for the process-wide cache: its file's content (hash and length),

@@ -200,6 +200,7 @@ fn describe_shape(spec: &ShapeSpec) -> String {
                 ),
                 (loadplan_robot::MeshMode::ConvexHull, None) => "convex hull".into(),
                 (loadplan_robot::MeshMode::TriMesh, _) => "triangle mesh".into(),
+                (loadplan_robot::MeshMode::Decomposed, _) => "convex pieces".into(),
             };
             format!(
                 "mesh {} ({triangles} triangles, {vertices} vertices, scale {scale:?}) as {shape}",

@@ -47,7 +47,8 @@ class Robot:
         mesh: str = "convex-hull",
         xacro_args: Optional[Dict[str, str]] = None,
     ) -> None:
-        """Loads ``urdf``; raises InputError naming the file and line."""
+        """Loads ``urdf``; raises InputError naming the file and line. ``mesh`` is
+        "convex-hull", "trimesh" or "decomposed" (convex pieces)."""
     @property
     def name(self) -> str: ...
     @property
