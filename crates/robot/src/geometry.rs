@@ -20,6 +20,7 @@ use crate::hull;
 use crate::model::Isometry;
 use k::nalgebra as na;
 use parry3d_f64::math::Vector;
+use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::SharedShape;
 use parry3d_f64::transformation::vhacd::VHACDParameters;
 use serde::Serialize;
@@ -556,6 +557,9 @@ pub struct MeshShape {
     pub triangles: usize,
     /// For a hull: its size before and after bounding.
     pub hull: Option<HullCounts>,
+    /// What it became: the mode asked for, or the convex hull where convex pieces would
+    /// need more than [`DECOMPOSITION_MAX_DILATION`] to hold the mesh.
+    pub representation: MeshMode,
 }
 
 /// Builds the collision shape of `mesh`; the error names what is wrong with it (`what`
@@ -588,6 +592,7 @@ pub fn mesh_shape(
         MeshMode::Decomposed => {
             let params = VHACDParameters {
                 max_convex_hulls: DECOMPOSITION_PIECES,
+                resolution: DECOMPOSITION_RESOLUTION,
                 ..VHACDParameters::default()
             };
             let shape = SharedShape::convex_decomposition_with_params(
@@ -596,12 +601,11 @@ pub fn mesh_shape(
                 &params,
             );
             let pieces = shape.as_compound().map_or(0, |c| c.shapes().len());
-            if pieces == 0 {
-                return Err(format!(
-                    "{what} gives no convex pieces (is it flat or open?); use the convex hull"
-                ));
+            let dilation = decomposition_dilation(mesh, &shape, DECOMPOSITION_MAX_DILATION);
+            if pieces == 0 || dilation > DECOMPOSITION_MAX_DILATION {
+                // Open or inner surfaces the pieces do not follow: the hull holds them.
+                return mesh_shape(mesh, MeshMode::ConvexHull, hull_vertices, what);
             }
-            let dilation = decomposition_dilation(mesh, &shape);
             (shape, dilation, None)
         }
     };
@@ -611,11 +615,23 @@ pub fn mesh_shape(
         vertices: mesh.vertices.len(),
         triangles: mesh.triangles.len(),
         hull,
+        representation: mode,
     })
 }
 
 /// Most convex pieces of a decomposed mesh.
 pub const DECOMPOSITION_PIECES: u32 = 16;
+
+/// Most subtriangles [`decomposition_dilation`] splits per mesh before the mesh keeps
+/// its convex hull (a work budget: the same on every machine).
+pub const DECOMPOSITION_WORK: usize = 5000;
+
+/// Voxels along a decomposed mesh's longest side (V-HACD's resolution).
+pub const DECOMPOSITION_RESOLUTION: u32 = 32;
+
+/// The largest dilation convex pieces may need to hold their mesh, metres; a mesh that
+/// needs more (open or inner surfaces the pieces do not follow) keeps its convex hull.
+pub const DECOMPOSITION_MAX_DILATION: f64 = 0.004;
 
 /// Triangles are split until their edges are shorter than this (metres) where no single
 /// piece holds all three corners ([`decomposition_dilation`]).
@@ -627,62 +643,113 @@ const DECOMPOSITION_STEP: f64 = 0.004;
 /// to a convex set is convex); a triangle that no piece holds so is split in four, down
 /// to edges of [`DECOMPOSITION_STEP`], where every point lies within `edge / sqrt(3)`
 /// of a corner and so within that much more of the union (distances are 1-Lipschitz).
-pub fn decomposition_dilation(mesh: &MeshData, shape: &SharedShape) -> f64 {
+///
+/// The search stops once the radius exceeds `limit`, or after
+/// [`DECOMPOSITION_WORK`] subtriangles, returning infinity (the pieces will not be used).
+pub fn decomposition_dilation(mesh: &MeshData, shape: &SharedShape, limit: f64) -> f64 {
     let Some(compound) = shape.as_compound() else {
         return 0.0;
     };
     let pieces = compound.shapes();
-    let distances = |p: &Vector| -> Vec<f64> {
-        pieces
-            .iter()
-            .map(|(pose, piece)| piece.distance_to_point(pose, *p, true))
-            .collect()
+    let boxes: Vec<_> = pieces
+        .iter()
+        .map(|(pose, piece)| piece.compute_aabb(pose))
+        .collect();
+    // Each piece's face planes `(normal, offset)` in the compound's frame: a point on
+    // the inner side of all of them (within `INSIDE`) is in the piece, without a GJK
+    // query; it then counts as `INSIDE` away.
+    const INSIDE: f64 = 1e-9;
+    let planes: Vec<Vec<(Vector, f64)>> = pieces
+        .iter()
+        .map(|(pose, piece)| {
+            let hull = piece
+                .as_convex_polyhedron()
+                .expect("decomposed pieces are convex polyhedra");
+            hull.faces()
+                .iter()
+                .map(|f| {
+                    let v = hull.points()
+                        [hull.vertices_adj_to_face()[f.first_vertex_or_edge as usize] as usize];
+                    let n = pose.rotation * f.normal;
+                    (n, n.dot(pose.transform_point(v)))
+                })
+                .collect()
+        })
+        .collect();
+    let to = |k: usize, p: &Vector| {
+        if planes[k].iter().all(|(n, o)| n.dot(*p) - o <= INSIDE) {
+            INSIDE
+        } else {
+            pieces[k].1.distance_to_point(&pieces[k].0, *p, true)
+        }
     };
-    let corners: Vec<Vec<f64>> = mesh.vertices.iter().map(distances).collect();
+    // The nearest piece and its distance, boxes (lower bounds) first.
+    let nearest = |p: &Vector| -> (usize, f64) {
+        let mut order: Vec<(f64, usize)> = boxes
+            .iter()
+            .enumerate()
+            .map(|(k, b)| (b.distance_to_local_point(*p, true), k))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut best = (order[0].1, f64::INFINITY);
+        for (lower, k) in order {
+            if lower >= best.1 {
+                break;
+            }
+            let d = to(k, p);
+            if d < best.1 {
+                best = (k, d);
+            }
+        }
+        best
+    };
+    let corners: Vec<(usize, f64)> = mesh.vertices.iter().map(nearest).collect();
     let mut worst: f64 = 0.0;
-    let mut stack: Vec<([Vector; 3], [Vec<f64>; 3])> = Vec::new();
+    let mut work = 0;
     for t in &mesh.triangles {
         let [a, b, c] = t.map(|i| i as usize);
-        stack.push((
+        let mut stack = vec![(
             [mesh.vertices[a], mesh.vertices[b], mesh.vertices[c]],
-            [corners[a].clone(), corners[b].clone(), corners[c].clone()],
-        ));
-        while let Some((p, d)) = stack.pop() {
-            // The best single piece for the whole (sub)triangle.
-            let one = (0..pieces.len())
-                .map(|k| d[0][k].max(d[1][k]).max(d[2][k]))
+            [corners[a], corners[b], corners[c]],
+        )];
+        while let Some((p, n)) = stack.pop() {
+            // No bound can beat the corners' own distances to the union.
+            let floor = n.iter().map(|c| c.1).fold(0.0, f64::max);
+            // The best of the corners' nearest pieces for the whole (sub)triangle.
+            let one = n
+                .iter()
+                .map(|&(k, _)| {
+                    (0..3)
+                        .map(|i| if n[i].0 == k { n[i].1 } else { to(k, &p[i]) })
+                        .fold(0.0, f64::max)
+                })
                 .fold(f64::INFINITY, f64::min);
             let edge = (p[0] - p[1])
                 .length()
                 .max((p[1] - p[2]).length())
                 .max((p[2] - p[0]).length());
-            // No bound can beat the corners' own distances to the union.
-            let nearest = |k: usize| d[k].iter().copied().fold(f64::INFINITY, f64::min);
-            let floor = (0..3).map(nearest).fold(0.0, f64::max);
             let bound = one.min(floor + edge / 3f64.sqrt());
             if bound <= worst || bound <= floor + 1e-4 || edge <= DECOMPOSITION_STEP {
                 worst = worst.max(bound);
+                if worst > limit {
+                    return f64::INFINITY;
+                }
                 continue;
+            }
+            work += 1;
+            if work > DECOMPOSITION_WORK {
+                return f64::INFINITY;
             }
             let mid = [
                 (p[0] + p[1]) / 2.0,
                 (p[1] + p[2]) / 2.0,
                 (p[2] + p[0]) / 2.0,
             ];
-            let dm = mid.map(|m| distances(&m));
-            stack.push((
-                [p[0], mid[0], mid[2]],
-                [d[0].clone(), dm[0].clone(), dm[2].clone()],
-            ));
-            stack.push((
-                [mid[0], p[1], mid[1]],
-                [dm[0].clone(), d[1].clone(), dm[1].clone()],
-            ));
-            stack.push((
-                [mid[2], mid[1], p[2]],
-                [dm[2].clone(), dm[1].clone(), d[2].clone()],
-            ));
-            stack.push((mid, dm));
+            let nm = mid.map(|m| nearest(&m));
+            stack.push(([p[0], mid[0], mid[2]], [n[0], nm[0], nm[2]]));
+            stack.push(([mid[0], p[1], mid[1]], [nm[0], n[1], nm[1]]));
+            stack.push(([mid[2], mid[1], p[2]], [nm[2], nm[1], n[2]]));
+            stack.push((mid, nm));
         }
     }
     worst
@@ -763,7 +830,7 @@ pub fn load_mesh(
             scale,
             vertices: built.vertices,
             triangles: built.triangles,
-            representation: mode,
+            representation: built.representation,
             hull: built.hull,
         },
         shape: built.shape,

@@ -116,6 +116,18 @@ fn a_folded_ur5_wrist_is_apart_with_pieces_where_its_hulls_overlap() {
             - da
             - db
     };
+    // Each mesh is in convex pieces, or a note says why it kept its hull.
+    for link in pieces.links().iter().filter(|l| !l.collision.is_empty()) {
+        let compound = link.collision[0].shape.as_compound().is_some();
+        let noted = pieces.notes().iter().any(|n| {
+            n.contains(&format!("link '{}'", link.name)) && n.contains("convex hull is used")
+        });
+        assert!(
+            compound != noted,
+            "{}: pieces {compound}, noted {noted}",
+            link.name
+        );
+    }
     // The elbow folded and the wrist turned back toward the forearm.
     let mut found = false;
     for elbow in [2.6, 2.8, 3.0] {

@@ -156,7 +156,22 @@ impl Robot {
                     .and_then(|v| v.get(i))
                     .copied();
                 let at = Location::new(path, line);
-                collision.push(build_collision(c, &l.name, at, urdf_dir, options)?);
+                let g = build_collision(c, &l.name, at.clone(), urdf_dir, options)?;
+                if let ShapeSpec::Mesh {
+                    representation,
+                    uri,
+                    ..
+                } = &g.spec
+                {
+                    if *representation != options.mesh_mode {
+                        notes.push(format!(
+                            "{at}: link '{}': the convex pieces of {uri} could not be shown to hold its surface within {} mm (in the work budget); its convex hull is used",
+                            l.name,
+                            1e3 * geometry::DECOMPOSITION_MAX_DILATION
+                        ));
+                    }
+                }
+                collision.push(g);
             }
             links.push(Link {
                 name: l.name.clone(),
