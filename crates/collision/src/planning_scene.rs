@@ -262,10 +262,15 @@ impl Reader<'_> {
                 }
             },
             Some((other, line)) => {
+                let given = match other {
+                    YamlValue::Int(k) => k.to_string(),
+                    YamlValue::Float(x) => x.to_string(),
+                    _ => "that is not a number or a name".into(),
+                };
                 return Err(self.error(
                     line,
                     format!(
-                        "object '{id}': primitive type {other:?}: use box (1), sphere (2), cylinder (3) or cone (4)"
+                        "object '{id}': primitive type {given}: use box (1), sphere (2), cylinder (3) or cone (4)"
                     ),
                 ));
             }

@@ -232,7 +232,7 @@ fn bad_planning_scenes_name_the_line() {
             object("      primitives: [{type: 7, dimensions: [1]}]\n      primitive_poses: [{}]\n"),
             &[
                 ":4:",
-                "primitive type",
+                "primitive type 7:",
                 "box (1), sphere (2), cylinder (3) or cone (4)",
             ],
         ),

@@ -8,9 +8,9 @@
 //! key point to any solution of its last key (a goal set, when no linear move or via
 //! points fix that key; edges certified clear with the margin plus
 //! [`REPAIR_CLEARANCE`]), shortcut, whose waypoints are inserted as joint-space via
-//! points, refitted and checked again; while that segment still collides, the via points are densified (midpoints of
-//! the path's edges). It stops when the trajectory is certified clear, or fails with the
-//! segment, the pair and everything tried.
+//! points, refitted and checked again; while that segment still collides, the via
+//! points are densified (midpoints of the path's edges). It stops when the trajectory is
+//! certified clear, or fails with the segment, the pair and everything tried.
 
 use crate::choose::{self, KeySolutions};
 use crate::effort::{self, EffortReport};

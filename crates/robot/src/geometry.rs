@@ -641,7 +641,7 @@ const DECOMPOSITION_STEP: f64 = 0.004;
 /// dilated so that their union holds every point of `mesh`'s surface. A triangle whose
 /// three corners lie within `d` of one piece lies wholly within `d` of it (the distance
 /// to a convex set is convex); a triangle that no piece holds so is split in four, down
-/// to edges of [`DECOMPOSITION_STEP`], where every point lies within `edge / sqrt(3)`
+/// to edges of 4 mm, where every point lies within `edge / sqrt(3)`
 /// of a corner and so within that much more of the union (distances are 1-Lipschitz).
 ///
 /// The search stops once the radius exceeds `limit`, or after
