@@ -24,34 +24,11 @@ fn main() {
     let root = tk::workspace_root();
     let mut arms = vec![(
         "loader6",
-        Arm {
-            urdf: root.join("robots/loader6/loader6.urdf"),
-            srdf: None,
-            limits: Some(root.join("robots/loader6/limits.toml")),
-            tip: "tool0".into(),
-            attached: "[[attached]]\nname = \"column\"\nlink = \"gripper\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = [0.0, 0.0, 0.31]\ntouch_links = [\"link_6\"]".into(),
-            tool_z: 0.56,
-            reach: 1.5,
-        },
+        Arm::loader6(&root.join("robots/loader6")),
         vec![Kind::Cage, Kind::Box, Kind::Table],
     )];
     match tk::shared_robots() {
-        Some(dir) => arms.insert(
-            0,
-            (
-                "ur5",
-                Arm {
-                    urdf: dir.join("ur5/ur5.urdf"),
-                    srdf: Some(dir.join("ur5/ur5.srdf")),
-                    limits: None,
-                    tip: "tool0".into(),
-                    attached: "[[attached]]\nname = \"gripper\"\nlink = \"tool0\"\ntype = \"box\"\nsize = [0.08, 0.08, 0.1]\nxyz = [0.0, 0.0, 0.05]\ntouch_links = [\"wrist_3_link\"]".into(),
-                    tool_z: 0.1,
-                    reach: 0.85,
-                },
-                Kind::ALL.to_vec(),
-            ),
-        ),
+        Some(dir) => arms.insert(0, ("ur5", Arm::ur5(&dir.join("ur5")), Kind::ALL.to_vec())),
         None => println!("../shared/robots not found: the UR5 problems are left out"),
     }
     let dir = tk::TempDir::new("bench-clutter");

@@ -68,6 +68,36 @@ pub struct Arm {
     pub reach: f64,
 }
 
+impl Arm {
+    /// loader6 (`loader6.urdf` and `limits.toml` in `folder`, the project's
+    /// `robots/loader6`) carrying the example's column, the TCP at its lower end.
+    pub fn loader6(folder: &Path) -> Arm {
+        Arm {
+            urdf: folder.join("loader6.urdf"),
+            srdf: None,
+            limits: Some(folder.join("limits.toml")),
+            tip: "tool0".into(),
+            attached: "[[attached]]\nname = \"column\"\nlink = \"gripper\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = [0.0, 0.0, 0.31]\ntouch_links = [\"link_6\"]".into(),
+            tool_z: 0.56,
+            reach: 1.5,
+        }
+    }
+
+    /// The UR5 (`ur5.urdf` and `ur5.srdf` in `folder`, `../shared/robots/ur5`) with a
+    /// gripper box of 8 x 8 x 10 cm on `tool0`, the TCP at its far face.
+    pub fn ur5(folder: &Path) -> Arm {
+        Arm {
+            urdf: folder.join("ur5.urdf"),
+            srdf: Some(folder.join("ur5.srdf")),
+            limits: None,
+            tip: "tool0".into(),
+            attached: "[[attached]]\nname = \"gripper\"\nlink = \"tool0\"\ntype = \"box\"\nsize = [0.08, 0.08, 0.1]\nxyz = [0.0, 0.0, 0.05]\ntouch_links = [\"wrist_3_link\"]".into(),
+            tool_z: 0.1,
+            reach: 0.85,
+        }
+    }
+}
+
 /// A scene's objects, written as TOML `[[obstacle]]` entries.
 struct Cell {
     text: String,

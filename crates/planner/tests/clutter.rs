@@ -9,16 +9,7 @@ use loadplan_planner::{KeyTarget, Task, plan};
 use loadplan_testkit::{self as tk, TempDir};
 
 fn loader6() -> Arm {
-    let root = tk::workspace_root();
-    Arm {
-        urdf: root.join("robots/loader6/loader6.urdf"),
-        srdf: None,
-        limits: Some(root.join("robots/loader6/limits.toml")),
-        tip: "tool0".into(),
-        attached: "[[attached]]\nname = \"column\"\nlink = \"gripper\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = [0.0, 0.0, 0.31]\ntouch_links = [\"link_6\"]".into(),
-        tool_z: 0.56,
-        reach: 1.5,
-    }
+    Arm::loader6(&tk::workspace_root().join("robots/loader6"))
 }
 
 #[test]
