@@ -132,6 +132,92 @@ fn the_example_plans_certified_clear_and_reaches_every_key_pose() {
     }
 }
 
+/// The example's loading cell as a PlanningScene message: each shape a primitive at its
+/// pose, the cell's allowed pair in the allowed collision matrix.
+fn loading_cell_as_planning_scene() -> String {
+    use loadplan_robot::ShapeSpec;
+    let scene =
+        loadplan_collision::Scene::load(&tk::workspace_root().join("scenes/loading_cell.toml"))
+            .unwrap();
+    assert_eq!(scene.robot_pose, loadplan_robot::Isometry::identity());
+    let mut text = String::from("name: loading cell\nworld:\n  collision_objects:\n");
+    for o in &scene.obstacles {
+        text.push_str(&format!(
+            "    - id: {}\n      header: {{frame_id: world}}\n      primitives:\n",
+            o.name
+        ));
+        for g in &o.geometry {
+            let (kind, dims) = match &g.spec {
+                ShapeSpec::Box { size } => ("box", size.to_vec()),
+                ShapeSpec::Cylinder { radius, length } => ("cylinder", vec![*length, *radius]),
+                other => panic!("{other:?}"),
+            };
+            text.push_str(&format!(
+                "        - {{type: {kind}, dimensions: {dims:?}}}\n"
+            ));
+        }
+        text.push_str("      primitive_poses:\n");
+        for g in &o.geometry {
+            let (t, q) = (g.origin.translation.vector, g.origin.rotation.coords);
+            text.push_str(&format!(
+                "        - position: {{x: {:?}, y: {:?}, z: {:?}}}\n          orientation: {{x: {:?}, y: {:?}, z: {:?}, w: {:?}}}\n",
+                t.x, t.y, t.z, q.x, q.y, q.z, q.w
+            ));
+        }
+    }
+    let names: Vec<&str> = scene
+        .allowed
+        .iter()
+        .flat_map(|(a, b)| [a.as_str(), b.as_str()])
+        .collect();
+    text.push_str(&format!(
+        "allowed_collision_matrix:\n  entry_names: {names:?}\n  entry_values:\n"
+    ));
+    for i in 0..names.len() {
+        let row: Vec<bool> = (0..names.len()).map(|j| i / 2 == j / 2 && i != j).collect();
+        text.push_str(&format!("    - enabled: {row:?}\n"));
+    }
+    text
+}
+
+#[test]
+fn the_example_plans_the_same_from_its_cell_as_a_planning_scene() {
+    let dir = TempDir::new("cli-plan-yaml");
+    dir.write("cell.yaml", loading_cell_as_planning_scene());
+    // The TOML cell's margin goes into the task: a PlanningScene has none.
+    let task = tk::example_task_text().replace(
+        &format!(
+            "\"{}\"",
+            tk::workspace_root()
+                .join("scenes/loading_cell.toml")
+                .display()
+        ),
+        "\"cell.yaml\"\nmargin = 0.01",
+    );
+    assert!(task.contains("cell.yaml"));
+    let task = dir.write("task.toml", task);
+    let (toml_out, yaml_out) = (dir.path().join("toml"), dir.path().join("yaml"));
+    let run = |task: &str, out: &std::path::Path| {
+        loadplan(&["plan", task, "--out", out.to_str().unwrap()]).expect_code(0);
+    };
+    run(
+        tk::workspace_root()
+            .join("scenes/loading_task.toml")
+            .to_str()
+            .unwrap(),
+        &toml_out,
+    );
+    run(task.to_str().unwrap(), &yaml_out);
+    let bytes = |dir: &std::path::Path| std::fs::read(dir.join("trajectory.json")).unwrap();
+    assert_eq!(bytes(&toml_out), bytes(&yaml_out));
+    let clearance = |dir: &std::path::Path| {
+        read_json(&dir.join("report.json"))["clearance"]["min_clearance"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!((clearance(&toml_out) - clearance(&yaml_out)).abs() < 1e-9);
+}
+
 #[test]
 fn the_straight_joint_space_path_of_the_example_collides() {
     let dir = TempDir::new("plan-straight");

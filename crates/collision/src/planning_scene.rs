@@ -10,7 +10,8 @@
 //! hull, as in `.scene` files) with `mesh_poses`, and `operation` (ADD 0 or APPEND 2;
 //! APPEND adds shapes to the object of that id); `robot_state: attached_collision_objects:`
 //! (`link_name`, `object`, `touch_links`) become attached objects; and
-//! `fixed_frame_transforms` name frames that objects may be placed in. Poses are
+//! `fixed_frame_transforms` name frames that objects may be placed in; and the pairs of
+//! `allowed_collision_matrix` that name an object of the file are allowed pairs. Poses are
 //! `position {x, y, z}` and `orientation {x, y, z, w}`, missing fields 0 as in the
 //! message; as MoveIt does, a quaternion is normalised, and an all-zero one is the
 //! identity (with a note).
@@ -21,9 +22,9 @@
 //! meets a robot. Attached objects are in their link's frame.
 //!
 //! Refused with the line, rather than misread: planes, a non-empty octomap, REMOVE and
-//! MOVE operations. What is read but not used (the robot's joint state, link padding,
-//! the allowed collision matrix, object colours, weights) is said in a note when it
-//! holds a value that would matter.
+//! MOVE operations. What is read but not used (the robot's joint state, link padding and
+//! scale, the matrix's pairs between links and its default entries, weights) is said in
+//! a note when it holds a value that would matter.
 
 use crate::moveit::inline_mesh;
 use crate::scene::{Attached, Object, Scene, ShapeDims, shape};
@@ -444,28 +445,27 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
                 .is_some_and(|v| v != default)
         }))
     };
-    let unread = [
+    for (key, matters) in [
         ("link_padding", differs("link_padding", "padding", 0.0)?),
         ("link_scale", differs("link_scale", "scale", 1.0)?),
-        (
-            "allowed_collision_matrix",
-            match root.get("allowed_collision_matrix") {
-                Some(m) => !r.list(m, "entry_values")?.is_empty(),
-                None => false,
-            },
-        ),
-    ];
-    for (key, matters) in unread {
+    ] {
         if matters {
             let line = root.get(key).map_or(1, |y| y.line);
             r.note(
                 line,
-                format!(
-                    "{key} is not read: every pair is checked with the margin, except adjacent links and the pairs an SRDF or a task allows"
-                ),
+                format!("{key} is not read: every pair is checked with the scene's margin"),
             );
         }
     }
+    let objects: Vec<&str> = obstacles
+        .iter()
+        .map(|o| o.name.as_str())
+        .chain(attached.iter().map(|a| a.object.name.as_str()))
+        .collect();
+    let allowed = match root.get("allowed_collision_matrix") {
+        Some(m) => read_allowed(&mut r, m, &objects)?,
+        None => Vec::new(),
+    };
     let name = match root.get("name").map(|n| &n.value) {
         Some(YamlValue::Str(s)) if !s.is_empty() => s.clone(),
         _ => path
@@ -479,12 +479,85 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
         robot_pose: Isometry::identity(),
         obstacles,
         attached,
-        allowed: Vec::new(),
+        allowed,
         root_frames,
         notes: r.notes,
     };
     scene.check_names()?;
     Ok(scene)
+}
+
+/// The allowed collision matrix's pairs that name an object of this file (the pairs
+/// between links are the SRDF's, said in a note when the matrix allows any);
+/// `default_entry_names` are said in a note, not read.
+fn read_allowed(
+    r: &mut Reader<'_>,
+    m: &Yaml,
+    objects: &[&str],
+) -> Result<Vec<(String, String)>, FileError> {
+    let names = r
+        .list(m, "entry_names")?
+        .iter()
+        .map(|n| match &n.value {
+            YamlValue::Str(s) => Ok(s.clone()),
+            _ => Err(r.error(n.line, "entry_names must be names".into())),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let rows = r.list(m, "entry_values")?;
+    if rows.len() != names.len() {
+        return Err(r.error(
+            m.line,
+            format!(
+                "allowed_collision_matrix has {} entry_names and {} entry_values: give one row per name",
+                names.len(),
+                rows.len()
+            ),
+        ));
+    }
+    let mut allowed = Vec::new();
+    let mut between_links = false;
+    for (i, row) in rows.iter().enumerate() {
+        let enabled = r.list(row, "enabled")?;
+        if enabled.len() != names.len() {
+            return Err(r.error(
+                row.line,
+                format!(
+                    "row '{}' of allowed_collision_matrix has {} values for {} names",
+                    names[i],
+                    enabled.len(),
+                    names.len()
+                ),
+            ));
+        }
+        for (j, e) in enabled.iter().enumerate().skip(i + 1) {
+            let on = match e.value {
+                YamlValue::Bool(b) => b,
+                _ => return Err(r.error(e.line, "enabled values must be true or false".into())),
+            };
+            if !on {
+                continue;
+            }
+            if objects.contains(&names[i].as_str()) || objects.contains(&names[j].as_str()) {
+                allowed.push((names[i].clone(), names[j].clone()));
+            } else {
+                between_links = true;
+            }
+        }
+    }
+    if between_links {
+        r.note(
+            m.line,
+            "allowed_collision_matrix: its pairs between robot links are not read (an SRDF gives those); its pairs with objects are".into(),
+        );
+    }
+    if let Some(d) = r.list(m, "default_entry_names")?.first() {
+        r.note(
+            d.line,
+            "allowed_collision_matrix: default_entry_names are not read; give the pairs as entries"
+                .into(),
+        );
+    }
+    Ok(allowed)
 }
 
 /// Whether the object's `operation` appends (APPEND) rather than adds (ADD, or none).

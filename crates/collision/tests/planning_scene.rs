@@ -302,6 +302,40 @@ fn unread_fields_that_matter_are_noted() {
         "a scale of 1 changes nothing: {:?}",
         scene.notes
     );
-    assert!(has("s.yaml:10: allowed_collision_matrix is not read"));
+    assert!(has(
+        "s.yaml:10: allowed_collision_matrix: its pairs between robot links are not read"
+    ));
     assert_eq!(scene.notes.len(), 3, "{:?}", scene.notes);
+}
+
+#[test]
+fn the_matrix_allows_its_pairs_with_objects() {
+    let dir = TempDir::new("ps-acm");
+    let text = "world:\n  collision_objects:\n    - id: floor\n      primitives: [{type: box, dimensions: [2, 2, 0.02]}]\n      primitive_poses: [{position: {z: -0.01}}]\nallowed_collision_matrix:\n  entry_names: [base_link, floor, link_1]\n  entry_values:\n    - enabled: [false, true, false]\n    - enabled: [true, false, false]\n    - enabled: [false, false, false]\n";
+    let scene = Scene::load(&dir.write("cell.yaml", text)).unwrap();
+    assert_eq!(
+        scene.allowed,
+        vec![("base_link".to_string(), "floor".to_string())]
+    );
+    assert!(scene.notes.is_empty(), "{:?}", scene.notes);
+    let robot = loader6();
+    let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+    assert!(
+        world
+            .allowed_pairs()
+            .iter()
+            .any(|p| p.a == "base_link" && p.b == "floor" && p.reason == "scene"),
+        "{:?}",
+        world.allowed_pairs()
+    );
+    let bad = text.replace("[false, false, false]\n", "[false, false]\n");
+    let e = Scene::load(&dir.write("bad.yaml", bad))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.yaml:11")
+            && e.contains("row 'link_1'")
+            && e.contains("2 values for 3 names"),
+        "{e}"
+    );
 }
