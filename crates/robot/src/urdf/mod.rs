@@ -167,7 +167,7 @@ impl Robot {
                         notes.push(format!(
                             "{at}: link '{}': the convex pieces of {uri} could not be shown to hold its surface within {} mm (in the work budget); its convex hull is used",
                             l.name,
-                            1e3 * geometry::DECOMPOSITION_MAX_DILATION
+                            1e3 * crate::decompose::MAX_DILATION
                         ));
                     }
                 }
