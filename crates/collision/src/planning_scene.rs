@@ -73,6 +73,17 @@ impl Reader<'_> {
         }
     }
 
+    /// A list entry of names (none when absent).
+    fn names(&self, parent: &Yaml, key: &str) -> Result<Vec<String>, FileError> {
+        self.list(parent, key)?
+            .iter()
+            .map(|n| match &n.value {
+                YamlValue::Str(s) => Ok(s.clone()),
+                _ => Err(self.error(n.line, format!("'{key}' must be a list of names"))),
+            })
+            .collect()
+    }
+
     /// A text entry (empty when absent).
     fn text<'y>(&self, parent: &'y Yaml, key: &str) -> Result<&'y str, FileError> {
         match parent.get(key).map(|y| (&y.value, y.line)) {
@@ -495,14 +506,7 @@ fn read_allowed(
     m: &Yaml,
     objects: &[&str],
 ) -> Result<Vec<(String, String)>, FileError> {
-    let names = r
-        .list(m, "entry_names")?
-        .iter()
-        .map(|n| match &n.value {
-            YamlValue::Str(s) => Ok(s.clone()),
-            _ => Err(r.error(n.line, "entry_names must be names".into())),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let names = r.names(m, "entry_names")?;
     let rows = r.list(m, "entry_values")?;
     if rows.len() != names.len() {
         return Err(r.error(
@@ -624,14 +628,7 @@ fn read_attached(r: &mut Reader<'_>, a: &Yaml) -> Result<Attached, FileError> {
             ),
         );
     }
-    let touch_links = r
-        .list(a, "touch_links")?
-        .iter()
-        .map(|t| match &t.value {
-            YamlValue::Str(s) => Ok(s.clone()),
-            _ => Err(r.error(t.line, "touch_links must be link names".into())),
-        })
-        .collect::<Result<_, _>>()?;
+    let touch_links = r.names(a, "touch_links")?;
     Ok(Attached {
         object: Object { name: id, geometry },
         link,
