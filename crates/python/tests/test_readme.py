@@ -18,6 +18,6 @@ def test_the_readme_example_runs(capsys):
     finally:
         os.chdir(here)
     printed = capsys.readouterr().out.splitlines()
-    assert printed[0] == "clear 4.32"
+    assert printed[0] == "clear 4.161"
     assert printed[1].startswith("True True ")
     assert (ROOT / "out" / "python" / "trajectory.json").is_file()

@@ -113,11 +113,22 @@ pub struct LimitReport {
 /// `trajectory` within `bounds` (see [`LimitReport::uniform_scale`]); computes only the
 /// peaks that have a limit.
 pub fn uniform_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds]) -> f64 {
+    (0..trajectory.pieces())
+        .map(|piece| piece_scale_needed(trajectory, bounds, piece))
+        .fold(0.0, f64::max)
+}
+
+/// [`uniform_scale_needed`] of one piece alone: the smallest uniform time scale that
+/// brings the peaks of piece `piece` within `bounds`.
+pub fn piece_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds], piece: usize) -> f64 {
+    let length = trajectory.breaks()[piece + 1] - trajectory.breaks()[piece];
     let mut scale: f64 = 0.0;
     for (j, b) in bounds.iter().enumerate() {
+        let mut p = trajectory.piece(piece, j);
         for (order, limit) in [(1, b.velocity), (2, b.acceleration), (3, b.jerk)] {
+            p = p.derivative();
             if limit.is_finite() {
-                scale = scale.max(time_scale(peak(trajectory, j, order).value / limit, order));
+                scale = scale.max(time_scale(p.max_abs(0.0, length).0 / limit, order));
             }
         }
     }

@@ -2,9 +2,10 @@
 //!
 //! - [`uniform_scale`]: the same path run `k` times slower, with the smallest `k` that
 //!   meets every velocity, acceleration and jerk limit (exact, from the exact peaks).
-//! - [`allocate`]: per-segment durations found by a search that refits the curve and
-//!   minimises the duration uniform scaling then gives; shorter than uniform scaling
-//!   because each part of the motion is as fast as its own limits allow.
+//! - [`allocate`]: per-segment durations found by rounds that rescale each part of the
+//!   curve by what its own limits need and refit, keeping the round whose duration after
+//!   uniform scaling is least; shorter than uniform scaling because each part of the
+//!   motion is as fast as its own limits allow.
 //! - [`optimal_duration`]: the time-optimal parameterization of a trajectory's own path
 //!   under velocity and acceleration limits (reachability analysis on a grid, as in
 //!   TOPP-RA), the yardstick for the two above.
@@ -13,6 +14,7 @@ use crate::keypoints::{EndConditions, KeyPoints};
 use crate::limits::{self, JointBounds};
 use crate::trajectory::Trajectory;
 use crate::{Method, TrajectoryError};
+use std::f64::consts::LN_2;
 
 /// `trajectory` uniformly rescaled in time so that its tightest limit is just met, and
 /// the scale factor `k` (new duration = `k` x old). Unchanged (`k` = 1) when no limit
@@ -29,6 +31,12 @@ pub fn uniform_scale(trajectory: &Trajectory, bounds: &[JointBounds]) -> (Trajec
 /// Nodes of the duration profile of a group of segments in [`allocate_grouped`].
 pub const GROUP_NODES: usize = 4;
 
+/// The factor either way over which a coordinate-descent sweep of [`allocate`] searches
+/// each duration variable.
+pub const SWEEP_RANGE: f64 = 1.5;
+
+const GOLDEN: f64 = 0.618_033_988_749_894_9;
+
 /// How [`allocate`] searches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct AllocationOptions {
@@ -37,15 +45,21 @@ pub struct AllocationOptions {
     /// before any duration changes); more parts let the speed follow the limits more
     /// closely. 1 keeps the key points only.
     pub subdivisions: usize,
-    /// Coordinate-descent sweeps over the part durations.
+    /// Rounds of rescaling: each refits the curve once.
+    pub rounds: usize,
+    /// Coordinate-descent sweeps over the variables after the rounds.
     pub sweeps: usize,
+    /// Fits per variable and sweep (a golden-section search; at least 2).
+    pub probes: usize,
 }
 
 impl Default for AllocationOptions {
     fn default() -> Self {
         Self {
             subdivisions: 6,
-            sweeps: 3,
+            rounds: 8,
+            sweeps: 2,
+            probes: 8,
         }
     }
 }
@@ -67,12 +81,23 @@ pub struct Allocation {
 ///
 /// The curve through the key points at their given times is cut into
 /// `options.subdivisions` parts per segment (new knots on that curve). The durations of
-/// all parts are then chosen to minimise the duration that uniform scaling gives after
-/// the refit, `k(h) * sum(h)`, by coordinate descent: each part's duration in turn by a
-/// golden-section search over a factor of two either way, `options.sweeps` times. The
-/// result is refitted and uniformly scaled, so it meets every limit exactly, and it is
+/// the parts are then chosen to minimise the duration that uniform scaling gives after
+/// the refit, `k(h) * sum(h)`, in two phases:
+/// - `options.rounds` rounds of rescaling, one refit each: every part needs its own time
+///   scale `k_i` to meet its limits (the largest of the exact scales its pieces need),
+///   the tightest `k` bounds the whole, and each part's duration is multiplied by
+///   `k_i / k` (at least a quarter), so the parts with room speed up at once. A round
+///   that does not shorten the result is dropped and the next one steps half as far (in
+///   the logarithm).
+/// - `options.sweeps` sweeps of coordinate descent, because equal needs are not always
+///   the shortest motion (the spline couples neighbouring parts): each part's duration in
+///   turn by a golden-section search of `options.probes` fits over a factor of
+///   [`SWEEP_RANGE`] either way.
+///
+/// The result is refitted and uniformly scaled, so it meets every limit exactly, and it is
 /// never longer than uniform scaling of the original fit (which is returned if the
-/// search does not beat it).
+/// search does not beat it). The work is `1 + rounds + sweeps * probes * parts` fits of
+/// the knots.
 pub fn allocate(
     key: &KeyPoints,
     method: Method,
@@ -91,8 +116,8 @@ pub fn allocate(
 /// larger group (dense key points along one path) keep their knots, and their durations
 /// are scaled by a smooth profile along the group: the factor is `exp` of a piecewise
 /// linear function of the time along the group, its values at [`GROUP_NODES`] evenly
-/// spaced nodes searched (fewer for a group of fewer segments), so neighbouring
-/// segments' durations never jump.
+/// spaced nodes rescaled (fewer for a group of fewer segments; a node by the largest need
+/// of the segments it weighs), so neighbouring segments' durations never jump.
 pub fn allocate_grouped(
     key: &KeyPoints,
     method: Method,
@@ -181,50 +206,84 @@ pub fn allocate_grouped(
         }
         t
     };
+    let spans = times.len() - 1;
     let mut evaluations = 0;
-    let mut cost = |shift: &[f64]| -> Result<f64, TrajectoryError> {
+    // The fit at `shift`: its duration after uniform scaling (the cost) and the time
+    // scale each span needs on its own (the largest over the pieces it holds).
+    let mut evaluate = |shift: &[f64]| -> Result<(f64, Vec<f64>), TrajectoryError> {
         evaluations += 1;
-        let q = fit(&knots.with_times(times_of(shift))?)?;
-        Ok(limits::uniform_scale_needed(&q, bounds) * q.duration())
+        let at = times_of(shift);
+        let q = fit(&knots.with_times(at.clone())?)?;
+        let mut need = vec![0.0_f64; spans];
+        for piece in 0..q.pieces() {
+            let middle = 0.5 * (q.breaks()[piece] + q.breaks()[piece + 1]);
+            let span = at.partition_point(|&t| t <= middle).clamp(1, spans) - 1;
+            need[span] = need[span].max(limits::piece_scale_needed(&q, bounds, piece));
+        }
+        let k = need.iter().copied().fold(0.0, f64::max);
+        Ok((k * q.duration(), need))
     };
     let mut shift = vec![0.0; variables.len()];
-    let mut best = cost(&shift)?;
-    const GOLDEN: f64 = 0.618_033_988_749_894_9;
+    let (mut best, mut need) = evaluate(&shift)?;
+    let mut step = 1.0;
+    for _ in 0..options.rounds {
+        let k = need.iter().copied().fold(0.0, f64::max);
+        if k == 0.0 {
+            // Nothing is limited: every timing is as good.
+            break;
+        }
+        let mut trial = shift.clone();
+        for (v, weighted) in variables.iter().enumerate() {
+            // The need of the spans it scales, a weighted geometric mean: a span that needs
+            // less than the tightest is sped up by that ratio, one with no limited motion
+            // at all by the most one round allows.
+            let (mut log_need, mut weight) = (0.0, 0.0);
+            for &(s, w) in weighted {
+                log_need += w * (need[s] / k).ln().max(-2.0 * LN_2);
+                weight += w;
+            }
+            trial[v] += step * log_need / weight;
+        }
+        let (cost, trial_need) = evaluate(&trial)?;
+        if cost < best {
+            (best, need, shift) = (cost, trial_need, trial);
+        } else {
+            // Too far: the next round steps half as far from the best so far.
+            step *= 0.5;
+        }
+    }
+    // Then coordinate descent.
     for _ in 0..options.sweeps {
-        for i in 0..shift.len() {
-            let centre = shift[i];
-            let mut at = |x: f64, h: &mut Vec<f64>| -> Result<f64, TrajectoryError> {
-                h[i] = x;
-                let c = cost(h);
-                h[i] = centre;
-                c
+        for v in 0..shift.len() {
+            let centre = shift[v];
+            let mut probe = |x: f64| -> Result<f64, TrajectoryError> {
+                let mut h = shift.clone();
+                h[v] = x;
+                Ok(evaluate(&h)?.0)
             };
-            let (mut a, mut b) = (
-                centre - std::f64::consts::LN_2,
-                centre + std::f64::consts::LN_2,
-            );
+            let (mut a, mut b) = (centre - SWEEP_RANGE.ln(), centre + SWEEP_RANGE.ln());
             let mut c = b - GOLDEN * (b - a);
             let mut d = a + GOLDEN * (b - a);
-            let (mut fc, mut fd) = (at(c, &mut shift)?, at(d, &mut shift)?);
-            for _ in 0..10 {
+            let (mut fc, mut fd) = (probe(c)?, probe(d)?);
+            for _ in 2..options.probes {
                 if fc < fd {
                     b = d;
                     d = c;
                     fd = fc;
                     c = b - GOLDEN * (b - a);
-                    fc = at(c, &mut shift)?;
+                    fc = probe(c)?;
                 } else {
                     a = c;
                     c = d;
                     fc = fd;
                     d = a + GOLDEN * (b - a);
-                    fd = at(d, &mut shift)?;
+                    fd = probe(d)?;
                 }
             }
             let (x, fx) = if fc < fd { (c, fc) } else { (d, fd) };
             if fx < best {
                 best = fx;
-                shift[i] = x;
+                shift[v] = x;
             }
         }
     }

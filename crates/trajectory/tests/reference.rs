@@ -394,7 +394,7 @@ fn a_group_of_segments_is_timed_by_a_smooth_profile() {
 
 #[test]
 fn allocated_durations_come_within_ten_percent_of_the_optimum_of_their_own_path() {
-    for method in [Method::BSpline, Method::BSpline5] {
+    for method in [Method::BSpline, Method::BSplineRest, Method::BSpline5] {
         let a = timing::allocate(
             &table1(),
             method,

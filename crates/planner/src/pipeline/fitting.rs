@@ -1,0 +1,409 @@
+//! Timing and fitting a motion through its knots, within the joint, TCP speed and effort
+//! limits, then its certified check: one attempt.
+
+use super::lines::LinearMove;
+use super::{EFFORT_STEP, Failure, Planner, ms};
+use crate::effort;
+use crate::linear::LineCertificate;
+use crate::rrt;
+use crate::task::Timing;
+use loadplan_collision::CheckReport;
+use loadplan_trajectory::timing::{self, AllocationOptions};
+use loadplan_trajectory::{
+    EndConditions, JointBounds, KeyPoints, LimitReport, Trajectory, fit, limits,
+};
+use std::time::Instant;
+
+/// Rounds of halving a linear move's via spacing where the fit leaves its tolerance.
+const LINEAR_ROUNDS: usize = 8;
+
+/// Rounds of stretching linear moves' times to meet `tcp_speed` before the rest is met
+/// by slowing the whole motion.
+const STRETCH_ROUNDS: usize = 3;
+
+/// A first guess of each knot span's duration from the limits (`groups[i]`: the group of
+/// the span from knot `i` to `i + 1`, consecutive spans of a linear move sharing one):
+/// for each group, the longer of the time at full speed over its joint travel (times
+/// 1.5, for the spline's peak over its mean) and the time to cover that travel from rest
+/// to rest at full acceleration (`sqrt(6 d / a)`, the cubic's), at least 50 ms, shared
+/// among its spans in proportion to their travel at full speed.
+pub(super) fn guess_durations(
+    points: &[Vec<f64>],
+    bounds: &[JointBounds],
+    groups: &[usize],
+) -> Vec<f64> {
+    let at_speed = |a: &[f64], b: &[f64]| -> f64 {
+        a.iter()
+            .zip(b)
+            .zip(bounds)
+            .map(|((x, y), l)| (y - x).abs() / l.velocity)
+            .fold(0.0, f64::max)
+    };
+    let mut out = Vec::with_capacity(groups.len());
+    for group in groups.chunk_by(|a, b| a == b) {
+        let spans = out.len()..out.len() + group.len();
+        let duration = bounds
+            .iter()
+            .enumerate()
+            .map(|(j, l)| {
+                let d: f64 = spans
+                    .clone()
+                    .map(|i| (points[i + 1][j] - points[i][j]).abs())
+                    .sum();
+                // An infinite limit gives 0 here: it does not bound the time.
+                (1.5 * d / l.velocity).max((6.0 * d / l.acceleration).sqrt())
+            })
+            .fold(0.05, f64::max);
+        let shares: Vec<f64> = spans
+            .map(|i| at_speed(&points[i], &points[i + 1]) + 1e-9)
+            .collect();
+        let total: f64 = shares.iter().sum();
+        out.extend(shares.iter().map(|w| duration * w / total));
+    }
+    out
+}
+
+pub(super) struct Timed {
+    pub(super) trajectory: Trajectory,
+    pub(super) times: Vec<f64>,
+    pub(super) limits: LimitReport,
+}
+
+impl Timed {
+    /// Slowed uniformly by `k` (> 1) about its start: the same path, every time after the
+    /// start stretched by `k` (the limit report is left for the caller to redo).
+    pub(super) fn slow_down(&mut self, k: f64) {
+        let t0 = self.trajectory.start();
+        self.trajectory = self.trajectory.time_scaled(k);
+        for t in &mut self.times {
+            *t = t0 + k * (*t - t0);
+        }
+    }
+}
+
+/// The knots of a motion: the key configurations with the via points of each segment
+/// (`vias[s]` between keys `s` and `s + 1`; a linear move's own for its segment).
+pub(super) struct Knots {
+    pub(super) points: Vec<Vec<f64>>,
+    /// Where each key sits among the points.
+    pub(super) key_index: Vec<usize>,
+    /// The timing group of each span between points: its own for a span of a free move,
+    /// one for all the spans of a linear move.
+    pub(super) groups: Vec<usize>,
+}
+
+impl Knots {
+    pub(super) fn new(keys_q: &[Vec<f64>], vias: &[Vec<Vec<f64>>], moves: &[LinearMove]) -> Self {
+        let mut knots = Knots {
+            points: Vec::new(),
+            key_index: Vec::new(),
+            groups: Vec::new(),
+        };
+        for (i, q) in keys_q.iter().enumerate() {
+            knots.key_index.push(knots.points.len());
+            knots.points.push(q.clone());
+            if i + 1 == keys_q.len() {
+                break;
+            }
+            let group = knots.groups.last().map_or(0, |g| g + 1);
+            match moves.iter().find(|m| m.key == i + 1) {
+                Some(m) => {
+                    knots.points.extend(m.vias());
+                    knots
+                        .groups
+                        .extend(std::iter::repeat_n(group, m.knots.len() - 1));
+                }
+                None => {
+                    let free = vias.get(i).map_or(&[][..], |v| v.as_slice());
+                    knots.points.extend(free.iter().cloned());
+                    knots.groups.extend(group..=group + free.len());
+                }
+            }
+        }
+        knots
+    }
+}
+
+/// A timed, checked motion.
+pub(super) struct Attempt {
+    pub(super) timed: Timed,
+    /// Where each key sits among the knots.
+    pub(super) key_index: Vec<usize>,
+    pub(super) check: CheckReport,
+    /// The certificate of each linear move.
+    pub(super) lines: Vec<LineCertificate>,
+}
+
+impl Attempt {
+    /// The time of each key, seconds.
+    pub(super) fn key_times(&self) -> Vec<f64> {
+        self.key_index
+            .iter()
+            .map(|&i| self.timed.times[i])
+            .collect()
+    }
+}
+
+impl Planner<'_, '_> {
+    /// Times for `points` (keys with via points; `key_index[i]` is where key `i` sits;
+    /// `groups` as [`guess_durations`] takes them), the fit, and the time scaling within
+    /// the limits.
+    pub(super) fn time_and_fit(
+        &mut self,
+        points: &[Vec<f64>],
+        key_index: &[usize],
+        groups: &[usize],
+    ) -> Result<Timed, String> {
+        let start = Instant::now();
+        let given: Option<Vec<f64>> = self.task.keys.iter().map(|k| k.time).collect();
+        let ends = EndConditions::default();
+        let method = self.task.method;
+        let result = match given {
+            Some(key_times) => {
+                // Via points share their segment's time in proportion to joint travel.
+                let mut times = vec![0.0; points.len()];
+                for (s, w) in key_index.windows(2).enumerate() {
+                    // Every knot gets a share, even where the joints do not move.
+                    let lengths: Vec<f64> = (w[0]..w[1])
+                        .map(|i| rrt::distance(&points[i], &points[i + 1]) + 1e-3)
+                        .collect();
+                    let total: f64 = lengths.iter().sum();
+                    let mut t = key_times[s];
+                    times[w[0]] = t;
+                    for (i, l) in (w[0]..w[1]).zip(&lengths) {
+                        t += (key_times[s + 1] - key_times[s]) * l / total;
+                        times[i + 1] = t;
+                    }
+                }
+                self.fit_at(times, points, "the given key times exceed the joint limits")?
+            }
+            None => {
+                let mut times = vec![0.0];
+                for h in guess_durations(points, &self.bounds, groups) {
+                    times.push(times[times.len() - 1] + h);
+                }
+                let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
+                let (trajectory, times) = match self.task.timing {
+                    Timing::Allocate => {
+                        let options = AllocationOptions {
+                            subdivisions: 2,
+                            rounds: 8,
+                            sweeps: 2,
+                            probes: 8,
+                        };
+                        let a = timing::allocate_grouped(
+                            &key,
+                            method,
+                            &ends,
+                            &self.names,
+                            &self.bounds,
+                            options,
+                            groups,
+                        )
+                        .map_err(|e| e.to_string())?;
+                        (a.trajectory, a.key_times)
+                    }
+                    Timing::Uniform => {
+                        let q = fit(&key, method, &ends, self.names.clone())
+                            .map_err(|e| e.to_string())?;
+                        let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
+                        (scaled, key.times().iter().map(|t| k * t).collect())
+                    }
+                };
+                Timed {
+                    limits: limits::check(&trajectory, &self.bounds, 1e-9),
+                    trajectory,
+                    times,
+                }
+            }
+        };
+        self.timings.timing += ms(start);
+        Ok(result)
+    }
+    /// The fit through `points` at `times`; when it exceeds a limit, slowed uniformly until
+    /// it does not, with a note that says so and `why` it did.
+    pub(super) fn fit_at(
+        &mut self,
+        times: Vec<f64>,
+        points: &[Vec<f64>],
+        why: &str,
+    ) -> Result<Timed, String> {
+        let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
+        let q = fit(
+            &key,
+            self.task.method,
+            &EndConditions::default(),
+            self.names.clone(),
+        )
+        .map_err(|e| e.to_string())?;
+        let report = limits::check(&q, &self.bounds, 1e-9);
+        if report.within {
+            return Ok(Timed {
+                times: key.times().to_vec(),
+                trajectory: q,
+                limits: report,
+            });
+        }
+        let k = limits::uniform_scale_needed(&q, &self.bounds);
+        self.note(format!("{why}: the motion was slowed uniformly by {k:.4}"));
+        let mut timed = Timed {
+            times: key.times().to_vec(),
+            trajectory: q,
+            limits: report,
+        };
+        timed.slow_down(k);
+        timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
+        Ok(timed)
+    }
+    /// Times, fits and checks the motion through `keys_q` with the via points `vias` of
+    /// free segments and those of the linear moves `moves`, refined until every linear
+    /// move is certified within its tolerance (and stretched in time to meet
+    /// `tcp_speed`).
+    pub(super) fn attempt(
+        &mut self,
+        keys_q: &[Vec<f64>],
+        vias: &[Vec<Vec<f64>>],
+        moves: &mut [LinearMove],
+    ) -> Result<Attempt, Box<Failure>> {
+        let timing_failure = |message| {
+            Box::new(Failure {
+                stage: "timing",
+                message,
+                key: None,
+                segment: None,
+                pair: None,
+            })
+        };
+        let mut knots = Knots::new(keys_q, vias, moves);
+        let mut timed = self
+            .time_and_fit(&knots.points, &knots.key_index, &knots.groups)
+            .map_err(timing_failure)?;
+        let (mut rounds, mut stretches) = (0, 0);
+        let mut lines = loop {
+            let lines = self.certify(&timed, &knots.key_index, moves);
+            if let Some(m) = lines.iter().position(|c| !c.within) {
+                if rounds == LINEAR_ROUNDS {
+                    let why = format!("after {LINEAR_ROUNDS} rounds of denser via points");
+                    return Err(self.linear_failure(&timed, &moves[m], &lines[m], &why));
+                }
+                if !self.refine(&timed, &knots.key_index, moves, &lines) {
+                    let why = "with a via point at every tracked step";
+                    return Err(self.linear_failure(&timed, &moves[m], &lines[m], why));
+                }
+                rounds += 1;
+                knots = Knots::new(keys_q, vias, moves);
+                timed = self
+                    .time_and_fit(&knots.points, &knots.key_index, &knots.groups)
+                    .map_err(timing_failure)?;
+                continue;
+            }
+            let Some(limit) = self.task.tcp_speed else {
+                break lines;
+            };
+            let ratios: Vec<f64> = lines.iter().map(|c| c.tcp_speed_bound / limit).collect();
+            let worst = ratios.iter().copied().fold(0.0, f64::max);
+            if worst <= 1.0 {
+                break lines;
+            }
+            let stage = Instant::now();
+            if stretches < STRETCH_ROUNDS {
+                // Longer times for the knot spans of the moves that are too fast.
+                stretches += 1;
+                let mut factor = vec![1.0; knots.points.len() - 1];
+                for (m, r) in moves.iter().zip(&ratios) {
+                    for f in &mut factor[knots.key_index[m.key - 1]..knots.key_index[m.key]] {
+                        *f = if *r > 1.0 { 1.02 * r } else { 1.0 };
+                    }
+                }
+                let mut times = vec![timed.times[0]];
+                for (w, f) in timed.times.windows(2).zip(&factor) {
+                    times.push(times[times.len() - 1] + f * (w[1] - w[0]));
+                }
+                timed = self
+                    .fit_at(
+                        times,
+                        &knots.points,
+                        "the linear moves slowed for tcp_speed exceed a joint limit",
+                    )
+                    .map_err(timing_failure)?;
+            } else {
+                let k = worst * (1.0 + 1e-6);
+                timed.slow_down(k);
+                timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
+                self.note(format!(
+                    "the motion was slowed uniformly by {k:.4} to keep the TCP within tcp_speed on the linear moves"
+                ));
+            }
+            self.timings.timing += ms(stage);
+        };
+        let duration = timed.trajectory.duration();
+        let timed = self.meet_effort(timed)?;
+        if timed.trajectory.duration() != duration {
+            // Slowed for the torques: the same path, slower; certified again.
+            lines = self.certify(&timed, &knots.key_index, moves);
+        }
+        let check = self.check(&timed.trajectory);
+        Ok(Attempt {
+            timed,
+            key_index: knots.key_index,
+            check,
+            lines,
+        })
+    }
+    /// `timed` slowed uniformly, when a torque would exceed its effort limit, by the
+    /// smallest factor that brings every torque within (sampled, then confirmed with the
+    /// refined peaks); a failure naming the joint when gravity alone exceeds a limit.
+    pub(super) fn meet_effort(&mut self, mut timed: Timed) -> Result<Timed, Box<Failure>> {
+        let Some((dynamics, gravity)) = &self.dynamics else {
+            return Ok(timed);
+        };
+        let stage = Instant::now();
+        let fail = |e: effort::GravityExceeds| {
+            Box::new(Failure {
+                stage: "dynamics",
+                message: e.to_string(),
+                key: None,
+                segment: None,
+                pair: None,
+            })
+        };
+        let mut total = 1.0;
+        let mut k =
+            effort::time_scale_for_effort(dynamics, *gravity, &timed.trajectory, EFFORT_STEP)
+                .map_err(fail)?;
+        for _ in 0..5 {
+            if k <= 1.0 {
+                break;
+            }
+            timed.slow_down(k);
+            total *= k;
+            // Between samples a peak may still exceed: slow by the square root of the
+            // largest ratio (the inertial part shrinks with the square of the scale).
+            let report = effort::check(
+                dynamics,
+                *gravity,
+                self.task.gravity,
+                &timed.trajectory,
+                EFFORT_STEP,
+            );
+            let worst = report
+                .joints
+                .iter()
+                .filter_map(|j| j.ratio)
+                .fold(0.0, f64::max);
+            k = if worst > 1.0 {
+                worst.sqrt() * 1.0001
+            } else {
+                1.0
+            };
+        }
+        if total > 1.0 {
+            timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
+            self.note(format!(
+                "the motion was slowed uniformly by {total:.4} to keep every torque within its effort limit"
+            ));
+        }
+        self.timings.timing += ms(stage);
+        Ok(timed)
+    }
+}

@@ -1,0 +1,305 @@
+//! The pipeline: key poses -> every IK solution -> one per key by dynamic programming ->
+//! key times from the limits (or as given) -> fit -> exact limit check and time scaling
+//! -> certified clearance check -> repair when it collides. Each stage reports what it
+//! did and how long it took.
+//!
+//! Repair, in order: the next-best solution sequences of the dynamic programming; then,
+//! for the segment of the first collision, a joint-space RRT-Connect path from its first
+//! key point to any solution of its last key (a goal set, when no linear move or via
+//! points fix that key; edges certified clear with the margin plus
+//! [`REPAIR_CLEARANCE`]), shortcut, whose waypoints are inserted as joint-space via
+//! points, refitted and checked again; while that segment still collides, the via
+//! points are densified (midpoints of the path's edges). It stops when the trajectory is
+//! certified clear, or fails with the segment, the pair and everything tried.
+
+mod fitting;
+mod lines;
+mod repair;
+mod report;
+
+pub use report::{
+    Failure, KeyReport, LineStart, LinearReport, Plan, PlanReport, RepairStep, Timings,
+};
+
+use crate::choose::{self, KeySolutions};
+use crate::effort;
+use crate::task::{KeyTarget, Task};
+use fitting::Attempt;
+use lines::LinearMove;
+use loadplan_collision::{CheckOptions, CheckReport, CollisionWorld, WorldWorkspace};
+use loadplan_ik::numeric::NumericOptions;
+use loadplan_ik::{SolverKind, solver_for};
+use loadplan_trajectory::{JointBounds, Trajectory};
+use repair::{Found, Tried};
+use report::{linear_reports, unusable_key};
+use std::time::Instant;
+
+/// Clearance beyond the margin that repair paths keep (or half the clearance of the
+/// segment's ends, when that is less), so the spline through their waypoints has room to
+/// deviate from the straight edges (metres).
+pub const REPAIR_CLEARANCE: f64 = 0.03;
+
+/// How many solution sequences are tried before sampling-based repair.
+pub const SEQUENCES: usize = 5;
+
+/// The sampling step of the torque peak search, seconds.
+pub const EFFORT_STEP: f64 = 0.004;
+
+/// The first spacing of a linear move's via points: the TCP travel (metres) or turn
+/// (radians) between them, whichever needs more.
+pub const LINEAR_VIA_SPACING: (f64, f64) = (0.025, 0.05);
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// The robot's limits as trajectory bounds, in joint order.
+fn bounds(robot: &loadplan_robot::Robot) -> Vec<JointBounds> {
+    robot
+        .active_joints()
+        .map(|j| JointBounds {
+            lower: j.limits.lower,
+            upper: j.limits.upper,
+            velocity: j.limits.velocity,
+            acceleration: j.limits.acceleration,
+            jerk: j.limits.jerk,
+        })
+        .collect()
+}
+
+struct Planner<'t, 'w> {
+    task: &'t Task,
+    world: &'w CollisionWorld<'t>,
+    /// The dynamics with the carried objects and gravity in the root frame, when the
+    /// robot has mass.
+    dynamics: Option<(
+        loadplan_robot::Dynamics<'t>,
+        loadplan_robot::nalgebra::Vector3<f64>,
+    )>,
+    names: Vec<String>,
+    bounds: Vec<JointBounds>,
+    ws: WorldWorkspace,
+    timings: Timings,
+    notes: Vec<String>,
+}
+
+impl Planner<'_, '_> {
+    /// Adds `note` to the plan's notes, once.
+    fn note(&mut self, note: String) {
+        if !self.notes.contains(&note) {
+            self.notes.push(note);
+        }
+    }
+    /// The certified check; a collision ends the check there (the report names the first
+    /// one found), a clear trajectory gets its refined lower bound.
+    fn check(&mut self, trajectory: &Trajectory) -> CheckReport {
+        let start = Instant::now();
+        let options = CheckOptions {
+            stop_at_first: true,
+            ..CheckOptions::default()
+        };
+        let report = self.world.check(trajectory, &options, &mut self.ws);
+        self.timings.check += ms(start);
+        report
+    }
+}
+
+/// The configuration of each key in the solution sequence `sequence`.
+fn configurations(keys: &[KeySolutions], sequence: &[usize]) -> Vec<Vec<f64>> {
+    sequence
+        .iter()
+        .zip(keys)
+        .map(|(&c, k)| k.candidates[c].q.clone())
+        .collect()
+}
+
+/// Plans `task`. Never panics on a loaded task; failures are reported in the plan.
+pub fn plan(task: &Task) -> Plan {
+    let start = Instant::now();
+    let robot = &task.robot;
+    let world = CollisionWorld::new(robot, &task.scene, &task.srdf.0, task.srdf.1.as_deref())
+        .expect("Task::load built this world once already");
+    let numeric = NumericOptions {
+        all: true,
+        random_seed: task.seed,
+        ..NumericOptions::default()
+    };
+    let solver =
+        solver_for(robot, SolverKind::Auto, numeric).expect("the automatic choice always builds");
+    let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
+    let mut notes = robot.notes().to_vec();
+    notes.extend(task.scene.notes.iter().cloned());
+    if dynamics.has_mass() {
+        notes.extend(dynamics.warnings());
+    }
+    let mut planner = Planner {
+        task,
+        world: &world,
+        dynamics: dynamics.has_mass().then_some((dynamics, gravity)),
+        names: robot
+            .active_joint_names()
+            .iter()
+            .map(|n| n.to_string())
+            .collect(),
+        bounds: bounds(robot),
+        ws: world.workspace(),
+        timings: Timings::default(),
+        notes,
+    };
+    let stage = Instant::now();
+    let keys = choose::solve_keys(
+        &task.keys,
+        robot,
+        &world,
+        solver.as_ref(),
+        &task.scene.robot_pose,
+        &task.tool,
+        &mut planner.ws,
+    );
+    planner.timings.ik = ms(stage);
+    let mut report = PlanReport {
+        task: task.path.display().to_string(),
+        name: task.name.clone(),
+        robot: robot.name().to_string(),
+        solver: solver.name(),
+        method: task.method.name(),
+        outcome: "failed",
+        failure: None,
+        keys: task
+            .keys
+            .iter()
+            .zip(&keys)
+            .enumerate()
+            .map(|(i, (k, s))| KeyReport {
+                name: k.name.clone(),
+                kind: match k.target {
+                    KeyTarget::Pose(_) => "pose",
+                    KeyTarget::Joints(_) => "joints",
+                },
+                solutions_found: s.found,
+                solutions_in_collision: s.in_collision,
+                chosen: None,
+                branch: None,
+                time: None,
+                position_error: None,
+                orientation_error: None,
+                line_starts: LineStart::of(&keys, i),
+            })
+            .collect(),
+        knot_times: Vec::new(),
+        duration: 0.0,
+        limits: None,
+        linear: Vec::new(),
+        clearance: None,
+        effort: None,
+        repair: Vec::new(),
+        timings_ms: Timings::default(),
+        notes: Vec::new(),
+    };
+    let result = (|| -> Result<Found, Box<Failure>> {
+        if let Some(failure) = unusable_key(&keys, world.margin()) {
+            return Err(Box::new(failure));
+        }
+        let stage = Instant::now();
+        let weights: Vec<f64> = planner
+            .bounds
+            .iter()
+            .map(|b| {
+                if b.velocity.is_finite() {
+                    1.0 / b.velocity
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let sequences = choose::best_sequences(&keys, &weights, SEQUENCES);
+        planner.timings.choose = ms(stage);
+        match planner.try_sequences(&keys, &sequences, &mut report.repair)? {
+            Tried::Clear(found) => Ok(*found),
+            Tried::Collided(rank, segment, pair) => {
+                let mut sequence = sequences[rank].1.clone();
+                let mut moves = LinearMove::of(task, &keys, &sequence);
+                let attempt = planner.repair(
+                    &keys,
+                    &mut sequence,
+                    &mut moves,
+                    (segment, pair),
+                    &mut report.repair,
+                )?;
+                Ok(Found {
+                    sequence,
+                    attempt,
+                    moves,
+                })
+            }
+        }
+    })();
+    if let Ok(found) = &result {
+        describe_keys(&mut report, &planner, &keys, found);
+        if let Some((dynamics, gravity)) = &planner.dynamics {
+            let stage = Instant::now();
+            report.effort = Some(effort::check(
+                dynamics,
+                *gravity,
+                task.gravity,
+                &found.attempt.timed.trajectory,
+                EFFORT_STEP,
+            ));
+            planner.timings.timing += ms(stage);
+        }
+        report.linear = linear_reports(task, found);
+    }
+    let mut timings = planner.timings;
+    timings.total = ms(start);
+    report.timings_ms = timings;
+    report.notes = planner.notes;
+    match result {
+        Ok(found) => {
+            let Attempt { timed, check, .. } = found.attempt;
+            report.outcome = "clear";
+            report.duration = timed.trajectory.duration();
+            report.knot_times = timed.times;
+            report.limits = Some(timed.limits);
+            report.clearance = Some(check);
+            Plan {
+                report,
+                trajectory: Some(timed.trajectory),
+            }
+        }
+        Err(failure) => {
+            report.failure = Some(*failure);
+            Plan {
+                report,
+                trajectory: None,
+            }
+        }
+    }
+}
+
+/// Fills each key's chosen solution, time and the error with which the trajectory
+/// reaches its pose (forward kinematics at the key's time).
+fn describe_keys(
+    report: &mut PlanReport,
+    planner: &Planner<'_, '_>,
+    keys: &[KeySolutions],
+    found: &Found,
+) {
+    let robot = &planner.task.robot;
+    let mut fk = robot.workspace();
+    let mut q = vec![0.0; robot.dof()];
+    for (i, k) in report.keys.iter_mut().enumerate() {
+        let c = &keys[i].candidates[found.sequence[i]];
+        let t = found.attempt.timed.times[found.attempt.key_index[i]];
+        k.chosen = Some(c.q.clone());
+        k.branch = Some(c.branch.to_string());
+        k.time = Some(t);
+        if let KeyTarget::Pose(tcp) = &planner.task.keys[i].target {
+            found.attempt.timed.trajectory.position_into(t, &mut q);
+            robot.forward(&q, &mut fk);
+            let reached =
+                planner.task.scene.robot_pose * fk.link_pose(robot.chain().tip) * planner.task.tool;
+            k.position_error = Some((reached.translation.vector - tcp.translation.vector).norm());
+            k.orientation_error = Some(reached.rotation.angle_to(&tcp.rotation));
+        }
+    }
+}
