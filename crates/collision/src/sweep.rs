@@ -312,8 +312,8 @@ impl CollisionWorld<'_> {
     }
 
     /// The longest step from `t` (at most to `end`) whose motion bound stays within
-    /// `budget`: a safe first guess from the peak speeds, doubled while the exact bound
-    /// allows, then bisected four times.
+    /// `budget`, and that bound: never shorter than the safe step from the peak speeds
+    /// (`budget / rate`), otherwise as [`Travel::longest_step`] finds it.
     fn step_from(
         &self,
         pair: usize,
@@ -322,39 +322,17 @@ impl CollisionWorld<'_> {
         t: f64,
         end: f64,
         budget: f64,
-    ) -> f64 {
+    ) -> (f64, f64) {
         let rest = end - t;
-        if rate <= 0.0 {
-            return rest;
+        let safe = if rate > 0.0 {
+            (budget / rate).min(rest)
+        } else {
+            rest
+        };
+        if safe >= rest {
+            return (rest, self.motion_bound(pair, travel, t, end));
         }
-        let mut good = (budget / rate).min(rest);
-        if good >= rest {
-            return rest;
-        }
-        let mut bad = None;
-        for _ in 0..40 {
-            let trial = (2.0 * good).min(rest);
-            if self.motion_bound(pair, travel, t, t + trial) <= budget {
-                good = trial;
-                if trial >= rest {
-                    return rest;
-                }
-            } else {
-                bad = Some(trial);
-                break;
-            }
-        }
-        if let Some(mut b) = bad {
-            for _ in 0..4 {
-                let mid = 0.5 * (good + b);
-                if self.motion_bound(pair, travel, t, t + mid) <= budget {
-                    good = mid;
-                } else {
-                    b = mid;
-                }
-            }
-        }
-        good
+        travel.longest_step(&self.pairs[pair].motion, t, end, budget, safe)
     }
 
     /// A lower bound on pair `pair`'s clearance at the configuration in `ws`: the box
@@ -423,6 +401,7 @@ impl CollisionWorld<'_> {
                     }
                     t += self
                         .step_from(pair, &travel, rate, t, end, o.interval_resolution)
+                        .0
                         .max(1e-9);
                     t = t.min(end);
                     continue;
@@ -434,8 +413,8 @@ impl CollisionWorld<'_> {
                 if t >= end {
                     break;
                 }
-                let h = self.step_from(pair, &travel, rate, t, end, (1.0 - o.reserve) * allowance);
-                let m = self.motion_bound(pair, &travel, t, t + h);
+                let (h, m) =
+                    self.step_from(pair, &travel, rate, t, end, (1.0 - o.reserve) * allowance);
                 steps.push(Step {
                     pair,
                     t,

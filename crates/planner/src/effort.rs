@@ -2,9 +2,11 @@
 //!
 //! Torques come from the robot's inverse dynamics ([`Dynamics`]) with the carried objects
 //! and gravity. Unlike the kinematic limits, which are checked exactly from the
-//! polynomials, torque peaks are found by sampling every `step` seconds and refining each
-//! local maximum by a golden-section search between its neighbouring samples: close, not
-//! exact, and the report says so. Torque steps (where the acceleration jumps: at the start
+//! polynomials, torque peaks are found by sampling every `step` seconds and refining the
+//! local maxima by a golden-section search between their neighbouring samples, highest
+//! first, skipping those that cannot reach the best found (their sample plus twice their
+//! second difference, a generous bound for a smooth torque): close, not exact, and the
+//! report says so. Torque steps (where the acceleration jumps: at the start
 //! and end of a motion from rest, and at any break where the curve is not C2) are exact,
 //! from the two one-sided states.
 //!
@@ -19,7 +21,7 @@ use loadplan_trajectory::{State, Trajectory};
 use serde::Serialize;
 
 /// How the peaks are found, as the report states it.
-pub const PEAK_METHOD: &str = "sampled every sample_step s, each local maximum refined by a golden-section search between its neighbouring samples: close to the true peak, not exact";
+pub const PEAK_METHOD: &str = "sampled every sample_step s, each local maximum that can still be the peak (its sample plus twice its second difference at least the best found) refined by a golden-section search between its neighbouring samples, highest first: close to the true peak, not exact";
 
 /// The dynamics of `robot` carrying the scene's attached objects that have a mass, and
 /// gravity in the robot's root frame (from `gravity_world`, m/s^2, in the scene's world
@@ -160,28 +162,28 @@ fn peaks(torques: &mut Torques<'_, '_>, trajectory: &Trajectory, step: f64) -> V
     (0..n)
         .map(|j| {
             let value = |k: usize| samples[k][j].abs();
+            let last = samples.len() - 1;
+            // The local maxima, highest first, each with what refining it could reach: the
+            // sample plus twice its second difference (between samples a smooth torque
+            // rises above its samples by about an eighth of that).
+            let mut maxima: Vec<(usize, f64)> = (0..samples.len())
+                .filter(|&k| {
+                    (k == 0 || value(k) >= value(k - 1)) && (k == last || value(k) >= value(k + 1))
+                })
+                .map(|k| {
+                    let (a, b) = (k.saturating_sub(1), (k + 1).min(last));
+                    let curvature = (samples[a][j] - 2.0 * samples[k][j] + samples[b][j]).abs();
+                    (k, value(k) + 2.0 * curvature)
+                })
+                .collect();
+            maxima.sort_by(|x, y| value(y.0).total_cmp(&value(x.0)));
             let mut best = (0.0_f64, trajectory.start());
-            for k in 0..samples.len() {
-                let (before, after) = (
-                    if k > 0 {
-                        value(k - 1)
-                    } else {
-                        f64::NEG_INFINITY
-                    },
-                    if k + 1 < samples.len() {
-                        value(k + 1)
-                    } else {
-                        f64::NEG_INFINITY
-                    },
-                );
-                if value(k) < before || value(k) < after {
+            for (k, reach) in maxima {
+                if reach < best.0 {
                     continue;
                 }
-                // A local maximum: refine between its neighbours.
-                let (lo, hi) = (
-                    times[k.saturating_sub(1)],
-                    times[(k + 1).min(times.len() - 1)],
-                );
+                // Refine between its neighbours.
+                let (lo, hi) = (times[k.saturating_sub(1)], times[(k + 1).min(last)]);
                 let (t, v) = refine(torques, trajectory, j, lo, hi, (times[k], value(k)));
                 if v > best.0 {
                     best = (v, t);

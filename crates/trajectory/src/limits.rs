@@ -127,8 +127,12 @@ pub fn piece_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds], piece
         let mut p = trajectory.piece(piece, j);
         for (order, limit) in [(1, b.velocity), (2, b.acceleration), (3, b.jerk)] {
             p = p.derivative();
+            // Compared as powers: a root is taken only when it raises the scale.
             if limit.is_finite() {
-                scale = scale.max(time_scale(p.max_abs(0.0, length).0 / limit, order));
+                let ratio = p.max_abs(0.0, length).0 / limit;
+                if ratio > scale.powi(order as i32) {
+                    scale = scale.max(time_scale(ratio, order));
+                }
             }
         }
     }

@@ -521,6 +521,79 @@ impl<'a> Travel<'a> {
         Self::deviation(self.trajectory, joint, (ta, tb), Some(&self.whole))
     }
 
+    /// The longest step `h` from `t` (at most to `end`, and at least `floor`, a step the
+    /// caller knows to be within `budget`) whose motion bound `sum c * max_deviation(j, t,
+    /// t + h)` over `weights` (`(joint, c)`, `c >= 0`) stays within `budget`, with that
+    /// bound. The pieces are walked from `t`, each whole one by its cached range; within
+    /// the piece where the bound passes `budget` the step is bisected until it is known
+    /// to within a sixteenth of itself. The bound is exact, as `max_deviation`'s is.
+    pub fn longest_step(
+        &self,
+        weights: &[(usize, f64)],
+        t: f64,
+        end: f64,
+        budget: f64,
+        floor: f64,
+    ) -> (f64, f64) {
+        let tr = self.trajectory;
+        let end = end.min(tr.end());
+        let start: Vec<f64> = weights.iter().map(|&(j, _)| tr.value(j, 0, t)).collect();
+        let bound = |range: &[(f64, f64)]| -> f64 {
+            weights
+                .iter()
+                .zip(&start)
+                .zip(range)
+                .map(|((&(_, c), q), (lo, hi))| c * (hi - q).max(q - lo))
+                .sum()
+        };
+        // The ranges so far merged with those of piece `i` over `[a, b]`.
+        let merged = |so_far: &[(f64, f64)], i: usize, (a, b): (f64, f64)| -> Vec<(f64, f64)> {
+            let whole = a <= tr.breaks[i] && b >= tr.breaks[i + 1];
+            weights
+                .iter()
+                .zip(so_far)
+                .map(|(&(j, _), &(lo, hi))| {
+                    let (l, h) = if whole {
+                        self.whole[i * tr.dof() + j]
+                    } else {
+                        tr.piece_range(i, j, 0, (a, b))
+                    };
+                    (lo.min(l), hi.max(h))
+                })
+                .collect()
+        };
+        let mut range: Vec<(f64, f64)> = start.iter().map(|&q| (q, q)).collect();
+        for i in tr.piece_index(t)..tr.pieces() {
+            let a = t.max(tr.breaks[i]);
+            let b = end.min(tr.breaks[i + 1]);
+            let through = merged(&range, i, (a, b));
+            let m = bound(&through);
+            if m > budget {
+                let mut good = a.max(t + floor).min(b);
+                let mut good_m = bound(&merged(&range, i, (a, good)));
+                let mut bad = b;
+                for _ in 0..60 {
+                    if bad - good <= (good - t) / 16.0 {
+                        break;
+                    }
+                    let mid = 0.5 * (good + bad);
+                    let mid_m = bound(&merged(&range, i, (a, mid)));
+                    if mid_m <= budget {
+                        (good, good_m) = (mid, mid_m);
+                    } else {
+                        bad = mid;
+                    }
+                }
+                return (good - t, good_m);
+            }
+            range = through;
+            if b >= end {
+                return (end - t, m);
+            }
+        }
+        (end - t, bound(&range))
+    }
+
     fn deviation(
         trajectory: &Trajectory,
         joint: usize,

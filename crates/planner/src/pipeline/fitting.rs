@@ -220,6 +220,7 @@ impl Planner<'_, '_> {
         self.timings.timing += ms(start);
         Ok(result)
     }
+
     /// The fit through `points` at `times`; when it exceeds a limit, slowed uniformly until
     /// it does not, with a note that says so and `why` it did.
     pub(super) fn fit_at(
@@ -255,6 +256,7 @@ impl Planner<'_, '_> {
         timed.limits = limits::check(&timed.trajectory, &self.bounds, 1e-9);
         Ok(timed)
     }
+
     /// Times, fits and checks the motion through `keys_q` with the via points `vias` of
     /// free segments and those of the linear moves `moves`, refined until every linear
     /// move is certified within its tolerance (and stretched in time to meet
@@ -336,13 +338,18 @@ impl Planner<'_, '_> {
             }
             self.timings.timing += ms(stage);
         };
-        let duration = timed.trajectory.duration();
-        let timed = self.meet_effort(timed)?;
-        if timed.trajectory.duration() != duration {
-            // Slowed for the torques: the same path, slower; certified again.
-            lines = self.certify(&timed, &knots.key_index, moves);
+        let mut check = self.check(&timed.trajectory);
+        if check.clear {
+            // The torques only for a motion that can be the answer (a colliding one is
+            // repaired first).
+            let duration = timed.trajectory.duration();
+            timed = self.meet_effort(timed)?;
+            if timed.trajectory.duration() != duration {
+                // Slowed for the torques: the same path, slower; certified again.
+                lines = self.certify(&timed, &knots.key_index, moves);
+                check = self.check(&timed.trajectory);
+            }
         }
-        let check = self.check(&timed.trajectory);
         Ok(Attempt {
             timed,
             key_index: knots.key_index,
@@ -350,6 +357,7 @@ impl Planner<'_, '_> {
             lines,
         })
     }
+
     /// `timed` slowed uniformly, when a torque would exceed its effort limit, by the
     /// smallest factor that brings every torque within (sampled, then confirmed with the
     /// refined peaks); a failure naming the joint when gravity alone exceeds a limit.

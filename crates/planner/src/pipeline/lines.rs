@@ -100,6 +100,7 @@ impl Planner<'_, '_> {
         self.timings.linear += ms(stage);
         lines
     }
+
     /// More via points where the linear moves leave their tolerance: each knot span that
     /// overlaps the interval the certificate could not prove, or whose midpoint strays
     /// more than half the tolerance. False when no span can be split.
@@ -132,6 +133,7 @@ impl Planner<'_, '_> {
         self.timings.linear += ms(stage);
         refined
     }
+
     /// The failure of a linear move the fit cannot bring within its tolerance.
     pub(super) fn linear_failure(
         &self,

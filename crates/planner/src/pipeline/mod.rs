@@ -1,6 +1,7 @@
 //! The pipeline: key poses -> every IK solution -> one per key by dynamic programming ->
 //! key times from the limits (or as given) -> fit -> exact limit check and time scaling
-//! -> certified clearance check -> repair when it collides. Each stage reports what it
+//! -> certified clearance check -> repair when it collides -> the torques of a clear motion
+//! (slowed uniformly where they exceed, then checked again). Each stage reports what it
 //! did and how long it took.
 //!
 //! Repair, in order: the next-best solution sequences of the dynamic programming; then,
@@ -90,6 +91,7 @@ impl Planner<'_, '_> {
             self.notes.push(note);
         }
     }
+
     /// The certified check; a collision ends the check there (the report names the first
     /// one found), a clear trajectory gets its refined lower bound.
     fn check(&mut self, trajectory: &Trajectory) -> CheckReport {

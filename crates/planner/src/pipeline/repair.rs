@@ -61,6 +61,7 @@ impl Planner<'_, '_> {
             pair: Some(pair),
         })
     }
+
     /// The solution sequences in order; the first certified clear, or the first
     /// collision of the best one (its segment and pair). A linear move that cannot be
     /// fitted within its tolerance fails the sequence; when every sequence fails so, the
@@ -133,6 +134,7 @@ impl Planner<'_, '_> {
             })),
         }
     }
+
     /// Sampling-based repair of the solution sequence `sequence` (one candidate of `keys`
     /// per key), starting from a collision in `segment` of `pair`. A search may end at
     /// another solution of the segment's last key (a goal set) where nothing else fixes
