@@ -448,25 +448,18 @@ impl<'r> CollisionWorld<'r> {
         }
     }
 
+    /// The world-frame bounding box of body `body` at the configuration in `ws`: the
+    /// tightest one around its rotated local box (centre moved, half-extents through the
+    /// absolute rotation matrix).
     fn body_box(&self, body: usize, ws: &WorldWorkspace) -> [Vector; 2] {
         let b = &self.bodies[body];
         let pose = ws.link_poses[b.link];
         let [lo, hi] = b.local_box;
-        let mut out = [
-            Vector::splat(f64::INFINITY),
-            Vector::splat(f64::NEG_INFINITY),
-        ];
-        for corner in 0..8 {
-            let c = Vector::new(
-                if corner & 1 == 0 { lo.x } else { hi.x },
-                if corner & 2 == 0 { lo.y } else { hi.y },
-                if corner & 4 == 0 { lo.z } else { hi.z },
-            );
-            let w = pose.transform_point(c);
-            out[0] = out[0].min(w);
-            out[1] = out[1].max(w);
-        }
-        out
+        let centre = pose.transform_point(0.5 * (lo + hi));
+        let half = 0.5 * (hi - lo);
+        let m = parry3d_f64::math::Matrix::from_quat(pose.rotation);
+        let extent = m.x_axis.abs() * half.x + m.y_axis.abs() * half.y + m.z_axis.abs() * half.z;
+        [centre - extent, centre + extent]
     }
 
     /// A lower bound on the distance of pair `pair` at the configuration in `ws`, from

@@ -525,8 +525,9 @@ impl<'a> Travel<'a> {
     /// caller knows to be within `budget`) whose motion bound `sum c * max_deviation(j, t,
     /// t + h)` over `weights` (`(joint, c)`, `c >= 0`) stays within `budget`, with that
     /// bound. The pieces are walked from `t`, each whole one by its cached range; within
-    /// the piece where the bound passes `budget` the step is bisected until it is known
-    /// to within a sixteenth of itself. The bound is exact, as `max_deviation`'s is.
+    /// the piece where the bound passes `budget` the step is bisected (geometrically while
+    /// the bracket spans more than a factor of two) until it is known to within a
+    /// sixteenth of itself. The bound is exact, as `max_deviation`'s is.
     pub fn longest_step(
         &self,
         weights: &[(usize, f64)],
@@ -546,38 +547,44 @@ impl<'a> Travel<'a> {
                 .map(|((&(_, c), q), (lo, hi))| c * (hi - q).max(q - lo))
                 .sum()
         };
-        // The ranges so far merged with those of piece `i` over `[a, b]`.
-        let merged = |so_far: &[(f64, f64)], i: usize, (a, b): (f64, f64)| -> Vec<(f64, f64)> {
-            let whole = a <= tr.breaks[i] && b >= tr.breaks[i + 1];
-            weights
-                .iter()
-                .zip(so_far)
-                .map(|(&(j, _), &(lo, hi))| {
+        // The ranges so far merged with those of piece `i` over `[a, b]`, into `out`.
+        let merge =
+            |so_far: &[(f64, f64)], i: usize, (a, b): (f64, f64), out: &mut [(f64, f64)]| {
+                let whole = a <= tr.breaks[i] && b >= tr.breaks[i + 1];
+                for ((&(j, _), &(lo, hi)), slot) in weights.iter().zip(so_far).zip(out.iter_mut()) {
                     let (l, h) = if whole {
                         self.whole[i * tr.dof() + j]
                     } else {
                         tr.piece_range(i, j, 0, (a, b))
                     };
-                    (lo.min(l), hi.max(h))
-                })
-                .collect()
-        };
+                    *slot = (lo.min(l), hi.max(h));
+                }
+            };
         let mut range: Vec<(f64, f64)> = start.iter().map(|&q| (q, q)).collect();
+        let mut through = range.clone();
         for i in tr.piece_index(t)..tr.pieces() {
             let a = t.max(tr.breaks[i]);
             let b = end.min(tr.breaks[i + 1]);
-            let through = merged(&range, i, (a, b));
+            merge(&range, i, (a, b), &mut through);
             let m = bound(&through);
             if m > budget {
                 let mut good = a.max(t + floor).min(b);
-                let mut good_m = bound(&merged(&range, i, (a, good)));
+                merge(&range, i, (a, good), &mut through);
+                let mut good_m = bound(&through);
                 let mut bad = b;
                 for _ in 0..60 {
                     if bad - good <= (good - t) / 16.0 {
                         break;
                     }
-                    let mid = 0.5 * (good + bad);
-                    let mid_m = bound(&merged(&range, i, (a, mid)));
+                    // Halve the step's ratio while the bracket spans more than a factor
+                    // of two, then the bracket itself.
+                    let mid = if bad - t > 2.0 * (good - t) {
+                        t + ((good - t) * (bad - t)).sqrt()
+                    } else {
+                        0.5 * (good + bad)
+                    };
+                    merge(&range, i, (a, mid), &mut through);
+                    let mid_m = bound(&through);
                     if mid_m <= budget {
                         (good, good_m) = (mid, mid_m);
                     } else {
@@ -586,7 +593,7 @@ impl<'a> Travel<'a> {
                 }
                 return (good - t, good_m);
             }
-            range = through;
+            std::mem::swap(&mut range, &mut through);
             if b >= end {
                 return (end - t, m);
             }
