@@ -46,6 +46,9 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
         (Kind::Table, 2),
         (Kind::Cage, 1),
         (Kind::Box, 1),
+        // Its window leaves less room than the repair's extra clearance: the search with
+        // it finds nothing, the search with the margin alone succeeds.
+        (Kind::Cage, 7),
     ] {
         let path = clutter::generate(
             kind,
@@ -61,6 +64,20 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
             panic!("{} {seed}: {:?}", kind.name(), p.report.failure);
         };
         planned += 1;
+        if (kind, seed) == (Kind::Cage, 7) {
+            let searches: Vec<(&str, &str)> = p
+                .report
+                .repair
+                .iter()
+                .filter(|s| s.search.is_some())
+                .map(|s| (s.action.as_str(), s.result.as_str()))
+                .collect();
+            assert_eq!(searches.len(), 2, "{searches:?}");
+            assert!(searches[0].0.contains("beyond the margin"), "{searches:?}");
+            assert_eq!(searches[0].1, "no path found");
+            assert!(!searches[1].0.contains("beyond the margin"), "{searches:?}");
+            assert!(searches[1].1.ends_with("certified clear"), "{searches:?}");
+        }
         let robot = &task.robot;
         let mut fk = robot.workspace();
         let mut at = vec![0.0; robot.dof()];
@@ -96,5 +113,5 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
         );
         assert!(dense.min_clearance >= p.report.clearance.as_ref().unwrap().min_clearance);
     }
-    assert_eq!(planned, 4);
+    assert_eq!(planned, 5);
 }

@@ -8,7 +8,8 @@
 //! for the segment of the first collision, a joint-space RRT-Connect path from its first
 //! key point to any solution of its last key (a goal set, when no linear move or via
 //! points fix that key; edges certified clear with the margin plus
-//! [`REPAIR_CLEARANCE`]), shortcut, whose waypoints are inserted as joint-space via
+//! [`REPAIR_CLEARANCE`], then with the margin alone where that finds no path: a passage
+//! narrower than the extra), shortcut, whose waypoints are inserted as joint-space via
 //! points, refitted and checked again; while that segment still collides, the via
 //! points are densified (midpoints of the path's edges). It stops when the trajectory is
 //! certified clear, or fails with the segment, the pair and everything tried.

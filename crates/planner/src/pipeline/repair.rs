@@ -183,49 +183,73 @@ impl Planner<'_, '_> {
                     .map(|q| world.clearance(q, 0.0, &mut self.ws).min_clearance)
                     .into_iter()
                     .fold(f64::INFINITY, f64::min);
-                let extra = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
-                let inflated = world.with_margin(world.margin() + extra);
+                let room = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
                 let options = RrtOptions {
                     seed: self.task.seed.wrapping_add(segment as u64),
                     ..RrtOptions::default()
                 };
-                let mut ws = inflated.workspace();
-                // The goal set: every solution of the segment's last key that keeps the
-                // inflated margin, the one in the sequence first, unless a linear move or
-                // the via points of the next segment fix that key.
                 let end = segment + 1;
                 let fixed = moves.iter().any(|m| m.key == end + 1)
                     || vias.get(end).is_some_and(|v| !v.is_empty());
-                let mut roots = vec![sequence[end]];
-                if !fixed {
-                    for (c, candidate) in keys[end].candidates.iter().enumerate() {
-                        if c != sequence[end]
-                            && inflated.clearance(&candidate.q, 0.0, &mut ws).clear
-                        {
-                            roots.push(c);
+                // With the extra clearance first; where that finds no path (a passage
+                // narrower than the extra), again with the margin alone.
+                let mut found = None;
+                for extra in [room, 0.0] {
+                    let inflated = world.with_margin(world.margin() + extra);
+                    let mut ws = inflated.workspace();
+                    // The goal set: every solution of the segment's last key that keeps the
+                    // inflated margin, the one in the sequence first, unless a linear move
+                    // or the via points of the next segment fix that key.
+                    let mut roots = vec![sequence[end]];
+                    if !fixed {
+                        for (c, candidate) in keys[end].candidates.iter().enumerate() {
+                            if c != sequence[end]
+                                && inflated.clearance(&candidate.q, 0.0, &mut ws).clear
+                            {
+                                roots.push(c);
+                            }
                         }
                     }
-                }
-                let goals: Vec<Vec<f64>> = roots
-                    .iter()
-                    .map(|&c| keys[end].candidates[c].q.clone())
-                    .collect();
-                let (found, stats) = rrt::connect(
-                    &inflated,
-                    std::slice::from_ref(&keys_q[segment]),
-                    &goals,
-                    (&lower, &upper),
-                    &options,
-                    &mut ws,
-                );
-                self.timings.repair += ms(stage);
-                let Some(found) = found else {
+                    let goals: Vec<Vec<f64>> = roots
+                        .iter()
+                        .map(|&c| keys[end].candidates[c].q.clone())
+                        .collect();
+                    let (path, stats) = rrt::connect(
+                        &inflated,
+                        std::slice::from_ref(&keys_q[segment]),
+                        &goals,
+                        (&lower, &upper),
+                        &options,
+                        &mut ws,
+                    );
+                    let action = match (goals.len(), extra > 0.0) {
+                        (1, true) => format!(
+                            "RRT-Connect {between}, {extra:.4} m beyond the margin, shortcut"
+                        ),
+                        (1, false) => format!("RRT-Connect {between}, shortcut"),
+                        (n, true) => format!(
+                            "RRT-Connect {between} (to any of {n} solutions), {extra:.4} m beyond the margin, shortcut"
+                        ),
+                        (n, false) => {
+                            format!("RRT-Connect {between} (to any of {n} solutions), shortcut")
+                        }
+                    };
                     log.push(RepairStep {
-                        action: format!("RRT-Connect {between}"),
+                        action,
                         result: "no path found".into(),
                         inserted: Vec::new(),
                         search: Some(stats),
                     });
+                    if let Some(path) = path {
+                        found = Some((path, roots, goals));
+                        break;
+                    }
+                    if extra == 0.0 {
+                        break;
+                    }
+                }
+                self.timings.repair += ms(stage);
+                let Some((found, roots, goals)) = found else {
                     return Err(self.segment_failure(
                         segment,
                         pair,
@@ -245,20 +269,9 @@ impl Planner<'_, '_> {
                         keys[end].candidates[sequence[end]].branch
                     ));
                 }
-                let action = if goals.len() > 1 {
-                    format!(
-                        "RRT-Connect {between} (to any of {} solutions), shortcut",
-                        goals.len()
-                    )
-                } else {
-                    format!("RRT-Connect {between}, shortcut")
-                };
-                log.push(RepairStep {
-                    action,
-                    result,
-                    inserted: vias[segment].clone(),
-                    search: Some(stats),
-                });
+                let last = log.last_mut().expect("the search was logged");
+                last.result = result;
+                last.inserted = vias[segment].clone();
                 if vias[segment].is_empty() {
                     // The straight joint-space segment is clear with room to spare; the
                     // spline strayed from it. Its midpoint pins it down.
