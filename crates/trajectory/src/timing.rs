@@ -3,9 +3,9 @@
 //! - [`uniform_scale`]: the same path run `k` times slower, with the smallest `k` that
 //!   meets every velocity, acceleration and jerk limit (exact, from the exact peaks).
 //! - [`allocate`]: per-segment durations found by rounds that rescale each part of the
-//!   curve by what its own limits need and refit, keeping the round whose duration after
-//!   uniform scaling is least; shorter than uniform scaling because each part of the
-//!   motion is as fast as its own limits allow.
+//!   curve by what its own limits need, then a short coordinate descent, each step a
+//!   refit judged by the duration uniform scaling then gives; shorter than uniform
+//!   scaling because each part of the motion is as fast as its own limits allow.
 //! - [`optimal_duration`]: the time-optimal parameterization of a trajectory's own path
 //!   under velocity and acceleration limits (reachability analysis on a grid, as in
 //!   TOPP-RA), the yardstick for the two above.
@@ -116,8 +116,9 @@ pub fn allocate(
 /// larger group (dense key points along one path) keep their knots, and their durations
 /// are scaled by a smooth profile along the group: the factor is `exp` of a piecewise
 /// linear function of the time along the group, its values at [`GROUP_NODES`] evenly
-/// spaced nodes rescaled (fewer for a group of fewer segments; a node by the largest need
-/// of the segments it weighs), so neighbouring segments' durations never jump.
+/// spaced nodes rescaled and searched (fewer for a group of fewer segments; a node is
+/// rescaled by the weighted geometric mean of the needs of the segments it weighs), so
+/// neighbouring segments' durations never jump.
 pub fn allocate_grouped(
     key: &KeyPoints,
     method: Method,

@@ -1,7 +1,7 @@
 //! Properties of every method on random key points and times.
 
 use loadplan_trajectory::{
-    EndConditions, KeyPoints, Method, Trajectory, ViaRule, fit, limits, metrics,
+    EndConditions, KeyPoints, Method, Trajectory, Travel, ViaRule, fit, limits, metrics,
 };
 use proptest::prelude::*;
 
@@ -122,6 +122,33 @@ proptest! {
             }
             prop_assert!(bound + 1e-12 >= sampled);
             prop_assert!(bound <= sampled + 1e-3 * (tb - ta).max(1e-9) * scale_of(&q, 1) + 1e-12);
+        }
+    }
+
+    #[test]
+    fn longest_step_is_within_budget_and_longest_to_a_sixteenth(
+        key in key_points(),
+        a in 0.0f64..1.0,
+        budget in 1e-3f64..2.0,
+    ) {
+        let q = fit(&key, Method::BSplineRest, &EndConditions::default(), names(key.dof())).unwrap();
+        let travel = Travel::new(&q);
+        let weights: Vec<(usize, f64)> = (0..key.dof()).map(|j| (j, 0.5 + j as f64)).collect();
+        // The motion bound of a step from max_deviation, joint by joint.
+        let motion = |t: f64, h: f64| -> f64 {
+            weights.iter().map(|&(j, c)| c * q.max_deviation(j, t, t + h)).sum()
+        };
+        let t = q.start() + a * q.duration();
+        let rest = q.end() - t;
+        prop_assume!(rest > 1e-6);
+        let floor = 1e-9_f64.min(rest);
+        let (h, m) = travel.longest_step(&weights, t, q.end(), budget, floor);
+        prop_assert!(h >= floor && h <= rest);
+        prop_assert!((m - motion(t, h)).abs() <= 1e-12 * (1.0 + m));
+        prop_assert!(m <= budget * (1.0 + 1e-12));
+        if h < rest {
+            // A sixteenth longer is over the budget: the step is the longest to that.
+            prop_assert!(motion(t, (h * (1.0 + 1.0 / 16.0)).min(rest)) > budget, "{h} {m}");
         }
     }
 
