@@ -27,11 +27,7 @@ const STRETCH_ROUNDS: usize = 3;
 /// 1.5, for the spline's peak over its mean) and the time to cover that travel from rest
 /// to rest at full acceleration (`sqrt(6 d / a)`, the cubic's), at least 50 ms, shared
 /// among its spans in proportion to their travel at full speed.
-pub(super) fn guess_durations(
-    points: &[Vec<f64>],
-    bounds: &[JointBounds],
-    groups: &[usize],
-) -> Vec<f64> {
+fn guess_durations(points: &[Vec<f64>], bounds: &[JointBounds], groups: &[usize]) -> Vec<f64> {
     let at_speed = |a: &[f64], b: &[f64]| -> f64 {
         a.iter()
             .zip(b)
@@ -72,7 +68,7 @@ pub(super) struct Timed {
 impl Timed {
     /// Slowed uniformly by `k` (> 1) about its start: the same path, every time after the
     /// start stretched by `k` (the limit report is left for the caller to redo).
-    pub(super) fn slow_down(&mut self, k: f64) {
+    fn slow_down(&mut self, k: f64) {
         let t0 = self.trajectory.start();
         self.trajectory = self.trajectory.time_scaled(k);
         for t in &mut self.times {
@@ -148,7 +144,7 @@ impl Planner<'_, '_> {
     /// Times for `points` (keys with via points; `key_index[i]` is where key `i` sits;
     /// `groups` as [`guess_durations`] takes them), the fit, and the time scaling within
     /// the limits.
-    pub(super) fn time_and_fit(
+    fn time_and_fit(
         &mut self,
         points: &[Vec<f64>],
         key_index: &[usize],
@@ -223,12 +219,7 @@ impl Planner<'_, '_> {
 
     /// The fit through `points` at `times`; when it exceeds a limit, slowed uniformly until
     /// it does not, with a note that says so and `why` it did.
-    pub(super) fn fit_at(
-        &mut self,
-        times: Vec<f64>,
-        points: &[Vec<f64>],
-        why: &str,
-    ) -> Result<Timed, String> {
+    fn fit_at(&mut self, times: Vec<f64>, points: &[Vec<f64>], why: &str) -> Result<Timed, String> {
         let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
         let q = fit(
             &key,
@@ -361,7 +352,7 @@ impl Planner<'_, '_> {
     /// `timed` slowed uniformly, when a torque would exceed its effort limit, by the
     /// smallest factor that brings every torque within (sampled, then confirmed with the
     /// refined peaks); a failure naming the joint when gravity alone exceeds a limit.
-    pub(super) fn meet_effort(&mut self, mut timed: Timed) -> Result<Timed, Box<Failure>> {
+    fn meet_effort(&mut self, mut timed: Timed) -> Result<Timed, Box<Failure>> {
         let Some((dynamics, gravity)) = &self.dynamics else {
             return Ok(timed);
         };

@@ -12,12 +12,12 @@ use std::time::Instant;
 const DENSIFY_ROUNDS: usize = 5;
 
 /// The midpoint of two configurations.
-pub(super) fn midpoint(a: &[f64], b: &[f64]) -> Vec<f64> {
+fn midpoint(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect()
 }
 
 /// The segment (between keys `s` and `s + 1`) containing time `t`.
-pub(super) fn segment_at(key_times: &[f64], t: f64) -> usize {
+fn segment_at(key_times: &[f64], t: f64) -> usize {
     (0..key_times.len() - 1)
         .rfind(|&s| key_times[s] <= t)
         .unwrap_or(0)
@@ -40,12 +40,7 @@ pub(super) enum Tried {
 }
 
 impl Planner<'_, '_> {
-    pub(super) fn segment_failure(
-        &self,
-        segment: usize,
-        pair: [String; 2],
-        what: &str,
-    ) -> Box<Failure> {
+    fn segment_failure(&self, segment: usize, pair: [String; 2], what: &str) -> Box<Failure> {
         let names = [
             self.task.keys[segment].name.clone(),
             self.task.keys[segment + 1].name.clone(),
