@@ -50,6 +50,11 @@ pub struct CheckOptions {
     /// checks): the report then lists that one only, and overlaps count as distance 0
     /// without the (costly) penetration depth (default false).
     pub stop_at_first: bool,
+    /// Pairs (by name, in either order) checked before the others: a planner passes the
+    /// pair of its last collision, so that a repeat is found early. It changes which
+    /// collision a `stop_at_first` report names, never whether there is one (default
+    /// none).
+    pub check_first: Vec<[String; 2]>,
 }
 
 impl Default for CheckOptions {
@@ -61,6 +66,7 @@ impl Default for CheckOptions {
             bound_tolerance: 1e-3,
             interval_resolution: 1e-3,
             stop_at_first: false,
+            check_first: Vec::new(),
         }
     }
 }
@@ -377,7 +383,17 @@ impl CollisionWorld<'_> {
             pair: 0,
         };
         let mut start_in_collision = false;
-        for pair in 0..self.pairs.len() {
+        let mut order: Vec<usize> = (0..self.pairs.len()).collect();
+        if !o.check_first.is_empty() {
+            // Stable: the named pairs first, each part in the world's order.
+            order.sort_by_key(|&p| {
+                let [a, b] = self.pair_names(p);
+                !o.check_first
+                    .iter()
+                    .any(|[x, y]| (*x == a && *y == b) || (*x == b && *y == a))
+            });
+        }
+        for pair in order {
             let rate = self.pair_rate(pair, &peaks);
             let mut t = start;
             let mut open: Option<Collision> = None;

@@ -195,3 +195,55 @@ fn margin_counts_as_collision() {
     assert!(!report.clear);
     assert!((report.min_clearance - 0.145).abs() < 1e-3);
 }
+
+/// Two plates across the ball's path, at 0.5 and 1.5 rad: a check that stops at the
+/// first collision names the pair of the world's order, or the one it is asked to check
+/// first; both find a collision, a clear motion stays clear, and the full check lists
+/// both whatever the order.
+#[test]
+fn pairs_checked_first_change_which_collision_is_named_not_whether() {
+    let dir = TempDir::new("first");
+    let robot = rod(&dir);
+    let plate = |name: &str, a: f64| {
+        format!(
+            "[[obstacle]]\nname = \"{name}\"\ntype = \"box\"\nsize = [0.2, 0.005, 0.2]\nxyz = [{}, {}, 0.0]\nrpy = [0.0, 0.0, {a}]\n",
+            a.cos(),
+            a.sin()
+        )
+    };
+    let scene = scene(&dir, &(plate("near", 0.5) + &plate("far", 1.5)));
+    let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+    let mut ws = world.workspace();
+    let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![2.0]])
+        .unwrap();
+    let named = |first: Vec<[String; 2]>, stop_at_first: bool, ws: &mut _| {
+        let o = CheckOptions {
+            stop_at_first,
+            check_first: first,
+            ..CheckOptions::default()
+        };
+        let report = world.check(&q, &o, ws);
+        assert!(!report.clear);
+        report
+            .collisions
+            .iter()
+            .map(|c| c.pair[1].clone())
+            .collect::<Vec<_>>()
+    };
+    let far = vec![["far".to_string(), "arm".to_string()]];
+    assert_eq!(named(Vec::new(), true, &mut ws), ["near"]);
+    assert_eq!(named(far.clone(), true, &mut ws), ["far"]);
+    assert_eq!(named(far.clone(), false, &mut ws), ["near", "far"]);
+    // Turning only to 0.3 rad meets neither plate.
+    let short = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![0.3]])
+        .unwrap();
+    let o = CheckOptions {
+        stop_at_first: true,
+        check_first: far,
+        ..CheckOptions::default()
+    };
+    let first = world.check(&short, &o, &mut ws);
+    let plain = world.check(&short, &CheckOptions::default(), &mut ws);
+    assert!(first.clear && plain.clear);
+    assert!((first.min_clearance - plain.min_clearance).abs() < 1e-3);
+}

@@ -83,6 +83,8 @@ struct Planner<'t, 'w> {
     ws: WorldWorkspace,
     timings: Timings,
     notes: Vec<String>,
+    /// The pair of the last collision the check found.
+    last_collision: Option<[String; 2]>,
 }
 
 impl Planner<'_, '_> {
@@ -94,14 +96,19 @@ impl Planner<'_, '_> {
     }
 
     /// The certified check; a collision ends the check there (the report names the first
-    /// one found), a clear trajectory gets its refined lower bound.
+    /// one found, the pair of the last collision checked first), a clear trajectory gets
+    /// its refined lower bound.
     fn check(&mut self, trajectory: &Trajectory) -> CheckReport {
         let start = Instant::now();
         let options = CheckOptions {
             stop_at_first: true,
+            check_first: self.last_collision.iter().cloned().collect(),
             ..CheckOptions::default()
         };
         let report = self.world.check(trajectory, &options, &mut self.ws);
+        if let Some(c) = report.collisions.first() {
+            self.last_collision = Some(c.pair.clone());
+        }
         self.timings.check += ms(start);
         report
     }
@@ -148,6 +155,7 @@ pub fn plan(task: &Task) -> Plan {
         ws: world.workspace(),
         timings: Timings::default(),
         notes,
+        last_collision: None,
     };
     let stage = Instant::now();
     let keys = choose::solve_keys(
