@@ -161,8 +161,8 @@ impl<'r> Newton<'r> {
             if !accepted {
                 return None;
             }
-            // The workspace holds the last accepted configuration for the Jacobian.
-            self.error(&q, target);
+            // The chain workspace now holds the accepted configuration (its error was the
+            // last one computed), as the next Jacobian needs.
         }
         reached(&e).then_some(q)
     }
