@@ -217,18 +217,16 @@ impl Planner<'_, '_> {
                         &options,
                         &mut ws,
                     );
-                    let action = match (goals.len(), extra > 0.0) {
-                        (1, true) => format!(
-                            "RRT-Connect {between}, {extra:.4} m beyond the margin, shortcut"
-                        ),
-                        (1, false) => format!("RRT-Connect {between}, shortcut"),
-                        (n, true) => format!(
-                            "RRT-Connect {between} (to any of {n} solutions), {extra:.4} m beyond the margin, shortcut"
-                        ),
-                        (n, false) => {
-                            format!("RRT-Connect {between} (to any of {n} solutions), shortcut")
-                        }
+                    let to = match goals.len() {
+                        1 => String::new(),
+                        n => format!(" (to any of {n} solutions)"),
                     };
+                    let beyond = if extra > 0.0 {
+                        format!(", {extra:.4} m beyond the margin")
+                    } else {
+                        String::new()
+                    };
+                    let action = format!("RRT-Connect {between}{to}{beyond}, shortcut");
                     log.push(RepairStep {
                         action,
                         result: "no path found".into(),
