@@ -385,8 +385,9 @@ impl CollisionWorld<'_> {
         let mut start_in_collision = false;
         let mut order: Vec<usize> = (0..self.pairs.len()).collect();
         if !o.check_first.is_empty() {
-            // Stable: the named pairs first, each part in the world's order.
-            order.sort_by_key(|&p| {
+            // Stable: the named pairs first, each part in the world's order; each pair's
+            // names looked up once.
+            order.sort_by_cached_key(|&p| {
                 let [a, b] = self.pair_names(p);
                 !o.check_first
                     .iter()
