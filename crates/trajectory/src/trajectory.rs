@@ -3,7 +3,7 @@
 //! between samples) produces this form, and the JSON file stores it.
 
 use crate::TrajectoryError;
-use crate::poly::Poly;
+use crate::poly::{Poly, Roots};
 use serde::{Deserialize, Serialize};
 
 /// A joint trajectory `q(t)`: break times `t_0 < ... < t_m` (seconds) and, for each of
@@ -490,25 +490,62 @@ impl Trajectory {
 }
 
 /// [`Trajectory::max_deviation`] over many intervals of one trajectory: the position
-/// range of every whole piece is found once, so an interval costs the partial pieces at
-/// its ends, however many it spans. The values are those of
-/// [`Trajectory::max_deviation`], bit for bit.
+/// range of every whole piece and the critical points of every piece (the roots of its
+/// derivative, where its extrema lie) are found once, so an interval costs a few
+/// evaluations of the partial pieces at its ends, however many pieces it spans. The
+/// values are those of [`Trajectory::max_deviation`] to rounding (bit for bit where the
+/// pieces are cubic or less: their critical points have a closed form).
 pub struct Travel<'a> {
     trajectory: &'a Trajectory,
     /// Position range of each whole piece, `piece * dof + joint`.
     whole: Vec<(f64, f64)>,
+    /// Critical points of each piece over its whole span, in the piece's own time
+    /// (from its break), `piece * dof + joint`.
+    critical: Vec<Roots>,
 }
 
 impl<'a> Travel<'a> {
-    /// The ranges of `trajectory`'s pieces.
+    /// The ranges and critical points of `trajectory`'s pieces.
     pub fn new(trajectory: &'a Trajectory) -> Self {
-        let whole = (0..trajectory.pieces())
+        let spans = |i: usize| trajectory.breaks[i + 1] - trajectory.breaks[i];
+        let critical: Vec<Roots> = (0..trajectory.pieces())
             .flat_map(|i| {
-                let span = (trajectory.breaks[i], trajectory.breaks[i + 1]);
-                (0..trajectory.dof()).map(move |j| trajectory.piece_range(i, j, 0, span))
+                (0..trajectory.dof())
+                    .map(move |j| trajectory.piece(i, j).derivative().roots_in(0.0, spans(i)))
             })
             .collect();
-        Travel { trajectory, whole }
+        let mut travel = Travel {
+            trajectory,
+            whole: Vec::new(),
+            critical,
+        };
+        travel.whole = (0..trajectory.pieces())
+            .flat_map(|i| {
+                let span = (trajectory.breaks[i], trajectory.breaks[i + 1]);
+                (0..trajectory.dof()).map(move |j| (i, j, span))
+            })
+            .map(|(i, j, span)| travel.piece_range(i, j, span))
+            .collect();
+        travel
+    }
+
+    /// `(min, max)` of the position of joint `joint` over the part of piece `i` within
+    /// `[ta, tb]`, from the piece's ends there and its cached critical points.
+    fn piece_range(&self, i: usize, joint: usize, (ta, tb): (f64, f64)) -> (f64, f64) {
+        let tr = self.trajectory;
+        let a = ta.max(tr.breaks[i]) - tr.breaks[i];
+        let b = (tb.min(tr.breaks[i + 1]) - tr.breaks[i]).max(a);
+        let p = tr.piece(i, joint);
+        let (pa, pb) = (p.eval(a), p.eval(b));
+        let (mut lo, mut hi) = (pa.min(pb), pa.max(pb));
+        for &x in self.critical[i * tr.dof() + joint].as_slice() {
+            if x > a && x < b {
+                let v = p.eval(x);
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        (lo, hi)
     }
 
     /// The trajectory.
@@ -555,7 +592,7 @@ impl<'a> Travel<'a> {
                     let (l, h) = if whole {
                         self.whole[i * tr.dof() + j]
                     } else {
-                        tr.piece_range(i, j, 0, (a, b))
+                        self.piece_range(i, j, (a, b))
                     };
                     *slot = (lo.min(l), hi.max(h));
                 }
