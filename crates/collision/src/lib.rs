@@ -19,6 +19,7 @@
 
 pub mod moveit;
 pub mod planning_scene;
+pub mod proxy;
 pub mod scene;
 pub mod segment;
 pub mod srdf;

@@ -8,8 +8,9 @@
 //! Intervals are taken breadth first from the whole segment (so a blocked edge is found
 //! early): at the middle of each, the forward kinematics once, then per pair still open
 //! there the cheaper bound that proves it over the whole interval: the bounding boxes,
-//! then the exact distance. What no bound proves is split
-//! around the proven part.
+//! then the proxy spheres ([`crate::proxy`]), then the exact distance. What no bound
+//! proves is split around the part proven: by the exact distance, or by the better of
+//! the two lower bounds where that is well above the margin (`bound_threshold`).
 //!
 //! A segment is clear only when every instant is proven; it is blocked at a
 //! configuration where an exact distance is within `tolerance` of the margin, or when the
@@ -23,6 +24,10 @@ use std::collections::VecDeque;
 pub struct SegmentOptions {
     /// An exact distance below `margin + tolerance` blocks the segment, metres.
     pub tolerance: f64,
+    /// A lower bound (boxes, proxy spheres) above `margin + bound_threshold` stands in
+    /// for the exact distance where it cannot prove a whole interval: the part it does
+    /// prove is cut out, and the rest is checked closer (metres).
+    pub bound_threshold: f64,
     /// Configurations placed before the segment counts as not proven.
     pub budget: usize,
 }
@@ -31,6 +36,7 @@ impl Default for SegmentOptions {
     fn default() -> Self {
         Self {
             tolerance: 1e-5,
+            bound_threshold: 0.05,
             budget: 4096,
         }
     }
@@ -41,10 +47,12 @@ impl Default for SegmentOptions {
 pub enum SegmentResult {
     /// Every instant proven clear of the margin.
     Clear,
-    /// A configuration at `s` (`q(s) = a + s (b - a)`) closer than the margin.
+    /// A configuration at `s` (`q(s) = a + s (b - a)`) within `tolerance` of the margin.
     Blocked {
         /// Where along the segment, in `[0, 1]`.
         s: f64,
+        /// The checked pair found there (see [`CollisionWorld::pair_names`]).
+        pair: usize,
     },
     /// The budget ran out before every instant was proven.
     Unproven,
@@ -93,16 +101,26 @@ impl CollisionWorld<'_> {
                 let p = pair as usize;
                 let need = rates[p] * half;
                 let allowance = |d: f64| d - self.margin;
-                if allowance(self.box_bound(p, ws)) > need {
+                let boxes = self.box_bound(p, ws);
+                if allowance(boxes) > need {
                     continue;
                 }
-                let d = self.pair_distance(p, ws, false, false).0;
-                if allowance(d) <= o.tolerance {
-                    return SegmentResult::Blocked { s: mid };
-                }
-                if allowance(d) > need {
+                let bound = boxes.max(self.sphere_bound(p, ws));
+                if allowance(bound) > need {
                     continue;
                 }
+                let d = if allowance(bound) > o.bound_threshold {
+                    bound
+                } else {
+                    let d = self.pair_distance(p, ws, false, false).0;
+                    if allowance(d) <= o.tolerance {
+                        return SegmentResult::Blocked { s: mid, pair: p };
+                    }
+                    if allowance(d) > need {
+                        continue;
+                    }
+                    d
+                };
                 reach = reach.min(allowance(d) / rates[p]);
                 still.push(pair);
             }

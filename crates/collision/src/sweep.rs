@@ -34,8 +34,8 @@ use std::collections::BinaryHeap;
 pub struct CheckOptions {
     /// A clearance below `margin + tolerance` is a collision, metres (default 1e-5).
     pub tolerance: f64,
-    /// Box distances above `margin + box_threshold` are used instead of exact distances,
-    /// metres (default 0.05).
+    /// Lower bounds (boxes, then proxy spheres) above `margin + box_threshold` are used
+    /// instead of exact distances, metres (default 0.05).
     pub box_threshold: f64,
     /// Fraction of the clearance above the margin each step keeps in reserve (default
     /// 0.25).
@@ -342,11 +342,16 @@ impl CollisionWorld<'_> {
     }
 
     /// A lower bound on pair `pair`'s clearance at the configuration in `ws`: the box
-    /// distance when it is large, else the exact signed distance (and whether it is exact).
+    /// distance when it is large, else the proxy spheres' when that is, else the exact
+    /// signed distance (and whether it is exact).
     fn pair_bound(&self, pair: usize, o: &CheckOptions, ws: &mut WorldWorkspace) -> (f64, bool) {
         let boxes = self.box_bound(pair, ws);
         if boxes > self.margin + o.box_threshold {
-            (boxes, false)
+            return (boxes, false);
+        }
+        let spheres = self.sphere_bound(pair, ws);
+        if spheres > self.margin + o.box_threshold {
+            (spheres, false)
         } else {
             (
                 self.pair_distance(pair, ws, !o.stop_at_first, false).0,

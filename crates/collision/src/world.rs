@@ -13,6 +13,7 @@
 //! whole mesh) is subtracted, so a distance never overstates the clearance of the geometry
 //! as modelled.
 
+use crate::proxy::Spheres;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
@@ -42,6 +43,8 @@ pub(crate) struct Body {
     /// Covering points in the link frame and their radius (see
     /// [`CollisionGeometry::covering_points`]).
     pub covering: (Vec<na::Point3<f64>>, f64),
+    /// Proxy spheres in the link frame that hold the body.
+    pub spheres: Spheres,
 }
 
 /// A fixed obstacle, placed in the world.
@@ -101,6 +104,13 @@ pub struct WorldWorkspace {
     pub distance_queries: usize,
     /// Bounding-box lower bounds used instead of an exact query.
     pub bound_queries: usize,
+    /// Proxy-sphere lower bounds computed.
+    pub proxy_queries: usize,
+    /// Counts the configurations placed, to place each body's spheres once per
+    /// configuration.
+    configuration: u64,
+    /// Each body's spheres in the world, and the configuration they were placed at.
+    spheres: Vec<(u64, Spheres)>,
 }
 
 fn placed(g: &CollisionGeometry) -> Placed {
@@ -127,16 +137,19 @@ fn body(name: &str, link: usize, geometry: &[CollisionGeometry]) -> Body {
     let mut radius: f64 = 0.0;
     // Covering points from shapes with different radii: pad each shape's points by its
     // own radius into a common set with the largest radius (conservative).
+    let mut parts = Vec::new();
     for g in geometry {
         let (p, r) = g.covering_points();
         radius = radius.max(r);
-        points.extend(p);
+        points.extend(p.iter().copied());
+        parts.push((p, g.covering_edges()));
     }
     Body {
         name: name.to_string(),
         link,
         shapes: geometry.iter().map(placed).collect(),
         local_box: box_of(&points, radius),
+        spheres: Spheres::covering(&parts, radius),
         covering: (points, radius),
     }
 }
@@ -437,6 +450,9 @@ impl<'r> CollisionWorld<'r> {
             link_poses: vec![Pose::IDENTITY; self.robot.links().len()],
             distance_queries: 0,
             bound_queries: 0,
+            proxy_queries: 0,
+            configuration: 1,
+            spheres: self.bodies.iter().map(|b| (0, b.spheres)).collect(),
         }
     }
 
@@ -445,6 +461,35 @@ impl<'r> CollisionWorld<'r> {
         self.robot.forward(q, &mut ws.fk);
         for (i, pose) in ws.link_poses.iter_mut().enumerate() {
             *pose = to_parry_pose(&(self.robot_pose * ws.fk.link_pose(i)));
+        }
+        ws.configuration += 1;
+    }
+
+    /// Body `body`'s proxy spheres at the configuration in `ws` (placed once per
+    /// configuration).
+    fn placed_spheres(&self, body: usize, ws: &mut WorldWorkspace) -> Spheres {
+        let (at, placed) = &mut ws.spheres[body];
+        if *at != ws.configuration {
+            let b = &self.bodies[body];
+            *placed = b.spheres.placed(&ws.link_poses[b.link]);
+            *at = ws.configuration;
+        }
+        *placed
+    }
+
+    /// A lower bound on the distance of pair `pair` at the configuration in `ws`, from
+    /// the proxy spheres (against an obstacle's bounding box): tighter than
+    /// [`CollisionWorld::box_bound`] for a slanted link, looser than the exact distance.
+    pub(crate) fn sphere_bound(&self, pair: usize, ws: &mut WorldWorkspace) -> f64 {
+        ws.proxy_queries += 1;
+        let p = &self.pairs[pair];
+        let a = self.placed_spheres(p.a, ws);
+        match p.b {
+            Other::Obstacle(k) => {
+                let [lo, hi] = self.obstacles[k].aabb;
+                a.distance_to_box(lo, hi)
+            }
+            Other::Body(j) => a.distance_to(&self.placed_spheres(j, ws)),
         }
     }
 

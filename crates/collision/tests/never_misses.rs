@@ -132,10 +132,15 @@ proptest! {
             let certified = world.check(&line, &CheckOptions::default(), &mut ws);
             match segment {
                 SegmentResult::Clear => prop_assert!(dense.clear, "{}: segment clear, dense sampling finds {:?}", robot.name(), dense.collisions.first()),
-                SegmentResult::Blocked { s } => {
+                SegmentResult::Blocked { s, pair } => {
                     let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect();
-                    let d = world.clearance(&q, 0.0, &mut ws).min_clearance;
+                    let report = world.clearance(&q, f64::INFINITY, &mut ws);
+                    let d = report.min_clearance;
                     prop_assert!(d <= world.margin() + 1e-5, "{}: blocked at s = {s}, where the clearance is {d}", robot.name());
+                    // The pair named is one within the margin there.
+                    let named = world.pair_names(pair);
+                    let pair_d = report.close_pairs.iter().find(|p| p.pair == named).map(|p| p.distance);
+                    prop_assert!(pair_d.is_some_and(|d| d <= world.margin() + 1e-5), "{}: {named:?} at {pair_d:?}", robot.name());
                 }
                 SegmentResult::Unproven => {}
             }

@@ -147,18 +147,58 @@ pub struct EffortReport {
     pub within: bool,
 }
 
-/// Torque peaks, per joint, sampled every `step` and refined.
-fn peaks(torques: &mut Torques<'_, '_>, trajectory: &Trajectory, step: f64) -> Vec<(f64, f64)> {
-    let n = trajectory.dof();
+/// Torques sampled along a trajectory: the full torque and its gravity part at every
+/// sample time, shared by the time scale for the limits and the peak search.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Samples {
+    /// The sampling step, seconds.
+    pub step: f64,
+    /// The sample times, seconds ([`Trajectory::sample_times`]).
+    pub times: Vec<f64>,
+    /// Per sample, the torque of each active joint, N m (N for prismatic joints).
+    pub torques: Vec<Vec<f64>>,
+    /// Per sample, the part of each torque that holds the configuration against gravity.
+    pub gravity: Vec<Vec<f64>>,
+}
+
+/// The torques of `trajectory` every `step` seconds under `gravity_root` (root frame).
+pub fn sample(
+    dynamics: &Dynamics<'_>,
+    gravity_root: na::Vector3<f64>,
+    trajectory: &Trajectory,
+    step: f64,
+) -> Samples {
+    let mut torques = Torques::new(dynamics, gravity_root);
     let times = trajectory.sample_times(step);
-    let mut tau = vec![0.0; n];
-    let samples: Vec<Vec<f64>> = times
-        .iter()
-        .map(|&t| {
-            torques.at(trajectory, t, &mut tau);
-            tau.clone()
-        })
-        .collect();
+    let n = trajectory.dof();
+    let (mut full, mut gravity) = (
+        Vec::with_capacity(times.len()),
+        Vec::with_capacity(times.len()),
+    );
+    for &t in &times {
+        let (mut tau, mut g) = (vec![0.0; n], vec![0.0; n]);
+        torques.at(trajectory, t, &mut tau);
+        torques.gravity_at(trajectory, t, &mut g);
+        full.push(tau);
+        gravity.push(g);
+    }
+    Samples {
+        step,
+        times,
+        torques: full,
+        gravity,
+    }
+}
+
+/// Torque peaks, per joint, from `samples` of `trajectory`, refined.
+fn peaks(
+    torques: &mut Torques<'_, '_>,
+    trajectory: &Trajectory,
+    samples: &Samples,
+) -> Vec<(f64, f64)> {
+    let n = trajectory.dof();
+    let times = &samples.times;
+    let samples = &samples.torques;
     (0..n)
         .map(|j| {
             let value = |k: usize| samples[k][j].abs();
@@ -265,23 +305,23 @@ fn steps(torques: &mut Torques<'_, '_>, trajectory: &Trajectory) -> Vec<(f64, f6
     largest
 }
 
-/// The torques of `trajectory` against the robot's effort limits.
+/// The torques of `trajectory` against the robot's effort limits, from its `samples`.
 pub fn check(
     dynamics: &Dynamics<'_>,
     gravity_root: na::Vector3<f64>,
     gravity_world: [f64; 3],
     trajectory: &Trajectory,
-    step: f64,
+    samples: &Samples,
 ) -> EffortReport {
     let mut torques = Torques::new(dynamics, gravity_root);
-    let peaks = peaks(&mut torques, trajectory, step);
+    let peaks = peaks(&mut torques, trajectory, samples);
     let steps = steps(&mut torques, trajectory);
     let steps: Vec<Option<(f64, f64)>> = steps.into_iter().map(Some).collect();
     report(
         dynamics,
         gravity_world,
         PEAK_METHOD,
-        Some(step),
+        Some(samples.step),
         &peaks,
         &steps,
     )
@@ -350,28 +390,25 @@ impl std::fmt::Display for GravityExceeds {
 }
 
 /// The smallest uniform time scale `k >= 1` (new duration = `k` x old) under which every
-/// torque sampled every `step` is within its limit: with `D` the inertial and velocity
-/// part of a torque and `G` its gravity part, `D / k^2 + G` must lie within the limit.
+/// torque of `samples` is within its limit: with `D` the inertial and velocity part of a
+/// torque and `G` its gravity part, `D / k^2 + G` must lie within the limit.
 pub fn time_scale_for_effort(
     dynamics: &Dynamics<'_>,
-    gravity_root: na::Vector3<f64>,
-    trajectory: &Trajectory,
-    step: f64,
+    samples: &Samples,
 ) -> Result<f64, GravityExceeds> {
-    let n = trajectory.dof();
     let limits: Vec<f64> = dynamics
         .robot()
         .active_joints()
         .map(|j| j.limits.effort)
         .collect();
-    let mut torques = Torques::new(dynamics, gravity_root);
-    let (mut tau, mut gravity) = (vec![0.0; n], vec![0.0; n]);
     let mut k2: f64 = 1.0;
-    for t in trajectory.sample_times(step) {
-        torques.at(trajectory, t, &mut tau);
-        torques.gravity_at(trajectory, t, &mut gravity);
-        for j in 0..n {
-            let (limit, g) = (limits[j], gravity[j]);
+    for ((&t, tau), gravity) in samples
+        .times
+        .iter()
+        .zip(&samples.torques)
+        .zip(&samples.gravity)
+    {
+        for (j, (&limit, (&full, &g))) in limits.iter().zip(tau.iter().zip(gravity)).enumerate() {
             if limit.is_infinite() {
                 continue;
             }
@@ -383,7 +420,7 @@ pub fn time_scale_for_effort(
                     limit,
                 });
             }
-            let d = tau[j] - g;
+            let d = full - g;
             let room = if d > 0.0 { limit - g } else { limit + g };
             k2 = k2.max(d.abs() / room);
         }

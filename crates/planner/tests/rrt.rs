@@ -31,7 +31,7 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
     let options = RrtOptions::default();
     // The straight segment is blocked where it crosses the plate, at its middle.
     match world.segment_clear(&[0.0], &[2.0], &SegmentOptions::default(), &mut ws) {
-        SegmentResult::Blocked { s } => assert!((s - 0.5).abs() < 0.006, "{s}"),
+        SegmentResult::Blocked { s, .. } => assert!((s - 0.5).abs() < 0.006, "{s}"),
         other => panic!("{other:?}"),
     }
     // 2 rad alone cannot be reached: the plate is in the way on one side, the joint

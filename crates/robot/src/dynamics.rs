@@ -74,6 +74,8 @@ pub struct DynamicsWorkspace {
     moment: Vec<V3>,
     composite: Vec<na::Matrix6<f64>>,
     zeros: Vec<f64>,
+    /// The configuration `fk` and `rotation` hold (empty: none yet).
+    placed_at: Vec<f64>,
 }
 
 impl<'r> Dynamics<'r> {
@@ -176,6 +178,7 @@ impl<'r> Dynamics<'r> {
             moment: vec![V3::zeros(); links],
             composite: vec![na::Matrix6::zeros(); links],
             zeros: vec![0.0; self.robot.dof()],
+            placed_at: Vec::new(),
         }
     }
 
@@ -200,10 +203,7 @@ impl<'r> Dynamics<'r> {
             "vector lengths"
         );
         let robot = self.robot;
-        robot.forward(q, &mut ws.fk);
-        for (l, pose) in ws.fk.link_poses().iter().enumerate() {
-            ws.rotation[l] = *pose.rotation.to_rotation_matrix().matrix();
-        }
+        self.place(q, ws);
         let root = robot.root;
         ws.angular_velocity[root] = V3::zeros();
         ws.angular_acceleration[root] = V3::zeros();
@@ -271,6 +271,20 @@ impl<'r> Dynamics<'r> {
         }
     }
 
+    /// The link poses and rotations of `q` in `ws`, computed unless `ws` holds them
+    /// already (the torques and the gravity torques of one state share them).
+    fn place(&self, q: &[f64], ws: &mut DynamicsWorkspace) {
+        if ws.placed_at.as_slice() == q {
+            return;
+        }
+        self.robot.forward(q, &mut ws.fk);
+        for (l, pose) in ws.fk.link_poses().iter().enumerate() {
+            ws.rotation[l] = *pose.rotation.to_rotation_matrix().matrix();
+        }
+        ws.placed_at.clear();
+        ws.placed_at.extend_from_slice(q);
+    }
+
     /// The torques that hold the robot still at `q` under `gravity` (root frame).
     pub fn gravity_torques(
         &self,
@@ -294,7 +308,7 @@ impl<'r> Dynamics<'r> {
         let n = self.robot.dof();
         assert!(out.nrows() == n && out.ncols() == n, "a dof x dof matrix");
         let robot = self.robot;
-        robot.forward(q, &mut ws.fk);
+        self.place(q, ws);
         // Spatial inertia of each body about the root origin, motion vectors (w, v_O).
         for (l, body) in self.bodies.iter().enumerate() {
             ws.composite[l] = match body {
@@ -329,7 +343,7 @@ impl<'r> Dynamics<'r> {
     /// The potential energy at `q` under `gravity` (root frame), joules, zero at the root
     /// origin's height: `-sum m g . c`.
     pub fn potential_energy(&self, q: &[f64], gravity: &V3, ws: &mut DynamicsWorkspace) -> f64 {
-        self.robot.forward(q, &mut ws.fk);
+        self.place(q, ws);
         self.bodies
             .iter()
             .enumerate()

@@ -291,6 +291,53 @@ impl CollisionGeometry {
             local.1,
         )
     }
+
+    /// Pairs of [`CollisionGeometry::covering_points`] (indices) that include every edge
+    /// of the convex parts whose union, with the covering radius, holds the shape: the
+    /// hull's edges (each piece's for a decomposed mesh, the triangles' for a triangle
+    /// mesh), every pair for a primitive (its points are few, and a segment between two
+    /// of its points stays in its convex hull). A plane cuts those parts where these
+    /// segments cross it, which is how proxy spheres are built to hold the shape.
+    pub fn covering_edges(&self) -> Vec<[usize; 2]> {
+        let all_pairs = |n: usize| -> Vec<[usize; 2]> {
+            (0..n)
+                .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
+                .collect()
+        };
+        if !matches!(self.spec, ShapeSpec::Mesh { .. }) {
+            return all_pairs(self.covering_points().0.len());
+        }
+        if let Some(hull) = self.shape.as_convex_polyhedron() {
+            hull.edges()
+                .iter()
+                .map(|e| e.vertices.map(|v| v as usize))
+                .collect()
+        } else if let Some(mesh) = self.shape.as_trimesh() {
+            mesh.indices()
+                .iter()
+                .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
+                .map(|e| e.map(|v| v as usize))
+                .collect()
+        } else if let Some(pieces) = self.shape.as_compound() {
+            // Pieces' points follow one another in covering_points.
+            let mut offset = 0;
+            let mut edges = Vec::new();
+            for (_, piece) in pieces.shapes() {
+                let hull = piece
+                    .as_convex_polyhedron()
+                    .expect("decomposed pieces are convex polyhedra");
+                edges.extend(
+                    hull.edges()
+                        .iter()
+                        .map(|e| e.vertices.map(|v| offset + v as usize)),
+                );
+                offset += hull.points().len();
+            }
+            edges
+        } else {
+            unreachable!("meshes are hulls, triangle meshes or convex pieces")
+        }
+    }
 }
 
 /// A mesh read from a file, scaled, as distinct vertices and triangles (metres).

@@ -1,7 +1,9 @@
 //! Properties of every method on random key points and times.
 
+use loadplan_trajectory::timing::{self, AllocationOptions};
 use loadplan_trajectory::{
-    EndConditions, KeyPoints, Method, Trajectory, Travel, ViaRule, fit, limits, metrics,
+    EndConditions, JointBounds, KeyPoints, Method, Trajectory, Travel, ViaRule, fit, limits,
+    metrics,
 };
 use proptest::prelude::*;
 
@@ -149,6 +151,34 @@ proptest! {
         if h < rest {
             // A sixteenth longer is over the budget: the step is the longest to that.
             prop_assert!(motion(t, (h * (1.0 + 1.0 / 16.0)).min(rest)) > budget, "{h} {m}");
+        }
+    }
+
+    #[test]
+    fn a_timed_fit_of_two_points_runs_along_their_segment(
+        a in prop::collection::vec(-3.0f64..3.0, 2..5),
+        b in prop::collection::vec(-3.0f64..3.0, 2..5),
+    ) {
+        // The planner's screen of two-key motions rests on this: each joint is the same
+        // linear map of its values at the knots, so the fit is a + s(t) (b - a).
+        let dof = a.len().min(b.len());
+        let (a, b) = (a[..dof].to_vec(), b[..dof].to_vec());
+        let far = (0..dof).max_by(|&i, &j| (b[i] - a[i]).abs().total_cmp(&(b[j] - a[j]).abs())).unwrap();
+        prop_assume!((b[far] - a[far]).abs() > 0.1);
+        let key = KeyPoints::new(vec![0.0, 1.0], &[a.clone(), b.clone()]).unwrap();
+        let bounds = vec![JointBounds { velocity: 1.0, acceleration: 2.0, jerk: 10.0, ..JointBounds::UNLIMITED }; dof];
+        let options = AllocationOptions { subdivisions: 2, rounds: 8, sweeps: 2, probes: 8 };
+        for method in METHODS {
+            let allocated = timing::allocate_grouped(&key, method, &EndConditions::default(), &names(dof), &bounds, options, &[0]).unwrap();
+            let q = allocated.trajectory;
+            for k in 0..=200 {
+                let t = q.start() + q.duration() * f64::from(k) / 200.0;
+                let s = (q.value(far, 0, t) - a[far]) / (b[far] - a[far]);
+                for j in 0..dof {
+                    let on_line = a[j] + s * (b[j] - a[j]);
+                    prop_assert!((q.value(j, 0, t) - on_line).abs() < 1e-9, "{method:?}: joint {j} at {t} is off the segment");
+                }
+            }
         }
     }
 

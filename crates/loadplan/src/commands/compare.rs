@@ -188,7 +188,13 @@ pub fn run(args: &Args) -> CliResult {
             MethodResult {
                 metrics: metrics::measure(&q, Some(&key)),
                 timing,
-                torques: effort::check(&dynamics, gravity_root, gravity, &q, EFFORT_STEP),
+                torques: effort::check(
+                    &dynamics,
+                    gravity_root,
+                    gravity,
+                    &q,
+                    &effort::sample(&dynamics, gravity_root, &q, EFFORT_STEP),
+                ),
             },
         );
     }

@@ -134,12 +134,15 @@ pub fn run(args: &Args) -> CliResult {
     let mut lines: Vec<(f64, Vec<f64>)> = Vec::new();
     let report = if is_json {
         let trajectory = super::check::read_trajectory(&args.trajectory, &robot)?;
-        let mut torques = Torques::new(&dynamics, gravity_root);
-        for t in trajectory.sample_times(args.dt) {
-            torques.at(&trajectory, t, &mut tau);
-            lines.push((t, tau.clone()));
-        }
-        effort::check(&dynamics, gravity_root, gravity, &trajectory, args.dt)
+        let samples = effort::sample(&dynamics, gravity_root, &trajectory, args.dt);
+        lines.extend(
+            samples
+                .times
+                .iter()
+                .copied()
+                .zip(samples.torques.iter().cloned()),
+        );
+        effort::check(&dynamics, gravity_root, gravity, &trajectory, &samples)
     } else {
         let states = read_states(&args.trajectory, &robot)?;
         let mut torques = Torques::new(&dynamics, gravity_root);

@@ -128,6 +128,8 @@ pub(super) struct Attempt {
     pub(super) check: CheckReport,
     /// The certificate of each linear move.
     pub(super) lines: Vec<LineCertificate>,
+    /// The torques sampled along the motion, when it is clear and the robot has mass.
+    pub(super) torques: Option<effort::Samples>,
 }
 
 impl Attempt {
@@ -330,11 +332,12 @@ impl Planner<'_, '_> {
             self.timings.timing += ms(stage);
         };
         let mut check = self.check(&timed.trajectory);
+        let mut torques = None;
         if check.clear {
             // The torques only for a motion that can be the answer (a colliding one is
             // repaired first).
             let duration = timed.trajectory.duration();
-            timed = self.meet_effort(timed)?;
+            (timed, torques) = self.meet_effort(timed)?;
             if timed.trajectory.duration() != duration {
                 // Slowed for the torques: the same path, slower; certified again.
                 lines = self.certify(&timed, &knots.key_index, moves);
@@ -346,15 +349,20 @@ impl Planner<'_, '_> {
             key_index: knots.key_index,
             check,
             lines,
+            torques,
         })
     }
 
     /// `timed` slowed uniformly, when a torque would exceed its effort limit, by the
     /// smallest factor that brings every torque within (sampled, then confirmed with the
-    /// refined peaks); a failure naming the joint when gravity alone exceeds a limit.
-    fn meet_effort(&mut self, mut timed: Timed) -> Result<Timed, Box<Failure>> {
+    /// refined peaks), with the torque samples of the result; a failure naming the joint
+    /// when gravity alone exceeds a limit.
+    fn meet_effort(
+        &mut self,
+        mut timed: Timed,
+    ) -> Result<(Timed, Option<effort::Samples>), Box<Failure>> {
         let Some((dynamics, gravity)) = &self.dynamics else {
-            return Ok(timed);
+            return Ok((timed, None));
         };
         let stage = Instant::now();
         let fail = |e: effort::GravityExceeds| {
@@ -367,9 +375,8 @@ impl Planner<'_, '_> {
             })
         };
         let mut total = 1.0;
-        let mut k =
-            effort::time_scale_for_effort(dynamics, *gravity, &timed.trajectory, EFFORT_STEP)
-                .map_err(fail)?;
+        let mut samples = effort::sample(dynamics, *gravity, &timed.trajectory, EFFORT_STEP);
+        let mut k = effort::time_scale_for_effort(dynamics, &samples).map_err(fail)?;
         for _ in 0..5 {
             if k <= 1.0 {
                 break;
@@ -378,12 +385,13 @@ impl Planner<'_, '_> {
             total *= k;
             // Between samples a peak may still exceed: slow by the square root of the
             // largest ratio (the inertial part shrinks with the square of the scale).
+            samples = effort::sample(dynamics, *gravity, &timed.trajectory, EFFORT_STEP);
             let report = effort::check(
                 dynamics,
                 *gravity,
                 self.task.gravity,
                 &timed.trajectory,
-                EFFORT_STEP,
+                &samples,
             );
             let worst = report
                 .joints
@@ -402,7 +410,8 @@ impl Planner<'_, '_> {
                 "the motion was slowed uniformly by {total:.4} to keep every torque within its effort limit"
             ));
         }
+        // Every slowing was followed by new samples: they are the result's.
         self.timings.timing += ms(stage);
-        Ok(timed)
+        Ok((timed, Some(samples)))
     }
 }

@@ -28,7 +28,9 @@ use crate::effort;
 use crate::task::{KeyTarget, Task};
 use fitting::Attempt;
 use lines::LinearMove;
-use loadplan_collision::{CheckOptions, CheckReport, CollisionWorld, WorldWorkspace};
+use loadplan_collision::{
+    CheckOptions, CheckReport, CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace,
+};
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{SolverKind, solver_for};
 use loadplan_trajectory::{JointBounds, Trajectory};
@@ -111,6 +113,41 @@ impl Planner<'_, '_> {
         }
         self.timings.check += ms(start);
         report
+    }
+
+    /// For a motion of two keys joined by a free move (`keys_q`, no linear move), the pair
+    /// found closer than the margin on the straight joint-space segment between them by
+    /// the certified segment check, and where (`s` in `[0, 1]`). Every method fits each
+    /// joint by the same linear map of its values at the knots, and the timing search
+    /// adds knots only on the curve, so the fit through two key points runs along that
+    /// segment from one end to the other: it passes there too, and its own check could
+    /// not be clear. `None` when the segment is clear or not proven either way: then the
+    /// trajectory decides.
+    fn straight_path_blocked(
+        &mut self,
+        keys_q: &[Vec<f64>],
+        moves: &[LinearMove],
+    ) -> Option<([String; 2], f64)> {
+        if keys_q.len() != 2 || !moves.is_empty() {
+            return None;
+        }
+        let start = Instant::now();
+        let options = SegmentOptions {
+            tolerance: 0.0,
+            ..SegmentOptions::default()
+        };
+        let result = self
+            .world
+            .segment_clear(&keys_q[0], &keys_q[1], &options, &mut self.ws);
+        self.timings.check += ms(start);
+        match result {
+            SegmentResult::Blocked { s, pair } => {
+                let names = self.world.pair_names(pair);
+                self.last_collision = Some(names.clone());
+                Some((names, s))
+            }
+            SegmentResult::Clear | SegmentResult::Unproven => None,
+        }
     }
 }
 
@@ -247,14 +284,16 @@ pub fn plan(task: &Task) -> Plan {
     })();
     if let Ok(found) = &result {
         describe_keys(&mut report, &planner, &keys, found);
-        if let Some((dynamics, gravity)) = &planner.dynamics {
+        if let (Some((dynamics, gravity)), Some(samples)) =
+            (&planner.dynamics, &found.attempt.torques)
+        {
             let stage = Instant::now();
             report.effort = Some(effort::check(
                 dynamics,
                 *gravity,
                 task.gravity,
                 &found.attempt.timed.trajectory,
-                EFFORT_STEP,
+                samples,
             ));
             planner.timings.timing += ms(stage);
         }

@@ -72,6 +72,23 @@ impl Planner<'_, '_> {
         for (rank, (_, seq)) in sequences.iter().enumerate() {
             let keys_q = configurations(keys, seq);
             let mut moves = LinearMove::of(self.task, keys, seq);
+            if let Some((pair, s)) = self.straight_path_blocked(&keys_q, &moves) {
+                repair.push(RepairStep {
+                    action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
+                    result: format!(
+                        "collision of {} and {} on the straight joint path from '{}' to '{}', {:.0}% of the way (which any fit of two keys follows)",
+                        pair[0],
+                        pair[1],
+                        self.task.keys[0].name,
+                        self.task.keys[1].name,
+                        100.0 * s
+                    ),
+                    inserted: Vec::new(),
+                    search: None,
+                });
+                first.get_or_insert((rank, 0, pair));
+                continue;
+            }
             let attempt = match self.attempt(&keys_q, &[], &mut moves) {
                 Err(failure) if failure.stage == "linear" => {
                     repair.push(RepairStep {
