@@ -2,7 +2,7 @@
 //! `../shared/robots` with a gripper box on all four kinds of scene, and loader6 with its
 //! column on the three reached from above. For each arm and kind, problems from seeds
 //! 1, 2, ... until `PROBLEMS` are feasible (start and goal with collision-free IK
-//! solutions); each is planned once after loading. Reported: how many were solved and
+//! solutions not proven apart); each is planned once after loading. Reported: how many were solved and
 //! certified, the median and 95th percentile of the planning time after loading, and the
 //! share of that time spent in IK, in the search (repair), in timing and fitting, and in
 //! the certified check.

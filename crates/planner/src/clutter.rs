@@ -2,8 +2,8 @@
 //! cans, a cage entered through a window in its roof, an open box, a table with objects
 //! on and under it. Each is varied at random from its seed (uniform noise on the scene's
 //! pose and on every object's position) and written as a scene and a task file; a
-//! problem counts when its start and goal poses have collision-free IK solutions
-//! ([`feasible`]).
+//! problem counts when its start and goal poses have collision-free IK solutions that
+//! are not proven apart ([`feasible`]).
 //!
 //! Frames: the robot's root link is at the world origin, z up. A scene stands at
 //! `reach * 0.65` from the base along a random bearing; its own frame has x pointing away
@@ -353,7 +353,9 @@ pub fn generate(kind: Kind, arm: &Arm, seed: u64, dir: &Path) -> std::io::Result
 }
 
 /// True when every pose key of `task` has an IK solution within the joint limits that is
-/// clear of the scene by its margin (the planner's own IK stage).
+/// clear of the scene by its margin (the planner's own IK stage), and, for two keys, some
+/// solution of the first and some of the second are not proven apart by
+/// [`first_joint_blocked`] (no planner could join the others).
 pub fn feasible(task: &Task) -> bool {
     let world = loadplan_collision::CollisionWorld::new(
         &task.robot,
@@ -369,6 +371,7 @@ pub fn feasible(task: &Task) -> bool {
     };
     let solver = solver_for(&task.robot, SolverKind::Auto, numeric)
         .expect("the automatic choice always builds");
+    let mut ws = world.workspace();
     let keys = choose::solve_keys(
         &task.keys,
         &task.robot,
@@ -376,10 +379,72 @@ pub fn feasible(task: &Task) -> bool {
         solver.as_ref(),
         &task.scene.robot_pose,
         &task.tool,
-        &mut world.workspace(),
+        &mut ws,
     );
-    task.keys
+    let solved = task
+        .keys
         .iter()
         .zip(&keys)
-        .all(|(k, s)| !matches!(k.target, KeyTarget::Pose(_)) || !s.candidates.is_empty())
+        .all(|(k, s)| !matches!(k.target, KeyTarget::Pose(_)) || !s.candidates.is_empty());
+    match keys.as_slice() {
+        [a, b] if solved && !a.candidates.is_empty() && !b.candidates.is_empty() => {
+            a.candidates.iter().any(|a| {
+                b.candidates
+                    .iter()
+                    .any(|b| !first_joint_blocked(task, &world, &a.q, &b.q, &mut ws))
+            })
+        }
+        _ => solved,
+    }
+}
+
+/// True when every joint-space path from `a` to `b` is proven to collide: the first
+/// active joint, a revolute or prismatic joint with limits, takes every value between its
+/// two ends on the way, and at one of them (sampled every 5 mrad or 5 mm) a link that this
+/// joint alone moves is closer than the margin to an obstacle, whatever the other joints
+/// do. False when no sample shows that (a blocked band narrower than the sampling may be
+/// missed: the answer errs toward feasible).
+pub fn first_joint_blocked(
+    task: &Task,
+    world: &loadplan_collision::CollisionWorld<'_>,
+    a: &[f64],
+    b: &[f64],
+    ws: &mut loadplan_collision::WorldWorkspace,
+) -> bool {
+    let robot = &task.robot;
+    let first = robot.chain().active[0];
+    if robot.joints()[first].kind == loadplan_robot::JointKind::Continuous {
+        return false;
+    }
+    let alone: Vec<&str> = robot
+        .links()
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| {
+            let moving: Vec<usize> = robot
+                .joints_to_link(i)
+                .into_iter()
+                .filter(|&j| robot.joints()[j].kind.is_movable())
+                .collect();
+            moving == [first]
+        })
+        .map(|(_, l)| l.name.as_str())
+        .collect();
+    let obstacles: Vec<&str> = task
+        .scene
+        .obstacles
+        .iter()
+        .map(|o| o.name.as_str())
+        .collect();
+    let (lo, hi) = (a[0].min(b[0]), a[0].max(b[0]));
+    let samples = ((hi - lo) / 0.005).ceil() as usize;
+    let mut q = a.to_vec();
+    (1..samples).any(|k| {
+        q[0] = lo + (hi - lo) * k as f64 / samples as f64;
+        world.clearance(&q, 0.0, ws).colliding.iter().any(|c| {
+            let [x, y] = [c.pair[0].as_str(), c.pair[1].as_str()];
+            (alone.contains(&x) && obstacles.contains(&y))
+                || (alone.contains(&y) && obstacles.contains(&x))
+        })
+    })
 }

@@ -115,3 +115,66 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
     }
     assert_eq!(planned, 5);
 }
+
+/// loader6 cage 8: the turret (link_1, moved by the first joint alone) meets the cage's
+/// near wall between every start and every goal solution, so no planner can join them and
+/// the problem does not count. Checked here apart from the proof: for each pair of
+/// solutions, a blocked angle between their first joints, where the turret collides
+/// whatever the other joints are.
+#[test]
+fn a_problem_whose_first_joint_must_pass_a_collision_is_not_feasible() {
+    let dir = TempDir::new("clutter-blocked");
+    let path = clutter::generate(Kind::Cage, &loader6(), 8, dir.path()).unwrap();
+    let task = Task::load(&path).unwrap();
+    assert!(!clutter::feasible(&task));
+    assert!(plan(&task).trajectory.is_none(), "no planner can join them");
+    let world = CollisionWorld::new(&task.robot, &task.scene, &[], None).unwrap();
+    let mut ws = world.workspace();
+    let solver = loadplan_ik::solver_for(
+        &task.robot,
+        loadplan_ik::SolverKind::Auto,
+        loadplan_ik::numeric::NumericOptions::default(),
+    )
+    .unwrap();
+    let keys = loadplan_planner::choose::solve_keys(
+        &task.keys,
+        &task.robot,
+        &world,
+        solver.as_ref(),
+        &task.scene.robot_pose,
+        &task.tool,
+        &mut ws,
+    );
+    let turret_hits = |q: &[f64], ws: &mut loadplan_collision::WorldWorkspace| {
+        world
+            .clearance(q, 0.0, ws)
+            .colliding
+            .iter()
+            .any(|c| c.pair.contains(&"link_1".to_string()))
+    };
+    let mut rng = tk::TestRng::new(8);
+    let mut pairs = 0;
+    for a in &keys[0].candidates {
+        for b in &keys[1].candidates {
+            let blocked = (1..1000)
+                .map(|k| a.q[0] + (b.q[0] - a.q[0]) * f64::from(k) / 1000.0)
+                .find(|&t| {
+                    let mut q = a.q.clone();
+                    q[0] = t;
+                    turret_hits(&q, &mut ws)
+                })
+                .expect("a blocked angle between the two");
+            for _ in 0..20 {
+                let mut q: Vec<f64> = task
+                    .robot
+                    .active_joints()
+                    .map(|j| rng.range(j.limits.lower, j.limits.upper))
+                    .collect();
+                q[0] = blocked;
+                assert!(turret_hits(&q, &mut ws), "at {blocked} with {q:?}");
+            }
+            pairs += 1;
+        }
+    }
+    assert!(pairs >= 2, "{pairs}");
+}
