@@ -5,6 +5,7 @@
 
 use loadplan_collision::CollisionWorld;
 use loadplan_planner::clutter::{self, Arm, Kind};
+use loadplan_planner::pipeline::SEQUENCES;
 use loadplan_planner::{KeyTarget, Task, plan};
 use loadplan_testkit::{self as tk, TempDir};
 
@@ -46,8 +47,8 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
         (Kind::Table, 2),
         (Kind::Cage, 1),
         (Kind::Box, 1),
-        // Its window leaves less room than the repair's extra clearance: the search with
-        // it finds nothing, the search with the margin alone succeeds.
+        // The straight paths of its five cheapest solution sequences collide; the seventh
+        // is clear, and no search is needed.
         (Kind::Cage, 7),
     ] {
         let path = clutter::generate(
@@ -65,18 +66,24 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
         };
         planned += 1;
         if (kind, seed) == (Kind::Cage, 7) {
-            let searches: Vec<(&str, &str)> = p
+            let steps: Vec<(&str, &str)> = p
                 .report
                 .repair
                 .iter()
-                .filter(|s| s.search.is_some())
                 .map(|s| (s.action.as_str(), s.result.as_str()))
                 .collect();
-            assert_eq!(searches.len(), 2, "{searches:?}");
-            assert!(searches[0].0.contains("beyond the margin"), "{searches:?}");
-            assert_eq!(searches[0].1, "no path found");
-            assert!(!searches[1].0.contains("beyond the margin"), "{searches:?}");
-            assert!(searches[1].1.ends_with("certified clear"), "{searches:?}");
+            assert!(
+                p.report.repair.iter().all(|s| s.search.is_none()),
+                "{steps:?}"
+            );
+            assert!(steps.len() > SEQUENCES, "{steps:?}");
+            assert!(
+                steps[..steps.len() - 1]
+                    .iter()
+                    .all(|s| s.1.contains("on the straight joint path")),
+                "{steps:?}"
+            );
+            assert_eq!(steps.last().unwrap().1, "certified clear", "{steps:?}");
         }
         let robot = &task.robot;
         let mut fk = robot.workspace();

@@ -4,7 +4,9 @@
 //! (slowed uniformly where they exceed, then checked again). Each stage reports what it
 //! did and how long it took.
 //!
-//! Repair, in order: the next-best solution sequences of the dynamic programming; then,
+//! Repair, in order: the next-best solution sequences of the dynamic programming
+//! ([`SEQUENCES`]; [`SCREENED_SEQUENCES`] for two keys joined by a free move, each
+//! screened by its straight joint path first); then,
 //! for the segment of the first collision, a joint-space RRT-Connect path from its first
 //! key point to any solution of its last key (a goal set, when no linear move or via
 //! points fix that key; edges certified clear with the margin plus
@@ -25,7 +27,7 @@ pub use report::{
 
 use crate::choose::{self, KeySolutions};
 use crate::effort;
-use crate::task::{KeyTarget, Task};
+use crate::task::{KeyTarget, Motion, Task};
 use fitting::Attempt;
 use lines::LinearMove;
 use loadplan_collision::{
@@ -45,6 +47,12 @@ pub const REPAIR_CLEARANCE: f64 = 0.03;
 
 /// How many solution sequences are tried before sampling-based repair.
 pub const SEQUENCES: usize = 5;
+
+/// How many solution sequences are tried before sampling-based repair for a motion of two
+/// keys joined by a free move, whose sequences are screened by their straight joint path
+/// (a segment check instead of a fit and a trajectory check): every pair of two keys'
+/// solutions, for arms with up to eight each.
+pub const SCREENED_SEQUENCES: usize = 64;
 
 /// The sampling step of the torque peak search, seconds.
 pub const EFFORT_STEP: f64 = 0.004;
@@ -260,7 +268,13 @@ pub fn plan(task: &Task) -> Plan {
                 }
             })
             .collect();
-        let sequences = choose::best_sequences(&keys, &weights, SEQUENCES);
+        let screened = task.keys.len() == 2 && !matches!(task.keys[1].motion, Motion::Linear(_));
+        let count = if screened {
+            SCREENED_SEQUENCES
+        } else {
+            SEQUENCES
+        };
+        let sequences = choose::best_sequences(&keys, &weights, count);
         planner.timings.choose = ms(stage);
         match planner.try_sequences(&keys, &sequences, &mut report.repair)? {
             Tried::Clear(found) => Ok(*found),
