@@ -216,6 +216,41 @@ pub struct Task {
     pub tcp_speed: Option<f64>,
     /// The keys, in order.
     pub keys: Vec<Key>,
+    /// How to load the robot again with its meshes in convex pieces, when the task leaves
+    /// the mesh mode to the default (convex hulls): see [`Task::with_decomposed_meshes`].
+    reload: Option<Reload>,
+}
+
+/// The robot's description and load options, for [`Task::with_decomposed_meshes`].
+#[derive(Clone)]
+struct Reload {
+    urdf: String,
+    path: PathBuf,
+    options: LoadOptions,
+    limits: LimitsFile,
+}
+
+impl Task {
+    /// The same task with the robot's meshes as convex pieces (`mesh = "decomposed"`), for
+    /// a folded arm whose convex hulls overlap where its meshes do not; `None` when the
+    /// task names its mesh mode (the user's choice stands). Loading the pieces takes
+    /// seconds (V-HACD), once per process.
+    pub fn with_decomposed_meshes(&self) -> Option<Result<Task, TaskError>> {
+        let r = self.reload.as_ref()?;
+        let options = LoadOptions {
+            mesh_mode: loadplan_robot::MeshMode::Decomposed,
+            ..r.options.clone()
+        };
+        Some(
+            load_robot(&r.urdf, &r.path, &options, &r.limits)
+                .map(|robot| Task {
+                    robot,
+                    reload: None,
+                    ..self.clone()
+                })
+                .map_err(TaskError::from),
+        )
+    }
 }
 
 /// A key as read, before relative poses are resolved.
@@ -731,6 +766,12 @@ impl Task {
             gravity,
             tcp_speed: file.tcp_speed,
             keys,
+            reload: file.mesh.is_none().then_some(Reload {
+                urdf,
+                path: robot_path,
+                options,
+                limits,
+            }),
         })
     }
 }

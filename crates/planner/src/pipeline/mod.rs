@@ -169,7 +169,48 @@ fn configurations(keys: &[KeySolutions], sequence: &[usize]) -> Vec<Vec<f64>> {
 }
 
 /// Plans `task`. Never panics on a loaded task; failures are reported in the plan.
+///
+/// Where every solution of a key is refused because two of the robot's own links come
+/// closer than the margin, and the task leaves the mesh mode to the default (convex
+/// hulls, which a folded arm's links can overlap where their meshes do not), the task is
+/// planned again with the meshes in convex pieces ([`Task::with_decomposed_meshes`]); a
+/// note says so, and the time includes the first attempt and the loading.
 pub fn plan(task: &Task) -> Plan {
+    let first = plan_once(task);
+    let refused = first.report.failure.as_ref().and_then(|f| {
+        let pair = f.pair.as_ref()?;
+        let own = pair.iter().all(|n| task.robot.link_index(n).is_some());
+        (f.stage == "ik" && own).then(|| (f.key.clone().unwrap_or_default(), pair.clone()))
+    });
+    let Some((key, [a, b])) = refused else {
+        return first;
+    };
+    let stage = Instant::now();
+    let Some(pieces) = task.with_decomposed_meshes() else {
+        return first;
+    };
+    let mut again = match pieces {
+        Ok(pieces) => plan_once(&pieces),
+        Err(e) => {
+            let mut first = first;
+            first.report.notes.push(format!(
+                "the meshes in convex pieces, to plan again, did not load: {e}"
+            ));
+            return first;
+        }
+    };
+    again.report.notes.insert(
+        0,
+        format!(
+            "every solution of key '{key}' was refused with one convex hull per mesh ({a} and {b} closer than the margin); planned again with the meshes in convex pieces (mesh = \"decomposed\")"
+        ),
+    );
+    again.report.timings_ms.total = first.report.timings_ms.total + ms(stage);
+    again
+}
+
+/// [`plan`] with the task's geometry as it is.
+fn plan_once(task: &Task) -> Plan {
     let start = Instant::now();
     let robot = &task.robot;
     let world = CollisionWorld::new(robot, &task.scene, &task.srdf.0, task.srdf.1.as_deref())
