@@ -25,6 +25,7 @@
 
 pub mod bridge;
 mod chain;
+mod covering;
 pub mod decompose;
 pub mod dynamics;
 mod error;
