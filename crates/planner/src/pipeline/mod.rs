@@ -171,7 +171,7 @@ fn configurations(keys: &[KeySolutions], sequence: &[usize]) -> Vec<Vec<f64>> {
 /// Plans `task`. Never panics on a loaded task; failures are reported in the plan.
 ///
 /// Where every solution of a key is refused because two of the robot's own links come
-/// closer than the margin, and the task leaves the mesh mode to the default (convex
+/// closer than the margin, one of them with a mesh, and the task leaves the mesh mode to the default (convex
 /// hulls, which a folded arm's links can overlap where their meshes do not), the task is
 /// planned again with the meshes in convex pieces ([`Task::with_decomposed_meshes`]); a
 /// note says so, and the time includes the first attempt and the loading.
@@ -179,8 +179,19 @@ pub fn plan(task: &Task) -> Plan {
     let first = plan_once(task);
     let refused = first.report.failure.as_ref().and_then(|f| {
         let pair = f.pair.as_ref()?;
-        let own = pair.iter().all(|n| task.robot.link_index(n).is_some());
-        (f.stage == "ik" && own).then(|| (f.key.clone().unwrap_or_default(), pair.clone()))
+        let links: Vec<usize> = pair
+            .iter()
+            .filter_map(|n| task.robot.link_index(n))
+            .collect();
+        // Only meshes have hulls that pieces can tighten.
+        let meshes = links.iter().any(|&l| {
+            task.robot.links()[l]
+                .collision
+                .iter()
+                .any(|g| matches!(g.spec, loadplan_robot::geometry::ShapeSpec::Mesh { .. }))
+        });
+        (f.stage == "ik" && links.len() == 2 && meshes)
+            .then(|| (f.key.clone().unwrap_or_default(), pair.clone()))
     });
     let Some((key, [a, b])) = refused else {
         return first;
