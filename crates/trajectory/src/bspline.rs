@@ -176,6 +176,17 @@ impl BSpline {
     ) -> Result<Trajectory, TrajectoryError> {
         let breaks: Vec<f64> =
             self.knots[self.first_span..=self.first_span + self.segments].to_vec();
+        let coefficients = if self.degree == 3 {
+            self.cubic_taylor()
+        } else {
+            self.taylor_from_basis()
+        };
+        Trajectory::new(joint_names, label, self.degree, breaks, coefficients)
+    }
+
+    /// Taylor coefficients of every piece from the basis functions' derivatives at the
+    /// piece's start (any degree), laid out as [`Trajectory::new`] takes them.
+    fn taylor_from_basis(&self) -> Vec<f64> {
         let stride = self.degree + 1;
         let mut coefficients = Vec::with_capacity(self.segments * self.dof * stride);
         for s in 0..self.segments {
@@ -200,7 +211,42 @@ impl BSpline {
                 }
             }
         }
-        Trajectory::new(joint_names, label, self.degree, breaks, coefficients)
+        coefficients
+    }
+
+    /// [`Self::taylor_from_basis`] for a cubic, in closed form. With knots `u` and control
+    /// points `P`, the derivative is the quadratic B-spline of `D_i = 3 (P_{i+1} - P_i) /
+    /// (u_{i+4} - u_{i+1})` and the second derivative the linear one of `E_i = 2 (D_{i+1} -
+    /// D_i) / (u_{i+4} - u_{i+2})`, which is `E_{k-3}` at knot `u_k`. On the span `[u_k,
+    /// u_{k+1}]` (length `h_k`) only `P_{k-3}..P_k` act: the value at `u_k` weighs
+    /// `P_{k-3}, P_{k-2}, P_{k-1}` by the cubic basis there, the velocity weighs `D_{k-3},
+    /// D_{k-2}` by `h_k, h_{k-1}` (over their sum), and the third derivative is `(E_{k-2} -
+    /// E_{k-3}) / h_k`.
+    fn cubic_taylor(&self) -> Vec<f64> {
+        let (u, dof) = (&self.knots, self.dof);
+        let mut coefficients = Vec::with_capacity(self.segments * dof * 4);
+        for s in 0..self.segments {
+            let k = self.first_span + s;
+            let (h_before, h) = (u[k] - u[k - 1], u[k + 1] - u[k]);
+            let around = u[k + 1] - u[k - 1];
+            let first = h * h / ((u[k + 1] - u[k - 2]) * around);
+            let third = h_before * h_before / ((u[k + 2] - u[k - 1]) * around);
+            let d = [k - 3, k - 2, k - 1].map(|i| 3.0 / (u[i + 4] - u[i + 1]));
+            let (e0, e1) = (2.0 / around, 2.0 / (u[k + 2] - u[k]));
+            for joint in 0..dof {
+                let p = |i: usize| self.control[i * dof + joint];
+                let (p0, p1, p2, p3) = (p(k - 3), p(k - 2), p(k - 1), p(k));
+                let (d0, d1, d2) = (d[0] * (p1 - p0), d[1] * (p2 - p1), d[2] * (p3 - p2));
+                let (m0, m1) = (e0 * (d1 - d0), e1 * (d2 - d1));
+                coefficients.extend([
+                    first * p0 + (1.0 - first - third) * p1 + third * p2,
+                    (h * d0 + h_before * d1) / around,
+                    0.5 * m0,
+                    (m1 - m0) / (6.0 * h),
+                ]);
+            }
+        }
+        coefficients
     }
 }
 
@@ -215,6 +261,21 @@ pub(crate) fn basis_derivatives(
     p: usize,
     nd: usize,
 ) -> [[f64; 6]; 6] {
+    // The degree as a constant, so that the loops over it unroll.
+    match p {
+        3 => basis_derivatives_of::<3>(knots, span, t, nd),
+        5 => basis_derivatives_of::<5>(knots, span, t, nd),
+        _ => panic!("degree 3 or 5"),
+    }
+}
+
+fn basis_derivatives_of<const P: usize>(
+    knots: &[f64],
+    span: usize,
+    t: f64,
+    nd: usize,
+) -> [[f64; 6]; 6] {
+    let p = P;
     let mut ndu = [[0.0; 6]; 6];
     let mut left = [0.0; 6];
     let mut right = [0.0; 6];
@@ -292,6 +353,38 @@ mod tests {
         }
         for (got, want) in d[2][..4].iter().zip([1.0, -2.0, 1.0, 0.0]) {
             assert!((got - want).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn cubic_pieces_in_closed_form_equal_those_from_the_basis_derivatives() {
+        // Uneven key times (ratios up to 20) and end velocities: the closed form against
+        // Piegl and Tiller's algorithm, piece by piece.
+        let times = [0.0, 0.05, 0.9, 1.0, 2.5, 2.52, 3.1];
+        let points: Vec<Vec<f64>> = (0..times.len())
+            .map(|i| {
+                vec![
+                    (i as f64).sin(),
+                    0.3 * i as f64 - 1.0,
+                    (1.7 * i as f64).cos(),
+                ]
+            })
+            .collect();
+        let key = KeyPoints::new(times.to_vec(), &points).unwrap();
+        let ends = EndConditions {
+            start_velocity: Some(vec![0.4, -0.2, 1.0]),
+            end_velocity: Some(vec![-0.3, 0.0, 0.5]),
+            ..EndConditions::default()
+        };
+        for spline in [
+            BSpline::interpolate(&key, 3, &ends).unwrap(),
+            BSpline::interpolate_at_rest(&key, &EndConditions::default()).unwrap(),
+        ] {
+            let (closed, generic) = (spline.cubic_taylor(), spline.taylor_from_basis());
+            assert_eq!(closed.len(), generic.len());
+            for (i, (a, b)) in closed.iter().zip(&generic).enumerate() {
+                assert!((a - b).abs() <= 1e-10 * b.abs().max(1.0), "{i}: {a} vs {b}");
+            }
         }
     }
 

@@ -173,8 +173,23 @@ impl Poly {
             }
         };
         consider(b);
-        for &x in self.derivative().roots_in(a, b).as_slice() {
-            consider(x);
+        match self.n {
+            // Constant or linear: the ends.
+            1 | 2 => {}
+            // A parabola: its vertex, the derivative's one root (as `roots_in` finds it).
+            3 => {
+                if self.c[2] != 0.0 {
+                    let x = -self.c[1] / (2.0 * self.c[2]);
+                    if (a..=b).contains(&x) {
+                        consider(x);
+                    }
+                }
+            }
+            _ => {
+                for &x in self.derivative().roots_in(a, b).as_slice() {
+                    consider(x);
+                }
+            }
         }
         best
     }
@@ -282,6 +297,17 @@ mod tests {
         assert!((value - 2.0).abs() < 1e-15 && (at + 1.0).abs() < 1e-15);
         let (lo, hi) = p.range(-1.5, 1.2);
         assert!((lo + 2.0).abs() < 1e-15 && (hi - 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn extrema_of_a_parabola_are_its_vertex_or_an_end() {
+        // p = 1 - 4x + 2x^2 = 2(x - 1)^2 - 1: vertex -1 at x = 1; p(0.5) = p(1.5) = -0.5,
+        // p(3) = 7.
+        let p = Poly::new(&[1.0, -4.0, 2.0]);
+        assert_eq!(p.max_abs(0.5, 1.5), (1.0, 1.0));
+        assert_eq!(p.max_abs(0.0, 3.0), (7.0, 3.0));
+        // A storage degree of 2 with a zero leading coefficient is a line: the ends.
+        assert_eq!(Poly::new(&[1.0, -4.0, 0.0]).max_abs(0.0, 1.0), (3.0, 1.0));
     }
 
     #[test]
