@@ -9,6 +9,9 @@
 //!   parameters, joint offsets and sign corrections, are found from the URDF itself
 //!   ([`opw::detect`]); every solution (up to eight, more where a joint's range spans
 //!   more than one turn) is returned.
+//! - [`ur`]: the analytic solver for arms with three parallel axes and axes 5 and 6
+//!   meeting (Universal Robots'), by subproblems on the product of exponentials of the
+//!   URDF's zero configuration ([`ur::detect`]); up to eight solutions, turned as for OPW.
 //! - [`numeric`]: Levenberg-Marquardt within joint limits, with random restarts
 //!   budgeted in work (attempts, iterations), for any serial chain.
 //! - [`kbaseline`]: the `k` crate's Jacobian solver, as the baseline for benchmarks.
@@ -30,10 +33,12 @@
 //! assert!(found.len() >= 1);
 //! ```
 
+mod analytic;
 mod branch;
 pub mod kbaseline;
 pub mod numeric;
 pub mod opw;
+pub mod ur;
 
 pub use branch::{Branch, SingularityMeasures, branch_at, branch_of, singularity_measures};
 
@@ -155,10 +160,13 @@ pub trait IkSolver {
 /// Which solver to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolverKind {
-    /// OPW when the chain is OPW, else numeric.
+    /// OPW when the chain is OPW, else the three-parallel-axes solver when it has those,
+    /// else numeric.
     Auto,
     /// The analytic OPW solver (an error when the chain is not OPW).
     Opw,
+    /// The analytic solver for three parallel axes (an error when the chain has not).
+    Ur,
     /// The numeric solver.
     Numeric,
     /// The `k` crate's Jacobian solver.
@@ -166,7 +174,7 @@ pub enum SolverKind {
 }
 
 /// The solver of `kind` for `robot` (`numeric` configures the numeric solver), or why it
-/// cannot be built (the chain is not OPW).
+/// cannot be built (the chain is not OPW, or has not three parallel axes).
 pub fn solver_for(
     robot: &Robot,
     kind: SolverKind,
@@ -176,11 +184,12 @@ pub fn solver_for(
 }
 
 /// What building a solver for one robot costs most, found once (on first use) and shared
-/// by the solvers built from it, by any thread: whether the chain is OPW, with its model,
-/// and the numeric solver's library of starts.
+/// by the solvers built from it, by any thread: whether the chain is OPW or has three
+/// parallel axes, with its model, and the numeric solver's library of starts.
 #[derive(Default)]
 pub struct SolverSetup {
     opw: std::sync::OnceLock<Result<opw::OpwModel, String>>,
+    ur: std::sync::OnceLock<Result<ur::UrModel, String>>,
     library: std::sync::OnceLock<std::sync::Arc<numeric::Library>>,
 }
 
@@ -209,14 +218,24 @@ impl SolverSetup {
                 robot, options, library,
             ))
         };
+        let opw = || self.opw.get_or_init(|| opw::detect(robot));
+        let ur = || self.ur.get_or_init(|| ur::detect(robot));
         Ok(match kind {
-            SolverKind::Auto | SolverKind::Opw => {
-                match (self.opw.get_or_init(|| opw::detect(robot)), kind) {
-                    (Ok(model), _) => Box::new(opw::OpwSolver::new(robot, *model)),
-                    (Err(_), SolverKind::Auto) => numeric_solver(numeric),
-                    (Err(reason), _) => return Err(format!("not an OPW arm: {reason}")),
+            SolverKind::Auto => match (opw(), ur()) {
+                (Ok(model), _) => Box::new(opw::OpwSolver::new(robot, *model)),
+                (Err(_), Ok(model)) => Box::new(ur::UrSolver::new(robot, *model)),
+                (Err(_), Err(_)) => numeric_solver(numeric),
+            },
+            SolverKind::Opw => match opw() {
+                Ok(model) => Box::new(opw::OpwSolver::new(robot, *model)),
+                Err(reason) => return Err(format!("not an OPW arm: {reason}")),
+            },
+            SolverKind::Ur => match ur() {
+                Ok(model) => Box::new(ur::UrSolver::new(robot, *model)),
+                Err(reason) => {
+                    return Err(format!("not an arm with three parallel axes: {reason}"));
                 }
-            }
+            },
             SolverKind::Numeric => numeric_solver(numeric),
             SolverKind::K => Box::new(
                 kbaseline::KSolver::new(robot)

@@ -10,10 +10,12 @@
 //! orientation. A URDF's joint angles relate to the OPW angles by
 //! `q_opw[i] = sign_corrections[i] * q_urdf[i] - offsets[i]`.
 
-use crate::{IkSolver, LIMIT_TOLERANCE, Solutions, pose_error};
+use crate::analytic::{
+    self, ZeroAxes, closest_points, limits_of, push_within_limits, six_revolute, wrap, zero_axes,
+};
+use crate::{IkSolver, Solutions};
 use k::nalgebra as na;
-use loadplan_robot::{FkWorkspace, Isometry, JointKind, Robot};
-use rand::{RngExt, SeedableRng};
+use loadplan_robot::{FkWorkspace, Isometry, Robot};
 use serde::Serialize;
 use std::cell::RefCell;
 use std::f64::consts::PI;
@@ -74,69 +76,18 @@ fn rot_y(angle: f64) -> na::Rotation3<f64> {
     na::Rotation3::from_axis_angle(&na::Vector3::y_axis(), angle)
 }
 
-/// Closest points of the lines `p1 + t d1` and `p2 + s d2` (unit directions) and their
-/// distance; for parallel lines, the foot of `p1` on the second line.
-fn closest_points(
-    p1: na::Vector3<f64>,
-    d1: na::Vector3<f64>,
-    p2: na::Vector3<f64>,
-    d2: na::Vector3<f64>,
-) -> (na::Vector3<f64>, na::Vector3<f64>, f64) {
-    let w = p1 - p2;
-    let b = d1.dot(&d2);
-    let den = 1.0 - b * b;
-    let (t, s) = if den < 1e-12 {
-        (0.0, w.dot(&d2))
-    } else {
-        (
-            (b * d2.dot(&w) - d1.dot(&w)) / den,
-            (d2.dot(&w) - b * d1.dot(&w)) / den,
-        )
-    };
-    let (a, c) = (p1 + d1 * t, p2 + d2 * s);
-    (a, c, (a - c).norm())
-}
-
 /// Whether the planning chain of `robot` is OPW, with its model when it is and the
 /// reason when it is not. The model is derived from the joint axes at the URDF's zero
 /// configuration and then verified: on 32 random configurations, forward kinematics of
 /// every OPW solution must reproduce the pose to 1e-9 m and 1e-9 rad, and one of them
 /// must be the configuration itself.
 pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
-    if robot.dof() != 6 {
-        return Err(format!(
-            "the chain has {} active joints; an OPW arm has six",
-            robot.dof()
-        ));
-    }
-    let chain = robot.chain();
-    for &j in &chain.joints {
-        let joint = &robot.joints()[j];
-        if joint.kind == JointKind::Prismatic {
-            return Err(format!(
-                "joint '{}' is prismatic; an OPW arm has six revolute joints",
-                joint.name
-            ));
-        }
-        if joint.mimic.is_some() {
-            return Err(format!(
-                "joint '{}' on the chain mimics another",
-                joint.name
-            ));
-        }
-    }
-    let mut ws = robot.workspace();
-    robot.forward(&[0.0; 6], &mut ws);
-    let base_inv = ws.link_pose(chain.base).inverse();
-    let mut o = [na::Vector3::zeros(); 6];
-    let mut z = [na::Vector3::zeros(); 6];
-    for (i, &j) in chain.active.iter().enumerate() {
-        let joint = &robot.joints()[j];
-        let frame = base_inv * ws.link_pose(joint.child);
-        o[i] = frame.translation.vector;
-        z[i] = frame.rotation * joint.axis.into_inner();
-    }
-    let tip = robot.tip_pose(&ws);
+    six_revolute(robot, "an OPW arm")?;
+    let ZeroAxes {
+        origin: o,
+        direction: z,
+        tip,
+    } = zero_axes(robot);
     let up = na::Vector3::z();
     let fail = |what: &str, amount: f64| Err(format!("{what} (off by {amount:.3e})"));
 
@@ -280,40 +231,13 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
             s6,
         ],
     };
-    verify(robot, &model)?;
+    analytic::verify(robot, "OPW", |target, q| {
+        inverse(&model.parameters, target, &model.opw_angles(q))
+            .iter()
+            .map(|solution| model.urdf_angles(solution))
+            .collect()
+    })?;
     Ok(model)
-}
-
-/// Checks a derived model against the robot's own forward kinematics.
-fn verify(robot: &Robot, model: &OpwModel) -> Result<(), String> {
-    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0x0b_11_ca_7e);
-    let mut ws = robot.workspace();
-    let mut worst: f64 = 0.0;
-    for _ in 0..32 {
-        let q: [f64; 6] = std::array::from_fn(|_| rng.random_range(-PI..PI));
-        robot.forward(&q, &mut ws);
-        let target = robot.tip_pose(&ws);
-        let q_opw = model.opw_angles(&q);
-        let mut found_itself = false;
-        for solution in inverse(&model.parameters, &target, &q_opw).iter() {
-            let q_urdf = model.urdf_angles(solution);
-            let (dp, dr) = pose_error(robot, &mut ws, &q_urdf, &target);
-            worst = worst.max(dp).max(dr);
-            found_itself |= q_urdf.iter().zip(&q).all(|(a, b)| wrap(a - b).abs() < 1e-6);
-        }
-        if !found_itself || worst > 1e-9 {
-            return Err(format!(
-                "the derived OPW parameters do not reproduce the chain's forward kinematics (error {worst:.3e})"
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// An angle wrapped into `(-pi, pi]`.
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(2.0 * PI);
-    if w > PI { w - 2.0 * PI } else { w }
 }
 
 /// Up to eight OPW joint vectors (OPW angles, each in `(-pi, pi]` up to the offsets'
@@ -441,14 +365,10 @@ pub struct OpwSolver<'a> {
 impl<'a> OpwSolver<'a> {
     /// The solver for `robot` with its detected `model`.
     pub fn new(robot: &'a Robot, model: OpwModel) -> Self {
-        let limits = robot
-            .active_joints()
-            .map(|j| (j.limits.lower, j.limits.upper))
-            .collect();
         Self {
             robot,
             model,
-            limits,
+            limits: limits_of(robot),
             ws: RefCell::new(robot.workspace()),
         }
     }
@@ -466,7 +386,7 @@ impl IkSolver for OpwSolver<'_> {
 
     /// Every solution within the limits: for each of the (up to eight) OPW solutions,
     /// each joint takes every angle equal to it modulo 2 pi that lies within its limits
-    /// (a continuous joint: the one in `(-pi, pi]`); an angle within [`LIMIT_TOLERANCE`]
+    /// (a continuous joint: the one in `(-pi, pi]`); an angle within [`crate::LIMIT_TOLERANCE`]
     /// outside a limit (rounding, for a configuration exactly at the limit) is clamped
     /// onto it. Solutions that forward kinematics
     /// does not confirm to 1e-9 m and 1e-9 rad are dropped.
@@ -476,55 +396,7 @@ impl IkSolver for OpwSolver<'_> {
         let ws = &mut *self.ws.borrow_mut();
         for raw in inverse(&self.model.parameters, target, &reference).iter() {
             let q = self.model.urdf_angles(raw);
-            let mut options: [[f64; 4]; 6] = [[0.0; 4]; 6];
-            let mut counts = [0usize; 6];
-            for i in 0..6 {
-                let (lo, hi) = self.limits[i];
-                let principal = wrap(q[i]);
-                if lo.is_infinite() && hi.is_infinite() {
-                    options[i][0] = principal;
-                    counts[i] = 1;
-                    continue;
-                }
-                let mut k = ((lo - LIMIT_TOLERANCE - principal) / (2.0 * PI)).ceil() as i64;
-                while counts[i] < 4 {
-                    let v = principal + 2.0 * PI * k as f64;
-                    if v > hi + LIMIT_TOLERANCE {
-                        break;
-                    }
-                    options[i][counts[i]] = v.clamp(lo, hi);
-                    counts[i] += 1;
-                    k += 1;
-                }
-            }
-            if counts.contains(&0) {
-                continue;
-            }
-            // Angles a turn apart reach the same pose and lie on the same branch: one
-            // forward kinematics check serves them all.
-            let first: [f64; 6] = std::array::from_fn(|i| options[i][0]);
-            let (dp, dr) = pose_error(self.robot, ws, &first, target);
-            if dp > 1e-9 || dr > 1e-9 {
-                continue;
-            }
-            let branch = crate::branch::branch_at(self.robot, ws);
-            let mut index = [0usize; 6];
-            loop {
-                let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);
-                out.push(&candidate, branch);
-                let mut i = 0;
-                while i < 6 {
-                    index[i] += 1;
-                    if index[i] < counts[i] {
-                        break;
-                    }
-                    index[i] = 0;
-                    i += 1;
-                }
-                if i == 6 {
-                    break;
-                }
-            }
+            push_within_limits(self.robot, &self.limits, ws, &q, target, out);
         }
     }
 }

@@ -26,16 +26,17 @@ pub struct PyRobot {
     setup: SolverSetup,
 }
 
-/// The solver kind named `name` (`auto`, `opw`, `numeric`, `k`).
+/// The solver kind named `name` (`auto`, `opw`, `ur`, `numeric`, `k`).
 fn solver_kind(name: &str) -> PyResult<SolverKind> {
     Ok(match name {
         "auto" => SolverKind::Auto,
         "opw" => SolverKind::Opw,
+        "ur" => SolverKind::Ur,
         "numeric" => SolverKind::Numeric,
         "k" => SolverKind::K,
         other => {
             return Err(InputError::new_err(format!(
-                "solver='{other}': use 'auto', 'opw', 'numeric' or 'k'"
+                "solver='{other}': use 'auto', 'opw', 'ur', 'numeric' or 'k'"
             )));
         }
     })
@@ -286,8 +287,8 @@ impl PyRobot {
     /// row per solution, `k = 0` when the pose is unreachable within the limits. With
     /// `all`, every solution (all branches, and every angle a turn apart within limits);
     /// else the one nearest `seed` (default: the middle of each joint's range). `solver`:
-    /// `auto` (OPW when the chain is OPW, else numeric), `opw`, `numeric`, or `k` (the k
-    /// crate's solver). The numeric search is budgeted in attempts: the same result on
+    /// `auto` (OPW when the chain is OPW, else `ur` when it has three parallel axes, else
+    /// numeric), `opw`, `ur`, `numeric`, or `k` (the k crate's solver). The numeric search is budgeted in attempts: the same result on
     /// any machine.
     #[pyo3(signature = (pose, seed=None, all=false, solver="auto"))]
     fn ik<'py>(

@@ -219,6 +219,28 @@ pub fn tilted_wrist6() -> TestChain {
     }
 }
 
+/// A six-axis chain built like Universal Robots' arms (axes 2, 3 and 4 parallel, axes 5
+/// and 6 meeting beside axis 4), with axes 3 and 4 pointing against axis 2 and turned
+/// joint frames, so that the analytic solver for such arms (`loadplan_ik::ur`) meets
+/// signs and offsets a real UR model does not have. Its wrist is singular at 0 (axis 6
+/// along axis 4).
+pub fn parallel_axes6() -> TestChain {
+    let l = 2.0 * PI;
+    TestChain {
+        name: "parallel_axes6",
+        joints: vec![
+            joint([0.0, 0.0, 0.15], [0.0, 0.0, 0.0], [-l, l]),
+            joint([0.0, 0.12, 0.0], [-FRAC_PI_2, 0.0, 0.0], [-l, l]),
+            joint([0.0, -0.4, -0.1], [PI, 0.0, 0.0], [-2.8, 2.8]),
+            joint([0.0, 0.35, 0.05], [0.0, 0.0, 0.3], [-l, l]),
+            joint([0.0, 0.0, 0.09], [FRAC_PI_2, 0.0, 0.0], [-l, l]),
+            joint([0.0, 0.0, 0.1], [-FRAC_PI_2, 0.0, 0.0], [-l, l]),
+        ],
+        tool: [0.0, 0.0, 0.08],
+        singular_at_zero: vec![4],
+    }
+}
+
 /// Every test chain.
 pub fn test_chains() -> Vec<TestChain> {
     vec![panda(), iiwa14(), offset_wrist6(), tilted_wrist6()]

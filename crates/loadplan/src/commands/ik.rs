@@ -40,8 +40,8 @@ pub struct Args {
     /// Print every solution (all branches, and every angle a turn apart within limits)
     #[arg(long)]
     pub all: bool,
-    /// Solver: auto (OPW when the chain is OPW, else numeric), opw, numeric, or k (the k
-    /// crate's Jacobian solver, the baseline)
+    /// Solver: auto (OPW when the chain is OPW, else ur when it has three parallel axes,
+    /// else numeric), opw, ur, numeric, or k (the k crate's Jacobian solver, the baseline)
     #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
     pub solver: SolverArg,
     /// A wall-clock cap on the numeric search of each pose, milliseconds [default: none;
@@ -59,10 +59,13 @@ pub struct Args {
 /// Solver choice on the command line.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SolverArg {
-    /// OPW when the chain is OPW, else numeric
+    /// OPW when the chain is OPW, else ur when it has three parallel axes, else numeric
     Auto,
     /// The analytic OPW solver
     Opw,
+    /// The analytic solver for three parallel axes and axes 5 and 6 meeting (Universal
+    /// Robots' arms)
+    Ur,
     /// Levenberg-Marquardt with restarts, budgeted in attempts (the same result on any
     /// machine)
     Numeric,
@@ -174,6 +177,7 @@ pub fn run(args: &Args) -> CliResult {
     let kind = match args.solver {
         SolverArg::Auto => SolverKind::Auto,
         SolverArg::Opw => SolverKind::Opw,
+        SolverArg::Ur => SolverKind::Ur,
         SolverArg::Numeric => SolverKind::Numeric,
         SolverArg::K => SolverKind::K,
     };

@@ -33,7 +33,17 @@ struct Report<'a> {
     joints: Vec<JointJson<'a>>,
     links: Vec<LinkJson<'a>>,
     opw: OpwJson,
+    ur: UrJson,
     notes: &'a [String],
+}
+
+/// Whether the chain has three parallel axes and axes 5 and 6 meeting (the `ur` solver),
+/// or the reason it has not.
+#[derive(Serialize)]
+struct UrJson {
+    ur: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reason: Option<String>,
 }
 
 /// Whether the chain is OPW, with the model or the reason.
@@ -164,6 +174,16 @@ fn report(robot: &Robot) -> Report<'_> {
             Err(reason) => OpwJson {
                 opw: false,
                 model: None,
+                reason: Some(reason),
+            },
+        },
+        ur: match loadplan_ik::ur::detect(robot) {
+            Ok(_) => UrJson {
+                ur: true,
+                reason: None,
+            },
+            Err(reason) => UrJson {
+                ur: false,
                 reason: Some(reason),
             },
         },
@@ -344,8 +364,18 @@ fn print_text(r: &Report<'_>) {
                 list(&m.sign_corrections)
             );
         }
-        (None, Some(reason)) => println!("OPW: no: {reason}; inverse kinematics is numeric"),
+        (None, Some(reason)) => println!("OPW: no: {reason}"),
         (None, None) => {}
+    }
+    match (r.opw.opw, r.ur.ur, &r.ur.reason) {
+        (true, ..) => {}
+        (false, true, _) => println!(
+            "three parallel axes: yes (axes 2, 3, 4; axes 5 and 6 meet): inverse kinematics is analytic (ur)"
+        ),
+        (false, false, reason) => println!(
+            "three parallel axes: no: {}; inverse kinematics is numeric",
+            reason.as_deref().unwrap_or("")
+        ),
     }
     for n in r.notes {
         println!("note: {n}");

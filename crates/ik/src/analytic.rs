@@ -1,0 +1,203 @@
+//! What the closed-form solvers ([`crate::opw`], [`crate::ur`]) share: the check that a
+//! chain has six plain revolute joints, the joint axes at the URDF's zero configuration,
+//! and the step from one closed-form solution to every joint vector within the limits.
+//!
+//! Frames: everything in the planning chain's base frame; metres and radians.
+
+use crate::{LIMIT_TOLERANCE, Solutions, pose_error};
+use k::nalgebra as na;
+use loadplan_robot::{FkWorkspace, Isometry, JointKind, Robot};
+use rand::{RngExt, SeedableRng};
+use std::f64::consts::PI;
+
+/// Why `robot`'s planning chain is not six revolute joints without mimics, if it is not;
+/// `arm` names the family in the message ("an OPW arm").
+pub(crate) fn six_revolute(robot: &Robot, arm: &str) -> Result<(), String> {
+    if robot.dof() != 6 {
+        return Err(format!(
+            "the chain has {} active joints; {arm} has six",
+            robot.dof()
+        ));
+    }
+    for &j in &robot.chain().joints {
+        let joint = &robot.joints()[j];
+        if joint.kind == JointKind::Prismatic {
+            return Err(format!(
+                "joint '{}' is prismatic; {arm} has six revolute joints",
+                joint.name
+            ));
+        }
+        if joint.mimic.is_some() {
+            return Err(format!(
+                "joint '{}' on the chain mimics another",
+                joint.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The six joint axes at the zero configuration, in the chain's base frame: axis `i`
+/// passes through `origin[i]` along the unit vector `direction[i]` (a positive angle
+/// turns the child about it by the right-hand rule), and the tip's pose there.
+pub(crate) struct ZeroAxes {
+    pub origin: [na::Vector3<f64>; 6],
+    pub direction: [na::Vector3<f64>; 6],
+    pub tip: Isometry,
+}
+
+/// [`ZeroAxes`] of a six-joint chain.
+pub(crate) fn zero_axes(robot: &Robot) -> ZeroAxes {
+    let chain = robot.chain();
+    let mut ws = robot.workspace();
+    robot.forward(&[0.0; 6], &mut ws);
+    let base_inv = ws.link_pose(chain.base).inverse();
+    let mut origin = [na::Vector3::zeros(); 6];
+    let mut direction = [na::Vector3::zeros(); 6];
+    for (i, &j) in chain.active.iter().enumerate() {
+        let joint = &robot.joints()[j];
+        let frame = base_inv * ws.link_pose(joint.child);
+        origin[i] = frame.translation.vector;
+        direction[i] = frame.rotation * joint.axis.into_inner();
+    }
+    ZeroAxes {
+        origin,
+        direction,
+        tip: robot.tip_pose(&ws),
+    }
+}
+
+/// Closest points of the lines `p1 + t d1` and `p2 + s d2` (unit directions) and their
+/// distance; for parallel lines, the foot of `p1` on the second line.
+pub(crate) fn closest_points(
+    p1: na::Vector3<f64>,
+    d1: na::Vector3<f64>,
+    p2: na::Vector3<f64>,
+    d2: na::Vector3<f64>,
+) -> (na::Vector3<f64>, na::Vector3<f64>, f64) {
+    let w = p1 - p2;
+    let b = d1.dot(&d2);
+    let den = 1.0 - b * b;
+    let (t, s) = if den < 1e-12 {
+        (0.0, w.dot(&d2))
+    } else {
+        (
+            (b * d2.dot(&w) - d1.dot(&w)) / den,
+            (d2.dot(&w) - b * d1.dot(&w)) / den,
+        )
+    };
+    let (a, c) = (p1 + d1 * t, p2 + d2 * s);
+    (a, c, (a - c).norm())
+}
+
+/// An angle wrapped into `(-pi, pi]`.
+pub(crate) fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(2.0 * PI);
+    if w > PI { w - 2.0 * PI } else { w }
+}
+
+/// Adds to `out` every joint vector equal to the closed-form solution `q` (URDF angles)
+/// modulo 2 pi joint by joint that lies within `limits` (a joint without limits: the
+/// angle in `(-pi, pi]`); an angle within [`LIMIT_TOLERANCE`] outside a limit (rounding,
+/// for a configuration exactly at the limit) is clamped onto it. Nothing is added when
+/// forward kinematics does not confirm `q` to 1e-9 m and 1e-9 rad.
+pub(crate) fn push_within_limits(
+    robot: &Robot,
+    limits: &[(f64, f64)],
+    ws: &mut FkWorkspace,
+    q: &[f64; 6],
+    target: &Isometry,
+    out: &mut Solutions,
+) {
+    let mut options: [[f64; 4]; 6] = [[0.0; 4]; 6];
+    let mut counts = [0usize; 6];
+    for i in 0..6 {
+        let (lo, hi) = limits[i];
+        let principal = wrap(q[i]);
+        if lo.is_infinite() && hi.is_infinite() {
+            options[i][0] = principal;
+            counts[i] = 1;
+            continue;
+        }
+        let mut k = ((lo - LIMIT_TOLERANCE - principal) / (2.0 * PI)).ceil() as i64;
+        while counts[i] < 4 {
+            let v = principal + 2.0 * PI * k as f64;
+            if v > hi + LIMIT_TOLERANCE {
+                break;
+            }
+            options[i][counts[i]] = v.clamp(lo, hi);
+            counts[i] += 1;
+            k += 1;
+        }
+    }
+    if counts.contains(&0) {
+        return;
+    }
+    // Angles a turn apart reach the same pose and lie on the same branch: one forward
+    // kinematics check serves them all.
+    let first: [f64; 6] = std::array::from_fn(|i| options[i][0]);
+    let (dp, dr) = pose_error(robot, ws, &first, target);
+    if dp > 1e-9 || dr > 1e-9 {
+        return;
+    }
+    let branch = crate::branch::branch_at(robot, ws);
+    let mut index = [0usize; 6];
+    loop {
+        let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);
+        out.push(&candidate, branch);
+        let mut i = 0;
+        while i < 6 {
+            index[i] += 1;
+            if index[i] < counts[i] {
+                break;
+            }
+            index[i] = 0;
+            i += 1;
+        }
+        if i == 6 {
+            return;
+        }
+    }
+}
+
+/// The position limits of the chain's six joints.
+pub(crate) fn limits_of(robot: &Robot) -> Vec<(f64, f64)> {
+    robot
+        .active_joints()
+        .map(|j| (j.limits.lower, j.limits.upper))
+        .collect()
+}
+
+/// Checks a closed-form model of `robot` (of the `family` named in the message) against
+/// the robot's own forward kinematics: on 32 random configurations `q` (each joint in
+/// `(-pi, pi)`), every joint vector `solve(T(q), q)` returns must reproduce `T(q)` to
+/// 1e-9 m and 1e-9 rad, and one of them must be `q` itself (modulo 2 pi).
+pub(crate) fn verify(
+    robot: &Robot,
+    family: &str,
+    solve: impl Fn(&Isometry, &[f64; 6]) -> Vec<[f64; 6]>,
+) -> Result<(), String> {
+    let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(0x0b_11_ca_7e);
+    let mut ws = robot.workspace();
+    let mut worst: f64 = 0.0;
+    for _ in 0..32 {
+        let q: [f64; 6] = std::array::from_fn(|_| rng.random_range(-PI..PI));
+        robot.forward(&q, &mut ws);
+        let target = robot.tip_pose(&ws);
+        let mut found_itself = false;
+        for solution in solve(&target, &q) {
+            let (dp, dr) = pose_error(robot, &mut ws, &solution, &target);
+            worst = worst.max(dp).max(dr);
+            found_itself |= solution
+                .iter()
+                .zip(&q)
+                .all(|(a, b)| wrap(a - b).abs() < 1e-6);
+        }
+        if !found_itself || worst > 1e-9 {
+            return Err(format!(
+                "the derived {family} model does not reproduce the chain's forward kinematics (error {worst:.3e})"
+            ));
+        }
+    }
+    Ok(())
+}

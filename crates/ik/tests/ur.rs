@@ -1,0 +1,173 @@
+//! The analytic solver for arms with three parallel axes (Universal Robots'): detection
+//! on the shared UR arms and a test chain with turned frames, every solution checked by
+//! forward kinematics, and completeness against the numeric solver.
+
+use loadplan_ik::numeric::{NumericOptions, NumericSolver};
+use loadplan_ik::ur::{self, UrSolver};
+use loadplan_ik::{IkSolver, Solutions};
+use loadplan_robot::{LoadOptions, Robot};
+use loadplan_testkit::{self as tk, TempDir, chains};
+use std::f64::consts::PI;
+
+fn load(urdf: &std::path::Path) -> Robot {
+    Robot::load(urdf, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(2.0 * PI);
+    if w > PI { w - 2.0 * PI } else { w }
+}
+
+/// The test chain (written into `dir`) and, with `../shared/robots`, the UR5 and UR10.
+fn arms(dir: &TempDir) -> Vec<std::path::PathBuf> {
+    let chain = chains::parallel_axes6();
+    let mut urdfs = vec![dir.write("parallel_axes6.urdf", chain.urdf())];
+    if let Some(shared) = tk::shared_robots() {
+        for name in ["ur5", "ur10"] {
+            let arm = tk::shared_robot_list(&shared)
+                .into_iter()
+                .find(|r| r.name == name);
+            urdfs.push(
+                arm.unwrap_or_else(|| panic!("{name} in ../shared/robots"))
+                    .urdf,
+            );
+        }
+    }
+    urdfs
+}
+
+#[test]
+fn every_solution_reproduces_the_pose_and_the_original_is_among_them() {
+    let dir = TempDir::new("ur-ik");
+    for urdf in arms(&dir) {
+        let robot = load(&urdf);
+        let name = urdf.file_name().unwrap().to_string_lossy().to_string();
+        let model = ur::detect(&robot).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let solver = UrSolver::new(&robot, model);
+        let limits: Vec<(f64, f64)> = robot
+            .active_joints()
+            .map(|j| (j.limits.lower, j.limits.upper))
+            .collect();
+        let mut ws = robot.workspace();
+        let mut found = Solutions::new(6);
+        for (i, (q, _)) in chains::ik_configurations(&limits, &[4], 300, 23)
+            .iter()
+            .enumerate()
+        {
+            robot.forward(q, &mut ws);
+            let target = robot.tip_pose(&ws);
+            solver.solve(&target, Some(q), &mut found);
+            for s in found.iter() {
+                assert!(
+                    robot.within_limits(s, 1e-12),
+                    "{name}: {s:?} outside the limits"
+                );
+                robot.forward(s, &mut ws);
+                let reached = robot.tip_pose(&ws);
+                let dp = (reached.translation.vector - target.translation.vector).norm();
+                let dr = reached.rotation.angle_to(&target.rotation);
+                assert!(dp < 1e-9 && dr < 1e-9, "{name} pose {i}: {dp} m, {dr} rad");
+            }
+            // At the wrist singularity joints 4 and 6 share one turn; the seed fixes 6.
+            // Near a singularity (the wrist 1e-7 rad from it; a UR elbow folded at its
+            // limit of pi) the angles are fixed only to about the square root of rounding.
+            let original = found
+                .iter()
+                .any(|s| s.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-6));
+            assert!(
+                original,
+                "{name} pose {i}: {q:?} not among {} solutions",
+                found.len()
+            );
+        }
+    }
+}
+
+#[test]
+fn every_numeric_solution_is_among_the_analytic_ones() {
+    let dir = TempDir::new("ur-ik-numeric");
+    for urdf in arms(&dir) {
+        let robot = load(&urdf);
+        let name = urdf.file_name().unwrap().to_string_lossy().to_string();
+        let analytic = UrSolver::new(&robot, ur::detect(&robot).unwrap());
+        let numeric = NumericSolver::new(
+            &robot,
+            NumericOptions {
+                all: true,
+                ..NumericOptions::default()
+            },
+        );
+        let limits: Vec<(f64, f64)> = robot
+            .active_joints()
+            .map(|j| (j.limits.lower, j.limits.upper))
+            .collect();
+        let mut ws = robot.workspace();
+        let (mut closed, mut searched) = (Solutions::new(6), Solutions::new(6));
+        let mut distinct = 0;
+        for (q, _) in chains::ik_configurations(&limits, &[], 12, 5) {
+            robot.forward(&q, &mut ws);
+            let target = robot.tip_pose(&ws);
+            analytic.solve(&target, None, &mut closed);
+            numeric.solve(&target, None, &mut searched);
+            assert!(
+                !searched.is_empty(),
+                "{name}: the numeric solver found nothing"
+            );
+            // The numeric solver stops within 1e-6 m, so its joints can be 1e-4 rad off
+            // near a singularity; distinct solutions are much further apart.
+            for s in searched.iter() {
+                assert!(
+                    closed.contains_near(s, 1e-3),
+                    "{name}: the numeric solution {s:?} is not among the {} analytic ones",
+                    closed.len()
+                );
+            }
+            let principal = |s: &[f64]| s.iter().map(|&a| wrap(a)).collect::<Vec<f64>>();
+            let mut shapes: Vec<Vec<f64>> = Vec::new();
+            for s in closed.iter() {
+                let p = principal(s);
+                if !shapes
+                    .iter()
+                    .any(|t| t.iter().zip(&p).all(|(a, b)| wrap(a - b).abs() < 1e-6))
+                {
+                    shapes.push(p);
+                }
+            }
+            assert!(
+                shapes.len() <= 8,
+                "{name}: {} distinct shapes",
+                shapes.len()
+            );
+            distinct += shapes.len();
+        }
+        // Random poses of a six-axis arm mostly have eight solutions; none is lost.
+        assert!(distinct > 12 * 4, "{name}: {distinct} shapes over 12 poses");
+    }
+}
+
+#[test]
+fn opw_arms_and_an_offset_wrist_are_not_taken_for_three_parallel_axes() {
+    let dir = TempDir::new("ur-ik-refused");
+    let mut urdfs = vec![
+        (tk::loader6_urdf(), "axis 4 is not parallel to axis 2"),
+        (
+            dir.write("offset_wrist6.urdf", chains::offset_wrist6().urdf()),
+            "axis 4 is not parallel to axis 2",
+        ),
+        (
+            dir.write("panda.urdf", chains::panda().urdf()),
+            "the chain has 7 active joints",
+        ),
+    ];
+    if let Some(shared) = tk::shared_robots() {
+        let arm = tk::shared_robot_list(&shared)
+            .into_iter()
+            .find(|r| r.name == "abb_irb2400");
+        urdfs.push((arm.unwrap().urdf, "axis 4 is not parallel to axis 2"));
+    }
+    for (urdf, reason) in urdfs {
+        let robot = load(&urdf);
+        let error = ur::detect(&robot).expect_err("not three parallel axes");
+        assert!(error.contains(reason), "{}: {error}", urdf.display());
+    }
+}
