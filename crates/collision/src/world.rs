@@ -13,6 +13,7 @@
 //! whole mesh) is subtracted, so a distance never overstates the clearance of the geometry
 //! as modelled.
 
+use crate::climb::Climbing;
 use crate::proxy::Spheres;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
@@ -20,9 +21,10 @@ use loadplan_robot::bridge::to_parry_pose;
 use loadplan_robot::geometry::CollisionGeometry;
 use loadplan_robot::{FileError, FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::shape::SharedShape;
+use parry3d_f64::shape::{SharedShape, SupportMap};
 use serde::Serialize;
 use std::collections::{BTreeMap, HashSet};
+use std::sync::Arc;
 
 /// One shape placed in a frame (a link's, or the world's for obstacles).
 #[derive(Clone)]
@@ -30,6 +32,8 @@ pub(crate) struct Placed {
     pub pose: Pose,
     pub shape: SharedShape,
     pub dilation: f64,
+    /// For a convex polyhedron: its support map by hill climbing.
+    pub climb: Option<Arc<Climbing>>,
 }
 
 /// A moving body: a link's collision geometry, or an attached object.
@@ -118,6 +122,10 @@ fn placed(g: &CollisionGeometry) -> Placed {
         pose: to_parry_pose(&g.shape_in_link()),
         shape: g.shape.clone(),
         dilation: g.dilation,
+        climb: g
+            .shape
+            .as_convex_polyhedron()
+            .map(|hull| Arc::new(Climbing::new(hull))),
     }
 }
 
@@ -545,7 +553,7 @@ impl<'r> CollisionWorld<'r> {
             for sb in b_shapes {
                 let pb = b_pose * sb.pose;
                 ws.distance_queries += 1;
-                let d = shape_distance(&pa, sa.shape.as_ref(), &pb, sb.shape.as_ref());
+                let d = shape_distance(&pa, sa, &pb, sb);
                 let gap = if d > 0.0 || !depth {
                     d
                 } else {
@@ -583,24 +591,42 @@ impl<'r> CollisionWorld<'r> {
     }
 }
 
-/// The distance between two shapes (0 when they overlap). Two boxes go through GJK, as
-/// other convex pairs do: parry's cuboid-cuboid closest points can pick the wrong
-/// features and measure a gap too wide (0.36 mm at 0.56 m in
-/// `tests/distances.rs`, 7 mm in other rounding of the same poses).
-fn shape_distance(
-    pa: &Pose,
-    a: &dyn parry3d_f64::shape::Shape,
-    pb: &Pose,
-    b: &dyn parry3d_f64::shape::Shape,
-) -> f64 {
-    if let (Some(ca), Some(cb)) = (a.as_cuboid(), b.as_cuboid()) {
+/// A placed shape's support map: for a hull, the climbing one.
+fn support(p: &Placed) -> Option<&dyn SupportMap> {
+    match &p.climb {
+        Some(c) => Some(c.as_ref()),
+        None => p.shape.as_support_map(),
+    }
+}
+
+/// The distance between two shapes (0 when they overlap), without their dilations. Two
+/// boxes go through GJK, as other convex pairs do: parry's cuboid-cuboid closest points
+/// can pick the wrong features and measure a gap too wide (0.36 mm at 0.56 m in
+/// `tests/distances.rs`, 7 mm in other rounding of the same poses). A hull against any
+/// shape with a support map but a ball (which parry measures in closed form) goes
+/// through GJK too, as parry's dispatcher would send it, with the hull's support points
+/// found by climbing ([`crate::climb`]) rather than by a scan of its vertices.
+fn shape_distance(pa: &Pose, a: &Placed, pb: &Pose, b: &Placed) -> f64 {
+    let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
+    if let (Some(ca), Some(cb)) = (sa.as_cuboid(), sb.as_cuboid()) {
         return parry3d_f64::query::details::distance_support_map_support_map(
             &pa.inv_mul(pb),
             ca,
             cb,
         );
     }
-    parry3d_f64::query::distance(pa, a, pb, b)
+    if (a.climb.is_some() || b.climb.is_some())
+        && sa.as_ball().is_none()
+        && sb.as_ball().is_none()
+        && let (Some(ga), Some(gb)) = (support(a), support(b))
+    {
+        return parry3d_f64::query::details::distance_support_map_support_map(
+            &pa.inv_mul(pb),
+            ga,
+            gb,
+        );
+    }
+    parry3d_f64::query::distance(pa, sa, pb, sb)
         .map(|d| d.distance)
         .unwrap_or(0.0)
 }

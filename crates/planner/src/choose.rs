@@ -7,6 +7,14 @@
 //! [`BRANCH_FLIP_COST`] per changed shoulder, elbow or wrist flag, so a branch flips only
 //! when no sequence without the flip exists.
 //!
+//! Solutions a turn apart (equal modulo 2 pi on every revolute joint: the same arm
+//! shape, as an arm whose joints turn more than once has many of) are thinned: of each
+//! shape a pose key keeps the solutions nearest each candidate of the previous key (the
+//! first key: nearest the middle of the joint ranges), so the choice sees every shape
+//! and the short way to it, not every common turn of all keys at once. A key a linear
+//! move starts from keeps them all: the line is tracked from each, and turns apart meet
+//! the joint limits at different places along it.
+//!
 //! A key reached by a linear move has one candidate per candidate of the key before it
 //! from which the line can be followed ([`crate::track::track`]): the configuration at
 //! its end, with the tracked path. Such a candidate can only follow its own source; the
@@ -18,7 +26,7 @@ use crate::task::{Key, KeyTarget, Motion};
 use crate::track::{self, TrackFailure};
 use loadplan_collision::{CollisionWorld, WorldWorkspace};
 use loadplan_ik::{Branch, IkSolver, Solutions, branch_of};
-use loadplan_robot::{Isometry, Robot};
+use loadplan_robot::{Isometry, JointKind, Robot};
 use serde::Serialize;
 
 /// Cost of one flipped branch flag: more than any travel, so flips come last.
@@ -48,8 +56,11 @@ pub struct Candidate {
 pub struct KeySolutions {
     /// The key's name.
     pub name: String,
-    /// Solutions IK returned (within limits).
+    /// Solutions IK returned (within limits) and kept.
     pub found: usize,
+    /// Solutions IK returned that were left out: a turn apart from a kept one and
+    /// farther from every candidate of the previous key.
+    pub turns_left_out: usize,
     /// Of those, how many were closer than the margin to something.
     pub in_collision: usize,
     /// The nearest pair of the best rejected solution, when all were rejected.
@@ -91,12 +102,18 @@ pub fn solve_keys(
     let mut fk = robot.workspace();
     let base_from_world = world_from_base(robot, world_from_root).inverse();
     let mut found = Solutions::new(robot.dof());
-    let mut seed: Vec<f64> = robot.active_joints().map(|j| j.limits.middle()).collect();
+    let middle: Vec<f64> = robot.active_joints().map(|j| j.limits.middle()).collect();
+    let mut seed = middle.clone();
+    let turning: Vec<bool> = robot
+        .active_joints()
+        .map(|j| j.kind != JointKind::Prismatic)
+        .collect();
     let mut out: Vec<KeySolutions> = Vec::with_capacity(keys.len());
     for (i, key) in keys.iter().enumerate() {
         let mut result = KeySolutions {
             name: key.name.clone(),
             found: 0,
+            turns_left_out: 0,
             in_collision: 0,
             nearest_rejection: None,
             track_failures: Vec::new(),
@@ -143,7 +160,19 @@ pub fn solve_keys(
             (KeyTarget::Pose(tcp), Motion::Free) => {
                 let target = base_from_world * tcp * tool.inverse();
                 solver.solve(&target, Some(&seed), &mut found);
-                for s in 0..found.len() {
+                let references: Vec<&[f64]> = match out.last() {
+                    Some(p) if !p.candidates.is_empty() => {
+                        p.candidates.iter().map(|c| c.q.as_slice()).collect()
+                    }
+                    _ => vec![middle.as_slice()],
+                };
+                let kept = if matches!(keys.get(i + 1).map(|k| k.motion), Some(Motion::Linear(_))) {
+                    (0..found.len()).collect()
+                } else {
+                    nearest_turns(&found, &turning, &references)
+                };
+                result.turns_left_out = found.len() - kept.len();
+                for s in kept {
                     reached.push(candidate(
                         found.get(s).to_vec(),
                         found.branch(s),
@@ -180,6 +209,45 @@ pub fn solve_keys(
         out.push(result);
     }
     out
+}
+
+/// The indices (ascending) of the solutions in `found` that are, among those a turn
+/// apart from them (equal modulo 2 pi on each joint where `turning` is true, equal
+/// elsewhere), the nearest to some reference in joint travel (the first such when
+/// several are as near).
+fn nearest_turns(found: &Solutions, turning: &[bool], references: &[&[f64]]) -> Vec<usize> {
+    let turn = std::f64::consts::TAU;
+    let same_shape = |a: &[f64], b: &[f64]| {
+        a.iter().zip(b).zip(turning).all(|((x, y), &t)| {
+            let d = x - y;
+            let d = if t { d - turn * (d / turn).round() } else { d };
+            d.abs() < 1e-6
+        })
+    };
+    let mut shapes: Vec<Vec<usize>> = Vec::new();
+    for s in 0..found.len() {
+        match shapes
+            .iter_mut()
+            .find(|members| same_shape(found.get(members[0]), found.get(s)))
+        {
+            Some(members) => members.push(s),
+            None => shapes.push(vec![s]),
+        }
+    }
+    let travel =
+        |q: &[f64], r: &[f64]| -> f64 { q.iter().zip(r).map(|(a, b)| (a - b).abs()).sum() };
+    let mut keep = vec![false; found.len()];
+    for members in &shapes {
+        for r in references {
+            let nearest = members
+                .iter()
+                .copied()
+                .min_by(|&a, &b| travel(found.get(a), r).total_cmp(&travel(found.get(b), r)))
+                .expect("a shape has a member");
+            keep[nearest] = true;
+        }
+    }
+    (0..found.len()).filter(|&s| keep[s]).collect()
 }
 
 fn flips(a: Branch, b: Branch) -> usize {
@@ -269,4 +337,47 @@ pub fn best_sequences(keys: &[KeySolutions], weights: &[f64], k: usize) -> Vec<(
             (cost, seq)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::TAU;
+
+    #[test]
+    fn of_each_shape_the_turn_nearest_each_reference_is_kept() {
+        let branch = Branch {
+            shoulder: 1,
+            elbow: 1,
+            wrist: 1,
+        };
+        // Shape A: (0.5, 1.0) with every turn of each joint in [-2 pi, 2 pi]; shape B:
+        // (-0.5, 2.0) alone; the second joint is prismatic in `turning`'s eyes below.
+        let mut found = Solutions::new(2);
+        for a in [0.5 - TAU, 0.5, 0.5 + TAU] {
+            for b in [1.0 - TAU, 1.0] {
+                found.push(&[a, b], branch);
+            }
+        }
+        found.push(&[-0.5, 2.0], branch);
+        let q = |i: usize| found.get(i).to_vec();
+        // Nearest (6, 0): joint by joint 0.5 + 2 pi and 1.0; nearest (0, -5): 0.5, 1 - 2 pi.
+        let kept = nearest_turns(&found, &[true, true], &[&[6.0, 0.0], &[0.0, -5.0]]);
+        let kept: Vec<Vec<f64>> = kept.into_iter().map(q).collect();
+        assert_eq!(
+            kept,
+            vec![vec![0.5, 1.0 - TAU], vec![0.5 + TAU, 1.0], vec![-0.5, 2.0]]
+        );
+        // A prismatic second joint: 1.0 and 1.0 - 2 pi are different shapes, both kept.
+        let kept = nearest_turns(&found, &[true, false], &[&[6.0, 0.0]]);
+        let kept: Vec<Vec<f64>> = kept.into_iter().map(q).collect();
+        assert_eq!(
+            kept,
+            vec![
+                vec![0.5 + TAU, 1.0 - TAU],
+                vec![0.5 + TAU, 1.0],
+                vec![-0.5, 2.0]
+            ]
+        );
+    }
 }

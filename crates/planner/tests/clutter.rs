@@ -47,9 +47,9 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
         (Kind::Table, 2),
         (Kind::Cage, 1),
         (Kind::Box, 1),
-        // The straight paths of its five cheapest solution sequences collide; the seventh
+        // The straight paths of its five cheapest solution sequences collide; the sixth
         // is clear, and no search is needed.
-        (Kind::Cage, 7),
+        (Kind::Cage, 27),
     ] {
         let path = clutter::generate(
             kind,
@@ -65,7 +65,7 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
             panic!("{} {seed}: {:?}", kind.name(), p.report.failure);
         };
         planned += 1;
-        if (kind, seed) == (Kind::Cage, 7) {
+        if (kind, seed) == (Kind::Cage, 27) {
             let steps: Vec<(&str, &str)> = p
                 .report
                 .repair

@@ -45,10 +45,14 @@ fn print_summary(r: &PlanReport, out: &Path) {
         };
         let at = k.time.map(|t| format!(" at {t:.3} s")).unwrap_or_default();
         println!(
-            "  key '{}' ({}): {} IK solutions, {} in collision{}{at}{reached}",
+            "  key '{}' ({}): {} IK solutions{}, {} in collision{}{at}{reached}",
             k.name,
             k.kind,
             k.solutions_found,
+            match k.solutions_left_out_a_turn_apart {
+                0 => String::new(),
+                n => format!(" ({n} more a turn apart left out)"),
+            },
             k.solutions_in_collision,
             k.branch
                 .as_ref()

@@ -285,6 +285,7 @@ fn plan_once(task: &Task) -> Plan {
                     KeyTarget::Joints(_) => "joints",
                 },
                 solutions_found: s.found,
+                solutions_left_out_a_turn_apart: s.turns_left_out,
                 solutions_in_collision: s.in_collision,
                 chosen: None,
                 branch: None,

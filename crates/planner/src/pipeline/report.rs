@@ -19,8 +19,11 @@ pub struct KeyReport {
     pub name: String,
     /// `pose` or `joints`.
     pub kind: &'static str,
-    /// IK solutions within the limits.
+    /// IK solutions within the limits, kept.
     pub solutions_found: usize,
+    /// IK solutions within the limits left out: a turn apart from a kept one and farther
+    /// from every candidate of the previous key.
+    pub solutions_left_out_a_turn_apart: usize,
     /// Of those, closer than the margin to something.
     pub solutions_in_collision: usize,
     /// The chosen joint vector.

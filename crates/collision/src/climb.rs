@@ -1,0 +1,181 @@
+//! Support points of a convex polyhedron by hill climbing on its vertex graph, instead of
+//! parry's scan of every vertex: what makes an exact distance query between two hulls of
+//! hundreds of vertices cost in proportion to a path across them.
+//!
+//! Two vertices are neighbours when they share a face (of parry's faces, coplanar
+//! triangles merged). On a convex polyhedron a vertex that does not maximise `v . dir`
+//! always has a neighbour that does better (the linear function rises along some edge or
+//! across some face of the vertex, and then at another vertex of it), so climbing from
+//! any vertex to a better neighbour until none is better ends at a maximiser: the same
+//! support value as the scan. Vertices on no face (inside a merged face) are never
+//! visited; they cannot be the only maximiser. The climb starts from the best of the six
+//! vertices farthest along the axes.
+
+use parry3d_f64::math::Vector;
+use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
+
+/// A convex polyhedron's vertices with their neighbours, for [`SupportMap`] queries.
+#[derive(Clone, Debug)]
+pub(crate) struct Climbing {
+    points: Vec<Vector>,
+    /// The neighbours of vertex `i` are `neighbours[offsets[i]..offsets[i + 1]]`.
+    offsets: Vec<u32>,
+    neighbours: Vec<u32>,
+    /// The vertices farthest along +x, -x, +y, -y, +z, -z (of those on a face).
+    starts: [u32; 6],
+}
+
+impl Climbing {
+    /// The climbing support map of `hull` (the same shape, in its own frame).
+    pub(crate) fn new(hull: &ConvexPolyhedron) -> Self {
+        let points = hull.points().to_vec();
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
+        let ids = hull.vertices_adj_to_face();
+        for face in hull.faces() {
+            let first = face.first_vertex_or_edge as usize;
+            let members = &ids[first..first + face.num_vertices_or_edges as usize];
+            for &a in members {
+                for &b in members {
+                    if a != b && !lists[a as usize].contains(&b) {
+                        lists[a as usize].push(b);
+                    }
+                }
+            }
+        }
+        let mut offsets = Vec::with_capacity(points.len() + 1);
+        let mut neighbours = Vec::new();
+        offsets.push(0);
+        for list in &lists {
+            neighbours.extend_from_slice(list);
+            offsets.push(neighbours.len() as u32);
+        }
+        let on_face: Vec<u32> = (0..points.len() as u32)
+            .filter(|&i| !lists[i as usize].is_empty())
+            .collect();
+        let farthest = |dir: Vector| {
+            *on_face
+                .iter()
+                .max_by(|&&a, &&b| {
+                    points[a as usize]
+                        .dot(dir)
+                        .total_cmp(&points[b as usize].dot(dir))
+                })
+                .expect("a convex polyhedron has faces")
+        };
+        let starts = [
+            Vector::X,
+            -Vector::X,
+            Vector::Y,
+            -Vector::Y,
+            Vector::Z,
+            -Vector::Z,
+        ]
+        .map(farthest);
+        Self {
+            points,
+            offsets,
+            neighbours,
+            starts,
+        }
+    }
+}
+
+impl SupportMap for Climbing {
+    fn local_support_point(&self, dir: Vector) -> Vector {
+        let mut best = self.starts[0] as usize;
+        let mut best_dot = self.points[best].dot(dir);
+        for &s in &self.starts[1..] {
+            let d = self.points[s as usize].dot(dir);
+            if d > best_dot {
+                (best, best_dot) = (s as usize, d);
+            }
+        }
+        loop {
+            let mut moved = false;
+            let around = self.offsets[best] as usize..self.offsets[best + 1] as usize;
+            for &n in &self.neighbours[around] {
+                let d = self.points[n as usize].dot(dir);
+                if d > best_dot {
+                    (best, best_dot, moved) = (n as usize, d, true);
+                }
+            }
+            if !moved {
+                return self.points[best];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use loadplan_testkit::TestRng;
+    use parry3d_f64::utils::point_cloud_support_point;
+
+    /// The climb's support value equals the scan's on every direction drawn.
+    fn agrees_with_the_scan(hull: &ConvexPolyhedron, rng: &mut TestRng) {
+        let climbing = Climbing::new(hull);
+        for _ in 0..2000 {
+            let dir = Vector::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            let scan = point_cloud_support_point(dir, hull.points()).dot(dir);
+            assert_eq!(climbing.local_support_point(dir).dot(dir), scan, "{dir:?}");
+        }
+        // The axes and their diagonals, where faces of a box tie.
+        for x in [-1.0, 0.0, 1.0] {
+            for y in [-1.0, 0.0, 1.0] {
+                for z in [-1.0, 0.0, 1.0] {
+                    let dir = Vector::new(x, y, z);
+                    let scan = point_cloud_support_point(dir, hull.points()).dot(dir);
+                    assert_eq!(climbing.local_support_point(dir).dot(dir), scan);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn climbing_finds_the_support_of_random_hulls() {
+        let mut rng = TestRng::new(11);
+        for n in [4, 8, 30, 300, 2000] {
+            let points: Vec<Vector> = (0..n)
+                .map(|_| {
+                    Vector::new(
+                        rng.range(-0.3, 0.2),
+                        rng.range(-0.1, 0.4),
+                        rng.range(0.0, 1.0),
+                    )
+                })
+                .collect();
+            let hull = ConvexPolyhedron::from_convex_hull(&points).unwrap();
+            agrees_with_the_scan(&hull, &mut rng);
+        }
+    }
+
+    #[test]
+    fn climbing_finds_the_support_of_a_box_with_points_on_its_faces_and_edges() {
+        // A box whose faces are fans around their centres and whose edges are split at
+        // their middles: coplanar triangles that parry merges, and vertices inside faces.
+        let (a, b, c) = (0.4, 0.25, 0.1);
+        let mut points = Vec::new();
+        for x in [-a, 0.0, a] {
+            for y in [-b, 0.0, b] {
+                for z in [-c, 0.0, c] {
+                    if [x == 0.0, y == 0.0, z == 0.0]
+                        .iter()
+                        .filter(|&&m| m)
+                        .count()
+                        < 3
+                    {
+                        points.push(Vector::new(x, y, z));
+                    }
+                }
+            }
+        }
+        let mut rng = TestRng::new(12);
+        let hull = ConvexPolyhedron::from_convex_hull(&points).unwrap();
+        agrees_with_the_scan(&hull, &mut rng);
+    }
+}
