@@ -113,6 +113,9 @@ fn summary(n: usize, dir: &loadplan_testkit::TempDir) {
         if let Ok(opw) = solver_for(&robot, SolverKind::Opw, Default::default()) {
             rows.push(("opw", measure(&robot, opw.as_ref(), &targets, 1e-9)));
         }
+        if let Ok(ur) = solver_for(&robot, SolverKind::Ur, Default::default()) {
+            rows.push(("ur", measure(&robot, ur.as_ref(), &targets, 1e-9)));
+        }
         let numeric = solver_for(&robot, SolverKind::Numeric, Default::default()).unwrap();
         rows.push(("numeric", measure(&robot, numeric.as_ref(), &targets, 1e-6)));
         rows.push(("k", k_row));
@@ -149,8 +152,10 @@ fn bench(c: &mut Criterion) {
             .collect();
         let mut group = c.benchmark_group(format!("ik/{name}"));
         let mut kinds = vec![(SolverKind::Numeric, "numeric"), (SolverKind::K, "k")];
-        if solver_for(&robot, SolverKind::Opw, Default::default()).is_ok() {
-            kinds.insert(0, (SolverKind::Opw, "opw"));
+        for (kind, label) in [(SolverKind::Ur, "ur"), (SolverKind::Opw, "opw")] {
+            if solver_for(&robot, kind, Default::default()).is_ok() {
+                kinds.insert(0, (kind, label));
+            }
         }
         for (kind, label) in kinds {
             let solver = solver_for(&robot, kind, Default::default()).unwrap();

@@ -247,10 +247,23 @@ pub fn track(
     let mut previous = (0.0, start.to_vec());
     // The last nonzero sign of each measure.
     let mut last_signs = newton.measures(start).map(|m| signs(&m));
-    let mut out = Vec::with_capacity(steps);
+    let mut out: Vec<(f64, Vec<f64>)> = Vec::with_capacity(steps);
+    let mut guess = start.to_vec();
     for k in 1..=steps {
         let s = k as f64 / steps as f64;
-        let Some(q) = newton.reach(&previous.1, &target(s)) else {
+        // The steps are equal, so the last one again predicts this one: Newton starts
+        // there, and from the last configuration only if it does not converge.
+        if let Some((_, before)) = out.len().checked_sub(2).map(|i| &out[i]) {
+            for ((g, q), b) in guess.iter_mut().zip(&previous.1).zip(before) {
+                *g = 2.0 * q - b;
+            }
+        } else {
+            guess.clone_from(&previous.1);
+        }
+        let Some(q) = newton
+            .reach(&guess, &target(s))
+            .or_else(|| newton.reach(&previous.1, &target(s)))
+        else {
             return Err(stuck(&mut newton, solver, &target, &previous, s));
         };
         // A joint beyond its limit: where along the line it gets there.

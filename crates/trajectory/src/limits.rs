@@ -2,6 +2,7 @@
 //! over the whole trajectory, found per piece from the roots of the next derivative, so
 //! "within limits" holds for every t, not only at samples.
 
+use crate::poly::Poly;
 use crate::trajectory::Trajectory;
 use serde::Serialize;
 
@@ -124,12 +125,19 @@ pub fn piece_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds], piece
     let length = trajectory.breaks()[piece + 1] - trajectory.breaks()[piece];
     let mut scale: f64 = 0.0;
     for (j, b) in bounds.iter().enumerate() {
-        let mut p = trajectory.piece(piece, j);
-        for (order, limit) in [(1, b.velocity), (2, b.acceleration), (3, b.jerk)] {
-            p = p.derivative();
+        let p = trajectory.piece(piece, j);
+        let peaks = if p.degree() == 3 {
+            cubic_peaks(p.coefficients(), length)
+        } else {
+            peaks_of(p, length)
+        };
+        for ((order, limit), peak) in [(1, b.velocity), (2, b.acceleration), (3, b.jerk)]
+            .into_iter()
+            .zip(peaks)
+        {
             // Compared as powers: a root is taken only when it raises the scale.
             if limit.is_finite() {
-                let ratio = p.max_abs(0.0, length).0 / limit;
+                let ratio = peak / limit;
                 if ratio > scale.powi(order as i32) {
                     scale = scale.max(time_scale(ratio, order));
                 }
@@ -137,6 +145,35 @@ pub fn piece_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds], piece
         }
     }
     scale
+}
+
+/// The largest `|p'|`, `|p''|` and `|p'''|` over `[0, length]`.
+fn peaks_of(mut p: Poly, length: f64) -> [f64; 3] {
+    [0, 1, 2].map(|_| {
+        p = p.derivative();
+        p.max_abs(0.0, length).0
+    })
+}
+
+/// [`peaks_of`] a cubic `c` (lowest power first) in closed form, with the same
+/// arithmetic, so the same values to the bit: the velocity `d0 + d1 t + d2 t^2` at the
+/// ends and its vertex, the acceleration at the ends, the constant jerk.
+fn cubic_peaks(c: &[f64], length: f64) -> [f64; 3] {
+    let (d0, d1, d2) = (c[1], c[2] * 2.0, c[3] * 3.0);
+    let velocity = |t: f64| ((d2 * t + d1) * t + d0).abs();
+    let mut peak_velocity = velocity(0.0).max(velocity(length));
+    if d2 != 0.0 {
+        let vertex = -d1 / (2.0 * d2);
+        if (0.0..=length).contains(&vertex) {
+            peak_velocity = peak_velocity.max(velocity(vertex));
+        }
+    }
+    let (e0, e1) = (d1, d2 * 2.0);
+    [
+        peak_velocity,
+        (e1 * 0.0 + e0).abs().max((e1 * length + e0).abs()),
+        e1.abs(),
+    ]
 }
 
 /// The time scale that brings a derivative of `order` from `ratio` times its limit to
@@ -191,5 +228,34 @@ pub fn check(trajectory: &Trajectory, bounds: &[JointBounds], tolerance: f64) ->
         joints,
         within,
         uniform_scale: scale,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cubic_peaks_in_closed_form_are_the_generic_ones_to_the_bit() {
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut draw = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        for i in 0..10_000 {
+            let mut c = [draw(), draw(), draw(), draw()];
+            // Now and then a zero leading term (a parabola) or a flat velocity.
+            if i % 7 == 0 {
+                c[3] = 0.0;
+            }
+            if i % 11 == 0 {
+                c[2] = 0.0;
+            }
+            let length = 0.01 + draw().abs();
+            let generic = peaks_of(Poly::new(&c), length);
+            assert_eq!(cubic_peaks(&c, length), generic, "{c:?} over {length}");
+        }
     }
 }

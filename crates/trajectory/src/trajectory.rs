@@ -605,8 +605,40 @@ impl<'a> Travel<'a> {
             merge(&range, i, (a, b), &mut through);
             let m = bound(&through);
             if m > budget {
+                // Each probe of the bisection ends within piece `i`: its joints'
+                // polynomials, values at `a` and critical points after `a` (with their
+                // values) are found once, and a probe evaluates only its own end. The
+                // same arithmetic as `piece_range`, so the same ranges.
+                let t0 = tr.breaks[i];
+                let local: Vec<_> = weights
+                    .iter()
+                    .map(|&(j, _)| {
+                        let p = tr.piece(i, j);
+                        let critical = self.critical[i * tr.dof() + j]
+                            .as_slice()
+                            .iter()
+                            .filter(|&&x| x > a - t0)
+                            .map(|&x| (x, p.eval(x)))
+                            .collect::<Vec<(f64, f64)>>();
+                        (p, p.eval(a - t0), critical)
+                    })
+                    .collect();
+                let merge_to = |s: f64, out: &mut [(f64, f64)]| {
+                    let s = (s - t0).max(a - t0);
+                    for ((&(lo, hi), slot), (p, pa, critical)) in
+                        range.iter().zip(out.iter_mut()).zip(&local)
+                    {
+                        let ps = p.eval(s);
+                        let (mut l, mut h) = (pa.min(ps), pa.max(ps));
+                        for &(_, v) in critical.iter().filter(|&&(x, _)| x < s) {
+                            l = l.min(v);
+                            h = h.max(v);
+                        }
+                        *slot = (lo.min(l), hi.max(h));
+                    }
+                };
                 let mut good = a.max(t + floor).min(b);
-                merge(&range, i, (a, good), &mut through);
+                merge_to(good, &mut through);
                 let mut good_m = bound(&through);
                 let mut bad = b;
                 for _ in 0..60 {
@@ -620,7 +652,7 @@ impl<'a> Travel<'a> {
                     } else {
                         0.5 * (good + bad)
                     };
-                    merge(&range, i, (a, mid), &mut through);
+                    merge_to(mid, &mut through);
                     let mid_m = bound(&through);
                     if mid_m <= budget {
                         (good, good_m) = (mid, mid_m);
