@@ -53,55 +53,66 @@ impl BandedMatrix {
     /// Solves `A X = B` in place: `b` holds `B` row-major with `columns` columns on entry
     /// and `X` on return.
     pub fn solve(mut self, b: &mut [f64], columns: usize) -> Result<(), Singular> {
-        let n = self.n;
+        let (n, kl, width) = (self.n, self.kl, self.width);
         assert_eq!(b.len(), n * columns, "right-hand side size");
-        let reach = self.ku + self.kl;
+        let reach = self.ku + kl;
+        // Row `i` holds column `j` at offset `j + kl - i` of its stored part.
         for k in 0..n {
-            let last = (k + self.kl).min(n - 1);
+            let last = (k + kl).min(n - 1);
+            let end = (k + reach).min(n - 1);
             let mut pivot = k;
             for i in k + 1..=last {
-                if self.a[self.index(i, k)].abs() > self.a[self.index(pivot, k)].abs() {
+                if self.a[i * width + kl + k - i].abs()
+                    > self.a[pivot * width + kl + k - pivot].abs()
+                {
                     pivot = i;
                 }
             }
-            if self.a[self.index(pivot, k)] == 0.0 {
+            if self.a[pivot * width + kl + k - pivot] == 0.0 {
                 return Err(Singular { column: k });
             }
-            let end = (k + reach).min(n - 1);
             if pivot != k {
-                for j in k..=end {
-                    let (x, y) = (self.index(k, j), self.index(pivot, j));
-                    self.a.swap(x, y);
-                }
-                for c in 0..columns {
-                    b.swap(k * columns + c, pivot * columns + c);
-                }
+                // Columns k..=end of both rows: contiguous in each.
+                let (upper, lower) = self.a.split_at_mut(pivot * width);
+                let row_k = &mut upper[k * width + kl..=k * width + kl + end - k];
+                let row_p = &mut lower[kl + k - pivot..=kl + end - pivot];
+                row_k.swap_with_slice(row_p);
+                let (upper, lower) = b.split_at_mut(pivot * columns);
+                upper[k * columns..(k + 1) * columns].swap_with_slice(&mut lower[..columns]);
             }
-            let diagonal = self.a[self.index(k, k)];
+            let (upper, lower) = self.a.split_at_mut((k + 1) * width);
+            let row_k = &upper[k * width..];
+            let diagonal = row_k[kl];
+            let (b_upper, b_lower) = b.split_at_mut((k + 1) * columns);
+            let b_k = &b_upper[k * columns..];
             for i in k + 1..=last {
-                let ik = self.index(i, k);
-                let factor = self.a[ik] / diagonal;
+                let row_i = &mut lower[(i - k - 1) * width..(i - k) * width];
+                let factor = row_i[kl + k - i] / diagonal;
                 if factor == 0.0 {
                     continue;
                 }
-                self.a[ik] = 0.0;
-                for j in k + 1..=end {
-                    let (ij, kj) = (self.index(i, j), self.index(k, j));
-                    self.a[ij] -= factor * self.a[kj];
+                row_i[kl + k - i] = 0.0;
+                let targets = &mut row_i[kl + k + 1 - i..=kl + end - i];
+                for (x, &y) in targets.iter_mut().zip(&row_k[kl + 1..=kl + end - k]) {
+                    *x -= factor * y;
                 }
-                for c in 0..columns {
-                    b[i * columns + c] -= factor * b[k * columns + c];
+                let b_i = &mut b_lower[(i - k - 1) * columns..(i - k) * columns];
+                for (x, &y) in b_i.iter_mut().zip(b_k) {
+                    *x -= factor * y;
                 }
             }
         }
         for k in (0..n).rev() {
             let end = (k + reach).min(n - 1);
-            for c in 0..columns {
-                let mut s = b[k * columns + c];
-                for j in k + 1..=end {
-                    s -= self.a[self.index(k, j)] * b[j * columns + c];
+            let row_k = &self.a[k * width + kl..=k * width + kl + end - k];
+            let (b_upper, b_lower) = b.split_at_mut((k + 1) * columns);
+            let b_k = &mut b_upper[k * columns..];
+            for (c, slot) in b_k.iter_mut().enumerate() {
+                let mut s = *slot;
+                for (j, &a) in row_k[1..].iter().enumerate() {
+                    s -= a * b_lower[j * columns + c];
                 }
-                b[k * columns + c] = s / self.a[self.index(k, k)];
+                *slot = s / row_k[0];
             }
         }
         Ok(())
