@@ -100,15 +100,25 @@ pub(crate) fn wrap(a: f64) -> f64 {
 /// modulo 2 pi joint by joint that lies within `limits` (a joint without limits: the
 /// angle in `(-pi, pi]`); an angle within [`LIMIT_TOLERANCE`] outside a limit (rounding,
 /// for a configuration exactly at the limit) is clamped onto it. Nothing is added when
-/// forward kinematics does not confirm `q` to 1e-9 m and 1e-9 rad.
+/// forward kinematics does not confirm `q` to 1e-9 m and 1e-9 rad, or when `q` equals
+/// (within 1e-9 per joint, modulo 2 pi) one of the solutions in `seen`, where it goes
+/// otherwise: the joint vectors added are then new, and are added without a search of
+/// `out`.
 pub(crate) fn push_within_limits(
     robot: &Robot,
     limits: &[(f64, f64)],
     ws: &mut FkWorkspace,
     q: &[f64; 6],
     target: &Isometry,
+    seen: &mut Vec<[f64; 6]>,
     out: &mut Solutions,
 ) {
+    if seen
+        .iter()
+        .any(|s| s.iter().zip(q).all(|(a, b)| wrap(a - b).abs() <= 1e-9))
+    {
+        return;
+    }
     let mut options: [[f64; 4]; 6] = [[0.0; 4]; 6];
     let mut counts = [0usize; 6];
     for i in 0..6 {
@@ -140,11 +150,12 @@ pub(crate) fn push_within_limits(
     if dp > 1e-9 || dr > 1e-9 {
         return;
     }
+    seen.push(*q);
     let branch = crate::branch::branch_at(robot, ws);
     let mut index = [0usize; 6];
     loop {
         let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);
-        out.push(&candidate, branch);
+        out.push_new(&candidate, branch);
         let mut i = 0;
         while i < 6 {
             index[i] += 1;

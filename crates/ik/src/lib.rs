@@ -130,6 +130,13 @@ impl Solutions {
         self.branches.push(branch);
     }
 
+    /// Adds `q`, known to differ from every solution there.
+    pub(crate) fn push_new(&mut self, q: &[f64], branch: Branch) {
+        assert_eq!(q.len(), self.dof, "solution length");
+        self.values.extend_from_slice(q);
+        self.branches.push(branch);
+    }
+
     /// Index of the solution nearest `reference` in the weighted distance
     /// `sum w_i (q_i - r_i)^2` (all weights 1 when `weights` is `None`).
     pub fn nearest(&self, reference: &[f64], weights: Option<&[f64]>) -> Option<usize> {

@@ -394,9 +394,10 @@ impl IkSolver for OpwSolver<'_> {
         out.clear();
         let reference = self.model.opw_angles(seed.unwrap_or(&[0.0; 6])).map(wrap);
         let ws = &mut *self.ws.borrow_mut();
+        let mut seen = Vec::with_capacity(8);
         for raw in inverse(&self.model.parameters, target, &reference).iter() {
             let q = self.model.urdf_angles(raw);
-            push_within_limits(self.robot, &self.limits, ws, &q, target, out);
+            push_within_limits(self.robot, &self.limits, ws, &q, target, &mut seen, out);
         }
     }
 }

@@ -143,10 +143,13 @@ fn turns_meeting(
 }
 
 /// The angle that turns `u` onto `w` about the unit axis `k` (their parts across `k`),
-/// or `None` when either lies along `k`.
+/// or `None` when either lies along `k` to within 1e-13 (then the angle moves nothing by
+/// more than 1e-13 times its size, as at the wrist singularity). A part as small as that
+/// still gives an angle whose error moves nothing by more than rounding: the error
+/// shrinks as the part grows.
 fn angle_taking(k: &na::Vector3<f64>, u: &na::Vector3<f64>, w: &na::Vector3<f64>) -> Option<f64> {
     let (u, w) = (u - k * k.dot(u), w - k * k.dot(w));
-    if u.norm() < 1e-9 || w.norm() < 1e-9 {
+    if u.norm() < 1e-13 || w.norm() < 1e-13 {
         return None;
     }
     Some(k.dot(&u.cross(&w)).atan2(u.dot(&w)))
@@ -192,12 +195,38 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
         for q5 in [middle + spread, middle - spread] {
             let u = g.rotation.inverse() * (r1 * z[1]);
             let w = turn(&z[4], -q5) * z[1];
-            let q6 = angle_taking(&z[5], &u, &w).unwrap_or(reference[5]);
-            let planar = e1.inverse() * g * screw(&o[5], &z[5], -q6) * screw(&o[4], &z[4], -q5);
-            let Some(sum) = angle_taking(&z[1], &sideways, &(planar.rotation * sideways)) else {
+            // What joints 2 to 4 must do for a given `q6`: their turn, and where axis 4
+            // must be put, across the parallel axes from axis 2.
+            let planar_at = |q6: f64| {
+                let planar = e1.inverse() * g * screw(&o[5], &z[5], -q6) * screw(&o[4], &z[4], -q5);
+                let sum = angle_taking(&z[1], &sideways, &(planar.rotation * sideways));
+                let d = across(planar.transform_point(&na::Point3::from(o[3])).coords - o[1]);
+                (sum, d)
+            };
+            let reaches = |d: &na::Vector3<f64>| {
+                (d.norm_squared() - a.norm_squared() - b.norm_squared()).abs()
+                    <= 2.0 * a.norm() * b.norm()
+            };
+            let q6 = angle_taking(&z[5], &u, &w).unwrap_or_else(|| {
+                // The wrist singularity: axis 6 along the parallel axes, so joint 6 shares
+                // one turn with joints 2 to 4 and carries axis 4's place round a circle
+                // (its squared distance from axis 2 a sinusoid in `q6`). The reference's
+                // `q6` where the arm reaches that place; else the `q6` that brings it
+                // nearest the elbow's right angle.
+                if reaches(&planar_at(reference[5]).1) {
+                    return reference[5];
+                }
+                let f = |q6: f64| planar_at(q6).1.norm_squared();
+                let (f0, f1, f2) = (f(0.0), f(0.5 * PI), f(PI));
+                let mean = 0.5 * (f0 + f2);
+                let (c, s) = (0.5 * (f0 - f2), f1 - mean);
+                let right_angle = a.norm_squared() + b.norm_squared();
+                s.atan2(c) + ((right_angle - mean) / c.hypot(s)).clamp(-1.0, 1.0).acos()
+            });
+            let (sum, d) = planar_at(q6);
+            let Some(sum) = sum else {
                 continue;
             };
-            let d = across(planar.transform_point(&na::Point3::from(o[3])).coords - o[1]);
             let third = turns_meeting(
                 &z[2],
                 &b,
@@ -255,8 +284,9 @@ impl IkSolver for UrSolver<'_> {
             None => [0.0; 6],
         };
         let ws = &mut *self.ws.borrow_mut();
+        let mut seen = Vec::with_capacity(8);
         for q in inverse(&self.model, target, &reference) {
-            push_within_limits(self.robot, &self.limits, ws, &q, target, out);
+            push_within_limits(self.robot, &self.limits, ws, &q, target, &mut seen, out);
         }
     }
 }

@@ -50,12 +50,23 @@ fn every_solution_reproduces_the_pose_and_the_original_is_among_them() {
             .collect();
         let mut ws = robot.workspace();
         let mut found = Solutions::new(6);
-        for (i, (q, _)) in chains::ik_configurations(&limits, &[4], 300, 23)
+        for (i, (q, kind)) in chains::ik_configurations(&limits, &[4], 2000, 23)
             .iter()
             .enumerate()
         {
             robot.forward(q, &mut ws);
             let target = robot.tip_pose(&ws);
+            // Without a seed too: at the wrist singularity joint 6 is then chosen where
+            // the arm reaches.
+            solver.solve(&target, None, &mut found);
+            assert!(
+                !found.is_empty(),
+                "{name} pose {i}: no solution without a seed"
+            );
+            for s in found.iter() {
+                let (dp, dr) = loadplan_ik::pose_error(&robot, &mut ws, s, &target);
+                assert!(dp < 1e-9 && dr < 1e-9, "{name} pose {i}: {dp} m, {dr} rad");
+            }
             solver.solve(&target, Some(q), &mut found);
             for s in found.iter() {
                 assert!(
@@ -68,12 +79,19 @@ fn every_solution_reproduces_the_pose_and_the_original_is_among_them() {
                 let dr = reached.rotation.angle_to(&target.rotation);
                 assert!(dp < 1e-9 && dr < 1e-9, "{name} pose {i}: {dp} m, {dr} rad");
             }
-            // At the wrist singularity joints 4 and 6 share one turn; the seed fixes 6.
-            // Near a singularity (the wrist 1e-7 rad from it; a UR elbow folded at its
-            // limit of pi) the angles are fixed only to about the square root of rounding.
+            // Exactly at the wrist singularity joints 2, 3, 4 and 6 move together along a
+            // family of solutions (as nearly on the UR models, whose axes are parallel to
+            // 3e-10 rad): only joints 1 and 5 are fixed. Near a singularity (the wrist
+            // 1e-7 rad from it; a UR elbow folded at its limit of pi) the angles are fixed
+            // only to about the square root of rounding.
+            let fixed: &[usize] = if *kind == chains::PoseKind::Singular {
+                &[0, 4]
+            } else {
+                &[0, 1, 2, 3, 4, 5]
+            };
             let original = found
                 .iter()
-                .any(|s| s.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-6));
+                .any(|s| fixed.iter().all(|&j| (s[j] - q[j]).abs() < 1e-6));
             assert!(
                 original,
                 "{name} pose {i}: {q:?} not among {} solutions",
