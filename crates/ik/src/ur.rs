@@ -12,8 +12,10 @@
 //! 2. Likewise for directions: `E_5(q_5)` must give axis 6's direction the component
 //!    along axis 2 that `R_1^-1 R_g` gives it (two solutions, from an `atan2` of the
 //!    parts along and across axis 2, exact near the wrist singularity).
-//! 3. `q_6` turns `R_g^-1 R_1 z_2` onto `R_5^-1 z_2` about axis 6 (one solution; at the
-//!    wrist singularity, where both lie along axis 6, it is the reference's `q_6`).
+//! 3. `q_6` turns `R_g^-1 R_1 z_2` onto `R_5^-1 z_2` about axis 6 (one solution). At the
+//!    wrist singularity, where both lie along axis 6, `q_6` is free along a family of
+//!    solutions: it is the reference's where the arm then reaches, else the one that puts
+//!    the elbow nearest a right angle.
 //! 4. What is left, `E_2 E_3 E_4`, is a motion in the plane across the parallel axes: its
 //!    turn is `q_2 + q_3 + q_4` (signed by each axis's sense), and it carries a point of
 //!    axis 4 to where joints 2 and 3 must put it, a planar two-link problem (two
@@ -156,8 +158,9 @@ fn angle_taking(k: &na::Vector3<f64>, u: &na::Vector3<f64>, w: &na::Vector3<f64>
 }
 
 /// Every joint vector (URDF angles, each in `(-pi, pi]`) reaching `target` (`T_base_tip`),
-/// up to eight. Where an angle is free (the wrist singularity; the wrist point on axis 1
-/// with no lateral offset) it is `reference`'s.
+/// up to eight. Where an angle is free it is `reference`'s: the wrist point on axis 1 with
+/// no lateral offset (joint 1), and at the wrist singularity joint 6 where the arm then
+/// reaches (see the module's step 3).
 pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
     let (o, z) = (&model.origin, &model.direction);
     let g = target * model.tip.inverse();
