@@ -7,7 +7,7 @@ use loadplan_ik::ur::{self, UrSolver};
 use loadplan_ik::{IkSolver, Solutions};
 use loadplan_robot::{LoadOptions, Robot};
 use loadplan_testkit::{self as tk, TempDir, chains};
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 
 fn load(urdf: &std::path::Path) -> Robot {
     Robot::load(urdf, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
@@ -16,6 +16,18 @@ fn load(urdf: &std::path::Path) -> Robot {
 fn wrap(a: f64) -> f64 {
     let w = a.rem_euclid(2.0 * PI);
     if w > PI { w - 2.0 * PI } else { w }
+}
+
+/// The joints a solution must share with the configuration `q` it was solved from:
+/// exactly at the wrist singularity (joint 5 at 0 or a turn from it) joints 2, 3, 4 and 6
+/// move together along a family of solutions (as nearly on the UR models, whose axes are
+/// parallel to 3e-10 rad), and only joints 1 and 5 are fixed.
+fn fixed_at(q: &[f64]) -> &'static [usize] {
+    if wrap(q[4]) == 0.0 {
+        &[0, 4]
+    } else {
+        &[0, 1, 2, 3, 4, 5]
+    }
 }
 
 /// The test chain (written into `dir`) and, with `../shared/robots`, the UR5 and UR10.
@@ -50,7 +62,7 @@ fn every_solution_reproduces_the_pose_and_the_original_is_among_them() {
             .collect();
         let mut ws = robot.workspace();
         let mut found = Solutions::new(6);
-        for (i, (q, kind)) in chains::ik_configurations(&limits, &[4], 2000, 23)
+        for (i, (q, _)) in chains::ik_configurations(&limits, &[4], 2000, 23)
             .iter()
             .enumerate()
         {
@@ -79,16 +91,9 @@ fn every_solution_reproduces_the_pose_and_the_original_is_among_them() {
                 let dr = reached.rotation.angle_to(&target.rotation);
                 assert!(dp < 1e-9 && dr < 1e-9, "{name} pose {i}: {dp} m, {dr} rad");
             }
-            // Exactly at the wrist singularity joints 2, 3, 4 and 6 move together along a
-            // family of solutions (as nearly on the UR models, whose axes are parallel to
-            // 3e-10 rad): only joints 1 and 5 are fixed. Near a singularity (the wrist
-            // 1e-7 rad from it; a UR elbow folded at its limit of pi) the angles are fixed
-            // only to about the square root of rounding.
-            let fixed: &[usize] = if *kind == chains::PoseKind::Singular {
-                &[0, 4]
-            } else {
-                &[0, 1, 2, 3, 4, 5]
-            };
+            // Near a singularity (the wrist 1e-7 rad from it; a UR elbow folded at its
+            // limit of pi) the angles are fixed only to about the square root of rounding.
+            let fixed = fixed_at(q);
             let original = found
                 .iter()
                 .any(|s| fixed.iter().all(|&j| (s[j] - q[j]).abs() < 1e-6));
@@ -187,5 +192,53 @@ fn opw_arms_and_an_offset_wrist_are_not_taken_for_three_parallel_axes() {
         let robot = load(&urdf);
         let error = ur::detect(&robot).expect_err("not three parallel axes");
         assert!(error.contains(reason), "{}: {error}", urdf.display());
+    }
+}
+
+#[test]
+fn every_model_of_universal_robots_xacro_description_is_found_and_solved() {
+    let Some(robots) = tk::shared_robots() else {
+        return;
+    };
+    let folder = robots.join("../xacro");
+    let options = LoadOptions {
+        package_paths: vec![folder.clone()],
+        ..LoadOptions::default()
+    };
+    let names = [
+        "ur3", "ur3e", "ur5", "ur5e", "ur10", "ur10e", "ur16e", "ur20", "ur30",
+    ];
+    for name in names {
+        let urdf = folder.join(format!("expected/{name}.urdf"));
+        let robot = Robot::load(&urdf, &options).unwrap_or_else(|e| panic!("{e}"));
+        let solver = UrSolver::new(
+            &robot,
+            ur::detect(&robot).unwrap_or_else(|e| panic!("{name}: {e}")),
+        );
+        // Continuous joints (some models' wrist 3) drawn within two turns; their solutions
+        // come in (-pi, pi], so the original is looked for a turn apart.
+        let limits: Vec<(f64, f64)> = robot
+            .active_joints()
+            .map(|j| (j.limits.lower.max(-TAU), j.limits.upper.min(TAU)))
+            .collect();
+        let mut ws = robot.workspace();
+        let mut found = Solutions::new(6);
+        for (q, _) in chains::ik_configurations(&limits, &[], 50, 9) {
+            robot.forward(&q, &mut ws);
+            let target = robot.tip_pose(&ws);
+            solver.solve(&target, None, &mut found);
+            for s in found.iter() {
+                let (dp, dr) = loadplan_ik::pose_error(&robot, &mut ws, s, &target);
+                assert!(dp < 1e-9 && dr < 1e-9, "{name}: {dp} m, {dr} rad");
+            }
+            let fixed = fixed_at(&q);
+            assert!(
+                found
+                    .iter()
+                    .any(|s| fixed.iter().all(|&j| wrap(s[j] - q[j]).abs() < 1e-6)),
+                "{name}: {q:?} not among {} solutions",
+                found.len()
+            );
+        }
     }
 }
