@@ -1,8 +1,9 @@
 //! Following a straight line of the TCP with the joints, from one start configuration:
 //! continuation by Newton steps on the chain's Jacobian, in steps of at most 5 mm and
-//! 0.01 rad, each from the last configuration and unconstrained by the joint limits, so
-//! it stays on the start's branch and sees what stops it rather than jumping to another
-//! solution:
+//! 0.01 rad, each started from the last configuration moved on by the last step (from the
+//! last configuration itself where that does not converge) and unconstrained by the
+//! joint limits, so it stays on the start's branch and sees what stops it rather than
+//! jumping to another solution:
 //!
 //! - a joint reaching a position limit (the joint, the limit, and where along the line,
 //!   placed by bisection);
