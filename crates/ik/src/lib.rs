@@ -228,10 +228,12 @@ impl SolverSetup {
         let opw = || self.opw.get_or_init(|| opw::detect(robot));
         let ur = || self.ur.get_or_init(|| ur::detect(robot));
         Ok(match kind {
-            SolverKind::Auto => match (opw(), ur()) {
-                (Ok(model), _) => Box::new(opw::OpwSolver::new(robot, *model)),
-                (Err(_), Ok(model)) => Box::new(ur::UrSolver::new(robot, *model)),
-                (Err(_), Err(_)) => numeric_solver(numeric),
+            SolverKind::Auto => match opw() {
+                Ok(model) => Box::new(opw::OpwSolver::new(robot, *model)),
+                Err(_) => match ur() {
+                    Ok(model) => Box::new(ur::UrSolver::new(robot, *model)),
+                    Err(_) => numeric_solver(numeric),
+                },
             },
             SolverKind::Opw => match opw() {
                 Ok(model) => Box::new(opw::OpwSolver::new(robot, *model)),
