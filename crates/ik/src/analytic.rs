@@ -96,6 +96,26 @@ pub(crate) fn wrap(a: f64) -> f64 {
     if w > PI { w - 2.0 * PI } else { w }
 }
 
+/// Replaces the contents of `out` with every joint vector equal to one of the
+/// closed-form `solutions` (URDF angles) modulo 2 pi joint by joint that lies within
+/// `limits`; a solution that forward kinematics does not confirm to 1e-9 m and 1e-9 rad
+/// is dropped, and one equal to an earlier one (within 1e-9 per joint, modulo 2 pi, as
+/// at a singularity) is taken once.
+pub(crate) fn solutions_within_limits(
+    robot: &Robot,
+    limits: &[(f64, f64)],
+    ws: &mut FkWorkspace,
+    solutions: impl IntoIterator<Item = [f64; 6]>,
+    target: &Isometry,
+    out: &mut Solutions,
+) {
+    out.clear();
+    let mut seen = Vec::with_capacity(8);
+    for q in solutions {
+        push_within_limits(robot, limits, ws, &q, target, &mut seen, out);
+    }
+}
+
 /// Adds to `out` every joint vector equal to the closed-form solution `q` (URDF angles)
 /// modulo 2 pi joint by joint that lies within `limits` (a joint without limits: the
 /// angle in `(-pi, pi]`); an angle within [`LIMIT_TOLERANCE`] outside a limit (rounding,
@@ -104,7 +124,7 @@ pub(crate) fn wrap(a: f64) -> f64 {
 /// (within 1e-9 per joint, modulo 2 pi) one of the solutions in `seen`, where it goes
 /// otherwise: the joint vectors added are then new, and are added without a search of
 /// `out`.
-pub(crate) fn push_within_limits(
+fn push_within_limits(
     robot: &Robot,
     limits: &[(f64, f64)],
     ws: &mut FkWorkspace,

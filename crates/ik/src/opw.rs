@@ -11,7 +11,8 @@
 //! `q_opw[i] = sign_corrections[i] * q_urdf[i] - offsets[i]`.
 
 use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, push_within_limits, six_revolute, wrap, zero_axes,
+    self, ZeroAxes, closest_points, limits_of, six_revolute, solutions_within_limits, wrap,
+    zero_axes,
 };
 use crate::{IkSolver, Solutions};
 use k::nalgebra as na;
@@ -391,13 +392,10 @@ impl IkSolver for OpwSolver<'_> {
     /// onto it. Solutions that forward kinematics
     /// does not confirm to 1e-9 m and 1e-9 rad are dropped.
     fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
-        out.clear();
         let reference = self.model.opw_angles(seed.unwrap_or(&[0.0; 6])).map(wrap);
+        let raw = inverse(&self.model.parameters, target, &reference);
+        let solutions = raw.iter().map(|q| self.model.urdf_angles(q));
         let ws = &mut *self.ws.borrow_mut();
-        let mut seen = Vec::with_capacity(8);
-        for raw in inverse(&self.model.parameters, target, &reference).iter() {
-            let q = self.model.urdf_angles(raw);
-            push_within_limits(self.robot, &self.limits, ws, &q, target, &mut seen, out);
-        }
+        solutions_within_limits(self.robot, &self.limits, ws, solutions, target, out);
     }
 }

@@ -25,7 +25,8 @@
 //! chain's base frame; metres and radians.
 
 use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, push_within_limits, six_revolute, wrap, zero_axes,
+    self, ZeroAxes, closest_points, limits_of, six_revolute, solutions_within_limits, wrap,
+    zero_axes,
 };
 use crate::{IkSolver, Solutions};
 use k::nalgebra as na;
@@ -63,13 +64,10 @@ pub fn detect(robot: &Robot) -> Result<UrModel, String> {
     } = zero_axes(robot);
     let across = |x: na::Vector3<f64>| x - z[1] * x.dot(&z[1]);
     let (wrist, _, apart) = closest_points(origin[4], z[4], origin[5], z[5]);
-    let checks = [
+    // What must vanish, and what must not (where the subproblems degenerate).
+    let vanishing = [
         (z[2].cross(&z[1]).norm(), "axis 3 is not parallel to axis 2"),
         (z[3].cross(&z[1]).norm(), "axis 4 is not parallel to axis 2"),
-        (
-            TOLERANCE - z[0].cross(&z[1]).norm(),
-            "axis 1 is parallel to axis 2",
-        ),
         (
             z[4].dot(&z[1]).abs(),
             "axis 5 is not perpendicular to axes 2 to 4",
@@ -78,19 +76,27 @@ pub fn detect(robot: &Robot) -> Result<UrModel, String> {
             z[5].dot(&z[4]).abs(),
             "axis 6 is not perpendicular to axis 5",
         ),
+        (apart, "axes 5 and 6 do not meet"),
+    ];
+    for (amount, what) in vanishing {
+        if amount > TOLERANCE {
+            return Err(format!("{what} (off by {amount:.3e})"));
+        }
+    }
+    let apart_enough = [
+        (z[0].cross(&z[1]).norm(), "axis 1 is parallel to axis 2"),
         (
-            TOLERANCE - across(origin[2] - origin[1]).norm(),
+            across(origin[2] - origin[1]).norm(),
             "axes 2 and 3 coincide",
         ),
         (
-            TOLERANCE - across(origin[3] - origin[2]).norm(),
+            across(origin[3] - origin[2]).norm(),
             "axes 3 and 4 coincide",
         ),
-        (apart, "axes 5 and 6 do not meet"),
     ];
-    for (amount, what) in checks {
-        if amount > TOLERANCE {
-            return Err(format!("{what} (off by {:.3e})", amount.abs()));
+    for (amount, what) in apart_enough {
+        if amount <= TOLERANCE {
+            return Err(format!("{what} (apart by {amount:.3e})"));
         }
     }
     let model = UrModel {
@@ -281,15 +287,12 @@ impl IkSolver for UrSolver<'_> {
     /// to eight) closed-form solutions with every angle equal to it modulo 2 pi within
     /// its joint's limits, confirmed by forward kinematics to 1e-9 m and 1e-9 rad.
     fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
-        out.clear();
         let reference: [f64; 6] = match seed {
             Some(s) => std::array::from_fn(|i| wrap(s[i])),
             None => [0.0; 6],
         };
+        let solutions = inverse(&self.model, target, &reference);
         let ws = &mut *self.ws.borrow_mut();
-        let mut seen = Vec::with_capacity(8);
-        for q in inverse(&self.model, target, &reference) {
-            push_within_limits(self.robot, &self.limits, ws, &q, target, &mut seen, out);
-        }
+        solutions_within_limits(self.robot, &self.limits, ws, solutions, target, out);
     }
 }

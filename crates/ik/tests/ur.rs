@@ -169,8 +169,14 @@ fn every_numeric_solution_is_among_the_analytic_ones() {
 }
 
 #[test]
-fn opw_arms_and_an_offset_wrist_are_not_taken_for_three_parallel_axes() {
+fn opw_arms_an_offset_wrist_and_degenerate_parallel_axes_are_refused_with_the_reason() {
     let dir = TempDir::new("ur-ik-refused");
+    // The test chain with axis 2 turned onto axis 1 (axes 3 and 4 follow it), and with
+    // axis 3 moved onto axis 2: three parallel axes where the subproblems degenerate.
+    let mut axis_1_along_2 = chains::parallel_axes6();
+    axis_1_along_2.joints[1].rpy = [0.0, 0.0, 0.0];
+    let mut axes_2_3_one = chains::parallel_axes6();
+    axes_2_3_one.joints[2].xyz = [0.0, 0.0, -0.1];
     let mut urdfs = vec![
         (tk::loader6_urdf(), "axis 4 is not parallel to axis 2"),
         (
@@ -180,6 +186,14 @@ fn opw_arms_and_an_offset_wrist_are_not_taken_for_three_parallel_axes() {
         (
             dir.write("panda.urdf", chains::panda().urdf()),
             "the chain has 7 active joints",
+        ),
+        (
+            dir.write("axis_1_along_2.urdf", axis_1_along_2.urdf()),
+            "axis 1 is parallel to axis 2",
+        ),
+        (
+            dir.write("axes_2_3_one.urdf", axes_2_3_one.urdf()),
+            "axes 2 and 3 coincide",
         ),
     ];
     if let Some(shared) = tk::shared_robots() {

@@ -288,8 +288,8 @@ impl PyRobot {
     /// `all`, every solution (all branches, and every angle a turn apart within limits);
     /// else the one nearest `seed` (default: the middle of each joint's range). `solver`:
     /// `auto` (OPW when the chain is OPW, else `ur` when it has three parallel axes, else
-    /// numeric), `opw`, `ur`, `numeric`, or `k` (the k crate's solver). The numeric search is budgeted in attempts: the same result on
-    /// any machine.
+    /// numeric), `opw`, `ur`, `numeric`, or `k` (the k crate's solver). The numeric
+    /// search is budgeted in attempts: the same result on any machine.
     #[pyo3(signature = (pose, seed=None, all=false, solver="auto"))]
     fn ik<'py>(
         &self,
