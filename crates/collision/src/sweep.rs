@@ -201,7 +201,8 @@ struct Measure {
 impl CollisionWorld<'_> {
     /// The clearance at `q` (one value per active joint). Pairs are taken nearest box
     /// first, and exact distances computed while a pair's box distance is within `band`
-    /// metres of the nearest exact distance found; the rest are culled.
+    /// metres of the nearest exact distance found, unless its proxy spheres' distance is
+    /// not; the rest are culled (both are lower bounds, so no measured value changes).
     pub fn clearance(&self, q: &[f64], band: f64, ws: &mut WorldWorkspace) -> ClearanceReport {
         self.set_configuration(q, ws);
         let queries_before = ws.distance_queries;
@@ -211,9 +212,13 @@ impl CollisionWorld<'_> {
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
         let mut best = f64::INFINITY;
         let mut measured = Vec::new();
+        let culled = |bound: f64, best: f64| bound > best + band && bound > self.margin;
         for &(bound, pair) in &order {
-            if bound > best + band && bound > self.margin {
+            if culled(bound, best) {
                 break;
+            }
+            if culled(self.sphere_bound(pair, ws), best) {
+                continue;
             }
             let (d, _) = self.pair_distance(pair, ws, true, false);
             best = best.min(d);

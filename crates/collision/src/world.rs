@@ -557,16 +557,7 @@ impl<'r> CollisionWorld<'r> {
                 let gap = if d > 0.0 || !depth {
                     d
                 } else {
-                    match parry3d_f64::query::contact(
-                        &pa,
-                        sa.shape.as_ref(),
-                        &pb,
-                        sb.shape.as_ref(),
-                        0.0,
-                    ) {
-                        Ok(Some(c)) => c.dist.min(0.0),
-                        _ => 0.0,
-                    }
+                    shape_contact(&pa, sa, &pb, sb, 0.0).map_or(0.0, |c| c.dist.min(0.0))
                 };
                 let signed = gap - sa.dilation - sb.dilation;
                 if signed < best {
@@ -576,16 +567,7 @@ impl<'r> CollisionWorld<'r> {
             }
         }
         let points = nearest.filter(|_| witness).and_then(|(sa, pa, sb, pb)| {
-            parry3d_f64::query::contact(
-                &pa,
-                sa.shape.as_ref(),
-                &pb,
-                sb.shape.as_ref(),
-                best.max(0.0) + 1e-3,
-            )
-            .ok()
-            .flatten()
-            .map(|c| [c.point1, c.point2])
+            shape_contact(&pa, sa, &pb, sb, best.max(0.0) + 1e-3).map(|c| [c.point1, c.point2])
         });
         (best, points)
     }
@@ -629,6 +611,36 @@ fn shape_distance(pa: &Pose, a: &Placed, pb: &Pose, b: &Placed) -> f64 {
     parry3d_f64::query::distance(pa, sa, pb, sb)
         .map(|d| d.distance)
         .unwrap_or(0.0)
+}
+
+/// The contact of two placed shapes within `prediction` metres (world frame; `dist`
+/// negative: the penetration depth), without their dilations: parry's query, with a
+/// hull's support points found by climbing as in [`shape_distance`].
+fn shape_contact(
+    pa: &Pose,
+    a: &Placed,
+    pb: &Pose,
+    b: &Placed,
+    prediction: f64,
+) -> Option<parry3d_f64::query::Contact> {
+    let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
+    if (a.climb.is_some() || b.climb.is_some())
+        && sa.as_ball().is_none()
+        && sb.as_ball().is_none()
+        && let (Some(ga), Some(gb)) = (support(a), support(b))
+    {
+        let mut c = parry3d_f64::query::details::contact_support_map_support_map(
+            &pa.inv_mul(pb),
+            ga,
+            gb,
+            prediction,
+        )?;
+        c.transform_by_mut(pa, pb);
+        return Some(c);
+    }
+    parry3d_f64::query::contact(pa, sa, pb, sb, prediction)
+        .ok()
+        .flatten()
 }
 
 /// The joints on the tree path between two links (both ways from their common ancestor).

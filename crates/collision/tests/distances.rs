@@ -97,6 +97,20 @@ fn overlap_is_negative_by_the_penetration_depth() {
 }
 
 #[test]
+fn a_mesh_hull_overlapping_a_box_is_negative_by_the_penetration_depth() {
+    let dir = TempDir::new("d-mesh-overlap");
+    dir.write("cube.obj", loadplan_testkit::cube_obj(0.1));
+    let robot = probe_robot(&dir, r#"<geometry><mesh filename="cube.obj"/></geometry>"#);
+    let half = f64::from(0.1f32);
+    // Faces overlap along x by (half + 0.1) - 0.15; turned a quarter, the same again.
+    let overlapping = "[[obstacle]]\nname = \"b\"\ntype = \"box\"\nsize = [0.2, 0.2, 0.2]\nxyz = [0.15, 0.0, 0.0]\n";
+    for q in [0.0, std::f64::consts::FRAC_PI_2] {
+        let d = distance(&dir, &robot, overlapping, q);
+        assert!((d + (half + 0.1 - 0.15)).abs() < 1e-6, "at {q}: {d}");
+    }
+}
+
+#[test]
 fn the_nearest_pair_has_witness_points_on_both_shapes() {
     let dir = TempDir::new("d-witness");
     let robot = probe_robot(&dir, CUBE);

@@ -64,7 +64,8 @@ struct Step {
 #[derive(Clone, Debug)]
 pub struct DynamicsWorkspace {
     fk: FkWorkspace,
-    /// Per link: its rotation in the root frame, and the axis of the joint above it.
+    /// Per link: its rotation in the root frame, and the axis of the joint above it (root
+    /// frame), both of the configuration `placed_at`.
     rotation: Vec<na::Matrix3<f64>>,
     axis: Vec<V3>,
     angular_velocity: Vec<V3>,
@@ -73,7 +74,6 @@ pub struct DynamicsWorkspace {
     force: Vec<V3>,
     moment: Vec<V3>,
     composite: Vec<na::Matrix6<f64>>,
-    zeros: Vec<f64>,
     /// The configuration `fk` and `rotation` hold (empty: none yet).
     placed_at: Vec<f64>,
 }
@@ -177,7 +177,6 @@ impl<'r> Dynamics<'r> {
             force: vec![V3::zeros(); links],
             moment: vec![V3::zeros(); links],
             composite: vec![na::Matrix6::zeros(); links],
-            zeros: vec![0.0; self.robot.dof()],
             placed_at: Vec::new(),
         }
     }
@@ -215,8 +214,7 @@ impl<'r> Dynamics<'r> {
             let (rate, acceleration) = step.drive.map_or((0.0, 0.0), |(column, factor)| {
                 (factor * qd[column], factor * qdd[column])
             });
-            let s = ws.rotation[c] * step.axis;
-            ws.axis[c] = s;
+            let s = ws.axis[c];
             let (w, dw) = (ws.angular_velocity[p], ws.angular_acceleration[p]);
             let mut a = ws.linear_acceleration[p] + dw.cross(&r) + w.cross(&w.cross(&r));
             let (mut w_c, mut dw_c) = (w, dw);
@@ -253,6 +251,13 @@ impl<'r> Dynamics<'r> {
             ws.force[l] = f;
             ws.moment[l] = m;
         }
+        self.backward(ws, tau);
+    }
+
+    /// The backward pass: each link's force and moment (root frame, about the link's
+    /// origin) summed from the leaves in, and each moving joint's share of them along
+    /// its axis into `tau`.
+    fn backward(&self, ws: &mut DynamicsWorkspace, tau: &mut [f64]) {
         tau.fill(0.0);
         for step in self.steps.iter().rev() {
             let (p, c) = (step.parent, step.child);
@@ -271,7 +276,7 @@ impl<'r> Dynamics<'r> {
         }
     }
 
-    /// The link poses and rotations of `q` in `ws`, computed unless `ws` holds them
+    /// The link poses, rotations and joint axes of `q` in `ws`, computed unless `ws` holds them
     /// already (the torques and the gravity torques of one state share them).
     fn place(&self, q: &[f64], ws: &mut DynamicsWorkspace) {
         if ws.placed_at.as_slice() == q {
@@ -281,11 +286,19 @@ impl<'r> Dynamics<'r> {
         for (l, pose) in ws.fk.link_poses().iter().enumerate() {
             ws.rotation[l] = *pose.rotation.to_rotation_matrix().matrix();
         }
+        for step in &self.steps {
+            ws.axis[step.child] = ws.rotation[step.child] * step.axis;
+        }
         ws.placed_at.clear();
         ws.placed_at.extend_from_slice(q);
     }
 
-    /// The torques that hold the robot still at `q` under `gravity` (root frame).
+    /// The torques that hold the robot still at `q` under `gravity` (root frame): the
+    /// Newton-Euler passes with no motion, where every body's force is its weight held
+    /// up, `-m g`, acting at its centre of mass, so only the backward pass remains.
+    ///
+    /// # Panics
+    /// When `q` or `tau` does not have [`Robot::dof`] entries.
     pub fn gravity_torques(
         &self,
         q: &[f64],
@@ -293,9 +306,20 @@ impl<'r> Dynamics<'r> {
         ws: &mut DynamicsWorkspace,
         tau: &mut [f64],
     ) {
-        let zeros = std::mem::take(&mut ws.zeros);
-        self.inverse_dynamics(q, &zeros, &zeros, gravity, ws, tau);
-        ws.zeros = zeros;
+        assert_eq!(tau.len(), self.robot.dof(), "vector lengths");
+        self.place(q, ws);
+        for (l, body) in self.bodies.iter().enumerate() {
+            let (f, m) = match body {
+                None => (V3::zeros(), V3::zeros()),
+                Some(b) => {
+                    let f = -b.mass * gravity;
+                    (f, (ws.rotation[l] * b.com).cross(&f))
+                }
+            };
+            ws.force[l] = f;
+            ws.moment[l] = m;
+        }
+        self.backward(ws, tau);
     }
 
     /// The joint-space mass matrix `M(q)` (`out`, dof x dof, symmetric): the kinetic energy

@@ -1,6 +1,7 @@
 //! Dynamics against independent values: a two-link arm worked by hand (the textbook
 //! closed form), the mass matrix of composite rigid bodies against differences of
-//! Newton-Euler torques, and the power balance `q'^T tau = d(E_kinetic + E_potential)/dt`
+//! Newton-Euler torques, gravity torques against the gradient of the potential energy,
+//! and the power balance `q'^T tau = d(E_kinetic + E_potential)/dt`
 //! along trajectories, on loader6, the shared arms with inertials and test chains.
 
 use loadplan_robot::nalgebra as na;
@@ -120,6 +121,47 @@ fn the_mass_matrix_of_composite_bodies_agrees_with_newton_euler() {
                 "{}: M is not positive definite",
                 robot.name()
             );
+        }
+    }
+}
+
+#[test]
+fn gravity_torques_are_the_gradient_of_the_potential_energy() {
+    let dir = TempDir::new("gravity");
+    let mut rng = TestRng::new(47);
+    for robot in robots(&dir) {
+        let dynamics = Dynamics::new(&robot, &[]);
+        let mut ws = dynamics.workspace();
+        let n = robot.dof();
+        let (mut hold, mut still) = (vec![0.0; n], vec![0.0; n]);
+        let zeros = vec![0.0; n];
+        for _ in 0..20 {
+            let (q, _, _) = random_state(&robot, &mut rng);
+            dynamics.gravity_torques(&q, &gravity(), &mut ws, &mut hold);
+            dynamics.inverse_dynamics(&q, &zeros, &zeros, &gravity(), &mut ws, &mut still);
+            let scale = still.iter().map(|x| x.abs()).sum::<f64>() + 1.0;
+            for k in 0..n {
+                let h = 1e-6;
+                let mut at = |x: f64| {
+                    let mut p = q.clone();
+                    p[k] += x;
+                    dynamics.potential_energy(&p, &gravity(), &mut ws)
+                };
+                let gradient = (at(h) - at(-h)) / (2.0 * h);
+                assert!(
+                    (hold[k] - gradient).abs() < 1e-6 * scale,
+                    "{}: joint {k}: gravity torque {} against dV/dq {gradient}",
+                    robot.name(),
+                    hold[k]
+                );
+                assert!(
+                    (hold[k] - still[k]).abs() < 1e-12 * scale,
+                    "{}: joint {k}: {} against Newton-Euler at rest {}",
+                    robot.name(),
+                    hold[k],
+                    still[k]
+                );
+            }
         }
     }
 }
