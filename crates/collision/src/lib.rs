@@ -17,7 +17,6 @@
 //! Frames: the world frame is the scene's; the robot's root link sits at the scene's
 //! `[robot]` pose (identity by default). Metres and radians throughout.
 
-mod climb;
 pub mod moveit;
 pub mod planning_scene;
 pub mod proxy;

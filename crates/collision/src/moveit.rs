@@ -257,5 +257,6 @@ pub(crate) fn inline_mesh(
         },
         shape: built.shape,
         dilation: built.dilation,
+        climb: built.climb,
     })
 }

@@ -8,9 +8,14 @@
 //! `|q_j(s) - q_j(t)|` for `s` in the interval, exact from the trajectory's polynomials,
 //! and `r_j` bounds the distance from joint `j`'s axis to any point of the moving member
 //! in any configuration (prismatic joints: 1). So if the pair's clearance at `t` is `d`,
-//! it stays at least `d - M` over the interval. Each pair advances on its own clock by
-//! the longest step with `M <= (1 - reserve) (d - margin)`, so every step certifies the
-//! pair's clearance above the margin, and by `reserve (d - margin)` more. A clearance
+//! it stays at least `d - M` over the interval. A pair is measured again before `M`
+//! since its last measurement passes `(1 - reserve) (d - margin)`, so every step
+//! certifies the pair's clearance above the margin, and by `reserve (d - margin)` more.
+//! Pairs whose members move alike (a body against each obstacle: the same `r_j`) advance
+//! on one clock, each step the longest that fits the smallest budget any of them has
+//! left, and a pair's `M` is the sum of the bounds of the steps since its measurement
+//! (a joint's largest deviation over an interval is at most the sum over its parts);
+//! only pairs that have used more than half their budget are measured again. A clearance
 //! below `margin + tolerance` is reported as a collision (conservative: a near miss
 //! within the tolerance counts as a collision). Afterwards the steps whose certified
 //! lower bound is lowest are split until the bound is within `bound_tolerance` of the
@@ -198,6 +203,34 @@ struct Measure {
     pair: usize,
 }
 
+/// What a certified check has found so far, shared by its groups of pairs.
+struct Sweep<'a, 't> {
+    o: &'a CheckOptions,
+    travel: &'a Travel<'t>,
+    /// The configuration last measured.
+    q: Vec<f64>,
+    /// Every certified step.
+    steps: Vec<Step>,
+    /// The collisions, each with its pair's rank in the checking order.
+    collisions: Vec<(usize, Collision)>,
+    /// The smallest exact clearance measured.
+    measured: Measure,
+    start_in_collision: bool,
+}
+
+/// One pair within its group: measured at `t` (clearance at least `d`, exact or a lower
+/// bound), since when its members have moved relative to each other by at most `used`
+/// (metres); `open` while it is in a collision.
+struct Track {
+    rank: usize,
+    pair: usize,
+    t: f64,
+    d: f64,
+    exact: bool,
+    used: f64,
+    open: Option<Collision>,
+}
+
 impl CollisionWorld<'_> {
     /// The clearance at `q` (one value per active joint). Pairs are taken nearest box
     /// first, and exact distances computed while a pair's box distance is within `band`
@@ -365,6 +398,113 @@ impl CollisionWorld<'_> {
         }
     }
 
+    /// Advances the pairs of `group` (rank in the checking order, pair), which share their
+    /// motion terms and so their motion bound, on one clock. Each step is the longest
+    /// whose bound fits the smallest budget any pair has left (inside a collision:
+    /// `interval_resolution`); a pair is measured again where a step ends once more than
+    /// half of its budget `(1 - reserve) (d - margin)` is used. A pair's certified step
+    /// runs from one measurement to the next, its bound the sum of the group's steps'
+    /// (a joint's largest deviation over an interval is at most the sum over its parts).
+    fn sweep_group(
+        &self,
+        group: &[(usize, usize)],
+        rate: f64,
+        s: &mut Sweep<'_, '_>,
+        ws: &mut WorldWorkspace,
+    ) {
+        let o = s.o;
+        let trajectory = s.travel.trajectory();
+        let (start, end) = (trajectory.start(), trajectory.end());
+        let mut tracks: Vec<Track> = group
+            .iter()
+            .map(|&(rank, pair)| Track {
+                rank,
+                pair,
+                t: start,
+                d: 0.0,
+                exact: false,
+                used: 0.0,
+                open: None,
+            })
+            .collect();
+        let budget_of = |track: &Track| {
+            if track.open.is_some() {
+                o.interval_resolution
+            } else {
+                (1.0 - o.reserve) * (track.d - self.margin) - track.used
+            }
+        };
+        let mut due = vec![true; tracks.len()];
+        let mut t = start;
+        loop {
+            trajectory.position_into(t, &mut s.q);
+            self.set_configuration(&s.q, ws);
+            for (track, &due) in tracks.iter_mut().zip(&due) {
+                // At the end only collisions are measured: the other steps reach it.
+                if !due || (t >= end && track.open.is_none()) {
+                    continue;
+                }
+                if track.open.is_none() && track.t < t {
+                    s.steps.push(Step {
+                        pair: track.pair,
+                        t: track.t,
+                        h: t - track.t,
+                        d: track.d,
+                        m: track.used,
+                        exact: track.exact,
+                    });
+                }
+                let (d, exact) = self.pair_bound(track.pair, o, ws);
+                if exact && d < s.measured.value {
+                    s.measured = Measure {
+                        value: d,
+                        t,
+                        pair: track.pair,
+                    };
+                }
+                if d - self.margin <= o.tolerance {
+                    s.start_in_collision |= t == start;
+                    let until = if o.stop_at_first { t } else { end };
+                    self.note_collision(&mut track.open, track.pair, t, until, d, &s.q);
+                    if o.stop_at_first {
+                        s.collisions
+                            .push((track.rank, track.open.take().expect("just noted")));
+                        return;
+                    }
+                } else if let Some(mut c) = track.open.take() {
+                    c.t_end = t;
+                    s.collisions.push((track.rank, c));
+                }
+                (track.t, track.d, track.exact, track.used) = (t, d, exact, 0.0);
+            }
+            if t >= end {
+                break;
+            }
+            let budget = tracks.iter().map(budget_of).fold(f64::INFINITY, f64::min);
+            let (h, m) = self.step_from(group[0].1, s.travel, rate, t, end, budget);
+            t = if h >= end - t { end } else { t + h };
+            for (track, due) in tracks.iter_mut().zip(due.iter_mut()) {
+                track.used += m;
+                *due = track.open.is_some()
+                    || track.used > 0.5 * (1.0 - o.reserve) * (track.d - self.margin);
+            }
+        }
+        for track in tracks {
+            match track.open {
+                Some(c) => s.collisions.push((track.rank, c)),
+                None if track.t < end => s.steps.push(Step {
+                    pair: track.pair,
+                    t: track.t,
+                    h: end - track.t,
+                    d: track.d,
+                    m: track.used,
+                    exact: track.exact,
+                }),
+                None => {}
+            }
+        }
+    }
+
     /// The certified check of `trajectory` (one joint per active joint, in order).
     ///
     /// # Panics
@@ -383,86 +523,65 @@ impl CollisionWorld<'_> {
         let (queries0, bounds0) = (ws.distance_queries, ws.bound_queries);
         let peaks = joint_speed_peaks(trajectory);
         let travel = Travel::new(trajectory);
-        let (start, end) = (trajectory.start(), trajectory.end());
-        let mut q = vec![0.0; trajectory.dof()];
-        let mut steps = Vec::new();
-        let mut collisions = Vec::new();
-        let mut measured = Measure {
-            value: f64::INFINITY,
-            t: start,
-            pair: 0,
+        let start = trajectory.start();
+        let mut sweep = Sweep {
+            o,
+            travel: &travel,
+            q: vec![0.0; trajectory.dof()],
+            steps: Vec::new(),
+            collisions: Vec::new(),
+            measured: Measure {
+                value: f64::INFINITY,
+                t: start,
+                pair: 0,
+            },
+            start_in_collision: false,
         };
-        let mut start_in_collision = false;
+        let named: Vec<bool> = if o.check_first.is_empty() {
+            vec![false; self.pairs.len()]
+        } else {
+            (0..self.pairs.len())
+                .map(|p| {
+                    let [a, b] = self.pair_names(p);
+                    o.check_first
+                        .iter()
+                        .any(|[x, y]| (*x == a && *y == b) || (*x == b && *y == a))
+                })
+                .collect()
+        };
+        // Stable: the named pairs first, each part in the world's order.
         let mut order: Vec<usize> = (0..self.pairs.len()).collect();
-        if !o.check_first.is_empty() {
-            // Stable: the named pairs first, each part in the world's order; each pair's
-            // names looked up once.
-            order.sort_by_cached_key(|&p| {
-                let [a, b] = self.pair_names(p);
-                !o.check_first
-                    .iter()
-                    .any(|[x, y]| (*x == a && *y == b) || (*x == b && *y == a))
-            });
+        order.sort_by_key(|&p| !named[p]);
+        // Pairs whose members move alike (a body against each obstacle) advance together;
+        // a named pair alone, so that it is checked before any other.
+        let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
+        for (rank, &pair) in order.iter().enumerate() {
+            let motion = &self.pairs[pair].motion;
+            match groups
+                .iter_mut()
+                .find(|g| !named[pair] && !named[g[0].1] && self.pairs[g[0].1].motion == *motion)
+            {
+                Some(g) => g.push((rank, pair)),
+                None => groups.push(vec![(rank, pair)]),
+            }
         }
-        for pair in order {
-            let rate = self.pair_rate(pair, &peaks);
-            let mut t = start;
-            let mut open: Option<Collision> = None;
-            loop {
-                trajectory.position_into(t, &mut q);
-                self.set_configuration(&q, ws);
-                let (d, exact) = self.pair_bound(pair, o, ws);
-                if exact && d < measured.value {
-                    measured = Measure { value: d, t, pair };
-                }
-                let allowance = d - self.margin;
-                if allowance <= o.tolerance {
-                    start_in_collision |= t == start;
-                    if o.stop_at_first {
-                        self.note_collision(&mut open, pair, t, t, d, &q);
-                        break;
-                    }
-                    self.note_collision(&mut open, pair, t, end, d, &q);
-                    if t >= end {
-                        break;
-                    }
-                    t += self
-                        .step_from(pair, &travel, rate, t, end, o.interval_resolution)
-                        .0
-                        .max(1e-9);
-                    t = t.min(end);
-                    continue;
-                }
-                if let Some(mut c) = open.take() {
-                    c.t_end = t;
-                    collisions.push(c);
-                }
-                if t >= end {
-                    break;
-                }
-                let (h, m) =
-                    self.step_from(pair, &travel, rate, t, end, (1.0 - o.reserve) * allowance);
-                steps.push(Step {
-                    pair,
-                    t,
-                    h,
-                    d,
-                    m,
-                    exact,
-                });
-                t = if h >= end - t { end } else { t + h };
-                if t >= end {
-                    break;
-                }
-            }
-            if let Some(c) = open.take() {
-                collisions.push(c);
-            }
-            if o.stop_at_first && !collisions.is_empty() {
+        for group in &groups {
+            let rate = self.pair_rate(group[0].1, &peaks);
+            self.sweep_group(group, rate, &mut sweep, ws);
+            if o.stop_at_first && !sweep.collisions.is_empty() {
                 break;
             }
         }
-        collisions.sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
+        let Sweep {
+            steps,
+            mut collisions,
+            mut measured,
+            start_in_collision,
+            ..
+        } = sweep;
+        // By start, then in the order the pairs were checked.
+        collisions.sort_by(|a, b| a.1.t_start.total_cmp(&b.1.t_start).then(a.0.cmp(&b.0)));
+        let collisions: Vec<Collision> = collisions.into_iter().map(|(_, c)| c).collect();
         let clear = collisions.is_empty();
         let min_clearance = if clear {
             self.refine(&travel, steps, &mut measured, o, ws)

@@ -13,11 +13,11 @@
 //! whole mesh) is subtracted, so a distance never overstates the clearance of the geometry
 //! as modelled.
 
-use crate::climb::Climbing;
 use crate::proxy::Spheres;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
+use loadplan_robot::climb::Climbing;
 use loadplan_robot::geometry::CollisionGeometry;
 use loadplan_robot::{FileError, FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};
 use parry3d_f64::math::{Pose, Vector};
@@ -122,10 +122,7 @@ fn placed(g: &CollisionGeometry) -> Placed {
         pose: to_parry_pose(&g.shape_in_link()),
         shape: g.shape.clone(),
         dilation: g.dilation,
-        climb: g
-            .shape
-            .as_convex_polyhedron()
-            .map(|hull| Arc::new(Climbing::new(hull))),
+        climb: g.climb.clone(),
     }
 }
 
@@ -587,7 +584,7 @@ fn support(p: &Placed) -> Option<&dyn SupportMap> {
 /// `tests/distances.rs`, 7 mm in other rounding of the same poses). A hull against any
 /// shape with a support map but a ball (which parry measures in closed form) goes
 /// through GJK too, as parry's dispatcher would send it, with the hull's support points
-/// found by climbing ([`crate::climb`]) rather than by a scan of its vertices.
+/// found by climbing ([`loadplan_robot::climb`]) rather than by a scan of its vertices.
 fn shape_distance(pa: &Pose, a: &Placed, pb: &Pose, b: &Placed) -> f64 {
     let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
     if let (Some(ca), Some(cb)) = (sa.as_cuboid(), sb.as_cuboid()) {

@@ -105,6 +105,11 @@ proptest! {
                 let dense = world.check_sampled(&q, step, &mut ws);
                 prop_assert!(dense.clear, "{}: certified clear, dense sampling finds {:?}", robot.name(), dense.collisions.first());
                 prop_assert!(certified.min_clearance <= certified.min_measured + 1e-12);
+                // The certificate bounds every clearance along the motion from below.
+                prop_assert!(
+                    certified.min_clearance <= dense.min_measured + 1e-12,
+                    "{}: certified {} above a sampled {}", robot.name(), certified.min_clearance, dense.min_measured
+                );
             }
         }
     }

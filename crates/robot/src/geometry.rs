@@ -16,6 +16,7 @@
 //! scale, mode and hull size) is built once per process, however many links, scenes or
 //! regression cases name it.
 
+use crate::climb::Climbing;
 use crate::decompose;
 use crate::hull;
 use crate::model::Isometry;
@@ -26,7 +27,7 @@ use serde::Serialize;
 use std::collections::HashMap;
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 /// How a mesh becomes a collision shape.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize)]
@@ -155,6 +156,9 @@ pub struct CollisionGeometry {
     /// distance of a mesh vertex outside the (bounded) hull, so the body holds the whole
     /// mesh; 0 for every other shape. Every distance query subtracts it.
     pub dilation: f64,
+    /// For a convex polyhedron (a mesh hull): its support map by hill climbing, built
+    /// with the hull and shared as it is.
+    pub climb: Option<Arc<Climbing>>,
 }
 
 impl std::fmt::Debug for CollisionGeometry {
@@ -190,6 +194,7 @@ impl CollisionGeometry {
             spec,
             shape,
             dilation: 0.0,
+            climb: None,
         }
     }
 
@@ -477,6 +482,8 @@ pub struct MeshShape {
     /// What it became: the mode asked for, or the convex hull where convex pieces would
     /// need more than [`decompose::MAX_DILATION`] to hold the mesh.
     pub representation: MeshMode,
+    /// See [`CollisionGeometry::climb`].
+    pub climb: Option<Arc<Climbing>>,
 }
 
 /// Builds the collision shape of `mesh`; the error names what is wrong with it (`what`
@@ -512,7 +519,11 @@ pub fn mesh_shape(
             None => return mesh_shape(mesh, MeshMode::ConvexHull, hull_vertices, what),
         },
     };
+    let climb = shape
+        .as_convex_polyhedron()
+        .map(|hull| Arc::new(Climbing::new(hull)));
     Ok(MeshShape {
+        climb,
         shape,
         dilation,
         vertices: mesh.vertices.len(),
@@ -602,6 +613,7 @@ pub fn load_mesh(
         },
         shape: built.shape,
         dilation: built.dilation,
+        climb: built.climb,
     })
 }
 

@@ -25,6 +25,7 @@
 
 pub mod bridge;
 mod chain;
+pub mod climb;
 mod covering;
 pub mod decompose;
 pub mod dynamics;

@@ -640,24 +640,57 @@ impl<'a> Travel<'a> {
                 let mut good = a.max(t + floor).min(b);
                 merge_to(good, &mut through);
                 let mut good_m = bound(&through);
-                let mut bad = b;
+                let (mut bad, mut bad_m) = (b, m);
+                // How the next probe is placed: where the bound, were it linear across
+                // the bracket, reaches the budget, less a 64th of the step (so that it
+                // tends to land inside); after such a probe inside, a 17th of the step
+                // further (so that the bracket is done if that one is outside); after
+                // one outside, by halving.
+                #[derive(PartialEq)]
+                enum Probe {
+                    Secant,
+                    Past,
+                    Halve,
+                }
+                let mut next = Probe::Secant;
                 for _ in 0..60 {
                     if bad - good <= (good - t) / 16.0 {
                         break;
                     }
-                    // Halve the step's ratio while the bracket spans more than a factor
-                    // of two, then the bracket itself.
-                    let mid = if bad - t > 2.0 * (good - t) {
-                        t + ((good - t) * (bad - t)).sqrt()
-                    } else {
-                        0.5 * (good + bad)
+                    let halve = || {
+                        // Halve the step's ratio while the bracket spans more than a
+                        // factor of two, then the bracket itself.
+                        if bad - t > 2.0 * (good - t) {
+                            t + ((good - t) * (bad - t)).sqrt()
+                        } else {
+                            0.5 * (good + bad)
+                        }
+                    };
+                    let mid = match next {
+                        Probe::Secant if bad_m > good_m => {
+                            let x = good + (bad - good) * ((budget - good_m) / (bad_m - good_m));
+                            let inset = (bad - good) / 64.0;
+                            (x - (x - t) / 64.0).clamp(good + inset, bad - inset)
+                        }
+                        Probe::Past => (good + (good - t) / 17.0).min(0.5 * (good + bad)),
+                        _ => halve(),
                     };
                     merge_to(mid, &mut through);
                     let mid_m = bound(&through);
                     if mid_m <= budget {
                         (good, good_m) = (mid, mid_m);
+                        next = if next == Probe::Secant {
+                            Probe::Past
+                        } else {
+                            Probe::Secant
+                        };
                     } else {
-                        bad = mid;
+                        (bad, bad_m) = (mid, mid_m);
+                        next = if next == Probe::Secant {
+                            Probe::Halve
+                        } else {
+                            Probe::Secant
+                        };
                     }
                 }
                 return (good - t, good_m);

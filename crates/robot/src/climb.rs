@@ -16,7 +16,7 @@ use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
 
 /// A convex polyhedron's vertices with their neighbours, for [`SupportMap`] queries.
 #[derive(Clone, Debug)]
-pub(crate) struct Climbing {
+pub struct Climbing {
     points: Vec<Vector>,
     /// The neighbours of vertex `i` are `neighbours[offsets[i]..offsets[i + 1]]`.
     offsets: Vec<u32>,
@@ -27,7 +27,7 @@ pub(crate) struct Climbing {
 
 impl Climbing {
     /// The climbing support map of `hull` (the same shape, in its own frame).
-    pub(crate) fn new(hull: &ConvexPolyhedron) -> Self {
+    pub fn new(hull: &ConvexPolyhedron) -> Self {
         let points = hull.points().to_vec();
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
         let ids = hull.vertices_adj_to_face();
