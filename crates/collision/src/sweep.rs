@@ -292,6 +292,19 @@ impl CollisionWorld<'_> {
         }
     }
 
+    /// True when every checked pair is farther apart than the margin at `q` (one value
+    /// per active joint): the answer of [`CollisionWorld::clearance`]'s `clear`, with
+    /// exact distances only where the boxes and proxy spheres (lower bounds) come within
+    /// the margin, and none after the first pair found within it.
+    pub fn is_clear(&self, q: &[f64], ws: &mut WorldWorkspace) -> bool {
+        self.set_configuration(q, ws);
+        (0..self.pairs.len()).all(|pair| {
+            self.box_bound(pair, ws) > self.margin
+                || self.sphere_bound(pair, ws) > self.margin
+                || self.pair_distance(pair, ws, false, false).0 > self.margin
+        })
+    }
+
     /// Records clearance `d` of `pair` at `t` (configuration `q`) in the collision
     /// interval `open`, starting it (until `end`, unless found clear sooner) if there is
     /// none.

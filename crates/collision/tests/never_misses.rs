@@ -1,6 +1,7 @@
 //! Property: wherever the certified check (of a trajectory, or of one straight segment)
 //! says clear, sampling so dense that no point moves more than 0.1 mm between samples
-//! finds no collision either.
+//! finds no collision either; and the yes/no test of one configuration agrees with its
+//! clearance.
 
 use loadplan_collision::{CheckOptions, CollisionWorld, Scene, SegmentOptions, SegmentResult};
 use loadplan_robot::{LoadOptions, Robot};
@@ -114,6 +115,32 @@ proptest! {
         }
     }
 
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// The yes/no test of one configuration answers as the clearance does, at the keys
+    /// and along the motion between them (some clear, some not).
+    #[test]
+    fn the_clear_test_agrees_with_the_clearance(c in case()) {
+        let dir = TempDir::new("is-clear");
+        let scene = scene_of(&c, &dir, "");
+        for (robot, srdf) in arms() {
+            let world = CollisionWorld::new(&robot, &scene, &srdf, None).unwrap();
+            let points = configurations(&robot, &c);
+            let key = KeyPoints::new(vec![0.0, 0.6, 1.2], &points).unwrap();
+            let names = robot.active_joint_names().iter().map(|s| s.to_string()).collect();
+            let q = fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap();
+            let mut ws = world.workspace();
+            let mut at = vec![0.0; robot.dof()];
+            for k in 0..=24 {
+                q.position_into(0.05 * k as f64, &mut at);
+                let clearance = world.clearance(&at, 0.0, &mut ws);
+                prop_assert_eq!(world.is_clear(&at, &mut ws), clearance.clear, "{} at {:?}: {:?}", robot.name(), at, clearance.nearest);
+            }
+        }
+    }
 }
 
 proptest! {

@@ -39,8 +39,6 @@ pub struct Candidate {
     pub q: Vec<f64>,
     /// Branch label.
     pub branch: Branch,
-    /// Clearance at this configuration, metres.
-    pub clearance: f64,
     /// For a key reached by a linear move: the candidate of the previous key it starts
     /// from.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -63,7 +61,9 @@ pub struct KeySolutions {
     pub turns_left_out: usize,
     /// Of those, how many were closer than the margin to something.
     pub in_collision: usize,
-    /// The nearest pair of the best rejected solution, when all were rejected.
+    /// The nearest pair of the best rejected solution (the largest clearance, or the
+    /// least penetration), and that clearance: measured when all were rejected or a
+    /// linear move starts from this key, where a failure can name it.
     pub nearest_rejection: Option<([String; 2], f64)>,
     /// For a linear move: each candidate of the previous key that cannot follow the line
     /// (its index there) and what stops it.
@@ -121,12 +121,11 @@ pub fn solve_keys(
             line: None,
             candidates: Vec::new(),
         };
-        // Each configuration reached (its clearance filled in below).
+        // Each configuration reached.
         let mut reached: Vec<Candidate> = Vec::new();
         let candidate = |q: Vec<f64>, branch, source, line| Candidate {
             q,
             branch,
-            clearance: 0.0,
             source,
             line,
         };
@@ -183,24 +182,26 @@ pub fn solve_keys(
             }
         }
         result.found = reached.len();
-        for mut c in reached {
+        let (clear, rejected): (Vec<Candidate>, Vec<Candidate>) =
+            reached.into_iter().partition(|c| world.is_clear(&c.q, ws));
+        result.candidates = clear;
+        result.in_collision = rejected.len();
+        // What is nearest to each rejected solution, where a report can name it: the end
+        // of a linear move, a key left with no solution, or one a linear move starts from.
+        let named = result.candidates.is_empty()
+            || matches!(keys.get(i + 1).map(|k| k.motion), Some(Motion::Linear(_)));
+        for c in rejected.iter().filter(|c| named || c.source.is_some()) {
             let report = world.clearance(&c.q, 0.0, ws);
-            if report.clear {
-                c.clearance = report.min_clearance;
-                result.candidates.push(c);
-            } else {
-                result.in_collision += 1;
-                if let (Some(source), Some(n)) = (c.source, &report.nearest) {
-                    result.end_collisions.push((source, n.pair.clone()));
-                }
-                if let Some(n) = report.nearest
-                    && result
-                        .nearest_rejection
-                        .as_ref()
-                        .is_none_or(|r| n.distance > r.1)
-                {
-                    result.nearest_rejection = Some((n.pair, n.distance));
-                }
+            if let (Some(source), Some(n)) = (c.source, &report.nearest) {
+                result.end_collisions.push((source, n.pair.clone()));
+            }
+            if let Some(n) = report.nearest
+                && result
+                    .nearest_rejection
+                    .as_ref()
+                    .is_none_or(|r| n.distance > r.1)
+            {
+                result.nearest_rejection = Some((n.pair, n.distance));
             }
         }
         if let Some(c) = result.candidates.first() {

@@ -215,9 +215,7 @@ impl Planner<'_, '_> {
                     let mut roots = vec![sequence[end]];
                     if !fixed {
                         for (c, candidate) in keys[end].candidates.iter().enumerate() {
-                            if c != sequence[end]
-                                && inflated.clearance(&candidate.q, 0.0, &mut ws).clear
-                            {
+                            if c != sequence[end] && inflated.is_clear(&candidate.q, &mut ws) {
                                 roots.push(c);
                             }
                         }
