@@ -75,6 +75,21 @@ impl CollisionWorld<'_> {
         o: &SegmentOptions,
         ws: &mut WorldWorkspace,
     ) -> SegmentResult {
+        ws.warm_starts(true);
+        let result = self.segment_search(a, b, o, ws);
+        ws.warm_starts(false);
+        result
+    }
+
+    /// [`CollisionWorld::segment_clear`]'s search: the segment's middle first, then what
+    /// is left on either side, breadth first.
+    fn segment_search(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        o: &SegmentOptions,
+        ws: &mut WorldWorkspace,
+    ) -> SegmentResult {
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
         let rates: Vec<f64> = self
             .pairs

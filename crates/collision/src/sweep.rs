@@ -534,6 +534,7 @@ impl CollisionWorld<'_> {
             "one trajectory joint per active joint"
         );
         let (queries0, bounds0) = (ws.distance_queries, ws.bound_queries);
+        ws.warm_starts(true);
         let peaks = joint_speed_peaks(trajectory);
         let travel = Travel::new(trajectory);
         let start = trajectory.start();
@@ -604,6 +605,7 @@ impl CollisionWorld<'_> {
                 .map(|c| c.min_distance)
                 .fold(f64::INFINITY, f64::min)
         };
+        ws.warm_starts(false);
         CheckReport {
             clear,
             certified: true,

@@ -115,6 +115,23 @@ pub struct WorldWorkspace {
     configuration: u64,
     /// Each body's spheres in the world, and the configuration they were placed at.
     spheres: Vec<(u64, Spheres)>,
+    /// While set, each exact distance query of a shape pair starts from the direction
+    /// the last one of that pair found: `warm[pair][shape_a * shapes_b + shape_b]`,
+    /// world frame.
+    warm_start: bool,
+    warm: Vec<Vec<Option<Vector>>>,
+}
+
+impl WorldWorkspace {
+    /// Starts (`on`) or ends a run of queries in which each shape pair's exact distance
+    /// starts from the direction its previous query found (successive configurations of
+    /// a motion: fewer GJK iterations, the same distances to GJK's tolerance). Either way
+    /// the directions found so far are forgotten, so that a query's result depends on
+    /// the run it is in, not on earlier ones.
+    pub(crate) fn warm_starts(&mut self, on: bool) {
+        self.warm_start = on;
+        self.warm.iter_mut().for_each(Vec::clear);
+    }
 }
 
 fn placed(g: &CollisionGeometry) -> Placed {
@@ -458,6 +475,8 @@ impl<'r> CollisionWorld<'r> {
             proxy_queries: 0,
             configuration: 1,
             spheres: self.bodies.iter().map(|b| (0, b.spheres)).collect(),
+            warm_start: false,
+            warm: vec![Vec::new(); self.pairs.len()],
         }
     }
 
@@ -545,12 +564,20 @@ impl<'r> CollisionWorld<'r> {
         };
         let mut best = f64::INFINITY;
         let mut nearest = None;
-        for sa in &a.shapes {
+        if ws.warm_start && ws.warm[pair].is_empty() {
+            ws.warm[pair] = vec![None; a.shapes.len() * b_shapes.len()];
+        }
+        for (i, sa) in a.shapes.iter().enumerate() {
             let pa = a_pose * sa.pose;
-            for sb in b_shapes {
+            for (k, sb) in b_shapes.iter().enumerate() {
                 let pb = b_pose * sb.pose;
                 ws.distance_queries += 1;
-                let d = shape_distance(&pa, sa, &pb, sb);
+                let warm = if ws.warm_start {
+                    Some(&mut ws.warm[pair][i * b_shapes.len() + k])
+                } else {
+                    None
+                };
+                let d = shape_distance(&pa, sa, &pb, sb, warm);
                 let gap = if d > 0.0 || !depth {
                     d
                 } else {
@@ -585,29 +612,66 @@ fn support(p: &Placed) -> Option<&dyn SupportMap> {
 /// shape with a support map but a ball (which parry measures in closed form) goes
 /// through GJK too, as parry's dispatcher would send it, with the hull's support points
 /// found by climbing ([`loadplan_robot::climb`]) rather than by a scan of its vertices.
-fn shape_distance(pa: &Pose, a: &Placed, pb: &Pose, b: &Placed) -> f64 {
+fn shape_distance(
+    pa: &Pose,
+    a: &Placed,
+    pb: &Pose,
+    b: &Placed,
+    warm: Option<&mut Option<Vector>>,
+) -> f64 {
     let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
     if let (Some(ca), Some(cb)) = (sa.as_cuboid(), sb.as_cuboid()) {
-        return parry3d_f64::query::details::distance_support_map_support_map(
-            &pa.inv_mul(pb),
-            ca,
-            cb,
-        );
+        return gjk_distance(pa, pb, ca, cb, warm);
     }
     if (a.climb.is_some() || b.climb.is_some())
         && sa.as_ball().is_none()
         && sb.as_ball().is_none()
         && let (Some(ga), Some(gb)) = (support(a), support(b))
     {
-        return parry3d_f64::query::details::distance_support_map_support_map(
-            &pa.inv_mul(pb),
-            ga,
-            gb,
-        );
+        return gjk_distance(pa, pb, ga, gb, warm);
     }
     parry3d_f64::query::distance(pa, sa, pb, sb)
         .map(|d| d.distance)
         .unwrap_or(0.0)
+}
+
+/// The distance between support maps `g1` at `pa` and `g2` at `pb` by GJK (0 when they
+/// overlap), as parry's `distance_support_map_support_map` measures it, but starting
+/// from `warm`'s direction (world frame) where it holds one, and leaving there the
+/// direction this query ends with (from the first shape toward the second).
+fn gjk_distance<G1, G2>(
+    pa: &Pose,
+    pb: &Pose,
+    g1: &G1,
+    g2: &G2,
+    warm: Option<&mut Option<Vector>>,
+) -> f64
+where
+    G1: ?Sized + SupportMap,
+    G2: ?Sized + SupportMap,
+{
+    use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
+    let pos12 = pa.inv_mul(pb);
+    let start = warm
+        .as_ref()
+        .and_then(|w| **w)
+        .map_or(-pos12.translation, |d| pa.rotation.inverse() * d);
+    let dir = if start.length_squared() > f64::EPSILON * f64::EPSILON {
+        start.normalize()
+    } else {
+        Vector::X
+    };
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CsoPoint::from_shapes(&pos12, g1, g2, dir));
+    match gjk::closest_points(&pos12, g1, g2, f64::MAX, true, &mut simplex) {
+        GJKResult::ClosestPoints(p1, p2, toward) => {
+            if let Some(w) = warm {
+                *w = Some(pa.rotation * toward);
+            }
+            (p1 - p2).length()
+        }
+        _ => 0.0,
+    }
 }
 
 /// The contact of two placed shapes within `prediction` metres (world frame; `dist`

@@ -100,6 +100,13 @@ impl<'a, 'r> Torques<'a, 'r> {
         );
     }
 
+    /// The torques that hold still the configuration of the last state evaluated (by
+    /// [`Torques::at`]): its gravity part.
+    pub fn gravity_of_last(&mut self, tau: &mut [f64]) {
+        self.dynamics
+            .gravity_torques(&self.state.position, &self.gravity, &mut self.ws, tau);
+    }
+
     /// The torques that hold still the configuration at time `t` (gravity alone).
     pub fn gravity_at(&mut self, trajectory: &Trajectory, t: f64, tau: &mut [f64]) {
         trajectory.position_into(
@@ -178,7 +185,7 @@ pub fn sample(
     for &t in &times {
         let (mut tau, mut g) = (vec![0.0; n], vec![0.0; n]);
         torques.at(trajectory, t, &mut tau);
-        torques.gravity_at(trajectory, t, &mut g);
+        torques.gravity_of_last(&mut g);
         full.push(tau);
         gravity.push(g);
     }

@@ -44,9 +44,13 @@ pub struct Dynamics<'r> {
     drive: Vec<Option<(usize, f64)>>,
     /// Per moving joint: the moving joints on the path from the root to it, itself last.
     ancestors: Vec<Vec<usize>>,
-    /// The joints in topological order (each after its parent link's joint), with what
-    /// the passes need of them.
-    steps: Vec<Step>,
+    /// The joints the Newton-Euler passes take, in topological order (each after its
+    /// parent link's joint), with what the passes need of them: those with some mass at
+    /// or below their child that some moving joint carries (the others add exactly
+    /// nothing to any torque).
+    passes: Vec<Step>,
+    /// The links with mass that some moving joint carries.
+    carried: Vec<usize>,
 }
 
 /// A joint as the Newton-Euler passes use it.
@@ -105,7 +109,7 @@ impl<'r> Dynamics<'r> {
                     .collect()
             })
             .collect();
-        let steps = robot
+        let steps: Vec<Step> = robot
             .joint_order
             .iter()
             .map(|&j| {
@@ -119,12 +123,26 @@ impl<'r> Dynamics<'r> {
                 }
             })
             .collect();
+        let carried_link = |l: usize| robot.joints_to_link(l).iter().any(|&j| drive[j].is_some());
+        // Whether some mass sits at or below each link: leaves first.
+        let mut mass_below: Vec<bool> = bodies.iter().map(Option::is_some).collect();
+        for step in steps.iter().rev() {
+            mass_below[step.parent] |= mass_below[step.child];
+        }
+        let passes = steps
+            .into_iter()
+            .filter(|step| mass_below[step.child] && carried_link(step.child))
+            .collect();
+        let carried = (0..robot.links.len())
+            .filter(|&l| bodies[l].is_some() && carried_link(l))
+            .collect();
         Self {
             robot,
             bodies,
             drive,
             ancestors,
-            steps,
+            passes,
+            carried,
         }
     }
 
@@ -201,14 +219,13 @@ impl<'r> Dynamics<'r> {
             qd.len() == n && qdd.len() == n && tau.len() == n,
             "vector lengths"
         );
-        let robot = self.robot;
         self.place(q, ws);
-        let root = robot.root;
-        ws.angular_velocity[root] = V3::zeros();
-        ws.angular_acceleration[root] = V3::zeros();
-        // The base accelerates upward: gravity acts on every body.
-        ws.linear_acceleration[root] = -gravity;
-        for step in &self.steps {
+        // Links no moving joint carries rest with the root; the base accelerates
+        // upward, so gravity acts on every body.
+        ws.angular_velocity.fill(V3::zeros());
+        ws.angular_acceleration.fill(V3::zeros());
+        ws.linear_acceleration.fill(-gravity);
+        for step in &self.passes {
             let (p, c) = (step.parent, step.child);
             let r = ws.fk.link_pose(c).translation.vector - ws.fk.link_pose(p).translation.vector;
             let (rate, acceleration) = step.drive.map_or((0.0, 0.0), |(column, factor)| {
@@ -232,24 +249,22 @@ impl<'r> Dynamics<'r> {
             ws.angular_acceleration[c] = dw_c;
             ws.linear_acceleration[c] = a;
         }
-        // Each body's inertial force and moment about its link's origin, computed in the
-        // link frame (where its inertia is constant) and turned back into the root frame.
-        for (l, body) in self.bodies.iter().enumerate() {
-            let (f, m) = match body {
-                None => (V3::zeros(), V3::zeros()),
-                Some(b) => {
-                    let rt = ws.rotation[l].transpose();
-                    let w = rt * ws.angular_velocity[l];
-                    let dw = rt * ws.angular_acceleration[l];
-                    let a = rt * ws.linear_acceleration[l];
-                    let c = b.com;
-                    let f = b.mass * (a + dw.cross(&c) + w.cross(&w.cross(&c)));
-                    let m = b.inertia * dw + w.cross(&(b.inertia * w)) + c.cross(&f);
-                    (ws.rotation[l] * f, ws.rotation[l] * m)
-                }
-            };
-            ws.force[l] = f;
-            ws.moment[l] = m;
+        // Each carried body's inertial force and moment about its link's origin, computed
+        // in the link frame (where its inertia is constant) and turned back into the root
+        // frame.
+        ws.force.fill(V3::zeros());
+        ws.moment.fill(V3::zeros());
+        for &l in &self.carried {
+            let b = self.bodies[l].as_ref().expect("carried links have mass");
+            let rt = ws.rotation[l].transpose();
+            let w = rt * ws.angular_velocity[l];
+            let dw = rt * ws.angular_acceleration[l];
+            let a = rt * ws.linear_acceleration[l];
+            let c = b.com;
+            let f = b.mass * (a + dw.cross(&c) + w.cross(&w.cross(&c)));
+            let m = b.inertia * dw + w.cross(&(b.inertia * w)) + c.cross(&f);
+            ws.force[l] = ws.rotation[l] * f;
+            ws.moment[l] = ws.rotation[l] * m;
         }
         self.backward(ws, tau);
     }
@@ -259,7 +274,7 @@ impl<'r> Dynamics<'r> {
     /// its axis into `tau`.
     fn backward(&self, ws: &mut DynamicsWorkspace, tau: &mut [f64]) {
         tau.fill(0.0);
-        for step in self.steps.iter().rev() {
+        for step in self.passes.iter().rev() {
             let (p, c) = (step.parent, step.child);
             if let Some((column, factor)) = step.drive {
                 let effort = if step.kind == JointKind::Prismatic {
@@ -283,11 +298,15 @@ impl<'r> Dynamics<'r> {
             return;
         }
         self.robot.forward(q, &mut ws.fk);
-        for (l, pose) in ws.fk.link_poses().iter().enumerate() {
-            ws.rotation[l] = *pose.rotation.to_rotation_matrix().matrix();
-        }
-        for step in &self.steps {
-            ws.axis[step.child] = ws.rotation[step.child] * step.axis;
+        for step in &self.passes {
+            let rotation = *ws
+                .fk
+                .link_pose(step.child)
+                .rotation
+                .to_rotation_matrix()
+                .matrix();
+            ws.rotation[step.child] = rotation;
+            ws.axis[step.child] = rotation * step.axis;
         }
         ws.placed_at.clear();
         ws.placed_at.extend_from_slice(q);
@@ -308,16 +327,13 @@ impl<'r> Dynamics<'r> {
     ) {
         assert_eq!(tau.len(), self.robot.dof(), "vector lengths");
         self.place(q, ws);
-        for (l, body) in self.bodies.iter().enumerate() {
-            let (f, m) = match body {
-                None => (V3::zeros(), V3::zeros()),
-                Some(b) => {
-                    let f = -b.mass * gravity;
-                    (f, (ws.rotation[l] * b.com).cross(&f))
-                }
-            };
+        ws.force.fill(V3::zeros());
+        ws.moment.fill(V3::zeros());
+        for &l in &self.carried {
+            let b = self.bodies[l].as_ref().expect("carried links have mass");
+            let f = -b.mass * gravity;
             ws.force[l] = f;
-            ws.moment[l] = m;
+            ws.moment[l] = (ws.rotation[l] * b.com).cross(&f);
         }
         self.backward(ws, tau);
     }
