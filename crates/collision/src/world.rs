@@ -56,7 +56,13 @@ pub(crate) struct Body {
 pub(crate) struct Obstacle {
     pub name: String,
     pub shapes: Vec<Placed>,
+    /// A world-axes box that holds the (dilated) obstacle.
     pub aabb: [Vector; 2],
+    /// The tighter of that box and one in the frame of the obstacle's first shape
+    /// (`frame_from_world`, `None` for the world's axes), by volume: for the proxy
+    /// spheres' bound.
+    pub frame_from_world: Option<Pose>,
+    pub frame_box: [Vector; 2],
 }
 
 /// The second member of a checked pair.
@@ -278,10 +284,30 @@ impl<'r> CollisionWorld<'r> {
                     lo = lo.min(aabb.mins - Vector::splat(s.dilation));
                     hi = hi.max(aabb.maxs + Vector::splat(s.dilation));
                 }
+                // The box in the first shape's frame: a slanted plate's is thin where its
+                // world box is not.
+                let frame_from_world = shapes.first().map_or(Pose::IDENTITY, |s| s.pose.inverse());
+                let (mut flo, mut fhi) = (
+                    Vector::splat(f64::INFINITY),
+                    Vector::splat(f64::NEG_INFINITY),
+                );
+                for s in &shapes {
+                    let aabb = s.shape.compute_aabb(&(frame_from_world * s.pose));
+                    flo = flo.min(aabb.mins - Vector::splat(s.dilation));
+                    fhi = fhi.max(aabb.maxs + Vector::splat(s.dilation));
+                }
+                let volume = |[lo, hi]: [Vector; 2]| (hi - lo).element_product();
+                let (frame_from_world, frame_box) = if volume([flo, fhi]) < volume([lo, hi]) {
+                    (Some(frame_from_world), [flo, fhi])
+                } else {
+                    (None, [lo, hi])
+                };
                 Obstacle {
                     name: o.name.clone(),
                     shapes,
                     aabb: [lo, hi],
+                    frame_from_world,
+                    frame_box,
                 }
             })
             .collect();
@@ -502,7 +528,8 @@ impl<'r> CollisionWorld<'r> {
     }
 
     /// A lower bound on the distance of pair `pair` at the configuration in `ws`, from
-    /// the proxy spheres (against an obstacle's bounding box): tighter than
+    /// the proxy spheres (against an obstacle's bounding box, in its own frame where that
+    /// is tighter): tighter than
     /// [`CollisionWorld::box_bound`] for a slanted link, looser than the exact distance.
     pub(crate) fn sphere_bound(&self, pair: usize, ws: &mut WorldWorkspace) -> f64 {
         ws.proxy_queries += 1;
@@ -510,8 +537,12 @@ impl<'r> CollisionWorld<'r> {
         let a = self.placed_spheres(p.a, ws);
         match p.b {
             Other::Obstacle(k) => {
-                let [lo, hi] = self.obstacles[k].aabb;
-                a.distance_to_box(lo, hi)
+                let o = &self.obstacles[k];
+                let [lo, hi] = o.frame_box;
+                match &o.frame_from_world {
+                    Some(frame) => a.placed(frame).distance_to_box(lo, hi),
+                    None => a.distance_to_box(lo, hi),
+                }
             }
             Other::Body(j) => a.distance_to(&self.placed_spheres(j, ws)),
         }
