@@ -639,10 +639,11 @@ fn support(p: &Placed) -> Option<&dyn SupportMap> {
 /// The distance between two shapes (0 when they overlap), without their dilations. Two
 /// boxes go through GJK, as other convex pairs do: parry's cuboid-cuboid closest points
 /// can pick the wrong features and measure a gap too wide (0.36 mm at 0.56 m in
-/// `tests/distances.rs`, 7 mm in other rounding of the same poses). A hull against any
-/// shape with a support map but a ball (which parry measures in closed form) goes
-/// through GJK too, as parry's dispatcher would send it, with the hull's support points
-/// found by climbing ([`loadplan_robot::climb`]) rather than by a scan of its vertices.
+/// `tests/distances.rs`, 7 mm in other rounding of the same poses). Every pair of
+/// shapes with support maps but a ball (which parry measures in closed form) goes
+/// through GJK, as parry's dispatcher would send it, here with a warm start
+/// ([`gjk_distance`]) and a hull's support points found by climbing
+/// ([`loadplan_robot::climb`]) rather than by a scan of its vertices.
 fn shape_distance(
     pa: &Pose,
     a: &Placed,
@@ -651,11 +652,7 @@ fn shape_distance(
     warm: Option<&mut Option<Vector>>,
 ) -> f64 {
     let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
-    if let (Some(ca), Some(cb)) = (sa.as_cuboid(), sb.as_cuboid()) {
-        return gjk_distance(pa, pb, ca, cb, warm);
-    }
-    if (a.climb.is_some() || b.climb.is_some())
-        && sa.as_ball().is_none()
+    if sa.as_ball().is_none()
         && sb.as_ball().is_none()
         && let (Some(ga), Some(gb)) = (support(a), support(b))
     {
