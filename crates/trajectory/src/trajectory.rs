@@ -278,16 +278,8 @@ impl Trajectory {
         self.range(joint, 1, ta, tb)
     }
 
-    /// `(min, max)` of derivative `order` of joint `joint` over `[ta, tb]`; `whole`, when
-    /// given, holds that range over each whole piece (`piece * dof + joint`), used for
-    /// the pieces the interval covers.
-    fn range_with(
-        &self,
-        joint: usize,
-        order: usize,
-        (ta, tb): (f64, f64),
-        whole: Option<&[(f64, f64)]>,
-    ) -> (f64, f64) {
+    /// `(min, max)` of derivative `order` of joint `joint` over `[ta, tb]`.
+    fn range(&self, joint: usize, order: usize, ta: f64, tb: f64) -> (f64, f64) {
         let (ta, tb) = (
             ta.clamp(self.start(), self.end()),
             tb.clamp(self.start(), self.end()),
@@ -296,12 +288,7 @@ impl Trajectory {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         for i in first..=last {
-            let (l, h) = match whole {
-                Some(w) if ta <= self.breaks[i] && tb >= self.breaks[i + 1] => {
-                    w[i * self.dof() + joint]
-                }
-                _ => self.piece_range(i, joint, order, (ta, tb)),
-            };
+            let (l, h) = self.piece_range(i, joint, order, (ta, tb));
             lo = lo.min(l);
             hi = hi.max(h);
         }
@@ -326,15 +313,12 @@ impl Trajectory {
         p.range(a, b.max(a))
     }
 
-    /// `(min, max)` of derivative `order` of joint `joint` over `[ta, tb]`.
-    fn range(&self, joint: usize, order: usize, ta: f64, tb: f64) -> (f64, f64) {
-        self.range_with(joint, order, (ta, tb), None)
-    }
-
     /// The largest `|q_j(t) - q_j(ta)|` over `t` in `[ta, tb]`: how far joint `joint`
     /// travels from where it is at `ta` (exact, see [`Trajectory::position_range`]).
     pub fn max_deviation(&self, joint: usize, ta: f64, tb: f64) -> f64 {
-        Travel::deviation(self, joint, (ta, tb), None)
+        let start = self.value(joint, 0, ta);
+        let (lo, hi) = self.range(joint, 0, ta, tb);
+        (hi - start).max(start - lo)
     }
 
     /// The same trajectory with its joints in the order of `names` (each a joint of this
@@ -553,9 +537,26 @@ impl<'a> Travel<'a> {
         self.trajectory
     }
 
-    /// The largest `|q_joint(s) - q_joint(ta)|` for `s` in `[ta, tb]`.
+    /// The largest `|q_joint(s) - q_joint(ta)|` for `s` in `[ta, tb]`, from the cached
+    /// ranges of the whole pieces it spans and the cached critical points of the others.
     pub fn max_deviation(&self, joint: usize, ta: f64, tb: f64) -> f64 {
-        Self::deviation(self.trajectory, joint, (ta, tb), Some(&self.whole))
+        let tr = self.trajectory;
+        let (ta, tb) = (
+            ta.clamp(tr.start(), tr.end()),
+            tb.clamp(tr.start(), tr.end()),
+        );
+        let start = tr.value(joint, 0, ta);
+        let (mut lo, mut hi) = (start, start);
+        for i in tr.piece_index(ta)..=tr.piece_index(tb) {
+            let (l, h) = if ta <= tr.breaks[i] && tb >= tr.breaks[i + 1] {
+                self.whole[i * tr.dof() + joint]
+            } else {
+                self.piece_range(i, joint, (ta, tb))
+            };
+            lo = lo.min(l);
+            hi = hi.max(h);
+        }
+        (hi - start).max(start - lo)
     }
 
     /// The longest step `h` from `t` (at most to `end`, and at least `floor`, a step the
@@ -701,16 +702,5 @@ impl<'a> Travel<'a> {
             }
         }
         (end - t, bound(&range))
-    }
-
-    fn deviation(
-        trajectory: &Trajectory,
-        joint: usize,
-        (ta, tb): (f64, f64),
-        whole: Option<&[(f64, f64)]>,
-    ) -> f64 {
-        let start = trajectory.value(joint, 0, ta);
-        let (lo, hi) = trajectory.range_with(joint, 0, (ta, tb), whole);
-        (hi - start).max(start - lo)
     }
 }

@@ -124,6 +124,9 @@ proptest! {
             }
             prop_assert!(bound + 1e-12 >= sampled);
             prop_assert!(bound <= sampled + 1e-3 * (tb - ta).max(1e-9) * scale_of(&q, 1) + 1e-12);
+            // From the cached piece ranges and critical points: the same.
+            let cached = Travel::new(&q).max_deviation(j, ta, tb);
+            prop_assert!((cached - bound).abs() <= 1e-12 * (1.0 + bound), "{cached} against {bound}");
         }
     }
 
