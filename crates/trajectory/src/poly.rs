@@ -74,6 +74,19 @@ impl Poly {
             .fold(0.0, |acc, &c| acc * x + c)
     }
 
+    /// The value and the first three derivatives at `x`, by one Horner pass that carries
+    /// the Taylor coefficients at `x` (`p(x + h) = sum d_k h^k`, so `p^(k)(x) = k! d_k`).
+    pub fn eval_with_derivatives(&self, x: f64) -> [f64; 4] {
+        let mut d = [0.0; 4];
+        for &c in self.c[..self.n].iter().rev() {
+            d[3] = d[3] * x + d[2];
+            d[2] = d[2] * x + d[1];
+            d[1] = d[1] * x + d[0];
+            d[0] = d[0] * x + c;
+        }
+        [d[0], d[1], 2.0 * d[2], 6.0 * d[3]]
+    }
+
     /// The derivative; the derivative of a constant is the zero constant.
     pub fn derivative(&self) -> Poly {
         if self.n == 1 {
@@ -258,6 +271,32 @@ mod tests {
             c = next;
         }
         Poly::new(&c)
+    }
+
+    #[test]
+    fn derivatives_in_one_pass_equal_the_derivative_polynomials() {
+        // x^5 - 2x^4 + 3x^3 - 0.5x^2 + 7x - 1 and its derivatives written out, at x = 1.5:
+        // 15.96875, 24.0625 (5x^4 - 8x^3 + 9x^2 - x + 7), 39.5 (20x^3 - 24x^2 + 18x - 1),
+        // 81 (60x^2 - 48x + 18).
+        let p = Poly::new(&[-1.0, 7.0, -0.5, 3.0, -2.0, 1.0]);
+        let expected = [15.96875, 24.0625, 39.5, 81.0];
+        for (got, e) in p.eval_with_derivatives(1.5).iter().zip(expected) {
+            assert!((got - e).abs() < 1e-12, "{got} vs {e}");
+        }
+        // And against the derivative polynomials elsewhere, lower degrees included.
+        for c in [&[2.0][..], &[1.0, -3.0], &[0.5, 1.0, -2.0, 4.0]] {
+            let p = Poly::new(c);
+            let (v, a) = (p.derivative(), p.derivative().derivative());
+            let want = [
+                p.eval(-0.7),
+                v.eval(-0.7),
+                a.eval(-0.7),
+                a.derivative().eval(-0.7),
+            ];
+            for (got, e) in p.eval_with_derivatives(-0.7).iter().zip(want) {
+                assert!((got - e).abs() < 1e-13, "{c:?}: {got} vs {e}");
+            }
+        }
     }
 
     #[test]

@@ -221,16 +221,12 @@ impl Trajectory {
         let tau = clamped - self.breaks[i];
         out.t = t;
         for j in 0..self.dof() {
-            let p = self.piece(i, j);
-            let v = p.derivative();
-            let a = v.derivative();
-            out.position[j] = p.eval(tau);
-            out.velocity[j] = if inside { v.eval(tau) } else { 0.0 };
-            out.acceleration[j] = if inside { a.eval(tau) } else { 0.0 };
-            out.jerk[j] = if inside {
-                a.derivative().eval(tau)
+            let [q, v, a, jerk] = self.piece(i, j).eval_with_derivatives(tau);
+            out.position[j] = q;
+            (out.velocity[j], out.acceleration[j], out.jerk[j]) = if inside {
+                (v, a, jerk)
             } else {
-                0.0
+                (0.0, 0.0, 0.0)
             };
         }
     }
