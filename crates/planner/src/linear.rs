@@ -18,7 +18,7 @@ use crate::choose::world_from_base;
 use crate::task::LinearTolerance;
 use loadplan_collision::point_motion_terms;
 use loadplan_robot::{ChainWorkspace, Isometry, Robot, nalgebra as na};
-use loadplan_trajectory::Trajectory;
+use loadplan_trajectory::{Trajectory, Travel};
 use serde::Serialize;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -227,7 +227,8 @@ impl<'r> Tcp<'r> {
     /// joint's `u_j` only turns, `sum f_i R_i`), and `a_j` turns at most at
     /// `f_j sum f_i R_i`. So over `h = tb - ta` the velocity drifts by at most
     /// `sum |u_j| D_j + h sum R_j |du_j/dt|`, the angular velocity likewise.
-    fn drift(&self, trajectory: &Trajectory, ta: f64, tb: f64) -> Drift {
+    fn drift(&self, travel: &Travel<'_>, ta: f64, tb: f64) -> Drift {
+        let trajectory = travel.trajectory();
         let (mut moved, mut turned, mut speed, mut velocity, mut angular) =
             (0.0, 0.0, 0.0, 0.0, 0.0);
         let n = self.reach.len();
@@ -238,9 +239,9 @@ impl<'r> Tcp<'r> {
             let at = trajectory.value(j, 1, ta);
             rate_max[j] = lo.abs().max(hi.abs());
             rate_change[j] = (hi - at).max(at - lo);
-            let travel = trajectory.max_deviation(j, ta, tb);
-            moved += self.reach[j] * travel;
-            turned += self.turn[j] * travel;
+            let deviation = travel.max_deviation(j, ta, tb);
+            moved += self.reach[j] * deviation;
+            turned += self.turn[j] * deviation;
             speed += self.reach[j] * rate_max[j];
         }
         let turning: f64 = self.turn.iter().zip(&rate_max).map(|(f, r)| f * r).sum();
@@ -364,9 +365,10 @@ pub fn certify(
 ) -> LineCertificate {
     // The largest position error, orientation error and speed measured.
     let mut worst = [0.0_f64; 3];
+    let travel = Travel::new(trajectory);
     let make = |tcp: &mut Tcp<'_>, t: f64, h: f64, worst: &mut [f64; 3]| {
         let s = tcp.state(trajectory, t);
-        let drift = tcp.drift(trajectory, t, t + h);
+        let drift = tcp.drift(&travel, t, t + h);
         let p = s.pose.translation.vector;
         let e = line.position_error(&p);
         let o = line.orientation_error(&s.pose.rotation);
