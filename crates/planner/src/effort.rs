@@ -3,8 +3,8 @@
 //! Torques come from the robot's inverse dynamics ([`Dynamics`]) with the carried objects
 //! and gravity. Unlike the kinematic limits, which are checked exactly from the
 //! polynomials, torque peaks are found by sampling every `step` seconds and refining the
-//! local maxima by a golden-section search between their neighbouring samples, highest
-//! first, skipping those that cannot reach the best found (their sample plus twice their
+//! local maxima by a golden-section search between their neighbouring samples (to a
+//! bracket under 1 µs), highest first, skipping those that cannot reach the best found (their sample plus twice their
 //! second difference, a generous bound for a smooth torque): close, not exact, and the
 //! report says so. Torque steps (where the acceleration jumps: at the start
 //! and end of a motion from rest, and at any break where the curve is not C2) are exact,
@@ -21,7 +21,11 @@ use loadplan_trajectory::{State, Trajectory};
 use serde::Serialize;
 
 /// How the peaks are found, as the report states it.
-pub const PEAK_METHOD: &str = "sampled every sample_step s, each local maximum that can still be the peak (its sample plus twice its second difference at least the best found) refined by a golden-section search between its neighbouring samples, highest first: close to the true peak, not exact";
+pub const PEAK_METHOD: &str = "sampled every sample_step s, each local maximum that can still be the peak (its sample plus twice its second difference at least the best found) refined by a golden-section search between its neighbouring samples to a bracket under 1 microsecond, highest first: close to the true peak, not exact";
+
+/// The golden-section search of a torque peak stops once its bracket is this short,
+/// seconds: a smooth torque then differs from its peak by about `|tau''| (1e-6)^2 / 2`.
+const PEAK_BRACKET: f64 = 1e-6;
 
 /// The dynamics of `robot` carrying the scene's attached objects that have a mass, and
 /// gravity in the robot's root frame (from `gravity_world`, m/s^2, in the scene's world
@@ -241,8 +245,8 @@ fn peaks(
         .collect()
 }
 
-/// The largest |torque| of joint `j` in `[lo, hi]` by golden-section search, starting
-/// from the sample `start`.
+/// The largest |torque| of joint `j` in `[lo, hi]` by golden-section search until the
+/// bracket is shorter than [`PEAK_BRACKET`], starting from the sample `start`.
 fn refine(
     torques: &mut Torques<'_, '_>,
     trajectory: &Trajectory,
@@ -261,7 +265,7 @@ fn refine(
     let mut best = start;
     let (mut c, mut d) = (b - GOLDEN * (b - a), a + GOLDEN * (b - a));
     let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..30 {
+    while b - a > PEAK_BRACKET {
         if fc > fd {
             b = d;
             d = c;
