@@ -12,8 +12,8 @@
 //!
 //! Slowing a motion uniformly by `k` divides the inertial and velocity terms by `k^2`;
 //! the gravity term stays. [`time_scale_for_effort`] finds the smallest `k >= 1` that
-//! brings every sampled torque within its limit, or names the joint and time where
-//! gravity alone exceeds it.
+//! brings every sampled torque within its limit, or, where slowing is needed, names the
+//! joint and time where gravity alone exceeds it.
 
 use loadplan_collision::Scene;
 use loadplan_robot::{Dynamics, DynamicsWorkspace, Load, Robot, nalgebra as na};
@@ -104,13 +104,6 @@ impl<'a, 'r> Torques<'a, 'r> {
         );
     }
 
-    /// The torques that hold still the configuration of the last state evaluated (by
-    /// [`Torques::at`]): its gravity part.
-    pub fn gravity_of_last(&mut self, tau: &mut [f64]) {
-        self.dynamics
-            .gravity_torques(&self.state.position, &self.gravity, &mut self.ws, tau);
-    }
-
     /// The torques that hold still the configuration at time `t` (gravity alone).
     pub fn gravity_at(&mut self, trajectory: &Trajectory, t: f64, tau: &mut [f64]) {
         trajectory.position_into(
@@ -158,8 +151,8 @@ pub struct EffortReport {
     pub within: bool,
 }
 
-/// Torques sampled along a trajectory: the full torque and its gravity part at every
-/// sample time, shared by the time scale for the limits and the peak search.
+/// Torques sampled along a trajectory, shared by the time scale for the limits and the
+/// peak search.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Samples {
     /// The sampling step, seconds.
@@ -168,8 +161,6 @@ pub struct Samples {
     pub times: Vec<f64>,
     /// Per sample, the torque of each active joint, N m (N for prismatic joints).
     pub torques: Vec<Vec<f64>>,
-    /// Per sample, the part of each torque that holds the configuration against gravity.
-    pub gravity: Vec<Vec<f64>>,
 }
 
 /// The torques of `trajectory` every `step` seconds under `gravity_root` (root frame).
@@ -181,23 +172,18 @@ pub fn sample(
 ) -> Samples {
     let mut torques = Torques::new(dynamics, gravity_root);
     let times = trajectory.sample_times(step);
-    let n = trajectory.dof();
-    let (mut full, mut gravity) = (
-        Vec::with_capacity(times.len()),
-        Vec::with_capacity(times.len()),
-    );
-    for &t in &times {
-        let (mut tau, mut g) = (vec![0.0; n], vec![0.0; n]);
-        torques.at(trajectory, t, &mut tau);
-        torques.gravity_of_last(&mut g);
-        full.push(tau);
-        gravity.push(g);
-    }
+    let full = times
+        .iter()
+        .map(|&t| {
+            let mut tau = vec![0.0; trajectory.dof()];
+            torques.at(trajectory, t, &mut tau);
+            tau
+        })
+        .collect();
     Samples {
         step,
         times,
         torques: full,
-        gravity,
     }
 }
 
@@ -401,10 +387,15 @@ impl std::fmt::Display for GravityExceeds {
 }
 
 /// The smallest uniform time scale `k >= 1` (new duration = `k` x old) under which every
-/// torque of `samples` is within its limit: with `D` the inertial and velocity part of a
-/// torque and `G` its gravity part, `D / k^2 + G` must lie within the limit.
+/// torque of `samples` (of `trajectory`, under `gravity_root`) is within its limit: with
+/// `D` the inertial and velocity part of a torque and `G` its gravity part, `D / k^2 + G`
+/// must lie within the limit. Where every sampled torque is within its limit that is 1;
+/// otherwise the gravity part of every sample is computed, and one that alone reaches
+/// a limit is the error (a slower motion comes ever nearer to it).
 pub fn time_scale_for_effort(
     dynamics: &Dynamics<'_>,
+    gravity_root: na::Vector3<f64>,
+    trajectory: &Trajectory,
     samples: &Samples,
 ) -> Result<f64, GravityExceeds> {
     let limits: Vec<f64> = dynamics
@@ -412,14 +403,16 @@ pub fn time_scale_for_effort(
         .active_joints()
         .map(|j| j.limits.effort)
         .collect();
+    let within = |tau: &Vec<f64>| tau.iter().zip(&limits).all(|(x, l)| x.abs() <= *l);
+    if samples.torques.iter().all(within) {
+        return Ok(1.0);
+    }
+    let mut torques = Torques::new(dynamics, gravity_root);
+    let mut gravity = vec![0.0; limits.len()];
     let mut k2: f64 = 1.0;
-    for ((&t, tau), gravity) in samples
-        .times
-        .iter()
-        .zip(&samples.torques)
-        .zip(&samples.gravity)
-    {
-        for (j, (&limit, (&full, &g))) in limits.iter().zip(tau.iter().zip(gravity)).enumerate() {
+    for (&t, tau) in samples.times.iter().zip(&samples.torques) {
+        torques.gravity_at(trajectory, t, &mut gravity);
+        for (j, (&limit, (&full, &g))) in limits.iter().zip(tau.iter().zip(&gravity)).enumerate() {
             if limit.is_infinite() {
                 continue;
             }

@@ -376,7 +376,8 @@ impl Planner<'_, '_> {
         };
         let mut total = 1.0;
         let mut samples = effort::sample(dynamics, *gravity, &timed.trajectory, EFFORT_STEP);
-        let mut k = effort::time_scale_for_effort(dynamics, &samples).map_err(fail)?;
+        let mut k = effort::time_scale_for_effort(dynamics, *gravity, &timed.trajectory, &samples)
+            .map_err(fail)?;
         for _ in 0..5 {
             if k <= 1.0 {
                 break;
