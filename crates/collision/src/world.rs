@@ -109,7 +109,9 @@ pub struct CollisionWorld<'r> {
 /// Scratch space for queries: forward kinematics and the world pose of every link.
 pub struct WorldWorkspace {
     pub(crate) fk: FkWorkspace,
-    pub(crate) link_poses: Vec<Pose>,
+    /// Each link's world pose (parry's types), and the configuration it was placed at:
+    /// placed from `fk` when a query first needs it.
+    link_poses: Vec<(u64, Pose)>,
     /// Exact (narrow-phase) distance queries made, shape pair by shape pair.
     pub distance_queries: usize,
     /// Bounding-box lower bounds used instead of an exact query.
@@ -495,7 +497,7 @@ impl<'r> CollisionWorld<'r> {
     pub fn workspace(&self) -> WorldWorkspace {
         WorldWorkspace {
             fk: self.robot.workspace(),
-            link_poses: vec![Pose::IDENTITY; self.robot.links().len()],
+            link_poses: vec![(0, Pose::IDENTITY); self.robot.links().len()],
             distance_queries: 0,
             bound_queries: 0,
             proxy_queries: 0,
@@ -509,22 +511,29 @@ impl<'r> CollisionWorld<'r> {
     /// Places the robot at `q` (one value per active joint): link poses in the world.
     pub fn set_configuration(&self, q: &[f64], ws: &mut WorldWorkspace) {
         self.robot.forward(q, &mut ws.fk);
-        for (i, pose) in ws.link_poses.iter_mut().enumerate() {
-            *pose = to_parry_pose(&(self.robot_pose * ws.fk.link_pose(i)));
-        }
         ws.configuration += 1;
+    }
+
+    /// Link `link`'s world pose at the configuration in `ws` (placed once per
+    /// configuration, when first needed).
+    fn link_pose(&self, link: usize, ws: &mut WorldWorkspace) -> Pose {
+        let (at, pose) = &mut ws.link_poses[link];
+        if *at != ws.configuration {
+            *pose = to_parry_pose(&(self.robot_pose * ws.fk.link_pose(link)));
+            *at = ws.configuration;
+        }
+        *pose
     }
 
     /// Body `body`'s proxy spheres at the configuration in `ws` (placed once per
     /// configuration).
     fn placed_spheres(&self, body: usize, ws: &mut WorldWorkspace) -> Spheres {
-        let (at, placed) = &mut ws.spheres[body];
-        if *at != ws.configuration {
+        if ws.spheres[body].0 != ws.configuration {
             let b = &self.bodies[body];
-            *placed = b.spheres.placed(&ws.link_poses[b.link]);
-            *at = ws.configuration;
+            let pose = self.link_pose(b.link, ws);
+            ws.spheres[body] = (ws.configuration, b.spheres.placed(&pose));
         }
-        *placed
+        ws.spheres[body].1
     }
 
     /// A lower bound on the distance of pair `pair` at the configuration in `ws`, from
@@ -551,9 +560,9 @@ impl<'r> CollisionWorld<'r> {
     /// The world-frame bounding box of body `body` at the configuration in `ws`: the
     /// tightest one around its rotated local box (centre moved, half-extents through the
     /// absolute rotation matrix).
-    fn body_box(&self, body: usize, ws: &WorldWorkspace) -> [Vector; 2] {
+    fn body_box(&self, body: usize, ws: &mut WorldWorkspace) -> [Vector; 2] {
         let b = &self.bodies[body];
-        let pose = ws.link_poses[b.link];
+        let pose = self.link_pose(b.link, ws);
         let [lo, hi] = b.local_box;
         let centre = pose.transform_point(0.5 * (lo + hi));
         let half = 0.5 * (hi - lo);
@@ -588,10 +597,13 @@ impl<'r> CollisionWorld<'r> {
     ) -> (f64, Option<[Vector; 2]>) {
         let p = &self.pairs[pair];
         let a = &self.bodies[p.a];
-        let a_pose = ws.link_poses[a.link];
+        let a_pose = self.link_pose(a.link, ws);
         let (b_shapes, b_pose): (&[Placed], Pose) = match p.b {
             Other::Obstacle(k) => (&self.obstacles[k].shapes, Pose::IDENTITY),
-            Other::Body(j) => (&self.bodies[j].shapes, ws.link_poses[self.bodies[j].link]),
+            Other::Body(j) => (
+                &self.bodies[j].shapes,
+                self.link_pose(self.bodies[j].link, ws),
+            ),
         };
         let mut best = f64::INFINITY;
         let mut nearest = None;
