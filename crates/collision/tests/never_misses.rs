@@ -62,6 +62,17 @@ fn configurations(robot: &Robot, c: &Case) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The cubic B-spline through the case's keys at 0, 0.6 and 1.2 s.
+fn motion(robot: &Robot, c: &Case) -> Trajectory {
+    let key = KeyPoints::new(vec![0.0, 0.6, 1.2], &configurations(robot, c)).unwrap();
+    let names = robot
+        .active_joint_names()
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap()
+}
+
 fn case() -> impl Strategy<Value = Case> {
     (
         prop::collection::vec(prop::collection::vec(-0.35f64..0.35, 6), 3),
@@ -95,10 +106,7 @@ proptest! {
         let scene = scene_of(&c, &dir, "");
         for (robot, srdf) in arms() {
             let world = CollisionWorld::new(&robot, &scene, &srdf, None).unwrap();
-            let points = configurations(&robot, &c);
-            let key = KeyPoints::new(vec![0.0, 0.6, 1.2], &points).unwrap();
-            let names = robot.active_joint_names().iter().map(|s| s.to_string()).collect();
-            let q = fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap();
+            let q = motion(&robot, &c);
             let mut ws = world.workspace();
             let certified = world.check(&q, &CheckOptions::default(), &mut ws);
             if certified.clear {
@@ -115,11 +123,6 @@ proptest! {
         }
     }
 
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
-
     /// The yes/no test of one configuration answers as the clearance does, at the keys
     /// and along the motion between them (some clear, some not).
     #[test]
@@ -128,10 +131,7 @@ proptest! {
         let scene = scene_of(&c, &dir, "");
         for (robot, srdf) in arms() {
             let world = CollisionWorld::new(&robot, &scene, &srdf, None).unwrap();
-            let points = configurations(&robot, &c);
-            let key = KeyPoints::new(vec![0.0, 0.6, 1.2], &points).unwrap();
-            let names = robot.active_joint_names().iter().map(|s| s.to_string()).collect();
-            let q = fit(&key, Method::BSpline, &EndConditions::default(), names).unwrap();
+            let q = motion(&robot, &c);
             let mut ws = world.workspace();
             let mut at = vec![0.0; robot.dof()];
             for k in 0..=24 {
