@@ -300,6 +300,49 @@ mod tests {
         }
     }
 
+    /// A cylinder's and a cone's spheres, built from the prism's edges alone, hold points
+    /// all over the shape: on its side, its rims and its end discs.
+    #[test]
+    fn spheres_hold_cylinders_and_cones_from_their_prism_edges() {
+        use loadplan_robot::geometry::{CollisionGeometry, ShapeSpec};
+        let origin = loadplan_robot::Isometry::translation(0.1, -0.2, 0.3);
+        for spec in [
+            ShapeSpec::Cylinder {
+                radius: 0.06,
+                length: 0.5,
+            },
+            ShapeSpec::Cylinder {
+                radius: 0.15,
+                length: 0.04,
+            },
+            ShapeSpec::Cone {
+                radius: 0.1,
+                length: 0.3,
+            },
+        ] {
+            let g = CollisionGeometry::primitive(None, origin, spec.clone());
+            let (points, radius) = g.covering_points();
+            let spheres = Spheres::covering(&[(points, g.covering_edges())], radius);
+            let (r, l) = match spec {
+                ShapeSpec::Cylinder { radius, length } | ShapeSpec::Cone { radius, length } => {
+                    (radius, length)
+                }
+                _ => unreachable!(),
+            };
+            for i in 0..=40 {
+                let z = -l / 2.0 + l * f64::from(i) / 40.0;
+                for k in 0..36 {
+                    let a = std::f64::consts::TAU * f64::from(k) / 36.0;
+                    for f in [1.0, 0.5, 0.0] {
+                        let p = origin * na::Point3::new(f * r * a.cos(), f * r * a.sin(), z);
+                        let v = Vector::new(p.x, p.y, p.z);
+                        assert!(inside(&spheres, v), "{spec:?}: {v:?} outside");
+                    }
+                }
+            }
+        }
+    }
+
     /// On real arms among boxes, at random configurations: every pair's proxy bound is at
     /// most its exact distance (parry's, a second algorithm), and far pairs are proven
     /// apart by it.

@@ -6,6 +6,9 @@ use crate::geometry::{CollisionGeometry, ShapeSpec};
 use k::nalgebra as na;
 use parry3d_f64::math::Vector;
 
+/// Sides of the polygon that covers each end of a cylinder or cone.
+const SIDES: usize = 16;
+
 impl CollisionGeometry {
     /// Points in the link frame and a radius that together cover the geometry: every
     /// point of the shape lies within `radius` of the convex hull of the points. A convex
@@ -29,7 +32,6 @@ impl CollisionGeometry {
                 (corners, 0.0)
             }
             ShapeSpec::Cylinder { radius, length } | ShapeSpec::Cone { radius, length } => {
-                const SIDES: usize = 16;
                 let circumradius = radius / (std::f64::consts::PI / SIDES as f64).cos();
                 let mut points = Vec::with_capacity(2 * SIDES);
                 for z in [-length / 2.0, length / 2.0] {
@@ -90,17 +92,28 @@ impl CollisionGeometry {
     /// Pairs of [`CollisionGeometry::covering_points`] (indices) that include every edge
     /// of the convex parts whose union, with the covering radius, holds the shape: the
     /// hull's edges (each piece's for a decomposed mesh, the triangles' for a triangle
-    /// mesh), every pair for a primitive (its points are few, and a segment between two
-    /// of its points stays in its convex hull). A plane cuts those parts where these
-    /// segments cross it, which is how proxy spheres are built to hold the shape.
+    /// mesh), the prism's for a cylinder or cone (both polygons' sides and the sides
+    /// joining them), every pair for another primitive (its points are few, and a segment
+    /// between two of its points stays in its convex hull). A plane cuts those parts
+    /// where these segments cross it, which is how proxy spheres are built to hold the
+    /// shape.
     pub fn covering_edges(&self) -> Vec<[usize; 2]> {
-        let all_pairs = |n: usize| -> Vec<[usize; 2]> {
-            (0..n)
-                .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
-                .collect()
-        };
-        if !matches!(self.spec, ShapeSpec::Mesh { .. }) {
-            return all_pairs(self.covering_points().0.len());
+        match self.spec {
+            ShapeSpec::Cylinder { .. } | ShapeSpec::Cone { .. } => {
+                return (0..SIDES)
+                    .flat_map(|k| {
+                        let next = (k + 1) % SIDES;
+                        [[k, next], [SIDES + k, SIDES + next], [k, SIDES + k]]
+                    })
+                    .collect();
+            }
+            ShapeSpec::Mesh { .. } => {}
+            _ => {
+                let n = self.covering_points().0.len();
+                return (0..n)
+                    .flat_map(|i| (i + 1..n).map(move |j| [i, j]))
+                    .collect();
+            }
         }
         if let Some(hull) = self.shape.as_convex_polyhedron() {
             hull.edges()
