@@ -14,8 +14,6 @@
 
 use crate::choose;
 use crate::task::{KeyTarget, Task};
-use loadplan_ik::numeric::NumericOptions;
-use loadplan_ik::{SolverKind, solver_for};
 use loadplan_robot::nalgebra as na;
 use rand::{RngExt, SeedableRng};
 use std::fmt::Write;
@@ -364,13 +362,7 @@ pub fn feasible(task: &Task) -> bool {
         task.srdf.1.as_deref(),
     )
     .expect("a loaded task's world builds");
-    let numeric = NumericOptions {
-        all: true,
-        random_seed: task.seed,
-        ..NumericOptions::default()
-    };
-    let solver = solver_for(&task.robot, SolverKind::Auto, numeric)
-        .expect("the automatic choice always builds");
+    let solver = task.ik_solver();
     let mut ws = world.workspace();
     let keys = choose::solve_keys(
         &task.keys,

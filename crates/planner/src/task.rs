@@ -45,13 +45,15 @@
 use crate::error::TaskError;
 use loadplan_collision::scene::{ObjectFields, PoseFields, pose_from};
 use loadplan_collision::{DisabledPair, Scene, read_disabled_pairs};
+use loadplan_ik::numeric::NumericOptions;
+use loadplan_ik::{IkSolver, SolverKind, SolverSetup};
 use loadplan_robot::limits::{LimitEntry, LimitsFile};
 use loadplan_robot::{FileError, Isometry, LoadOptions, Robot};
 use loadplan_trajectory::{Method, ViaRule};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -219,6 +221,39 @@ pub struct Task {
     /// How to load the robot again with its meshes in convex pieces, when the task leaves
     /// the mesh mode to the default (convex hulls): see [`Task::with_decomposed_meshes`].
     reload: Option<Reload>,
+    /// The IK solver's setup (which closed form fits, the numeric solver's starts), found
+    /// on the first plan and kept for the robot and seed it was found for.
+    ik: Arc<IkSetup>,
+}
+
+/// A [`SolverSetup`] and what it was made for.
+struct IkSetup {
+    robot: Robot,
+    seed: u64,
+    setup: SolverSetup,
+}
+
+impl Task {
+    /// The IK solver plans use (the automatic choice, every solution, the task's seed),
+    /// from what loading found of the robot (which closed form fits, the numeric solver's
+    /// starts) while the robot's kinematics and the seed are as loaded, else found anew.
+    pub fn ik_solver(&self) -> Box<dyn IkSolver + '_> {
+        let numeric = NumericOptions {
+            all: true,
+            random_seed: self.seed,
+            ..NumericOptions::default()
+        };
+        let fresh;
+        let setup = if self.ik.seed == self.seed && self.ik.robot.same_kinematics(&self.robot) {
+            &self.ik.setup
+        } else {
+            fresh = SolverSetup::new();
+            &fresh
+        };
+        setup
+            .solver(&self.robot, SolverKind::Auto, numeric)
+            .expect("the automatic choice always builds")
+    }
 }
 
 /// The robot's description and load options, for [`Task::with_decomposed_meshes`].
@@ -750,7 +785,13 @@ impl Task {
         // Building the collision world checks the attached objects' links and the SRDF's
         // and scene's allowed pairs against this robot now, as bad input.
         loadplan_collision::CollisionWorld::new(&robot, &scene, &srdf, srdf_path.as_deref())?;
-        Ok(Task {
+        let seed = file.seed.unwrap_or(1);
+        let task = Task {
+            ik: Arc::new(IkSetup {
+                robot: robot.clone(),
+                seed,
+                setup: SolverSetup::new(),
+            }),
             path: path.to_path_buf(),
             name: file.name.unwrap_or_else(|| {
                 path.file_stem()
@@ -761,7 +802,7 @@ impl Task {
             srdf: (srdf, srdf_path),
             tool,
             method,
-            seed: file.seed.unwrap_or(1),
+            seed,
             timing,
             gravity,
             tcp_speed: file.tcp_speed,
@@ -772,6 +813,9 @@ impl Task {
                 options,
                 limits,
             }),
-        })
+        };
+        // What the IK solver needs of the robot is found now, with the rest of loading.
+        task.ik_solver();
+        Ok(task)
     }
 }

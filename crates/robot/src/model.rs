@@ -96,7 +96,7 @@ impl JointLimits {
 }
 
 /// One joint of the model, connecting a parent link to a child link.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
     /// Name from the URDF.
     pub name: String,
@@ -217,7 +217,7 @@ pub struct Link {
 }
 
 /// The planning chain: the joints from a base link down to a tip link.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Chain {
     /// Index of the base link; poses of the tip are expressed in its frame.
     pub base: usize,
@@ -267,6 +267,16 @@ impl Robot {
     /// All links, in file order.
     pub fn links(&self) -> &[Link] {
         &self.links
+    }
+
+    /// True when `other` moves as this robot does: the same joints (kinds, frames, axes,
+    /// limits, mimics), root, planning chain and held positions, which is all that forward
+    /// and inverse kinematics read (names of links and geometry aside).
+    pub fn same_kinematics(&self, other: &Robot) -> bool {
+        self.root == other.root
+            && self.joints == other.joints
+            && self.chain == other.chain
+            && self.held == other.held
     }
 
     /// All joints, in file order.

@@ -33,8 +33,6 @@ use lines::LinearMove;
 use loadplan_collision::{
     CheckOptions, CheckReport, CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace,
 };
-use loadplan_ik::numeric::NumericOptions;
-use loadplan_ik::{SolverKind, solver_for};
 use loadplan_trajectory::{JointBounds, Trajectory};
 use repair::{Found, Tried};
 use report::{linear_reports, unusable_key};
@@ -226,13 +224,7 @@ fn plan_once(task: &Task) -> Plan {
     let robot = &task.robot;
     let world = CollisionWorld::new(robot, &task.scene, &task.srdf.0, task.srdf.1.as_deref())
         .expect("Task::load built this world once already");
-    let numeric = NumericOptions {
-        all: true,
-        random_seed: task.seed,
-        ..NumericOptions::default()
-    };
-    let solver =
-        solver_for(robot, SolverKind::Auto, numeric).expect("the automatic choice always builds");
+    let solver = task.ik_solver();
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
     let mut notes = robot.notes().to_vec();
     notes.extend(task.scene.notes.iter().cloned());
