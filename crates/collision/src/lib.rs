@@ -18,6 +18,7 @@
 //! `[robot]` pose (identity by default). Metres and radians throughout.
 
 pub mod moveit;
+mod narrow;
 pub mod planning_scene;
 pub mod proxy;
 pub mod scene;
