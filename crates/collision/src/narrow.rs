@@ -81,8 +81,9 @@ where
 }
 
 /// The contact of two placed shapes within `prediction` metres (world frame; `dist`
-/// negative: the penetration depth), without their dilations: parry's query, with a
-/// hull's support points found by climbing as in [`shape_distance`].
+/// negative: the penetration depth), without their dilations: for shapes with support
+/// maps but a ball, parry's support-map contact (where its dispatcher sends them too),
+/// with a hull's support points found by climbing as in [`shape_distance`].
 pub(crate) fn shape_contact(
     pa: &Pose,
     a: &Placed,
@@ -91,8 +92,7 @@ pub(crate) fn shape_contact(
     prediction: f64,
 ) -> Option<parry3d_f64::query::Contact> {
     let (sa, sb) = (a.shape.as_ref(), b.shape.as_ref());
-    if (a.climb.is_some() || b.climb.is_some())
-        && sa.as_ball().is_none()
+    if sa.as_ball().is_none()
         && sb.as_ball().is_none()
         && let (Some(ga), Some(gb)) = (support(a), support(b))
     {

@@ -609,7 +609,7 @@ impl<'r> CollisionWorld<'r> {
         let mut best = f64::INFINITY;
         let mut nearest = None;
         if ws.warm_start && ws.warm[pair].is_empty() {
-            ws.warm[pair] = vec![None; a.shapes.len() * b_shapes.len()];
+            ws.warm[pair].resize(a.shapes.len() * b_shapes.len(), None);
         }
         for (i, sa) in a.shapes.iter().enumerate() {
             let pa = a_pose * sa.pose;

@@ -4,9 +4,9 @@
 //! and gravity. Unlike the kinematic limits, which are checked exactly from the
 //! polynomials, torque peaks are found by sampling every `step` seconds and refining the
 //! local maxima by a golden-section search between their neighbouring samples (to a
-//! bracket under 1 µs), highest first, skipping those that cannot reach the best found (their sample plus twice their
-//! second difference, a generous bound for a smooth torque): close, not exact, and the
-//! report says so. Torque steps (where the acceleration jumps: at the start
+//! bracket under 1 µs), highest first, skipping those that cannot reach the best found
+//! (their sample plus twice their second difference, a generous bound for a smooth
+//! torque): close, not exact, and the report says so. Torque steps (where the acceleration jumps: at the start
 //! and end of a motion from rest, and at any break where the curve is not C2) are exact,
 //! from the two one-sided states.
 //!
