@@ -13,7 +13,7 @@
 //! whole mesh) is subtracted, so a distance never overstates the clearance of the geometry
 //! as modelled.
 
-use crate::narrow::{shape_contact, shape_distance};
+use crate::narrow::{Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
@@ -125,18 +125,19 @@ pub struct WorldWorkspace {
     /// Each body's spheres in the world, and the configuration they were placed at.
     spheres: Vec<(u64, Spheres)>,
     /// While set, each exact distance query of a shape pair starts from the direction
-    /// the last one of that pair found: `warm[pair][shape_a * shapes_b + shape_b]`,
-    /// world frame.
+    /// and the hull vertices the last one of that pair ended with:
+    /// `warm[pair][shape_a * shapes_b + shape_b]`.
     warm_start: bool,
-    warm: Vec<Vec<Option<Vector>>>,
+    warm: Vec<Vec<Warm>>,
 }
 
 impl WorldWorkspace {
     /// Starts (`on`) or ends a run of queries in which each shape pair's exact distance
-    /// starts from the direction its previous query found (successive configurations of
-    /// a motion: fewer GJK iterations, the same distances to GJK's tolerance). Either way
-    /// the directions found so far are forgotten, so that a query's result depends on
-    /// the run it is in, not on earlier ones.
+    /// starts from the direction and hull vertices its previous query ended with
+    /// (successive configurations of a motion: fewer GJK iterations and shorter climbs,
+    /// the same distances to GJK's tolerance). Either way what was found so far is
+    /// forgotten, so that a query's result depends on the run it is in, not on earlier
+    /// ones.
     pub(crate) fn warm_starts(&mut self, on: bool) {
         self.warm_start = on;
         self.warm.iter_mut().for_each(Vec::clear);
@@ -609,7 +610,7 @@ impl<'r> CollisionWorld<'r> {
         let mut best = f64::INFINITY;
         let mut nearest = None;
         if ws.warm_start && ws.warm[pair].is_empty() {
-            ws.warm[pair].resize(a.shapes.len() * b_shapes.len(), None);
+            ws.warm[pair].resize(a.shapes.len() * b_shapes.len(), Warm::default());
         }
         for (i, sa) in a.shapes.iter().enumerate() {
             let pa = a_pose * sa.pose;

@@ -107,18 +107,6 @@ impl<'r> Newton<'r> {
         }
     }
 
-    /// The pose error of `q` from `target` (`T_base_tip`): position (m), then the
-    /// rotation vector (rad) that turns the tip onto the target.
-    fn error(&mut self, q: &[f64], target: &Isometry) -> na::Vector6<f64> {
-        self.robot.chain_forward(q, &mut self.chain);
-        let dp = target.translation.vector - self.chain.tip_translation();
-        let reached = na::UnitQuaternion::from_rotation_matrix(
-            &na::Rotation3::from_matrix_unchecked(*self.chain.tip_rotation()),
-        );
-        let dr = (target.rotation * reached.inverse()).scaled_axis();
-        na::Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
-    }
-
     /// Damped Newton (Levenberg-Marquardt) steps from `q` to `target`, least-norm, so a
     /// redundant chain moves least and a singular one moves only where it can; the
     /// configuration when the target is reached. A step that would move a joint by more
@@ -129,26 +117,39 @@ impl<'r> Newton<'r> {
         };
         let mut q = q.to_vec();
         let mut trial = q.clone();
-        let mut e = self.error(&q, target);
+        let mut e = pose_error(self.robot, &mut self.chain, &q, target);
         let mut damping = 1e-12;
         for _ in 0..ITERATIONS {
             if reached(&e) {
                 return Some(q);
             }
             self.robot.chain_jacobian(&self.chain, &mut self.jacobian);
+            let j = &self.jacobian;
+            // J J^T, by hand: nalgebra's products of dynamically sized matrices allocate.
+            let mut product = na::Matrix6::<f64>::zeros();
+            for a in 0..6 {
+                for b in a..6 {
+                    let s = j.row(a).dot(&j.row(b));
+                    product[(a, b)] = s;
+                    product[(b, a)] = s;
+                }
+            }
             let mut accepted = false;
             while damping < 1.0 {
-                let j = &self.jacobian;
-                let mut normal: na::Matrix6<f64> = j * j.transpose();
+                let mut normal = product;
                 for d in 0..6 {
                     normal[(d, d)] += damping;
                 }
-                let step = j.transpose() * normal.cholesky()?.solve(&e);
-                if step.amax() <= 1.0 {
-                    for ((t, x), d) in trial.iter_mut().zip(&q).zip(step.iter()) {
-                        *t = x + d;
-                    }
-                    let next = self.error(&trial, target);
+                let y = normal.cholesky()?.solve(&e);
+                // The step J^T y, joint by joint.
+                let mut largest: f64 = 0.0;
+                for ((t, x), column) in trial.iter_mut().zip(&q).zip(j.column_iter()) {
+                    let d = column.dot(&y);
+                    largest = largest.max(d.abs());
+                    *t = x + d;
+                }
+                if largest <= 1.0 {
+                    let next = pose_error(self.robot, &mut self.chain, &trial, target);
                     if next.norm() < e.norm() {
                         std::mem::swap(&mut q, &mut trial);
                         e = next;
@@ -183,6 +184,23 @@ impl<'r> Newton<'r> {
             .copied()
             .fold(f64::INFINITY, f64::min)
     }
+}
+
+/// The pose error of `q` from `target` (`T_base_tip`): position (m), then the rotation
+/// vector (rad) that turns the tip onto the target; `chain` is left at `q`.
+fn pose_error(
+    robot: &Robot,
+    chain: &mut ChainWorkspace,
+    q: &[f64],
+    target: &Isometry,
+) -> na::Vector6<f64> {
+    robot.chain_forward(q, chain);
+    let dp = target.translation.vector - chain.tip_translation();
+    let reached = na::UnitQuaternion::from_rotation_matrix(&na::Rotation3::from_matrix_unchecked(
+        *chain.tip_rotation(),
+    ));
+    let dr = (target.rotation * reached.inverse()).scaled_axis();
+    na::Vector6::new(dp.x, dp.y, dp.z, dr.x, dr.y, dr.z)
 }
 
 /// The singularity nearest `m`, if one is near: its name.

@@ -80,16 +80,27 @@ impl Climbing {
     }
 }
 
-impl SupportMap for Climbing {
-    fn local_support_point(&self, dir: Vector) -> Vector {
-        let mut best = self.starts[0] as usize;
-        let mut best_dot = self.points[best].dot(dir);
-        for &s in &self.starts[1..] {
-            let d = self.points[s as usize].dot(dir);
-            if d > best_dot {
-                (best, best_dot) = (s as usize, d);
+impl Climbing {
+    /// The support point toward `dir` (this shape's frame) and its vertex index, climbing
+    /// from vertex `from` (one an earlier call returned: near the answer when the
+    /// directions are near) or, with none, from the best of the six axis extremes. The
+    /// support value is the scan's either way; where several vertices tie, which of them
+    /// is returned depends on the start.
+    pub fn support_from(&self, dir: Vector, from: Option<u32>) -> (Vector, u32) {
+        let (mut best, mut best_dot) = match from {
+            Some(v) => (v as usize, self.points[v as usize].dot(dir)),
+            None => {
+                let mut best = self.starts[0] as usize;
+                let mut best_dot = self.points[best].dot(dir);
+                for &s in &self.starts[1..] {
+                    let d = self.points[s as usize].dot(dir);
+                    if d > best_dot {
+                        (best, best_dot) = (s as usize, d);
+                    }
+                }
+                (best, best_dot)
             }
-        }
+        };
         loop {
             let mut moved = false;
             let around = self.offsets[best] as usize..self.offsets[best + 1] as usize;
@@ -100,9 +111,15 @@ impl SupportMap for Climbing {
                 }
             }
             if !moved {
-                return self.points[best];
+                return (self.points[best], best as u32);
             }
         }
+    }
+}
+
+impl SupportMap for Climbing {
+    fn local_support_point(&self, dir: Vector) -> Vector {
+        self.support_from(dir, None).0
     }
 }
 
@@ -115,6 +132,7 @@ mod tests {
     /// The climb's support value equals the scan's on every direction drawn.
     fn agrees_with_the_scan(hull: &ConvexPolyhedron, rng: &mut TestRng) {
         let climbing = Climbing::new(hull);
+        let mut last = None;
         for _ in 0..2000 {
             let dir = Vector::new(
                 rng.range(-1.0, 1.0),
@@ -123,6 +141,10 @@ mod tests {
             );
             let scan = point_cloud_support_point(dir, hull.points()).dot(dir);
             assert_eq!(climbing.local_support_point(dir).dot(dir), scan, "{dir:?}");
+            // From the vertex the last direction ended at, as a warm start climbs.
+            let (point, vertex) = climbing.support_from(dir, last);
+            assert_eq!(point.dot(dir), scan, "{dir:?} from {last:?}");
+            last = Some(vertex);
         }
         // The axes and their diagonals, where faces of a box tie.
         for x in [-1.0, 0.0, 1.0] {

@@ -123,7 +123,9 @@ pub fn uniform_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds]) -> 
 /// brings the peaks of piece `piece` within `bounds`.
 pub fn piece_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds], piece: usize) -> f64 {
     let length = trajectory.breaks()[piece + 1] - trajectory.breaks()[piece];
-    let mut scale: f64 = 0.0;
+    // The largest ratio of each order over the joints; the roots are monotone, so their
+    // largest is the root of the largest, taken only where it raises the scale.
+    let mut largest = [0.0_f64; 3];
     for (j, b) in bounds.iter().enumerate() {
         let p = trajectory.piece(piece, j);
         let peaks = if p.degree() == 3 {
@@ -131,17 +133,20 @@ pub fn piece_scale_needed(trajectory: &Trajectory, bounds: &[JointBounds], piece
         } else {
             peaks_of(p, length)
         };
-        for ((order, limit), peak) in [(1, b.velocity), (2, b.acceleration), (3, b.jerk)]
-            .into_iter()
+        for ((r, limit), peak) in largest
+            .iter_mut()
+            .zip([b.velocity, b.acceleration, b.jerk])
             .zip(peaks)
         {
-            // Compared as powers: a root is taken only when it raises the scale.
             if limit.is_finite() {
-                let ratio = peak / limit;
-                if ratio > scale.powi(order as i32) {
-                    scale = scale.max(time_scale(ratio, order));
-                }
+                *r = r.max(peak / limit);
             }
+        }
+    }
+    let mut scale = largest[0];
+    for (order, r) in [(2, largest[1]), (3, largest[2])] {
+        if r > scale.powi(order as i32) {
+            scale = scale.max(time_scale(r, order));
         }
     }
     scale

@@ -37,6 +37,10 @@ pub const SWEEP_RANGE: f64 = 1.5;
 
 const GOLDEN: f64 = 0.618_033_988_749_894_9;
 
+/// A round of [`allocate`] that would change no log-duration by more than this (a
+/// factor of 1 + 1e-9) is not made, nor any after it.
+const SETTLED: f64 = 1e-9;
+
 /// How [`allocate`] searches.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct AllocationOptions {
@@ -88,16 +92,18 @@ pub struct Allocation {
 ///   the tightest `k` bounds the whole, and each part's duration is multiplied by
 ///   `k_i / k` (at least a quarter), so the parts with room speed up at once. A round
 ///   that does not shorten the result is dropped and the next one steps half as far (in
-///   the logarithm).
+///   the logarithm); the rounds end once none would change a duration by more than a
+///   factor of `1 + SETTLED` (every part needs as much as the tightest, to rounding).
 /// - `options.sweeps` sweeps of coordinate descent, because equal needs are not always
 ///   the shortest motion (the spline couples neighbouring parts): each part's duration in
 ///   turn by a golden-section search of `options.probes` fits over a factor of
-///   [`SWEEP_RANGE`] either way.
+///   [`SWEEP_RANGE`] either way; they end after a sweep that changes nothing (the next
+///   would repeat it).
 ///
 /// The result is refitted and uniformly scaled, so it meets every limit exactly, and it is
 /// never longer than uniform scaling of the original fit (which is returned if the
-/// search does not beat it). The work is `1 + rounds + sweeps * probes * parts` fits of
-/// the knots.
+/// search does not beat it). The work is at most `1 + rounds + sweeps * probes * parts`
+/// fits of the knots.
 pub fn allocate(
     key: &KeyPoints,
     method: Method,
@@ -245,6 +251,15 @@ pub fn allocate_grouped(
             }
             trial[v] += step * log_need / weight;
         }
+        if trial
+            .iter()
+            .zip(&shift)
+            .all(|(a, b)| (a - b).abs() <= SETTLED)
+        {
+            // Every part needs as much as the tightest (to rounding): no round moves
+            // anything.
+            break;
+        }
         let (cost, trial_need) = evaluate(&trial)?;
         if cost < best {
             (best, need, shift) = (cost, trial_need, trial);
@@ -253,8 +268,10 @@ pub fn allocate_grouped(
             step *= 0.5;
         }
     }
-    // Then coordinate descent.
+    // Then coordinate descent; a sweep that moves nothing would be repeated exactly by
+    // the next, so the sweeps end there.
     for _ in 0..options.sweeps {
+        let before = shift.clone();
         for v in 0..shift.len() {
             let centre = shift[v];
             let mut probe = |x: f64| -> Result<f64, TrajectoryError> {
@@ -286,6 +303,9 @@ pub fn allocate_grouped(
                 best = fx;
                 shift[v] = x;
             }
+        }
+        if shift == before {
+            break;
         }
     }
     let (uniform, k_uniform) = uniform_scale(&initial, bounds);

@@ -393,6 +393,42 @@ fn a_group_of_segments_is_timed_by_a_smooth_profile() {
 }
 
 #[test]
+fn a_search_that_finds_nothing_better_ends_early_with_the_same_result() {
+    // One rest-to-rest move of every joint by the same amount, split into two parts: by
+    // symmetry both parts need the same time scale, so no round of rescaling moves
+    // anything, and a sweep of coordinate descent that finds nothing would be repeated
+    // exactly by the next. The search is then the first fit and one sweep, and gives
+    // what a search of one sweep gives.
+    let key = KeyPoints::new(vec![0.0, 1.0], &[vec![0.0; 6], vec![1.0; 6]]).unwrap();
+    let options = timing::AllocationOptions {
+        subdivisions: 2,
+        rounds: 8,
+        sweeps: 2,
+        probes: 8,
+    };
+    let allocate = |options| {
+        timing::allocate(
+            &key,
+            Method::BSplineRest,
+            &EndConditions::default(),
+            &names(),
+            &two_and_four(),
+            options,
+        )
+        .unwrap()
+    };
+    let a = allocate(options);
+    assert_eq!(a.evaluations, 1 + options.probes * options.subdivisions);
+    let once = allocate(timing::AllocationOptions {
+        sweeps: 1,
+        ..options
+    });
+    assert_eq!(a.trajectory, once.trajectory);
+    assert_eq!(a.key_times, once.key_times);
+    assert!(limits::check(&a.trajectory, &two_and_four(), 1e-9).within);
+}
+
+#[test]
 fn allocated_durations_come_within_ten_percent_of_the_optimum_of_their_own_path() {
     for method in [Method::BSpline, Method::BSplineRest, Method::BSpline5] {
         let a = timing::allocate(
