@@ -9,11 +9,14 @@ use parry3d_f64::shape::SupportMap;
 use std::cell::Cell;
 
 /// What one shape pair's last distance query leaves for the next (see [`gjk_distance`]):
-/// the direction it ended with (world frame) and, for each hull, the vertex its last
-/// support point was.
+/// the direction it ended with (world frame), its final simplex (each point's two
+/// shape points, each in its own shape's frame: points of the shapes wherever they are
+/// placed next) and, for each hull, the vertex its last support point was.
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Warm {
     direction: Option<Vector>,
+    simplex: [[Vector; 2]; 4],
+    simplex_points: usize,
     vertices: [Option<u32>; 2],
 }
 
@@ -84,20 +87,11 @@ pub(crate) fn shape_distance(
     if sa.as_ball().is_none() && sb.as_ball().is_none() {
         let [va, vb] = warm.as_ref().map_or([None; 2], |w| w.vertices);
         if let (Some(ga), Some(gb)) = (Support::of(a, va), Support::of(b, vb)) {
-            let d = gjk_distance(
-                pa,
-                pb,
-                ga.map(),
-                gb.map(),
-                warm.as_ref().and_then(|w| w.direction),
-            );
-            if let Some(w) = warm {
-                *w = Warm {
-                    direction: d.1.or(w.direction),
-                    vertices: [ga.last(), gb.last()],
-                };
-            }
-            return d.0;
+            let mut fresh = Warm::default();
+            let w = warm.unwrap_or(&mut fresh);
+            let d = gjk_distance(pa, pb, ga.map(), gb.map(), w);
+            w.vertices = [ga.last(), gb.last()];
+            return d;
         }
     }
     parry3d_f64::query::distance(pa, sa, pb, sb)
@@ -107,30 +101,49 @@ pub(crate) fn shape_distance(
 
 /// The distance between support maps `g1` at `pa` and `g2` at `pb` by GJK (0 when they
 /// overlap), as parry's `distance_support_map_support_map` measures it, but starting
-/// from direction `warm` (world frame) where given; with the direction this query ends
-/// with (world frame, from the first shape toward the second), where it finds one.
+/// from `warm`: the simplex its last query ended with, its points placed where the
+/// shapes are now (points of the shapes, so points of their difference: GJK's start
+/// needs no more), else its direction, else the line between the shapes' origins; and
+/// leaving there what this query ends with.
 fn gjk_distance(
     pa: &Pose,
     pb: &Pose,
     g1: &dyn SupportMap,
     g2: &dyn SupportMap,
-    warm: Option<Vector>,
-) -> (f64, Option<Vector>) {
+    warm: &mut Warm,
+) -> f64 {
     use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
     let pos12 = pa.inv_mul(pb);
-    let start = warm.map_or(-pos12.translation, |d| pa.rotation.inverse() * d);
-    let dir = if start.length_squared() > f64::EPSILON * f64::EPSILON {
-        start.normalize()
-    } else {
-        Vector::X
-    };
     let mut simplex = VoronoiSimplex::new();
-    simplex.reset(CsoPoint::from_shapes(&pos12, g1, g2, dir));
-    match gjk::closest_points(&pos12, g1, g2, f64::MAX, true, &mut simplex) {
-        GJKResult::ClosestPoints(p1, p2, toward) => {
-            ((p1 - p2).length(), Some(pa.rotation * toward))
+    let placed = |[p1, p2]: [Vector; 2]| CsoPoint::new(p1, pos12.transform_point(p2));
+    if warm.simplex_points > 0 {
+        simplex.reset(placed(warm.simplex[0]));
+        for &p in &warm.simplex[1..warm.simplex_points] {
+            simplex.add_point(placed(p));
         }
-        _ => (0.0, None),
+    } else {
+        let start = warm
+            .direction
+            .map_or(-pos12.translation, |d| pa.rotation.inverse() * d);
+        let dir = if start.length_squared() > f64::EPSILON * f64::EPSILON {
+            start.normalize()
+        } else {
+            Vector::X
+        };
+        simplex.reset(CsoPoint::from_shapes(&pos12, g1, g2, dir));
+    }
+    let result = gjk::closest_points(&pos12, g1, g2, f64::MAX, true, &mut simplex);
+    warm.simplex_points = simplex.dimension() + 1;
+    for (i, slot) in warm.simplex[..warm.simplex_points].iter_mut().enumerate() {
+        let p = simplex.point(i);
+        *slot = [p.orig1, pos12.inverse_transform_point(p.orig2)];
+    }
+    match result {
+        GJKResult::ClosestPoints(p1, p2, toward) => {
+            warm.direction = Some(pa.rotation * toward);
+            (p1 - p2).length()
+        }
+        _ => 0.0,
     }
 }
 
@@ -162,4 +175,74 @@ pub(crate) fn shape_contact(
     parry3d_f64::query::contact(pa, sa, pb, sb, prediction)
         .ok()
         .flatten()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use loadplan_robot::bridge::to_parry_pose;
+    use loadplan_robot::nalgebra as na;
+    use loadplan_testkit::TestRng;
+    use parry3d_f64::shape::{ConvexPolyhedron, SharedShape};
+    use std::sync::Arc;
+
+    fn hull(rng: &mut TestRng, n: usize) -> Placed {
+        let points: Vec<Vector> = (0..n)
+            .map(|_| {
+                Vector::new(
+                    rng.range(-0.2, 0.2),
+                    rng.range(-0.05, 0.05),
+                    rng.range(0.0, 0.4),
+                )
+            })
+            .collect();
+        let polyhedron = ConvexPolyhedron::from_convex_hull(&points).unwrap();
+        Placed {
+            pose: Pose::IDENTITY,
+            climb: Some(Arc::new(Climbing::new(&polyhedron))),
+            shape: SharedShape::new(polyhedron),
+            dilation: 0.0,
+        }
+    }
+
+    /// Along a motion, distances started from the last query's simplex, direction and
+    /// hull vertices equal parry's own cold queries (its support by scanning every
+    /// vertex), through approach, contact and separation again, for hulls against a box
+    /// and against each other.
+    #[test]
+    fn warm_started_distances_equal_cold_ones_along_a_motion() {
+        let mut rng = TestRng::new(5);
+        let a = hull(&mut rng, 300);
+        let boxed = Placed {
+            pose: Pose::IDENTITY,
+            shape: SharedShape::cuboid(0.1, 0.2, 0.05),
+            dilation: 0.0,
+            climb: None,
+        };
+        let b = hull(&mut rng, 60);
+        let mut touching = 0;
+        for other in [&boxed, &b] {
+            let mut warm = Warm::default();
+            for k in 0..400 {
+                let s = k as f64 / 400.0;
+                let pa = to_parry_pose(&na::Isometry3::new(
+                    na::Vector3::new(0.6 * (s - 0.5), 0.1 * (6.0 * s).sin(), 0.0),
+                    na::Vector3::new(2.0 * s, 0.5 * s, -s),
+                ));
+                let pb = to_parry_pose(&na::Isometry3::translation(0.0, 0.15, 0.2));
+                let warm_distance = shape_distance(&pa, &a, &pb, other, Some(&mut warm));
+                let cold =
+                    parry3d_f64::query::distance(&pa, a.shape.as_ref(), &pb, other.shape.as_ref())
+                        .unwrap()
+                        .distance;
+                assert!(
+                    (warm_distance - cold).abs() <= 1e-9 + 1e-6 * cold,
+                    "step {k}: {warm_distance} warm, {cold} cold"
+                );
+                touching += usize::from(cold == 0.0);
+            }
+        }
+        // The motion passes through contact, so both branches were taken.
+        assert!(touching > 10, "{touching}");
+    }
 }

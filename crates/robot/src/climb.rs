@@ -2,14 +2,16 @@
 //! parry's scan of every vertex: what makes an exact distance query between two hulls of
 //! hundreds of vertices cost in proportion to a path across them.
 //!
-//! Two vertices are neighbours when they share a face (of parry's faces, coplanar
-//! triangles merged). On a convex polyhedron a vertex that does not maximise `v . dir`
-//! always has a neighbour that does better (the linear function rises along some edge or
-//! across some face of the vertex, and then at another vertex of it), so climbing from
-//! any vertex to a better neighbour until none is better ends at a maximiser: the same
-//! support value as the scan. Vertices on no face (inside a merged face) are never
-//! visited; they cannot be the only maximiser. The climb starts from the best of the six
-//! vertices farthest along the axes.
+//! Two vertices are neighbours when an edge of the hull's triangles joins them (parry's
+//! edges, those inside merged coplanar faces included: about six per vertex, where the
+//! vertices of a merged face, such as a cylinder's cap, would be dozens). On a convex
+//! polyhedron a vertex that does not maximise `v . dir` always has a neighbour along an
+//! edge that does better (the linear function rises along some edge of the vertex, as
+//! the simplex method climbs), so climbing from any vertex to a better neighbour until
+//! none is better ends at a maximiser: the same support value as the scan. Vertices on
+//! no edge are never visited; they are not vertices of the hull. The climb starts from
+//! the best of the six vertices farthest along the axes, or from where the last climb
+//! ended ([`Climbing::support_from`]).
 
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
@@ -21,7 +23,7 @@ pub struct Climbing {
     /// The neighbours of vertex `i` are `neighbours[offsets[i]..offsets[i + 1]]`.
     offsets: Vec<u32>,
     neighbours: Vec<u32>,
-    /// The vertices farthest along +x, -x, +y, -y, +z, -z (of those on a face).
+    /// The vertices farthest along +x, -x, +y, -y, +z, -z (of those on an edge).
     starts: [u32; 6],
 }
 
@@ -30,16 +32,11 @@ impl Climbing {
     pub fn new(hull: &ConvexPolyhedron) -> Self {
         let points = hull.points().to_vec();
         let mut lists: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
-        let ids = hull.vertices_adj_to_face();
-        for face in hull.faces() {
-            let first = face.first_vertex_or_edge as usize;
-            let members = &ids[first..first + face.num_vertices_or_edges as usize];
-            for &a in members {
-                for &b in members {
-                    if a != b && !lists[a as usize].contains(&b) {
-                        lists[a as usize].push(b);
-                    }
-                }
+        for edge in hull.edges() {
+            let [a, b] = edge.vertices;
+            if a != b && !lists[a as usize].contains(&b) {
+                lists[a as usize].push(b);
+                lists[b as usize].push(a);
             }
         }
         let mut offsets = Vec::with_capacity(points.len() + 1);
@@ -49,18 +46,18 @@ impl Climbing {
             neighbours.extend_from_slice(list);
             offsets.push(neighbours.len() as u32);
         }
-        let on_face: Vec<u32> = (0..points.len() as u32)
+        let on_edge: Vec<u32> = (0..points.len() as u32)
             .filter(|&i| !lists[i as usize].is_empty())
             .collect();
         let farthest = |dir: Vector| {
-            *on_face
+            *on_edge
                 .iter()
                 .max_by(|&&a, &&b| {
                     points[a as usize]
                         .dot(dir)
                         .total_cmp(&points[b as usize].dot(dir))
                 })
-                .expect("a convex polyhedron has faces")
+                .expect("a convex polyhedron has edges")
         };
         let starts = [
             Vector::X,
