@@ -379,7 +379,7 @@ mod tests {
                 for pair in 0..world.pair_count() {
                     let bound = world.sphere_bound(pair, &mut ws);
                     // Overlapping pairs measure 0: a bound proves only positive distances.
-                    let exact = world.pair_distance(pair, &mut ws, false, false).0;
+                    let exact = world.pair_distance(pair, &mut ws, false, false).0.lower;
                     assert!(
                         bound <= exact + 1e-9,
                         "{}: {:?} bound {bound} > exact {exact}",

@@ -127,7 +127,12 @@ impl CollisionWorld<'_> {
                 let d = if allowance(bound) > o.bound_threshold {
                     bound
                 } else {
-                    let d = self.pair_distance(p, ws, false, false).0;
+                    let gap = self.pair_distance(p, ws, false, false).0;
+                    let mut d = gap.lower;
+                    if allowance(d) <= o.tolerance && d < gap.upper {
+                        // Blocked only where the distance itself is within the tolerance.
+                        d = self.pair_distance_exact(p, ws, false);
+                    }
                     if allowance(d) <= o.tolerance {
                         return SegmentResult::Blocked { s: mid, pair: p };
                     }

@@ -253,7 +253,7 @@ impl CollisionWorld<'_> {
             if culled(self.sphere_bound(pair, ws), best) {
                 continue;
             }
-            let (d, _) = self.pair_distance(pair, ws, true, false);
+            let d = self.pair_distance(pair, ws, true, false).0.upper;
             best = best.min(d);
             measured.push((d, pair));
         }
@@ -301,7 +301,7 @@ impl CollisionWorld<'_> {
         (0..self.pairs.len()).all(|pair| {
             self.box_bound(pair, ws) > self.margin
                 || self.sphere_bound(pair, ws) > self.margin
-                || self.pair_distance(pair, ws, false, false).0 > self.margin
+                || self.pair_distance(pair, ws, false, false).0.lower > self.margin
         })
     }
 
@@ -393,21 +393,31 @@ impl CollisionWorld<'_> {
     }
 
     /// A lower bound on pair `pair`'s clearance at the configuration in `ws`: the box
-    /// distance when it is large, else the proxy spheres' when that is, else the exact
-    /// signed distance (and whether it is exact).
-    fn pair_bound(&self, pair: usize, o: &CheckOptions, ws: &mut WorldWorkspace) -> (f64, bool) {
+    /// distance when it is large, else the proxy spheres' when that is, else GJK's lower
+    /// bound on the signed distance, with its upper bound (the clearance measured).
+    fn pair_bound(
+        &self,
+        pair: usize,
+        o: &CheckOptions,
+        ws: &mut WorldWorkspace,
+    ) -> (f64, Option<f64>) {
         let boxes = self.box_bound(pair, ws);
         if boxes > self.margin + o.box_threshold {
-            return (boxes, false);
+            return (boxes, None);
         }
         let spheres = self.sphere_bound(pair, ws);
         if spheres > self.margin + o.box_threshold {
-            (spheres, false)
+            (spheres, None)
         } else {
-            (
-                self.pair_distance(pair, ws, !o.stop_at_first, false).0,
-                true,
-            )
+            let depth = !o.stop_at_first;
+            let gap = self.pair_distance(pair, ws, depth, false).0;
+            if gap.lower - self.margin <= o.tolerance && gap.lower < gap.upper {
+                // A collision only where the distance itself is within the tolerance.
+                let d = self.pair_distance_exact(pair, ws, depth);
+                (d, Some(d))
+            } else {
+                (gap.lower, Some(gap.upper))
+            }
         }
     }
 
@@ -467,10 +477,13 @@ impl CollisionWorld<'_> {
                         exact: track.exact,
                     });
                 }
-                let (d, exact) = self.pair_bound(track.pair, o, ws);
-                if exact && d < s.measured.value {
+                let (d, measured) = self.pair_bound(track.pair, o, ws);
+                let exact = measured.is_some();
+                if let Some(m) = measured
+                    && m < s.measured.value
+                {
                     s.measured = Measure {
-                        value: d,
+                        value: m,
                         t,
                         pair: track.pair,
                     };
@@ -645,15 +658,15 @@ impl CollisionWorld<'_> {
             let mut probe = |t: f64, ws: &mut WorldWorkspace| {
                 trajectory.position_into(t, &mut q);
                 self.set_configuration(&q, ws);
-                let (d, _) = self.pair_distance(step.pair, ws, true, false);
-                if d < measured.value {
+                let gap = self.pair_distance(step.pair, ws, true, false).0;
+                if gap.upper < measured.value {
                     *measured = Measure {
-                        value: d,
+                        value: gap.upper,
                         t,
                         pair: step.pair,
                     };
                 }
-                d
+                gap.lower
             };
             if !step.exact {
                 let d = probe(step.t, ws);
@@ -714,7 +727,8 @@ impl CollisionWorld<'_> {
                     }
                     continue;
                 }
-                let (d, _) = self.pair_distance(pair, ws, true, false);
+                // Not a warm-started run: the distance is measured exactly.
+                let d = self.pair_distance(pair, ws, true, false).0.upper;
                 if d < measured.value {
                     measured = Measure { value: d, t, pair };
                 }

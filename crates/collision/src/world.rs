@@ -13,7 +13,7 @@
 //! whole mesh) is subtracted, so a distance never overstates the clearance of the geometry
 //! as modelled.
 
-use crate::narrow::{Warm, shape_contact, shape_distance};
+use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
@@ -587,16 +587,32 @@ impl<'r> CollisionWorld<'r> {
         gap.length()
     }
 
-    /// The signed distance of pair `pair` at the configuration in `ws` (metres; when
-    /// overlapping, minus the penetration depth if `depth` is set, else 0) and, when
-    /// `witness` is set, the closest points of the nearest shapes (in the world).
+    /// [`CollisionWorld::pair_distance`]'s signed distance measured to GJK's own tolerance
+    /// even in a warm-started run (whose warm starts it leaves as they are): for deciding
+    /// whether a pair is within a tolerance of the margin.
+    pub(crate) fn pair_distance_exact(
+        &self,
+        pair: usize,
+        ws: &mut WorldWorkspace,
+        depth: bool,
+    ) -> f64 {
+        let warm = std::mem::replace(&mut ws.warm_start, false);
+        let gap = self.pair_distance(pair, ws, depth, false).0;
+        ws.warm_start = warm;
+        gap.upper
+    }
+
+    /// Bounds on the signed distance of pair `pair` at the configuration in `ws` (metres;
+    /// when overlapping, minus the penetration depth if `depth` is set, else 0: then
+    /// exact), equal outside a warm-started run ([`crate::narrow::shape_distance`]), and,
+    /// when `witness` is set, the closest points of the nearest shapes (in the world).
     pub(crate) fn pair_distance(
         &self,
         pair: usize,
         ws: &mut WorldWorkspace,
         depth: bool,
         witness: bool,
-    ) -> (f64, Option<[Vector; 2]>) {
+    ) -> (Gap, Option<[Vector; 2]>) {
         let p = &self.pairs[pair];
         let a = &self.bodies[p.a];
         let a_pose = self.link_pose(a.link, ws);
@@ -607,7 +623,7 @@ impl<'r> CollisionWorld<'r> {
                 self.link_pose(self.bodies[j].link, ws),
             ),
         };
-        let mut best = f64::INFINITY;
+        let mut best = Gap::exact(f64::INFINITY);
         let mut nearest = None;
         if ws.warm_start && ws.warm[pair].is_empty() {
             ws.warm[pair].resize(a.shapes.len() * b_shapes.len(), Warm::default());
@@ -623,20 +639,24 @@ impl<'r> CollisionWorld<'r> {
                     None
                 };
                 let d = shape_distance(&pa, sa, &pb, sb, warm);
-                let gap = if d > 0.0 || !depth {
+                let gap = if d.lower > 0.0 || !depth {
                     d
                 } else {
-                    shape_contact(&pa, sa, &pb, sb, 0.0).map_or(0.0, |c| c.dist.min(0.0))
+                    Gap::exact(
+                        shape_contact(&pa, sa, &pb, sb, 0.0).map_or(0.0, |c| c.dist.min(0.0)),
+                    )
                 };
-                let signed = gap - sa.dilation - sb.dilation;
-                if signed < best {
-                    best = signed;
+                let dilation = sa.dilation + sb.dilation;
+                best.upper = best.upper.min(gap.upper - dilation);
+                if gap.lower - dilation < best.lower {
+                    best.lower = gap.lower - dilation;
                     nearest = Some((sa, pa, sb, pb));
                 }
             }
         }
         let points = nearest.filter(|_| witness).and_then(|(sa, pa, sb, pb)| {
-            shape_contact(&pa, sa, &pb, sb, best.max(0.0) + 1e-3).map(|c| [c.point1, c.point2])
+            shape_contact(&pa, sa, &pb, sb, best.upper.max(0.0) + 1e-3)
+                .map(|c| [c.point1, c.point2])
         });
         (best, points)
     }
