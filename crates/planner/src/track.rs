@@ -270,14 +270,23 @@ pub fn track(
     let mut guess = start.to_vec();
     for k in 1..=steps {
         let s = k as f64 / steps as f64;
-        // The steps are equal, so the last one again predicts this one: Newton starts
-        // there, and from the last configuration only if it does not converge.
-        if let Some((_, before)) = out.len().checked_sub(2).map(|i| &out[i]) {
-            for ((g, q), b) in guess.iter_mut().zip(&previous.1).zip(before) {
-                *g = 2.0 * q - b;
+        // The steps are equal, so the last three predict this one (the parabola through
+        // them, its error third order in the step; the line through the last two before
+        // there are three): Newton starts there, and from the last configuration only if
+        // it does not converge.
+        match out.len() {
+            n if n >= 3 => {
+                let (b, c) = (&out[n - 2].1, &out[n - 3].1);
+                for (((g, q), b), c) in guess.iter_mut().zip(&previous.1).zip(b).zip(c) {
+                    *g = 3.0 * (q - b) + c;
+                }
             }
-        } else {
-            guess.clone_from(&previous.1);
+            2 => {
+                for ((g, q), b) in guess.iter_mut().zip(&previous.1).zip(&out[0].1) {
+                    *g = 2.0 * q - b;
+                }
+            }
+            _ => guess.clone_from(&previous.1),
         }
         let Some(q) = newton
             .reach(&guess, &target(s))

@@ -1,11 +1,12 @@
-//! Rigid-body dynamics on the FK workspace: inverse dynamics by the recursive
-//! Newton-Euler algorithm ([`Dynamics::inverse_dynamics`], one pass out from the root for
-//! velocities and accelerations, one pass back for forces), the joint-space mass matrix
-//! by the composite rigid body algorithm ([`Dynamics::mass_matrix`], a second algorithm
-//! that checks the first: `M q'' = tau(q, 0, q'') - tau(q, 0, 0)`), and the potential
-//! energy.
+//! Rigid-body dynamics: inverse dynamics by the recursive Newton-Euler algorithm
+//! ([`Dynamics::inverse_dynamics`], one pass out from the root for velocities and
+//! accelerations, one pass back for forces, each link's in its own frame, the links that
+//! joints which do not move hold to a moving link merged into its body), the joint-space
+//! mass matrix by the composite rigid body algorithm ([`Dynamics::mass_matrix`], a second
+//! algorithm that checks the first: `M q'' = tau(q, 0, q'') - tau(q, 0, 0)`, on forward
+//! kinematics), and the potential energy.
 //!
-//! Conventions: everything is expressed in the frame of the URDF's root link (the world
+//! Conventions: inputs and outputs are expressed in the frame of the URDF's root link (the world
 //! of the planner when the robot sits at the identity; callers give gravity in that
 //! frame, m/s^2). Joint values, velocities and accelerations are per active joint (rad,
 //! rad/s, rad/s^2; m... for prismatic joints); torques are per active joint, N m (N for
@@ -17,7 +18,7 @@
 //! links. Nothing is allocated per call.
 
 use crate::fk::FkWorkspace;
-use crate::model::{Inertial, JointKind, Robot};
+use crate::model::{Inertial, Isometry, JointKind, Robot};
 use k::nalgebra as na;
 
 type V3 = na::Vector3<f64>;
@@ -44,42 +45,59 @@ pub struct Dynamics<'r> {
     drive: Vec<Option<(usize, f64)>>,
     /// Per moving joint: the moving joints on the path from the root to it, itself last.
     ancestors: Vec<Vec<usize>>,
-    /// The joints the Newton-Euler passes take, in topological order (each after its
-    /// parent link's joint), with what the passes need of them: those with some mass at
-    /// or below their child that some moving joint carries (the others add exactly
-    /// nothing to any torque).
+    /// The moving joints the Newton-Euler passes take, in topological order (each after
+    /// its parent link's joint), with what the passes need of them: those with some mass
+    /// at or below their child (the others add exactly nothing to any torque). Links that
+    /// joints which do not move hold to a moving link ride with it: their bodies are
+    /// merged into its body, their joints' origins into the next moving joints'.
     passes: Vec<Step>,
-    /// The links with mass that some moving joint carries.
-    carried: Vec<usize>,
 }
 
-/// A joint as the Newton-Euler passes use it.
+/// A moving joint as the Newton-Euler passes use it.
 #[derive(Clone, Copy, Debug)]
 struct Step {
+    /// The link it hangs from: its parent link, or the moving link that holds that one.
     parent: usize,
     child: usize,
+    /// Revolute, continuous or prismatic.
     kind: JointKind,
     /// The axis in the child link's frame.
     axis: V3,
-    drive: Option<(usize, f64)>,
+    /// The active joint that drives it and the factor: its value is `factor q[column] +
+    /// offset`.
+    column: usize,
+    factor: f64,
+    offset: f64,
+    /// The joint's origin in the frame of `parent`: its translation, and its rotation
+    /// `R0` split for a turn by `theta` about the axis `s` (Rodrigues):
+    /// `R0 Rot(s, theta) = along + cos(theta) across + sin(theta) turn`, with
+    /// `along = R0 s s^T`, `across = R0 - along`, `turn = R0 [s]x`.
+    translation: V3,
+    along: na::Matrix3<f64>,
+    across: na::Matrix3<f64>,
+    turn: na::Matrix3<f64>,
+    /// The child's body with those of the links it holds (its frame), if any has mass.
+    body: Option<Inertial>,
+    /// When no moving joint carries `parent`: its rotation in the root frame (constant).
+    parent_rotation: Option<na::Matrix3<f64>>,
 }
 
 /// Scratch space of [`Dynamics`]: forward kinematics and per-link motion and forces.
 #[derive(Clone, Debug)]
 pub struct DynamicsWorkspace {
     fk: FkWorkspace,
-    /// Per link: its rotation in the root frame, and the axis of the joint above it (root
-    /// frame), both of the configuration `placed_at`.
-    rotation: Vec<na::Matrix3<f64>>,
-    axis: Vec<V3>,
+    /// Per link a pass moves: its rotation and origin in the frame of the step's parent.
+    joint_rotation: Vec<na::Matrix3<f64>>,
+    joint_translation: Vec<V3>,
+    /// Per link a pass moves: its motion in its own frame (of its origin).
     angular_velocity: Vec<V3>,
     angular_acceleration: Vec<V3>,
     linear_acceleration: Vec<V3>,
+    /// Per link a pass moves: the force and moment (about its origin, its own frame) it
+    /// takes from the step's parent.
     force: Vec<V3>,
     moment: Vec<V3>,
     composite: Vec<na::Matrix6<f64>>,
-    /// The configuration `fk` and `rotation` hold (empty: none yet).
-    placed_at: Vec<f64>,
 }
 
 impl<'r> Dynamics<'r> {
@@ -93,13 +111,14 @@ impl<'r> Dynamics<'r> {
                 None => load.inertial,
             });
         }
-        let drive: Vec<Option<(usize, f64)>> = (0..robot.joints.len())
+        let motions: Vec<(Option<(usize, f64)>, f64)> = (0..robot.joints.len())
             .map(|j| {
-                let (column, factor, _) =
+                let (column, factor, offset) =
                     crate::chain::drive(&robot.joints, &robot.chain, &robot.held, j);
-                column.map(|c| (c, factor))
+                (column.map(|c| (c, factor)), offset)
             })
             .collect();
+        let drive: Vec<Option<(usize, f64)>> = motions.iter().map(|m| m.0).collect();
         let ancestors = (0..robot.joints.len())
             .map(|j| {
                 robot
@@ -109,32 +128,79 @@ impl<'r> Dynamics<'r> {
                     .collect()
             })
             .collect();
-        let steps: Vec<Step> = robot
+        let carried_link = |l: usize| robot.joints_to_link(l).iter().any(|&j| drive[j].is_some());
+        // Each link's anchor, with the link's pose in the anchor's frame (constant): itself
+        // where its joint moves or no moving joint carries it, else its parent's anchor.
+        let mut anchor: Vec<(usize, Isometry)> = (0..robot.links.len())
+            .map(|l| (l, Isometry::identity()))
+            .collect();
+        for &j in &robot.joint_order {
+            let joint = &robot.joints[j];
+            if drive[j].is_none() && carried_link(joint.parent) {
+                let value = motions[j].1;
+                let motion = match joint.kind {
+                    JointKind::Revolute | JointKind::Continuous => Isometry::from_parts(
+                        na::Translation3::identity(),
+                        na::UnitQuaternion::from_axis_angle(&joint.axis, value),
+                    ),
+                    JointKind::Prismatic => Isometry::from_parts(
+                        na::Translation3::from(joint.axis.into_inner() * value),
+                        na::UnitQuaternion::identity(),
+                    ),
+                    JointKind::Fixed => Isometry::identity(),
+                };
+                let (a, pose) = anchor[joint.parent];
+                anchor[joint.child] = (a, pose * joint.origin * motion);
+            }
+        }
+        let mut merged: Vec<Option<Inertial>> = vec![None; robot.links.len()];
+        for (l, body) in bodies.iter().enumerate() {
+            if let Some(b) = body {
+                let (a, pose) = &anchor[l];
+                let b = b.transformed(pose);
+                merged[*a] = Some(merged[*a].map_or(b, |m| m.combined(&b)));
+            }
+        }
+        // Whether some mass sits at or below each link: leaves first.
+        let mut mass_below: Vec<bool> = merged.iter().map(Option::is_some).collect();
+        for &j in robot.joint_order.iter().rev() {
+            let joint = &robot.joints[j];
+            mass_below[joint.parent] |= mass_below[joint.child];
+        }
+        // The links no moving joint carries keep their poses in every configuration.
+        let mut fk = robot.workspace();
+        robot.forward(&vec![0.0; robot.dof()], &mut fk);
+        let passes = robot
             .joint_order
             .iter()
-            .map(|&j| {
+            .filter_map(|&j| {
                 let joint = &robot.joints[j];
-                Step {
-                    parent: joint.parent,
+                let (column, factor) = drive[j]?;
+                if !mass_below[joint.child] {
+                    return None;
+                }
+                let (parent, held) = anchor[joint.parent];
+                let origin = held * joint.origin;
+                let s = joint.axis.into_inner();
+                let r0 = *origin.rotation.to_rotation_matrix().matrix();
+                let along = r0 * s * s.transpose();
+                Some(Step {
+                    parent,
                     child: joint.child,
                     kind: joint.kind,
-                    axis: joint.axis.into_inner(),
-                    drive: drive[j],
-                }
+                    axis: s,
+                    column,
+                    factor,
+                    offset: motions[j].1,
+                    translation: origin.translation.vector,
+                    along,
+                    across: r0 - along,
+                    turn: r0 * s.cross_matrix(),
+                    body: merged[joint.child],
+                    parent_rotation: (!carried_link(parent))
+                        .then(|| *fk.link_pose(parent).rotation.to_rotation_matrix().matrix()),
+                })
             })
-            .collect();
-        let carried_link = |l: usize| robot.joints_to_link(l).iter().any(|&j| drive[j].is_some());
-        // Whether some mass sits at or below each link: leaves first.
-        let mut mass_below: Vec<bool> = bodies.iter().map(Option::is_some).collect();
-        for step in steps.iter().rev() {
-            mass_below[step.parent] |= mass_below[step.child];
-        }
-        let passes = steps
-            .into_iter()
-            .filter(|step| mass_below[step.child] && carried_link(step.child))
-            .collect();
-        let carried = (0..robot.links.len())
-            .filter(|&l| bodies[l].is_some() && carried_link(l))
             .collect();
         Self {
             robot,
@@ -142,7 +208,6 @@ impl<'r> Dynamics<'r> {
             drive,
             ancestors,
             passes,
-            carried,
         }
     }
 
@@ -187,15 +252,14 @@ impl<'r> Dynamics<'r> {
         let links = self.robot.links.len();
         DynamicsWorkspace {
             fk: self.robot.workspace(),
-            rotation: vec![na::Matrix3::identity(); links],
-            axis: vec![V3::zeros(); links],
+            joint_rotation: vec![na::Matrix3::identity(); links],
+            joint_translation: vec![V3::zeros(); links],
             angular_velocity: vec![V3::zeros(); links],
             angular_acceleration: vec![V3::zeros(); links],
             linear_acceleration: vec![V3::zeros(); links],
             force: vec![V3::zeros(); links],
             moment: vec![V3::zeros(); links],
             composite: vec![na::Matrix6::zeros(); links],
-            placed_at: Vec::new(),
         }
     }
 
@@ -215,106 +279,12 @@ impl<'r> Dynamics<'r> {
         tau: &mut [f64],
     ) {
         let n = self.robot.dof();
-        assert!(
-            qd.len() == n && qdd.len() == n && tau.len() == n,
-            "vector lengths"
-        );
-        self.place(q, ws);
-        // Links no moving joint carries rest with the root; the base accelerates
-        // upward, so gravity acts on every body.
-        ws.angular_velocity.fill(V3::zeros());
-        ws.angular_acceleration.fill(V3::zeros());
-        ws.linear_acceleration.fill(-gravity);
-        for step in &self.passes {
-            let (p, c) = (step.parent, step.child);
-            let r = ws.fk.link_pose(c).translation.vector - ws.fk.link_pose(p).translation.vector;
-            let (rate, acceleration) = step.drive.map_or((0.0, 0.0), |(column, factor)| {
-                (factor * qd[column], factor * qdd[column])
-            });
-            let s = ws.axis[c];
-            let (w, dw) = (ws.angular_velocity[p], ws.angular_acceleration[p]);
-            let mut a = ws.linear_acceleration[p] + dw.cross(&r) + w.cross(&w.cross(&r));
-            let (mut w_c, mut dw_c) = (w, dw);
-            match step.kind {
-                JointKind::Revolute | JointKind::Continuous => {
-                    w_c += s * rate;
-                    dw_c += s * acceleration + w.cross(&(s * rate));
-                }
-                JointKind::Prismatic => {
-                    a += s * acceleration + 2.0 * w.cross(&(s * rate));
-                }
-                JointKind::Fixed => {}
-            }
-            ws.angular_velocity[c] = w_c;
-            ws.angular_acceleration[c] = dw_c;
-            ws.linear_acceleration[c] = a;
-        }
-        // Each carried body's inertial force and moment about its link's origin, computed
-        // in the link frame (where its inertia is constant) and turned back into the root
-        // frame.
-        ws.force.fill(V3::zeros());
-        ws.moment.fill(V3::zeros());
-        for &l in &self.carried {
-            let b = self.bodies[l].as_ref().expect("carried links have mass");
-            let rt = ws.rotation[l].transpose();
-            let w = rt * ws.angular_velocity[l];
-            let dw = rt * ws.angular_acceleration[l];
-            let a = rt * ws.linear_acceleration[l];
-            let c = b.com;
-            let f = b.mass * (a + dw.cross(&c) + w.cross(&w.cross(&c)));
-            let m = b.inertia * dw + w.cross(&(b.inertia * w)) + c.cross(&f);
-            ws.force[l] = ws.rotation[l] * f;
-            ws.moment[l] = ws.rotation[l] * m;
-        }
-        self.backward(ws, tau);
-    }
-
-    /// The backward pass: each link's force and moment (root frame, about the link's
-    /// origin) summed from the leaves in, and each moving joint's share of them along
-    /// its axis into `tau`.
-    fn backward(&self, ws: &mut DynamicsWorkspace, tau: &mut [f64]) {
-        tau.fill(0.0);
-        for step in self.passes.iter().rev() {
-            let (p, c) = (step.parent, step.child);
-            if let Some((column, factor)) = step.drive {
-                let effort = if step.kind == JointKind::Prismatic {
-                    ws.axis[c].dot(&ws.force[c])
-                } else {
-                    ws.axis[c].dot(&ws.moment[c])
-                };
-                tau[column] += factor * effort;
-            }
-            let r = ws.fk.link_pose(c).translation.vector - ws.fk.link_pose(p).translation.vector;
-            let (f, m) = (ws.force[c], ws.moment[c]);
-            ws.force[p] += f;
-            ws.moment[p] += m + r.cross(&f);
-        }
-    }
-
-    /// The link poses, rotations and joint axes of `q` in `ws`, computed unless `ws` holds them
-    /// already (the torques and the gravity torques of one state share them).
-    fn place(&self, q: &[f64], ws: &mut DynamicsWorkspace) {
-        if ws.placed_at.as_slice() == q {
-            return;
-        }
-        self.robot.forward(q, &mut ws.fk);
-        for step in &self.passes {
-            let rotation = *ws
-                .fk
-                .link_pose(step.child)
-                .rotation
-                .to_rotation_matrix()
-                .matrix();
-            ws.rotation[step.child] = rotation;
-            ws.axis[step.child] = rotation * step.axis;
-        }
-        ws.placed_at.clear();
-        ws.placed_at.extend_from_slice(q);
+        assert!(qd.len() == n && qdd.len() == n, "vector lengths");
+        self.newton_euler(q, Some((qd, qdd)), gravity, ws, tau);
     }
 
     /// The torques that hold the robot still at `q` under `gravity` (root frame): the
-    /// Newton-Euler passes with no motion, where every body's force is its weight held
-    /// up, `-m g`, acting at its centre of mass, so only the backward pass remains.
+    /// Newton-Euler passes with no motion.
     ///
     /// # Panics
     /// When `q` or `tau` does not have [`Robot::dof`] entries.
@@ -325,17 +295,100 @@ impl<'r> Dynamics<'r> {
         ws: &mut DynamicsWorkspace,
         tau: &mut [f64],
     ) {
-        assert_eq!(tau.len(), self.robot.dof(), "vector lengths");
-        self.place(q, ws);
-        ws.force.fill(V3::zeros());
-        ws.moment.fill(V3::zeros());
-        for &l in &self.carried {
-            let b = self.bodies[l].as_ref().expect("carried links have mass");
-            let f = -b.mass * gravity;
-            ws.force[l] = f;
-            ws.moment[l] = (ws.rotation[l] * b.com).cross(&f);
+        self.newton_euler(q, None, gravity, ws, tau);
+    }
+
+    /// The recursive Newton-Euler passes at `q`, with the joint velocities and
+    /// accelerations `rates` (`None`: at rest), each link's motion and forces in its own
+    /// frame.
+    fn newton_euler(
+        &self,
+        q: &[f64],
+        rates: Option<(&[f64], &[f64])>,
+        gravity: &V3,
+        ws: &mut DynamicsWorkspace,
+        tau: &mut [f64],
+    ) {
+        let n = self.robot.dof();
+        assert!(q.len() == n && tau.len() == n, "vector lengths");
+        // Out from the root, each link's motion in its own frame: links no moving joint
+        // carries rest with the root, and the base accelerates upward, so gravity acts on
+        // every body.
+        for step in &self.passes {
+            let (p, c) = (step.parent, step.child);
+            let value = step.factor * q[step.column] + step.offset;
+            let (rate, acceleration) = rates.map_or((0.0, 0.0), |(qd, qdd)| {
+                (
+                    step.factor * qd[step.column],
+                    step.factor * qdd[step.column],
+                )
+            });
+            let (rotation, r) = if step.kind == JointKind::Prismatic {
+                let r0 = step.along + step.across;
+                (r0, step.translation + r0 * (step.axis * value))
+            } else {
+                let (sin, cos) = value.sin_cos();
+                (
+                    step.along + step.across * cos + step.turn * sin,
+                    step.translation,
+                )
+            };
+            let (w, dw, a) = match &step.parent_rotation {
+                Some(rotation) => (V3::zeros(), V3::zeros(), rotation.tr_mul(&-gravity)),
+                None => (
+                    ws.angular_velocity[p],
+                    ws.angular_acceleration[p],
+                    ws.linear_acceleration[p],
+                ),
+            };
+            let a = a + dw.cross(&r) + w.cross(&w.cross(&r));
+            let (mut w_c, mut dw_c, mut a_c) = (
+                rotation.tr_mul(&w),
+                rotation.tr_mul(&dw),
+                rotation.tr_mul(&a),
+            );
+            let s = step.axis;
+            if step.kind == JointKind::Prismatic {
+                a_c += s * acceleration + 2.0 * w_c.cross(&(s * rate));
+            } else {
+                dw_c += s * acceleration + w_c.cross(&(s * rate));
+                w_c += s * rate;
+            }
+            // The body's inertial force and moment about the link's origin.
+            (ws.force[c], ws.moment[c]) = match &step.body {
+                Some(b) => {
+                    let k = b.com;
+                    let f = b.mass * (a_c + dw_c.cross(&k) + w_c.cross(&w_c.cross(&k)));
+                    let m = b.inertia * dw_c + w_c.cross(&(b.inertia * w_c)) + k.cross(&f);
+                    (f, m)
+                }
+                None => (V3::zeros(), V3::zeros()),
+            };
+            ws.joint_rotation[c] = rotation;
+            ws.joint_translation[c] = r;
+            ws.angular_velocity[c] = w_c;
+            ws.angular_acceleration[c] = dw_c;
+            ws.linear_acceleration[c] = a_c;
         }
-        self.backward(ws, tau);
+        // Back from the leaves: each joint's share along its axis, and what its link takes
+        // from the parent, turned into the parent's frame.
+        tau.fill(0.0);
+        for step in self.passes.iter().rev() {
+            let (p, c) = (step.parent, step.child);
+            let (f, m) = (ws.force[c], ws.moment[c]);
+            let effort = if step.kind == JointKind::Prismatic {
+                step.axis.dot(&f)
+            } else {
+                step.axis.dot(&m)
+            };
+            tau[step.column] += step.factor * effort;
+            if step.parent_rotation.is_none() {
+                let (rotation, r) = (ws.joint_rotation[c], ws.joint_translation[c]);
+                let f_p = rotation * f;
+                ws.force[p] += f_p;
+                ws.moment[p] += rotation * m + r.cross(&f_p);
+            }
+        }
     }
 
     /// The joint-space mass matrix `M(q)` (`out`, dof x dof, symmetric): the kinetic energy
@@ -348,7 +401,7 @@ impl<'r> Dynamics<'r> {
         let n = self.robot.dof();
         assert!(out.nrows() == n && out.ncols() == n, "a dof x dof matrix");
         let robot = self.robot;
-        self.place(q, ws);
+        self.robot.forward(q, &mut ws.fk);
         // Spatial inertia of each body about the root origin, motion vectors (w, v_O).
         for (l, body) in self.bodies.iter().enumerate() {
             ws.composite[l] = match body {
@@ -383,7 +436,7 @@ impl<'r> Dynamics<'r> {
     /// The potential energy at `q` under `gravity` (root frame), joules, zero at the root
     /// origin's height: `-sum m g . c`.
     pub fn potential_energy(&self, q: &[f64], gravity: &V3, ws: &mut DynamicsWorkspace) -> f64 {
-        self.place(q, ws);
+        self.robot.forward(q, &mut ws.fk);
         self.bodies
             .iter()
             .enumerate()

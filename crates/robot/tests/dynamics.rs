@@ -42,8 +42,8 @@ fn the_two_link_arm_has_the_textbook_torques() {
     }
 }
 
-/// Robots with mass: loader6, the shared arms that have `<inertial>`, the test chains,
-/// and a chain with a mimic joint.
+/// Robots with mass: loader6, the shared arms that have `<inertial>`, the test chains, a
+/// chain with a mimic joint, and one with a prismatic joint and a held one.
 fn robots(dir: &TempDir) -> Vec<Robot> {
     let mut robots = vec![Robot::load(&tk::loader6_urdf(), &LoadOptions::default()).unwrap()];
     if let Some(shared) = tk::shared_robots() {
@@ -70,6 +70,29 @@ fn robots(dir: &TempDir) -> Vec<Robot> {
 </robot>"#,
     );
     robots.push(load_text(dir, "mimic.urdf", &mimic));
+    // The two-link arm with a slanted slide at the end of its forearm, and a clamp on its
+    // upper arm on a joint off the chain, held at its lower limit (0.4).
+    let slide = two_link::urdf().replace(
+        "</robot>",
+        r#"<link name="clamp"><inertial><origin xyz="0.1 0.05 0"/><mass value="2"/>
+    <inertia ixx="0.01" ixy="0" ixz="0.001" iyy="0.02" iyz="0" izz="0.03"/></inertial></link>
+  <joint name="clamp" type="revolute"><parent link="upper"/><child link="clamp"/>
+    <origin xyz="0.3 0.1 0"/><axis xyz="0 0 1"/>
+    <limit lower="0.4" upper="1" velocity="1" effort="10"/></joint>
+  <link name="slider"><inertial><origin xyz="0.05 0.01 -0.02" rpy="0.1 0.2 0"/><mass value="1.5"/>
+    <inertia ixx="0.01" ixy="0.002" ixz="0" iyy="0.015" iyz="0.001" izz="0.02"/></inertial></link>
+  <joint name="slide" type="prismatic"><parent link="fore"/><child link="slider"/>
+    <origin xyz="0.5 0 0.1" rpy="0.2 -0.4 0.3"/><axis xyz="0.6 0 0.8"/>
+    <limit lower="-0.3" upper="0.3" velocity="1" effort="100"/></joint>
+</robot>"#,
+    );
+    let options = LoadOptions {
+        tip: Some("slider".into()),
+        ..LoadOptions::default()
+    };
+    let slide = Robot::load(&dir.write("slide.urdf", &slide), &options).unwrap();
+    assert_eq!(slide.dof(), 3, "the slide is in the chain");
+    robots.push(slide);
     robots
 }
 
