@@ -226,22 +226,106 @@ fn search(
     None
 }
 
-/// Random shortcutting: join two waypoints directly whenever that edge is clear.
+/// Random shortcutting: join two waypoints directly whenever that edge is clear. The
+/// path changes only when a join succeeds, so until then a join drawn again is known to
+/// fail and is not checked again, and once every join of the path has failed the rest
+/// of the attempts would change nothing.
 fn shortcut(
     mut path: Vec<Vec<f64>>,
     attempts: usize,
     edges: &mut Edges<'_, '_>,
     rng: &mut rand::rngs::Xoshiro256PlusPlus,
 ) -> Vec<Vec<f64>> {
+    let mut failed = std::collections::BTreeSet::new();
     for _ in 0..attempts {
-        if path.len() <= 2 {
+        let n = path.len();
+        if n <= 2 || failed.len() == (n - 1) * (n - 2) / 2 {
             break;
         }
-        let i = rng.random_range(0..path.len() - 2);
-        let j = rng.random_range(i + 2..path.len());
+        let i = rng.random_range(0..n - 2);
+        let j = rng.random_range(i + 2..n);
+        if failed.contains(&(i, j)) {
+            continue;
+        }
         if edges.clear(&path[i], &path[j]) {
             path.drain(i + 1..j);
+            failed.clear();
+        } else {
+            failed.insert((i, j));
         }
     }
     path
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use loadplan_collision::Scene;
+    use loadplan_robot::{LoadOptions, Robot};
+    use loadplan_testkit::{self as tk, TempDir};
+
+    /// Shortcutting that does not remember its failures finds the same path with more
+    /// checks: the rod robot (a ball 1 m out on one joint) and a plate at 1 rad, on a
+    /// path that zigzags across the plate's angle from one side to the other (only the
+    /// joins that do not cross it are clear).
+    #[test]
+    fn shortcutting_checks_no_join_twice_and_finds_what_checking_every_draw_finds() {
+        let dir = TempDir::new("rrt-shortcut");
+        let robot = Robot::load(
+            &dir.write("rod.urdf", tk::ROD_URDF),
+            &LoadOptions::default(),
+        )
+        .unwrap();
+        let scene = Scene::load(&dir.write(
+            "plate.toml",
+            format!(
+                "[[obstacle]]\nname = \"plate\"\ntype = \"box\"\nsize = [0.2, 0.01, 0.2]\nxyz = [{}, {}, 0.0]\nrpy = [0.0, 0.0, 1.0]\n",
+                1.0_f64.cos(),
+                1.0_f64.sin()
+            ),
+        ))
+        .unwrap();
+        let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+        let mut ws = world.workspace();
+        let path: Vec<Vec<f64>> = [
+            0.0, 0.5, 2.0, 0.7, 2.5, 0.3, 1.8, 0.2, 1.5, 0.6, 2.1, 0.4, 1.3, 0.8, 2.4, 1.6,
+        ]
+        .iter()
+        .map(|&q| vec![q])
+        .collect();
+        let options = SegmentOptions::default();
+        // Every draw checked, as without the memory.
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(7);
+        let (mut every, mut every_checks) = (path.clone(), 0);
+        for _ in 0..80 {
+            if every.len() <= 2 {
+                break;
+            }
+            let i = rng.random_range(0..every.len() - 2);
+            let j = rng.random_range(i + 2..every.len());
+            every_checks += 1;
+            if world
+                .segment_clear(&every[i], &every[j], &options, &mut ws)
+                .is_clear()
+            {
+                every.drain(i + 1..j);
+            }
+        }
+        let mut edges = Edges {
+            world: &world,
+            ws: &mut ws,
+            checked: 0,
+            options,
+        };
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(7);
+        let shortened = shortcut(path.clone(), 80, &mut edges, &mut rng);
+        assert_eq!(shortened, every);
+        // As short as joins allow: one crossing is left, an edge of the path given.
+        assert_eq!(shortened, [vec![0.0], vec![0.6], vec![2.1], vec![1.6]]);
+        assert!(
+            edges.checked < every_checks,
+            "{} checks against {every_checks}",
+            edges.checked
+        );
+    }
 }
