@@ -7,7 +7,10 @@
 //! share of that time spent in IK, in the search (repair), in timing and fitting, and in
 //! the certified check.
 //!
-//! Run: `cargo bench -p loadplan-planner --bench clutter`.
+//! With `-- --shared-arms`, the other eight arms of `../shared/robots` too, each with the
+//! UR5's gripper box scaled to its reach, on all four kinds, summed up apart.
+//!
+//! Run: `cargo bench -p loadplan-planner --bench clutter [-- --shared-arms]`.
 
 use loadplan_planner::clutter::{self, Arm, Kind};
 use loadplan_planner::{Task, plan};
@@ -23,17 +26,40 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 fn main() {
     let root = tk::workspace_root();
     let mut arms = vec![(
-        "loader6",
+        "loader6".to_string(),
         Arm::loader6(&root.join("robots/loader6")),
         vec![Kind::Cage, Kind::Box, Kind::Table],
     )];
+    // The other shared arms, with their makers' reach (metres).
+    let others = [
+        ("ur10", 1.3),
+        ("kuka_kr6r900_2", 0.9),
+        ("abb_irb2400", 1.55),
+        ("fanuc_m20ia", 1.8),
+        ("staubli_rx160", 1.6),
+        ("motoman_gp110", 2.2),
+        ("abb_irb6640_185_280", 2.8),
+        ("kuka_kr210l150", 3.1),
+    ];
+    let shared_arms = std::env::args().any(|a| a == "--shared-arms");
     match tk::shared_robots() {
-        Some(dir) => arms.insert(0, ("ur5", Arm::ur5(&dir.join("ur5")), Kind::ALL.to_vec())),
+        Some(dir) => {
+            arms.insert(
+                0,
+                ("ur5".into(), Arm::ur5(&dir.join("ur5")), Kind::ALL.to_vec()),
+            );
+            if shared_arms {
+                for (name, reach) in others {
+                    let arm = Arm::shared(&dir.join(name), reach);
+                    arms.push((name.into(), arm, Kind::ALL.to_vec()));
+                }
+            }
+        }
         None => println!("../shared/robots not found: the UR5 problems are left out"),
     }
     let dir = tk::TempDir::new("bench-clutter");
     println!(
-        "{:<8} {:<6} {:>8} {:>7} {:>11} {:>11} {:>6} {:>7} {:>7} {:>7}",
+        "{:<19} {:<6} {:>8} {:>7} {:>11} {:>11} {:>6} {:>7} {:>7} {:>7}",
         "arm",
         "scene",
         "feasible",
@@ -45,10 +71,12 @@ fn main() {
         "timing",
         "check"
     );
-    let mut all_times = Vec::new();
+    // Per group (the UR5 and loader6; the other shared arms): times, feasible, solved.
+    let mut groups = [(Vec::new(), 0, 0), (Vec::new(), 0, 0)];
     let mut failures = Vec::new();
-    let (mut all_feasible, mut all_solved) = (0, 0);
     for (name, arm, kinds) in &arms {
+        let (all_times, all_feasible, all_solved) =
+            &mut groups[usize::from(name != "ur5" && name != "loader6")];
         for &kind in kinds {
             let (mut times, mut solved, mut feasible) = (Vec::new(), 0, 0);
             let mut shares = [0.0; 4];
@@ -80,16 +108,16 @@ fn main() {
             }
             let total: f64 = times.iter().sum();
             all_times.extend(times.iter().copied());
-            all_feasible += feasible;
-            all_solved += solved;
+            *all_feasible += feasible;
+            *all_solved += solved;
             times.sort_by(f64::total_cmp);
             if times.is_empty() {
-                println!("{name:<8} {:<6} {feasible:>8}", kind.name());
+                println!("{name:<19} {:<6} {feasible:>8}", kind.name());
                 continue;
             }
             let pct = |x: f64| format!("{:.0}%", 100.0 * x / total);
             println!(
-                "{name:<8} {:<6} {feasible:>8} {solved:>7} {:>11.1} {:>11.1} {:>6} {:>7} {:>7} {:>7}",
+                "{name:<19} {:<6} {feasible:>8} {solved:>7} {:>11.1} {:>11.1} {:>6} {:>7} {:>7} {:>7}",
                 kind.name(),
                 percentile(&times, 0.5),
                 percentile(&times, 0.95),
@@ -103,13 +131,15 @@ fn main() {
     for f in &failures {
         println!("not solved: {f}");
     }
-    all_times.sort_by(f64::total_cmp);
-    if !all_times.is_empty() {
-        println!(
-            "all: {all_solved} of {all_feasible} feasible problems solved and certified ({:.1}%); median {:.1} ms, p95 {:.1} ms after loading",
-            100.0 * all_solved as f64 / all_feasible as f64,
-            percentile(&all_times, 0.5),
-            percentile(&all_times, 0.95),
-        );
+    for ((mut times, feasible, solved), label) in groups.into_iter().zip(["all", "other arms"]) {
+        times.sort_by(f64::total_cmp);
+        if !times.is_empty() {
+            println!(
+                "{label}: {solved} of {feasible} feasible problems solved and certified ({:.1}%); median {:.1} ms, p95 {:.1} ms after loading",
+                100.0 * solved as f64 / feasible as f64,
+                percentile(&times, 0.5),
+                percentile(&times, 0.95),
+            );
+        }
     }
 }

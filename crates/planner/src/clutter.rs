@@ -94,6 +94,32 @@ impl Arm {
             reach: 0.85,
         }
     }
+
+    /// An arm of `../shared/robots` in `folder` (`<name>.urdf` and, where there is one,
+    /// `<name>.srdf`, `<name>` the folder's name) reaching `reach` metres, with the UR5's
+    /// gripper box scaled by `reach / 0.85` on `tool0`, the TCP at its far face.
+    pub fn shared(folder: &Path, reach: f64) -> Arm {
+        let name = folder
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let srdf = folder.join(format!("{name}.srdf"));
+        let s = reach / 0.85;
+        Arm {
+            urdf: folder.join(format!("{name}.urdf")),
+            srdf: srdf.exists().then_some(srdf),
+            limits: None,
+            tip: "tool0".into(),
+            attached: format!(
+                "[[attached]]\nname = \"gripper\"\nlink = \"tool0\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = [0.0, 0.0, {}]",
+                0.08 * s,
+                0.08 * s,
+                0.1 * s,
+                0.05 * s
+            ),
+            tool_z: 0.1 * s,
+            reach,
+        }
+    }
 }
 
 /// A scene's objects, written as TOML `[[obstacle]]` entries.
