@@ -30,7 +30,7 @@ fn main() {
         Arm::loader6(&root.join("robots/loader6")),
         vec![Kind::Cage, Kind::Box, Kind::Table],
     )];
-    // The other shared arms, with their makers' reach (metres).
+    // The other shared arms, with about the reach their makers give (metres).
     let others = [
         ("ur10", 1.3),
         ("kuka_kr6r900_2", 0.9),
