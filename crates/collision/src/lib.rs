@@ -17,6 +17,7 @@
 //! Frames: the world frame is the scene's; the robot's root link sits at the scene's
 //! `[robot]` pose (identity by default). Metres and radians throughout.
 
+mod bodies;
 pub mod moveit;
 mod narrow;
 pub mod planning_scene;
@@ -27,6 +28,7 @@ pub mod srdf;
 pub mod sweep;
 mod world;
 
+pub use bodies::LinkBodies;
 pub use scene::{Attached, Object, Scene};
 pub use segment::{SegmentOptions, SegmentResult};
 pub use srdf::{DisabledPair, read_disabled_pairs};

@@ -2,7 +2,7 @@
 //! dilations), by GJK for shapes with support maps, as parry's dispatcher would send them,
 //! with warm starts and a hull's support points by climbing.
 
-use crate::world::Placed;
+use crate::bodies::Placed;
 use loadplan_robot::climb::Climbing;
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};

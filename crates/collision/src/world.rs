@@ -12,45 +12,19 @@
 //! ([`CollisionGeometry::dilation`], the radius that makes a bounded mesh hull hold its
 //! whole mesh) is subtracted, so a distance never overstates the clearance of the geometry
 //! as modelled.
+//!
+//! [`CollisionGeometry::dilation`]: loadplan_robot::geometry::CollisionGeometry::dilation
 
+use crate::bodies::{Body, LinkBodies, Placed, body, placed};
 use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
-use loadplan_robot::climb::Climbing;
-use loadplan_robot::geometry::CollisionGeometry;
 use loadplan_robot::{FileError, FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::shape::SharedShape;
 use serde::Serialize;
 use std::collections::{BTreeMap, HashSet};
-use std::sync::Arc;
-
-/// One shape placed in a frame (a link's, or the world's for obstacles).
-#[derive(Clone)]
-pub(crate) struct Placed {
-    pub pose: Pose,
-    pub shape: SharedShape,
-    pub dilation: f64,
-    /// For a convex polyhedron: its support map by hill climbing.
-    pub climb: Option<Arc<Climbing>>,
-}
-
-/// A moving body: a link's collision geometry, or an attached object.
-#[derive(Clone)]
-pub(crate) struct Body {
-    pub name: String,
-    pub link: usize,
-    pub shapes: Vec<Placed>,
-    /// Corners of an axis-aligned box in the link frame that contains the body.
-    pub local_box: [Vector; 2],
-    /// Covering points in the link frame and their radius (see
-    /// [`CollisionGeometry::covering_points`]).
-    pub covering: (Vec<na::Point3<f64>>, f64),
-    /// Proxy spheres in the link frame that hold the body.
-    pub spheres: Spheres,
-}
 
 /// A fixed obstacle, placed in the world.
 #[derive(Clone)]
@@ -144,48 +118,6 @@ impl WorldWorkspace {
     }
 }
 
-fn placed(g: &CollisionGeometry) -> Placed {
-    Placed {
-        pose: to_parry_pose(&g.shape_in_link()),
-        shape: g.shape.clone(),
-        dilation: g.dilation,
-        climb: g.climb.clone(),
-    }
-}
-
-fn box_of(points: &[na::Point3<f64>], radius: f64) -> [Vector; 2] {
-    let mut lo = Vector::splat(f64::INFINITY);
-    let mut hi = Vector::splat(f64::NEG_INFINITY);
-    for p in points {
-        let v = Vector::new(p.x, p.y, p.z);
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    [lo - Vector::splat(radius), hi + Vector::splat(radius)]
-}
-
-fn body(name: &str, link: usize, geometry: &[CollisionGeometry]) -> Body {
-    let mut points = Vec::new();
-    let mut radius: f64 = 0.0;
-    // Covering points from shapes with different radii: pad each shape's points by its
-    // own radius into a common set with the largest radius (conservative).
-    let mut parts = Vec::new();
-    for g in geometry {
-        let (p, r) = g.covering_points();
-        radius = radius.max(r);
-        points.extend(p.iter().copied());
-        parts.push((p, g.covering_edges()));
-    }
-    Body {
-        name: name.to_string(),
-        link,
-        shapes: geometry.iter().map(placed).collect(),
-        local_box: box_of(&points, radius),
-        spheres: Spheres::covering(&parts, radius),
-        covering: (points, radius),
-    }
-}
-
 /// The largest distance from the line through `origin` along `axis` to the covering
 /// points (plus their radius).
 fn max_distance_to_axis(
@@ -213,17 +145,39 @@ impl<'r> CollisionWorld<'r> {
         srdf: &[DisabledPair],
         srdf_path: Option<&std::path::Path>,
     ) -> Result<Self, FileError> {
+        Self::build(robot, LinkBodies::new(robot).bodies, scene, srdf, srdf_path)
+    }
+
+    /// [`CollisionWorld::new`] with the link bodies built before: `links`, where they are
+    /// `robot`'s ([`LinkBodies::new`] of this robot or of a clone of it), else built anew.
+    pub fn with_links(
+        robot: &'r Robot,
+        links: &LinkBodies,
+        scene: &Scene,
+        srdf: &[DisabledPair],
+        srdf_path: Option<&std::path::Path>,
+    ) -> Result<Self, FileError> {
+        let bodies = if links.fits(robot) {
+            links.bodies.clone()
+        } else {
+            LinkBodies::new(robot).bodies
+        };
+        Self::build(robot, bodies, scene, srdf, srdf_path)
+    }
+
+    /// The world of `robot` with its link bodies `bodies`.
+    fn build(
+        robot: &'r Robot,
+        mut bodies: Vec<Body>,
+        scene: &Scene,
+        srdf: &[DisabledPair],
+        srdf_path: Option<&std::path::Path>,
+    ) -> Result<Self, FileError> {
         let invalid = |element: String, message: String| FileError::Invalid {
             path: scene.source.clone(),
             element,
             message,
         };
-        let mut bodies = Vec::new();
-        for (i, link) in robot.links().iter().enumerate() {
-            if !link.collision.is_empty() {
-                bodies.push(body(&link.name, i, &link.collision));
-            }
-        }
         let link_names: Vec<&str> = robot.links().iter().map(|l| l.name.as_str()).collect();
         if let Some(clash) = scene
             .obstacles

@@ -1,6 +1,6 @@
 //! Signed distances at one configuration, against values worked out by hand.
 
-use loadplan_collision::{CollisionWorld, Scene};
+use loadplan_collision::{CollisionWorld, LinkBodies, Scene};
 use loadplan_robot::{Isometry, LoadOptions, Robot, nalgebra as na};
 use loadplan_testkit::TempDir;
 
@@ -32,6 +32,28 @@ fn distance(dir: &TempDir, robot: &Robot, scene: &str, q: f64) -> f64 {
 }
 
 const CUBE: &str = r#"<geometry><box size="0.2 0.2 0.2"/></geometry>"#;
+
+/// Link bodies built for one robot serve the worlds of that robot and of its clones, and
+/// a world of another robot builds its own: a box's face at x = 0.8 is 0.7 m from the
+/// cube probe and 0.75 m from a ball probe of radius 0.05.
+#[test]
+fn link_bodies_serve_the_robot_they_were_built_for_and_no_other() {
+    let dir = TempDir::new("d-links");
+    let cube = probe_robot(&dir, CUBE);
+    let links = LinkBodies::new(&cube);
+    let ball = probe_robot(&dir, r#"<geometry><sphere radius="0.05"/></geometry>"#);
+    let path = dir.write(
+        "scene.toml",
+        "[[obstacle]]\nname = \"b\"\ntype = \"box\"\nsize = [0.4, 0.4, 0.4]\nxyz = [1.0, 0.0, 0.0]\n",
+    );
+    let scene = Scene::load(&path).unwrap();
+    for (robot, expected) in [(&cube, 0.7), (&cube.clone(), 0.7), (&ball, 0.75)] {
+        let world = CollisionWorld::with_links(robot, &links, &scene, &[], None).unwrap();
+        let mut ws = world.workspace();
+        let d = world.clearance(&[0.0], 10.0, &mut ws).min_clearance;
+        assert!((d - expected).abs() < 1e-9, "{d} for {expected}");
+    }
+}
 
 #[test]
 fn box_to_box() {

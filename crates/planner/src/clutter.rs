@@ -381,13 +381,7 @@ pub fn generate(kind: Kind, arm: &Arm, seed: u64, dir: &Path) -> std::io::Result
 /// solution of the first and some of the second are not proven apart by
 /// [`first_joint_blocked`] (no planner could join the others).
 pub fn feasible(task: &Task) -> bool {
-    let world = loadplan_collision::CollisionWorld::new(
-        &task.robot,
-        &task.scene,
-        &task.srdf.0,
-        task.srdf.1.as_deref(),
-    )
-    .expect("a loaded task's world builds");
+    let world = task.world().expect("a loaded task's world builds");
     let solver = task.ik_solver();
     let mut ws = world.workspace();
     let keys = choose::solve_keys(

@@ -1,4 +1,5 @@
-//! What a task keeps of its robot for IK between plans.
+//! What a task keeps of its robot between plans: its IK solver's setup and its links'
+//! collision bodies.
 
 use loadplan_planner::Task;
 use loadplan_testkit::{self as tk, TempDir};
@@ -25,4 +26,36 @@ fn a_task_whose_robot_is_replaced_solves_for_the_new_robot() {
     let mut found = loadplan_ik::Solutions::new(6);
     task.ik_solver().solve(&target, Some(&q), &mut found);
     assert!(found.contains_near(&q, 1e-6), "{} solutions", found.len());
+}
+
+/// A task keeps its links' collision bodies only for the robot it loaded: with a robot
+/// whose upper arm is three times as thick in its place, the task's world measures that
+/// arm, as a world built afresh for it does.
+#[test]
+fn a_task_whose_robot_is_replaced_checks_the_new_robots_links() {
+    let dir = TempDir::new("task-links");
+    let mut task = Task::load(&dir.write("task.toml", tk::example_task_text())).unwrap();
+    let urdf = std::fs::read_to_string(tk::loader6_urdf())
+        .unwrap()
+        .replace(
+            r#"<box size="0.85 0.20 0.20"/>"#,
+            r#"<box size="0.85 0.60 0.60"/>"#,
+        );
+    let clearance = |world: &loadplan_collision::CollisionWorld<'_>| {
+        let mut ws = world.workspace();
+        world.clearance(&[0.0; 6], 10.0, &mut ws).min_clearance
+    };
+    let loaded = clearance(&task.world().unwrap());
+    task.robot =
+        loadplan_robot::Robot::load(&dir.write("thick.urdf", urdf), &Default::default()).unwrap();
+    let fresh = loadplan_collision::CollisionWorld::new(
+        &task.robot,
+        &task.scene,
+        &task.srdf.0,
+        task.srdf.1.as_deref(),
+    )
+    .unwrap();
+    let replaced = clearance(&task.world().unwrap());
+    assert_eq!(replaced, clearance(&fresh));
+    assert!(replaced < loaded - 0.05, "{replaced} against {loaded}");
 }

@@ -3,7 +3,6 @@
 use crate::args::project_file;
 use crate::error::{CliError, CliResult};
 use crate::{io, plot, view};
-use loadplan_collision::CollisionWorld;
 use loadplan_planner::{Plan, PlanReport, Task, effort, plan, regress};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -218,13 +217,7 @@ pub fn write_plan(task: &Task, result: &Plan, out: &Path, dt: f64) -> Result<(),
             )?;
             folder.write(&format!("{file}.svg"), svg.as_bytes())?;
         }
-        let world = CollisionWorld::new(
-            &task.robot,
-            &task.scene,
-            &task.srdf.0,
-            task.srdf.1.as_deref(),
-        )
-        .map_err(|e| CliError(e.to_string()))?;
+        let world = task.world().map_err(|e| CliError(e.to_string()))?;
         let check = result
             .report
             .clearance

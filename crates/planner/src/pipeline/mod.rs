@@ -222,7 +222,8 @@ pub fn plan(task: &Task) -> Plan {
 fn plan_once(task: &Task) -> Plan {
     let start = Instant::now();
     let robot = &task.robot;
-    let world = CollisionWorld::new(robot, &task.scene, &task.srdf.0, task.srdf.1.as_deref())
+    let world = task
+        .world()
         .expect("Task::load built this world once already");
     let solver = task.ik_solver();
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);

@@ -46,7 +46,7 @@ mod keys;
 
 use crate::error::TaskError;
 use loadplan_collision::scene::{ObjectFields, PoseFields};
-use loadplan_collision::{DisabledPair, Scene, read_disabled_pairs};
+use loadplan_collision::{CollisionWorld, DisabledPair, LinkBodies, Scene, read_disabled_pairs};
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{IkSolver, SolverKind, SolverSetup};
 use loadplan_robot::limits::{LimitEntry, LimitsFile};
@@ -226,6 +226,9 @@ pub struct Task {
     /// The IK solver's setup (which closed form fits, the numeric solver's starts), found
     /// on the first plan and kept for the robot and seed it was found for.
     ik: Arc<IkSetup>,
+    /// The collision bodies of the robot's links (proxy spheres and the rest), built at
+    /// load; a plan builds them anew where the robot is no longer the one loaded.
+    links: Arc<LinkBodies>,
 }
 
 /// A [`SolverSetup`] and what it was made for.
@@ -236,6 +239,18 @@ struct IkSetup {
 }
 
 impl Task {
+    /// The collision world of the task's robot and scene, from the link bodies built at
+    /// load while the robot is the one loaded (else built anew).
+    pub fn world(&self) -> Result<CollisionWorld<'_>, loadplan_robot::FileError> {
+        CollisionWorld::with_links(
+            &self.robot,
+            &self.links,
+            &self.scene,
+            &self.srdf.0,
+            self.srdf.1.as_deref(),
+        )
+    }
+
     /// The IK solver plans use (the automatic choice, every solution, the task's seed),
     /// from what loading found of the robot (which closed form fits, the numeric solver's
     /// starts) while the robot's kinematics and the seed are as loaded, else found anew.
@@ -281,6 +296,7 @@ impl Task {
         Some(
             load_robot(&r.urdf, &r.path, &options, &r.limits)
                 .map(|robot| Task {
+                    links: Arc::new(LinkBodies::new(&robot)),
                     robot,
                     reload: None,
                     ..self.clone()
@@ -562,10 +578,13 @@ impl Task {
             ));
         }
         // Building the collision world checks the attached objects' links and the SRDF's
-        // and scene's allowed pairs against this robot now, as bad input.
-        loadplan_collision::CollisionWorld::new(&robot, &scene, &srdf, srdf_path.as_deref())?;
+        // and scene's allowed pairs against this robot now, as bad input; its link bodies
+        // are kept for the plans.
+        let links = LinkBodies::new(&robot);
+        CollisionWorld::with_links(&robot, &links, &scene, &srdf, srdf_path.as_deref())?;
         let seed = file.seed.unwrap_or(1);
         let task = Task {
+            links: Arc::new(links),
             ik: Arc::new(IkSetup {
                 robot: robot.clone(),
                 seed,
