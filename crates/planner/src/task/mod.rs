@@ -241,7 +241,7 @@ struct IkSetup {
 impl Task {
     /// The collision world of the task's robot and scene, from the link bodies built at
     /// load while the robot is the one loaded (else built anew).
-    pub fn world(&self) -> Result<CollisionWorld<'_>, loadplan_robot::FileError> {
+    pub fn world(&self) -> Result<CollisionWorld<'_>, FileError> {
         CollisionWorld::with_links(
             &self.robot,
             &self.links,
