@@ -24,12 +24,7 @@ fn a_thin_plate_missed_by_10ms_sampling_is_found_by_the_certified_check() {
     let dir = TempDir::new("plate");
     let robot = rod(&dir);
     let a = 1.01_f64;
-    let plate = format!(
-        "[[obstacle]]\nname = \"plate\"\ntype = \"box\"\nsize = [0.2, 0.005, 0.2]\nxyz = [{}, {}, 0.0]\nrpy = [0.0, 0.0, {a}]\n",
-        a.cos(),
-        a.sin()
-    );
-    let scene = scene(&dir, &plate);
+    let scene = scene(&dir, &tk::rod_plate_scene(a, 0.005));
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
     let q = Trajectory::from_samples(vec!["turn".into()], &[0.0, 1.0], &[vec![0.0], vec![2.0]])
         .unwrap();

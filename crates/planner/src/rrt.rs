@@ -276,15 +276,7 @@ mod tests {
             &LoadOptions::default(),
         )
         .unwrap();
-        let scene = Scene::load(&dir.write(
-            "plate.toml",
-            format!(
-                "[[obstacle]]\nname = \"plate\"\ntype = \"box\"\nsize = [0.2, 0.01, 0.2]\nxyz = [{}, {}, 0.0]\nrpy = [0.0, 0.0, 1.0]\n",
-                1.0_f64.cos(),
-                1.0_f64.sin()
-            ),
-        ))
-        .unwrap();
+        let scene = Scene::load(&dir.write("plate.toml", tk::rod_plate_scene(1.0, 0.01))).unwrap();
         let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
         let mut ws = world.workspace();
         let path: Vec<Vec<f64>> = [

@@ -15,15 +15,7 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
     )
     .unwrap();
     let a = 1.0_f64;
-    let scene = Scene::load(&dir.write(
-        "plate.toml",
-        format!(
-            "[[obstacle]]\nname = \"plate\"\ntype = \"box\"\nsize = [0.2, 0.01, 0.2]\nxyz = [{}, {}, 0.0]\nrpy = [0.0, 0.0, {a}]\n",
-            a.cos(),
-            a.sin()
-        ),
-    ))
-    .unwrap();
+    let scene = Scene::load(&dir.write("plate.toml", tk::rod_plate_scene(a, 0.01))).unwrap();
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
     let mut ws = world.workspace();
     let bounds: (&[f64], &[f64]) = (&[-3.2], &[3.2]);

@@ -6,9 +6,9 @@
 //! algorithm that checks the first: `M q'' = tau(q, 0, q'') - tau(q, 0, 0)`, on forward
 //! kinematics), and the potential energy.
 //!
-//! Conventions: inputs and outputs are expressed in the frame of the URDF's root link (the world
-//! of the planner when the robot sits at the identity; callers give gravity in that
-//! frame, m/s^2). Joint values, velocities and accelerations are per active joint (rad,
+//! Conventions: inputs and outputs are expressed in the frame of the URDF's root link
+//! (the world of the planner when the robot sits at the identity; callers give gravity in
+//! that frame, m/s^2). Joint values, velocities and accelerations are per active joint (rad,
 //! rad/s, rad/s^2; m... for prismatic joints); torques are per active joint, N m (N for
 //! prismatic joints), the effort the joint's motor applies. A mimic joint's torque
 //! counts, times its multiplier, toward the joint it follows (virtual work); a held
@@ -137,20 +137,8 @@ impl<'r> Dynamics<'r> {
         for &j in &robot.joint_order {
             let joint = &robot.joints[j];
             if drive[j].is_none() && carried_link(joint.parent) {
-                let value = motions[j].1;
-                let motion = match joint.kind {
-                    JointKind::Revolute | JointKind::Continuous => Isometry::from_parts(
-                        na::Translation3::identity(),
-                        na::UnitQuaternion::from_axis_angle(&joint.axis, value),
-                    ),
-                    JointKind::Prismatic => Isometry::from_parts(
-                        na::Translation3::from(joint.axis.into_inner() * value),
-                        na::UnitQuaternion::identity(),
-                    ),
-                    JointKind::Fixed => Isometry::identity(),
-                };
                 let (a, pose) = anchor[joint.parent];
-                anchor[joint.child] = (a, pose * joint.origin * motion);
+                anchor[joint.child] = (a, pose * joint.in_parent(motions[j].1));
             }
         }
         let mut merged: Vec<Option<Inertial>> = vec![None; robot.links.len()];

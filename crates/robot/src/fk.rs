@@ -2,8 +2,7 @@
 //! holds the joint values and link poses of the last configuration, and nothing is
 //! allocated per call.
 
-use crate::model::{Isometry, JointKind, Robot};
-use k::nalgebra as na;
+use crate::model::{Isometry, Robot};
 
 /// Scratch space for [`Robot::forward`]: one per thread. Holds the position of every joint
 /// and the pose `T_root_link` of every link for the last joint vector given.
@@ -61,18 +60,7 @@ impl Robot {
         ws.poses[self.root] = Isometry::identity();
         for &j in &self.joint_order {
             let joint = &self.joints[j];
-            let value = ws.values[j];
-            let in_parent = match joint.kind {
-                JointKind::Revolute | JointKind::Continuous => Isometry::from_parts(
-                    joint.origin.translation,
-                    joint.origin.rotation * na::UnitQuaternion::from_axis_angle(&joint.axis, value),
-                ),
-                JointKind::Prismatic => {
-                    joint.origin * na::Translation3::from(joint.axis.into_inner() * value)
-                }
-                JointKind::Fixed => joint.origin,
-            };
-            ws.poses[joint.child] = ws.poses[joint.parent] * in_parent;
+            ws.poses[joint.child] = ws.poses[joint.parent] * joint.in_parent(ws.values[j]);
         }
     }
 

@@ -117,6 +117,25 @@ pub struct Joint {
     pub mimic: Option<Mimic>,
 }
 
+impl Joint {
+    /// `T_parent_child` with the joint at `value` (radians, or metres for a prismatic
+    /// joint; ignored by a fixed one): the origin, then the turn about or the slide along
+    /// the axis.
+    #[inline]
+    pub fn in_parent(&self, value: f64) -> Isometry {
+        match self.kind {
+            JointKind::Revolute | JointKind::Continuous => Isometry::from_parts(
+                self.origin.translation,
+                self.origin.rotation * na::UnitQuaternion::from_axis_angle(&self.axis, value),
+            ),
+            JointKind::Prismatic => {
+                self.origin * na::Translation3::from(self.axis.into_inner() * value)
+            }
+            JointKind::Fixed => self.origin,
+        }
+    }
+}
+
 /// The mass properties of a rigid body: its mass (kg), its centre of mass and its
 /// rotational inertia about the centre of mass (kg m^2), both in the body's link frame.
 #[derive(Clone, Copy, Debug, PartialEq)]

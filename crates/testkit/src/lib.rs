@@ -290,6 +290,16 @@ pub const ROD_URDF: &str = r#"<robot name="rod">
   </joint>
 </robot>"#;
 
+/// A scene for [`ROD_URDF`]: one box `plate`, 0.2 m square and `thickness` metres thick,
+/// its middle 1 m out at `angle` (radians about z), standing across the ball's path.
+pub fn rod_plate_scene(angle: f64, thickness: f64) -> String {
+    format!(
+        "[[obstacle]]\nname = \"plate\"\ntype = \"box\"\nsize = [0.2, {thickness}, 0.2]\nxyz = [{}, {}, 0.0]\nrpy = [0.0, 0.0, {angle}]\n",
+        angle.cos(),
+        angle.sin()
+    )
+}
+
 /// Keeps every core of the machine busy until dropped: for tests that a result does not
 /// depend on how fast or how busy the machine is.
 #[derive(Debug)]
