@@ -145,6 +145,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
         obstacles,
         attached: Vec::new(),
         allowed: Vec::new(),
+        matrix_allowed: Vec::new(),
         root_frames: Vec::new(),
         notes: Vec::new(),
     };

@@ -10,11 +10,15 @@
 //! hull, as in `.scene` files) with `mesh_poses`, and `operation` (ADD 0 or APPEND 2;
 //! APPEND adds shapes to the object of that id); `robot_state: attached_collision_objects:`
 //! (`link_name`, `object`, `touch_links`) become attached objects; and
-//! `fixed_frame_transforms` name frames that objects may be placed in; and the pairs of
-//! `allowed_collision_matrix` that name an object of the file are allowed pairs. Poses are
-//! `position {x, y, z}` and `orientation {x, y, z, w}`, missing fields 0 as in the
-//! message; as MoveIt does, a quaternion is normalised, and an all-zero one is the
-//! identity (with a note).
+//! `fixed_frame_transforms` name frames that objects may be placed in; and the allowed
+//! pairs of `allowed_collision_matrix` (rows as `enabled: [...]` or as plain lists, as
+//! MotionBenchMaker writes them) are allowed pairs, links with links included, where
+//! both names are links of the robot or objects of the scene (see
+//! [`Scene::matrix_allowed`]). Poses are `position` and `orientation` as mappings
+//! (`{x, y, z}`, `{x, y, z, w}`, missing fields 0 as in the message) or as lists of every
+//! component in order (`[x, y, z]`, `[x, y, z, w]`, as MotionBenchMaker and robowflex
+//! write them); any other form is refused with its line. As MoveIt does, a quaternion
+//! is normalised, and an all-zero one is the identity (with a note).
 //!
 //! Frames: the world frame is `world` (or empty); a frame given by
 //! `fixed_frame_transforms` is placed by them; any other frame must be the robot's root
@@ -23,8 +27,8 @@
 //!
 //! Refused with the line, rather than misread: planes, a non-empty octomap, REMOVE and
 //! MOVE operations. What is read but not used (the robot's joint state, link padding and
-//! scale, the matrix's pairs between links and its default entries, weights) is said in
-//! a note when it holds a value that would matter.
+//! scale, the matrix's default entries, weights) is said in a note when it holds a value
+//! that would matter.
 
 use crate::moveit::inline_mesh;
 use crate::scene::{Attached, Object, Scene, ShapeDims, shape};
@@ -104,25 +108,75 @@ impl Reader<'_> {
         }
     }
 
-    fn vector(&self, y: Option<&Yaml>) -> Result<[f64; 3], FileError> {
-        match y {
-            None => Ok([0.0; 3]),
-            Some(v) => Ok([
-                self.number(v, "x")?,
-                self.number(v, "y")?,
-                self.number(v, "z")?,
-            ]),
+    /// The numbers of a message field with the named components, written either as a
+    /// mapping (`{x: 1, y: 2}`, a missing component 0 as in a ROS message) or as a list
+    /// of all of them in order (`[1, 2, 3]`, as MotionBenchMaker and robowflex write
+    /// poses); `None` (absent) is all zero. Any other form, or a key that is not a
+    /// component, is refused with its line rather than read as zero.
+    fn components<const N: usize>(
+        &self,
+        key: &str,
+        y: Option<&Yaml>,
+        names: [&str; N],
+    ) -> Result<[f64; N], FileError> {
+        let mut out = [0.0; N];
+        let Some(y) = y else {
+            return Ok(out);
+        };
+        let form = || format!("{{{}}} or [{}]", names.join(", "), names.join(", "));
+        match &y.value {
+            YamlValue::Null => {}
+            YamlValue::Map(entries) => {
+                if let Some((k, v)) = entries.iter().find(|(k, _)| !names.contains(&k.as_str())) {
+                    return Err(self.error(
+                        v.line,
+                        format!("'{key}' has no component '{k}': write it as {}", form()),
+                    ));
+                }
+                for (slot, name) in out.iter_mut().zip(names) {
+                    *slot = self.number(y, name)?;
+                }
+            }
+            YamlValue::List(items) if items.len() == N => {
+                for (slot, (item, name)) in out.iter_mut().zip(items.iter().zip(names)) {
+                    *slot = item.as_f64().filter(|v| v.is_finite()).ok_or_else(|| {
+                        self.error(
+                            item.line,
+                            format!("'{key}': {name} must be a finite number"),
+                        )
+                    })?;
+                }
+            }
+            YamlValue::List(items) => {
+                return Err(self.error(
+                    y.line,
+                    format!("'{key}' has {} values: write it as {}", items.len(), form()),
+                ));
+            }
+            _ => {
+                return Err(self.error(y.line, format!("'{key}' must be {}", form())));
+            }
         }
+        Ok(out)
     }
 
-    /// A quaternion `{x, y, z, w}` as MoveIt reads it: normalised, all zero (or absent)
-    /// the identity.
-    fn rotation(&mut self, y: Option<&Yaml>) -> Result<na::UnitQuaternion<f64>, FileError> {
+    /// A point or vector (`position`, `translation`, a mesh vertex): see
+    /// [`Reader::components`].
+    fn vector(&self, key: &str, y: Option<&Yaml>) -> Result<[f64; 3], FileError> {
+        self.components(key, y, ["x", "y", "z"])
+    }
+
+    /// A quaternion `{x, y, z, w}` or `[x, y, z, w]` as MoveIt reads it: normalised, all
+    /// zero (or absent) the identity.
+    fn rotation(
+        &mut self,
+        key: &str,
+        y: Option<&Yaml>,
+    ) -> Result<na::UnitQuaternion<f64>, FileError> {
         let Some(q) = y else {
             return Ok(na::UnitQuaternion::identity());
         };
-        let [x, yy, z] = self.vector(Some(q))?;
-        let w = self.number(q, "w")?;
+        let [x, yy, z, w] = self.components(key, Some(q), ["x", "y", "z", "w"])?;
         let norm = (x * x + yy * yy + z * z + w * w).sqrt();
         if norm == 0.0 {
             self.note(
@@ -142,13 +196,33 @@ impl Reader<'_> {
         )))
     }
 
-    /// A `geometry_msgs/Pose` (`position`, `orientation`); identity when absent.
+    /// A `geometry_msgs/Pose` (`position`, `orientation`); identity when absent or null.
     fn pose(&mut self, y: Option<&Yaml>) -> Result<Isometry, FileError> {
         let Some(p) = y else {
             return Ok(Isometry::identity());
         };
-        let [x, yy, z] = self.vector(p.get("position"))?;
-        let rotation = self.rotation(p.get("orientation"))?;
+        match &p.value {
+            YamlValue::Null => return Ok(Isometry::identity()),
+            YamlValue::Map(entries) => {
+                if let Some((k, v)) = entries
+                    .iter()
+                    .find(|(k, _)| k != "position" && k != "orientation")
+                {
+                    return Err(self.error(
+                        v.line,
+                        format!("a pose has position and orientation, not '{k}'"),
+                    ));
+                }
+            }
+            _ => {
+                return Err(self.error(
+                    p.line,
+                    "a pose is a mapping with position and orientation".into(),
+                ));
+            }
+        }
+        let [x, yy, z] = self.vector("position", p.get("position"))?;
+        let rotation = self.rotation("orientation", p.get("orientation"))?;
         Ok(Isometry::from_parts(
             na::Translation3::new(x, yy, z),
             rotation,
@@ -163,8 +237,9 @@ impl Reader<'_> {
             let parent = self.text(t.get("header").unwrap_or(t), "frame_id")?;
             let child = self.text(t, "child_frame_id")?;
             let transform = t.get("transform");
-            let [x, y, z] = self.vector(transform.and_then(|t| t.get("translation")))?;
-            let rotation = self.rotation(transform.and_then(|t| t.get("rotation")))?;
+            let [x, y, z] =
+                self.vector("translation", transform.and_then(|t| t.get("translation")))?;
+            let rotation = self.rotation("rotation", transform.and_then(|t| t.get("rotation")))?;
             let pose = Isometry::from_parts(na::Translation3::new(x, y, z), rotation);
             pending.push((parent.to_string(), child.to_string(), pose, t.line));
         }
@@ -340,7 +415,10 @@ impl Reader<'_> {
         let vertices = self
             .list(m, "vertices")?
             .iter()
-            .map(|v| self.vector(Some(v)).map(|p| Vector::new(p[0], p[1], p[2])))
+            .map(|v| {
+                self.vector("vertices", Some(v))
+                    .map(|p| Vector::new(p[0], p[1], p[2]))
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let mut triangles = Vec::new();
         for t in self.list(m, "triangles")? {
@@ -468,13 +546,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
             );
         }
     }
-    let objects: Vec<&str> = obstacles
-        .iter()
-        .map(|o| o.name.as_str())
-        .chain(attached.iter().map(|a| a.object.name.as_str()))
-        .collect();
-    let allowed = match root.get("allowed_collision_matrix") {
-        Some(m) => read_allowed(&mut r, m, &objects)?,
+    let matrix_allowed = match root.get("allowed_collision_matrix") {
+        Some(m) => read_allowed(&mut r, m)?,
         None => Vec::new(),
     };
     let name = match root.get("name").map(|n| &n.value) {
@@ -490,7 +563,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
         robot_pose: Isometry::identity(),
         obstacles,
         attached,
-        allowed,
+        allowed: Vec::new(),
+        matrix_allowed,
         root_frames,
         notes: r.notes,
     };
@@ -498,14 +572,12 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, FileError> {
     Ok(scene)
 }
 
-/// The allowed collision matrix's pairs that name an object of this file (the pairs
-/// between links are the SRDF's, said in a note when the matrix allows any);
+/// The allowed collision matrix's allowed pairs, as MoveIt reads the message: row `i`
+/// of `entry_values` (a list of booleans, or `enabled:` with that list) says for each
+/// name `j` whether the pair is allowed; MoveIt reads the values above the diagonal
+/// (`j > i`), so the earlier row of a pair decides (a note says where two rows disagree).
 /// `default_entry_names` are said in a note, not read.
-fn read_allowed(
-    r: &mut Reader<'_>,
-    m: &Yaml,
-    objects: &[&str],
-) -> Result<Vec<(String, String)>, FileError> {
+fn read_allowed(r: &mut Reader<'_>, m: &Yaml) -> Result<Vec<(String, String)>, FileError> {
     let names = r.names(m, "entry_names")?;
     let rows = r.list(m, "entry_values")?;
     if rows.len() != names.len() {
@@ -518,40 +590,54 @@ fn read_allowed(
             ),
         ));
     }
-    let mut allowed = Vec::new();
-    let mut between_links = false;
+    let mut matrix = Vec::with_capacity(rows.len());
     for (i, row) in rows.iter().enumerate() {
-        let enabled = r.list(row, "enabled")?;
-        if enabled.len() != names.len() {
+        let values = match &row.value {
+            YamlValue::List(values) => values.as_slice(),
+            YamlValue::Map(_) => r.list(row, "enabled")?,
+            _ => {
+                return Err(r.error(
+                    row.line,
+                    "a row of entry_values is a list of true/false, or enabled: that list".into(),
+                ));
+            }
+        };
+        if values.len() != names.len() {
             return Err(r.error(
                 row.line,
                 format!(
                     "row '{}' of allowed_collision_matrix has {} values for {} names",
                     names[i],
-                    enabled.len(),
+                    values.len(),
                     names.len()
                 ),
             ));
         }
-        for (j, e) in enabled.iter().enumerate().skip(i + 1) {
-            let on = match e.value {
-                YamlValue::Bool(b) => b,
-                _ => return Err(r.error(e.line, "enabled values must be true or false".into())),
-            };
-            if !on {
-                continue;
-            }
-            if objects.contains(&names[i].as_str()) || objects.contains(&names[j].as_str()) {
+        let row: Vec<bool> = values
+            .iter()
+            .map(|e| match e.value {
+                YamlValue::Bool(b) => Ok(b),
+                _ => Err(r.error(e.line, "enabled values must be true or false".into())),
+            })
+            .collect::<Result<_, _>>()?;
+        matrix.push(row);
+    }
+    let mut allowed = Vec::new();
+    let mut disagree = 0;
+    for i in 0..names.len() {
+        for j in i + 1..names.len() {
+            disagree += usize::from(matrix[i][j] != matrix[j][i]);
+            if matrix[i][j] {
                 allowed.push((names[i].clone(), names[j].clone()));
-            } else {
-                between_links = true;
             }
         }
     }
-    if between_links {
+    if disagree > 0 {
         r.note(
             m.line,
-            "allowed_collision_matrix: its pairs between robot links are not read (an SRDF gives those); its pairs with objects are".into(),
+            format!(
+                "allowed_collision_matrix: {disagree} pair(s) have different values in their two rows; the earlier row's is used, as MoveIt does"
+            ),
         );
     }
     if let Some(d) = r.list(m, "default_entry_names")?.first() {

@@ -96,8 +96,15 @@ pub struct Scene {
     pub obstacles: Vec<Object>,
     /// Objects fixed to robot links.
     pub attached: Vec<Attached>,
-    /// Pairs of names (links, obstacles, attached objects) never checked.
+    /// Pairs of names (links, obstacles, attached objects) never checked; a name that is
+    /// none of these is refused when the scene meets a robot.
     pub allowed: Vec<(String, String)>,
+    /// The allowed pairs of a PlanningScene's allowed collision matrix: never checked
+    /// where both names are links of the robot or objects of the scene. A matrix names
+    /// whatever its scene had (links of a gripper this robot lacks, objects removed
+    /// since), so a pair with another name is left out, as MoveIt leaves out entries
+    /// that name nothing, and [`crate::CollisionWorld::new`] names it in a note.
+    pub matrix_allowed: Vec<(String, String)>,
     /// `(object, frame)` for obstacles a PlanningScene file placed in a frame it does not
     /// define: the frame must be the robot's root link (checked by
     /// [`crate::CollisionWorld::new`]); their shapes are given relative to it, which
@@ -427,6 +434,7 @@ impl Scene {
             obstacles: Vec::new(),
             attached: Vec::new(),
             allowed: Vec::new(),
+            matrix_allowed: Vec::new(),
             root_frames: Vec::new(),
             notes: Vec::new(),
         }
@@ -496,6 +504,7 @@ impl Scene {
             obstacles,
             attached,
             allowed: file.allow.into_iter().map(|a| (a.a, a.b)).collect(),
+            matrix_allowed: Vec::new(),
             root_frames: Vec::new(),
             notes: Vec::new(),
         };

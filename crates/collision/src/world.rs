@@ -65,7 +65,8 @@ pub struct AllowedPair {
     /// Second member.
     pub b: String,
     /// Why: `adjacent`, `rigidly connected`, `attached`, `touch link`, `srdf: REASON`,
-    /// `scene`.
+    /// `scene` (an `[[allow]]` pair), `scene matrix` (a PlanningScene's allowed collision
+    /// matrix).
     pub reason: String,
 }
 
@@ -79,6 +80,7 @@ pub struct CollisionWorld<'r> {
     pub(crate) obstacles: Vec<Obstacle>,
     pub(crate) pairs: Vec<Pair>,
     allowed: Vec<AllowedPair>,
+    notes: Vec<String>,
 }
 
 /// Scratch space for queries: forward kinematics and the world pose of every link.
@@ -296,6 +298,24 @@ impl<'r> CollisionWorld<'r> {
             }
             allowed.entry(key(a, b)).or_insert_with(|| "scene".into());
         }
+        let mut notes = Vec::new();
+        let (known_pairs, left_out): (Vec<_>, Vec<_>) = scene
+            .matrix_allowed
+            .iter()
+            .partition(|(a, b)| known.contains(a.as_str()) && known.contains(b.as_str()));
+        for (a, b) in known_pairs {
+            allowed
+                .entry(key(a, b))
+                .or_insert_with(|| "scene matrix".into());
+        }
+        if let Some((a, b)) = left_out.first() {
+            notes.push(format!(
+                "{}: {} allowed pair(s) of allowed_collision_matrix name something that is neither a link of robot '{}' nor an object of the scene (such as '{a}' / '{b}'), and are left out",
+                scene.source.display(),
+                left_out.len(),
+                robot.name()
+            ));
+        }
         for p in srdf {
             for n in [&p.link1, &p.link2] {
                 if robot.link_index(n).is_none() {
@@ -406,7 +426,13 @@ impl<'r> CollisionWorld<'r> {
             obstacles,
             pairs,
             allowed,
+            notes,
         })
+    }
+
+    /// What combining the robot with the scene left out (each naming its file).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// The robot.

@@ -302,40 +302,159 @@ fn unread_fields_that_matter_are_noted() {
         "a scale of 1 changes nothing: {:?}",
         scene.notes
     );
-    assert!(has(
-        "s.yaml:10: allowed_collision_matrix: its pairs between robot links are not read"
-    ));
-    assert_eq!(scene.notes.len(), 3, "{:?}", scene.notes);
+    assert_eq!(
+        scene.matrix_allowed,
+        vec![("a".to_string(), "b".to_string())]
+    );
+    assert_eq!(scene.notes.len(), 2, "{:?}", scene.notes);
 }
 
 #[test]
-fn the_matrix_allows_its_pairs_with_objects() {
+fn the_matrix_allows_its_pairs_with_objects_and_between_links() {
     let dir = TempDir::new("ps-acm");
-    let text = "world:\n  collision_objects:\n    - id: floor\n      primitives: [{type: box, dimensions: [2, 2, 0.02]}]\n      primitive_poses: [{position: {z: -0.01}}]\nallowed_collision_matrix:\n  entry_names: [base_link, floor, link_1]\n  entry_values:\n    - enabled: [false, true, false]\n    - enabled: [true, false, false]\n    - enabled: [false, false, false]\n";
+    // box_link is no link of loader6 (a matrix names what its own scene had); rows
+    // link_2 and link_4 disagree about their pair, and MoveIt reads link_2's.
+    let text = "world:\n  collision_objects:\n    - id: floor\n      primitives: [{type: box, dimensions: [2, 2, 0.02]}]\n      primitive_poses: [{position: {z: -0.01}}]\nallowed_collision_matrix:\n  entry_names: [base_link, floor, link_2, link_4, box_link]\n  entry_values:\n    - enabled: [false, true, false, false, true]\n    - enabled: [true, false, false, false, false]\n    - enabled: [false, false, false, true, false]\n    - enabled: [false, false, false, false, false]\n    - enabled: [true, false, false, false, false]\n";
     let scene = Scene::load(&dir.write("cell.yaml", text)).unwrap();
+    let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
     assert_eq!(
-        scene.allowed,
-        vec![("base_link".to_string(), "floor".to_string())]
+        scene.matrix_allowed,
+        vec![
+            pair("base_link", "floor"),
+            pair("base_link", "box_link"),
+            pair("link_2", "link_4")
+        ]
     );
-    assert!(scene.notes.is_empty(), "{:?}", scene.notes);
+    assert!(scene.allowed.is_empty());
+    assert!(
+        scene.notes.len() == 1
+            && scene.notes[0].contains("cell.yaml:7")
+            && scene.notes[0].contains("1 pair(s) have different values in their two rows"),
+        "{:?}",
+        scene.notes
+    );
     let robot = loader6();
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
-    assert!(
+    let reason = |a: &str, b: &str| {
         world
             .allowed_pairs()
             .iter()
-            .any(|p| p.a == "base_link" && p.b == "floor" && p.reason == "scene"),
-        "{:?}",
-        world.allowed_pairs()
+            .find(|p| p.a == a && p.b == b)
+            .map(|p| p.reason.clone())
+    };
+    assert_eq!(
+        reason("base_link", "floor").as_deref(),
+        Some("scene matrix")
     );
-    let bad = text.replace("[false, false, false]\n", "[false, false]\n");
+    assert_eq!(reason("link_2", "link_4").as_deref(), Some("scene matrix"));
+    let checked = |a: &str, b: &str| {
+        (0..world.pair_count()).any(|p| {
+            let names = world.pair_names(p);
+            (names[0] == a && names[1] == b) || (names[0] == b && names[1] == a)
+        })
+    };
+    assert!(!checked("link_2", "link_4") && checked("link_2", "link_5"));
+    assert!(
+        world.notes().len() == 1
+            && world.notes()[0].contains("cell.yaml")
+            && world.notes()[0].contains("1 allowed pair(s)")
+            && world.notes()[0].contains("'base_link' / 'box_link'"),
+        "{:?}",
+        world.notes()
+    );
+    // MotionBenchMaker's rows: plain lists.
+    let plain = text.replace("- enabled: [", "- [");
+    let same = Scene::load(&dir.write("plain.yaml", plain)).unwrap();
+    assert_eq!(same.matrix_allowed, scene.matrix_allowed);
+    let bad = text.replace("[true, false, false, false, false]\n", "[true, false]\n");
     let e = Scene::load(&dir.write("bad.yaml", bad))
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("bad.yaml:11")
-            && e.contains("row 'link_1'")
-            && e.contains("2 values for 3 names"),
+        e.contains("bad.yaml:10")
+            && e.contains("row 'floor'")
+            && e.contains("2 values for 5 names"),
         "{e}"
     );
+}
+
+/// MotionBenchMaker writes poses as lists (`position: [x, y, z]`, `orientation:
+/// [x, y, z, w]`): the same shapes as the message's mappings.
+#[test]
+fn list_form_poses_read_as_their_mappings() {
+    let dir = TempDir::new("ps-lists");
+    let mapped = "world:\n  collision_objects:\n    - id: cube\n      pose:\n        position: {x: 0.1, y: -0.2, z: 0.05}\n        orientation: {x: 0, y: 0, z: 0.6380427775893096, w: 0.77000091815927}\n      primitives: [{type: box, dimensions: [0.07, 0.07, 0.07]}]\n      primitive_poses:\n        - position: {x: 0.2087649192765714, y: 0.7522271298442013, z: 0.6171387767074634}\n          orientation: {x: 0.1, y: 0.2, z: 0.3, w: 0.9273618495495703}\n";
+    let listed = "world:\n  collision_objects:\n    - id: cube\n      pose:\n        position: [0.1, -0.2, 0.05]\n        orientation: [0, 0, 0.6380427775893096, 0.77000091815927]\n      primitives: [{type: box, dimensions: [0.07, 0.07, 0.07]}]\n      primitive_poses:\n        - orientation: [0.1, 0.2, 0.3, 0.9273618495495703]\n          position: [0.2087649192765714, 0.7522271298442013, 0.6171387767074634]\n";
+    let a = Scene::load(&dir.write("mapped.yaml", mapped)).unwrap();
+    let b = Scene::load(&dir.write("listed.yaml", listed)).unwrap();
+    assert!(b.notes.is_empty(), "{:?}", b.notes);
+    let (ga, gb) = (&a.obstacles[0].geometry[0], &b.obstacles[0].geometry[0]);
+    assert_eq!(ga.origin, gb.origin);
+    // The pose composed by hand: object pose times the shape's.
+    let object = na::Isometry3::from_parts(
+        na::Translation3::new(0.1, -0.2, 0.05),
+        na::UnitQuaternion::from_quaternion(na::Quaternion::new(
+            0.77000091815927,
+            0.0,
+            0.0,
+            0.6380427775893096,
+        )),
+    );
+    let shape = na::Isometry3::from_parts(
+        na::Translation3::new(0.2087649192765714, 0.7522271298442013, 0.6171387767074634),
+        na::UnitQuaternion::from_quaternion(na::Quaternion::new(0.9273618495495703, 0.1, 0.2, 0.3)),
+    );
+    let expected = object * shape;
+    assert!((gb.origin.translation.vector - expected.translation.vector).norm() < 1e-12);
+    assert!(gb.origin.rotation.angle_to(&expected.rotation) < 1e-12);
+    // What is in neither form is refused with its line, never read as zero.
+    for (from, to, fragments) in [
+        (
+            "position: [0.1, -0.2, 0.05]",
+            "position: [0.1, -0.2]",
+            &[":5:", "'position' has 2 values", "{x, y, z} or [x, y, z]"][..],
+        ),
+        (
+            "position: [0.1, -0.2, 0.05]",
+            "position: 0.1",
+            &[":5:", "'position' must be {x, y, z} or [x, y, z]"],
+        ),
+        (
+            "position: [0.1, -0.2, 0.05]",
+            "position: {x: 0.1, yy: 2}",
+            &[":5:", "'position' has no component 'yy'"],
+        ),
+        (
+            "orientation: [0, 0, 0.6380427775893096, 0.77000091815927]",
+            "orientation: [0, 0, 0.6380427775893096]",
+            &[":6:", "'orientation' has 3 values", "[x, y, z, w]"],
+        ),
+        (
+            "orientation: [0, 0, 0.6380427775893096, 0.77000091815927]",
+            "orientation: [0, 0, zero, 1]",
+            &[":6:", "'orientation': z must be a finite number"],
+        ),
+        (
+            "        position: [0.1, -0.2, 0.05]\n",
+            "        place: [0.1, -0.2, 0.05]\n",
+            &[":5:", "a pose has position and orientation, not 'place'"],
+        ),
+        (
+            "      pose:\n        position: [0.1, -0.2, 0.05]\n        orientation: [0, 0, 0.6380427775893096, 0.77000091815927]\n",
+            "      pose: [0.1, -0.2, 0.05]\n",
+            &[":4:", "a pose is a mapping with position and orientation"],
+        ),
+    ] {
+        let text = listed.replacen(from, to, 1);
+        assert_ne!(text, listed, "{from}");
+        let e = Scene::load(&dir.write("bad.yaml", &text))
+            .unwrap_err()
+            .to_string();
+        for f in fragments {
+            assert!(
+                e.contains("bad.yaml") && e.contains(f),
+                "'{f}' missing from: {e}"
+            );
+        }
+    }
 }

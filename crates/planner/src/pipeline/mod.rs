@@ -229,6 +229,7 @@ fn plan_once(task: &Task) -> Plan {
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
     let mut notes = robot.notes().to_vec();
     notes.extend(task.scene.notes.iter().cloned());
+    notes.extend(world.notes().iter().cloned());
     if dynamics.has_mass() {
         notes.extend(dynamics.warnings());
     }
