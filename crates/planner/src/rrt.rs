@@ -4,6 +4,7 @@
 //! seeded by the task.
 
 use loadplan_collision::{CollisionWorld, SegmentOptions, WorldWorkspace};
+use loadplan_robot::Robot;
 use rand::{RngExt, SeedableRng};
 
 /// Settings of [`connect`].
@@ -58,6 +59,40 @@ impl Edges<'_, '_> {
             .segment_clear(a, b, &self.options, self.ws)
             .is_clear()
     }
+}
+
+/// The box that [`connect`] samples, as (lower, upper) per active joint of `robot`: each
+/// joint's whole range, wherever it lies (past +-pi, or wider than a turn); a joint
+/// without limits (continuous) over the values of `starts` and `goals` widened by half a
+/// turn on either side, so that every angle is sampled and every root lies inside.
+pub fn sampling_bounds(
+    robot: &Robot,
+    starts: &[Vec<f64>],
+    goals: &[Vec<f64>],
+) -> (Vec<f64>, Vec<f64>) {
+    let half_turn = std::f64::consts::PI;
+    robot
+        .active_joints()
+        .enumerate()
+        .map(|(j, joint)| {
+            let roots = starts.iter().chain(goals).map(|q| q[j]);
+            let low = roots.clone().fold(f64::INFINITY, f64::min);
+            let high = roots.fold(f64::NEG_INFINITY, f64::max);
+            let (lower, upper) = (joint.limits.lower, joint.limits.upper);
+            (
+                if lower.is_finite() {
+                    lower
+                } else {
+                    low - half_turn
+                },
+                if upper.is_finite() {
+                    upper
+                } else {
+                    high + half_turn
+                },
+            )
+        })
+        .unzip()
 }
 
 /// Joint-space distance: the largest change of any joint, rad (m).

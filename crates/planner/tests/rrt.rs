@@ -2,6 +2,7 @@
 //! a plate at 1 rad blocks every path from 0 to 2 rad within the joint's limits.
 
 use loadplan_collision::{CollisionWorld, Scene, SegmentOptions, SegmentResult};
+use loadplan_planner::Task;
 use loadplan_planner::rrt::{self, RrtOptions};
 use loadplan_robot::{LoadOptions, Robot};
 use loadplan_testkit::{self as tk, TempDir};
@@ -47,4 +48,56 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
         );
         assert!(w[0][0] < a && w[1][0] < a);
     }
+}
+
+/// A joint whose whole range lies past pi: the rod robot's joint limited to [3.3, 6.2]
+/// rad, with a slide that lifts the ball by up to 0.3 m. A plate at 4.7 rad stands in
+/// the way at the ball's height, so the plan from 3.5 to 6.0 rad must search, and only
+/// over the range past pi, lifting the ball over the plate.
+#[test]
+fn repair_searches_a_joint_range_that_lies_past_pi() {
+    let dir = TempDir::new("rrt-past-pi");
+    let urdf = r#"<robot name="lifted rod">
+  <link name="base"/>
+  <link name="hub"/>
+  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
+  <joint name="turn" type="revolute">
+    <parent link="base"/><child link="hub"/><axis xyz="0 0 1"/>
+    <limit lower="3.3" upper="6.2" velocity="3" effort="0"/>
+  </joint>
+  <joint name="lift" type="prismatic">
+    <parent link="hub"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.3" velocity="1" effort="0"/>
+  </joint>
+</robot>"#;
+    dir.write("rod.urdf", urdf);
+    dir.write("plate.toml", tk::rod_plate_scene(4.7, 0.01));
+    let task = "robot = \"rod.urdf\"\nscene = \"plate.toml\"\ntip = \"arm\"\n\n[[key]]\nname = \"start\"\njoints = [3.5, 0.0]\n\n[[key]]\nname = \"goal\"\njoints = [6.0, 0.0]\n";
+    let task = Task::load(&dir.write("task.toml", task)).unwrap();
+    let plan = loadplan_planner::plan(&task);
+    let trajectory = plan
+        .trajectory
+        .unwrap_or_else(|| panic!("{:?}", plan.report.failure));
+    assert!(
+        plan.report
+            .repair
+            .iter()
+            .any(|r| r.action.starts_with("RRT-Connect")),
+        "{:?}",
+        plan.report.repair
+    );
+    // Every instant within the range, and over the plate (0.1 m high, at z = 0) where
+    // the ball passes its angle.
+    let (start, end) = (trajectory.start(), trajectory.end());
+    let mut passed = false;
+    let mut q = [0.0; 2];
+    for i in 0..=4000 {
+        trajectory.position_into(start + (end - start) * i as f64 / 4000.0, &mut q);
+        assert!((3.3 - 1e-9..=6.2 + 1e-9).contains(&q[0]), "{q:?}");
+        if (q[0] - 4.7).abs() < 0.01 {
+            passed = true;
+            assert!(q[1] > 0.1, "{q:?}");
+        }
+    }
+    assert!(passed);
 }

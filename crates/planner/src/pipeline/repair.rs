@@ -166,15 +166,6 @@ impl Planner<'_, '_> {
         let keys_q = &mut keys_q;
         let mut vias: Vec<Vec<Vec<f64>>> = vec![Vec::new(); keys_q.len() - 1];
         let mut rounds = vec![0usize; keys_q.len() - 1];
-        let (lower, upper): (Vec<f64>, Vec<f64>) = robot
-            .active_joints()
-            .map(|j| {
-                (
-                    j.limits.lower.max(-std::f64::consts::PI),
-                    j.limits.upper.min(std::f64::consts::PI),
-                )
-            })
-            .unzip();
         loop {
             let between = format!(
                 "between '{}' and '{}'",
@@ -224,9 +215,11 @@ impl Planner<'_, '_> {
                         .iter()
                         .map(|&c| keys[end].candidates[c].q.clone())
                         .collect();
+                    let starts = std::slice::from_ref(&keys_q[segment]);
+                    let (lower, upper) = rrt::sampling_bounds(robot, starts, &goals);
                     let (path, stats) = rrt::connect(
                         &inflated,
-                        std::slice::from_ref(&keys_q[segment]),
+                        starts,
                         &goals,
                         (&lower, &upper),
                         &options,
