@@ -13,7 +13,21 @@ use std::process::ExitCode;
 pub struct PlanArgs {
     /// The task file (TOML; see the README) [default: the example loading cell,
     /// scenes/loading_task.toml]
+    #[arg(conflicts_with_all = ["robot", "srdf", "scene", "request"])]
     pub task: Option<PathBuf>,
+    /// A MoveIt MotionPlanRequest (YAML: start_state and joint goal_constraints, joints
+    /// matched by name) to plan instead of a task file; needs --robot and --scene
+    #[arg(long, value_name = "FILE", requires_all = ["robot", "scene"])]
+    pub request: Option<PathBuf>,
+    /// The robot of --request (URDF or xacro)
+    #[arg(long, value_name = "URDF", requires = "request")]
+    pub robot: Option<PathBuf>,
+    /// The robot's SRDF for --request: its disabled collision pairs
+    #[arg(long, value_name = "FILE", requires = "request")]
+    pub srdf: Option<PathBuf>,
+    /// The scene of --request (a MoveIt PlanningScene .yaml, a .scene, or TOML/JSON)
+    #[arg(long, value_name = "FILE", requires = "request")]
+    pub scene: Option<PathBuf>,
     /// Output folder: trajectory.csv, trajectory.json, report.json, plots (SVG), and
     /// view.html (the motion in 3D, opened from disk in a browser)
     #[arg(long, default_value = "out/plan", value_name = "DIR")]
@@ -147,11 +161,18 @@ const OUTPUTS: &[&str] = &[
 
 /// Runs `loadplan plan`.
 pub fn run_plan(args: &PlanArgs) -> CliResult {
-    let path = args
-        .task
-        .clone()
-        .unwrap_or_else(|| project_file("scenes/loading_task.toml"));
-    let mut task = Task::load(&path).map_err(|e| CliError(e.to_string()))?;
+    let loaded = match (&args.request, &args.robot, &args.scene) {
+        (Some(request), Some(robot), Some(scene)) => {
+            Task::from_request(robot, args.srdf.as_deref(), scene, request)
+        }
+        _ => Task::load(
+            &args
+                .task
+                .clone()
+                .unwrap_or_else(|| project_file("scenes/loading_task.toml")),
+        ),
+    };
+    let mut task = loaded.map_err(|e| CliError(e.to_string()))?;
     if let Some(seed) = args.seed {
         task.seed = seed;
     }

@@ -228,6 +228,7 @@ fn plan_once(task: &Task) -> Plan {
     let solver = task.ik_solver();
     let (dynamics, gravity) = effort::dynamics_of(robot, &task.scene, task.gravity);
     let mut notes = robot.notes().to_vec();
+    notes.extend(task.notes.iter().cloned());
     notes.extend(task.scene.notes.iter().cloned());
     notes.extend(world.notes().iter().cloned());
     if dynamics.has_mass() {

@@ -1,9 +1,10 @@
 //! A task's `[[key]]` entries: read, checked, and relative keys resolved to poses.
 
-use super::{Key, KeyFields, KeyTarget, LinearTolerance, Motion};
+use super::{JointValues, Key, KeyFields, KeyTarget, LinearTolerance, Motion};
 use crate::error::TaskError;
 use loadplan_collision::scene::pose_from;
 use loadplan_robot::{Isometry, Robot};
+use std::collections::BTreeMap;
 
 /// A key as read, before relative poses are resolved.
 enum Target {
@@ -19,13 +20,15 @@ enum Target {
 }
 
 /// Reads and checks the `[[key]]` entries and resolves relative ones. `world_tcp_of`
-/// gives the TCP pose of a joint vector (for keys relative to a joint-space key).
+/// gives the TCP pose of a joint vector (for keys relative to a joint-space key); what
+/// is read but not used goes to `notes`.
 pub(super) fn read_keys(
     fields: &[KeyFields],
     robot: &Robot,
     default_tolerance: LinearTolerance,
     world_tcp_of: &dyn Fn(&[f64]) -> Isometry,
     invalid: &dyn Fn(&str, String) -> TaskError,
+    notes: &mut Vec<String>,
 ) -> Result<Vec<Key>, TaskError> {
     if fields.len() < 2 {
         return Err(invalid(
@@ -48,7 +51,7 @@ pub(super) fn read_keys(
     for (k, name) in fields.iter().zip(&names) {
         let element = format!("key '{name}'");
         let bad = |m: String| invalid(&element, m);
-        targets.push(read_target(k, robot, &bad)?);
+        targets.push(read_target(k, robot, &bad, notes)?);
         if let Some(t) = k.time
             && !t.is_finite()
         {
@@ -117,6 +120,7 @@ fn read_target(
     k: &KeyFields,
     robot: &Robot,
     bad: &dyn Fn(String) -> TaskError,
+    notes: &mut Vec<String>,
 ) -> Result<Target, TaskError> {
     if k.frame.is_some() && k.relative_to.is_none() {
         return Err(bad(
@@ -129,10 +133,14 @@ fn read_target(
         (None, None, None) => Err(bad(
             "give xyz (with rpy or quaternion), joints, or relative_to with an offset".into(),
         )),
-        (Some(q), None, None) => {
+        (Some(values), None, None) => {
             if k.rpy.is_some() || k.quaternion.is_some() {
                 return Err(bad("a joint-space key takes no rpy or quaternion".into()));
             }
+            let q = &match values {
+                JointValues::List(q) => q.clone(),
+                JointValues::Named(named) => by_name(named, robot, bad, notes)?,
+            };
             if q.len() != robot.dof() {
                 return Err(bad(format!(
                     "{} joint values for {} joints ({})",
@@ -226,4 +234,48 @@ fn resolve(
             })
         }
     }
+}
+
+/// A joint-space key given by joint names: one value per active joint of the chain, in
+/// chain order. A name of another joint of the robot (fixed, or off the chain, as a
+/// MotionPlanRequest's start state lists a gripper's joints) is left out with a note;
+/// a name the robot does not have is refused.
+fn by_name(
+    named: &BTreeMap<String, f64>,
+    robot: &Robot,
+    bad: &dyn Fn(String) -> TaskError,
+    notes: &mut Vec<String>,
+) -> Result<Vec<f64>, TaskError> {
+    let active = robot.active_joint_names();
+    let missing: Vec<&str> = active
+        .iter()
+        .copied()
+        .filter(|n| !named.contains_key(*n))
+        .collect();
+    if !missing.is_empty() {
+        return Err(bad(format!(
+            "no value for joint(s) {} (the chain's joints: {})",
+            missing.join(", "),
+            active.join(", ")
+        )));
+    }
+    let mut unused = Vec::new();
+    for name in named.keys().filter(|n| !active.contains(&n.as_str())) {
+        if robot.joint_index(name).is_none() {
+            return Err(bad(format!(
+                "'{name}' is not a joint of robot '{}' (the chain's joints: {})",
+                robot.name(),
+                active.join(", ")
+            )));
+        }
+        unused.push(name.as_str());
+    }
+    if !unused.is_empty() {
+        notes.push(bad(format!(
+            "the value(s) of {} are not used: not active joints of the chain (fixed, or off it)",
+            unused.join(", ")
+        ))
+        .to_string());
+    }
+    Ok(active.iter().map(|n| named[*n]).collect())
 }

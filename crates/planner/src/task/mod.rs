@@ -39,10 +39,12 @@
 //!
 //! [[key]]
 //! name = "home"
-//! joints = [0.0, 1.2, 1.6, 0.0, 0.4, 0.0]    # or a joint-space key
+//! joints = [0.0, 1.2, 1.6, 0.0, 0.4, 0.0]    # or a joint-space key (chain order), or
+//!                                            # by name: joints = { joint_1 = 0.0, ... }
 //! ```
 
 mod keys;
+mod request;
 
 use crate::error::TaskError;
 use loadplan_collision::scene::{ObjectFields, PoseFields};
@@ -57,7 +59,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
-#[derive(Deserialize)]
+#[derive(Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TaskFile {
     name: Option<String>,
@@ -90,19 +92,53 @@ struct TaskFile {
     keys: Vec<KeyFields>,
 }
 
-#[derive(Deserialize)]
+#[derive(Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct KeyFields {
     name: Option<String>,
     xyz: Option<[f64; 3]>,
     rpy: Option<[f64; 3]>,
     quaternion: Option<[f64; 4]>,
-    joints: Option<Vec<f64>>,
+    joints: Option<JointValues>,
     time: Option<f64>,
     motion: Option<String>,
     linear_tolerance: Option<ToleranceFields>,
     relative_to: Option<String>,
     frame: Option<String>,
+}
+
+/// A joint-space key's values: a list in chain order, or a table of joint names.
+#[derive(Clone, Debug, PartialEq)]
+enum JointValues {
+    List(Vec<f64>),
+    Named(BTreeMap<String, f64>),
+}
+
+impl<'de> Deserialize<'de> for JointValues {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = JointValues;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a list of joint values in chain order, or a table of joint names to values (radians, metres)")
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> Result<Self::Value, A::Error> {
+                Deserialize::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+                    .map(JointValues::List)
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> Result<Self::Value, A::Error> {
+                Deserialize::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(JointValues::Named)
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
 }
 
 /// `linear_tolerance = { position = M, orientation = RAD }`, either part optional.
@@ -220,6 +256,8 @@ pub struct Task {
     pub tcp_speed: Option<f64>,
     /// The keys, in order.
     pub keys: Vec<Key>,
+    /// What reading the task noticed and did not use (each naming its file).
+    pub notes: Vec<String>,
     /// How to load the robot again with its meshes in convex pieces, when the task leaves
     /// the mesh mode to the default (convex hulls): see [`Task::with_decomposed_meshes`].
     reload: Option<Reload>,
@@ -375,7 +413,26 @@ impl Task {
     /// Checks a task given as TOML text, as if read from `path`: relative paths in it are
     /// resolved against `path`'s folder, and messages name `path`.
     pub fn from_text(path: &Path, text: &str) -> Result<Task, TaskError> {
-        let file: TaskFile = FileError::parse_toml(path, text)?;
+        Task::from_file(path, FileError::parse_toml(path, text)?, Vec::new())
+    }
+
+    /// The task of a MoveIt MotionPlanRequest file `request` (see [`request`]): from the
+    /// start state to the joint goal, with the robot `robot`, its SRDF and the scene
+    /// `scene`; messages about the keys name the request file.
+    pub fn from_request(
+        robot: &Path,
+        srdf: Option<&Path>,
+        scene: &Path,
+        request: &Path,
+    ) -> Result<Task, TaskError> {
+        let (keys, notes) = request::read(request, &FileError::read_text(request)?)?;
+        let file = request::task_file(robot, srdf, scene, keys)?;
+        Task::from_file(request, file, notes)
+    }
+
+    /// A task from its file's fields, `path` naming it in messages and placing its
+    /// relative paths; `notes` are what reading it noticed so far.
+    fn from_file(path: &Path, file: TaskFile, mut notes: Vec<String>) -> Result<Task, TaskError> {
         let invalid = |element: &str, message: String| {
             TaskError::File(FileError::Invalid {
                 path: path.to_path_buf(),
@@ -539,6 +596,7 @@ impl Task {
             default_tolerance,
             &world_tcp_of,
             &invalid,
+            &mut notes,
         )?;
         if let Some(v) = file.tcp_speed
             && !(v.is_finite() && v > 0.0)
@@ -605,6 +663,7 @@ impl Task {
             gravity,
             tcp_speed: file.tcp_speed,
             keys,
+            notes,
             reload: file.mesh.is_none().then_some(Reload {
                 urdf,
                 path: robot_path,

@@ -1,0 +1,304 @@
+//! A task from MoveIt's `moveit_msgs/MotionPlanRequest` as YAML, as MotionBenchMaker and
+//! robowflex save it: `loadplan plan --robot URDF [--srdf SRDF] --scene SCENE --request
+//! FILE` plans it as a task of two joint-space keys, `start` and `goal`.
+//!
+//! Read: `start_state: joint_state:` (`name` and `position`, one value per name) and
+//! `goal_constraints`, one set of `joint_constraints` (`joint_name`, `position`). Joints
+//! are matched by name: every active joint of the robot's chain needs a value in both;
+//! values of the robot's other joints (fixed, or off the chain, as a gripper's) are left
+//! out with a note. A joint goal is reached exactly, so it is within any
+//! `tolerance_above` and `tolerance_below`.
+//!
+//! Refused with the line: more than one goal constraint set (a task plans to one goal),
+//! position, orientation and visibility constraints (pose goals are not read yet: give
+//! the goal as joint constraints), path constraints, a `multi_dof_joint_state`, and any
+//! value in a form not read here. Said in a note when present: the planner's name, its
+//! time and attempts (loadplan's search is budgeted in work, not time), velocity and
+//! acceleration scaling other than 0 or 1 (loadplan plans at the robot's limits), the
+//! group's name (the chain is the robot's own, from its root to its tip).
+
+use super::{JointValues, KeyFields, TaskFile};
+use crate::error::TaskError;
+use loadplan_robot::yaml::{self, Yaml, YamlValue};
+use loadplan_robot::{FileError, Location};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The reader's state: the file and what it noticed.
+struct Reader<'a> {
+    path: &'a Path,
+    notes: Vec<String>,
+}
+
+impl Reader<'_> {
+    fn error(&self, line: u32, message: String) -> TaskError {
+        TaskError::File(FileError::Parse {
+            at: Location::new(self.path, Some(line)),
+            message,
+        })
+    }
+
+    fn note(&mut self, line: u32, message: &str) {
+        self.notes
+            .push(format!("{}:{line}: {message}", self.path.display()));
+    }
+
+    /// The items of a list entry: none when absent or null.
+    fn list<'y>(&self, parent: &'y Yaml, key: &str) -> Result<&'y [Yaml], TaskError> {
+        match parent.get(key).map(|y| (&y.value, y.line)) {
+            None | Some((YamlValue::Null, _)) => Ok(&[]),
+            Some((YamlValue::List(items), _)) => Ok(items),
+            Some((_, line)) => Err(self.error(line, format!("'{key}' must be a list"))),
+        }
+    }
+
+    fn text<'y>(&self, y: &'y Yaml, what: &str) -> Result<&'y str, TaskError> {
+        match &y.value {
+            YamlValue::Str(s) if !s.is_empty() => Ok(s),
+            _ => Err(self.error(y.line, format!("{what} must be a joint name"))),
+        }
+    }
+
+    fn number(&self, y: &Yaml, what: &str) -> Result<f64, TaskError> {
+        y.as_f64()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| self.error(y.line, format!("{what} must be a finite number")))
+    }
+
+    /// Adds `name = value` to a key's joints, refusing a joint given twice.
+    fn insert(
+        &self,
+        joints: &mut BTreeMap<String, f64>,
+        (name, value): (&str, f64),
+        line: u32,
+        what: &str,
+    ) -> Result<(), TaskError> {
+        if joints.insert(name.to_string(), value).is_some() {
+            return Err(self.error(line, format!("{what}: joint '{name}' is given twice")));
+        }
+        Ok(())
+    }
+
+    /// `start_state`: the joint state's values by name.
+    fn start(&mut self, root: &Yaml) -> Result<BTreeMap<String, f64>, TaskError> {
+        let state = root.get("start_state").ok_or_else(|| {
+            self.error(
+                root.line,
+                "no start_state: give start_state: joint_state: name: [...] and position: [...]"
+                    .into(),
+            )
+        })?;
+        if let Some(first) = state
+            .get("multi_dof_joint_state")
+            .map(|m| self.list(m, "joint_names"))
+            .transpose()?
+            .and_then(|names| names.first())
+        {
+            return Err(self.error(
+                first.line,
+                "multi_dof_joint_state is not read: a loadplan robot's base is fixed".into(),
+            ));
+        }
+        let js = state
+            .get("joint_state")
+            .ok_or_else(|| self.error(state.line, "start_state has no joint_state".into()))?;
+        let names = self.list(js, "name")?;
+        let positions = self.list(js, "position")?;
+        if names.len() != positions.len() {
+            return Err(self.error(
+                js.line,
+                format!(
+                    "start_state's joint_state has {} names and {} positions: give one position per name",
+                    names.len(),
+                    positions.len()
+                ),
+            ));
+        }
+        let mut joints = BTreeMap::new();
+        for (n, p) in names.iter().zip(positions) {
+            let name = self.text(n, "a start_state name")?;
+            let value = self.number(p, &format!("the start position of '{name}'"))?;
+            self.insert(&mut joints, (name, value), n.line, "start_state")?;
+        }
+        Ok(joints)
+    }
+
+    /// `goal_constraints`: one set of joint constraints, by name.
+    fn goal(&mut self, root: &Yaml) -> Result<BTreeMap<String, f64>, TaskError> {
+        let sets = self.list(root, "goal_constraints")?;
+        let set = match sets {
+            [set] => set,
+            [] => {
+                return Err(self.error(
+                    root.line,
+                    "no goal_constraints: give one set of joint_constraints".into(),
+                ));
+            }
+            [_, second, ..] => {
+                return Err(self.error(
+                    second.line,
+                    format!(
+                        "{} goal constraint sets: a task plans to one goal; give one",
+                        sets.len()
+                    ),
+                ));
+            }
+        };
+        for kind in [
+            "position_constraints",
+            "orientation_constraints",
+            "visibility_constraints",
+        ] {
+            if let Some(first) = self.list(set, kind)?.first() {
+                return Err(self.error(
+                    first.line,
+                    format!(
+                        "{kind} are not read (pose goals are not supported yet): give the goal as joint_constraints"
+                    ),
+                ));
+            }
+        }
+        let mut joints = BTreeMap::new();
+        for c in self.list(set, "joint_constraints")? {
+            let name = c
+                .get("joint_name")
+                .ok_or_else(|| self.error(c.line, "a joint constraint needs joint_name".into()))?;
+            let name = self.text(name, "joint_name")?;
+            let position = c.get("position").ok_or_else(|| {
+                self.error(c.line, format!("the constraint on '{name}' needs position"))
+            })?;
+            let value = self.number(position, &format!("the goal position of '{name}'"))?;
+            self.insert(&mut joints, (name, value), c.line, "goal_constraints")?;
+        }
+        if joints.is_empty() {
+            return Err(self.error(
+                set.line,
+                "the goal constraint set has no joint_constraints".into(),
+            ));
+        }
+        Ok(joints)
+    }
+
+    /// Notes on what is given and not read.
+    fn unread(&mut self, root: &Yaml) -> Result<(), TaskError> {
+        if let Some(first) = root
+            .get("path_constraints")
+            .map(|p| -> Result<Option<&Yaml>, TaskError> {
+                for kind in [
+                    "joint_constraints",
+                    "position_constraints",
+                    "orientation_constraints",
+                    "visibility_constraints",
+                ] {
+                    if let Some(first) = self.list(p, kind)?.first() {
+                        return Ok(Some(first));
+                    }
+                }
+                Ok(None)
+            })
+            .transpose()?
+            .flatten()
+        {
+            return Err(self.error(
+                first.line,
+                "path_constraints are not read: a plan could leave them; give the constraint as keys or obstacles".into(),
+            ));
+        }
+        if let Some(line) = [
+            "planner_id",
+            "allowed_planning_time",
+            "num_planning_attempts",
+        ]
+        .iter()
+        .filter_map(|k| root.get(k))
+        .map(|y| y.line)
+        .min()
+        {
+            self.note(
+                line,
+                "planner_id, allowed_planning_time and num_planning_attempts are not read: loadplan's search is its own, budgeted in work",
+            );
+        }
+        for key in [
+            "max_velocity_scaling_factor",
+            "max_acceleration_scaling_factor",
+        ] {
+            if let Some(y) = root.get(key) {
+                let v = self.number(y, key)?;
+                if v != 0.0 && v != 1.0 {
+                    self.note(
+                        y.line,
+                        &format!("{key} {v} is not read: the plan is timed at the robot's limits (lower them in a limits file)"),
+                    );
+                }
+            }
+        }
+        if let Some(g) = root.get("group_name") {
+            self.note(
+                g.line,
+                "group_name is not read: the joints planned are those of the robot's chain, matched by name",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The parts of a task that a MotionPlanRequest file `path` gives (its `text`): the
+/// keys `start` and `goal`, by joint name, and the notes on what it does not read.
+pub(super) fn read(path: &Path, text: &str) -> Result<(Vec<KeyFields>, Vec<String>), TaskError> {
+    let root = yaml::parse(text).map_err(|e| {
+        TaskError::File(FileError::Parse {
+            at: Location::new(path, Some(e.line)),
+            message: e.message,
+        })
+    })?;
+    let mut r = Reader {
+        path,
+        notes: Vec::new(),
+    };
+    if !matches!(root.value, YamlValue::Map(_)) {
+        return Err(r.error(
+            root.line,
+            "a MotionPlanRequest is a mapping with start_state and goal_constraints".into(),
+        ));
+    }
+    let start = r.start(&root)?;
+    let goal = r.goal(&root)?;
+    r.unread(&root)?;
+    let key = |name: &str, joints| KeyFields {
+        name: Some(name.into()),
+        joints: Some(JointValues::Named(joints)),
+        ..KeyFields::default()
+    };
+    Ok((vec![key("start", start), key("goal", goal)], r.notes))
+}
+
+/// The task file that `plan --request` stands for: `robot`, `srdf` and `scene` (as
+/// absolute paths, since a task resolves paths against its own folder) and the keys.
+pub(super) fn task_file(
+    robot: &Path,
+    srdf: Option<&Path>,
+    scene: &Path,
+    keys: Vec<KeyFields>,
+) -> Result<TaskFile, TaskError> {
+    let absolute = |p: &Path| -> Result<String, TaskError> {
+        let invalid = |message: String| {
+            TaskError::File(FileError::Invalid {
+                path: p.to_path_buf(),
+                element: "the path".into(),
+                message,
+            })
+        };
+        let a = std::path::absolute(p).map_err(|e| invalid(e.to_string()))?;
+        a.to_str()
+            .map(str::to_string)
+            .ok_or_else(|| invalid("is not UTF-8: rename it or the folders above it".into()))
+    };
+    Ok(TaskFile {
+        robot: Some(absolute(robot)?),
+        srdf: srdf.map(absolute).transpose()?,
+        scene: Some(absolute(scene)?),
+        keys,
+        ..TaskFile::default()
+    })
+}

@@ -1,0 +1,214 @@
+//! `loadplan plan --robot --scene --request`: a MoveIt MotionPlanRequest, as
+//! MotionBenchMaker writes it, plans as the task file of the same two joint keys does.
+
+mod common;
+
+use common::{expect_bad_input, loadplan};
+use loadplan_testkit::TempDir;
+
+/// The rod robot lifted on a slide, with a fixed "finger" joint off its chain; a plate
+/// at 1 rad across the ball's path at the slide's bottom.
+const URDF: &str = r#"<robot name="lifted rod">
+  <link name="base"/>
+  <link name="hub"/>
+  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
+  <link name="finger"/>
+  <joint name="turn" type="revolute">
+    <parent link="base"/><child link="hub"/><axis xyz="0 0 1"/>
+    <limit lower="-3.2" upper="3.2" velocity="3" effort="0"/>
+  </joint>
+  <joint name="lift" type="prismatic">
+    <parent link="hub"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.3" velocity="1" effort="0"/>
+  </joint>
+  <joint name="finger_joint" type="fixed">
+    <parent link="arm"/><child link="finger"/>
+  </joint>
+</robot>"#;
+
+/// The scene as MotionBenchMaker writes it: poses as lists, the matrix's rows as lists.
+const SCENE: &str = "allowed_collision_matrix:
+  entry_names: [base, hub, gripper_link]
+  entry_values:
+    - [false, true, true]
+    - [true, false, false]
+    - [true, false, false]
+world:
+  collision_objects:
+    - primitive_poses:
+        - orientation: [0, 0, 0.479425538604203, 0.8775825618903728]
+          position: [0.5403023058681398, 0.8414709848078965, 0]
+      id: plate
+      primitives:
+        - type: box
+          dimensions: [0.2, 0.01, 0.2]
+";
+
+/// Names in another order than the chain's, the finger's fixed joint in the start state.
+const REQUEST: &str = "max_acceleration_scaling_factor: 0
+allowed_planning_time: 60
+planner_id: BKPIECEGood
+group_name: arm
+start_state:
+  joint_state:
+    name: [lift, finger_joint, turn]
+    position: [0.0, 0.0, 0.0]
+max_velocity_scaling_factor: 0
+goal_constraints:
+  - joint_constraints:
+      - joint_name: lift
+        position: 0.05
+        tolerance_above: 0.001
+      - position: 2.0
+        joint_name: turn
+";
+
+/// The same task as a task file: joint keys in chain order (turn, lift).
+const TASK: &str = "robot = \"rod.urdf\"\nscene = \"scene.yaml\"\n\n[[key]]\nname = \"start\"\njoints = [0.0, 0.0]\n\n[[key]]\nname = \"goal\"\njoints = { lift = 0.05, turn = 2.0 }\n";
+
+fn files(dir: &TempDir) -> [String; 4] {
+    let s = |p: std::path::PathBuf| p.to_str().unwrap().to_string();
+    [
+        s(dir.write("rod.urdf", URDF)),
+        s(dir.write("scene.yaml", SCENE)),
+        s(dir.write("request.yaml", REQUEST)),
+        s(dir.write("task.toml", TASK)),
+    ]
+}
+
+#[test]
+fn a_request_plans_as_the_task_of_its_joint_keys() {
+    let dir = TempDir::new("cli-request");
+    let [urdf, scene, request, task] = files(&dir);
+    let by_request = dir.path().join("by-request");
+    let by_task = dir.path().join("by-task");
+    let run = loadplan(&[
+        "plan",
+        "--robot",
+        &urdf,
+        "--scene",
+        &scene,
+        "--request",
+        &request,
+        "--out",
+        by_request.to_str().unwrap(),
+        "--json",
+    ])
+    .expect_code(0);
+    let report = run.json();
+    // The plate at 1 rad is in the way: the path lifts the ball over it.
+    assert!(
+        report["repair"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|r| r["action"].as_str().unwrap().starts_with("RRT-Connect")),
+        "{report}"
+    );
+    let notes: Vec<&str> = report["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    let has = |f: &str| notes.iter().any(|n| n.contains(f));
+    assert!(
+        has("request.yaml:2: planner_id, allowed_planning_time"),
+        "{notes:?}"
+    );
+    assert!(has("request.yaml:4: group_name is not read"), "{notes:?}");
+    assert!(
+        has("key 'start': the value(s) of finger_joint are not used"),
+        "{notes:?}"
+    );
+    assert!(
+        has("1 allowed pair(s) of allowed_collision_matrix name something")
+            && has("'base' / 'gripper_link'"),
+        "{notes:?}"
+    );
+    loadplan(&["plan", &task, "--out", by_task.to_str().unwrap(), "--json"]).expect_code(0);
+    for file in ["trajectory.csv", "trajectory.json"] {
+        let a = std::fs::read(by_request.join(file)).unwrap();
+        let b = std::fs::read(by_task.join(file)).unwrap();
+        assert!(a == b, "{file} differs");
+    }
+    // The goal is reached exactly, in chain order.
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(by_request.join("report.json")).unwrap()).unwrap();
+    let goal = &json["keys"][1]["chosen"];
+    assert_eq!(goal, &serde_json::json!([2.0, 0.05]), "{json}");
+}
+
+#[test]
+fn bad_requests_name_the_file_and_line() {
+    let dir = TempDir::new("cli-request-bad");
+    let [urdf, scene, _, task] = files(&dir);
+    let run = |text: &str, fragments: &[&str]| {
+        let request = dir.write("bad.yaml", text);
+        expect_bad_input(
+            &[
+                "plan",
+                "--robot",
+                &urdf,
+                "--scene",
+                &scene,
+                "--request",
+                request.to_str().unwrap(),
+            ],
+            fragments,
+        );
+    };
+    let goal = "      - joint_name: lift\n        position: 0.05\n        tolerance_above: 0.001\n";
+    run(
+        &REQUEST.replace(goal, ""),
+        &["bad.yaml", "key 'goal'", "no value for joint(s) lift"],
+    );
+    run(
+        &REQUEST.replace(
+            "[lift, finger_joint, turn]",
+            "[lift, finger_joint, turn, elbow]",
+        ),
+        &["bad.yaml:7", "4 names and 3 positions"],
+    );
+    run(
+        &REQUEST.replace("[0.0, 0.0, 0.0]", "[0.0, 0.0, zero]"),
+        &[
+            "bad.yaml:8",
+            "the start position of 'turn' must be a finite number",
+        ],
+    );
+    run(
+        &REQUEST.replace(
+            "name: [lift, finger_joint, turn]",
+            "name: [lift, elbow, turn]",
+        ),
+        &["bad.yaml", "'elbow' is not a joint of robot 'lifted rod'"],
+    );
+    run(
+        &format!("{REQUEST}  - joint_constraints:\n{goal}"),
+        &["bad.yaml:17", "2 goal constraint sets"],
+    );
+    run(
+        &REQUEST.replace(
+            "  - joint_constraints:",
+            "  - position_constraints:\n      - link_name: arm\n    joint_constraints:",
+        ),
+        &["bad.yaml:12", "position_constraints are not read"],
+    );
+    run(
+        &REQUEST.replace("position: 2.0", "position: 9.0"),
+        &["bad.yaml", "key 'goal'", "turn = 9 is outside its limits"],
+    );
+    run("- a\n", &["bad.yaml:1", "a MotionPlanRequest is a mapping"]);
+    // The two forms exclude each other; a request needs its robot and scene.
+    let request = dir.path().join("request.yaml");
+    let request = request.to_str().unwrap();
+    let refused = loadplan(&["plan", &task, "--request", request]).expect_code(2);
+    assert!(
+        refused.stderr.contains("cannot be used with"),
+        "{}",
+        refused.stderr
+    );
+    let refused = loadplan(&["plan", "--request", request, "--robot", &urdf]).expect_code(2);
+    assert!(refused.stderr.contains("--scene"), "{}", refused.stderr);
+}
