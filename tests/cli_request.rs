@@ -44,7 +44,8 @@ world:
           dimensions: [0.2, 0.01, 0.2]
 ";
 
-/// Names in another order than the chain's, the finger's fixed joint in the start state.
+/// Names in another order than the chain's, the finger's fixed joint in the start state,
+/// the virtual joint that fixes the base (the identity) as MotionBenchMaker writes it.
 const REQUEST: &str = "max_acceleration_scaling_factor: 0
 allowed_planning_time: 60
 planner_id: BKPIECEGood
@@ -53,6 +54,9 @@ start_state:
   joint_state:
     name: [lift, finger_joint, turn]
     position: [0.0, 0.0, 0.0]
+  multi_dof_joint_state:
+    joint_names: [virtual_joint]
+    transforms: [{translation: [0, 0, 0], rotation: [0, 0, 0, 1]}]
 max_velocity_scaling_factor: 0
 goal_constraints:
   - joint_constraints:
@@ -116,7 +120,10 @@ fn a_request_plans_as_the_task_of_its_joint_keys() {
         has("request.yaml:2: planner_id, allowed_planning_time"),
         "{notes:?}"
     );
-    assert!(has("request.yaml:4: group_name is not read"), "{notes:?}");
+    assert!(
+        has("request.yaml:4: group 'arm' is not read (no SRDF defines it by a <chain>)"),
+        "{notes:?}"
+    );
     assert!(
         has("key 'start': the value(s) of finger_joint are not used"),
         "{notes:?}"
@@ -186,18 +193,26 @@ fn bad_requests_name_the_file_and_line() {
     );
     run(
         &format!("{REQUEST}  - joint_constraints:\n{goal}"),
-        &["bad.yaml:17", "2 goal constraint sets"],
+        &["bad.yaml:20", "2 goal constraint sets"],
     );
     run(
         &REQUEST.replace(
             "  - joint_constraints:",
             "  - position_constraints:\n      - link_name: arm\n    joint_constraints:",
         ),
-        &["bad.yaml:12", "position_constraints are not read"],
+        &["bad.yaml:15", "position_constraints are not read"],
     );
     run(
         &REQUEST.replace("position: 2.0", "position: 9.0"),
         &["bad.yaml", "key 'goal'", "turn = 9 is outside its limits"],
+    );
+    run(
+        &REQUEST.replace("translation: [0, 0, 0]", "translation: [0, 0, 0.5]"),
+        &["bad.yaml:11", "a transform other than the identity is not read"],
+    );
+    run(
+        &REQUEST.replace("rotation: [0, 0, 0, 1]", "rotation: {x: 1}"),
+        &["bad.yaml:11", "a transform other than the identity is not read"],
     );
     run("- a\n", &["bad.yaml:1", "a MotionPlanRequest is a mapping"]);
     // The two forms exclude each other; a request needs its robot and scene.
@@ -211,4 +226,34 @@ fn bad_requests_name_the_file_and_line() {
     );
     let refused = loadplan(&["plan", "--request", request, "--robot", &urdf]).expect_code(2);
     assert!(refused.stderr.contains("--scene"), "{}", refused.stderr);
+}
+
+/// The request's group picks the chain's tip from the SRDF's `<chain>`: with a second
+/// leaf link (a camera on the hub) the robot alone has no tip to plan for.
+#[test]
+fn the_requests_group_names_the_tip_through_the_srdf() {
+    let dir = TempDir::new("cli-request-group");
+    let [_, scene, request, _] = files(&dir);
+    let urdf = dir.write(
+        "two-leaves.urdf",
+        URDF.replace(
+            "</robot>",
+            "  <link name=\"camera\"/>\n  <joint name=\"camera_mount\" type=\"fixed\"><parent link=\"hub\"/><child link=\"camera\"/></joint>\n</robot>",
+        ),
+    );
+    let urdf = urdf.to_str().unwrap();
+    let srdf = dir.write(
+        "rod.srdf",
+        "<robot name=\"lifted rod\">\n  <group name=\"arm\">\n    <chain base_link=\"base\" tip_link=\"finger\"/>\n  </group>\n</robot>\n",
+    );
+    let args = ["plan", "--robot", urdf, "--scene", &scene, "--request", &request];
+    expect_bad_input(&args, &["two-leaves.urdf", "name the tip"]);
+    let out = dir.path().join("out");
+    let srdf = srdf.to_str().unwrap();
+    let run = loadplan(
+        &[&args[..], &["--srdf", srdf, "--out", out.to_str().unwrap(), "--json"]].concat(),
+    )
+    .expect_code(0);
+    let notes = run.json()["notes"].to_string();
+    assert!(!notes.contains("group 'arm'"), "{notes}");
 }

@@ -31,6 +31,6 @@ mod world;
 pub use bodies::LinkBodies;
 pub use scene::{Attached, Object, Scene};
 pub use segment::{SegmentOptions, SegmentResult};
-pub use srdf::{DisabledPair, read_disabled_pairs};
+pub use srdf::{DisabledPair, read_disabled_pairs, read_group_chain};
 pub use sweep::{CheckOptions, CheckReport, ClearanceReport, Collision, PairDistance};
 pub use world::{AllowedPair, CollisionWorld, WorldWorkspace, point_motion_terms};

@@ -1,4 +1,4 @@
-//! The `<disable_collisions>` pairs of a MoveIt SRDF.
+//! The `<disable_collisions>` pairs of a MoveIt SRDF, and its groups' chains.
 
 use loadplan_robot::{FileError, Location};
 use std::path::Path;
@@ -16,13 +16,44 @@ pub struct DisabledPair {
     pub line: u32,
 }
 
+/// The SRDF `text` (of `path`) as an XML document.
+fn parse<'t>(path: &Path, text: &'t str) -> Result<roxmltree::Document<'t>, FileError> {
+    roxmltree::Document::parse(text).map_err(|e| FileError::Parse {
+        at: Location::new(path, Some(e.pos().row)),
+        message: format!("malformed XML: {e}"),
+    })
+}
+
+/// The `<chain base_link=".." tip_link=".."/>` of the SRDF's `<group name="group">`, as
+/// (base link, tip link); `None` where the group has no chain (a group of joints, links
+/// or subgroups) or the SRDF no such group.
+pub fn read_group_chain(path: &Path, group: &str) -> Result<Option<(String, String)>, FileError> {
+    let text = FileError::read_text(path)?;
+    let doc = parse(path, &text)?;
+    let Some(chain) = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("group") && n.attribute("name") == Some(group))
+        .flat_map(|g| g.children())
+        .find(|n| n.has_tag_name("chain"))
+    else {
+        return Ok(None);
+    };
+    let attr = |name: &str| {
+        chain
+            .attribute(name)
+            .map(str::to_string)
+            .ok_or_else(|| FileError::Parse {
+                at: Location::new(path, Some(doc.text_pos_at(chain.range().start).row)),
+                message: format!("group '{group}': <chain> without its '{name}' attribute"),
+            })
+    };
+    Ok(Some((attr("base_link")?, attr("tip_link")?)))
+}
+
 /// Reads every `<disable_collisions link1=".." link2=".." reason=".."/>` of an SRDF.
 pub fn read_disabled_pairs(path: &Path) -> Result<Vec<DisabledPair>, FileError> {
     let text = FileError::read_text(path)?;
-    let doc = roxmltree::Document::parse(&text).map_err(|e| FileError::Parse {
-        at: Location::new(path, Some(e.pos().row)),
-        message: format!("malformed XML: {e}"),
-    })?;
+    let doc = parse(path, &text)?;
     let mut pairs = Vec::new();
     for node in doc
         .descendants()

@@ -425,8 +425,8 @@ impl Task {
         scene: &Path,
         request: &Path,
     ) -> Result<Task, TaskError> {
-        let (keys, notes) = request::read(request, &FileError::read_text(request)?)?;
-        let file = request::task_file(robot, srdf, scene, keys)?;
+        let read = request::read(request, &FileError::read_text(request)?)?;
+        let (file, notes) = request::task_file(robot, srdf, scene, (request, read))?;
         Task::from_file(request, file, notes)
     }
 

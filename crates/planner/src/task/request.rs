@@ -11,11 +11,12 @@
 //!
 //! Refused with the line: more than one goal constraint set (a task plans to one goal),
 //! position, orientation and visibility constraints (pose goals are not read yet: give
-//! the goal as joint constraints), path constraints, a `multi_dof_joint_state`, and any
-//! value in a form not read here. Said in a note when present: the planner's name, its
+//! the goal as joint constraints), path constraints, a `multi_dof_joint_state` other
+//! than the identity (a virtual joint that fixes the base, as MotionBenchMaker writes
+//! it, is read), and any value in a form not read here. Said in a note when present: the planner's name, its
 //! time and attempts (loadplan's search is budgeted in work, not time), velocity and
-//! acceleration scaling other than 0 or 1 (loadplan plans at the robot's limits), the
-//! group's name (the chain is the robot's own, from its root to its tip).
+//! acceleration scaling other than 0 or 1 (loadplan plans at the robot's limits). The
+//! `group_name` picks the chain's tip where the SRDF defines the group by a `<chain>`.
 
 use super::{JointValues, KeyFields, TaskFile};
 use crate::error::TaskError;
@@ -65,6 +66,55 @@ impl Reader<'_> {
             .ok_or_else(|| self.error(y.line, format!("{what} must be a finite number")))
     }
 
+    /// The components of `t`'s entry `key`, as a list of all of them in order or as a
+    /// mapping (a missing component 0, as in a message); `absent` when there is none.
+    fn components<const N: usize>(
+        &self,
+        t: &Yaml,
+        key: &str,
+        names: [&str; N],
+        absent: [f64; N],
+    ) -> Result<[f64; N], TaskError> {
+        let mut out = absent;
+        match t.get(key) {
+            None => {}
+            Some(Yaml {
+                value: YamlValue::List(items),
+                ..
+            }) if items.len() == N => {
+                for (slot, y) in out.iter_mut().zip(items) {
+                    *slot = self.number(y, key)?;
+                }
+            }
+            Some(
+                y @ Yaml {
+                    value: YamlValue::Map(_),
+                    ..
+                },
+            ) => {
+                for (slot, n) in out.iter_mut().zip(names) {
+                    *slot = y.get(n).map_or(Ok(0.0), |v| self.number(v, key))?;
+                }
+            }
+            Some(y) => {
+                return Err(self.error(
+                    y.line,
+                    format!("'{key}' must be [{0}] or {{{0}}}", names.join(", ")),
+                ));
+            }
+        }
+        Ok(out)
+    }
+
+    /// Whether `t` (a `geometry_msgs/Transform`: `translation` and `rotation`) is the
+    /// identity, as a virtual joint that fixes a robot's base to the world is written.
+    fn identity(&self, t: &Yaml) -> Result<bool, TaskError> {
+        let [x, y, z] = self.components(t, "translation", ["x", "y", "z"], [0.0; 3])?;
+        let [qx, qy, qz, qw] =
+            self.components(t, "rotation", ["x", "y", "z", "w"], [0.0, 0.0, 0.0, 1.0])?;
+        Ok([x, y, z, qx, qy, qz].iter().all(|v| *v == 0.0) && qw.abs() == 1.0)
+    }
+
     /// Adds `name = value` to a key's joints, refusing a joint given twice.
     fn insert(
         &self,
@@ -88,16 +138,15 @@ impl Reader<'_> {
                     .into(),
             )
         })?;
-        if let Some(first) = state
-            .get("multi_dof_joint_state")
-            .map(|m| self.list(m, "joint_names"))
-            .transpose()?
-            .and_then(|names| names.first())
-        {
-            return Err(self.error(
-                first.line,
-                "multi_dof_joint_state is not read: a loadplan robot's base is fixed".into(),
-            ));
+        if let Some(m) = state.get("multi_dof_joint_state") {
+            for t in self.list(m, "transforms")? {
+                if !self.identity(t)? {
+                    return Err(self.error(
+                        t.line,
+                        "multi_dof_joint_state: a transform other than the identity is not read: a loadplan robot's base is fixed where the scene puts it".into(),
+                    ));
+                }
+            }
         }
         let js = state
             .get("joint_state")
@@ -233,19 +282,22 @@ impl Reader<'_> {
                 }
             }
         }
-        if let Some(g) = root.get("group_name") {
-            self.note(
-                g.line,
-                "group_name is not read: the joints planned are those of the robot's chain, matched by name",
-            );
-        }
         Ok(())
     }
 }
 
-/// The parts of a task that a MotionPlanRequest file `path` gives (its `text`): the
-/// keys `start` and `goal`, by joint name, and the notes on what it does not read.
-pub(super) fn read(path: &Path, text: &str) -> Result<(Vec<KeyFields>, Vec<String>), TaskError> {
+/// What a MotionPlanRequest gives a task.
+pub(super) struct Request {
+    /// The keys `start` and `goal`, by joint name.
+    pub(super) keys: Vec<KeyFields>,
+    /// `group_name`, and its line.
+    pub(super) group: Option<(String, u32)>,
+    /// What reading it noticed and did not use.
+    pub(super) notes: Vec<String>,
+}
+
+/// Reads the MotionPlanRequest file `path` (its `text`).
+pub(super) fn read(path: &Path, text: &str) -> Result<Request, TaskError> {
     let root = yaml::parse(text).map_err(|e| {
         TaskError::File(FileError::Parse {
             at: Location::new(path, Some(e.line)),
@@ -270,17 +322,50 @@ pub(super) fn read(path: &Path, text: &str) -> Result<(Vec<KeyFields>, Vec<Strin
         joints: Some(JointValues::Named(joints)),
         ..KeyFields::default()
     };
-    Ok((vec![key("start", start), key("goal", goal)], r.notes))
+    let group = match root.get("group_name").map(|g| (&g.value, g.line)) {
+        None | Some((YamlValue::Null, _)) => None,
+        Some((YamlValue::Str(g), line)) if !g.is_empty() => Some((g.clone(), line)),
+        Some((_, line)) => return Err(r.error(line, "group_name must be a name".into())),
+    };
+    Ok(Request {
+        keys: vec![key("start", start), key("goal", goal)],
+        group,
+        notes: r.notes,
+    })
 }
 
 /// The task file that `plan --request` stands for: `robot`, `srdf` and `scene` (as
 /// absolute paths, since a task resolves paths against its own folder) and the keys.
+/// The chain's tip is the tip of the request's group where the SRDF defines it by a
+/// `<chain>`; otherwise the robot's own (a note says so where a group is named).
 pub(super) fn task_file(
     robot: &Path,
     srdf: Option<&Path>,
     scene: &Path,
-    keys: Vec<KeyFields>,
-) -> Result<TaskFile, TaskError> {
+    request: (&Path, Request),
+) -> Result<(TaskFile, Vec<String>), TaskError> {
+    let (
+        path,
+        Request {
+            keys,
+            group,
+            mut notes,
+        },
+    ) = request;
+    let mut tip = None;
+    if let Some((group, line)) = group {
+        match srdf
+            .map(|s| loadplan_collision::read_group_chain(s, &group))
+            .transpose()?
+            .flatten()
+        {
+            Some((_, tip_link)) => tip = Some(tip_link),
+            None => notes.push(format!(
+                "{}:{line}: group '{group}' is not read (no SRDF defines it by a <chain>): the chain is the robot's own, its joints matched by name",
+                path.display()
+            )),
+        }
+    }
     let absolute = |p: &Path| -> Result<String, TaskError> {
         let invalid = |message: String| {
             TaskError::File(FileError::Invalid {
@@ -294,11 +379,13 @@ pub(super) fn task_file(
             .map(str::to_string)
             .ok_or_else(|| invalid("is not UTF-8: rename it or the folders above it".into()))
     };
-    Ok(TaskFile {
+    let file = TaskFile {
         robot: Some(absolute(robot)?),
         srdf: srdf.map(absolute).transpose()?,
         scene: Some(absolute(scene)?),
+        tip,
         keys,
         ..TaskFile::default()
-    })
+    };
+    Ok((file, notes))
 }
