@@ -208,11 +208,17 @@ fn bad_requests_name_the_file_and_line() {
     );
     run(
         &REQUEST.replace("translation: [0, 0, 0]", "translation: [0, 0, 0.5]"),
-        &["bad.yaml:11", "a transform other than the identity is not read"],
+        &[
+            "bad.yaml:11",
+            "a transform other than the identity is not read",
+        ],
     );
     run(
         &REQUEST.replace("rotation: [0, 0, 0, 1]", "rotation: {x: 1}"),
-        &["bad.yaml:11", "a transform other than the identity is not read"],
+        &[
+            "bad.yaml:11",
+            "a transform other than the identity is not read",
+        ],
     );
     run("- a\n", &["bad.yaml:1", "a MotionPlanRequest is a mapping"]);
     // The two forms exclude each other; a request needs its robot and scene.
@@ -246,12 +252,24 @@ fn the_requests_group_names_the_tip_through_the_srdf() {
         "rod.srdf",
         "<robot name=\"lifted rod\">\n  <group name=\"arm\">\n    <chain base_link=\"base\" tip_link=\"finger\"/>\n  </group>\n</robot>\n",
     );
-    let args = ["plan", "--robot", urdf, "--scene", &scene, "--request", &request];
+    let args = [
+        "plan",
+        "--robot",
+        urdf,
+        "--scene",
+        &scene,
+        "--request",
+        &request,
+    ];
     expect_bad_input(&args, &["two-leaves.urdf", "name the tip"]);
     let out = dir.path().join("out");
     let srdf = srdf.to_str().unwrap();
     let run = loadplan(
-        &[&args[..], &["--srdf", srdf, "--out", out.to_str().unwrap(), "--json"]].concat(),
+        &[
+            &args[..],
+            &["--srdf", srdf, "--out", out.to_str().unwrap(), "--json"],
+        ]
+        .concat(),
     )
     .expect_code(0);
     let notes = run.json()["notes"].to_string();

@@ -11,7 +11,10 @@
 //!   (conservative advancement with exact motion bounds, see [`sweep`]), which never
 //!   reports clear when a collision exists;
 //! - [`CollisionWorld::segment_clear`]: the certified check of one straight joint-space
-//!   segment, all pairs at once, for a planner's edges;
+//!   segment, all pairs at once;
+//! - [`CollisionWorld::edge_clear`]: the same answer for a search's edges, from the
+//!   bodies' spheres first, each sphere proven clear by its own clearance and speed (see
+//!   [`rake`]);
 //! - [`CollisionWorld::check_sampled`]: the sampled baseline other tools use.
 //!
 //! Frames: the world frame is the scene's; the robot's root link sits at the scene's
@@ -22,6 +25,7 @@ pub mod moveit;
 mod narrow;
 pub mod planning_scene;
 pub mod proxy;
+pub mod rake;
 pub mod scene;
 pub mod segment;
 pub mod srdf;
@@ -29,6 +33,7 @@ pub mod sweep;
 mod world;
 
 pub use bodies::LinkBodies;
+pub use rake::SphereModel;
 pub use scene::{Attached, Object, Scene};
 pub use segment::{SegmentOptions, SegmentResult};
 pub use srdf::{DisabledPair, read_disabled_pairs, read_group_chain};

@@ -18,6 +18,7 @@
 use crate::bodies::{Body, LinkBodies, Placed, body, placed};
 use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
+use crate::rake::SphereModel;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
@@ -79,6 +80,10 @@ pub struct CollisionWorld<'r> {
     pub(crate) bodies: Vec<Body>,
     pub(crate) obstacles: Vec<Obstacle>,
     pub(crate) pairs: Vec<Pair>,
+    /// The bodies as spheres, for the search's edge check ([`crate::rake`]): built when
+    /// first asked for, and shared by the world's copies (it does not depend on the
+    /// margin).
+    spheres: std::sync::Arc<std::sync::OnceLock<SphereModel>>,
     allowed: Vec<AllowedPair>,
     notes: Vec<String>,
 }
@@ -97,7 +102,12 @@ pub struct WorldWorkspace {
     pub proxy_queries: usize,
     /// Counts the configurations placed, to place each body's spheres once per
     /// configuration.
-    configuration: u64,
+    pub(crate) configuration: u64,
+    /// Each robot sphere's world centre ([`crate::rake`]), and the configuration it was
+    /// placed at.
+    pub(crate) centres: Vec<(u64, Vector)>,
+    /// The approach rates of the edge [`crate::rake`] checks, kept for their storage.
+    pub(crate) rates: Vec<f64>,
     /// Each body's spheres in the world, and the configuration they were placed at.
     spheres: Vec<(u64, Spheres)>,
     /// While set, each exact distance query of a shape pair starts from the direction
@@ -425,8 +435,17 @@ impl<'r> CollisionWorld<'r> {
             bodies,
             obstacles,
             pairs,
+            spheres: Default::default(),
             allowed,
             notes,
+        })
+    }
+
+    /// The bodies as spheres, as [`CollisionWorld::edge_clear`] checks them (built on the
+    /// first call).
+    pub fn sphere_model(&self) -> &SphereModel {
+        self.spheres.get_or_init(|| {
+            SphereModel::new(self.robot, &self.bodies, &self.obstacles, &self.pairs)
         })
     }
 
@@ -484,6 +503,8 @@ impl<'r> CollisionWorld<'r> {
             bound_queries: 0,
             proxy_queries: 0,
             configuration: 1,
+            centres: Vec::new(),
+            rates: Vec::new(),
             spheres: self.bodies.iter().map(|b| (0, b.spheres)).collect(),
             warm_start: false,
             warm: vec![Vec::new(); self.pairs.len()],
@@ -498,7 +519,7 @@ impl<'r> CollisionWorld<'r> {
 
     /// Link `link`'s world pose at the configuration in `ws` (placed once per
     /// configuration, when first needed).
-    fn link_pose(&self, link: usize, ws: &mut WorldWorkspace) -> Pose {
+    pub(crate) fn link_pose(&self, link: usize, ws: &mut WorldWorkspace) -> Pose {
         let (at, pose) = &mut ws.link_poses[link];
         if *at != ws.configuration {
             *pose = to_parry_pose(&(self.robot_pose * ws.fk.link_pose(link)));
@@ -654,7 +675,7 @@ fn joints_between(robot: &Robot, a: usize, b: usize) -> Vec<usize> {
 /// distance (metres) from that joint's axis to any point of the body, over every
 /// configuration of the joints further down (for a prismatic joint: 1, its travel moves
 /// every point by as much). Joint indices into [`Robot::joints`].
-fn motion_terms(
+pub(crate) fn motion_terms(
     robot: &Robot,
     link: usize,
     covering: &(Vec<na::Point3<f64>>, f64),
@@ -734,7 +755,10 @@ fn prismatic_reach(joint: &loadplan_robot::Joint) -> f64 {
 
 /// Motion terms by joint, summed per active joint (a mimic joint counts with its
 /// multiplier toward the joint it follows; held joints do not move).
-fn aggregate(robot: &Robot, terms: impl Iterator<Item = (usize, f64)>) -> Vec<(usize, f64)> {
+pub(crate) fn aggregate(
+    robot: &Robot,
+    terms: impl Iterator<Item = (usize, f64)>,
+) -> Vec<(usize, f64)> {
     let mut by_active: BTreeMap<usize, f64> = BTreeMap::new();
     for (j, c) in terms {
         let mut joint = j;

@@ -1,13 +1,15 @@
 //! Joint-space RRT-Connect (Kuffner and LaValle, 2000) with shortcutting, for repair.
-//! Edges are straight lines in joint space, each proven clear by the certified segment
-//! check ([`CollisionWorld::segment_clear`]); every random draw comes from a generator
-//! seeded by the task.
+//! Edges are straight lines in joint space, each proven clear by the certified edge
+//! check ([`CollisionWorld::edge_clear`]: the bodies' spheres, then the exact geometry
+//! where they do not prove it); every random draw comes from a generator seeded by the
+//! task.
 
-use loadplan_collision::{CollisionWorld, SegmentOptions, WorldWorkspace};
+use loadplan_collision::{CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace};
 use loadplan_robot::Robot;
 use rand::{RngExt, SeedableRng};
 
-/// Settings of [`connect`].
+/// Settings of [`connect`]: a work budget, so the same input gives the same path on any
+/// machine. The defaults solve MotionBenchMaker's cages (see the `mbm` bench).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RrtOptions {
     /// Largest change of any joint per extension, rad (m).
@@ -23,8 +25,8 @@ pub struct RrtOptions {
 impl Default for RrtOptions {
     fn default() -> Self {
         Self {
-            step: 0.2,
-            samples: 2000,
+            step: 1.0,
+            samples: 20_000,
             shortcuts: 80,
             seed: 1,
         }
@@ -42,6 +44,12 @@ pub struct RrtStats {
     pub edges_checked: usize,
     /// Waypoints removed by shortcutting.
     pub removed_by_shortcuts: usize,
+    /// How close the two trees came, rad (m): the largest change of any joint between
+    /// the nearest nodes of a connection that was blocked (0 once they connect; none
+    /// when no connection was tried).
+    pub closest_approach: Option<f64>,
+    /// The checked pair that blocked the most edges, and how many.
+    pub blocked_most: Option<([String; 2], usize)>,
 }
 
 struct Edges<'a, 'r> {
@@ -49,15 +57,33 @@ struct Edges<'a, 'r> {
     ws: &'a mut WorldWorkspace,
     checked: usize,
     options: SegmentOptions,
+    /// Per checked pair of the world, the edges it blocked.
+    blocked: Vec<usize>,
 }
 
 impl Edges<'_, '_> {
     /// True when the straight joint-space segment from `a` to `b` is certified clear.
     fn clear(&mut self, a: &[f64], b: &[f64]) -> bool {
         self.checked += 1;
-        self.world
-            .segment_clear(a, b, &self.options, self.ws)
-            .is_clear()
+        match self.world.edge_clear(a, b, &self.options, self.ws) {
+            SegmentResult::Clear => true,
+            SegmentResult::Blocked { pair, .. } => {
+                self.blocked[pair] += 1;
+                false
+            }
+            SegmentResult::Unproven => false,
+        }
+    }
+
+    /// The pair that blocked the most edges, and how many (the first such pair).
+    fn blocked_most(&self) -> Option<([String; 2], usize)> {
+        let (pair, &n) = self
+            .blocked
+            .iter()
+            .enumerate()
+            .rev()
+            .max_by_key(|(_, n)| **n)?;
+        (n > 0).then(|| (self.world.pair_names(pair), n))
     }
 }
 
@@ -133,16 +159,22 @@ impl Tree {
             .expect("trees are never empty")
     }
 
-    /// Extends toward `target` by one step; the new node, if its edge is clear.
-    fn extend(&mut self, target: &[f64], step: f64, edges: &mut Edges<'_, '_>) -> Option<usize> {
+    /// Extends toward `target` by one step: the new node, if its edge is clear, else
+    /// the node nearest `target` that it would have grown from.
+    fn extend(
+        &mut self,
+        target: &[f64],
+        step: f64,
+        edges: &mut Edges<'_, '_>,
+    ) -> Result<usize, usize> {
         let near = self.nearest(target);
         let new = toward(&self.nodes[near], target, step);
         if !edges.clear(&self.nodes[near], &new) {
-            return None;
+            return Err(near);
         }
         self.nodes.push(new);
         self.parents.push(near);
-        Some(self.nodes.len() - 1)
+        Ok(self.nodes.len() - 1)
     }
 
     /// The path from `node` to its root, and the root's index.
@@ -187,6 +219,7 @@ pub fn connect(
         ws,
         checked: 0,
         options: SegmentOptions::default(),
+        blocked: vec![0; world.pair_count()],
     };
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(options.seed);
     let result = search(
@@ -199,6 +232,10 @@ pub fn connect(
         Found { path, ..found }
     });
     stats.edges_checked = edges.checked;
+    stats.blocked_most = edges.blocked_most();
+    if result.is_some() {
+        stats.closest_approach = Some(0.0);
+    }
     (result, stats)
 }
 
@@ -230,12 +267,12 @@ fn search(
             .zip(upper)
             .map(|(lo, hi)| rng.random_range(*lo..=*hi))
             .collect();
-        if let Some(new) = a.extend(&sample, options.step, edges) {
+        if let Ok(new) = a.extend(&sample, options.step, edges) {
             let target = a.nodes[new].clone();
             // Connect: extend b toward the new node until it is reached or blocked.
             loop {
                 match b.extend(&target, options.step, edges) {
-                    Some(reached) if distance(&b.nodes[reached], &target) == 0.0 => {
+                    Ok(reached) if distance(&b.nodes[reached], &target) == 0.0 => {
                         stats.nodes = a.nodes.len() + b.nodes.len();
                         let ((from_a, root_a), (from_b, root_b)) =
                             (a.path_to_root(new), b.path_to_root(reached));
@@ -249,8 +286,13 @@ fn search(
                         };
                         return Some(Found { path, start, goal });
                     }
-                    Some(_) => {}
-                    None => break,
+                    Ok(_) => {}
+                    Err(near) => {
+                        let gap = distance(&b.nodes[near], &target);
+                        stats.closest_approach =
+                            Some(stats.closest_approach.map_or(gap, |c: f64| c.min(gap)));
+                        break;
+                    }
                 }
             }
         }
@@ -343,6 +385,7 @@ mod tests {
             ws: &mut ws,
             checked: 0,
             options,
+            blocked: vec![0; world.pair_count()],
         };
         let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(7);
         let shortened = shortcut(path.clone(), 80, &mut edges, &mut rng);

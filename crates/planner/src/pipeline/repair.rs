@@ -23,6 +23,23 @@ fn segment_at(key_times: &[f64], t: f64) -> usize {
         .unwrap_or(0)
 }
 
+/// What a search that found nothing tried, for its failure's message.
+fn tried(stats: &rrt::RrtStats) -> String {
+    let closest = stats
+        .closest_approach
+        .map(|c| format!(", the trees came within {c:.3} rad"))
+        .unwrap_or_default();
+    let blocked = stats
+        .blocked_most
+        .as_ref()
+        .map(|([a, b], n)| format!("; {a} and {b} blocked the most edges ({n})"))
+        .unwrap_or_default();
+    format!(
+        " (RRT-Connect with the margin alone: {} samples, {} nodes, {} edges checked{closest}{blocked}; [search] samples and step set its budget)",
+        stats.samples, stats.nodes, stats.edges_checked
+    )
+}
+
 /// A certified trajectory and where it came from.
 pub(super) struct Found {
     /// Index of the candidate chosen for each key.
@@ -189,7 +206,7 @@ impl Planner<'_, '_> {
                 let room = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
                 let options = RrtOptions {
                     seed: self.task.seed.wrapping_add(segment as u64),
-                    ..RrtOptions::default()
+                    ..self.task.search.clone()
                 };
                 let end = segment + 1;
                 let fixed = moves.iter().any(|m| m.key == end + 1)
@@ -251,10 +268,15 @@ impl Planner<'_, '_> {
                 }
                 self.timings.repair += ms(stage);
                 let Some((found, roots, goals)) = found else {
+                    let tried = log
+                        .last()
+                        .and_then(|step| step.search.as_ref())
+                        .map(tried)
+                        .unwrap_or_default();
                     return Err(self.segment_failure(
                         segment,
                         pair,
-                        "no collision-free joint-space path was found",
+                        &format!("no collision-free joint-space path was found{tried}"),
                     ));
                 };
                 let path = found.path;

@@ -19,6 +19,11 @@
 //! seed = 1                                   # seed of every random choice (repair)
 //! timing = "allocate"                        # allocate (default) or uniform, when no times are given
 //!
+//! [search]                                   # optional: repair's search budget (work, not time)
+//! samples = 20000                            # random samples before it gives up
+//! step = 1.0                                 # largest change of any joint per extension, rad (m)
+//! shortcuts = 80                             # shortcut attempts on the path found
+//!
 //! [[attached]]                               # the carried column, as in a scene
 //! name = "column"
 //! link = "gripper"
@@ -47,6 +52,7 @@ mod keys;
 mod request;
 
 use crate::error::TaskError;
+use crate::rrt::RrtOptions;
 use loadplan_collision::scene::{ObjectFields, PoseFields};
 use loadplan_collision::{CollisionWorld, DisabledPair, LinkBodies, Scene, read_disabled_pairs};
 use loadplan_ik::numeric::NumericOptions;
@@ -84,6 +90,7 @@ struct TaskFile {
     mesh: Option<String>,
     seed: Option<u64>,
     timing: Option<String>,
+    search: Option<SearchFields>,
     #[serde(default)]
     attached: Vec<ObjectFields>,
     #[serde(default)]
@@ -105,6 +112,38 @@ struct KeyFields {
     linear_tolerance: Option<ToleranceFields>,
     relative_to: Option<String>,
     frame: Option<String>,
+}
+
+/// `[search]`: the work budget of repair's search, any part optional.
+#[derive(Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SearchFields {
+    samples: Option<usize>,
+    step: Option<f64>,
+    shortcuts: Option<usize>,
+}
+
+impl SearchFields {
+    /// The search's settings, parts not given the defaults; `bad` builds the error.
+    fn resolve(&self, bad: &dyn Fn(String) -> TaskError) -> Result<RrtOptions, TaskError> {
+        let defaults = RrtOptions::default();
+        if self.samples == Some(0) {
+            return Err(bad("samples = 0: give at least 1".into()));
+        }
+        if let Some(step) = self.step
+            && !(step.is_finite() && step > 0.0)
+        {
+            return Err(bad(format!(
+                "step = {step}: give a positive change of any joint per extension, rad (m)"
+            )));
+        }
+        Ok(RrtOptions {
+            samples: self.samples.unwrap_or(defaults.samples),
+            step: self.step.unwrap_or(defaults.step),
+            shortcuts: self.shortcuts.unwrap_or(defaults.shortcuts),
+            ..defaults
+        })
+    }
 }
 
 /// A joint-space key's values: a list in chain order, or a table of joint names.
@@ -256,6 +295,9 @@ pub struct Task {
     pub tcp_speed: Option<f64>,
     /// The keys, in order.
     pub keys: Vec<Key>,
+    /// Repair's search: its work budget (`[search]`); its seed is the task's, one more
+    /// for each segment.
+    pub search: RrtOptions,
     /// What reading the task noticed and did not use (each naming its file).
     pub notes: Vec<String>,
     /// How to load the robot again with its meshes in convex pieces, when the task leaves
@@ -416,9 +458,14 @@ impl Task {
         Task::from_file(path, FileError::parse_toml(path, text)?, Vec::new())
     }
 
-    /// The task of a MoveIt MotionPlanRequest file `request` (see [`request`]): from the
-    /// start state to the joint goal, with the robot `robot`, its SRDF and the scene
-    /// `scene`; messages about the keys name the request file.
+    /// The task of a MoveIt MotionPlanRequest file `request` (YAML, as MotionBenchMaker
+    /// and robowflex write it): two joint-space keys, `start` from its `start_state` and
+    /// `goal` from its one set of joint `goal_constraints`, joints matched by name, with
+    /// the robot `robot`, its SRDF and the scene `scene`. Its `group_name` picks the
+    /// chain's tip where the SRDF defines that group by a `<chain>`. Pose goals, path
+    /// constraints and a moving base are refused with the line; what it gives and is
+    /// not read (the planner's name and time, scaling factors) is said in
+    /// [`Task::notes`]. Messages about the keys name the request file.
     pub fn from_request(
         robot: &Path,
         srdf: Option<&Path>,
@@ -641,6 +688,10 @@ impl Task {
         let links = LinkBodies::new(&robot);
         CollisionWorld::with_links(&robot, &links, &scene, &srdf, srdf_path.as_deref())?;
         let seed = file.seed.unwrap_or(1);
+        let search = file
+            .search
+            .unwrap_or_default()
+            .resolve(&|m| invalid("[search]", m))?;
         let task = Task {
             links: Arc::new(links),
             ik: Arc::new(IkSetup {
@@ -663,6 +714,7 @@ impl Task {
             gravity,
             tcp_speed: file.tcp_speed,
             keys,
+            search,
             notes,
             reload: file.mesh.is_none().then_some(Reload {
                 urdf,
