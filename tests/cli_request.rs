@@ -44,16 +44,17 @@ world:
           dimensions: [0.2, 0.01, 0.2]
 ";
 
-/// Names in another order than the chain's, the finger's fixed joint in the start state,
-/// the virtual joint that fixes the base (the identity) as MotionBenchMaker writes it.
+/// Names in another order than the chain's, the finger's fixed joint and a joint the
+/// robot does not have (a gripper's) in the start state, the virtual joint that fixes
+/// the base (the identity) as MotionBenchMaker writes it.
 const REQUEST: &str = "max_acceleration_scaling_factor: 0
 allowed_planning_time: 60
 planner_id: BKPIECEGood
 group_name: arm
 start_state:
   joint_state:
-    name: [lift, finger_joint, turn]
-    position: [0.0, 0.0, 0.0]
+    name: [lift, finger_joint, turn, gripper_joint]
+    position: [0.0, 0.0, 0.0, 0.04]
   multi_dof_joint_state:
     joint_names: [virtual_joint]
     transforms: [{translation: [0, 0, 0], rotation: [0, 0, 0, 1]}]
@@ -125,7 +126,11 @@ fn a_request_plans_as_the_task_of_its_joint_keys() {
         "{notes:?}"
     );
     assert!(
-        has("key 'start': the value(s) of finger_joint are not used"),
+        has("key 'start': the value(s) of finger_joint are not used: not active joints"),
+        "{notes:?}"
+    );
+    assert!(
+        has("the value(s) of gripper_joint are not used: robot 'lifted rod' has no such joint"),
         "{notes:?}"
     );
     assert!(
@@ -172,13 +177,13 @@ fn bad_requests_name_the_file_and_line() {
     );
     run(
         &REQUEST.replace(
-            "[lift, finger_joint, turn]",
-            "[lift, finger_joint, turn, elbow]",
+            "[lift, finger_joint, turn, gripper_joint]",
+            "[lift, finger_joint, turn, gripper_joint, elbow]",
         ),
-        &["bad.yaml:7", "4 names and 3 positions"],
+        &["bad.yaml:7", "5 names and 4 positions"],
     );
     run(
-        &REQUEST.replace("[0.0, 0.0, 0.0]", "[0.0, 0.0, zero]"),
+        &REQUEST.replace("[0.0, 0.0, 0.0, 0.04]", "[0.0, 0.0, zero, 0.04]"),
         &[
             "bad.yaml:8",
             "the start position of 'turn' must be a finite number",
@@ -186,10 +191,10 @@ fn bad_requests_name_the_file_and_line() {
     );
     run(
         &REQUEST.replace(
-            "name: [lift, finger_joint, turn]",
-            "name: [lift, elbow, turn]",
+            "name: [lift, finger_joint, turn, gripper_joint]",
+            "name: [lift, finger_joint, trun, gripper_joint]",
         ),
-        &["bad.yaml", "'elbow' is not a joint of robot 'lifted rod'"],
+        &["bad.yaml", "key 'start'", "no value for joint(s) turn"],
     );
     run(
         &format!("{REQUEST}  - joint_constraints:\n{goal}"),

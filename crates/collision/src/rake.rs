@@ -428,7 +428,8 @@ impl CollisionWorld<'_> {
                 *x = start + mid * d;
             }
             self.set_configuration(&q, ws);
-            let mut still = Vec::new();
+            // What stays open, with the reach its clearance proves about `mid`.
+            let mut still: Vec<(u32, f64)> = Vec::new();
             let mut reach = f64::INFINITY;
             let mut pending: Vec<u32> = Vec::new();
             for &id in &entries {
@@ -458,16 +459,16 @@ impl CollisionWorld<'_> {
                     continue;
                 }
                 reach = reach.min(d / rate);
-                still.push(id);
+                still.push((id, d / rate));
             }
-            if still.is_empty() {
-                continue;
-            }
+            // Each side keeps what its own reach does not prove over the whole side.
             if mid - reach > lo {
-                open.push_back((lo, mid - reach, still.clone()));
+                let left = still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0);
+                open.push_back((lo, mid - reach, left.collect()));
             }
             if mid + reach < hi {
-                open.push_back((mid + reach, hi, still));
+                let right = still.iter().filter(|c| mid + c.1 < hi).map(|c| c.0);
+                open.push_back((mid + reach, hi, right.collect()));
             }
         }
         ws.rates = rates;

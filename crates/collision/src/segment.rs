@@ -110,7 +110,8 @@ impl CollisionWorld<'_> {
                 *x = start + mid * d;
             }
             self.set_configuration(&q, ws);
-            let mut still = Vec::new();
+            // What stays open, with the reach its bound proves about `mid`.
+            let mut still: Vec<(u32, f64)> = Vec::new();
             let mut reach = f64::INFINITY;
             for &pair in &pairs {
                 let p = pair as usize;
@@ -141,17 +142,18 @@ impl CollisionWorld<'_> {
                     }
                     d
                 };
-                reach = reach.min(allowance(d) / rates[p]);
-                still.push(pair);
+                let own = allowance(d) / rates[p];
+                reach = reach.min(own);
+                still.push((pair, own));
             }
-            if still.is_empty() {
-                continue;
-            }
+            // Each side keeps the pairs whose own reach does not prove that whole side.
             if mid - reach > lo {
-                open.push_back((lo, mid - reach, still.clone()));
+                let left = still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0);
+                open.push_back((lo, mid - reach, left.collect()));
             }
             if mid + reach < hi {
-                open.push_back((mid + reach, hi, still));
+                let right = still.iter().filter(|c| mid + c.1 < hi).map(|c| c.0);
+                open.push_back((mid + reach, hi, right.collect()));
             }
         }
         SegmentResult::Clear

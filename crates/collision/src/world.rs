@@ -191,16 +191,25 @@ impl<'r> CollisionWorld<'r> {
             message,
         };
         let link_names: Vec<&str> = robot.links().iter().map(|l| l.name.as_str()).collect();
+        // An object may share its name with a link that has no collision geometry (a
+        // frame such as ROS-Industrial's `base`, which MotionBenchMaker's cages also
+        // name an object): no pair can mean that link, so every name still means one
+        // thing.
+        let solid = |name: &str| {
+            robot
+                .link_index(name)
+                .is_some_and(|l| !robot.links()[l].collision.is_empty())
+        };
         if let Some(clash) = scene
             .obstacles
             .iter()
             .map(|o| &o.name)
             .chain(scene.attached.iter().map(|a| &a.object.name))
-            .find(|n| link_names.contains(&n.as_str()))
+            .find(|n| solid(n))
         {
             return Err(invalid(
                 format!("object '{clash}'"),
-                "has the name of a robot link; rename it".into(),
+                "has the name of a robot link with collision geometry; rename it".into(),
             ));
         }
         let root = &robot.links()[robot.root()].name;

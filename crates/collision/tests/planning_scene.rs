@@ -458,3 +458,29 @@ fn list_form_poses_read_as_their_mappings() {
         }
     }
 }
+
+/// An object may be named as a link without collision geometry (a frame, as
+/// MotionBenchMaker's cages name an object `base` and ROS-Industrial's UR5 a frame link),
+/// not as a link that has geometry.
+#[test]
+fn an_object_may_share_a_frame_links_name() {
+    let dir = TempDir::new("ps-names");
+    let text = |name: &str| {
+        format!("world:\n  collision_objects:\n    - id: {name}\n      primitives: [{{type: box, dimensions: [0.1, 0.1, 0.1]}}]\n      primitive_poses: [{{position: [2, 0, 0]}}]\n")
+    };
+    let robot = loader6();
+    let frame = Scene::load(&dir.write("frame.yaml", text("tool0"))).unwrap();
+    let world = CollisionWorld::new(&robot, &frame, &[], None).unwrap();
+    assert!((0..world.pair_count()).any(|p| world.pair_names(p)[1] == "tool0"));
+    let solid = Scene::load(&dir.write("solid.yaml", text("link_2"))).unwrap();
+    let e = CollisionWorld::new(&robot, &solid, &[], None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("solid.yaml")
+            && e.contains("object 'link_2'")
+            && e.contains("the name of a robot link with collision geometry"),
+        "{e}"
+    );
+}

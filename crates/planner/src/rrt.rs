@@ -153,10 +153,23 @@ impl Tree {
         }
     }
 
+    /// The node nearest `q` (the first of equals). Each distance stops once a joint's
+    /// change passes the best so far.
     fn nearest(&self, q: &[f64]) -> usize {
-        (0..self.nodes.len())
-            .min_by(|&a, &b| distance(&self.nodes[a], q).total_cmp(&distance(&self.nodes[b], q)))
-            .expect("trees are never empty")
+        let mut best = (0, f64::INFINITY);
+        for (i, node) in self.nodes.iter().enumerate() {
+            let mut d = 0.0_f64;
+            for (x, y) in node.iter().zip(q) {
+                d = d.max((x - y).abs());
+                if d >= best.1 {
+                    break;
+                }
+            }
+            if d < best.1 {
+                best = (i, d);
+            }
+        }
+        best.0
     }
 
     /// Extends toward `target` by one step: the new node, if its edge is clear, else

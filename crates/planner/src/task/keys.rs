@@ -238,8 +238,9 @@ fn resolve(
 
 /// A joint-space key given by joint names: one value per active joint of the chain, in
 /// chain order. A name of another joint of the robot (fixed, or off the chain, as a
-/// MotionPlanRequest's start state lists a gripper's joints) is left out with a note;
-/// a name the robot does not have is refused.
+/// MotionPlanRequest's start state lists a gripper's joints), or of a joint the robot
+/// does not have (a gripper another model carries), is left out with a note; a
+/// misspelt chain joint still fails, as a joint with no value.
 fn by_name(
     named: &BTreeMap<String, f64>,
     robot: &Robot,
@@ -259,23 +260,27 @@ fn by_name(
             active.join(", ")
         )));
     }
-    let mut unused = Vec::new();
-    for name in named.keys().filter(|n| !active.contains(&n.as_str())) {
-        if robot.joint_index(name).is_none() {
-            return Err(bad(format!(
-                "'{name}' is not a joint of robot '{}' (the chain's joints: {})",
-                robot.name(),
-                active.join(", ")
-            )));
-        }
-        unused.push(name.as_str());
-    }
-    if !unused.is_empty() {
+    let (others, unknown): (Vec<&str>, Vec<&str>) = named
+        .keys()
+        .map(String::as_str)
+        .filter(|n| !active.contains(n))
+        .partition(|n| robot.joint_index(n).is_some());
+    if !others.is_empty() {
         notes.push(bad(format!(
             "the value(s) of {} are not used: not active joints of the chain (fixed, or off it)",
-            unused.join(", ")
+            others.join(", ")
         ))
         .to_string());
+    }
+    if !unknown.is_empty() {
+        notes.push(
+            bad(format!(
+                "the value(s) of {} are not used: robot '{}' has no such joint",
+                unknown.join(", "),
+                robot.name()
+            ))
+            .to_string(),
+        );
     }
     Ok(active.iter().map(|n| named[*n]).collect())
 }
