@@ -225,6 +225,10 @@ fn bad_requests_name_the_file_and_line() {
             "a transform other than the identity is not read",
         ],
     );
+    run(
+        &REQUEST.replace("rotation: [0, 0, 0, 1]", "rotation: {w: 1, q: 0}"),
+        &["bad.yaml:11", "'rotation' has no component 'q'"],
+    );
     run("- a\n", &["bad.yaml:1", "a MotionPlanRequest is a mapping"]);
     // The two forms exclude each other; a request needs its robot and scene.
     let request = dir.path().join("request.yaml");

@@ -24,9 +24,11 @@
 //! holds all of a body's against the obstacle (or the other body's such sphere), proven
 //! by the same bound; only where that does not prove the whole interval are its sphere
 //! pairs measured. At each configuration only what is still open on that interval is
-//! measured; what its clearance proves over the whole interval is closed for all of it.
-//! Free space needs a handful of configurations per edge; only the part near contact
-//! gets dense.
+//! measured; what its clearance proves over the whole interval is closed for all of it,
+//! and each side left open keeps only what its own clearance does not prove over that
+//! whole side. Free space needs a handful of configurations per edge; only the part near
+//! contact gets dense (the UR5's cages: about 18 configurations an edge, 10 groups and
+//! 35 sphere pairs measured at each).
 //!
 //! **Answers.** `Clear` is proven for the spheres, so for the bodies they hold.
 //! `Blocked` is final only where the spheres are the geometry and every obstacle was

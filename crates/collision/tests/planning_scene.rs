@@ -466,7 +466,9 @@ fn list_form_poses_read_as_their_mappings() {
 fn an_object_may_share_a_frame_links_name() {
     let dir = TempDir::new("ps-names");
     let text = |name: &str| {
-        format!("world:\n  collision_objects:\n    - id: {name}\n      primitives: [{{type: box, dimensions: [0.1, 0.1, 0.1]}}]\n      primitive_poses: [{{position: [2, 0, 0]}}]\n")
+        format!(
+            "world:\n  collision_objects:\n    - id: {name}\n      primitives: [{{type: box, dimensions: [0.1, 0.1, 0.1]}}]\n      primitive_poses: [{{position: [2, 0, 0]}}]\n"
+        )
     };
     let robot = loader6();
     let frame = Scene::load(&dir.write("frame.yaml", text("tool0"))).unwrap();

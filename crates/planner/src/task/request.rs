@@ -5,18 +5,19 @@
 //! Read: `start_state: joint_state:` (`name` and `position`, one value per name) and
 //! `goal_constraints`, one set of `joint_constraints` (`joint_name`, `position`). Joints
 //! are matched by name: every active joint of the robot's chain needs a value in both;
-//! values of the robot's other joints (fixed, or off the chain, as a gripper's) are left
-//! out with a note. A joint goal is reached exactly, so it is within any
-//! `tolerance_above` and `tolerance_below`.
+//! values of other joints (fixed, off the chain, or not the robot's, as a gripper's) are
+//! left out with a note. A joint goal is reached exactly, so it is within any
+//! `tolerance_above` and `tolerance_below`. The `group_name` picks the chain's tip where
+//! the SRDF defines the group by a `<chain>`.
 //!
-//! Refused with the line: more than one goal constraint set (a task plans to one goal),
+//! Refused with the line: more than one goal constraint set (a task plans to one goal);
 //! position, orientation and visibility constraints (pose goals are not read yet: give
-//! the goal as joint constraints), path constraints, a `multi_dof_joint_state` other
+//! the goal as joint constraints); path constraints; a `multi_dof_joint_state` other
 //! than the identity (a virtual joint that fixes the base, as MotionBenchMaker writes
-//! it, is read), and any value in a form not read here. Said in a note when present: the planner's name, its
-//! time and attempts (loadplan's search is budgeted in work, not time), velocity and
-//! acceleration scaling other than 0 or 1 (loadplan plans at the robot's limits). The
-//! `group_name` picks the chain's tip where the SRDF defines the group by a `<chain>`.
+//! it, is read); any value in a form not read here. Said in a note when present: the
+//! planner's name, its time and attempts (loadplan's search is budgeted in work, not
+//! time), velocity and acceleration scaling other than 0 or 1 (loadplan plans at the
+//! robot's limits).
 
 use super::{JointValues, KeyFields, TaskFile};
 use crate::error::TaskError;
@@ -88,10 +89,13 @@ impl Reader<'_> {
             }
             Some(
                 y @ Yaml {
-                    value: YamlValue::Map(_),
+                    value: YamlValue::Map(entries),
                     ..
                 },
             ) => {
+                if let Some((k, v)) = entries.iter().find(|(k, _)| !names.contains(&k.as_str())) {
+                    return Err(self.error(v.line, format!("'{key}' has no component '{k}'")));
+                }
                 for (slot, n) in out.iter_mut().zip(names) {
                     *slot = y.get(n).map_or(Ok(0.0), |v| self.number(v, key))?;
                 }
