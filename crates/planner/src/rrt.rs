@@ -18,6 +18,8 @@ pub struct RrtOptions {
     pub samples: usize,
     /// Shortcut attempts on the path found.
     pub shortcuts: usize,
+    /// Rounds of smoothing after shortcutting (see [`connect`]).
+    pub smoothing: usize,
     /// Seed of the random draws.
     pub seed: u64,
 }
@@ -28,6 +30,7 @@ impl Default for RrtOptions {
             step: 1.0,
             samples: 20_000,
             shortcuts: 80,
+            smoothing: 5,
             seed: 1,
         }
     }
@@ -215,7 +218,8 @@ pub struct Found {
 
 /// A collision-free joint-space path from one of `starts` to one of `goals` (the roots
 /// of the two trees: a goal set, such as every IK solution of a pose), every edge
-/// certified clear in `world`, shortcut; or `None` after `options.samples` samples.
+/// certified clear in `world`, shortcut, then smoothed (its inner waypoints pulled toward
+/// their neighbours' middle); or `None` after `options.samples` samples.
 /// The direct edges from the first start to each goal are tried first. `bounds` (lower,
 /// upper per joint) bound the sampled joint values.
 pub fn connect(
@@ -242,6 +246,7 @@ pub fn connect(
         let before = found.path.len();
         let path = shortcut(found.path, options.shortcuts, &mut edges, &mut rng);
         stats.removed_by_shortcuts = before - path.len();
+        let path = smooth(path, options.smoothing, &mut edges);
         Found { path, ..found }
     });
     stats.edges_checked = edges.checked;
@@ -314,6 +319,43 @@ fn search(
     }
     stats.nodes = a.nodes.len() + b.nodes.len();
     None
+}
+
+/// Smoothing: each round pulls every inner waypoint toward the middle of its neighbours,
+/// by half the way or else a quarter, wherever both new edges are certified clear; the
+/// path only gets shorter (a waypoint moved toward the middle of its neighbours shortens
+/// the two edges it joins, by the triangle inequality in any norm). It stops after
+/// `rounds`, or at a round that moves nothing by more than 1e-3 rad (m).
+fn smooth(mut path: Vec<Vec<f64>>, rounds: usize, edges: &mut Edges<'_, '_>) -> Vec<Vec<f64>> {
+    for _ in 0..rounds {
+        let mut moved = false;
+        for i in 1..path.len().saturating_sub(1) {
+            let middle: Vec<f64> = path[i - 1]
+                .iter()
+                .zip(&path[i + 1])
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect();
+            if distance(&path[i], &middle) <= 1e-3 {
+                continue;
+            }
+            for f in [0.5, 0.25] {
+                let pulled: Vec<f64> = path[i]
+                    .iter()
+                    .zip(&middle)
+                    .map(|(w, m)| w + f * (m - w))
+                    .collect();
+                if edges.clear(&path[i - 1], &pulled) && edges.clear(&pulled, &path[i + 1]) {
+                    path[i] = pulled;
+                    moved = true;
+                    break;
+                }
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+    path
 }
 
 /// Random shortcutting: join two waypoints directly whenever that edge is clear. The

@@ -54,10 +54,9 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
 /// rad, with a slide that lifts the ball by up to 0.3 m. A plate at 4.7 rad stands in
 /// the way at the ball's height, so the plan from 3.5 to 6.0 rad must search, and only
 /// over the range past pi, lifting the ball over the plate.
-#[test]
-fn repair_searches_a_joint_range_that_lies_past_pi() {
-    let dir = TempDir::new("rrt-past-pi");
-    let urdf = r#"<robot name="lifted rod">
+/// The rod robot on a slide: `turn` limited to [3.3, 6.2] rad (a range past pi), `lift`
+/// raising the ball by up to 0.3 m.
+const LIFTED_ROD: &str = r#"<robot name="lifted rod">
   <link name="base"/>
   <link name="hub"/>
   <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
@@ -70,7 +69,11 @@ fn repair_searches_a_joint_range_that_lies_past_pi() {
     <limit lower="0" upper="0.3" velocity="1" effort="0"/>
   </joint>
 </robot>"#;
-    dir.write("rod.urdf", urdf);
+
+#[test]
+fn repair_searches_a_joint_range_that_lies_past_pi() {
+    let dir = TempDir::new("rrt-past-pi");
+    dir.write("rod.urdf", LIFTED_ROD);
     dir.write("plate.toml", tk::rod_plate_scene(4.7, 0.01));
     let task = "robot = \"rod.urdf\"\nscene = \"plate.toml\"\ntip = \"arm\"\n\n[[key]]\nname = \"start\"\njoints = [3.5, 0.0]\n\n[[key]]\nname = \"goal\"\njoints = [6.0, 0.0]\n";
     let task = Task::load(&dir.write("task.toml", task)).unwrap();
@@ -100,4 +103,59 @@ fn repair_searches_a_joint_range_that_lies_past_pi() {
         }
     }
     assert!(passed);
+}
+
+/// Smoothing after shortcutting only shortens the path (in the joint-space norm of each
+/// edge, summed), and keeps every edge certified clear: the lifted rod over the plate at
+/// 4.7 rad, the same search with and without it.
+#[test]
+fn smoothing_shortens_the_path_and_keeps_it_clear() {
+    let dir = TempDir::new("rrt-smooth");
+    let robot = Robot::load(&dir.write("rod.urdf", LIFTED_ROD), &LoadOptions::default()).unwrap();
+    let scene = Scene::load(&dir.write("plate.toml", tk::rod_plate_scene(4.7, 0.01))).unwrap();
+    let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+    let mut ws = world.workspace();
+    let length = |path: &[Vec<f64>]| -> f64 {
+        path.windows(2)
+            .map(|w| {
+                w[0].iter()
+                    .zip(&w[1])
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+            })
+            .sum()
+    };
+    let (starts, goals) = (vec![vec![3.5, 0.0]], vec![vec![6.0, 0.0]]);
+    let bounds: (&[f64], &[f64]) = (&[3.3, 0.0], &[6.2, 0.3]);
+    let mut shorter = 0;
+    for seed in 1..=8 {
+        let plain = RrtOptions {
+            smoothing: 0,
+            seed,
+            ..RrtOptions::default()
+        };
+        let smoothed = RrtOptions {
+            smoothing: 5,
+            ..plain.clone()
+        };
+        let (a, _) = rrt::connect(&world, &starts, &goals, bounds, &plain, &mut ws);
+        let (b, _) = rrt::connect(&world, &starts, &goals, bounds, &smoothed, &mut ws);
+        let (a, b) = (a.unwrap().path, b.unwrap().path);
+        assert_eq!(a.len(), b.len());
+        assert_eq!((a.first(), a.last()), (b.first(), b.last()));
+        assert!(
+            length(&b) <= length(&a) + 1e-12,
+            "seed {seed}: {b:?} longer than {a:?}"
+        );
+        shorter += usize::from(length(&b) < length(&a) - 1e-3);
+        for w in b.windows(2) {
+            assert!(
+                world
+                    .segment_clear(&w[0], &w[1], &SegmentOptions::default(), &mut ws)
+                    .is_clear(),
+                "seed {seed}: {w:?}"
+            );
+        }
+    }
+    assert!(shorter > 0, "smoothing never shortened a path");
 }

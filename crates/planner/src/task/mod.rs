@@ -23,6 +23,7 @@
 //! samples = 20000                            # random samples before it gives up
 //! step = 1.0                                 # largest change of any joint per extension, rad (m)
 //! shortcuts = 80                             # shortcut attempts on the path found
+//! smoothing = 5                              # rounds pulling its waypoints straighter
 //!
 //! [[attached]]                               # the carried column, as in a scene
 //! name = "column"
@@ -121,6 +122,7 @@ struct SearchFields {
     samples: Option<usize>,
     step: Option<f64>,
     shortcuts: Option<usize>,
+    smoothing: Option<usize>,
 }
 
 impl SearchFields {
@@ -141,6 +143,7 @@ impl SearchFields {
             samples: self.samples.unwrap_or(defaults.samples),
             step: self.step.unwrap_or(defaults.step),
             shortcuts: self.shortcuts.unwrap_or(defaults.shortcuts),
+            smoothing: self.smoothing.unwrap_or(defaults.smoothing),
             ..defaults
         })
     }
