@@ -8,23 +8,12 @@ use loadplan_testkit::TempDir;
 
 /// The rod robot lifted on a slide, with a fixed "finger" joint off its chain; a plate
 /// at 1 rad across the ball's path at the slide's bottom.
-const URDF: &str = r#"<robot name="lifted rod">
-  <link name="base"/>
-  <link name="hub"/>
-  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
-  <link name="finger"/>
-  <joint name="turn" type="revolute">
-    <parent link="base"/><child link="hub"/><axis xyz="0 0 1"/>
-    <limit lower="-3.2" upper="3.2" velocity="3" effort="0"/>
-  </joint>
-  <joint name="lift" type="prismatic">
-    <parent link="hub"/><child link="arm"/><axis xyz="0 0 1"/>
-    <limit lower="0" upper="0.3" velocity="1" effort="0"/>
-  </joint>
-  <joint name="finger_joint" type="fixed">
-    <parent link="arm"/><child link="finger"/>
-  </joint>
-</robot>"#;
+fn urdf() -> String {
+    loadplan_testkit::lifted_rod_urdf(
+        [-3.2, 3.2],
+        "  <link name=\"finger\"/>\n  <joint name=\"finger_joint\" type=\"fixed\">\n    <parent link=\"arm\"/><child link=\"finger\"/>\n  </joint>\n",
+    )
+}
 
 /// The scene as MotionBenchMaker writes it: poses as lists, the matrix's rows as lists.
 const SCENE: &str = "allowed_collision_matrix:
@@ -74,7 +63,7 @@ const TASK: &str = "robot = \"rod.urdf\"\nscene = \"scene.yaml\"\n\n[[key]]\nnam
 fn files(dir: &TempDir) -> [String; 4] {
     let s = |p: std::path::PathBuf| p.to_str().unwrap().to_string();
     [
-        s(dir.write("rod.urdf", URDF)),
+        s(dir.write("rod.urdf", urdf())),
         s(dir.write("scene.yaml", SCENE)),
         s(dir.write("request.yaml", REQUEST)),
         s(dir.write("task.toml", TASK)),
@@ -251,7 +240,7 @@ fn the_requests_group_names_the_tip_through_the_srdf() {
     let [_, scene, request, _] = files(&dir);
     let urdf = dir.write(
         "two-leaves.urdf",
-        URDF.replace(
+        urdf().replace(
             "</robot>",
             "  <link name=\"camera\"/>\n  <joint name=\"camera_mount\" type=\"fixed\"><parent link=\"hub\"/><child link=\"camera\"/></joint>\n</robot>",
         ),

@@ -42,7 +42,7 @@ use crate::world::{
 };
 use loadplan_robot::{Robot, nalgebra as na};
 use parry3d_f64::math::{Pose, Vector};
-use std::collections::{HashSet, VecDeque};
+use std::collections::HashSet;
 
 /// Metres taken off every sphere distance before it proves an interval: covers the
 /// rounding of the f64 arithmetic behind it.
@@ -413,66 +413,41 @@ impl CollisionWorld<'_> {
         rates.clear();
         rates.extend(model.groups.iter().map(|g| rate(&g.motion)));
         rates.extend(model.checks.iter().map(|c| rate(&c.motion)));
-        let mut q = a.to_vec();
-        let mut open: VecDeque<(f64, f64, Vec<u32>)> = VecDeque::new();
-        open.push_back((0.0, 1.0, (0..groups as u32).collect()));
-        let mut placed = 0;
         ws.centres.resize(model.spheres.len(), (0, Vector::ZERO));
-        let mut result = SegmentResult::Clear;
-        'intervals: while let Some((lo, hi, entries)) = open.pop_front() {
-            if placed == o.budget {
-                result = SegmentResult::Unproven;
-                break;
-            }
-            placed += 1;
-            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-            for (x, (start, d)) in q.iter_mut().zip(a.iter().zip(&delta)) {
-                *x = start + mid * d;
-            }
-            self.set_configuration(&q, ws);
-            // What stays open, with the reach its clearance proves about `mid`.
-            let mut still: Vec<(u32, f64)> = Vec::new();
-            let mut reach = f64::INFINITY;
-            let mut pending: Vec<u32> = Vec::new();
-            for &id in &entries {
-                let id = id as usize;
-                if id < groups {
-                    let g = &model.groups[id];
-                    if self.group_clearance(model, g, ws) >= rates[id] * half {
-                        continue;
+        let first = (0..groups as u32).collect();
+        let result = self.bisect(
+            a,
+            b,
+            o.budget,
+            ws,
+            first,
+            &mut |ws, half, entries, still| {
+                let mut pending: Vec<u32> = Vec::new();
+                for &id in entries {
+                    let id = id as usize;
+                    if id < groups {
+                        let g = &model.groups[id];
+                        if self.group_clearance(model, g, ws) < rates[id] * half {
+                            pending.extend(g.checks.clone().map(|c| (groups as u32) + c));
+                        }
+                    } else {
+                        pending.push(id as u32);
                     }
-                    pending.extend(g.checks.clone().map(|c| (groups as u32) + c));
-                    continue;
                 }
-                pending.push(id as u32);
-            }
-            for id in pending {
-                let c = &model.checks[id as usize - groups];
-                let d = self.check_clearance(model, c, ws);
-                if d <= o.tolerance {
-                    result = SegmentResult::Blocked {
-                        s: mid,
-                        pair: c.pair,
-                    };
-                    break 'intervals;
+                for id in pending {
+                    let c = &model.checks[id as usize - groups];
+                    let d = self.check_clearance(model, c, ws);
+                    if d <= o.tolerance {
+                        return Err(c.pair);
+                    }
+                    let rate = rates[id as usize];
+                    if d < rate * half {
+                        still.push((id, d / rate));
+                    }
                 }
-                let rate = rates[id as usize];
-                if d >= rate * half {
-                    continue;
-                }
-                reach = reach.min(d / rate);
-                still.push((id, d / rate));
-            }
-            // Each side keeps what its own reach does not prove over the whole side.
-            if mid - reach > lo {
-                let left = still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0);
-                open.push_back((lo, mid - reach, left.collect()));
-            }
-            if mid + reach < hi {
-                let right = still.iter().filter(|c| mid + c.1 < hi).map(|c| c.0);
-                open.push_back((mid + reach, hi, right.collect()));
-            }
-        }
+                Ok(())
+            },
+        );
         ws.rates = rates;
         result
     }
@@ -566,18 +541,12 @@ mod tests {
                 },
             ),
         ];
-        let mut state = 17u64;
-        let mut unit = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = loadplan_testkit::TestRng::new(17);
         for (shape, target) in &shapes {
             let (mut inside, mut outside) = (0, 0);
             for _ in 0..2000 {
-                let p =
-                    pose.translation + Vector::new(unit() - 0.5, unit() - 0.5, unit() - 0.5) * 0.9;
+                let p = pose.translation
+                    + Vector::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5) * 0.9;
                 let projection = shape.project_point(&pose, p, false);
                 let gap = (p - projection.point).length();
                 let expected = if projection.is_inside { -gap } else { gap };

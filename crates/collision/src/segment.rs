@@ -81,8 +81,8 @@ impl CollisionWorld<'_> {
         result
     }
 
-    /// [`CollisionWorld::segment_clear`]'s search: the segment's middle first, then what
-    /// is left on either side, breadth first.
+    /// [`CollisionWorld::segment_clear`]'s search: every pair, by boxes, proxy spheres
+    /// and exact distances, through [`CollisionWorld::bisect`].
     fn segment_search(
         &self,
         a: &[f64],
@@ -96,24 +96,9 @@ impl CollisionWorld<'_> {
             .iter()
             .map(|p| p.motion.iter().map(|&(j, c)| c * delta[j].abs()).sum())
             .collect();
-        let mut q = a.to_vec();
-        let mut open: VecDeque<(f64, f64, Vec<u32>)> = VecDeque::new();
-        open.push_back((0.0, 1.0, (0..self.pairs.len() as u32).collect()));
-        let mut placed = 0;
-        while let Some((lo, hi, pairs)) = open.pop_front() {
-            if placed == o.budget {
-                return SegmentResult::Unproven;
-            }
-            placed += 1;
-            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-            for (x, (start, d)) in q.iter_mut().zip(a.iter().zip(&delta)) {
-                *x = start + mid * d;
-            }
-            self.set_configuration(&q, ws);
-            // What stays open, with the reach its bound proves about `mid`.
-            let mut still: Vec<(u32, f64)> = Vec::new();
-            let mut reach = f64::INFINITY;
-            for &pair in &pairs {
+        let all = (0..self.pairs.len() as u32).collect();
+        self.bisect(a, b, o.budget, ws, all, &mut |ws, half, pairs, still| {
+            for &pair in pairs {
                 let p = pair as usize;
                 let need = rates[p] * half;
                 let allowance = |d: f64| d - self.margin;
@@ -135,18 +120,61 @@ impl CollisionWorld<'_> {
                         d = self.pair_distance_exact(p, ws, false);
                     }
                     if allowance(d) <= o.tolerance {
-                        return SegmentResult::Blocked { s: mid, pair: p };
+                        return Err(p);
                     }
                     if allowance(d) > need {
                         continue;
                     }
                     d
                 };
-                let own = allowance(d) / rates[p];
-                reach = reach.min(own);
-                still.push((pair, own));
+                still.push((pair, allowance(d) / rates[p]));
             }
-            // Each side keeps the pairs whose own reach does not prove that whole side.
+            Ok(())
+        })
+    }
+
+    /// The breadth-first search along `q(s) = a + s (b - a)` that the edge checks share:
+    /// the middle of the whole segment first, then what is left on either side. At the
+    /// middle of each interval (placed in `ws`, at most `budget` of them) `measure` gets
+    /// the interval's half width and its open entries (`first` for the whole segment)
+    /// and puts in `still` each entry it does not prove over the whole interval, with
+    /// the reach about the middle that it does prove; or it names the checked pair found
+    /// blocked there. What no entry leaves open is proven; each side beyond the shortest
+    /// reach is searched again with the entries whose own reach does not cover it.
+    pub(crate) fn bisect(
+        &self,
+        a: &[f64],
+        b: &[f64],
+        budget: usize,
+        ws: &mut WorldWorkspace,
+        first: Vec<u32>,
+        measure: &mut dyn FnMut(
+            &mut WorldWorkspace,
+            f64,
+            &[u32],
+            &mut Vec<(u32, f64)>,
+        ) -> Result<(), usize>,
+    ) -> SegmentResult {
+        let mut q = a.to_vec();
+        let mut open: VecDeque<(f64, f64, Vec<u32>)> = VecDeque::new();
+        open.push_back((0.0, 1.0, first));
+        let mut placed = 0;
+        let mut still = Vec::new();
+        while let Some((lo, hi, entries)) = open.pop_front() {
+            if placed == budget {
+                return SegmentResult::Unproven;
+            }
+            placed += 1;
+            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            for (x, (start, end)) in q.iter_mut().zip(a.iter().zip(b)) {
+                *x = start + mid * (end - start);
+            }
+            self.set_configuration(&q, ws);
+            still.clear();
+            if let Err(pair) = measure(ws, half, &entries, &mut still) {
+                return SegmentResult::Blocked { s: mid, pair };
+            }
+            let reach = still.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
             if mid - reach > lo {
                 let left = still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0);
                 open.push_back((lo, mid - reach, left.collect()));

@@ -54,26 +54,15 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
 /// rad, with a slide that lifts the ball by up to 0.3 m. A plate at 4.7 rad stands in
 /// the way at the ball's height, so the plan from 3.5 to 6.0 rad must search, and only
 /// over the range past pi, lifting the ball over the plate.
-/// The rod robot on a slide: `turn` limited to [3.3, 6.2] rad (a range past pi), `lift`
-/// raising the ball by up to 0.3 m.
-const LIFTED_ROD: &str = r#"<robot name="lifted rod">
-  <link name="base"/>
-  <link name="hub"/>
-  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
-  <joint name="turn" type="revolute">
-    <parent link="base"/><child link="hub"/><axis xyz="0 0 1"/>
-    <limit lower="3.3" upper="6.2" velocity="3" effort="0"/>
-  </joint>
-  <joint name="lift" type="prismatic">
-    <parent link="hub"/><child link="arm"/><axis xyz="0 0 1"/>
-    <limit lower="0" upper="0.3" velocity="1" effort="0"/>
-  </joint>
-</robot>"#;
+/// The rod robot on a slide, `turn` limited to [3.3, 6.2] rad (a range past pi).
+fn lifted_rod() -> String {
+    tk::lifted_rod_urdf([3.3, 6.2], "")
+}
 
 #[test]
 fn repair_searches_a_joint_range_that_lies_past_pi() {
     let dir = TempDir::new("rrt-past-pi");
-    dir.write("rod.urdf", LIFTED_ROD);
+    dir.write("rod.urdf", lifted_rod());
     dir.write("plate.toml", tk::rod_plate_scene(4.7, 0.01));
     let task = "robot = \"rod.urdf\"\nscene = \"plate.toml\"\ntip = \"arm\"\n\n[[key]]\nname = \"start\"\njoints = [3.5, 0.0]\n\n[[key]]\nname = \"goal\"\njoints = [6.0, 0.0]\n";
     let task = Task::load(&dir.write("task.toml", task)).unwrap();
@@ -111,7 +100,11 @@ fn repair_searches_a_joint_range_that_lies_past_pi() {
 #[test]
 fn smoothing_shortens_the_path_and_keeps_it_clear() {
     let dir = TempDir::new("rrt-smooth");
-    let robot = Robot::load(&dir.write("rod.urdf", LIFTED_ROD), &LoadOptions::default()).unwrap();
+    let robot = Robot::load(
+        &dir.write("rod.urdf", lifted_rod()),
+        &LoadOptions::default(),
+    )
+    .unwrap();
     let scene = Scene::load(&dir.write("plate.toml", tk::rod_plate_scene(4.7, 0.01))).unwrap();
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
     let mut ws = world.workspace();

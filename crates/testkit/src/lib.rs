@@ -290,6 +290,29 @@ pub const ROD_URDF: &str = r#"<robot name="rod">
   </joint>
 </robot>"#;
 
+/// The rod robot on a slide: joint `turn` about z within `turn` (lower, upper, rad, 3
+/// rad/s) carries link `hub`, and prismatic joint `lift` raises link `arm`, a ball of
+/// radius 5 mm 1 m out, by up to 0.3 m along z (1 m/s). `more` (links and joints) is
+/// added to the robot as it is.
+pub fn lifted_rod_urdf(turn: [f64; 2], more: &str) -> String {
+    format!(
+        r#"<robot name="lifted rod">
+  <link name="base"/>
+  <link name="hub"/>
+  <link name="arm"><collision><origin xyz="1 0 0"/><geometry><sphere radius="0.005"/></geometry></collision></link>
+  <joint name="turn" type="revolute">
+    <parent link="base"/><child link="hub"/><axis xyz="0 0 1"/>
+    <limit lower="{}" upper="{}" velocity="3" effort="0"/>
+  </joint>
+  <joint name="lift" type="prismatic">
+    <parent link="hub"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="0.3" velocity="1" effort="0"/>
+  </joint>
+{more}</robot>"#,
+        turn[0], turn[1]
+    )
+}
+
 /// A scene for [`ROD_URDF`]: one box `plate`, 0.2 m square and `thickness` metres thick,
 /// its middle 1 m out at `angle` (radians about z), standing across the ball's path.
 pub fn rod_plate_scene(angle: f64, thickness: f64) -> String {
