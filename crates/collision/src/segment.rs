@@ -65,6 +65,13 @@ impl SegmentResult {
     }
 }
 
+/// What [`CollisionWorld::bisect`] asks at the middle of each interval: given the
+/// interval's half width and its open entries, it puts in the last argument each entry
+/// that stays open, with the reach it proves about the middle; or names the checked pair
+/// found blocked there.
+pub(crate) type Measure<'m> =
+    dyn FnMut(&mut WorldWorkspace, f64, &[u32], &mut Vec<(u32, f64)>) -> Result<(), usize> + 'm;
+
 impl CollisionWorld<'_> {
     /// The certified check of the straight joint-space segment from `a` to `b` (one value
     /// per active joint each): see the [module docs](crate::segment).
@@ -148,12 +155,7 @@ impl CollisionWorld<'_> {
         budget: usize,
         ws: &mut WorldWorkspace,
         first: Vec<u32>,
-        measure: &mut dyn FnMut(
-            &mut WorldWorkspace,
-            f64,
-            &[u32],
-            &mut Vec<(u32, f64)>,
-        ) -> Result<(), usize>,
+        measure: &mut Measure<'_>,
     ) -> SegmentResult {
         let mut q = a.to_vec();
         let mut open: VecDeque<(f64, f64, Vec<u32>)> = VecDeque::new();
