@@ -321,11 +321,12 @@ fn search(
     None
 }
 
-/// Smoothing: each round pulls every inner waypoint toward the middle of its neighbours,
-/// by half the way or else a quarter, wherever both new edges are certified clear; the
-/// path only gets shorter (a waypoint moved toward the middle of its neighbours shortens
-/// the two edges it joins, by the triangle inequality in any norm). It stops after
-/// `rounds`, or at a round that moves nothing by more than 1e-3 rad (m).
+/// Smoothing: each round pulls every inner waypoint halfway toward the middle of its
+/// neighbours wherever both new edges are certified clear; the path only gets shorter (a
+/// waypoint moved toward the middle of its neighbours shortens the two edges it joins,
+/// by the triangle inequality in any norm). It stops after `rounds`, or at a round that
+/// moves nothing by more than 1e-3 rad (m). (Trying a quarter of the way where half
+/// fails shortened few more paths for 1.6% more instructions on the clutter bench.)
 fn smooth(mut path: Vec<Vec<f64>>, rounds: usize, edges: &mut Edges<'_, '_>) -> Vec<Vec<f64>> {
     for _ in 0..rounds {
         let mut moved = false;
@@ -338,17 +339,14 @@ fn smooth(mut path: Vec<Vec<f64>>, rounds: usize, edges: &mut Edges<'_, '_>) -> 
             if distance(&path[i], &middle) <= 1e-3 {
                 continue;
             }
-            for f in [0.5, 0.25] {
-                let pulled: Vec<f64> = path[i]
-                    .iter()
-                    .zip(&middle)
-                    .map(|(w, m)| w + f * (m - w))
-                    .collect();
-                if edges.clear(&path[i - 1], &pulled) && edges.clear(&pulled, &path[i + 1]) {
-                    path[i] = pulled;
-                    moved = true;
-                    break;
-                }
+            let pulled: Vec<f64> = path[i]
+                .iter()
+                .zip(&middle)
+                .map(|(w, m)| w + 0.5 * (m - w))
+                .collect();
+            if edges.clear(&path[i - 1], &pulled) && edges.clear(&pulled, &path[i + 1]) {
+                path[i] = pulled;
+                moved = true;
             }
         }
         if !moved {

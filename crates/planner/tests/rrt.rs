@@ -94,9 +94,9 @@ fn repair_searches_a_joint_range_that_lies_past_pi() {
     assert!(passed);
 }
 
-/// Smoothing after shortcutting only shortens the path (in the joint-space norm of each
-/// edge, summed), and keeps every edge certified clear: the lifted rod over the plate at
-/// 4.7 rad, the same search with and without it.
+/// Smoothing after shortcutting only shortens the path (its joint-space length), and
+/// keeps every edge certified clear: the lifted rod over the plate at 4.7 rad, the same
+/// search with and without it.
 #[test]
 fn smoothing_shortens_the_path_and_keeps_it_clear() {
     let dir = TempDir::new("rrt-smooth");
@@ -108,13 +108,16 @@ fn smoothing_shortens_the_path_and_keeps_it_clear() {
     let scene = Scene::load(&dir.write("plate.toml", tk::rod_plate_scene(4.7, 0.01))).unwrap();
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
     let mut ws = world.workspace();
+    // Euclidean in joint space (pulling a waypoint toward its neighbours' middle
+    // shortens its two edges in any norm).
     let length = |path: &[Vec<f64>]| -> f64 {
         path.windows(2)
             .map(|w| {
                 w[0].iter()
                     .zip(&w[1])
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max)
+                    .map(|(a, b)| (a - b) * (a - b))
+                    .sum::<f64>()
+                    .sqrt()
             })
             .sum()
     };
