@@ -41,7 +41,7 @@ use crate::world::{
     CollisionWorld, Obstacle, Other, Pair, WorldWorkspace, aggregate, motion_terms,
 };
 use loadplan_robot::{Robot, nalgebra as na};
-use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::math::{Matrix, Pose, Vector};
 use std::collections::HashSet;
 
 /// Metres taken off every sphere distance before it proves an interval: covers the
@@ -56,18 +56,44 @@ struct RobotSphere {
     radius: f64,
 }
 
+/// A rigid transform as a rotation matrix and a translation: applied to a point with
+/// nine products, where a quaternion takes about thrice as many.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Frame {
+    rotation: Matrix,
+    translation: Vector,
+}
+
+impl Frame {
+    pub(crate) const IDENTITY: Frame = Frame {
+        rotation: Matrix::IDENTITY,
+        translation: Vector::ZERO,
+    };
+
+    fn new(pose: Pose) -> Frame {
+        Frame {
+            rotation: Matrix::from_quat(pose.rotation),
+            translation: pose.translation,
+        }
+    }
+
+    fn apply(&self, p: Vector) -> Vector {
+        self.rotation * p + self.translation
+    }
+}
+
 /// An obstacle's shape as measured from a sphere's centre.
 #[derive(Clone, Debug)]
 enum Target {
     /// A box: the world-to-box transform and its half extents.
-    Cuboid { from_world: Pose, half: Vector },
+    Cuboid { from_world: Frame, half: Vector },
     /// A sphere.
     Ball { centre: Vector, radius: f64 },
     /// A capsule: its axis segment and radius.
     Capsule { a: Vector, b: Vector, radius: f64 },
     /// A cylinder along its frame's y axis.
     Cylinder {
-        from_world: Pose,
+        from_world: Frame,
         half_height: f64,
         radius: f64,
     },
@@ -78,7 +104,7 @@ impl Target {
     fn distance(&self, p: Vector) -> f64 {
         match self {
             Target::Cuboid { from_world, half } => {
-                let q = from_world.transform_point(p).abs() - *half;
+                let q = from_world.apply(p).abs() - *half;
                 let outside = q.max(Vector::ZERO).length();
                 outside + q.max_element().min(0.0)
             }
@@ -94,7 +120,7 @@ impl Target {
                 half_height,
                 radius,
             } => {
-                let l = from_world.transform_point(p);
+                let l = from_world.apply(p);
                 let radial = (l.x * l.x + l.z * l.z).sqrt() - radius;
                 let axial = l.y.abs() - half_height;
                 let outside = (radial.max(0.0).powi(2) + axial.max(0.0).powi(2)).sqrt();
@@ -252,7 +278,7 @@ impl SphereModel {
                 dilation = dilation.max(s.dilation);
                 let target = if let Some(c) = s.shape.as_cuboid() {
                     Target::Cuboid {
-                        from_world: s.pose.inverse(),
+                        from_world: Frame::new(s.pose.inverse()),
                         half: c.half_extents,
                     }
                 } else if let Some(b) = s.shape.as_ball() {
@@ -268,7 +294,7 @@ impl SphereModel {
                     }
                 } else if let Some(c) = s.shape.as_cylinder() {
                     Target::Cylinder {
-                        from_world: s.pose.inverse(),
+                        from_world: Frame::new(s.pose.inverse()),
                         half_height: c.half_height,
                         radius: c.radius,
                     }
@@ -286,7 +312,7 @@ impl SphereModel {
                 let to_frame = o.frame_from_world.unwrap_or(Pose::IDENTITY);
                 let centre = 0.5 * (lo + hi);
                 list = vec![Target::Cuboid {
-                    from_world: Pose::from_translation(-centre) * to_frame,
+                    from_world: Frame::new(Pose::from_translation(-centre) * to_frame),
                     half: 0.5 * (hi - lo),
                 }];
             }
@@ -409,12 +435,16 @@ impl CollisionWorld<'_> {
         let rate = |motion: &[(usize, f64)]| -> f64 {
             motion.iter().map(|&(j, k)| k * delta[j].abs()).sum()
         };
+        // The groups' rates now; a sphere pair's when its group first opens (NaN before).
         let mut rates = std::mem::take(&mut ws.rates);
         rates.clear();
         rates.extend(model.groups.iter().map(|g| rate(&g.motion)));
-        rates.extend(model.checks.iter().map(|c| rate(&c.motion)));
+        rates.resize(groups + model.checks.len(), f64::NAN);
         ws.centres.resize(model.spheres.len(), (0, Vector::ZERO));
+        ws.link_frames
+            .resize(self.robot.links().len(), (0, Frame::IDENTITY));
         let first = (0..groups as u32).collect();
+        let mut pending: Vec<u32> = Vec::new();
         let result = self.bisect(
             a,
             b,
@@ -422,19 +452,25 @@ impl CollisionWorld<'_> {
             ws,
             first,
             &mut |ws, half, entries, still| {
-                let mut pending: Vec<u32> = Vec::new();
+                pending.clear();
                 for &id in entries {
                     let id = id as usize;
                     if id < groups {
                         let g = &model.groups[id];
                         if self.group_clearance(model, g, ws) < rates[id] * half {
-                            pending.extend(g.checks.clone().map(|c| (groups as u32) + c));
+                            for c in g.checks.clone() {
+                                let slot = groups + c as usize;
+                                if rates[slot].is_nan() {
+                                    rates[slot] = rate(&model.checks[c as usize].motion);
+                                }
+                                pending.push(slot as u32);
+                            }
                         }
                     } else {
                         pending.push(id as u32);
                     }
                 }
-                for id in pending {
+                for &id in &pending {
                     let c = &model.checks[id as usize - groups];
                     let d = self.check_clearance(model, c, ws);
                     if d <= o.tolerance {
@@ -468,9 +504,8 @@ impl CollisionWorld<'_> {
     /// A lower bound on the clearance beyond the margin of every sphere pair of `g`,
     /// from its bounding spheres, less [`ROUNDING`].
     fn group_clearance(&self, model: &SphereModel, g: &Group, ws: &mut WorldWorkspace) -> f64 {
-        let place = |s: &RobotSphere, ws: &mut WorldWorkspace| {
-            self.link_pose(s.link, ws).transform_point(s.centre)
-        };
+        let place =
+            |s: &RobotSphere, ws: &mut WorldWorkspace| self.link_frame(s.link, ws).apply(s.centre);
         let centre = place(&g.a, ws);
         let distance = match &g.b {
             GroupOther::Obstacle(k) => model.obstacle_distance(*k, centre),
@@ -484,10 +519,19 @@ impl CollisionWorld<'_> {
     fn sphere_centre(&self, model: &SphereModel, s: usize, ws: &mut WorldWorkspace) -> Vector {
         if ws.centres[s].0 != ws.configuration {
             let sphere = &model.spheres[s];
-            let pose = self.link_pose(sphere.link, ws);
-            ws.centres[s] = (ws.configuration, pose.transform_point(sphere.centre));
+            let centre = self.link_frame(sphere.link, ws).apply(sphere.centre);
+            ws.centres[s] = (ws.configuration, centre);
         }
         ws.centres[s].1
+    }
+
+    /// Link `link`'s world pose at the configuration in `ws`, as a [`Frame`] (made once
+    /// per configuration).
+    fn link_frame(&self, link: usize, ws: &mut WorldWorkspace) -> Frame {
+        if ws.link_frames[link].0 != ws.configuration {
+            ws.link_frames[link] = (ws.configuration, Frame::new(self.link_pose(link, ws)));
+        }
+        ws.link_frames[link].1
     }
 }
 
@@ -513,7 +557,7 @@ mod tests {
             (
                 Box::new(Cuboid::new(Vector::new(0.2, 0.05, 0.3))),
                 Target::Cuboid {
-                    from_world: pose.inverse(),
+                    from_world: Frame::new(pose.inverse()),
                     half: Vector::new(0.2, 0.05, 0.3),
                 },
             ),
@@ -535,7 +579,7 @@ mod tests {
             (
                 Box::new(Cylinder::new(0.25, 0.1)),
                 Target::Cylinder {
-                    from_world: pose.inverse(),
+                    from_world: Frame::new(pose.inverse()),
                     half_height: 0.25,
                     radius: 0.1,
                 },

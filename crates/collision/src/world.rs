@@ -18,7 +18,7 @@
 use crate::bodies::{Body, LinkBodies, Placed, body, placed};
 use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
-use crate::rake::SphereModel;
+use crate::rake::{Frame, SphereModel};
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
@@ -106,6 +106,9 @@ pub struct WorldWorkspace {
     /// Each robot sphere's world centre ([`crate::rake`]), and the configuration it was
     /// placed at.
     pub(crate) centres: Vec<(u64, Vector)>,
+    /// Each link's world pose as a matrix for [`crate::rake`], and the configuration it
+    /// was made at.
+    pub(crate) link_frames: Vec<(u64, Frame)>,
     /// The approach rates of the edge [`crate::rake`] checks, kept for their storage.
     pub(crate) rates: Vec<f64>,
     /// Each body's spheres in the world, and the configuration they were placed at.
@@ -513,6 +516,7 @@ impl<'r> CollisionWorld<'r> {
             proxy_queries: 0,
             configuration: 1,
             centres: Vec::new(),
+            link_frames: Vec::new(),
             rates: Vec::new(),
             spheres: self.bodies.iter().map(|b| (0, b.spheres)).collect(),
             warm_start: false,
