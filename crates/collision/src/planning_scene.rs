@@ -97,67 +97,18 @@ impl Reader<'_> {
         }
     }
 
-    /// A number entry (0 when absent, as in a ROS message).
-    fn number(&self, parent: &Yaml, key: &str) -> Result<f64, FileError> {
-        match parent.get(key) {
-            None => Ok(0.0),
-            Some(y) => y
-                .as_f64()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| self.error(y.line, format!("'{key}' must be a finite number"))),
-        }
-    }
-
-    /// The numbers of a message field with the named components, written either as a
-    /// mapping (`{x: 1, y: 2}`, a missing component 0 as in a ROS message) or as a list
-    /// of all of them in order (`[1, 2, 3]`, as MotionBenchMaker and robowflex write
-    /// poses); `None` (absent) is all zero. Any other form, or a key that is not a
-    /// component, is refused with its line rather than read as zero.
+    /// The components of the field `key` (see [`Yaml::components`]); all zero when
+    /// absent.
     fn components<const N: usize>(
         &self,
         key: &str,
         y: Option<&Yaml>,
         names: [&str; N],
     ) -> Result<[f64; N], FileError> {
-        let mut out = [0.0; N];
-        let Some(y) = y else {
-            return Ok(out);
-        };
-        let form = || format!("{{{}}} or [{}]", names.join(", "), names.join(", "));
-        match &y.value {
-            YamlValue::Null => {}
-            YamlValue::Map(entries) => {
-                if let Some((k, v)) = entries.iter().find(|(k, _)| !names.contains(&k.as_str())) {
-                    return Err(self.error(
-                        v.line,
-                        format!("'{key}' has no component '{k}': write it as {}", form()),
-                    ));
-                }
-                for (slot, name) in out.iter_mut().zip(names) {
-                    *slot = self.number(y, name)?;
-                }
-            }
-            YamlValue::List(items) if items.len() == N => {
-                for (slot, (item, name)) in out.iter_mut().zip(items.iter().zip(names)) {
-                    *slot = item.as_f64().filter(|v| v.is_finite()).ok_or_else(|| {
-                        self.error(
-                            item.line,
-                            format!("'{key}': {name} must be a finite number"),
-                        )
-                    })?;
-                }
-            }
-            YamlValue::List(items) => {
-                return Err(self.error(
-                    y.line,
-                    format!("'{key}' has {} values: write it as {}", items.len(), form()),
-                ));
-            }
-            _ => {
-                return Err(self.error(y.line, format!("'{key}' must be {}", form())));
-            }
-        }
-        Ok(out)
+        y.map_or(Ok([0.0; N]), |y| {
+            y.components(key, names)
+                .map_err(|e| self.error(e.line, e.message))
+        })
     }
 
     /// A point or vector (`position`, `translation`, a mesh vertex): see

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 /// A planning task: a robot, a scene, the carried column and key poses in order, as in a
-/// task file (TOML; see the README). Key poses place the TCP in the world (scene) frame.
+/// task file (TOML; see docs/files.md). Key poses place the TCP in the world (scene) frame.
 /// Immutable: one `Task` may be planned by many threads at once.
 #[pyclass(frozen, name = "Task", module = "loadplan")]
 pub struct PyTask {

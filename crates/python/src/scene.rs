@@ -81,7 +81,7 @@ impl PyScene {
         }
     }
 
-    /// Reads a scene file, as the command line does: TOML or JSON (the README's format),
+    /// Reads a scene file, as the command line does: TOML or JSON (docs/files.md),
     /// or a MoveIt `.scene` file. Raises `InputError` naming the file and line.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {

@@ -84,7 +84,10 @@ impl LimitsFile {
         } else {
             toml::from_str::<LimitsFile>(&text).map_err(|e| RobotError::Limits {
                 at: Location::at_offset(path, &text, e.span().map(|s| s.start)),
-                message: format!("{}; see the limits-file format in the README", e.message()),
+                message: format!(
+                    "{}; see the limits-file format in docs/robot-models.md",
+                    e.message()
+                ),
             })?
         };
         file.validate(path)?;

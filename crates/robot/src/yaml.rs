@@ -67,6 +67,56 @@ impl Yaml {
             _ => None,
         }
     }
+
+    /// The numbers of a ROS message field with the components `names` (the entry `key`
+    /// of its parent, for messages), written either as a mapping (`{x: 1, y: 2}`, a
+    /// missing component 0 as in a message) or as a list of all of them in order
+    /// (`[1, 2, 3]`, as MotionBenchMaker and robowflex write poses); null is all zero.
+    /// Any other form, or a key that is not a component, is an error at its line, never
+    /// a zero.
+    pub fn components<const N: usize>(
+        &self,
+        key: &str,
+        names: [&str; N],
+    ) -> Result<[f64; N], YamlError> {
+        let mut out = [0.0; N];
+        let form = || format!("{{{}}} or [{}]", names.join(", "), names.join(", "));
+        let error = |line: u32, message: String| YamlError { line, message };
+        let number = |y: &Yaml, what: String| {
+            y.as_f64()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| error(y.line, format!("{what} must be a finite number")))
+        };
+        match &self.value {
+            YamlValue::Null => {}
+            YamlValue::Map(entries) => {
+                if let Some((k, v)) = entries.iter().find(|(k, _)| !names.contains(&k.as_str())) {
+                    return Err(error(
+                        v.line,
+                        format!("'{key}' has no component '{k}': write it as {}", form()),
+                    ));
+                }
+                for (slot, name) in out.iter_mut().zip(names) {
+                    if let Some(v) = self.get(name) {
+                        *slot = number(v, format!("'{name}'"))?;
+                    }
+                }
+            }
+            YamlValue::List(items) if items.len() == N => {
+                for (slot, (item, name)) in out.iter_mut().zip(items.iter().zip(names)) {
+                    *slot = number(item, format!("'{key}': {name}"))?;
+                }
+            }
+            YamlValue::List(items) => {
+                return Err(error(
+                    self.line,
+                    format!("'{key}' has {} values: write it as {}", items.len(), form()),
+                ));
+            }
+            _ => return Err(error(self.line, format!("'{key}' must be {}", form()))),
+        }
+        Ok(out)
+    }
 }
 
 /// One meaningful line: its number, indentation and content without the comment.

@@ -20,7 +20,7 @@ pub struct WorldArgs {
     /// The robot's URDF file
     #[arg(long = "robot", value_name = "URDF")]
     pub urdf: PathBuf,
-    /// The scene: TOML or JSON (see the README), a MoveIt .scene file, or a MoveIt
+    /// The scene: TOML or JSON (see docs/files.md), a MoveIt .scene file, or a MoveIt
     /// PlanningScene message as .yaml
     #[arg(long, value_name = "SCENE")]
     pub scene: PathBuf,

@@ -11,7 +11,7 @@ use std::process::ExitCode;
 /// certified collision-free at every instant (repairing it when it collides).
 #[derive(clap::Args, Debug)]
 pub struct PlanArgs {
-    /// The task file (TOML; see the README) [default: the example loading cell,
+    /// The task file (TOML; see docs/files.md) [default: the example loading cell,
     /// scenes/loading_task.toml]
     #[arg(conflicts_with_all = ["robot", "srdf", "scene", "request"])]
     pub task: Option<PathBuf>,

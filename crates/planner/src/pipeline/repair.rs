@@ -35,7 +35,7 @@ fn tried(stats: &rrt::RrtStats) -> String {
         .map(|([a, b], n)| format!("; {a} and {b} blocked the most edges ({n})"))
         .unwrap_or_default();
     format!(
-        " (RRT-Connect with the margin alone: {} samples, {} nodes, {} edges checked{closest}{blocked}; [search] samples and step set its budget)",
+        " (RRT-Connect with the margin alone: {} samples, {} nodes, {} edges checked{closest}{blocked}; a task's [search] samples and step set its budget)",
         stats.samples, stats.nodes, stats.edges_checked
     )
 }

@@ -67,8 +67,8 @@ impl Reader<'_> {
             .ok_or_else(|| self.error(y.line, format!("{what} must be a finite number")))
     }
 
-    /// The components of `t`'s entry `key`, as a list of all of them in order or as a
-    /// mapping (a missing component 0, as in a message); `absent` when there is none.
+    /// The components of `t`'s entry `key` (see [`Yaml::components`]); `absent` when
+    /// there is none.
     fn components<const N: usize>(
         &self,
         t: &Yaml,
@@ -76,38 +76,10 @@ impl Reader<'_> {
         names: [&str; N],
         absent: [f64; N],
     ) -> Result<[f64; N], TaskError> {
-        let mut out = absent;
-        match t.get(key) {
-            None => {}
-            Some(Yaml {
-                value: YamlValue::List(items),
-                ..
-            }) if items.len() == N => {
-                for (slot, y) in out.iter_mut().zip(items) {
-                    *slot = self.number(y, key)?;
-                }
-            }
-            Some(
-                y @ Yaml {
-                    value: YamlValue::Map(entries),
-                    ..
-                },
-            ) => {
-                if let Some((k, v)) = entries.iter().find(|(k, _)| !names.contains(&k.as_str())) {
-                    return Err(self.error(v.line, format!("'{key}' has no component '{k}'")));
-                }
-                for (slot, n) in out.iter_mut().zip(names) {
-                    *slot = y.get(n).map_or(Ok(0.0), |v| self.number(v, key))?;
-                }
-            }
-            Some(y) => {
-                return Err(self.error(
-                    y.line,
-                    format!("'{key}' must be [{0}] or {{{0}}}", names.join(", ")),
-                ));
-            }
-        }
-        Ok(out)
+        t.get(key).map_or(Ok(absent), |y| {
+            y.components(key, names)
+                .map_err(|e| self.error(e.line, e.message))
+        })
     }
 
     /// Whether `t` (a `geometry_msgs/Transform`: `translation` and `rotation`) is the
