@@ -7,6 +7,7 @@
 //! It computes what [`Robot::forward`] and [`Robot::tip_pose`] compute (tested equal on
 //! every model), a few times faster, and nothing else: no link poses.
 
+use crate::lanes::FrameLanes;
 use crate::model::{Chain, Isometry, Joint, JointKind, Robot};
 use k::nalgebra as na;
 
@@ -43,7 +44,7 @@ pub struct ChainWorkspace {
 }
 
 /// A rotation that carries z onto the unit vector `axis`.
-fn z_onto(axis: &na::Unit<na::Vector3<f64>>) -> na::Matrix3<f64> {
+pub(crate) fn z_onto(axis: &na::Unit<na::Vector3<f64>>) -> na::Matrix3<f64> {
     na::Rotation3::rotation_between(&na::Vector3::z(), axis)
         .unwrap_or_else(|| {
             // axis = -z: half a turn about x.
@@ -202,55 +203,26 @@ impl Robot {
             "one configuration per output pose"
         );
         let kin = &self.chain_kinematics;
-        let splat = f64x4::splat;
+        let identity = FrameLanes::splat(&na::Matrix3::identity(), &na::Vector3::zeros());
         for (chunk, poses) in out.chunks_mut(64).enumerate() {
             // Lanes past the end of the batch repeat its last configuration.
             let config = |lane: usize| 4 * chunk + lane.min(poses.len() / 16 - 1);
-            let mut r = [[splat(0.0); 3]; 3];
-            for (i, row) in r.iter_mut().enumerate() {
-                row[i] = splat(1.0);
-            }
-            let mut p = [splat(0.0); 3];
-            let advance = |r: &mut [[f64x4; 3]; 3],
-                           p: &mut [f64x4; 3],
-                           rotation: &na::Matrix3<f64>,
-                           translation: &na::Vector3<f64>| {
-                for i in 0..3 {
-                    p[i] += r[i][0] * splat(translation.x)
-                        + r[i][1] * splat(translation.y)
-                        + r[i][2] * splat(translation.z);
-                    let old = r[i];
-                    for j in 0..3 {
-                        r[i][j] = old[0] * splat(rotation[(0, j)])
-                            + old[1] * splat(rotation[(1, j)])
-                            + old[2] * splat(rotation[(2, j)]);
-                    }
-                }
-            };
+            let mut frame = identity;
             for s in &kin.steps {
-                advance(&mut r, &mut p, &s.rotation, &s.translation);
+                frame.then(&s.rotation, &s.translation);
                 let q = match s.column {
                     Some(c) => f64x4::new([0, 1, 2, 3].map(|lane| qs[config(lane) * n + c])),
-                    None => splat(0.0),
+                    None => f64x4::splat(0.0),
                 };
-                let value = splat(s.multiplier) * q + splat(s.offset);
-                if s.prismatic {
-                    for i in 0..3 {
-                        p[i] += r[i][2] * value;
-                    }
-                } else {
-                    let (sin, cos) = value.sin_cos();
-                    for row in r.iter_mut() {
-                        let (x, y) = (row[0], row[1]);
-                        row[0] = x * cos + y * sin;
-                        row[1] = y * cos - x * sin;
-                    }
-                }
+                frame.move_z(
+                    s.prismatic,
+                    f64x4::splat(s.multiplier) * q + f64x4::splat(s.offset),
+                );
             }
-            advance(&mut r, &mut p, &kin.tip_rotation, &kin.tip_translation);
+            frame.then(&kin.tip_rotation, &kin.tip_translation);
             let (r, p) = (
-                r.map(|row| row.map(f64x4::to_array)),
-                p.map(f64x4::to_array),
+                frame.rotation.map(|row| row.map(f64x4::to_array)),
+                frame.translation.map(f64x4::to_array),
             );
             for (lane, pose) in poses.chunks_exact_mut(16).enumerate() {
                 pose.copy_from_slice(&[

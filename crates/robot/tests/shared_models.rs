@@ -316,9 +316,10 @@ fn chain_jacobian_matches_finite_differences_of_forward_kinematics() {
     }
 }
 
-#[test]
-fn chain_kinematics_equal_the_full_forward_kinematics_on_every_model() {
-    // loader6 also from a base above its root's child, so the chain starts mid-tree.
+/// The models the fast kinematics are compared on: loader6 (also from a base above its
+/// root's child, so the chain starts mid-tree), the shared models and the test chains,
+/// written into `dir`.
+fn kinematics_models(dir: &tk::TempDir) -> Vec<(std::path::PathBuf, Option<&'static str>)> {
     let mut urdfs = vec![
         (tk::loader6_urdf(), None),
         (tk::loader6_urdf(), Some("link_2")),
@@ -330,13 +331,95 @@ fn chain_kinematics_equal_the_full_forward_kinematics_on_every_model() {
                 .map(|r| (r.urdf, None)),
         );
     }
-    let dir = tk::TempDir::new("chain-fk");
     for chain in tk::chains::test_chains() {
         urdfs.push((
             dir.write(&format!("{}.urdf", chain.name), chain.urdf()),
             None,
         ));
     }
+    urdfs
+}
+
+/// A tree beside its chain: a joint axis along -z and one slanted, a prismatic joint
+/// off the chain that mimics a chain joint, a revolute joint held still, fixed branches.
+const BRANCHED_URDF: &str = r#"<robot name="branched">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tool0"/>
+  <link name="slider"/><link name="slider_tool"/><link name="held"/><link name="flag"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0.1 0 0.3" rpy="0 0 0.4"/><axis xyz="0 0 -1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0.2 0.1" rpy="0.3 -0.2 0.1"/><axis xyz="0 0.6 0.8"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="tool0"/>
+    <origin xyz="0.4 0 0" rpy="0 1.2 0"/><axis xyz="1 0 0"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="slide" type="prismatic"><parent link="l1"/><child link="slider"/>
+    <origin xyz="0 -0.1 0.05" rpy="0.5 0 0"/><axis xyz="0.6 0 0.8"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+    <mimic joint="j2" multiplier="0.1" offset="0.02"/></joint>
+  <joint name="slider_fixed" type="fixed"><parent link="slider"/><child link="slider_tool"/>
+    <origin xyz="0.05 0.02 0" rpy="0 0 1"/></joint>
+  <joint name="hold" type="revolute"><parent link="base"/><child link="held"/>
+    <origin xyz="-0.2 0 0.1"/><axis xyz="0 1 0"/>
+    <limit lower="0.5" upper="1.5" effort="1" velocity="1"/></joint>
+  <joint name="flag_fixed" type="fixed"><parent link="held"/><child link="flag"/>
+    <origin xyz="0 0 0.3" rpy="0.1 0.2 0.3"/></joint>
+</robot>"#;
+
+#[test]
+fn link_kinematics_in_lanes_equal_the_full_forward_kinematics_on_every_model() {
+    let dir = tk::TempDir::new("link-fk");
+    let mut urdfs = kinematics_models(&dir);
+    urdfs.push((dir.write("branched.urdf", BRANCHED_URDF), None));
+    let base = loadplan_robot::Isometry::from_parts(
+        loadplan_robot::nalgebra::Translation3::new(0.5, -0.3, 0.2),
+        loadplan_robot::nalgebra::UnitQuaternion::from_euler_angles(0.2, -0.4, 1.1),
+    );
+    let mut rng = TestRng::new(9);
+    for (urdf, root) in urdfs {
+        let robot = load(&urdf, root);
+        // Every link, in an order that is not the tree's.
+        let links: Vec<usize> = (0..robot.links().len()).rev().collect();
+        let kinematics = robot.link_kinematics(&base, &links);
+        let (mut steps, mut frames) = (
+            kinematics.workspace(),
+            vec![
+                loadplan_robot::FrameLanes::splat(&Default::default(), &Default::default());
+                links.len()
+            ],
+        );
+        let mut ws = robot.workspace();
+        for _ in 0..20 {
+            let qs: [Vec<f64>; 4] = std::array::from_fn(|_| random_configuration(&robot, &mut rng));
+            kinematics.place([&qs[0], &qs[1], &qs[2], &qs[3]], &mut steps, &mut frames);
+            for (lane, q) in qs.iter().enumerate() {
+                robot.forward(q, &mut ws);
+                for (frame, &link) in frames.iter().zip(&links) {
+                    let expected = (base * ws.link_pose(link)).to_homogeneous();
+                    for i in 0..3 {
+                        let t = frame.translation[i].to_array()[lane];
+                        assert!(
+                            (t - expected[(i, 3)]).abs() < 1e-12,
+                            "{}: link {}",
+                            urdf.display(),
+                            robot.links()[link].name
+                        );
+                        for j in 0..3 {
+                            let r = frame.rotation[i][j].to_array()[lane];
+                            assert!((r - expected[(i, j)]).abs() < 1e-12);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn chain_kinematics_equal_the_full_forward_kinematics_on_every_model() {
+    let dir = tk::TempDir::new("chain-fk");
+    let urdfs = kinematics_models(&dir);
     let mut rng = TestRng::new(8);
     for (urdf, base) in urdfs {
         let robot = load(&urdf, base);

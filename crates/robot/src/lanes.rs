@@ -1,0 +1,222 @@
+//! Forward kinematics in SIMD lanes: four configurations at once, for checks that place
+//! the same points (a robot's collision spheres) at many configurations.
+//!
+//! The model is reduced as [`crate::chain`] reduces the planning chain, but over the tree
+//! of every link asked for: only movable joints remain, the fixed joints between them
+//! composed into them once, each joint re-expressed to turn about (or slide along) the z
+//! axis of its own frame, rotations as matrices. A link's frame is then its nearest movable
+//! ancestor's frame times a constant transform.
+//!
+//! Lanes are [`wide::f64x4`]: IEEE double arithmetic in each lane (two SSE2 halves on a
+//! baseline x86-64 target; no instruction set is chosen at run time), so a lane's result
+//! does not depend on the machine or on the other lanes. Sines and cosines come from
+//! `wide`'s polynomial, within 1 ulp of the scalar ones; the frames agree with
+//! [`Robot::forward`]'s to rounding (tested to 1e-12 on every model; about 1e-15 m per
+//! metre of reach).
+
+use crate::chain::{drive, z_onto};
+use crate::model::{Isometry, JointKind, Robot};
+use k::nalgebra as na;
+use wide::f64x4;
+
+/// Four rigid transforms, one per lane: a point `x` maps to `rotation * x + translation`
+/// (`rotation[i][j]`: row `i`, column `j`). Units: metres.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameLanes {
+    /// Rotation rows, per lane.
+    pub rotation: [[f64x4; 3]; 3],
+    /// Translation, per lane.
+    pub translation: [f64x4; 3],
+}
+
+impl FrameLanes {
+    /// The same transform in every lane.
+    pub fn splat(rotation: &na::Matrix3<f64>, translation: &na::Vector3<f64>) -> FrameLanes {
+        FrameLanes {
+            rotation: [0, 1, 2].map(|i| [0, 1, 2].map(|j| f64x4::splat(rotation[(i, j)]))),
+            translation: [0, 1, 2].map(|i| f64x4::splat(translation[i])),
+        }
+    }
+
+    /// `self * (rotation, translation)`: the transform followed, inside, by a constant one.
+    pub(crate) fn then(&mut self, rotation: &na::Matrix3<f64>, translation: &na::Vector3<f64>) {
+        let splat = f64x4::splat;
+        for i in 0..3 {
+            let row = self.rotation[i];
+            self.translation[i] += row[0] * splat(translation.x)
+                + row[1] * splat(translation.y)
+                + row[2] * splat(translation.z);
+            for j in 0..3 {
+                self.rotation[i][j] = row[0] * splat(rotation[(0, j)])
+                    + row[1] * splat(rotation[(1, j)])
+                    + row[2] * splat(rotation[(2, j)]);
+            }
+        }
+    }
+
+    /// `self * motion(value)`: a turn about the local z axis, or a slide along it.
+    pub(crate) fn move_z(&mut self, prismatic: bool, value: f64x4) {
+        if prismatic {
+            for i in 0..3 {
+                self.translation[i] += self.rotation[i][2] * value;
+            }
+        } else {
+            let (sin, cos) = value.sin_cos();
+            for row in self.rotation.iter_mut() {
+                let (x, y) = (row[0], row[1]);
+                row[0] = x * cos + y * sin;
+                row[1] = y * cos - x * sin;
+            }
+        }
+    }
+
+    /// The point `p` (the same in every lane) mapped by each lane's transform.
+    pub fn apply(&self, p: &[f64; 3]) -> [f64x4; 3] {
+        let [x, y, z] = p.map(f64x4::splat);
+        [0, 1, 2].map(|i| {
+            let r = self.rotation[i];
+            r[0] * x + r[1] * y + r[2] * z + self.translation[i]
+        })
+    }
+}
+
+/// One movable joint of the tree: its z frame is its parent's (the base where `None`)
+/// times the constant `(rotation, translation)`, times its motion by
+/// `value = multiplier * q[column] + offset` (`column` `None`: a constant `offset`).
+#[derive(Clone, Debug)]
+struct TreeStep {
+    parent: Option<usize>,
+    rotation: na::Matrix3<f64>,
+    translation: na::Vector3<f64>,
+    prismatic: bool,
+    column: Option<usize>,
+    multiplier: f64,
+    offset: f64,
+}
+
+/// Forward kinematics of a chosen set of links in lanes (see the [module docs](self)):
+/// each link's frame `T_base_link`, where the base is a given transform of the URDF's
+/// root link (a robot's placement in the world, say). Built once by
+/// [`Robot::link_kinematics`].
+#[derive(Clone, Debug)]
+pub struct LinkKinematics {
+    base: FrameLanes,
+    steps: Vec<TreeStep>,
+    /// Per link asked for: its nearest movable ancestor step (`None`: the base) and its
+    /// frame in that step's z frame.
+    links: Vec<(Option<usize>, na::Matrix3<f64>, na::Vector3<f64>)>,
+    dof: usize,
+}
+
+impl Robot {
+    /// The lane kinematics of `links` (indices into [`Robot::links`]), with the root link
+    /// at `base` (`T_base_root`).
+    pub fn link_kinematics(&self, base: &Isometry, links: &[usize]) -> LinkKinematics {
+        let joints = self.joints();
+        let mut steps: Vec<TreeStep> = Vec::new();
+        // Per joint already reduced: the step of its z frame (movable) or the step and
+        // constant transform its child link hangs from (fixed).
+        let mut reduced: Vec<Option<(Option<usize>, Isometry)>> = vec![None; joints.len()];
+        // Per step, `C^T`: its z frame's rotation back to its child link's axes.
+        let mut back: Vec<na::Matrix3<f64>> = Vec::new();
+        let mut out = Vec::new();
+        for &link in links {
+            // Where the link hangs: a step (its z frame) and the link's frame in it.
+            let mut at: (Option<usize>, Isometry) = (None, Isometry::identity());
+            for j in self.joints_to_link(link) {
+                if let Some(known) = &reduced[j] {
+                    at = known.clone();
+                    continue;
+                }
+                let joint = &joints[j];
+                let (parent, pending) = &at;
+                if !joint.kind.is_movable() {
+                    at = (*parent, pending * joint.origin);
+                    reduced[j] = Some(at.clone());
+                    continue;
+                }
+                let c = z_onto(&joint.axis);
+                let fixed = pending * joint.origin;
+                let mut rotation = fixed.rotation.to_rotation_matrix().into_inner() * c;
+                let mut translation = fixed.translation.vector;
+                if let Some(p) = parent {
+                    rotation = back[*p] * rotation;
+                    translation = back[*p] * translation;
+                }
+                let (column, multiplier, offset) = drive(joints, &self.chain, &self.held, j);
+                steps.push(TreeStep {
+                    parent: *parent,
+                    rotation,
+                    translation,
+                    prismatic: joint.kind == JointKind::Prismatic,
+                    column,
+                    multiplier,
+                    offset,
+                });
+                back.push(c.transpose());
+                at = (Some(steps.len() - 1), Isometry::identity());
+                reduced[j] = Some(at.clone());
+            }
+            let (step, pending) = at;
+            let mut rotation = pending.rotation.to_rotation_matrix().into_inner();
+            let mut translation = pending.translation.vector;
+            if let Some(s) = step {
+                rotation = back[s] * rotation;
+                translation = back[s] * translation;
+            }
+            out.push((step, rotation, translation));
+        }
+        LinkKinematics {
+            base: FrameLanes::splat(
+                base.rotation.to_rotation_matrix().matrix(),
+                &base.translation.vector,
+            ),
+            steps,
+            links: out,
+            dof: self.dof(),
+        }
+    }
+}
+
+impl LinkKinematics {
+    /// A workspace for [`LinkKinematics::place`].
+    pub fn workspace(&self) -> Vec<FrameLanes> {
+        vec![self.base; self.steps.len()]
+    }
+
+    /// How many links it places.
+    pub fn link_count(&self) -> usize {
+        self.links.len()
+    }
+
+    /// The frames `T_base_link` of the links asked for (in their order) into `out`, lane
+    /// `i` at the configuration `qs[i]` (one value per active joint of the robot).
+    ///
+    /// # Panics
+    /// When a configuration's length is not the robot's [`Robot::dof`], or `out` does not
+    /// hold one entry per link.
+    pub fn place(&self, qs: [&[f64]; 4], steps: &mut [FrameLanes], out: &mut [FrameLanes]) {
+        assert!(
+            qs.iter().all(|q| q.len() == self.dof),
+            "joint vector length"
+        );
+        assert_eq!(out.len(), self.links.len(), "one frame per link");
+        for (i, s) in self.steps.iter().enumerate() {
+            let mut frame = s.parent.map_or(self.base, |p| steps[p]);
+            frame.then(&s.rotation, &s.translation);
+            let q = match s.column {
+                Some(c) => f64x4::new(qs.map(|q| q[c])),
+                None => f64x4::splat(0.0),
+            };
+            frame.move_z(
+                s.prismatic,
+                f64x4::splat(s.multiplier) * q + f64x4::splat(s.offset),
+            );
+            steps[i] = frame;
+        }
+        for (frame, (step, rotation, translation)) in out.iter_mut().zip(&self.links) {
+            *frame = step.map_or(self.base, |s| steps[s]);
+            frame.then(rotation, translation);
+        }
+    }
+}
