@@ -30,101 +30,132 @@
 //! contact gets dense (the UR5's cages: about 18 configurations an edge, 10 groups and
 //! 35 sphere pairs measured at each).
 //!
+//! **Lanes.** The middles of up to [`LANES`] intervals, the front of the breadth-first
+//! queue, are placed at once: the forward kinematics of every link with spheres in SIMD
+//! lanes ([`loadplan_robot::LinkKinematics`]), each sphere's centre and each distance in
+//! the same lanes (`wide::f64x4`, IEEE double arithmetic per lane, no instruction set
+//! chosen at run time), a distance computed the first time any of the batch's intervals
+//! asks for it. The intervals are then decided one after the other, in queue order, as
+//! one at a time would decide them: the answer does not depend on the lanes. The lane
+//! kinematics agree with the scalar ones to about 1e-15 m per metre of reach, far inside
+//! [`ROUNDING`].
+//!
 //! **Answers.** `Clear` is proven for the spheres, so for the bodies they hold.
 //! `Blocked` is final only where the spheres are the geometry and every obstacle was
 //! measured exactly ([`SphereModel::exact`]); elsewhere [`CollisionWorld::edge_clear`]
 //! asks the exact segment check ([`CollisionWorld::segment_clear`]) before it says so.
 
 use crate::bodies::Body;
-use crate::segment::{SegmentOptions, SegmentResult};
+use crate::segment::{Probe, SegmentOptions, SegmentResult};
 use crate::world::{
     CollisionWorld, Obstacle, Other, Pair, WorldWorkspace, aggregate, motion_terms,
 };
-use loadplan_robot::{Robot, nalgebra as na};
-use parry3d_f64::math::{Matrix, Pose, Vector};
+use loadplan_robot::bridge::from_parry_pose;
+use loadplan_robot::{FrameLanes, LinkKinematics, Robot, nalgebra as na};
+use parry3d_f64::math::{Pose, Vector};
 use std::collections::HashSet;
+use wide::f64x4;
 
 /// Metres taken off every sphere distance before it proves an interval: covers the
 /// rounding of the f64 arithmetic behind it.
 pub const ROUNDING: f64 = 1e-9;
 
-/// A sphere of a robot body, in its link's frame.
+/// How many configurations are placed at once.
+pub const LANES: usize = 4;
+
+/// A point in lanes: x, y and z, one lane per configuration.
+type PointLanes = [f64x4; 3];
+
+fn length(v: PointLanes) -> f64x4 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+fn minus(a: PointLanes, b: PointLanes) -> PointLanes {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn splat3(v: Vector) -> PointLanes {
+    [v.x, v.y, v.z].map(f64x4::splat)
+}
+
+/// A robot sphere: in the frame of one of the model's placed links
+/// ([`SphereModel::kinematics`]), and its link for the motion bounds.
 #[derive(Clone, Debug)]
 struct RobotSphere {
     link: usize,
+    frame: usize,
     centre: Vector,
     radius: f64,
 }
 
-/// A rigid transform as a rotation matrix and a translation: applied to a point with
-/// nine products, where a quaternion takes about thrice as many.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Frame {
-    rotation: Matrix,
-    translation: Vector,
-}
-
-impl Frame {
-    pub(crate) const IDENTITY: Frame = Frame {
-        rotation: Matrix::IDENTITY,
-        translation: Vector::ZERO,
-    };
-
-    fn new(pose: Pose) -> Frame {
-        Frame {
-            rotation: Matrix::from_quat(pose.rotation),
-            translation: pose.translation,
-        }
-    }
-
-    fn apply(&self, p: Vector) -> Vector {
-        self.rotation * p + self.translation
-    }
+/// The world-to-shape transform `to_shape` in every lane.
+fn in_lanes(to_shape: &Pose) -> FrameLanes {
+    let to_shape = from_parry_pose(to_shape);
+    FrameLanes::splat(
+        to_shape.rotation.to_rotation_matrix().matrix(),
+        &to_shape.translation.vector,
+    )
 }
 
 /// An obstacle's shape as measured from a sphere's centre.
 #[derive(Clone, Debug)]
 enum Target {
     /// A box: the world-to-box transform and its half extents.
-    Cuboid { from_world: Frame, half: Vector },
+    Cuboid {
+        from_world: FrameLanes,
+        half: Vector,
+    },
     /// A sphere.
     Ball { centre: Vector, radius: f64 },
     /// A capsule: its axis segment and radius.
     Capsule { a: Vector, b: Vector, radius: f64 },
     /// A cylinder along its frame's y axis.
     Cylinder {
-        from_world: Frame,
+        from_world: FrameLanes,
         half_height: f64,
         radius: f64,
     },
 }
 
 impl Target {
-    /// The signed distance from the point `p` to the shape (negative inside).
-    fn distance(&self, p: Vector) -> f64 {
+    /// The signed distance from each lane's point `p` to the shape (negative inside).
+    fn distance(&self, p: PointLanes) -> f64x4 {
+        let zero = f64x4::splat(0.0);
+        let local = |frame: &FrameLanes| {
+            [0, 1, 2].map(|i| {
+                let r = frame.rotation[i];
+                r[0] * p[0] + r[1] * p[1] + r[2] * p[2] + frame.translation[i]
+            })
+        };
         match self {
             Target::Cuboid { from_world, half } => {
-                let q = from_world.apply(p).abs() - *half;
-                let outside = q.max(Vector::ZERO).length();
-                outside + q.max_element().min(0.0)
+                let l = local(from_world);
+                let q = [0, 1, 2].map(|i| l[i].abs() - f64x4::splat(half[i]));
+                let outside = length(q.map(|x| x.max(zero)));
+                outside + q[0].max(q[1]).max(q[2]).min(zero)
             }
-            Target::Ball { centre, radius } => (p - *centre).length() - radius,
+            Target::Ball { centre, radius } => {
+                length(minus(p, splat3(*centre))) - f64x4::splat(*radius)
+            }
             Target::Capsule { a, b, radius } => {
                 let ab = *b - *a;
-                let t =
-                    ((p - *a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-                (p - (*a + ab * t)).length() - radius
+                let from_a = minus(p, splat3(*a));
+                let along = (from_a[0] * ab.x + from_a[1] * ab.y + from_a[2] * ab.z)
+                    / f64x4::splat(ab.length_squared().max(f64::MIN_POSITIVE));
+                let t = along.max(zero).min(f64x4::splat(1.0));
+                let off = [0, 1, 2].map(|i| from_a[i] - f64x4::splat(ab[i]) * t);
+                length(off) - f64x4::splat(*radius)
             }
             Target::Cylinder {
                 from_world,
                 half_height,
                 radius,
             } => {
-                let l = from_world.apply(p);
-                let radial = (l.x * l.x + l.z * l.z).sqrt() - radius;
-                let axial = l.y.abs() - half_height;
-                let outside = (radial.max(0.0).powi(2) + axial.max(0.0).powi(2)).sqrt();
-                outside + radial.max(axial).min(0.0)
+                let l = local(from_world);
+                let radial = (l[0] * l[0] + l[2] * l[2]).sqrt() - f64x4::splat(*radius);
+                let axial = l[1].abs() - f64x4::splat(*half_height);
+                let (r, a) = (radial.max(zero), axial.max(zero));
+                (r * r + a * a).sqrt() + radial.max(axial).min(zero)
             }
         }
     }
@@ -149,31 +180,23 @@ struct Check {
     motion: Vec<(usize, f64)>,
 }
 
-/// A checked pair of the world as a group of sphere pairs: the bounding spheres of its
-/// members (one sphere that holds all of a body's), and its sphere pairs, `checks` of
-/// the model. Where the bounding spheres prove a whole interval, none of the group's
-/// sphere pairs is measured there.
+/// A checked pair of the world as a group of sphere pairs: the pair of its members'
+/// bounding spheres (one sphere that holds all of a body's), and its sphere pairs,
+/// `checks` of the model. Where the bounding spheres prove a whole interval, none of the
+/// group's sphere pairs is measured there.
 #[derive(Clone, Debug)]
 struct Group {
-    a: RobotSphere,
-    b: GroupOther,
-    motion: Vec<(usize, f64)>,
+    bounds: Check,
     checks: std::ops::Range<u32>,
-}
-
-/// What a group's first bounding sphere is checked against.
-#[derive(Clone, Debug)]
-enum GroupOther {
-    /// Obstacle `k`.
-    Obstacle(usize),
-    /// The other body's bounding sphere.
-    Sphere(RobotSphere),
 }
 
 /// A world's robot as spheres, its obstacles as measured from them, and the sphere pairs
 /// its checked pairs become: built with the world.
 #[derive(Clone, Debug)]
 pub struct SphereModel {
+    /// The links that carry spheres, placed in the world in lanes.
+    kinematics: LinkKinematics,
+    /// The bodies' spheres, then one bounding sphere per body.
     spheres: Vec<RobotSphere>,
     targets: Vec<Vec<Target>>,
     /// Per obstacle, its dilation (subtracted from every distance to it).
@@ -182,6 +205,8 @@ pub struct SphereModel {
     /// One per checked pair of the world, in its order.
     groups: Vec<Group>,
     exact: bool,
+    /// How many bodies (and bounding spheres at the end of `spheres`).
+    bodies: usize,
 }
 
 /// The motion terms of a sphere (see [`motion_terms`]): per joint (index into
@@ -215,7 +240,7 @@ fn relative(robot: &Robot, a: &[(usize, f64)], b: &[(usize, f64)]) -> Vec<(usize
     )
 }
 
-/// One sphere (in the link frame) that holds `spheres`.
+/// One sphere (in the same frame) that holds `spheres`.
 fn bounding(spheres: &[RobotSphere]) -> RobotSphere {
     let centre = spheres.iter().map(|s| s.centre).sum::<Vector>() / spheres.len() as f64;
     let radius = spheres
@@ -223,158 +248,181 @@ fn bounding(spheres: &[RobotSphere]) -> RobotSphere {
         .map(|s| (s.centre - centre).length() + s.radius)
         .fold(0.0, f64::max);
     RobotSphere {
-        link: spheres[0].link,
         centre,
         radius,
+        ..spheres[0].clone()
     }
 }
 
+/// A body's spheres, in its link's frame, and whether they are its geometry.
+fn body_spheres(body: &Body, frame: usize) -> (Vec<RobotSphere>, bool) {
+    let sphere = |centre, radius| RobotSphere {
+        link: body.link,
+        frame,
+        centre,
+        radius,
+    };
+    let balls: Option<Vec<RobotSphere>> = body
+        .shapes
+        .iter()
+        .map(|s| {
+            s.shape
+                .as_ball()
+                .map(|ball| sphere(s.pose.translation, ball.radius + s.dilation))
+        })
+        .collect();
+    match balls {
+        Some(balls) if !balls.is_empty() => (balls, true),
+        _ => {
+            let p = &body.spheres;
+            let proxies = (0..p.count).map(|i| {
+                sphere(
+                    Vector::new(p.centres[0][i], p.centres[1][i], p.centres[2][i]),
+                    p.radii[i],
+                )
+            });
+            (proxies.collect(), false)
+        }
+    }
+}
+
+/// An obstacle's targets and dilation, and whether they are its shapes (otherwise its
+/// box, which holds them).
+fn obstacle_targets(o: &Obstacle) -> (Vec<Target>, f64, bool) {
+    let mut list = Vec::new();
+    let mut dilation: f64 = 0.0;
+    for s in &o.shapes {
+        dilation = dilation.max(s.dilation);
+        let target = if let Some(c) = s.shape.as_cuboid() {
+            Target::Cuboid {
+                from_world: in_lanes(&s.pose.inverse()),
+                half: c.half_extents,
+            }
+        } else if let Some(b) = s.shape.as_ball() {
+            Target::Ball {
+                centre: s.pose.translation,
+                radius: b.radius,
+            }
+        } else if let Some(c) = s.shape.as_capsule() {
+            Target::Capsule {
+                a: s.pose.transform_point(c.segment.a),
+                b: s.pose.transform_point(c.segment.b),
+                radius: c.radius,
+            }
+        } else if let Some(c) = s.shape.as_cylinder() {
+            Target::Cylinder {
+                from_world: in_lanes(&s.pose.inverse()),
+                half_height: c.half_height,
+                radius: c.radius,
+            }
+        } else {
+            list.clear();
+            break;
+        };
+        list.push(target);
+    }
+    if !list.is_empty() {
+        return (list, dilation, true);
+    }
+    // The obstacle's box (which holds its dilated shapes): a lower bound.
+    let [lo, hi] = o.frame_box;
+    let to_frame = o.frame_from_world.unwrap_or(Pose::IDENTITY);
+    let centre = 0.5 * (lo + hi);
+    let cuboid = Target::Cuboid {
+        from_world: in_lanes(&(Pose::from_translation(-centre) * to_frame)),
+        half: 0.5 * (hi - lo),
+    };
+    (vec![cuboid], 0.0, false)
+}
+
 impl SphereModel {
-    /// The spheres of a world's bodies and the sphere pairs of its checked pairs.
+    /// The spheres of a world's bodies (the robot's root at `robot_pose` in the world)
+    /// and the sphere pairs of its checked pairs.
     pub(crate) fn new(
         robot: &Robot,
+        robot_pose: &loadplan_robot::Isometry,
         bodies: &[Body],
         obstacles: &[Obstacle],
         pairs: &[Pair],
     ) -> SphereModel {
         let mut exact = true;
+        // The links placed: one frame per body link.
+        let mut links: Vec<usize> = bodies.iter().map(|b| b.link).collect();
+        links.sort_unstable();
+        links.dedup();
         // Per body, the range of its spheres.
         let mut spheres = Vec::new();
         let mut ranges = Vec::new();
         for body in bodies {
-            let start = spheres.len();
-            let balls: Option<Vec<RobotSphere>> = body
-                .shapes
-                .iter()
-                .map(|s| {
-                    s.shape.as_ball().map(|ball| RobotSphere {
-                        link: body.link,
-                        centre: s.pose.translation,
-                        radius: ball.radius + s.dilation,
-                    })
-                })
-                .collect();
-            match balls {
-                Some(balls) if !balls.is_empty() => spheres.extend(balls),
-                _ => {
-                    exact = false;
-                    let p = &body.spheres;
-                    spheres.extend((0..p.count).map(|i| RobotSphere {
-                        link: body.link,
-                        centre: Vector::new(p.centres[0][i], p.centres[1][i], p.centres[2][i]),
-                        radius: p.radii[i],
-                    }));
-                }
-            }
-            ranges.push(start..spheres.len());
+            let frame = links
+                .binary_search(&body.link)
+                .expect("a body's link is placed");
+            let (list, geometry) = body_spheres(body, frame);
+            exact &= geometry;
+            ranges.push(spheres.len()..spheres.len() + list.len());
+            spheres.extend(list);
         }
-        let mut targets = Vec::new();
-        let mut dilations = Vec::new();
+        let bounds: Vec<usize> = ranges
+            .iter()
+            .map(|r| {
+                spheres.push(bounding(&spheres[r.clone()]));
+                spheres.len() - 1
+            })
+            .collect();
+        let (mut targets, mut dilations) = (Vec::new(), Vec::new());
         for o in obstacles {
-            let mut list = Vec::new();
-            let mut dilation: f64 = 0.0;
-            let mut whole_box = false;
-            for s in &o.shapes {
-                dilation = dilation.max(s.dilation);
-                let target = if let Some(c) = s.shape.as_cuboid() {
-                    Target::Cuboid {
-                        from_world: Frame::new(s.pose.inverse()),
-                        half: c.half_extents,
-                    }
-                } else if let Some(b) = s.shape.as_ball() {
-                    Target::Ball {
-                        centre: s.pose.translation,
-                        radius: b.radius,
-                    }
-                } else if let Some(c) = s.shape.as_capsule() {
-                    Target::Capsule {
-                        a: s.pose.transform_point(c.segment.a),
-                        b: s.pose.transform_point(c.segment.b),
-                        radius: c.radius,
-                    }
-                } else if let Some(c) = s.shape.as_cylinder() {
-                    Target::Cylinder {
-                        from_world: Frame::new(s.pose.inverse()),
-                        half_height: c.half_height,
-                        radius: c.radius,
-                    }
-                } else {
-                    whole_box = true;
-                    break;
-                };
-                list.push(target);
-            }
-            if whole_box || list.is_empty() {
-                // The obstacle's box (which holds its dilated shapes): a lower bound.
-                exact = false;
-                dilation = 0.0;
-                let [lo, hi] = o.frame_box;
-                let to_frame = o.frame_from_world.unwrap_or(Pose::IDENTITY);
-                let centre = 0.5 * (lo + hi);
-                list = vec![Target::Cuboid {
-                    from_world: Frame::new(Pose::from_translation(-centre) * to_frame),
-                    half: 0.5 * (hi - lo),
-                }];
-            }
+            let (list, dilation, measured) = obstacle_targets(o);
+            exact &= measured;
             targets.push(list);
             dilations.push(dilation);
         }
         let terms: Vec<Vec<(usize, f64)>> =
             spheres.iter().map(|s| sphere_terms(robot, s)).collect();
-        let bounds: Vec<RobotSphere> = ranges
-            .iter()
-            .map(|r| bounding(&spheres[r.clone()]))
-            .collect();
-        let bound_terms: Vec<Vec<(usize, f64)>> =
-            bounds.iter().map(|s| sphere_terms(robot, s)).collect();
+        let check = |a: usize, b: Other, pair: usize, map: &dyn Fn(usize) -> usize| match b {
+            Other::Obstacle(k) => Check {
+                a,
+                b: Against::Obstacle(k),
+                pair,
+                motion: aggregate(robot, terms[a].iter().copied()),
+            },
+            Other::Body(j) => {
+                let b = map(j);
+                Check {
+                    a,
+                    b: Against::Sphere(b),
+                    pair,
+                    motion: relative(robot, &terms[a], &terms[b]),
+                }
+            }
+        };
         let mut checks = Vec::new();
         let mut groups = Vec::new();
         for (pair, p) in pairs.iter().enumerate() {
             let first = checks.len() as u32;
             for a in ranges[p.a].clone() {
                 match p.b {
-                    Other::Obstacle(k) => checks.push(Check {
-                        a,
-                        b: Against::Obstacle(k),
-                        pair,
-                        motion: aggregate(robot, terms[a].iter().copied()),
-                    }),
+                    Other::Obstacle(_) => checks.push(check(a, p.b, pair, &|_| 0)),
                     Other::Body(j) => {
                         for b in ranges[j].clone() {
-                            checks.push(Check {
-                                a,
-                                b: Against::Sphere(b),
-                                pair,
-                                motion: relative(robot, &terms[a], &terms[b]),
-                            });
+                            checks.push(check(a, p.b, pair, &|_| b));
                         }
                     }
                 }
             }
-            let (b, motion) = match p.b {
-                Other::Obstacle(k) => (
-                    GroupOther::Obstacle(k),
-                    aggregate(robot, bound_terms[p.a].iter().copied()),
-                ),
-                Other::Body(j) => (
-                    GroupOther::Sphere(bounds[j].clone()),
-                    relative(robot, &bound_terms[p.a], &bound_terms[j]),
-                ),
-            };
             groups.push(Group {
-                a: bounds[p.a].clone(),
-                b,
-                motion,
+                bounds: check(bounds[p.a], p.b, pair, &|j| bounds[j]),
                 checks: first..checks.len() as u32,
             });
         }
         SphereModel {
+            kinematics: robot.link_kinematics(robot_pose, &links),
             spheres,
             targets,
             dilations,
             checks,
             groups,
             exact,
+            bodies: bodies.len(),
         }
     }
 
@@ -384,19 +432,39 @@ impl SphereModel {
         self.exact
     }
 
-    /// The signed distance from the point `p` to obstacle `k` (its dilation taken off).
-    fn obstacle_distance(&self, k: usize, p: Vector) -> f64 {
+    /// How many spheres stand for the robot's bodies.
+    pub fn sphere_count(&self) -> usize {
+        self.spheres.len() - self.bodies
+    }
+
+    /// The signed distance from each lane's point `p` to obstacle `k` (its dilation
+    /// taken off).
+    fn obstacle_distance(&self, k: usize, p: PointLanes) -> f64x4 {
         self.targets[k]
             .iter()
             .map(|t| t.distance(p))
-            .fold(f64::INFINITY, f64::min)
-            - self.dilations[k]
+            .fold(f64x4::splat(f64::INFINITY), f64x4::min)
+            - f64x4::splat(self.dilations[k])
     }
+}
 
-    /// How many spheres stand for the robot's bodies.
-    pub fn sphere_count(&self) -> usize {
-        self.spheres.len()
-    }
+/// The rake's storage, kept in a [`WorldWorkspace`]: the lanes of the configurations
+/// placed last (one batch), each with the batch it was computed for.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct RakeLanes {
+    /// Counts the batches placed.
+    batch: u64,
+    /// The kinematics' workspace, and each placed link's frame in the world.
+    steps: Vec<FrameLanes>,
+    frames: Vec<FrameLanes>,
+    /// Each sphere's centre in the world.
+    centres: Vec<(u64, PointLanes)>,
+    /// Each entry's clearance (groups, then sphere pairs).
+    clearances: Vec<(u64, f64x4)>,
+    /// Each entry's approach rate along the edge (NaN until needed).
+    rates: Vec<f64>,
+    /// Sphere pairs to measure at one interval.
+    pending: Vec<u32>,
 }
 
 impl CollisionWorld<'_> {
@@ -429,109 +497,145 @@ impl CollisionWorld<'_> {
         ws: &mut WorldWorkspace,
     ) -> SegmentResult {
         let model = self.sphere_model();
-        // Open entries: groups (`id < groups`) and sphere pairs (`groups + check`).
-        let groups = model.groups.len();
+        let mut lanes = std::mem::take(&mut ws.rake);
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
-        let rate = |motion: &[(usize, f64)]| -> f64 {
-            motion.iter().map(|&(j, k)| k * delta[j].abs()).sum()
-        };
         // The groups' rates now; a sphere pair's when its group first opens (NaN before).
-        let mut rates = std::mem::take(&mut ws.rates);
-        rates.clear();
-        rates.extend(model.groups.iter().map(|g| rate(&g.motion)));
-        rates.resize(groups + model.checks.len(), f64::NAN);
-        ws.centres.resize(model.spheres.len(), (0, Vector::ZERO));
-        ws.link_frames
-            .resize(self.robot.links().len(), (0, Frame::IDENTITY));
-        let first = (0..groups as u32).collect();
-        let mut pending: Vec<u32> = Vec::new();
-        let result = self.bisect(
-            a,
-            b,
-            o.budget,
-            ws,
-            first,
-            &mut |ws, half, entries, still| {
-                pending.clear();
-                for &id in entries {
-                    let id = id as usize;
-                    if id < groups {
-                        let g = &model.groups[id];
-                        if self.group_clearance(model, g, ws) < rates[id] * half {
-                            for c in g.checks.clone() {
-                                let slot = groups + c as usize;
-                                if rates[slot].is_nan() {
-                                    rates[slot] = rate(&model.checks[c as usize].motion);
-                                }
-                                pending.push(slot as u32);
-                            }
-                        }
-                    } else {
-                        pending.push(id as u32);
-                    }
-                }
-                for &id in &pending {
-                    let c = &model.checks[id as usize - groups];
-                    let d = self.check_clearance(model, c, ws);
-                    if d <= o.tolerance {
-                        return Err(c.pair);
-                    }
-                    let rate = rates[id as usize];
-                    if d < rate * half {
-                        still.push((id, d / rate));
-                    }
-                }
-                Ok(())
-            },
-        );
-        ws.rates = rates;
+        lanes.rates.clear();
+        lanes
+            .rates
+            .extend(model.groups.iter().map(|g| rate(&g.bounds.motion, &delta)));
+        let entries = model.groups.len() + model.checks.len();
+        lanes.rates.resize(entries, f64::NAN);
+        lanes.clearances.resize(entries, (0, f64x4::splat(0.0)));
+        lanes
+            .centres
+            .resize(model.spheres.len(), (0, [f64x4::splat(0.0); 3]));
+        let identity = FrameLanes::splat(&na::Matrix3::identity(), &na::Vector3::zeros());
+        lanes.frames.resize(model.kinematics.link_count(), identity);
+        let mut probe = Rake {
+            world: self,
+            model,
+            lanes,
+            delta,
+            tolerance: o.tolerance,
+        };
+        let first = (0..model.groups.len() as u32).collect();
+        let result = self.bisect(a, b, o.budget, LANES, first, &mut probe);
+        ws.rake = probe.lanes;
         result
     }
+}
 
-    /// A sphere pair's clearance beyond the margin at the configuration in `ws`, less
-    /// [`ROUNDING`].
-    fn check_clearance(&self, model: &SphereModel, c: &Check, ws: &mut WorldWorkspace) -> f64 {
-        let centre = self.sphere_centre(model, c.a, ws);
-        let distance = match c.b {
-            Against::Obstacle(k) => model.obstacle_distance(k, centre),
-            Against::Sphere(s) => {
-                (centre - self.sphere_centre(model, s, ws)).length() - model.spheres[s].radius
+/// How fast a pair with motion terms `motion` approaches along an edge whose joints
+/// travel `delta`, metres per unit of the edge.
+fn rate(motion: &[(usize, f64)], delta: &[f64]) -> f64 {
+    motion.iter().map(|&(j, k)| k * delta[j].abs()).sum()
+}
+
+/// The rake of one edge, as [`CollisionWorld::bisect`] asks it.
+struct Rake<'a, 'w> {
+    world: &'a CollisionWorld<'w>,
+    model: &'a SphereModel,
+    lanes: RakeLanes,
+    delta: Vec<f64>,
+    tolerance: f64,
+}
+
+impl Rake<'_, '_> {
+    /// Sphere `s`'s centre in the world, per lane.
+    fn centre(&mut self, s: usize) -> PointLanes {
+        let lanes = &mut self.lanes;
+        if lanes.centres[s].0 != lanes.batch {
+            let sphere = &self.model.spheres[s];
+            let c = sphere.centre;
+            lanes.centres[s] = (
+                lanes.batch,
+                lanes.frames[sphere.frame].apply(&[c.x, c.y, c.z]),
+            );
+        }
+        lanes.centres[s].1
+    }
+
+    /// Entry `id`'s clearance beyond the margin in lane `lane`, less [`ROUNDING`]
+    /// (computed in every lane when the batch first asks).
+    fn clearance(&mut self, id: usize, lane: usize) -> f64 {
+        if self.lanes.clearances[id].0 != self.lanes.batch {
+            let groups = self.model.groups.len();
+            let c = if id < groups {
+                &self.model.groups[id].bounds
+            } else {
+                &self.model.checks[id - groups]
+            };
+            let (a, b) = (c.a, c.b);
+            let centre = self.centre(a);
+            let distance = match b {
+                Against::Obstacle(k) => self.model.obstacle_distance(k, centre),
+                Against::Sphere(s) => {
+                    length(minus(centre, self.centre(s)))
+                        - f64x4::splat(self.model.spheres[s].radius)
+                }
+            };
+            let taken = self.model.spheres[a].radius + self.world.margin + ROUNDING;
+            self.lanes.clearances[id] = (self.lanes.batch, distance - f64x4::splat(taken));
+        }
+        self.lanes.clearances[id].1.to_array()[lane]
+    }
+}
+
+impl Probe for Rake<'_, '_> {
+    fn place(&mut self, qs: &[Vec<f64>]) {
+        let q = |i: usize| qs[i.min(qs.len() - 1)].as_slice();
+        let lanes = &mut self.lanes;
+        lanes.batch += 1;
+        self.model.kinematics.place(
+            [q(0), q(1), q(2), q(3)],
+            &mut lanes.steps,
+            &mut lanes.frames,
+        );
+    }
+
+    fn measure(
+        &mut self,
+        lane: usize,
+        half: f64,
+        entries: &[u32],
+        still: &mut Vec<(u32, f64)>,
+    ) -> Result<(), usize> {
+        let groups = self.model.groups.len();
+        let mut pending = std::mem::take(&mut self.lanes.pending);
+        pending.clear();
+        for &id in entries {
+            let id = id as usize;
+            if id >= groups {
+                pending.push(id as u32);
+                continue;
             }
-        };
-        distance - model.spheres[c.a].radius - self.margin - ROUNDING
-    }
-
-    /// A lower bound on the clearance beyond the margin of every sphere pair of `g`,
-    /// from its bounding spheres, less [`ROUNDING`].
-    fn group_clearance(&self, model: &SphereModel, g: &Group, ws: &mut WorldWorkspace) -> f64 {
-        let place =
-            |s: &RobotSphere, ws: &mut WorldWorkspace| self.link_frame(s.link, ws).apply(s.centre);
-        let centre = place(&g.a, ws);
-        let distance = match &g.b {
-            GroupOther::Obstacle(k) => model.obstacle_distance(*k, centre),
-            GroupOther::Sphere(b) => (centre - place(b, ws)).length() - b.radius,
-        };
-        distance - g.a.radius - self.margin - ROUNDING
-    }
-
-    /// Robot sphere `s`'s centre in the world at the configuration in `ws` (placed once
-    /// per configuration).
-    fn sphere_centre(&self, model: &SphereModel, s: usize, ws: &mut WorldWorkspace) -> Vector {
-        if ws.centres[s].0 != ws.configuration {
-            let sphere = &model.spheres[s];
-            let centre = self.link_frame(sphere.link, ws).apply(sphere.centre);
-            ws.centres[s] = (ws.configuration, centre);
+            if self.clearance(id, lane) < self.lanes.rates[id] * half {
+                let g = &self.model.groups[id];
+                for c in g.checks.clone() {
+                    let slot = groups + c as usize;
+                    if self.lanes.rates[slot].is_nan() {
+                        self.lanes.rates[slot] =
+                            rate(&self.model.checks[c as usize].motion, &self.delta);
+                    }
+                    pending.push(slot as u32);
+                }
+            }
         }
-        ws.centres[s].1
-    }
-
-    /// Link `link`'s world pose at the configuration in `ws`, as a [`Frame`] (made once
-    /// per configuration).
-    fn link_frame(&self, link: usize, ws: &mut WorldWorkspace) -> Frame {
-        if ws.link_frames[link].0 != ws.configuration {
-            ws.link_frames[link] = (ws.configuration, Frame::new(self.link_pose(link, ws)));
+        let mut result = Ok(());
+        for &id in &pending {
+            let d = self.clearance(id as usize, lane);
+            if d <= self.tolerance {
+                result = Err(self.model.checks[id as usize - groups].pair);
+                break;
+            }
+            let rate = self.lanes.rates[id as usize];
+            if d < rate * half {
+                still.push((id, d / rate));
+            }
         }
-        ws.link_frames[link].1
+        self.lanes.pending = pending;
+        result
     }
 }
 
@@ -557,7 +661,7 @@ mod tests {
             (
                 Box::new(Cuboid::new(Vector::new(0.2, 0.05, 0.3))),
                 Target::Cuboid {
-                    from_world: Frame::new(pose.inverse()),
+                    from_world: in_lanes(&pose.inverse()),
                     half: Vector::new(0.2, 0.05, 0.3),
                 },
             ),
@@ -579,7 +683,7 @@ mod tests {
             (
                 Box::new(Cylinder::new(0.25, 0.1)),
                 Target::Cylinder {
-                    from_world: Frame::new(pose.inverse()),
+                    from_world: in_lanes(&pose.inverse()),
                     half_height: 0.25,
                     radius: 0.1,
                 },
@@ -594,7 +698,7 @@ mod tests {
                 let projection = shape.project_point(&pose, p, false);
                 let gap = (p - projection.point).length();
                 let expected = if projection.is_inside { -gap } else { gap };
-                let d = target.distance(p);
+                let d = target.distance(splat3(p)).to_array()[0];
                 assert!(
                     (d - expected).abs() < 1e-12,
                     "{target:?} at {p}: {d} vs {expected}"

@@ -65,12 +65,82 @@ impl SegmentResult {
     }
 }
 
-/// What [`CollisionWorld::bisect`] asks at the middle of each interval: given the
-/// interval's half width and its open entries, it puts in the last argument each entry
-/// that stays open, with the reach it proves about the middle; or names the checked pair
-/// found blocked there.
-pub(crate) type Measure<'m> =
-    dyn FnMut(&mut WorldWorkspace, f64, &[u32], &mut Vec<(u32, f64)>) -> Result<(), usize> + 'm;
+/// What [`CollisionWorld::bisect`] asks of an edge check: to place the middles of a
+/// batch of intervals, then to measure each of them, in order.
+pub(crate) trait Probe {
+    /// Places the configurations `qs` (one per interval of the batch, at most the lanes
+    /// the search was given).
+    fn place(&mut self, qs: &[Vec<f64>]);
+
+    /// At the middle of the batch's interval `lane` (half width `half`, open entries
+    /// `entries`): puts in `still` each entry it does not prove over the whole interval,
+    /// with the reach about the middle that it does prove; or names the checked pair
+    /// found blocked there.
+    fn measure(
+        &mut self,
+        lane: usize,
+        half: f64,
+        entries: &[u32],
+        still: &mut Vec<(u32, f64)>,
+    ) -> Result<(), usize>;
+}
+
+/// [`CollisionWorld::segment_clear`]'s probe: every pair, by boxes, proxy spheres and
+/// exact distances, at one configuration at a time.
+struct Segment<'a, 'w> {
+    world: &'a CollisionWorld<'w>,
+    ws: &'a mut WorldWorkspace,
+    rates: Vec<f64>,
+    options: &'a SegmentOptions,
+}
+
+impl Probe for Segment<'_, '_> {
+    fn place(&mut self, qs: &[Vec<f64>]) {
+        self.world.set_configuration(&qs[0], self.ws);
+    }
+
+    fn measure(
+        &mut self,
+        _: usize,
+        half: f64,
+        pairs: &[u32],
+        still: &mut Vec<(u32, f64)>,
+    ) -> Result<(), usize> {
+        let (world, ws, o) = (self.world, &mut *self.ws, self.options);
+        for &pair in pairs {
+            let p = pair as usize;
+            let need = self.rates[p] * half;
+            let allowance = |d: f64| d - world.margin;
+            let boxes = world.box_bound(p, ws);
+            if allowance(boxes) > need {
+                continue;
+            }
+            let bound = boxes.max(world.sphere_bound(p, ws));
+            if allowance(bound) > need {
+                continue;
+            }
+            let d = if allowance(bound) > o.bound_threshold {
+                bound
+            } else {
+                let gap = world.pair_distance(p, ws, false, false).0;
+                let mut d = gap.lower;
+                if allowance(d) <= o.tolerance && d < gap.upper {
+                    // Blocked only where the distance itself is within the tolerance.
+                    d = world.pair_distance_exact(p, ws, false);
+                }
+                if allowance(d) <= o.tolerance {
+                    return Err(p);
+                }
+                if allowance(d) > need {
+                    continue;
+                }
+                d
+            };
+            still.push((pair, allowance(d) / self.rates[p]));
+        }
+        Ok(())
+    }
+}
 
 impl CollisionWorld<'_> {
     /// The certified check of the straight joint-space segment from `a` to `b` (one value
@@ -88,8 +158,8 @@ impl CollisionWorld<'_> {
         result
     }
 
-    /// [`CollisionWorld::segment_clear`]'s search: every pair, by boxes, proxy spheres
-    /// and exact distances, through [`CollisionWorld::bisect`].
+    /// [`CollisionWorld::segment_clear`]'s search: every pair through
+    /// [`CollisionWorld::bisect`], one configuration at a time.
     fn segment_search(
         &self,
         a: &[f64],
@@ -98,92 +168,74 @@ impl CollisionWorld<'_> {
         ws: &mut WorldWorkspace,
     ) -> SegmentResult {
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
-        let rates: Vec<f64> = self
+        let rates = self
             .pairs
             .iter()
             .map(|p| p.motion.iter().map(|&(j, c)| c * delta[j].abs()).sum())
             .collect();
         let all = (0..self.pairs.len() as u32).collect();
-        self.bisect(a, b, o.budget, ws, all, &mut |ws, half, pairs, still| {
-            for &pair in pairs {
-                let p = pair as usize;
-                let need = rates[p] * half;
-                let allowance = |d: f64| d - self.margin;
-                let boxes = self.box_bound(p, ws);
-                if allowance(boxes) > need {
-                    continue;
-                }
-                let bound = boxes.max(self.sphere_bound(p, ws));
-                if allowance(bound) > need {
-                    continue;
-                }
-                let d = if allowance(bound) > o.bound_threshold {
-                    bound
-                } else {
-                    let gap = self.pair_distance(p, ws, false, false).0;
-                    let mut d = gap.lower;
-                    if allowance(d) <= o.tolerance && d < gap.upper {
-                        // Blocked only where the distance itself is within the tolerance.
-                        d = self.pair_distance_exact(p, ws, false);
-                    }
-                    if allowance(d) <= o.tolerance {
-                        return Err(p);
-                    }
-                    if allowance(d) > need {
-                        continue;
-                    }
-                    d
-                };
-                still.push((pair, allowance(d) / rates[p]));
-            }
-            Ok(())
-        })
+        let mut probe = Segment {
+            world: self,
+            ws,
+            rates,
+            options: o,
+        };
+        self.bisect(a, b, o.budget, 1, all, &mut probe)
     }
 
     /// The breadth-first search along `q(s) = a + s (b - a)` that the edge checks share:
-    /// the middle of the whole segment first, then what is left on either side. At the
-    /// middle of each interval (placed in `ws`, at most `budget` of them) `measure` gets
-    /// the interval's half width and its open entries (`first` for the whole segment)
-    /// and puts in `still` each entry it does not prove over the whole interval, with
-    /// the reach about the middle that it does prove; or it names the checked pair found
-    /// blocked there. What no entry leaves open is proven; each side beyond the shortest
-    /// reach is searched again with the entries whose own reach does not cover it.
+    /// the middle of the whole segment first, then what is left on either side. The
+    /// intervals are taken from the front of the queue up to `lanes` at a time: `probe`
+    /// places their middles (at most `budget` in all), then measures each in order, given
+    /// its half width and its open entries (`first` for the whole segment). What no entry
+    /// leaves open is proven; each side beyond the shortest reach is searched again with
+    /// the entries whose own reach does not cover it. The answer is the one a search of
+    /// one interval at a time gives.
     pub(crate) fn bisect(
         &self,
         a: &[f64],
         b: &[f64],
         budget: usize,
-        ws: &mut WorldWorkspace,
+        lanes: usize,
         first: Vec<u32>,
-        measure: &mut Measure<'_>,
+        probe: &mut dyn Probe,
     ) -> SegmentResult {
-        let mut q = a.to_vec();
         let mut open: VecDeque<(f64, f64, Vec<u32>)> = VecDeque::new();
         open.push_back((0.0, 1.0, first));
+        let mut qs = vec![a.to_vec(); lanes];
+        let mut batch = Vec::with_capacity(lanes);
         let mut placed = 0;
         let mut still = Vec::new();
-        while let Some((lo, hi, entries)) = open.pop_front() {
+        while !open.is_empty() {
             if placed == budget {
                 return SegmentResult::Unproven;
             }
-            placed += 1;
-            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-            for (x, (start, end)) in q.iter_mut().zip(a.iter().zip(b)) {
-                *x = start + mid * (end - start);
+            let k = lanes.min(open.len()).min(budget - placed);
+            placed += k;
+            batch.clear();
+            batch.extend(open.drain(..k));
+            for ((lo, hi, _), q) in batch.iter().zip(&mut qs) {
+                let mid = 0.5 * (lo + hi);
+                for (x, (start, end)) in q.iter_mut().zip(a.iter().zip(b)) {
+                    *x = start + mid * (end - start);
+                }
             }
-            self.set_configuration(&q, ws);
-            still.clear();
-            if let Err(pair) = measure(ws, half, &entries, &mut still) {
-                return SegmentResult::Blocked { s: mid, pair };
-            }
-            let reach = still.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
-            if mid - reach > lo {
-                let left = still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0);
-                open.push_back((lo, mid - reach, left.collect()));
-            }
-            if mid + reach < hi {
-                let right = still.iter().filter(|c| mid + c.1 < hi).map(|c| c.0);
-                open.push_back((mid + reach, hi, right.collect()));
+            probe.place(&qs[..k]);
+            for (lane, (lo, hi, entries)) in batch.drain(..).enumerate() {
+                let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+                still.clear();
+                if let Err(pair) = probe.measure(lane, half, &entries, &mut still) {
+                    return SegmentResult::Blocked { s: mid, pair };
+                }
+                let reach = still.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+                if mid - reach > lo {
+                    let left = still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0);
+                    open.push_back((lo, mid - reach, left.collect()));
+                }
+                if mid + reach < hi {
+                    let right = still.iter().filter(|c| mid + c.1 < hi).map(|c| c.0);
+                    open.push_back((mid + reach, hi, right.collect()));
+                }
             }
         }
         SegmentResult::Clear

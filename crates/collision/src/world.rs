@@ -18,7 +18,7 @@
 use crate::bodies::{Body, LinkBodies, Placed, body, placed};
 use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
-use crate::rake::{Frame, SphereModel};
+use crate::rake::{RakeLanes, SphereModel};
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
@@ -103,14 +103,8 @@ pub struct WorldWorkspace {
     /// Counts the configurations placed, to place each body's spheres once per
     /// configuration.
     pub(crate) configuration: u64,
-    /// Each robot sphere's world centre ([`crate::rake`]), and the configuration it was
-    /// placed at.
-    pub(crate) centres: Vec<(u64, Vector)>,
-    /// Each link's world pose as a matrix for [`crate::rake`], and the configuration it
-    /// was made at.
-    pub(crate) link_frames: Vec<(u64, Frame)>,
-    /// The approach rates of the edge [`crate::rake`] checks, kept for their storage.
-    pub(crate) rates: Vec<f64>,
+    /// The lanes of [`crate::rake`]'s last batch of configurations.
+    pub(crate) rake: RakeLanes,
     /// Each body's spheres in the world, and the configuration they were placed at.
     spheres: Vec<(u64, Spheres)>,
     /// While set, each exact distance query of a shape pair starts from the direction
@@ -457,7 +451,13 @@ impl<'r> CollisionWorld<'r> {
     /// first call).
     pub fn sphere_model(&self) -> &SphereModel {
         self.spheres.get_or_init(|| {
-            SphereModel::new(self.robot, &self.bodies, &self.obstacles, &self.pairs)
+            SphereModel::new(
+                self.robot,
+                &self.robot_pose,
+                &self.bodies,
+                &self.obstacles,
+                &self.pairs,
+            )
         })
     }
 
@@ -515,9 +515,7 @@ impl<'r> CollisionWorld<'r> {
             bound_queries: 0,
             proxy_queries: 0,
             configuration: 1,
-            centres: Vec::new(),
-            link_frames: Vec::new(),
-            rates: Vec::new(),
+            rake: RakeLanes::default(),
             spheres: self.bodies.iter().map(|b| (0, b.spheres)).collect(),
             warm_start: false,
             warm: vec![Vec::new(); self.pairs.len()],

@@ -179,28 +179,25 @@ impl Robot {
 }
 
 impl LinkKinematics {
-    /// A workspace for [`LinkKinematics::place`].
-    pub fn workspace(&self) -> Vec<FrameLanes> {
-        vec![self.base; self.steps.len()]
-    }
-
     /// How many links it places.
     pub fn link_count(&self) -> usize {
         self.links.len()
     }
 
     /// The frames `T_base_link` of the links asked for (in their order) into `out`, lane
-    /// `i` at the configuration `qs[i]` (one value per active joint of the robot).
+    /// `i` at the configuration `qs[i]` (one value per active joint of the robot). `steps`
+    /// is its scratch space (any vector; it keeps the frame of every movable joint).
     ///
     /// # Panics
     /// When a configuration's length is not the robot's [`Robot::dof`], or `out` does not
     /// hold one entry per link.
-    pub fn place(&self, qs: [&[f64]; 4], steps: &mut [FrameLanes], out: &mut [FrameLanes]) {
+    pub fn place(&self, qs: [&[f64]; 4], steps: &mut Vec<FrameLanes>, out: &mut [FrameLanes]) {
         assert!(
             qs.iter().all(|q| q.len() == self.dof),
             "joint vector length"
         );
         assert_eq!(out.len(), self.links.len(), "one frame per link");
+        steps.resize(self.steps.len(), self.base);
         for (i, s) in self.steps.iter().enumerate() {
             let mut frame = s.parent.map_or(self.base, |p| steps[p]);
             frame.then(&s.rotation, &s.translation);

@@ -383,7 +383,7 @@ fn link_kinematics_in_lanes_equal_the_full_forward_kinematics_on_every_model() {
         let links: Vec<usize> = (0..robot.links().len()).rev().collect();
         let kinematics = robot.link_kinematics(&base, &links);
         let (mut steps, mut frames) = (
-            kinematics.workspace(),
+            Vec::new(),
             vec![
                 loadplan_robot::FrameLanes::splat(&Default::default(), &Default::default());
                 links.len()
