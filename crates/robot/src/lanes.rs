@@ -73,10 +73,12 @@ impl FrameLanes {
     /// The point `p` (the same in every lane) mapped by each lane's transform.
     pub fn apply(&self, p: &[f64; 3]) -> [f64x4; 3] {
         let [x, y, z] = p.map(f64x4::splat);
-        [0, 1, 2].map(|i| {
-            let r = self.rotation[i];
-            r[0] * x + r[1] * y + r[2] * z + self.translation[i]
-        })
+        let (r, t) = (&self.rotation, &self.translation);
+        [
+            r[0][0] * x + r[0][1] * y + r[0][2] * z + t[0],
+            r[1][0] * x + r[1][1] * y + r[1][2] * z + t[1],
+            r[2][0] * x + r[2][1] * y + r[2][2] * z + t[2],
+        ]
     }
 }
 
