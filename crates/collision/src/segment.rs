@@ -200,8 +200,11 @@ impl CollisionWorld<'_> {
         first: Vec<u32>,
         probe: &mut dyn Probe,
     ) -> SegmentResult {
-        let mut open: VecDeque<(f64, f64, Vec<u32>)> = VecDeque::new();
-        open.push_back((0.0, 1.0, first));
+        // Each open interval: its ends and its entries, a range of `arena` (which grows
+        // by the entries of each interval pushed, and is dropped with the edge).
+        let mut arena = first;
+        let mut open: VecDeque<(f64, f64, std::ops::Range<usize>)> = VecDeque::new();
+        open.push_back((0.0, 1.0, 0..arena.len()));
         let mut qs = vec![a.to_vec(); lanes];
         let mut batch = Vec::with_capacity(lanes);
         let mut placed = 0;
@@ -224,17 +227,19 @@ impl CollisionWorld<'_> {
             for (lane, (lo, hi, entries)) in batch.drain(..).enumerate() {
                 let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
                 still.clear();
-                if let Err(pair) = probe.measure(lane, half, &entries, &mut still) {
+                if let Err(pair) = probe.measure(lane, half, &arena[entries], &mut still) {
                     return SegmentResult::Blocked { s: mid, pair };
                 }
                 let reach = still.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
                 if mid - reach > lo {
-                    let left = still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0);
-                    open.push_back((lo, mid - reach, left.collect()));
+                    let start = arena.len();
+                    arena.extend(still.iter().filter(|c| mid - c.1 > lo).map(|c| c.0));
+                    open.push_back((lo, mid - reach, start..arena.len()));
                 }
                 if mid + reach < hi {
-                    let right = still.iter().filter(|c| mid + c.1 < hi).map(|c| c.0);
-                    open.push_back((mid + reach, hi, right.collect()));
+                    let start = arena.len();
+                    arena.extend(still.iter().filter(|c| mid + c.1 < hi).map(|c| c.0));
+                    open.push_back((mid + reach, hi, start..arena.len()));
                 }
             }
         }
