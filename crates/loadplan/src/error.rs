@@ -28,5 +28,11 @@ impl From<loadplan_robot::RobotError> for CliError {
     }
 }
 
+impl From<loadplan_output::OutputError> for CliError {
+    fn from(e: loadplan_output::OutputError) -> Self {
+        CliError(e.0)
+    }
+}
+
 /// What a command returns: its exit code, or bad input.
 pub type CliResult = Result<ExitCode, CliError>;

@@ -13,8 +13,6 @@ pub mod commands;
 pub mod error;
 pub mod fuzz;
 pub mod io;
-mod plot;
-pub mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

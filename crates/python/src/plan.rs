@@ -146,8 +146,13 @@ impl PyPlan {
             )));
         }
         let (task, plan) = (&self.task, &self.plan);
-        py.detach(|| loadplan::commands::plan::write_plan(task, plan, &out_dir, dt))
-            .map_err(input_error)
+        let notes = py
+            .detach(|| loadplan_output::plan::write_plan(task, plan, &out_dir, dt))
+            .map_err(input_error)?;
+        for note in notes {
+            eprintln!("note: view.html: {note}");
+        }
+        Ok(())
     }
 
     fn __repr__(&self) -> String {

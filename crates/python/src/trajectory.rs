@@ -59,7 +59,8 @@ impl PyTrajectory {
     /// Writes the trajectory as loadplan's JSON, atomically (a temporary file in the same
     /// folder, then a rename): the same bytes as `plan`'s `trajectory.json`.
     fn save(&self, path: PathBuf) -> PyResult<()> {
-        loadplan::io::write_atomic(&path, self.trajectory.to_json().as_bytes()).map_err(input_error)
+        loadplan_output::files::write_atomic(&path, self.trajectory.to_json().as_bytes())
+            .map_err(input_error)
     }
 
     /// The joints, in the order of every position vector.

@@ -5,12 +5,10 @@ use super::print_json;
 use crate::args::{RobotOptions, check_joint_vector};
 use crate::error::{CliError, CliResult};
 use crate::io;
-use loadplan_collision::{
-    AllowedPair, CheckOptions, CheckReport, CollisionWorld, Scene, read_disabled_pairs,
-};
+use loadplan_collision::{CheckOptions, CollisionWorld, Scene, read_disabled_pairs};
+use loadplan_output::json::{CheckJson, ClearanceJson};
 use loadplan_robot::Robot;
 use loadplan_trajectory::Trajectory;
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -124,21 +122,6 @@ pub fn read_trajectory(path: &Path, robot: &Robot) -> Result<Trajectory, CliErro
     trajectory.map_err(|e| CliError(format!("{}: {e}", path.display())))
 }
 
-/// What `check --json` prints: the report, the trajectory's name and duration (s), and
-/// the pairs the check skipped.
-#[derive(Serialize)]
-pub struct CheckJson<'a> {
-    /// The check's report.
-    #[serde(flatten)]
-    pub report: &'a CheckReport,
-    /// Where the trajectory came from (its file).
-    pub trajectory: String,
-    /// Its duration, seconds.
-    pub duration: f64,
-    /// The pairs never checked (adjacent, rigid, SRDF, attached, scene).
-    pub allowed_pairs: &'a [AllowedPair],
-}
-
 fn pair_text(pair: &[String; 2]) -> String {
     format!("{} / {}", pair[0], pair[1])
 }
@@ -233,19 +216,6 @@ pub struct ClearanceArgs {
     /// Print JSON instead of text
     #[arg(long)]
     pub json: bool,
-}
-
-/// What `clearance --json` prints: the report, the joint vector, and the pairs the
-/// check skipped.
-#[derive(Serialize)]
-pub struct ClearanceJson<'a> {
-    /// The clearance report.
-    #[serde(flatten)]
-    pub report: &'a loadplan_collision::ClearanceReport,
-    /// The configuration, in the robot's active-joint order.
-    pub joints: &'a [f64],
-    /// The pairs never checked (adjacent, rigid, SRDF, attached, scene).
-    pub allowed_pairs: &'a [AllowedPair],
 }
 
 /// Runs `loadplan clearance`.

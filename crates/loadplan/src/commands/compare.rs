@@ -5,8 +5,9 @@ use super::fit::{TimingReport, timing_report};
 use super::print_json;
 use crate::args::{ViaRuleArg, bounds_for_columns, project_file};
 use crate::error::{CliError, CliResult};
-use crate::{io, plot};
+use crate::io;
 use loadplan_collision::Scene;
+use loadplan_output::{files, plot};
 use loadplan_planner::effort::{self, EffortReport};
 use loadplan_planner::pipeline::EFFORT_STEP;
 use loadplan_robot::Robot;
@@ -134,7 +135,7 @@ pub fn run(args: &Args) -> CliResult {
         key_times: key.times().to_vec(),
         methods: BTreeMap::new(),
     };
-    let folder = io::OutputFolder::new(&args.out, OUTPUTS)?;
+    let folder = files::OutputFolder::new(&args.out, OUTPUTS)?;
     let mut written = Vec::new();
     let mut write = |name: String, contents: &str| -> Result<(), CliError> {
         folder.write(&name, contents.as_bytes())?;
@@ -146,7 +147,7 @@ pub fn run(args: &Args) -> CliResult {
             .map_err(|e| CliError(format!("{}: {e}", points.display())))?;
         write(
             format!("{stem}.csv"),
-            &io::trajectory_csv(&q, args.dt, None),
+            &loadplan_output::plan::trajectory_csv(&q, args.dt, None),
         )?;
         for order in 0..4 {
             let (what, _) = plot::quantity(order);

@@ -4,6 +4,7 @@ use crate::args::RobotOptions;
 use crate::error::{CliError, CliResult};
 use crate::io;
 use loadplan_collision::Scene;
+use loadplan_output::files;
 use loadplan_planner::effort::{self, EffortReport, Torques};
 use loadplan_robot::Robot;
 use loadplan_trajectory::State;
@@ -167,22 +168,22 @@ pub fn run(args: &Args) -> CliResult {
     };
     if let Some(path) = &args.svg {
         let names = robot.active_joint_names();
-        let series: Vec<crate::plot::Series> = names
+        let series: Vec<loadplan_output::plot::Series> = names
             .iter()
             .enumerate()
-            .map(|(j, name)| crate::plot::Series {
+            .map(|(j, name)| loadplan_output::plot::Series {
                 name: name.to_string(),
                 points: lines.iter().map(|(t, tau)| (*t, tau[j])).collect(),
             })
             .collect();
-        let svg = crate::plot::line_chart(
+        let svg = loadplan_output::plot::line_chart(
             &format!("{} - joint torques", robot.name()),
             "t (s)",
             "torque (N m)",
             &series,
             &[],
         )?;
-        io::write_atomic(path, svg.as_bytes())?;
+        files::write_atomic(path, svg.as_bytes())?;
     }
     if args.json {
         for (t, effort) in &lines {

@@ -5,6 +5,7 @@ use super::print_json;
 use crate::args::{MethodArg, ViaRuleArg, bounds_for_columns};
 use crate::error::{CliError, CliResult};
 use crate::io;
+use loadplan_output::files;
 use loadplan_trajectory::timing::{self, AllocationOptions};
 use loadplan_trajectory::{
     EndConditions, JointBounds, KeyPoints, LimitReport, Method, Trajectory, fit, limits, metrics,
@@ -192,12 +193,12 @@ pub fn run(args: &Args) -> CliResult {
     };
     let mut files = vec![(
         args.out.clone(),
-        io::trajectory_csv(&written, args.dt, None).into_bytes(),
+        loadplan_output::plan::trajectory_csv(&written, args.dt, None).into_bytes(),
     )];
     if let Some(path) = &args.trajectory {
         files.push((path.clone(), written.to_json().into_bytes()));
     }
-    io::write_files(&files)?;
+    files::write_files(&files)?;
     let metrics = metrics::measure(&fitted, Some(&key));
     let out = Output {
         points: args.points.display().to_string(),

@@ -2,8 +2,10 @@
 
 use crate::args::project_file;
 use crate::error::{CliError, CliResult};
-use crate::{io, plot, view};
-use loadplan_planner::{Plan, PlanReport, Task, effort, plan, regress};
+use crate::io;
+use loadplan_output::files;
+use loadplan_output::plan::{report_json, write_plan};
+use loadplan_planner::{PlanReport, Task, plan, regress};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -150,15 +152,6 @@ fn print_summary(r: &PlanReport, out: &Path) {
     }
 }
 
-/// The files `plan` writes into its output folder.
-const OUTPUTS: &[&str] = &[
-    "trajectory.csv",
-    "trajectory.json",
-    "report.json",
-    "*.svg",
-    "view.html",
-];
-
 /// Runs `loadplan plan`.
 pub fn run_plan(args: &PlanArgs) -> CliResult {
     let loaded = match (&args.request, &args.robot, &args.scene) {
@@ -177,7 +170,9 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
         task.seed = seed;
     }
     let result = plan(&task);
-    write_plan(&task, &result, &args.out, args.dt)?;
+    for note in write_plan(&task, &result, &args.out, args.dt)? {
+        eprintln!("note: view.html: {note}");
+    }
     if args.json {
         println!("{}", report_json(&result.report));
     } else {
@@ -188,105 +183,6 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
     } else {
         ExitCode::from(1)
     })
-}
-
-/// `report.json`'s text: the report, pretty-printed.
-pub fn report_json(report: &PlanReport) -> String {
-    serde_json::to_string_pretty(report).expect("reports serialize")
-}
-
-/// Writes what `plan` writes into the folder `out` (all at once, replacing the files of
-/// an earlier plan there): `report.json` always; when the plan succeeded also
-/// `trajectory.csv` and the plots (sampled every `dt` seconds), `trajectory.json` and
-/// `view.html`. The view's notes (meshes it reduced) go to stderr.
-pub fn write_plan(task: &Task, result: &Plan, out: &Path, dt: f64) -> Result<(), CliError> {
-    let folder = io::OutputFolder::new(out, OUTPUTS)?;
-    if let Some(trajectory) = &result.trajectory {
-        let (dynamics, gravity) = effort::dynamics_of(&task.robot, &task.scene, task.gravity);
-        let mut torques = dynamics
-            .has_mass()
-            .then(|| effort::Torques::new(&dynamics, gravity));
-        folder.write(
-            "trajectory.csv",
-            io::trajectory_csv(trajectory, dt, torques.as_mut()).as_bytes(),
-        )?;
-        if let Some(torques) = torques.as_mut() {
-            let svg = plot::torque_chart(
-                &format!("{} - joint torques", task.name),
-                &task.robot.active_joint_names(),
-                trajectory,
-                torques,
-                dt,
-            )?;
-            folder.write("torque.svg", svg.as_bytes())?;
-        }
-        folder.write("trajectory.json", trajectory.to_json().as_bytes())?;
-        let marks: Vec<f64> = result.report.keys.iter().filter_map(|k| k.time).collect();
-        for (order, file) in [
-            (0, "position"),
-            (1, "velocity"),
-            (2, "acceleration"),
-            (3, "jerk"),
-        ] {
-            let (what, _) = plot::quantity(order);
-            let svg = plot::trajectory_chart(
-                trajectory,
-                order,
-                &format!("{} - joint {what}", task.name),
-                dt,
-                &marks,
-            )?;
-            folder.write(&format!("{file}.svg"), svg.as_bytes())?;
-        }
-        let world = task.world().map_err(|e| CliError(e.to_string()))?;
-        let check = result
-            .report
-            .clearance
-            .as_ref()
-            .expect("a planned trajectory has its clearance check");
-        let keys: Vec<(String, f64)> = result
-            .report
-            .keys
-            .iter()
-            .filter_map(|k| Some((k.name.clone(), k.time?)))
-            .collect();
-        let page = view::page(&view::ViewInput {
-            title: &task.name,
-            world: &world,
-            scene: &task.scene,
-            trajectory,
-            tool: task.tool,
-            keys: &keys,
-            check,
-        });
-        for note in &page.notes {
-            eprintln!("note: view.html: {note}");
-        }
-        folder.write("view.html", page.html.as_bytes())?;
-        let series = [
-            plot::Series {
-                name: "nearest pair".into(),
-                points: page.clearance,
-            },
-            plot::Series {
-                name: "margin".into(),
-                points: vec![
-                    (trajectory.start(), task.scene.margin),
-                    (trajectory.end(), task.scene.margin),
-                ],
-            },
-        ];
-        let svg = plot::line_chart(
-            &format!("{} - clearance", task.name),
-            "t (s)",
-            "clearance (m)",
-            &series,
-            &marks,
-        )?;
-        folder.write("clearance.svg", svg.as_bytes())?;
-    }
-    folder.write("report.json", report_json(&result.report).as_bytes())?;
-    folder.commit()
 }
 
 /// Run every regression case in a folder (each a folder with task.toml and expect.toml)
@@ -341,7 +237,7 @@ pub fn run_regress(args: &RegressArgs) -> CliResult {
     let results = regress::run_cases(&cases, jobs);
     print!("{}", regress::table(&results));
     if let Some(path) = &args.junit {
-        io::write_atomic(path, regress::junit(&results).as_bytes())?;
+        files::write_atomic(path, regress::junit(&results).as_bytes())?;
     }
     Ok(if results.iter().all(|r| r.passed) {
         ExitCode::SUCCESS
@@ -362,7 +258,7 @@ fn merge(args: &RegressArgs) -> CliResult {
         .junit
         .as_ref()
         .expect("clap requires --junit with --merge");
-    io::write_atomic(out, xml.as_bytes())?;
+    files::write_atomic(out, xml.as_bytes())?;
     let failed: Vec<&str> = cases
         .iter()
         .filter(|c| !c.problems.is_empty())

@@ -2,8 +2,8 @@
 
 use super::check::{WorldArgs, read_trajectory};
 use crate::error::{CliError, CliResult};
-use crate::{io, view};
 use loadplan_collision::{CheckOptions, CollisionWorld};
+use loadplan_output::{files, view};
 use loadplan_robot::Isometry;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -60,7 +60,7 @@ pub fn run_view(args: &ViewArgs) -> CliResult {
     for note in &page.notes {
         eprintln!("note: {note}");
     }
-    io::write_atomic(&args.out, page.html.as_bytes())?;
+    files::write_atomic(&args.out, page.html.as_bytes())?;
     let verdict = if !report.min_measured.is_finite() {
         "no pair to check".to_string()
     } else if report.clear {

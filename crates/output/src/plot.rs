@@ -1,6 +1,6 @@
 //! SVG line charts (plotters), rendered to a string so the caller writes it atomically.
 
-use crate::error::CliError;
+use crate::OutputError;
 use loadplan_trajectory::Trajectory;
 use plotters::prelude::*;
 
@@ -20,8 +20,8 @@ pub fn line_chart(
     y_label: &str,
     series: &[Series],
     marks: &[f64],
-) -> Result<String, CliError> {
-    let fail = |e: String| CliError(format!("cannot draw '{title}': {e}"));
+) -> Result<String, OutputError> {
+    let fail = |e: String| OutputError(format!("cannot draw '{title}': {e}"));
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -110,7 +110,7 @@ pub fn trajectory_chart(
     title: &str,
     dt: f64,
     marks: &[f64],
-) -> Result<String, CliError> {
+) -> Result<String, OutputError> {
     let times = trajectory.sample_times(dt);
     let series: Vec<Series> = trajectory
         .joint_names()
@@ -135,7 +135,7 @@ pub fn torque_chart(
     trajectory: &loadplan_trajectory::Trajectory,
     torques: &mut loadplan_planner::effort::Torques<'_, '_>,
     dt: f64,
-) -> Result<String, CliError> {
+) -> Result<String, OutputError> {
     let mut series: Vec<Series> = names
         .iter()
         .map(|n| Series {
