@@ -20,7 +20,9 @@ use k::nalgebra as na;
 use wide::f64x4;
 
 /// Four rigid transforms, one per lane: a point `x` maps to `rotation * x + translation`
-/// (`rotation[i][j]`: row `i`, column `j`). Units: metres.
+/// (`rotation[i][j]`: row `i`, column `j`). Units: metres. Each lane is IEEE double
+/// arithmetic (no instruction set chosen at run time), so its result depends neither on
+/// the machine nor on the other lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct FrameLanes {
     /// Rotation rows, per lane.
@@ -96,7 +98,9 @@ struct TreeStep {
     offset: f64,
 }
 
-/// Forward kinematics of a chosen set of links in lanes (see the [module docs](self)):
+/// Forward kinematics of a chosen set of links in lanes, four configurations at once (the
+/// tree reduced to its movable joints, each turning about or sliding along its own z
+/// axis, fixed joints composed into them; lanes as [`FrameLanes`] computes them):
 /// each link's frame `T_base_link`, where the base is a given transform of the URDF's
 /// root link (a robot's placement in the world, say). Built once by
 /// [`Robot::link_kinematics`].
@@ -127,14 +131,14 @@ impl Robot {
             let mut at: (Option<usize>, Isometry) = (None, Isometry::identity());
             for j in self.joints_to_link(link) {
                 if let Some(known) = &reduced[j] {
-                    at = known.clone();
+                    at = *known;
                     continue;
                 }
                 let joint = &joints[j];
                 let (parent, pending) = &at;
                 if !joint.kind.is_movable() {
                     at = (*parent, pending * joint.origin);
-                    reduced[j] = Some(at.clone());
+                    reduced[j] = Some(at);
                     continue;
                 }
                 let c = z_onto(&joint.axis);
@@ -157,7 +161,7 @@ impl Robot {
                 });
                 back.push(c.transpose());
                 at = (Some(steps.len() - 1), Isometry::identity());
-                reduced[j] = Some(at.clone());
+                reduced[j] = Some(at);
             }
             let (step, pending) = at;
             let mut rotation = pending.rotation.to_rotation_matrix().into_inner();
