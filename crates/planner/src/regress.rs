@@ -21,8 +21,6 @@ use loadplan_robot::FileError;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// A duration with its tolerance, seconds.
@@ -223,33 +221,21 @@ pub fn run_case(case: &Path) -> CaseResult {
     }
 }
 
-/// Runs `cases` on `jobs` threads (at least one). The results are in the order of
-/// `cases`, the same as a serial run's: each case is planned on its own, and a plan
-/// depends on nothing but its task (meshes that several cases share are built once, by
-/// the process-wide mesh cache).
+/// Runs `cases` on `jobs` threads (at least one; a rayon pool of its own). The results
+/// are in the order of `cases`, the same as a serial run's: each case is planned on its
+/// own, and a plan depends on nothing but its task (meshes that several cases share are
+/// built once, by the process-wide mesh cache).
 pub fn run_cases(cases: &[PathBuf], jobs: usize) -> Vec<CaseResult> {
-    let next = AtomicUsize::new(0);
-    let results: Vec<Mutex<Option<CaseResult>>> = cases.iter().map(|_| Mutex::new(None)).collect();
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.clamp(1, cases.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(case) = cases.get(i) else { break };
-                    let result = run_case(case);
-                    *results[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
-                }
-            });
-        }
-    });
-    results
-        .into_iter()
-        .map(|slot| {
-            slot.into_inner()
-                .unwrap_or_else(|e| e.into_inner())
-                .expect("every case was run")
-        })
-        .collect()
+    use rayon::prelude::*;
+    let run = || cases.par_iter().map(|case| run_case(case)).collect();
+    match rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+    {
+        Ok(pool) => pool.install(run),
+        // No threads to be had: one at a time, on this one.
+        Err(_) => cases.iter().map(|case| run_case(case)).collect(),
+    }
 }
 
 /// One shard of a partition of the cases, `K/N` (as cargo-nextest's count partitions):
