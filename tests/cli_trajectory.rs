@@ -141,6 +141,33 @@ fn compare_writes_the_figures_tables_and_samples() {
     );
 }
 
+/// What spreadsheets and editors write reads as the plain file: a UTF-8 byte-order mark
+/// (which once hid the `t` column), CRLF line ends, quoted header cells, spaces around
+/// cells, blank and blank-only lines, and comments, at the start of a line or after
+/// blanks. The fitted trajectory is byte-identical.
+#[test]
+fn key_points_as_spreadsheets_write_them_read_as_the_plain_file() {
+    let dir = TempDir::new("fit-messy");
+    let plain = dir.write("plain.csv", "t,a,b\n0,0,1\n1,0.5,0\n2,1,-1\n");
+    let messy = dir.write(
+        "messy.csv",
+        "\u{feff}\"t\",\"a\", b\r\n# a comment\r\n\r\n0, 0 ,1\r\n   \r\n  # indented, with a comma\r\n1,0.5,0\r\n2,1,-1\r\n",
+    );
+    let fit = |points: &std::path::Path, out: &str| {
+        let out = dir.path().join(out);
+        loadplan(&[
+            "fit",
+            "--points",
+            points.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .expect_code(0);
+        std::fs::read_to_string(out).unwrap()
+    };
+    assert!(fit(&messy, "messy_q.csv") == fit(&plain, "plain_q.csv"));
+}
+
 #[test]
 fn bad_key_points_exit_2_naming_the_file_and_line() {
     let dir = TempDir::new("fit-bad");

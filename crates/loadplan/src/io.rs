@@ -34,22 +34,37 @@ pub struct NumberTable {
     pub rows: Vec<(usize, Vec<f64>)>,
 }
 
-/// Reads a CSV file of numbers (comma separated, `#` comments and blank lines skipped).
-/// Ragged rows and non-numbers are errors naming the file, the line and the column.
+/// Reads a CSV file of numbers (comma separated, fields trimmed and optionally quoted,
+/// a UTF-8 byte-order mark at the start ignored; comment lines (`#` after any blanks) and
+/// blank lines skipped), read by the `csv` crate. The first row is a header when any of its
+/// cells is not a number. Ragged rows and non-numbers are errors naming the file, the
+/// line and the column.
 pub fn read_number_table(path: &Path) -> Result<NumberTable, CliError> {
     let text = read_text(path)?;
-    let mut header = None;
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut header: Option<Vec<String>> = None;
     let mut rows = Vec::new();
     let mut width = None;
-    for (index, line) in text.lines().enumerate() {
-        let line_no = index + 1;
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e
+                .position()
+                .map_or(String::new(), |p| format!(":{}", p.line()));
+            CliError(format!("{}{line}: {e}", path.display()))
+        })?;
+        let line_no = record.position().map_or(0, |p| p.line() as usize);
+        let cells: Vec<&str> = record.iter().collect();
+        // A line of blanks, or a comment after blanks.
+        if cells.iter().all(|c| c.is_empty()) || cells[0].starts_with('#') {
             continue;
         }
-        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         if header.is_none() && rows.is_empty() && cells.iter().any(|c| c.parse::<f64>().is_err()) {
-            header = Some(cells.iter().map(|c| c.to_string()).collect::<Vec<_>>());
+            header = Some(cells.iter().map(|c| c.to_string()).collect());
             width = Some(cells.len());
             continue;
         }
@@ -73,10 +88,9 @@ pub fn read_number_table(path: &Path) -> Result<NumberTable, CliError> {
             match cell.parse::<f64>() {
                 Ok(v) if v.is_finite() => values.push(v),
                 _ => {
-                    let name = header.as_ref().map_or_else(
-                        || format!("{}", column + 1),
-                        |h: &Vec<String>| h[column].clone(),
-                    );
+                    let name = header
+                        .as_ref()
+                        .map_or_else(|| format!("{}", column + 1), |h| h[column].clone());
                     return Err(CliError(format!(
                         "{}:{line_no}: column {name}: '{cell}' is not a finite number",
                         path.display()

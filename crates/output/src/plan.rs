@@ -125,39 +125,56 @@ pub fn write_plan(
 
 /// The samples of `trajectory` every `dt` seconds (and at its end) as CSV: `t`, then
 /// `NAME.pos,NAME.vel,NAME.acc,NAME.jerk` for each joint, and `NAME.effort` (N m, N) when
-/// `torques` is given; numbers in shortest round-trip form.
+/// `torques` is given; numbers in shortest round-trip form. Written by the `csv` crate
+/// (a joint name with a comma or a quote is quoted).
 pub fn trajectory_csv(
     trajectory: &Trajectory,
     dt: f64,
     mut torques: Option<&mut Torques<'_, '_>>,
 ) -> String {
-    let mut out = String::from("t");
+    let mut csv = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    let quantities: &[&str] = if torques.is_some() {
+        &["pos", "vel", "acc", "jerk", "effort"]
+    } else {
+        &["pos", "vel", "acc", "jerk"]
+    };
+    let mut header = vec!["t".to_string()];
     for name in trajectory.joint_names() {
-        let _ = write!(out, ",{name}.pos,{name}.vel,{name}.acc,{name}.jerk");
-        if torques.is_some() {
-            let _ = write!(out, ",{name}.effort");
-        }
+        header.extend(quantities.iter().map(|q| format!("{name}.{q}")));
     }
-    out.push('\n');
+    let written = "a CSV record goes into memory";
+    csv.write_record(&header).expect(written);
     let mut state = trajectory.state(trajectory.start());
     let mut tau = vec![0.0; trajectory.dof()];
+    let mut field = String::new();
+    let mut put = |csv: &mut csv::Writer<Vec<u8>>, value: f64| {
+        field.clear();
+        let _ = write!(field, "{value}");
+        csv.write_field(&field).expect(written);
+    };
     for t in trajectory.sample_times(dt) {
         trajectory.state_into(t, &mut state);
         if let Some(torques) = torques.as_deref_mut() {
             torques.of(&state, &mut tau);
         }
-        let _ = write!(out, "{t}");
+        put(&mut csv, t);
         for j in 0..trajectory.dof() {
-            let _ = write!(
-                out,
-                ",{},{},{},{}",
-                state.position[j], state.velocity[j], state.acceleration[j], state.jerk[j]
-            );
+            for value in [
+                state.position[j],
+                state.velocity[j],
+                state.acceleration[j],
+                state.jerk[j],
+            ] {
+                put(&mut csv, value);
+            }
             if torques.is_some() {
-                let _ = write!(out, ",{}", tau[j]);
+                put(&mut csv, tau[j]);
             }
         }
-        out.push('\n');
+        csv.write_record(None::<&[u8]>).expect(written);
     }
-    out
+    let bytes = csv.into_inner().expect(written);
+    String::from_utf8(bytes).expect("the fields are UTF-8")
 }
