@@ -21,6 +21,7 @@
 //! `[robot]` pose (identity by default). Metres and radians throughout.
 
 mod bodies;
+mod load;
 pub mod moveit;
 mod narrow;
 pub mod planning_scene;

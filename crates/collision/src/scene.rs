@@ -52,7 +52,7 @@
 
 use loadplan_robot::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec};
 use loadplan_robot::mass;
-use loadplan_robot::{FileError, Isometry, Location, nalgebra as na};
+use loadplan_robot::{FileError, Isometry, nalgebra as na};
 use serde::Deserialize;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -114,9 +114,10 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
+/// A scene file's TOML or JSON form, as read.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SceneFile {
+pub(crate) struct SceneFile {
     name: Option<String>,
     #[serde(default)]
     margin: f64,
@@ -440,31 +441,8 @@ impl Scene {
         }
     }
 
-    /// Reads a scene: MoveIt's text format for `.scene` files, MoveIt's PlanningScene
-    /// message for `.yaml` and `.yml` ([`crate::planning_scene`]), JSON for `.json`,
-    /// TOML otherwise.
-    pub fn load(path: &Path) -> Result<Scene, FileError> {
-        let text = FileError::read_text(path)?;
-        let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-        match extension {
-            "scene" => crate::moveit::parse(&text, path),
-            "yaml" | "yml" => crate::planning_scene::parse(&text, path),
-            "json" => {
-                let file: SceneFile =
-                    serde_json::from_str(&text).map_err(|e| FileError::Parse {
-                        at: Location::new(path, u32::try_from(e.line()).ok()),
-                        message: e.to_string(),
-                    })?;
-                Self::from_file(file, path)
-            }
-            _ => {
-                let file: SceneFile = FileError::parse_toml(path, &text)?;
-                Self::from_file(file, path)
-            }
-        }
-    }
-
-    fn from_file(file: SceneFile, path: &Path) -> Result<Scene, FileError> {
+    /// A scene from its TOML or JSON form, read from `path` (for messages).
+    pub(crate) fn from_file(file: SceneFile, path: &Path) -> Result<Scene, FileError> {
         let invalid = |element: &str, message: String| FileError::Invalid {
             path: path.to_path_buf(),
             element: element.to_string(),

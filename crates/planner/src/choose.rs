@@ -21,7 +21,7 @@
 //! others are dropped with what stopped them, so the choice is among the starts that
 //! can follow the line.
 
-use crate::linear::Line;
+use crate::linear::{Line, world_from_base};
 use crate::task::{Key, KeyTarget, Motion};
 use crate::track::{self, TrackFailure};
 use loadplan_collision::{CollisionWorld, WorldWorkspace};
@@ -77,14 +77,6 @@ pub struct KeySolutions {
     /// The usable ones.
     #[serde(skip)]
     pub candidates: Vec<Candidate>,
-}
-
-/// `T_world_base`: where the chain's base link sits in the world (the links above the
-/// base hold still, so the zero configuration shows it).
-pub fn world_from_base(robot: &Robot, world_from_root: &Isometry) -> Isometry {
-    let mut ws = robot.workspace();
-    robot.forward(&vec![0.0; robot.dof()], &mut ws);
-    world_from_root * ws.link_pose(robot.chain().base)
 }
 
 /// IK and filtering for every key. The seed of each solve is the previous key's first

@@ -14,7 +14,6 @@
 //!
 //! Frames: lines and TCP poses in the world (scene) frame; metres, radians, seconds.
 
-use crate::choose::world_from_base;
 use crate::task::LinearTolerance;
 use loadplan_collision::point_motion_terms;
 use loadplan_robot::{ChainWorkspace, Isometry, Robot, nalgebra as na};
@@ -472,4 +471,12 @@ pub fn certify(
         within,
         outside,
     }
+}
+
+/// `T_world_base`: where the chain's base link sits in the world (the links above the
+/// base hold still, so the zero configuration shows it).
+pub fn world_from_base(robot: &Robot, world_from_root: &Isometry) -> Isometry {
+    let mut ws = robot.workspace();
+    robot.forward(&vec![0.0; robot.dof()], &mut ws);
+    world_from_root * ws.link_pose(robot.chain().base)
 }

@@ -7,8 +7,8 @@
 //! It computes what [`Robot::forward`] and [`Robot::tip_pose`] compute (tested equal on
 //! every model), a few times faster, and nothing else: no link poses.
 
-use crate::lanes::FrameLanes;
-use crate::model::{Chain, Isometry, Joint, JointKind, Robot};
+use crate::lanes::{FrameLanes, z_onto};
+use crate::model::{Chain, Isometry, Joint, JointKind, Robot, drive};
 use k::nalgebra as na;
 
 /// One movable joint of the chain. Its frame `Z_i = Z_{i-1} * step * motion(value)`,
@@ -41,36 +41,6 @@ pub struct ChainWorkspace {
     origins: Vec<na::Vector3<f64>>,
     tip_rotation: na::Matrix3<f64>,
     tip_translation: na::Vector3<f64>,
-}
-
-/// A rotation that carries z onto the unit vector `axis`.
-pub(crate) fn z_onto(axis: &na::Unit<na::Vector3<f64>>) -> na::Matrix3<f64> {
-    na::Rotation3::rotation_between(&na::Vector3::z(), axis)
-        .unwrap_or_else(|| {
-            // axis = -z: half a turn about x.
-            na::Rotation3::from_axis_angle(&na::Vector3::x_axis(), std::f64::consts::PI)
-        })
-        .into_inner()
-}
-
-/// Which active joint drives joint `j`, times what, plus what: an active joint drives
-/// itself; a mimic joint follows its joint; any other joint holds its value.
-pub(crate) fn drive(
-    joints: &[Joint],
-    chain: &Chain,
-    held: &[f64],
-    j: usize,
-) -> (Option<usize>, f64, f64) {
-    if let Some(column) = chain.active.iter().position(|&a| a == j) {
-        return (Some(column), 1.0, 0.0);
-    }
-    match &joints[j].mimic {
-        Some(m) => {
-            let (column, a, b) = drive(joints, chain, held, m.joint);
-            (column, m.multiplier * a, m.multiplier * b + m.offset)
-        }
-        None => (None, 0.0, held[j]),
-    }
 }
 
 impl ChainKinematics {

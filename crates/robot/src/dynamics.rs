@@ -114,7 +114,7 @@ impl<'r> Dynamics<'r> {
         let motions: Vec<(Option<(usize, f64)>, f64)> = (0..robot.joints.len())
             .map(|j| {
                 let (column, factor, offset) =
-                    crate::chain::drive(&robot.joints, &robot.chain, &robot.held, j);
+                    crate::model::drive(&robot.joints, &robot.chain, &robot.held, j);
                 (column.map(|c| (c, factor)), offset)
             })
             .collect();

@@ -14,10 +14,19 @@
 //! [`Robot::forward`]'s to rounding (tested to 1e-12 on every model; about 1e-15 m per
 //! metre of reach).
 
-use crate::chain::{drive, z_onto};
-use crate::model::{Isometry, JointKind, Robot};
+use crate::model::{Isometry, JointKind, Robot, drive};
 use k::nalgebra as na;
 use wide::f64x4;
+
+/// A rotation that carries z onto the unit vector `axis`.
+pub(crate) fn z_onto(axis: &na::Unit<na::Vector3<f64>>) -> na::Matrix3<f64> {
+    na::Rotation3::rotation_between(&na::Vector3::z(), axis)
+        .unwrap_or_else(|| {
+            // axis = -z: half a turn about x.
+            na::Rotation3::from_axis_angle(&na::Vector3::x_axis(), std::f64::consts::PI)
+        })
+        .into_inner()
+}
 
 /// Four rigid transforms, one per lane: a point `x` maps to `rotation * x + translation`
 /// (`rotation[i][j]`: row `i`, column `j`). Units: metres. Each lane is IEEE double

@@ -376,3 +376,23 @@ impl Robot {
             .all(|(j, &x)| j.limits.contains(x, tolerance))
     }
 }
+
+/// Which active joint drives joint `j`, times what, plus what: an active joint drives
+/// itself; a mimic joint follows its joint; any other joint holds its value.
+pub(crate) fn drive(
+    joints: &[Joint],
+    chain: &Chain,
+    held: &[f64],
+    j: usize,
+) -> (Option<usize>, f64, f64) {
+    if let Some(column) = chain.active.iter().position(|&a| a == j) {
+        return (Some(column), 1.0, 0.0);
+    }
+    match &joints[j].mimic {
+        Some(m) => {
+            let (column, a, b) = drive(joints, chain, held, m.joint);
+            (column, m.multiplier * a, m.multiplier * b + m.offset)
+        }
+        None => (None, 0.0, held[j]),
+    }
+}

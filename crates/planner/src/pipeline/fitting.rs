@@ -2,16 +2,14 @@
 //! limits, then its certified check: one attempt.
 
 use super::lines::LinearMove;
-use super::{EFFORT_STEP, Failure, Planner, ms};
+use super::{EFFORT_STEP, Failure, Planner, Timed, ms};
 use crate::effort;
 use crate::linear::LineCertificate;
 use crate::rrt;
 use crate::task::Timing;
 use loadplan_collision::CheckReport;
 use loadplan_trajectory::timing::{self, AllocationOptions};
-use loadplan_trajectory::{
-    EndConditions, JointBounds, KeyPoints, LimitReport, Trajectory, fit, limits,
-};
+use loadplan_trajectory::{EndConditions, JointBounds, KeyPoints, fit, limits};
 use std::time::Instant;
 
 /// Rounds of halving a linear move's via spacing where the fit leaves its tolerance.
@@ -57,24 +55,6 @@ fn guess_durations(points: &[Vec<f64>], bounds: &[JointBounds], groups: &[usize]
         out.extend(shares.iter().map(|w| duration * w / total));
     }
     out
-}
-
-pub(super) struct Timed {
-    pub(super) trajectory: Trajectory,
-    pub(super) times: Vec<f64>,
-    pub(super) limits: LimitReport,
-}
-
-impl Timed {
-    /// Slowed uniformly by `k` (> 1) about its start: the same path, every time after the
-    /// start stretched by `k` (the limit report is left for the caller to redo).
-    fn slow_down(&mut self, k: f64) {
-        let t0 = self.trajectory.start();
-        self.trajectory = self.trajectory.time_scaled(k);
-        for t in &mut self.times {
-            *t = t0 + k * (*t - t0);
-        }
-    }
 }
 
 /// The knots of a motion: the key configurations with the via points of each segment

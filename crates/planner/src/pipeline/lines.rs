@@ -1,8 +1,7 @@
 //! Linear moves in a motion: their via points, refined until the fit is certified within
 //! the tolerance.
 
-use super::fitting::Timed;
-use super::{Failure, LINEAR_VIA_SPACING, Planner, ms};
+use super::{Failure, LINEAR_VIA_SPACING, Planner, Timed, ms};
 use crate::choose::KeySolutions;
 use crate::linear::{self, Line, LineCertificate, Tcp};
 use crate::task::{LinearTolerance, Motion, Task};

@@ -33,7 +33,7 @@ use lines::LinearMove;
 use loadplan_collision::{
     CheckOptions, CheckReport, CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace,
 };
-use loadplan_trajectory::{JointBounds, Trajectory};
+use loadplan_trajectory::{JointBounds, LimitReport, Trajectory};
 use repair::{Found, Tried};
 use report::{linear_reports, unusable_key};
 use std::time::Instant;
@@ -153,6 +153,26 @@ impl Planner<'_, '_> {
                 Some((names, s))
             }
             SegmentResult::Clear | SegmentResult::Unproven => None,
+        }
+    }
+}
+
+/// A fitted trajectory timed within the limits: the trajectory, the time of each knot and
+/// the report of its limit check (shared by the fitting and the linear moves).
+struct Timed {
+    trajectory: Trajectory,
+    times: Vec<f64>,
+    limits: LimitReport,
+}
+
+impl Timed {
+    /// Slowed uniformly by `k` (> 1) about its start: the same path, every time after the
+    /// start stretched by `k` (the limit report is left for the caller to redo).
+    fn slow_down(&mut self, k: f64) {
+        let t0 = self.trajectory.start();
+        self.trajectory = self.trajectory.time_scaled(k);
+        for t in &mut self.times {
+            *t = t0 + k * (*t - t0);
         }
     }
 }
