@@ -1,4 +1,4 @@
-//! Planning through generated clutter ([`loadplan_planner::clutter`]): the UR5 of
+//! Planning through generated clutter (`tests/support/clutter.rs`): the UR5 of
 //! `../shared/robots` with a gripper box on all four kinds of scene, and loader6 with its
 //! column on the three reached from above. For each arm and kind, problems from seeds
 //! 1, 2, ... until `PROBLEMS` are feasible (start and goal with collision-free IK
@@ -12,7 +12,10 @@
 //!
 //! Run: `cargo bench -p loadplan-planner --bench clutter [-- --shared-arms]`.
 
-use loadplan_planner::clutter::{self, Arm, Kind};
+#[path = "../tests/support/clutter.rs"]
+mod clutter;
+
+use clutter::{Arm, Kind};
 use loadplan_planner::{Task, plan};
 use loadplan_testkit as tk;
 

@@ -10,7 +10,6 @@
 //! Metres, radians, seconds.
 
 pub mod choose;
-pub mod clutter;
 pub mod effort;
 mod error;
 pub mod linear;

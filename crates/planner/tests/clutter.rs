@@ -4,7 +4,10 @@
 //! clearance by an exact check every 1 mm of motion.
 
 use loadplan_collision::CollisionWorld;
-use loadplan_planner::clutter::{self, Arm, Kind};
+#[path = "support/clutter.rs"]
+mod clutter;
+
+use clutter::{Arm, Kind};
 use loadplan_planner::pipeline::SEQUENCES;
 use loadplan_planner::{KeyTarget, Task, plan};
 use loadplan_testkit::{self as tk, TempDir};

@@ -5,6 +5,10 @@
 //! problem counts when its start and goal poses have collision-free IK solutions that
 //! are not proven apart ([`feasible`]).
 //!
+//! Test support, not the planner's API: the clutter bench (`benches/clutter.rs`) and
+//! the clutter test (`tests/clutter.rs`) both include this file; each uses a part of it.
+//! The files are written by the `toml` crate.
+//!
 //! Frames: the robot's root link is at the world origin, z up. A scene stands at
 //! `reach * 0.65` from the base along a random bearing; its own frame has x pointing away
 //! from the robot, z up. Sizes scale with the arm's reach (the UR5's 0.85 m gives the
@@ -12,11 +16,13 @@
 //! angle from the scene's bearing) with the tool pointing down; the goal is in front of a target can (shelf, tool pointing into the
 //! shelf) or above a target object (the others, tool pointing down).
 
-use crate::choose;
-use crate::task::{KeyTarget, Task};
+#![allow(dead_code)]
+
+use loadplan_planner::choose;
+use loadplan_planner::{KeyTarget, Task};
 use loadplan_robot::nalgebra as na;
 use rand::{RngExt, SeedableRng};
-use std::fmt::Write;
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// The kinds of scene.
@@ -58,8 +64,8 @@ pub struct Arm {
     pub limits: Option<PathBuf>,
     /// The chain's tip link.
     pub tip: String,
-    /// The carried object's `[[attached]]` entry (TOML), fixed to the tip or near it.
-    pub attached: String,
+    /// The carried object, fixed to the tip or near it.
+    pub attached: Attached,
     /// `T_tip_tcp` as `xyz` along the tip's z, metres: the point key poses place.
     pub tool_z: f64,
     /// The reach that scales the scene, metres.
@@ -75,7 +81,13 @@ impl Arm {
             srdf: None,
             limits: Some(folder.join("limits.toml")),
             tip: "tool0".into(),
-            attached: "[[attached]]\nname = \"column\"\nlink = \"gripper\"\ntype = \"cylinder\"\nradius = 0.06\nlength = 0.5\nxyz = [0.0, 0.0, 0.31]\ntouch_links = [\"link_6\"]".into(),
+            attached: Attached {
+                name: "column".into(),
+                link: "gripper".into(),
+                shape: Shape::cylinder(0.06, 0.5),
+                xyz: [0.0, 0.0, 0.31],
+                touch_links: vec!["link_6".into()],
+            },
             tool_z: 0.56,
             reach: 1.5,
         }
@@ -89,7 +101,13 @@ impl Arm {
             srdf: Some(folder.join("ur5.srdf")),
             limits: None,
             tip: "tool0".into(),
-            attached: "[[attached]]\nname = \"gripper\"\nlink = \"tool0\"\ntype = \"box\"\nsize = [0.08, 0.08, 0.1]\nxyz = [0.0, 0.0, 0.05]\ntouch_links = [\"wrist_3_link\"]".into(),
+            attached: Attached {
+                name: "gripper".into(),
+                link: "tool0".into(),
+                shape: Shape::cuboid([0.08, 0.08, 0.1]),
+                xyz: [0.0, 0.0, 0.05],
+                touch_links: vec!["wrist_3_link".into()],
+            },
             tool_z: 0.1,
             reach: 0.85,
         }
@@ -109,23 +127,128 @@ impl Arm {
             srdf: srdf.exists().then_some(srdf),
             limits: None,
             tip: "tool0".into(),
-            attached: format!(
-                "[[attached]]\nname = \"gripper\"\nlink = \"tool0\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = [0.0, 0.0, {}]",
-                0.08 * s,
-                0.08 * s,
-                0.1 * s,
-                0.05 * s
-            ),
+            attached: Attached {
+                name: "gripper".into(),
+                link: "tool0".into(),
+                shape: Shape::cuboid([0.08 * s, 0.08 * s, 0.1 * s]),
+                xyz: [0.0, 0.0, 0.05 * s],
+                touch_links: Vec::new(),
+            },
             tool_z: 0.1 * s,
             reach,
         }
     }
 }
 
-/// A scene's objects, written as TOML `[[obstacle]]` entries.
+/// A shape of the scene file: a box (`size`, full extents) or a cylinder along z.
+#[derive(Clone, Debug, Serialize)]
+pub struct Shape {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    size: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    length: Option<f64>,
+}
+
+impl Shape {
+    fn cuboid(size: [f64; 3]) -> Shape {
+        Shape {
+            kind: "box",
+            size: Some(size),
+            radius: None,
+            length: None,
+        }
+    }
+
+    fn cylinder(radius: f64, length: f64) -> Shape {
+        Shape {
+            kind: "cylinder",
+            size: None,
+            radius: Some(radius),
+            length: Some(length),
+        }
+    }
+}
+
+/// A task's `[[attached]]` object: its shape at `xyz` in `link`'s frame.
+#[derive(Clone, Debug, Serialize)]
+pub struct Attached {
+    pub name: String,
+    pub link: String,
+    #[serde(flatten)]
+    pub shape: Shape,
+    pub xyz: [f64; 3],
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub touch_links: Vec<String>,
+}
+
+/// A scene's `[[obstacle]]`: a shape at a pose of the world.
+#[derive(Serialize)]
+struct Obstacle {
+    name: String,
+    #[serde(flatten)]
+    shape: Shape,
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+}
+
+/// The scene file.
+#[derive(Serialize)]
+struct SceneFile {
+    name: String,
+    margin: f64,
+    obstacle: Vec<Obstacle>,
+}
+
+/// A task's pose key.
+#[derive(Serialize)]
+struct KeyEntry {
+    name: &'static str,
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+}
+
+/// The task's tool: `T_tip_tcp`.
+#[derive(Serialize)]
+struct Tool {
+    xyz: [f64; 3],
+}
+
+/// The task file.
+#[derive(Serialize)]
+struct TaskFile {
+    name: String,
+    robot: PathBuf,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    srdf: Option<PathBuf>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    limits: Option<PathBuf>,
+    scene: &'static str,
+    tip: String,
+    seed: u64,
+    tool: Tool,
+    attached: Vec<Attached>,
+    key: Vec<KeyEntry>,
+}
+
+/// A file's TOML, as the `toml` crate writes it.
+fn toml_text(value: &impl Serialize) -> String {
+    toml::to_string(value).expect("the generated files serialize")
+}
+
+/// `x` to the micrometre (microradian): the precision the files give poses.
+fn micro(x: f64) -> f64 {
+    format!("{x:.6}")
+        .parse()
+        .expect("a formatted number parses")
+}
+
+/// A scene's objects, placed in the world from the scene frame.
 struct Cell {
-    text: String,
-    count: usize,
+    obstacles: Vec<Obstacle>,
     /// The scene frame: `T_world_scene`.
     frame: na::Isometry3<f64>,
 }
@@ -134,33 +257,23 @@ impl Cell {
     /// A box of full extents `size` centred at `centre` (scene frame), turned by `yaw`
     /// about the scene's z.
     fn cuboid(&mut self, name: &str, size: [f64; 3], centre: [f64; 3], yaw: f64) {
-        let (xyz, rpy) = self.place(centre, yaw);
-        self.count += 1;
-        let _ = write!(
-            self.text,
-            "[[obstacle]]\nname = \"{name}{}\"\ntype = \"box\"\nsize = [{}, {}, {}]\nxyz = {xyz}\nrpy = {rpy}\n\n",
-            self.count, size[0], size[1], size[2]
-        );
+        self.place(name, Shape::cuboid(size), centre, yaw);
     }
 
     /// An upright cylinder of `radius` and `height` centred at `centre` (scene frame).
     fn cylinder(&mut self, name: &str, radius: f64, height: f64, centre: [f64; 3]) {
-        let (xyz, rpy) = self.place(centre, 0.0);
-        self.count += 1;
-        let _ = write!(
-            self.text,
-            "[[obstacle]]\nname = \"{name}{}\"\ntype = \"cylinder\"\nradius = {radius}\nlength = {height}\nxyz = {xyz}\nrpy = {rpy}\n\n",
-            self.count
-        );
+        self.place(name, Shape::cylinder(radius, height), centre, 0.0);
     }
 
-    fn place(&self, centre: [f64; 3], yaw: f64) -> (String, String) {
+    fn place(&mut self, name: &str, shape: Shape, centre: [f64; 3], yaw: f64) {
         let p = self.frame * na::Point3::from(centre);
         let (_, _, frame_yaw) = self.frame.rotation.euler_angles();
-        (
-            format!("[{:.6}, {:.6}, {:.6}]", p.x, p.y, p.z),
-            format!("[0.0, 0.0, {:.6}]", frame_yaw + yaw),
-        )
+        self.obstacles.push(Obstacle {
+            name: format!("{name}{}", self.obstacles.len() + 1),
+            shape,
+            xyz: [p.x, p.y, p.z].map(micro),
+            rpy: [0.0, 0.0, micro(frame_yaw + yaw)],
+        });
     }
 
     /// A point of the scene frame in the world.
@@ -186,8 +299,7 @@ pub fn generate(kind: Kind, arm: &Arm, seed: u64, dir: &Path) -> std::io::Result
         na::Vector3::z() * (bearing + noise(0.15)),
     );
     let mut cell = Cell {
-        text: String::new(),
-        count: 0,
+        obstacles: Vec::new(),
         frame,
     };
     let down = |yaw: f64| [std::f64::consts::PI, 0.0, yaw];
@@ -339,37 +451,39 @@ pub fn generate(kind: Kind, arm: &Arm, seed: u64, dir: &Path) -> std::io::Result
         0.55 * arm.reach + noise(0.03 * s),
     ];
     std::fs::create_dir_all(dir)?;
-    let scene = format!(
-        "# Generated: {} problem, seed {seed}.\nname = \"{} {seed}\"\nmargin = 0.005\n\n{}",
-        kind.name(),
-        kind.name(),
-        cell.text
-    );
-    let optional = |key: &str, path: &Option<PathBuf>| {
-        path.as_ref()
-            .map(|p| format!("{key} = \"{}\"\n", p.display()))
-            .unwrap_or_default()
+    let comment = format!("# Generated: {} problem, seed {seed}.\n", kind.name());
+    let scene = SceneFile {
+        name: format!("{} {seed}", kind.name()),
+        margin: 0.005,
+        obstacle: cell.obstacles,
     };
-    let task = format!(
-        "# Generated: {kind} problem, seed {seed}.\nname = \"{kind} {seed}\"\nrobot = \"{}\"\n{}{}scene = \"scene.toml\"\ntip = \"{}\"\ntool = {{ xyz = [0.0, 0.0, {}] }}\nseed = {seed}\n\n{}\n\n[[key]]\nname = \"start\"\nxyz = [{:.6}, {:.6}, {:.6}]\nrpy = [{:.6}, 0.0, 0.0]\n\n[[key]]\nname = \"goal\"\nxyz = [{:.6}, {:.6}, {:.6}]\nrpy = [{:.6}, {:.6}, {:.6}]\n",
-        arm.urdf.display(),
-        optional("srdf", &arm.srdf),
-        optional("limits", &arm.limits),
-        arm.tip,
-        arm.tool_z,
-        arm.attached.trim(),
-        start[0],
-        start[1],
-        start[2],
-        std::f64::consts::PI,
-        goal.x,
-        goal.y,
-        goal.z,
-        goal_rpy[0],
-        goal_rpy[1],
-        goal_rpy[2],
-        kind = kind.name(),
-    );
+    let task = TaskFile {
+        name: format!("{} {seed}", kind.name()),
+        robot: arm.urdf.clone(),
+        srdf: arm.srdf.clone(),
+        limits: arm.limits.clone(),
+        scene: "scene.toml",
+        tip: arm.tip.clone(),
+        seed,
+        tool: Tool {
+            xyz: [0.0, 0.0, arm.tool_z],
+        },
+        attached: vec![arm.attached.clone()],
+        key: vec![
+            KeyEntry {
+                name: "start",
+                xyz: start.map(micro),
+                rpy: [micro(std::f64::consts::PI), 0.0, 0.0],
+            },
+            KeyEntry {
+                name: "goal",
+                xyz: [goal.x, goal.y, goal.z].map(micro),
+                rpy: goal_rpy.map(micro),
+            },
+        ],
+    };
+    let scene = format!("{comment}{}", toml_text(&scene));
+    let task = format!("{comment}{}", toml_text(&task));
     std::fs::write(dir.join("scene.toml"), scene)?;
     let path = dir.join("task.toml");
     std::fs::write(&path, task)?;
