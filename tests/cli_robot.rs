@@ -170,3 +170,28 @@ fn bad_input_exits_2_with_a_clear_message() {
         &["column 'joint_9'"],
     );
 }
+
+/// Every command that takes a robot takes `--robot URDF`; the URDF as a positional
+/// argument, the older form of `inspect`, `fk`, `ik` and `dynamics`, gives the same
+/// output and says on stderr that it is deprecated. Both at once is bad input.
+#[test]
+fn robot_flag_and_the_deprecated_positional_urdf_give_the_same_output() {
+    let urdf = tk::loader6_urdf();
+    let urdf = urdf.to_str().unwrap();
+    let note = "the URDF as a positional argument is deprecated: give --robot";
+    for command in [
+        vec!["inspect", "--json"],
+        vec!["fk", "--joints", "0.1,-0.4,0.3,0.2,0.5,-0.1", "--json"],
+    ] {
+        let with_flag =
+            loadplan(&[&command[..1], &["--robot", urdf], &command[1..]].concat()).expect_code(0);
+        let positional = loadplan(&[&command[..1], &[urdf], &command[1..]].concat()).expect_code(0);
+        assert_eq!(with_flag.stdout, positional.stdout, "{}", command[0]);
+        assert!(!with_flag.stderr.contains(note), "{}", with_flag.stderr);
+        assert!(positional.stderr.contains(note), "{}", positional.stderr);
+        expect_bad_input(
+            &[&command[..1], &["--robot", urdf, urdf], &command[1..]].concat(),
+            &["cannot be used with"],
+        );
+    }
+}

@@ -56,6 +56,39 @@ pub struct RobotOptions {
     pub xacro_args: Vec<(String, String)>,
 }
 
+/// The robot's description file: `--robot URDF`, as every command that takes a robot
+/// takes it; the URDF as the first positional argument is kept as a deprecated alias.
+#[derive(clap::Args, Debug)]
+pub struct RobotFile {
+    /// The robot's URDF (or xacro) file
+    #[arg(
+        long = "robot",
+        value_name = "URDF",
+        required_unless_present = "positional_urdf"
+    )]
+    robot: Option<PathBuf>,
+    /// Deprecated: the URDF as a positional argument (give --robot URDF)
+    #[arg(value_name = "URDF", conflicts_with = "robot")]
+    positional_urdf: Option<PathBuf>,
+}
+
+impl RobotFile {
+    /// The file given. The deprecated positional form is said on stderr.
+    pub fn path(&self) -> PathBuf {
+        match (&self.robot, &self.positional_urdf) {
+            (Some(path), _) => path.clone(),
+            (None, Some(path)) => {
+                eprintln!(
+                    "note: the URDF as a positional argument is deprecated: give --robot {}",
+                    path.display()
+                );
+                path.clone()
+            }
+            (None, None) => unreachable!("clap requires --robot or the positional URDF"),
+        }
+    }
+}
+
 /// Parses `NAME:=VALUE` (clap value parser).
 pub fn xacro_arg(text: &str) -> Result<(String, String), String> {
     match text.split_once(":=") {

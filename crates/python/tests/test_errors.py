@@ -23,7 +23,7 @@ def test_file_errors_name_the_file_and_line(cli, tmp_path):
     with pytest.raises(loadplan.InputError) as raised:
         loadplan.Robot(broken)
     # The CLI's message, word for word.
-    done = cli("inspect", broken, check=False)
+    done = cli("inspect", "--robot", broken, check=False)
     assert done.returncode == 2
     assert done.stderr.strip() == f"error: {raised.value}"
     assert "broken.urdf:" in str(raised.value)

@@ -47,7 +47,7 @@ def test_fk_and_fk_links_equal_the_cli_on_every_shared_arm(shared_urdfs, cli, tm
         qs = configurations(robot, 5, seed=len(name))
         csv = tmp_path / f"{name}.csv"
         write_csv(csv, robot.joint_names, qs)
-        lines = cli("fk", urdf, "--joints-file", csv, "--json").stdout.splitlines()
+        lines = cli("fk", "--robot", urdf, "--joints-file", csv, "--json").stdout.splitlines()
         assert len(lines) == len(qs), name
         many = robot.fk_many(qs)
         for q, line, from_many in zip(qs, lines, many):
@@ -76,7 +76,7 @@ def test_ik_equals_the_cli_and_every_solution_reaches_the_pose(shared_urdfs, cli
             rows.append([*t[:3, 3], x, y, z, w])
         csv = tmp_path / f"{name}-poses.csv"
         write_csv(csv, ["x", "y", "z", "qx", "qy", "qz", "qw"], rows)
-        lines = cli("ik", urdf, "--poses", csv, "--all").stdout.splitlines()
+        lines = cli("ik", "--robot", urdf, "--poses", csv, "--all").stdout.splitlines()
         batch = robot.ik_many(np.array(rows), all=True)
         for q, target, row, line, from_batch in zip(qs, targets, rows, lines, batch):
             expected = np.array(json.loads(line)["solutions"]).reshape(-1, len(q))
@@ -144,7 +144,7 @@ def test_inverse_dynamics_equals_the_cli(cli, tmp_path):
     ]
     csv = tmp_path / "states.csv"
     write_csv(csv, header, rows)
-    lines = cli("dynamics", LOADER6, "--trajectory", csv, "--json").stdout.splitlines()
+    lines = cli("dynamics", "--robot", LOADER6, "--trajectory", csv, "--json").stdout.splitlines()
     torques = [json.loads(line)["effort"] for line in lines if '"effort"' in line]
     assert len(torques) == len(states)
     for (q, qd, qdd), expected in zip(states, torques):

@@ -19,8 +19,8 @@ use std::process::ExitCode;
 /// limit.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The robot's URDF file (its `<inertial>` elements give the mass properties)
-    pub urdf: PathBuf,
+    #[command(flatten)]
+    pub file: crate::args::RobotFile,
     /// The trajectory: JSON from `fit --trajectory` or `plan`, or a CSV of states
     #[arg(long, value_name = "FILE")]
     pub trajectory: PathBuf,
@@ -106,7 +106,8 @@ pub fn read_states(path: &Path, robot: &Robot) -> Result<Vec<State>, CliError> {
 
 /// Runs `loadplan dynamics`.
 pub fn run(args: &Args) -> CliResult {
-    let robot = args.robot.load(&args.urdf)?;
+    let urdf = args.file.path();
+    let robot = args.robot.load(&urdf)?;
     let gravity: [f64; 3] = io::parse_numbers(&args.gravity, "--gravity")?
         .try_into()
         .map_err(|v: Vec<f64>| {
@@ -123,7 +124,7 @@ pub fn run(args: &Args) -> CliResult {
     if !dynamics.has_mass() {
         return Err(CliError(format!(
             "{}: no link has an <inertial> element (and no attached object a mass): there are no torques to compute",
-            args.urdf.display()
+            urdf.display()
         )));
     }
     for warning in dynamics.warnings() {

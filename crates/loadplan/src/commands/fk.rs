@@ -14,8 +14,8 @@ use std::process::ExitCode;
 /// root frame, for a joint vector (radians, metres for prismatic joints).
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The robot's URDF file
-    pub urdf: PathBuf,
+    #[command(flatten)]
+    pub file: crate::args::RobotFile,
     /// One value per active joint, in chain order: "q1,q2,..."
     #[arg(
         long,
@@ -121,7 +121,8 @@ pub fn read_joint_rows(robot: &Robot, path: &std::path::Path) -> Result<Vec<Vec<
 
 /// Runs `loadplan fk`.
 pub fn run(args: &Args) -> CliResult {
-    let robot = args.robot.load(&args.urdf)?;
+    let urdf = args.file.path();
+    let robot = args.robot.load(&urdf)?;
     let mut ws = robot.workspace();
     if let Some(path) = &args.joints_file {
         let rows = read_joint_rows(&robot, path)?;

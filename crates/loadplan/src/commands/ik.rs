@@ -16,8 +16,8 @@ use std::time::Instant;
 /// frame. An unreachable pose is a result (no solutions, exit code 1), not an error.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The robot's URDF file
-    pub urdf: PathBuf,
+    #[command(flatten)]
+    pub file: crate::args::RobotFile,
     /// Tip pose in the base frame: "x,y,z,qx,qy,qz,qw" (metres; unit quaternion, scalar
     /// last). A quaternion whose norm is within 1% of 1 is normalized (with a warning);
     /// any other norm is refused.
@@ -165,7 +165,8 @@ fn solve(
 
 /// Runs `loadplan ik`.
 pub fn run(args: &Args) -> CliResult {
-    let robot = args.robot.load(&args.urdf)?;
+    let urdf = args.file.path();
+    let robot = args.robot.load(&urdf)?;
     let seed = args
         .seed
         .as_deref()
@@ -199,7 +200,7 @@ pub fn run(args: &Args) -> CliResult {
         ..NumericOptions::default()
     };
     let solver = solver_for(&robot, kind, numeric)
-        .map_err(|e| CliError(format!("{}: {e}", args.urdf.display())))?;
+        .map_err(|e| CliError(format!("{}: {e}", urdf.display())))?;
     let reference = seed
         .clone()
         .unwrap_or_else(|| robot.active_joints().map(|j| j.limits.middle()).collect());

@@ -5,7 +5,6 @@ use crate::args::RobotOptions;
 use crate::error::CliResult;
 use loadplan_robot::{Robot, ShapeSpec};
 use serde::Serialize;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Show the joints (type, axis, limits), links (collision shapes) and planning chain
@@ -13,8 +12,8 @@ use std::process::ExitCode;
 /// without a chain unless --tip names one.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The robot's URDF file
-    pub urdf: PathBuf,
+    #[command(flatten)]
+    pub file: crate::args::RobotFile,
     #[command(flatten)]
     pub robot: RobotOptions,
     /// Print JSON instead of text
@@ -388,7 +387,7 @@ pub fn run(args: &Args) -> CliResult {
         require_chain: false,
         ..args.robot.load_options()
     };
-    let robot = Robot::load(&args.urdf, &options)?;
+    let robot = Robot::load(&args.file.path(), &options)?;
     let r = report(&robot);
     if args.json {
         print_json(&r);
