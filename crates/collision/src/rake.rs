@@ -192,17 +192,78 @@ pub struct SphereModel {
     bodies: usize,
 }
 
-/// The motion terms of a sphere (see [`motion_terms`]): per joint (index into
-/// [`Robot::joints`]), the most its points move per unit of that joint's travel.
+/// The motion terms of a sphere's centre (see [`motion_terms`]): per joint (index into
+/// [`Robot::joints`]), the most the centre moves per unit of that joint's travel. A
+/// sphere's clearance is its centre's distance less its radius, so it changes no faster
+/// than the centre moves: the radius adds nothing (a centre on a joint's axis has no
+/// term for it).
 fn sphere_terms(robot: &Robot, s: &RobotSphere) -> Vec<(usize, f64)> {
     motion_terms(
         robot,
         s.link,
         &(
             vec![na::Point3::new(s.centre.x, s.centre.y, s.centre.z)],
-            s.radius,
+            0.0,
         ),
     )
+}
+
+/// For two robot spheres `a` and `b`: `a`'s motion terms as they bear on the distance
+/// between the two. Where nothing moves `b` relative to the first joint that moves `a` and
+/// not `b` (a revolute joint whose axis is fixed relative to `b`'s centre), that joint
+/// changes the distance `D` between the centres at most at `r_a rho_b / D` per unit of
+/// its travel: `r_a` the distance of `a`'s centre from the axis (at most its term),
+/// `rho_b` that of `b`'s (a constant), since a turn about the axis changes `D` by the
+/// axial component of `(p_a - o) x (p_b - o)` over `D`. While the pair is clear, `D` is at
+/// least the sum of the radii, so the term is scaled by `rho_b` over that sum (at most
+/// 1): a centre on the axis of the joint, such as a base sphere under the first joint,
+/// is never approached by it.
+fn facing_terms<'m>(
+    kinematics: &'m LinkKinematics,
+    spheres: &'m [RobotSphere],
+    terms: &'m [Vec<(usize, f64)>],
+) -> impl Fn(usize, usize) -> Vec<(usize, f64)> + 'm {
+    // The movable joints' z frames and the spheres' centres at the zero configuration.
+    let zero = vec![0.0; kinematics.dof()];
+    let mut steps = Vec::new();
+    let identity = FrameLanes::splat(&na::Matrix3::identity(), &na::Vector3::zeros());
+    let mut frames = vec![identity; kinematics.link_count()];
+    kinematics.place([&zero, &zero, &zero, &zero], &mut steps, &mut frames);
+    let lane0 = |x: wide::f64x4| x.to_array()[0];
+    move |a, b| {
+        let (pa, pb) = (
+            kinematics.path(spheres[a].frame),
+            kinematics.path(spheres[b].frame),
+        );
+        let shared = |p: &loadplan_robot::PathStep, other: &[loadplan_robot::PathStep]| {
+            other.iter().any(|q| q.step == p.step)
+        };
+        let mut out = terms[a].clone();
+        let b_moves = pb.iter().any(|p| p.driven && !shared(p, &pa));
+        let first = pa.iter().find(|p| p.driven && !shared(p, &pb));
+        let radii = spheres[a].radius + spheres[b].radius;
+        if let Some(first) = first.filter(|f| !b_moves && !f.prismatic && radii > 0.0) {
+            let frame = &steps[first.step];
+            let origin = Vector::new(
+                lane0(frame.translation[0]),
+                lane0(frame.translation[1]),
+                lane0(frame.translation[2]),
+            );
+            let axis = Vector::new(
+                lane0(frame.rotation[0][2]),
+                lane0(frame.rotation[1][2]),
+                lane0(frame.rotation[2][2]),
+            );
+            let c = spheres[b].centre;
+            let centre = frames[spheres[b].frame].apply(&[c.x, c.y, c.z]).map(lane0);
+            let rho = (Vector::from(centre) - origin).cross(axis).length();
+            let factor = (rho / radii).min(1.0);
+            for t in out.iter_mut().filter(|t| t.0 == first.joint) {
+                t.1 *= factor;
+            }
+        }
+        out
+    }
 }
 
 /// How fast two robot spheres with motion terms `a` and `b` approach each other, per
@@ -361,44 +422,47 @@ impl SphereModel {
         }
         let terms: Vec<Vec<(usize, f64)>> =
             spheres.iter().map(|s| sphere_terms(robot, s)).collect();
-        let check = |a: usize, b: Other, pair: usize, map: &dyn Fn(usize) -> usize| match b {
-            Other::Obstacle(k) => Check {
-                a,
-                b: Against::Obstacle(k),
-                pair,
-                motion: aggregate(robot, terms[a].iter().copied()),
-            },
-            Other::Body(j) => {
-                let b = map(j);
-                Check {
+        let kinematics = robot.link_kinematics(robot_pose, &links);
+        let (mut checks, mut groups) = (Vec::new(), Vec::new());
+        {
+            let facing = facing_terms(&kinematics, &spheres, &terms);
+            let check = |a: usize, b: Other, pair: usize, map: &dyn Fn(usize) -> usize| match b {
+                Other::Obstacle(k) => Check {
                     a,
-                    b: Against::Sphere(b),
+                    b: Against::Obstacle(k),
                     pair,
-                    motion: relative(robot, &terms[a], &terms[b]),
+                    motion: aggregate(robot, terms[a].iter().copied()),
+                },
+                Other::Body(j) => {
+                    let b = map(j);
+                    Check {
+                        a,
+                        b: Against::Sphere(b),
+                        pair,
+                        motion: relative(robot, &facing(a, b), &facing(b, a)),
+                    }
                 }
-            }
-        };
-        let mut checks = Vec::new();
-        let mut groups = Vec::new();
-        for (pair, p) in pairs.iter().enumerate() {
-            let first = checks.len() as u32;
-            for a in ranges[p.a].clone() {
-                match p.b {
-                    Other::Obstacle(_) => checks.push(check(a, p.b, pair, &|_| 0)),
-                    Other::Body(j) => {
-                        for b in ranges[j].clone() {
-                            checks.push(check(a, p.b, pair, &|_| b));
+            };
+            for (pair, p) in pairs.iter().enumerate() {
+                let first = checks.len() as u32;
+                for a in ranges[p.a].clone() {
+                    match p.b {
+                        Other::Obstacle(_) => checks.push(check(a, p.b, pair, &|_| 0)),
+                        Other::Body(j) => {
+                            for b in ranges[j].clone() {
+                                checks.push(check(a, p.b, pair, &|_| b));
+                            }
                         }
                     }
                 }
+                groups.push(Group {
+                    bounds: check(bounds[p.a], p.b, pair, &|j| bounds[j]),
+                    checks: first..checks.len() as u32,
+                });
             }
-            groups.push(Group {
-                bounds: check(bounds[p.a], p.b, pair, &|j| bounds[j]),
-                checks: first..checks.len() as u32,
-            });
         }
         SphereModel {
-            kinematics: robot.link_kinematics(robot_pose, &links),
+            kinematics,
             spheres,
             targets,
             dilations,
@@ -620,6 +684,102 @@ impl Probe for Rake<'_, '_> {
 mod tests {
     use super::*;
     use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, Shape};
+
+    /// A three-joint arm of spheres: on the first joint's axis (base, turret) and off it
+    /// (the turret's second sphere, off the second joint's axis too), on the second
+    /// joint's axis (upper) and off it, so that every kind of motion term and facing
+    /// factor (0, between 0 and 1, 1) is in play.
+    const FACING_ARM: &str = r#"<robot name="facing">
+  <link name="base"><collision><origin xyz="0 0 0.1"/><geometry><sphere radius="0.12"/></geometry></collision></link>
+  <link name="turret">
+    <collision><origin xyz="0 0 0.3"/><geometry><sphere radius="0.08"/></geometry></collision>
+    <collision><origin xyz="0.07 0.1 0.32"/><geometry><sphere radius="0.05"/></geometry></collision>
+  </link>
+  <link name="upper">
+    <collision><origin xyz="0 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
+    <collision><origin xyz="0.35 0 0"/><geometry><sphere radius="0.06"/></geometry></collision>
+  </link>
+  <link name="fore">
+    <collision><origin xyz="0.1 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
+    <collision><origin xyz="0.45 0.05 0"/><geometry><sphere radius="0.04"/></geometry></collision>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="turret"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2" effort="0"/></joint>
+  <joint name="j2" type="revolute"><parent link="turret"/><child link="upper"/><origin xyz="0 0.1 0.4"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="2" effort="0"/></joint>
+  <joint name="j3" type="revolute"><parent link="upper"/><child link="fore"/><origin xyz="0.45 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="2" effort="0"/></joint>
+</robot>"#;
+
+    /// Every sphere pair's rate bounds how fast its clearance changes along random edges
+    /// (finite differences at 400 steps an edge, where the pair is clear): the centres'
+    /// motion terms and the facing factors are upper bounds, and some step comes within
+    /// 10% of its rate. The test fails when the facing factor is dropped (taken as 0).
+    #[test]
+    fn sphere_pair_rates_bound_how_fast_their_clearances_change() {
+        use crate::scene::Scene;
+        let dir = loadplan_testkit::TempDir::new("rake-rates");
+        let robot = Robot::load(
+            &dir.write("facing.urdf", FACING_ARM),
+            &loadplan_robot::LoadOptions::default(),
+        )
+        .unwrap();
+        let scene = Scene::load(&dir.write("empty.toml", "margin = 0.0\n")).unwrap();
+        let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+        let model = world.sphere_model();
+        let self_checks: Vec<&Check> = model
+            .checks
+            .iter()
+            .filter(|c| matches!(c.b, Against::Sphere(_)))
+            .collect();
+        assert!(self_checks.len() >= 4, "{} self pairs", self_checks.len());
+        let identity = FrameLanes::splat(&na::Matrix3::identity(), &na::Vector3::zeros());
+        let mut steps = Vec::new();
+        let mut frames = vec![identity; model.kinematics.link_count()];
+        let mut centre = |q: &[f64], s: usize| -> Vector {
+            model
+                .kinematics
+                .place([q, q, q, q], &mut steps, &mut frames);
+            let c = model.spheres[s].centre;
+            let [x, y, z] = frames[model.spheres[s].frame]
+                .apply(&[c.x, c.y, c.z])
+                .map(|v| v.to_array()[0]);
+            Vector::new(x, y, z)
+        };
+        let mut rng = loadplan_testkit::TestRng::new(23);
+        let (mut tight, mut compared) = (0.0_f64, 0);
+        for _ in 0..300 {
+            let a: Vec<f64> = (0..3).map(|_| rng.range(-3.0, 3.0)).collect();
+            let b: Vec<f64> = (0..3).map(|_| rng.range(-3.0, 3.0)).collect();
+            let delta: Vec<f64> = a.iter().zip(&b).map(|(x, y)| y - x).collect();
+            for c in &self_checks {
+                let Against::Sphere(other) = c.b else {
+                    continue;
+                };
+                let rate: f64 = c.motion.iter().map(|&(j, k)| k * delta[j].abs()).sum();
+                let radii = model.spheres[c.a].radius + model.spheres[other].radius;
+                let mut previous: Option<f64> = None;
+                for k in 0..=400 {
+                    let s = k as f64 / 400.0;
+                    let q: Vec<f64> = a.iter().zip(&delta).map(|(x, d)| x + s * d).collect();
+                    let gap = (centre(&q, c.a) - centre(&q, other)).length() - radii;
+                    if let Some(before) = previous.filter(|&p| p >= 0.0 && gap >= 0.0) {
+                        let change = (gap - before).abs() * 400.0;
+                        assert!(
+                            change <= rate * (1.0 + 1e-9) + 1e-9,
+                            "pair {} / {other}: clearance changes at {change} per unit, rate {rate}",
+                            c.a
+                        );
+                        if rate > 0.0 {
+                            tight = tight.max(change / rate);
+                        }
+                        compared += 1;
+                    }
+                    previous = Some(gap);
+                }
+            }
+        }
+        assert!(compared > 100_000, "{compared} steps compared");
+        // The bounds are not loose everywhere: some step comes within 10% of its rate.
+        assert!(tight > 0.9, "the closest step reaches {tight} of its rate");
+    }
 
     /// Each closed-form distance equals parry's point projection (signed: negative
     /// inside), from points all around and inside a slanted shape of each kind.

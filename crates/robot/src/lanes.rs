@@ -99,6 +99,7 @@ impl FrameLanes {
 #[derive(Clone, Debug)]
 struct TreeStep {
     parent: Option<usize>,
+    joint: usize,
     rotation: na::Matrix3<f64>,
     translation: na::Vector3<f64>,
     prismatic: bool,
@@ -161,6 +162,7 @@ impl Robot {
                 let (column, multiplier, offset) = drive(joints, &self.chain, &self.held, j);
                 steps.push(TreeStep {
                     parent: *parent,
+                    joint: j,
                     rotation,
                     translation,
                     prismatic: joint.kind == JointKind::Prismatic,
@@ -193,10 +195,49 @@ impl Robot {
     }
 }
 
+/// A movable joint on the path to a placed link (see [`LinkKinematics::path`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathStep {
+    /// Its index among the kinematics' steps: [`LinkKinematics::place`] leaves its z
+    /// frame there (origin on the joint's axis, z along it).
+    pub step: usize,
+    /// Its index into [`Robot::joints`].
+    pub joint: usize,
+    /// True when an active joint drives it (itself, or as a mimic joint); false for a
+    /// joint held still.
+    pub driven: bool,
+    /// True for a prismatic joint.
+    pub prismatic: bool,
+}
+
 impl LinkKinematics {
+    /// The movable joints from the root down to the `position`-th placed link, root first.
+    pub fn path(&self, position: usize) -> Vec<PathStep> {
+        let mut path = Vec::new();
+        let mut at = self.links[position].0;
+        while let Some(i) = at {
+            let s = &self.steps[i];
+            path.push(PathStep {
+                step: i,
+                joint: s.joint,
+                driven: s.column.is_some(),
+                prismatic: s.prismatic,
+            });
+            at = s.parent;
+        }
+        path.reverse();
+        path
+    }
+
     /// How many links it places.
     pub fn link_count(&self) -> usize {
         self.links.len()
+    }
+
+    /// The robot's active joints: the length of each configuration [`LinkKinematics::place`]
+    /// takes.
+    pub fn dof(&self) -> usize {
+        self.dof
     }
 
     /// The frames `T_base_link` of the links asked for (in their order) into `out`, lane

@@ -47,7 +47,7 @@ pub use error::{FileError, Location, RobotError};
 pub use fk::FkWorkspace;
 pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometry};
 pub use k::nalgebra;
-pub use lanes::{FrameLanes, LinkKinematics};
+pub use lanes::{FrameLanes, LinkKinematics, PathStep};
 pub use limits::LimitsFile;
 pub use model::{Chain, Inertial, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
 pub use urdf::{LoadOptions, is_xacro, read_description};
