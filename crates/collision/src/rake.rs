@@ -10,13 +10,22 @@
 //! bound) otherwise.
 //!
 //! **Bounds.** Along `q(s) = a + s (b - a)`, `s` in `[0, 1]`, a sphere's centre moves at
-//! most `L = sum_j c_j |b_j - a_j|` per unit of `s` (`c_j`: the reach of the sphere from
-//! joint `j`'s axis over every configuration, the same bound the body checks use, see
-//! [`CollisionWorld`]'s motion terms; for two spheres of the robot, the joints on the path
-//! between their links only). A clearance `d` beyond the margin at `s` proves the sphere
-//! clear on `[s - d/L, s + d/L]`. Each distance is lowered by [`ROUNDING`] before it proves
-//! anything, to absorb the rounding of f64 arithmetic on metre-scale coordinates (about
-//! 1e-15 m per operation, a few dozen operations per distance).
+//! most `L = sum_j c_j |b_j - a_j|` per unit of `s` (`c_j`: the reach of the centre from
+//! joint `j`'s axis over every configuration, see [`CollisionWorld`]'s motion terms; the
+//! radius adds nothing, since a clearance is the centre's distance less the radius). For
+//! two spheres of the robot only the joints on the path between their links count (a
+//! joint that moves both keeps their distance), and the first joint that moves one and
+//! not the other counts for less when its axis is fixed relative to the other's centre:
+//! a turn about it changes the distance `D` of the centres at most at `r rho / D` (`r`,
+//! `rho` the centres' distances from the axis), and `D` is at least the sum of the radii
+//! while the pair is clear, so its term is scaled by `rho` over that sum (at most 1). A
+//! base sphere under the first joint, as spherized arms have, is then never approached
+//! by that joint: on the UR5's cages, such a pair (2.4 mm apart in every configuration)
+//! set the step in 93% of the intervals before. A clearance `d` beyond the margin at `s`
+//! proves the sphere clear on `[s - d/L, s + d/L]`. Each distance is lowered by
+//! [`ROUNDING`] before it proves anything, to absorb the rounding of f64 arithmetic on
+//! metre-scale coordinates (about 1e-15 m per operation, a few dozen operations per
+//! distance).
 //!
 //! **Order.** Intervals are taken breadth first from the whole edge: the middle first,
 //! then what is left on either side, so the edge is checked coarse to fine and a blocked
@@ -27,8 +36,7 @@
 //! measured; what its clearance proves over the whole interval is closed for all of it,
 //! and each side left open keeps only what its own clearance does not prove over that
 //! whole side. Free space needs a handful of configurations per edge; only the part near
-//! contact gets dense (the UR5's cages: about 18 configurations an edge, 10 groups and
-//! 35 sphere pairs measured at each).
+//! contact gets dense.
 //!
 //! **Lanes.** The middles of up to [`LANES`] intervals, the front of the breadth-first
 //! queue, are placed at once: the forward kinematics of every link with spheres in SIMD

@@ -7,22 +7,9 @@
 //! It computes what [`Robot::forward`] and [`Robot::tip_pose`] compute (tested equal on
 //! every model), a few times faster, and nothing else: no link poses.
 
-use crate::lanes::{FrameLanes, z_onto};
+use crate::lanes::{FrameLanes, Step, z_onto};
 use crate::model::{Chain, Isometry, Joint, JointKind, Robot, drive};
 use k::nalgebra as na;
-
-/// One movable joint of the chain. Its frame `Z_i = Z_{i-1} * step * motion(value)`,
-/// where `motion` turns about (slides along) z, and
-/// `value = multiplier * q[column] + offset` (`column` `None`: a constant `offset`).
-#[derive(Clone, Debug)]
-struct Step {
-    rotation: na::Matrix3<f64>,
-    translation: na::Vector3<f64>,
-    prismatic: bool,
-    column: Option<usize>,
-    multiplier: f64,
-    offset: f64,
-}
 
 /// The planning chain reduced to its movable joints, built once with the robot.
 #[derive(Clone, Debug)]
@@ -179,15 +166,9 @@ impl Robot {
             let config = |lane: usize| 4 * chunk + lane.min(poses.len() / 16 - 1);
             let mut frame = identity;
             for s in &kin.steps {
-                frame.then(&s.rotation, &s.translation);
-                let q = match s.column {
-                    Some(c) => f64x4::new([0, 1, 2, 3].map(|lane| qs[config(lane) * n + c])),
-                    None => f64x4::splat(0.0),
-                };
-                frame.move_z(
-                    s.prismatic,
-                    f64x4::splat(s.multiplier) * q + f64x4::splat(s.offset),
-                );
+                s.advance(&mut frame, |c| {
+                    f64x4::new([0, 1, 2, 3].map(|lane| qs[config(lane) * n + c]))
+                });
             }
             frame.then(&kin.tip_rotation, &kin.tip_translation);
             let (r, p) = (

@@ -93,19 +93,39 @@ impl FrameLanes {
     }
 }
 
-/// One movable joint of the tree: its z frame is its parent's (the base where `None`)
-/// times the constant `(rotation, translation)`, times its motion by
+/// One movable joint, reduced: its z frame is its parent's times the constant
+/// `(rotation, translation)`, times its motion (a turn about z, or a slide along it) by
 /// `value = multiplier * q[column] + offset` (`column` `None`: a constant `offset`).
+#[derive(Clone, Debug)]
+pub(crate) struct Step {
+    pub(crate) rotation: na::Matrix3<f64>,
+    pub(crate) translation: na::Vector3<f64>,
+    pub(crate) prismatic: bool,
+    pub(crate) column: Option<usize>,
+    pub(crate) multiplier: f64,
+    pub(crate) offset: f64,
+}
+
+impl Step {
+    /// Advances `frame`, its parent's z frame in each lane, to its own, with the values of
+    /// active joint `c` in the lanes given by `column(c)`.
+    pub(crate) fn advance(&self, frame: &mut FrameLanes, column: impl Fn(usize) -> f64x4) {
+        frame.then(&self.rotation, &self.translation);
+        let q = self.column.map_or(f64x4::splat(0.0), column);
+        frame.move_z(
+            self.prismatic,
+            f64x4::splat(self.multiplier) * q + f64x4::splat(self.offset),
+        );
+    }
+}
+
+/// A movable joint of a tree: its step, the step of its nearest movable ancestor (`None`:
+/// the base) and its index into [`Robot::joints`].
 #[derive(Clone, Debug)]
 struct TreeStep {
     parent: Option<usize>,
     joint: usize,
-    rotation: na::Matrix3<f64>,
-    translation: na::Vector3<f64>,
-    prismatic: bool,
-    column: Option<usize>,
-    multiplier: f64,
-    offset: f64,
+    step: Step,
 }
 
 /// Forward kinematics of a chosen set of links in lanes, four configurations at once (the
@@ -163,12 +183,14 @@ impl Robot {
                 steps.push(TreeStep {
                     parent: *parent,
                     joint: j,
-                    rotation,
-                    translation,
-                    prismatic: joint.kind == JointKind::Prismatic,
-                    column,
-                    multiplier,
-                    offset,
+                    step: Step {
+                        rotation,
+                        translation,
+                        prismatic: joint.kind == JointKind::Prismatic,
+                        column,
+                        multiplier,
+                        offset,
+                    },
                 });
                 back.push(c.transpose());
                 at = (Some(steps.len() - 1), Isometry::identity());
@@ -220,8 +242,8 @@ impl LinkKinematics {
             path.push(PathStep {
                 step: i,
                 joint: s.joint,
-                driven: s.column.is_some(),
-                prismatic: s.prismatic,
+                driven: s.step.column.is_some(),
+                prismatic: s.step.prismatic,
             });
             at = s.parent;
         }
@@ -256,15 +278,7 @@ impl LinkKinematics {
         steps.resize(self.steps.len(), self.base);
         for (i, s) in self.steps.iter().enumerate() {
             let mut frame = s.parent.map_or(self.base, |p| steps[p]);
-            frame.then(&s.rotation, &s.translation);
-            let q = match s.column {
-                Some(c) => f64x4::new(qs.map(|q| q[c])),
-                None => f64x4::splat(0.0),
-            };
-            frame.move_z(
-                s.prismatic,
-                f64x4::splat(s.multiplier) * q + f64x4::splat(s.offset),
-            );
+            s.step.advance(&mut frame, |c| f64x4::new(qs.map(|q| q[c])));
             steps[i] = frame;
         }
         for (frame, (step, rotation, translation)) in out.iter_mut().zip(&self.links) {
