@@ -224,18 +224,15 @@ pub fn run_case(case: &Path) -> CaseResult {
 /// Runs `cases` on `jobs` threads (at least one; a rayon pool of its own). The results
 /// are in the order of `cases`, the same as a serial run's: each case is planned on its
 /// own, and a plan depends on nothing but its task (meshes that several cases share are
-/// built once, by the process-wide mesh cache).
-pub fn run_cases(cases: &[PathBuf], jobs: usize) -> Vec<CaseResult> {
+/// built once, by the process-wide mesh cache). An error when the threads cannot be
+/// started.
+pub fn run_cases(cases: &[PathBuf], jobs: usize) -> Result<Vec<CaseResult>, String> {
     use rayon::prelude::*;
-    let run = || cases.par_iter().map(|case| run_case(case)).collect();
-    match rayon::ThreadPoolBuilder::new()
+    let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
-    {
-        Ok(pool) => pool.install(run),
-        // No threads to be had: one at a time, on this one.
-        Err(_) => cases.iter().map(|case| run_case(case)).collect(),
-    }
+        .map_err(|e| format!("cannot start {jobs} threads ({e}): give fewer --jobs"))?;
+    Ok(pool.install(|| cases.par_iter().map(|case| run_case(case)).collect()))
 }
 
 /// One shard of a partition of the cases, `K/N` (as cargo-nextest's count partitions):

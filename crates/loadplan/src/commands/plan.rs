@@ -234,7 +234,7 @@ pub fn run_regress(args: &RegressArgs) -> CliResult {
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |j| j as usize,
     );
-    let results = regress::run_cases(&cases, jobs);
+    let results = regress::run_cases(&cases, jobs).map_err(CliError)?;
     print!("{}", regress::table(&results));
     if let Some(path) = &args.junit {
         files::write_atomic(path, regress::junit(&results).as_bytes())?;
