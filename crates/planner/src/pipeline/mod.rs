@@ -280,90 +280,8 @@ fn plan_once(task: &Task) -> Plan {
         &mut planner.ws,
     );
     planner.timings.ik = ms(stage);
-    let mut report = PlanReport {
-        task: task.path.display().to_string(),
-        name: task.name.clone(),
-        robot: robot.name().to_string(),
-        solver: solver.name(),
-        method: task.method.name(),
-        outcome: "failed",
-        failure: None,
-        keys: task
-            .keys
-            .iter()
-            .zip(&keys)
-            .enumerate()
-            .map(|(i, (k, s))| KeyReport {
-                name: k.name.clone(),
-                kind: match k.target {
-                    KeyTarget::Pose(_) => "pose",
-                    KeyTarget::Joints(_) => "joints",
-                },
-                solutions_found: s.found,
-                solutions_left_out_a_turn_apart: s.turns_left_out,
-                solutions_in_collision: s.in_collision,
-                chosen: None,
-                branch: None,
-                time: None,
-                position_error: None,
-                orientation_error: None,
-                line_starts: LineStart::of(&keys, i),
-            })
-            .collect(),
-        knot_times: Vec::new(),
-        duration: 0.0,
-        limits: None,
-        linear: Vec::new(),
-        clearance: None,
-        effort: None,
-        repair: Vec::new(),
-        timings_ms: Timings::default(),
-        notes: Vec::new(),
-    };
-    let result = (|| -> Result<Found, Box<Failure>> {
-        if let Some(failure) = unusable_key(&keys, world.margin()) {
-            return Err(Box::new(failure));
-        }
-        let stage = Instant::now();
-        let weights: Vec<f64> = planner
-            .bounds
-            .iter()
-            .map(|b| {
-                if b.velocity.is_finite() {
-                    1.0 / b.velocity
-                } else {
-                    1.0
-                }
-            })
-            .collect();
-        let screened = task.keys.len() == 2 && !matches!(task.keys[1].motion, Motion::Linear(_));
-        let count = if screened {
-            SCREENED_SEQUENCES
-        } else {
-            SEQUENCES
-        };
-        let sequences = choose::best_sequences(&keys, &weights, count);
-        planner.timings.choose = ms(stage);
-        match planner.try_sequences(&keys, &sequences, &mut report.repair)? {
-            Tried::Clear(found) => Ok(*found),
-            Tried::Collided(rank, segment, pair) => {
-                let mut sequence = sequences[rank].1.clone();
-                let mut moves = LinearMove::of(task, &keys, &sequence);
-                let attempt = planner.repair(
-                    &keys,
-                    &mut sequence,
-                    &mut moves,
-                    (segment, pair),
-                    &mut report.repair,
-                )?;
-                Ok(Found {
-                    sequence,
-                    attempt,
-                    moves,
-                })
-            }
-        }
-    })();
+    let mut report = initial_report(task, solver.name(), &keys);
+    let result = planner.find(&keys, &mut report.repair);
     if let Ok(found) = &result {
         describe_keys(&mut report, &planner, &keys, found);
         if let (Some((dynamics, gravity)), Some(samples)) =
@@ -405,6 +323,100 @@ fn plan_once(task: &Task) -> Plan {
                 trajectory: None,
             }
         }
+    }
+}
+
+impl Planner<'_, '_> {
+    /// A certified trajectory for `keys` (their IK solutions): the best solution
+    /// sequences by weighted joint travel first, then repair of the best one that
+    /// collided; each step tried goes into `log`.
+    fn find(
+        &mut self,
+        keys: &[KeySolutions],
+        log: &mut Vec<RepairStep>,
+    ) -> Result<Found, Box<Failure>> {
+        if let Some(failure) = unusable_key(keys, self.world.margin()) {
+            return Err(Box::new(failure));
+        }
+        let stage = Instant::now();
+        let weights: Vec<f64> = self
+            .bounds
+            .iter()
+            .map(|b| {
+                if b.velocity.is_finite() {
+                    1.0 / b.velocity
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let screened =
+            self.task.keys.len() == 2 && !matches!(self.task.keys[1].motion, Motion::Linear(_));
+        let count = if screened {
+            SCREENED_SEQUENCES
+        } else {
+            SEQUENCES
+        };
+        let sequences = choose::best_sequences(keys, &weights, count);
+        self.timings.choose = ms(stage);
+        match self.try_sequences(keys, &sequences, log)? {
+            Tried::Clear(found) => Ok(*found),
+            Tried::Collided(rank, segment, pair) => {
+                let mut sequence = sequences[rank].1.clone();
+                let mut moves = LinearMove::of(self.task, keys, &sequence);
+                let attempt = self.repair(keys, &mut sequence, &mut moves, (segment, pair), log)?;
+                Ok(Found {
+                    sequence,
+                    attempt,
+                    moves,
+                })
+            }
+        }
+    }
+}
+
+/// The report of a plan before it is made: the task, the robot and each key's IK
+/// solutions.
+fn initial_report(task: &Task, solver: &'static str, keys: &[KeySolutions]) -> PlanReport {
+    PlanReport {
+        task: task.path.display().to_string(),
+        name: task.name.clone(),
+        robot: task.robot.name().to_string(),
+        solver,
+        method: task.method.name(),
+        outcome: "failed",
+        failure: None,
+        keys: task
+            .keys
+            .iter()
+            .zip(keys)
+            .enumerate()
+            .map(|(i, (k, s))| KeyReport {
+                name: k.name.clone(),
+                kind: match k.target {
+                    KeyTarget::Pose(_) => "pose",
+                    KeyTarget::Joints(_) => "joints",
+                },
+                solutions_found: s.found,
+                solutions_left_out_a_turn_apart: s.turns_left_out,
+                solutions_in_collision: s.in_collision,
+                chosen: None,
+                branch: None,
+                time: None,
+                position_error: None,
+                orientation_error: None,
+                line_starts: LineStart::of(keys, i),
+            })
+            .collect(),
+        knot_times: Vec::new(),
+        duration: 0.0,
+        limits: None,
+        linear: Vec::new(),
+        clearance: None,
+        effort: None,
+        repair: Vec::new(),
+        timings_ms: Timings::default(),
+        notes: Vec::new(),
     }
 }
 
