@@ -29,14 +29,15 @@ pub mod proxy;
 pub mod rake;
 pub mod scene;
 pub mod segment;
+pub mod spheres;
 pub mod srdf;
 pub mod sweep;
 mod world;
 
 pub use bodies::LinkBodies;
-pub use rake::SphereModel;
 pub use scene::{Attached, Object, Scene};
 pub use segment::{SegmentOptions, SegmentResult};
+pub use spheres::SphereModel;
 pub use srdf::{DisabledPair, read_disabled_pairs, read_group_chain};
 pub use sweep::{CheckOptions, CheckReport, ClearanceReport, Collision, PairDistance};
 pub use world::{AllowedPair, CollisionWorld, WorldWorkspace, point_motion_terms};

@@ -18,8 +18,9 @@
 use crate::bodies::{Body, LinkBodies, Placed, body, placed};
 use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
-use crate::rake::{RakeLanes, SphereModel};
+use crate::rake::RakeLanes;
 use crate::scene::Scene;
+use crate::spheres::SphereModel;
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
 use loadplan_robot::{FileError, FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};

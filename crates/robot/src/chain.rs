@@ -7,8 +7,8 @@
 //! It computes what [`Robot::forward`] and [`Robot::tip_pose`] compute (tested equal on
 //! every model), a few times faster, and nothing else: no link poses.
 
-use crate::lanes::{FrameLanes, Step, z_onto};
-use crate::model::{Chain, Isometry, Joint, JointKind, Robot, drive};
+use crate::lanes::{FrameLanes, Step, after_z, reduce};
+use crate::model::{Chain, Isometry, Joint, Robot};
 use k::nalgebra as na;
 
 /// The planning chain reduced to its movable joints, built once with the robot.
@@ -35,39 +35,22 @@ impl ChainKinematics {
     /// neither move nor follow).
     pub(crate) fn new(joints: &[Joint], chain: &Chain, held: &[f64]) -> Self {
         let mut steps = Vec::new();
-        // The fixed transform accumulated since the last movable joint's z frame.
+        // The fixed transform accumulated since the last movable joint's z frame, and
+        // that frame's `C^T` (none before the first).
         let mut pending = Isometry::identity();
-        let mut previous_to_z = na::Matrix3::identity(); // C_{i-1}^T
-        let mut first = true;
+        let mut back = None;
         for &j in &chain.joints {
             let joint = &joints[j];
             pending *= joint.origin;
             if !joint.kind.is_movable() {
                 continue;
             }
-            let c = z_onto(&joint.axis);
-            let rotation = pending.rotation.to_rotation_matrix().into_inner() * c;
-            let translation = pending.translation.vector;
-            let (rotation, translation) = if first {
-                (rotation, translation)
-            } else {
-                (previous_to_z * rotation, previous_to_z * translation)
-            };
-            let (column, multiplier, offset) = drive(joints, chain, held, j);
-            steps.push(Step {
-                rotation,
-                translation,
-                prismatic: joint.kind == JointKind::Prismatic,
-                column,
-                multiplier,
-                offset,
-            });
-            first = false;
-            previous_to_z = c.transpose();
+            let (step, c_t) = reduce(joints, chain, held, j, back.as_ref(), &pending);
+            steps.push(step);
+            back = Some(c_t);
             pending = Isometry::identity();
         }
-        let tip_rotation = previous_to_z * pending.rotation.to_rotation_matrix().into_inner();
-        let tip_translation = previous_to_z * pending.translation.vector;
+        let (tip_rotation, tip_translation) = after_z(back.as_ref(), &pending);
         Self {
             steps,
             tip_rotation,

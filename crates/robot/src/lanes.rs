@@ -41,6 +41,20 @@ pub struct FrameLanes {
 }
 
 impl FrameLanes {
+    /// The identity in every lane.
+    pub fn identity() -> FrameLanes {
+        FrameLanes::splat(&na::Matrix3::identity(), &na::Vector3::zeros())
+    }
+
+    /// Lane `i`'s transform: its rotation and translation.
+    pub fn lane(&self, i: usize) -> (na::Matrix3<f64>, na::Vector3<f64>) {
+        let at = |x: f64x4| x.to_array()[i];
+        (
+            na::Matrix3::from_fn(|r, c| at(self.rotation[r][c])),
+            na::Vector3::from_fn(|r, _| at(self.translation[r])),
+        )
+    }
+
     /// The same transform in every lane.
     pub fn splat(rotation: &na::Matrix3<f64>, translation: &na::Vector3<f64>) -> FrameLanes {
         FrameLanes {
@@ -119,6 +133,54 @@ impl Step {
     }
 }
 
+/// A constant transform `pending` that follows a movable joint's z frame, expressed in
+/// that z frame: `back` is the joint's `C^T` (the z frame's rotation back to its child
+/// link's axes); `None` where it follows the base, whose axes it already has.
+pub(crate) fn after_z(
+    back: Option<&na::Matrix3<f64>>,
+    pending: &Isometry,
+) -> (na::Matrix3<f64>, na::Vector3<f64>) {
+    let (rotation, translation) = (
+        pending.rotation.to_rotation_matrix().into_inner(),
+        pending.translation.vector,
+    );
+    match back {
+        Some(b) => (b * rotation, b * translation),
+        None => (rotation, translation),
+    }
+}
+
+/// Movable joint `j` of `robot`'s model reduced to a [`Step`], where `fixed` is the
+/// constant transform from the previous z frame (whose `C^T` is `back`, see
+/// [`after_z`]) to the joint's frame; and the joint's own `C^T`.
+pub(crate) fn reduce(
+    joints: &[crate::model::Joint],
+    chain: &crate::model::Chain,
+    held: &[f64],
+    j: usize,
+    back: Option<&na::Matrix3<f64>>,
+    fixed: &Isometry,
+) -> (Step, na::Matrix3<f64>) {
+    let joint = &joints[j];
+    let c = z_onto(&joint.axis);
+    let mut rotation = fixed.rotation.to_rotation_matrix().into_inner() * c;
+    let mut translation = fixed.translation.vector;
+    if let Some(b) = back {
+        rotation = b * rotation;
+        translation = b * translation;
+    }
+    let (column, multiplier, offset) = drive(joints, chain, held, j);
+    let step = Step {
+        rotation,
+        translation,
+        prismatic: joint.kind == JointKind::Prismatic,
+        column,
+        multiplier,
+        offset,
+    };
+    (step, c.transpose())
+}
+
 /// A movable joint of a tree: its step, the step of its nearest movable ancestor (`None`:
 /// the base) and its index into [`Robot::joints`].
 #[derive(Clone, Debug)]
@@ -171,38 +233,26 @@ impl Robot {
                     reduced[j] = Some(at);
                     continue;
                 }
-                let c = z_onto(&joint.axis);
                 let fixed = pending * joint.origin;
-                let mut rotation = fixed.rotation.to_rotation_matrix().into_inner() * c;
-                let mut translation = fixed.translation.vector;
-                if let Some(p) = parent {
-                    rotation = back[*p] * rotation;
-                    translation = back[*p] * translation;
-                }
-                let (column, multiplier, offset) = drive(joints, &self.chain, &self.held, j);
+                let (step, c_t) = reduce(
+                    joints,
+                    &self.chain,
+                    &self.held,
+                    j,
+                    parent.map(|p| &back[p]),
+                    &fixed,
+                );
                 steps.push(TreeStep {
                     parent: *parent,
                     joint: j,
-                    step: Step {
-                        rotation,
-                        translation,
-                        prismatic: joint.kind == JointKind::Prismatic,
-                        column,
-                        multiplier,
-                        offset,
-                    },
+                    step,
                 });
-                back.push(c.transpose());
+                back.push(c_t);
                 at = (Some(steps.len() - 1), Isometry::identity());
                 reduced[j] = Some(at);
             }
             let (step, pending) = at;
-            let mut rotation = pending.rotation.to_rotation_matrix().into_inner();
-            let mut translation = pending.translation.vector;
-            if let Some(s) = step {
-                rotation = back[s] * rotation;
-                translation = back[s] * translation;
-            }
+            let (rotation, translation) = after_z(step.map(|s| &back[s]), &pending);
             out.push((step, rotation, translation));
         }
         LinkKinematics {
