@@ -30,7 +30,7 @@
 //! type = "mesh"                     # STL or OBJ, relative to this file
 //! file = "fixture.stl"
 //! scale = [0.001, 0.001, 0.001]     # optional
-//! mesh = "convex_hull"              # or "trimesh" (default convex_hull: it contains the
+//! mesh = "convex-hull"              # or "trimesh" (default convex-hull: it contains the
 //!                                   # mesh; a triangle mesh is only its surface, and a body
 //!                                   # wholly inside a closed one is not seen)
 //!
@@ -171,7 +171,7 @@ pub struct ObjectFields {
     pub file: Option<String>,
     /// Mesh: per-axis scale.
     pub scale: Option<[f64; 3]>,
-    /// Mesh: "convex_hull" (default) or "trimesh".
+    /// Mesh: "convex-hull" (default) or "trimesh" ("convex_hull" is read too).
     pub mesh: Option<String>,
     /// Position, metres.
     #[serde(default)]
@@ -361,14 +361,16 @@ pub(crate) fn shape(
                     "mesh scale must be finite and non-zero, got {scale:?}"
                 )));
             }
-            let mode = match dims.mesh {
-                None | Some("convex_hull") => MeshMode::ConvexHull,
-                Some("trimesh") => MeshMode::TriMesh,
-                Some(other) => {
-                    return Err(what(format!(
-                        "mesh = \"{other}\": use \"convex_hull\" or \"trimesh\""
-                    )));
+            let mode = match dims.mesh.map(MeshMode::from_name) {
+                None => MeshMode::ConvexHull,
+                Some(Ok(mode @ (MeshMode::ConvexHull | MeshMode::TriMesh))) => mode,
+                Some(Ok(MeshMode::Decomposed)) => {
+                    return Err(what(
+                        "mesh = \"decomposed\": an obstacle's mesh is \"convex-hull\" or \"trimesh\""
+                            .into(),
+                    ));
                 }
+                Some(Err(message)) => return Err(what(format!("mesh = {message}"))),
             };
             let path = dir.join(file);
             return geometry::load_mesh(

@@ -180,6 +180,64 @@ pub enum SolverKind {
     K,
 }
 
+impl SolverKind {
+    /// Every kind, in the order help texts list them.
+    pub const ALL: [SolverKind; 5] = [
+        SolverKind::Auto,
+        SolverKind::Opw,
+        SolverKind::Ur,
+        SolverKind::Numeric,
+        SolverKind::K,
+    ];
+
+    /// The kind's name wherever a user gives one (command line, Python): `auto`, `opw`,
+    /// `ur`, `numeric` or `k`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Auto => "auto",
+            SolverKind::Opw => "opw",
+            SolverKind::Ur => "ur",
+            SolverKind::Numeric => "numeric",
+            SolverKind::K => "k",
+        }
+    }
+
+    /// What the kind is, in one line (for help texts).
+    pub fn summary(self) -> &'static str {
+        match self {
+            SolverKind::Auto => {
+                "OPW when the chain is OPW, else ur when it has three parallel axes, else numeric"
+            }
+            SolverKind::Opw => "The analytic OPW solver",
+            SolverKind::Ur => {
+                "The analytic solver for three parallel axes and axes 5 and 6 meeting \
+                 (Universal Robots' arms)"
+            }
+            SolverKind::Numeric => {
+                "Levenberg-Marquardt with restarts, budgeted in attempts (the same result on \
+                 any machine)"
+            }
+            SolverKind::K => "The k crate's Jacobian solver",
+        }
+    }
+
+    /// The kind named `name` (see [`SolverKind::name`]), else a message that lists the
+    /// names.
+    pub fn from_name(name: &str) -> Result<SolverKind, String> {
+        SolverKind::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| {
+                format!(
+                    "'{name}': use {}",
+                    SolverKind::ALL
+                        .map(|k| format!("'{}'", k.name()))
+                        .join(", ")
+                )
+            })
+    }
+}
+
 /// The solver of `kind` for `robot` (`numeric` configures the numeric solver), or why it
 /// cannot be built (the chain is not OPW, or has not three parallel axes).
 pub fn solver_for(

@@ -286,3 +286,24 @@ fn the_k_baseline_returns_only_verified_solutions() {
         "from a seed 0.05 rad away k converges most of the time: {solved} of 40"
     );
 }
+
+/// The solver kinds' names, as `loadplan ik --solver` and Python's `solver=` give them:
+/// each reads back as its kind; an unknown name is refused with every name listed.
+#[test]
+fn solver_kinds_read_by_their_names() {
+    use loadplan_ik::SolverKind;
+    for (name, kind) in [
+        ("auto", SolverKind::Auto),
+        ("opw", SolverKind::Opw),
+        ("ur", SolverKind::Ur),
+        ("numeric", SolverKind::Numeric),
+        ("k", SolverKind::K),
+    ] {
+        assert_eq!(SolverKind::from_name(name), Ok(kind));
+    }
+    let refused = SolverKind::from_name("analytic").unwrap_err();
+    assert!(
+        refused.contains("'auto', 'opw', 'ur', 'numeric', 'k'"),
+        "{refused}"
+    );
+}

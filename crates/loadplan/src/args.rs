@@ -1,6 +1,7 @@
 //! Argument groups shared by several commands.
 
 use crate::error::CliError;
+use loadplan_planner::inputs::{Inputs, Loaded};
 use loadplan_robot::{LoadOptions, MeshMode, Robot};
 use std::path::PathBuf;
 
@@ -22,10 +23,11 @@ pub fn non_negative_metres(text: &str) -> Result<f64, String> {
 
 /// Parses a hull size: a whole number of at least 4 vertices (clap value parser).
 pub fn hull_size(text: &str) -> Result<usize, String> {
-    match text.trim().parse::<usize>() {
-        Ok(n) if n >= 4 => Ok(n),
-        _ => Err("give a whole number of vertices, at least 4".into()),
-    }
+    let n = text
+        .trim()
+        .parse::<usize>()
+        .map_err(|_| "give a whole number of vertices, at least 4".to_string())?;
+    loadplan_robot::hull::vertex_cap(n)
 }
 
 /// How to load the robot and which chain to plan for.
@@ -45,7 +47,7 @@ pub struct RobotOptions {
     #[arg(long, value_name = "FILE")]
     pub limits: Option<PathBuf>,
     /// How meshes become collision shapes
-    #[arg(long, value_enum, default_value_t = MeshArg::ConvexHull)]
+    #[arg(long, value_enum, default_value_t = MeshArg(MeshMode::ConvexHull))]
     pub mesh: MeshArg,
     /// Most vertices of a mesh's convex hull; the hull is dilated to hold the whole mesh
     #[arg(long, value_name = "N", default_value_t = loadplan_robot::hull::DEFAULT_HULL_VERTICES,
@@ -99,32 +101,35 @@ pub fn xacro_arg(text: &str) -> Result<(String, String), String> {
     }
 }
 
-/// Mesh representation choice on the command line.
-#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-pub enum MeshArg {
-    /// Convex hull of each mesh (fast, conservative)
-    ConvexHull,
-    /// The triangles themselves (exact surface, slower)
-    Trimesh,
-    /// Convex pieces of each mesh (V-HACD), dilated to hold its surface: tighter than
-    /// one hull where a link is concave, slower to load
-    Decomposed,
+/// A mesh mode on the command line: [`MeshMode`]'s names and summaries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MeshArg(pub MeshMode);
+
+impl clap::ValueEnum for MeshArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        const ALL: [MeshArg; 3] = [
+            MeshArg(MeshMode::ALL[0]),
+            MeshArg(MeshMode::ALL[1]),
+            MeshArg(MeshMode::ALL[2]),
+        ];
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.summary()))
+    }
 }
 
 impl RobotOptions {
     /// The library's load options: the given package paths, then `ROS_PACKAGE_PATH`.
     pub fn load_options(&self) -> LoadOptions {
-        let mut package_paths = self.package_paths.clone();
-        package_paths.extend(loadplan_robot::geometry::ros_package_path());
         LoadOptions {
             base: self.base.clone(),
             tip: self.tip.clone(),
-            package_paths,
-            mesh_mode: match self.mesh {
-                MeshArg::ConvexHull => MeshMode::ConvexHull,
-                MeshArg::Trimesh => MeshMode::TriMesh,
-                MeshArg::Decomposed => MeshMode::Decomposed,
-            },
+            package_paths: loadplan_robot::geometry::package_search_paths(
+                self.package_paths.iter().cloned(),
+            ),
+            mesh_mode: self.mesh.0,
             hull_vertices: self.hull_vertices,
             limits: self.limits.clone(),
             require_chain: true,
@@ -132,10 +137,19 @@ impl RobotOptions {
         }
     }
 
-    /// Loads the robot at `urdf`.
-    pub fn load(&self, urdf: &std::path::Path) -> Result<Robot, CliError> {
-        Ok(Robot::load(urdf, &self.load_options())?)
+    /// What to load: the robot at `urdf` with these options, nothing else yet.
+    pub fn inputs(&self, urdf: PathBuf) -> Inputs {
+        Inputs::robot(urdf, self.load_options())
     }
+}
+
+/// Loads `inputs`, saying on stderr what loading noticed (`note: ...`).
+pub fn load(inputs: &Inputs) -> Result<Loaded, CliError> {
+    let loaded = inputs.load()?;
+    for note in &loaded.notes {
+        eprintln!("note: {note}");
+    }
+    Ok(loaded)
 }
 
 /// Checks that `q` has one finite value per active joint; warns on stderr about values

@@ -22,15 +22,12 @@ impl fmt::Display for CliError {
     }
 }
 
-impl From<loadplan_robot::RobotError> for CliError {
-    fn from(e: loadplan_robot::RobotError) -> Self {
+/// Every library error is bad input here (the libraries' errors name the file, the line
+/// or element, and what to do): one conversion for all of them. `CliError` is not itself a
+/// `std::error::Error`, which keeps this from overlapping `From<T> for T`.
+impl<E: std::error::Error> From<E> for CliError {
+    fn from(e: E) -> Self {
         CliError(e.to_string())
-    }
-}
-
-impl From<loadplan_output::OutputError> for CliError {
-    fn from(e: loadplan_output::OutputError) -> Self {
-        CliError(e.0)
     }
 }
 

@@ -7,7 +7,7 @@
 //! `tests/fuzz_corpora.rs` replays every corpus in `fuzz/corpus/`, and the repository's
 //! files that seed it ([`TARGETS`]), through them on stable Rust, as an ordinary test.
 
-use crate::commands::{check, fk, ik};
+use crate::commands::{fk, ik};
 use crate::io;
 use loadplan_collision::{Scene, read_disabled_pairs};
 use loadplan_robot::geometry::{MeshMode, mesh_shape, read_mesh};
@@ -181,12 +181,12 @@ pub fn limits_yaml(data: &[u8]) {
 
 /// A trajectory JSON file, read for loader6 as `check` reads it.
 pub fn trajectory_json(data: &[u8]) {
-    let _ = check::read_trajectory(&file("trajectory.json", data), loader6());
+    let _ = loadplan_planner::inputs::read_trajectory(&file("trajectory.json", data), loader6());
 }
 
 /// A trajectory CSV file (samples), read for loader6 as `check` reads it.
 pub fn trajectory_csv(data: &[u8]) {
-    let _ = check::read_trajectory(&file("trajectory.csv", data), loader6());
+    let _ = loadplan_planner::inputs::read_trajectory(&file("trajectory.csv", data), loader6());
 }
 
 /// Key points for `fit` and `compare`.

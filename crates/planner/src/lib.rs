@@ -12,6 +12,7 @@
 pub mod choose;
 pub mod effort;
 mod error;
+pub mod inputs;
 pub mod linear;
 pub mod pipeline;
 pub mod regress;

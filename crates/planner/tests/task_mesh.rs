@@ -90,7 +90,7 @@ fn a_folded_arm_refused_by_its_hulls_is_planned_with_convex_pieces() {
             .unwrap()
             .replace(
                 "tip = \"tool0\"\n",
-                "tip = \"tool0\"\nmesh = \"convex_hull\"\n",
+                "tip = \"tool0\"\nmesh = \"convex-hull\"\n",
             ),
     );
     let p = loadplan_planner::plan(&Task::load(&named).unwrap());

@@ -4,6 +4,7 @@ use crate::convert::{self, pose_array, rows_array};
 use crate::{InputError, input_error};
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{IkSolver, Solutions, SolverKind, SolverSetup};
+use loadplan_planner::inputs::Inputs;
 use loadplan_robot::{Dynamics, LoadOptions, MeshMode, Robot, nalgebra as na};
 use numpy::ndarray::{Array1, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
@@ -26,20 +27,10 @@ pub struct PyRobot {
     setup: SolverSetup,
 }
 
-/// The solver kind named `name` (`auto`, `opw`, `ur`, `numeric`, `k`).
+/// The solver kind named `name` (`auto`, `opw`, `ur`, `numeric`, `k`, as `loadplan ik
+/// --solver` names them).
 fn solver_kind(name: &str) -> PyResult<SolverKind> {
-    Ok(match name {
-        "auto" => SolverKind::Auto,
-        "opw" => SolverKind::Opw,
-        "ur" => SolverKind::Ur,
-        "numeric" => SolverKind::Numeric,
-        "k" => SolverKind::K,
-        other => {
-            return Err(InputError::new_err(format!(
-                "solver='{other}': use 'auto', 'opw', 'ur', 'numeric' or 'k'"
-            )));
-        }
-    })
+    SolverKind::from_name(name).map_err(|m| InputError::new_err(format!("solver={m}")))
 }
 
 /// The solutions of one pose, as `loadplan ik` chooses them (all of them with `all`,
@@ -118,34 +109,20 @@ impl PyRobot {
         mesh: &str,
         xacro_args: Option<std::collections::BTreeMap<String, String>>,
     ) -> PyResult<Self> {
-        let mesh_mode = match mesh {
-            "convex-hull" => MeshMode::ConvexHull,
-            "trimesh" => MeshMode::TriMesh,
-            "decomposed" => MeshMode::Decomposed,
-            other => {
-                return Err(InputError::new_err(format!(
-                    "mesh='{other}': use 'convex-hull', 'trimesh' or 'decomposed'"
-                )));
-            }
-        };
-        if hull_vertices < 4 {
-            return Err(InputError::new_err(format!(
-                "hull_vertices={hull_vertices}: a hull needs at least 4 vertices"
-            )));
-        }
-        let mut package_paths = package_paths;
-        package_paths.extend(loadplan_robot::geometry::ros_package_path());
         let options = LoadOptions {
             base,
             tip,
-            package_paths,
-            mesh_mode,
-            hull_vertices,
+            package_paths: loadplan_robot::geometry::package_search_paths(package_paths),
+            mesh_mode: MeshMode::from_name(mesh)
+                .map_err(|m| InputError::new_err(format!("mesh={m}")))?,
+            hull_vertices: loadplan_robot::hull::vertex_cap(hull_vertices)
+                .map_err(|m| InputError::new_err(format!("hull_vertices={m}")))?,
             limits,
             require_chain: true,
             xacro_args: xacro_args.unwrap_or_default().into_iter().collect(),
         };
-        py.detach(|| Robot::load(&urdf, &options).map(PyRobot::from_robot))
+        py.detach(|| Inputs::robot(urdf, options).load())
+            .map(|loaded| PyRobot::from_robot(loaded.robot))
             .map_err(input_error)
     }
 

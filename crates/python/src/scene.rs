@@ -6,12 +6,15 @@ use crate::robot::PyRobot;
 use crate::trajectory::PyTrajectory;
 use crate::{InputError, input_error};
 use loadplan_collision::scene::ObjectFields;
-use loadplan_collision::{CheckOptions, CollisionWorld, DisabledPair, Scene, read_disabled_pairs};
+use loadplan_collision::{CheckOptions, CollisionWorld, Scene};
 use loadplan_output::json::{CheckJson, ClearanceJson};
+use loadplan_planner::inputs::{apply_margin, read_srdf};
 use loadplan_robot::Isometry;
 use numpy::PyArray2;
+use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
-use std::path::{Path, PathBuf};
+use std::ffi::CString;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// The cell around a robot: obstacles fixed in the world frame, objects carried by robot
@@ -193,8 +196,8 @@ impl PyScene {
     }
 
     /// Adds a mesh obstacle from `file` (STL, OBJ or COLLADA), scaled per axis by `scale`;
-    /// `mesh` is `"convex_hull"` (its dilated hull, the default) or `"trimesh"`.
-    #[pyo3(signature = (name, file, pose=None, scale=(1.0, 1.0, 1.0), mesh="convex_hull"))]
+    /// `mesh` is `"convex-hull"` (its dilated hull, the default) or `"trimesh"`.
+    #[pyo3(signature = (name, file, pose=None, scale=(1.0, 1.0, 1.0), mesh="convex-hull"))]
     fn add_mesh(
         &mut self,
         name: &str,
@@ -258,7 +261,8 @@ impl PyScene {
 }
 
 /// The scene to check: `scene`, with `margin` in place of its own when given.
-fn with_margin(scene: &PyScene, margin: Option<f64>) -> PyResult<Arc<Scene>> {
+/// Replacing a margin the scene gave is said as a `UserWarning`.
+fn with_margin(py: Python<'_>, scene: &PyScene, margin: Option<f64>) -> PyResult<Arc<Scene>> {
     let mut scene = scene.scene.clone();
     if let Some(m) = margin {
         if !(m.is_finite() && m >= 0.0) {
@@ -266,16 +270,11 @@ fn with_margin(scene: &PyScene, margin: Option<f64>) -> PyResult<Arc<Scene>> {
                 "margin={m}: give a non-negative number of metres"
             )));
         }
-        Arc::make_mut(&mut scene).margin = m;
+        if let Some(note) = apply_margin(Arc::make_mut(&mut scene), m) {
+            PyErr::warn(py, &py.get_type::<PyUserWarning>(), &CString::new(note)?, 1)?;
+        }
     }
     Ok(scene)
-}
-
-fn srdf_pairs(srdf: Option<&Path>) -> PyResult<Vec<DisabledPair>> {
-    srdf.map(read_disabled_pairs)
-        .transpose()
-        .map_err(input_error)
-        .map(Option::unwrap_or_default)
 }
 
 /// The clearance of `robot` in `scene` at configuration `q`: a dict with the fields of
@@ -301,8 +300,8 @@ pub fn clearance<'py>(
             "band={band}: give a non-negative number of metres"
         )));
     }
-    let scene = with_margin(scene, margin)?;
-    let pairs = srdf_pairs(srdf.as_deref())?;
+    let scene = with_margin(py, scene, margin)?;
+    let pairs = read_srdf(srdf.as_deref()).map_err(input_error)?;
     let world =
         CollisionWorld::new(&robot.robot, &scene, &pairs, srdf.as_deref()).map_err(input_error)?;
     let mut ws = world.workspace();
@@ -347,8 +346,8 @@ pub fn check<'py>(
             "sampled={step}: give a positive number of seconds"
         )));
     }
-    let scene = with_margin(scene, margin)?;
-    let pairs = srdf_pairs(srdf.as_deref())?;
+    let scene = with_margin(py, scene, margin)?;
+    let pairs = read_srdf(srdf.as_deref()).map_err(input_error)?;
     let world = CollisionWorld::new(robot, &scene, &pairs, srdf.as_deref()).map_err(input_error)?;
     let report = py.detach(|| {
         let mut ws = world.workspace();

@@ -44,6 +44,57 @@ pub enum MeshMode {
     Decomposed,
 }
 
+impl MeshMode {
+    /// Every mode, in the order help texts list them.
+    pub const ALL: [MeshMode; 3] = [
+        MeshMode::ConvexHull,
+        MeshMode::TriMesh,
+        MeshMode::Decomposed,
+    ];
+
+    /// The mode's name wherever a user gives one (command line, task and scene files,
+    /// Python): `convex-hull`, `trimesh` or `decomposed`.
+    pub fn name(self) -> &'static str {
+        match self {
+            MeshMode::ConvexHull => "convex-hull",
+            MeshMode::TriMesh => "trimesh",
+            MeshMode::Decomposed => "decomposed",
+        }
+    }
+
+    /// What the mode does, in one line (for help texts).
+    pub fn summary(self) -> &'static str {
+        match self {
+            MeshMode::ConvexHull => "Convex hull of each mesh (fast, conservative)",
+            MeshMode::TriMesh => "The triangles themselves (exact surface, slower)",
+            MeshMode::Decomposed => {
+                "Convex pieces of each mesh (V-HACD), dilated to hold its surface: tighter than \
+                 one hull where a link is concave, slower to load"
+            }
+        }
+    }
+
+    /// The mode named `name` (see [`MeshMode::name`]); `convex_hull`, the spelling of
+    /// earlier task and scene files, is read as `convex-hull`. Else a message that lists
+    /// the names.
+    pub fn from_name(name: &str) -> Result<MeshMode, String> {
+        if name == "convex_hull" {
+            return Ok(MeshMode::ConvexHull);
+        }
+        MeshMode::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| {
+                format!(
+                    "\"{name}\": use {}",
+                    MeshMode::ALL
+                        .map(|m| format!("\"{}\"", m.name()))
+                        .join(", ")
+                )
+            })
+    }
+}
+
 /// What a `<collision>` element describes, with its dimensions in metres, in the element
 /// frame (the frame its `<origin>` places in the link).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -653,15 +704,14 @@ pub fn resolve_mesh_uri(
     })
 }
 
-/// The search paths in `ROS_PACKAGE_PATH` (colon separated), in order.
-pub fn ros_package_path() -> Vec<PathBuf> {
-    std::env::var_os("ROS_PACKAGE_PATH")
-        .map(|v| {
-            std::env::split_paths(&v)
-                .filter(|p| !p.as_os_str().is_empty())
-                .collect()
-        })
-        .unwrap_or_default()
+/// The folders searched for ROS packages: `given` (a user's `--package-path`s, a task's
+/// `package_paths`), then those in `ROS_PACKAGE_PATH` (colon separated), in order.
+pub fn package_search_paths(given: impl IntoIterator<Item = PathBuf>) -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> = given.into_iter().collect();
+    if let Some(v) = std::env::var_os("ROS_PACKAGE_PATH") {
+        paths.extend(std::env::split_paths(&v).filter(|p| !p.as_os_str().is_empty()));
+    }
+    paths
 }
 
 /// The folder of ROS package `package`: the first of `package_paths` that is it or holds

@@ -21,6 +21,16 @@ use parry3d_f64::math::Vector;
 /// millimetre (see the benchmark `load`).
 pub const DEFAULT_HULL_VERTICES: usize = 256;
 
+/// `vertices` as a hull's vertex cap, when it is one (at least 4, the fewest of a solid),
+/// else a message saying so.
+pub fn vertex_cap(vertices: usize) -> Result<usize, String> {
+    if vertices >= 4 {
+        Ok(vertices)
+    } else {
+        Err(format!("{vertices}: a hull needs at least 4 vertices"))
+    }
+}
+
 /// How far above a face plane (metres) a point must be to count as outside it: far more
 /// than the rounding of the plane evaluation for coordinates of a few metres.
 const PLANE_TOLERANCE: f64 = 1e-12;

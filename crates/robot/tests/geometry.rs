@@ -223,3 +223,22 @@ fn covering_points_contain_every_primitive() {
         }
     }
 }
+
+/// The mesh modes' names, as the command line, task and scene files and Python give them
+/// (the spellings the docs give): each reads back as its mode, and an unknown name is
+/// refused with every name listed.
+#[test]
+fn mesh_modes_read_by_the_names_the_docs_give() {
+    for (name, mode) in [
+        ("convex-hull", MeshMode::ConvexHull),
+        ("trimesh", MeshMode::TriMesh),
+        ("decomposed", MeshMode::Decomposed),
+        ("convex_hull", MeshMode::ConvexHull),
+    ] {
+        assert_eq!(MeshMode::from_name(name), Ok(mode), "{name}");
+    }
+    let refused = MeshMode::from_name("hull").unwrap_err();
+    for name in ["\"convex-hull\"", "\"trimesh\"", "\"decomposed\""] {
+        assert!(refused.contains(name), "{refused}");
+    }
+}

@@ -2,12 +2,12 @@
 //! one configuration.
 
 use super::print_json;
-use crate::args::{RobotOptions, check_joint_vector};
+use crate::args::{RobotOptions, check_joint_vector, load};
 use crate::error::{CliError, CliResult};
 use crate::io;
-use loadplan_collision::{CheckOptions, CollisionWorld, Scene, read_disabled_pairs};
+use loadplan_collision::CheckOptions;
 use loadplan_output::json::{CheckJson, ClearanceJson};
-use loadplan_robot::Robot;
+use loadplan_planner::inputs::{Inputs, Loaded};
 use loadplan_trajectory::Trajectory;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -33,28 +33,28 @@ pub struct WorldArgs {
 }
 
 impl WorldArgs {
-    /// Loads the robot, the scene (with `--margin` applied, said on stderr when it
-    /// replaces the scene's) and the SRDF pairs.
-    pub fn load(&self) -> Result<(Robot, Scene, Vec<loadplan_collision::DisabledPair>), CliError> {
-        let robot = self.robot.load(&self.urdf)?;
-        let mut scene = Scene::load(&self.scene).map_err(|e| CliError(e.to_string()))?;
-        for note in &scene.notes {
-            eprintln!("note: {note}");
+    /// What to load: the robot, the scene (with `--margin` in place of its margin) and the
+    /// SRDF.
+    pub fn inputs(&self) -> Inputs {
+        Inputs {
+            scene: Some(self.scene.clone()),
+            srdf: self.srdf.clone(),
+            margin: self.margin,
+            ..self.robot.inputs(self.urdf.clone())
         }
-        if let Some(m) = self.margin {
-            if scene.margin != 0.0 && scene.margin != m {
-                eprintln!(
-                    "note: --margin {m} replaces the scene's margin {}",
-                    scene.margin
-                );
-            }
-            scene.margin = m;
-        }
-        let srdf = match &self.srdf {
-            Some(p) => read_disabled_pairs(p).map_err(|e| CliError(e.to_string()))?,
-            None => Vec::new(),
-        };
-        Ok((robot, scene, srdf))
+    }
+
+    /// Loads the robot, the scene and the SRDF, and the trajectory at `trajectory`.
+    pub fn load_with(&self, trajectory: &Path) -> Result<(Loaded, Trajectory), CliError> {
+        let mut loaded = load(&Inputs {
+            trajectory: Some(trajectory.to_path_buf()),
+            ..self.inputs()
+        })?;
+        let trajectory = loaded
+            .trajectory
+            .take()
+            .expect("a trajectory was named, so one was read");
+        Ok((loaded, trajectory))
     }
 }
 
@@ -76,62 +76,14 @@ pub struct CheckArgs {
     pub json: bool,
 }
 
-/// A trajectory file for `robot`: exact JSON, or CSV samples as straight segments.
-pub fn read_trajectory(path: &Path, robot: &Robot) -> Result<Trajectory, CliError> {
-    let names = robot.active_joint_names();
-    let is_json = path.extension().is_some_and(|e| e == "json");
-    let trajectory = if is_json {
-        let text = io::read_text(path)?;
-        Trajectory::from_json(&text).and_then(|t| t.with_joint_order(&names))
-    } else {
-        let table = io::read_number_table(path)?;
-        let header = table.header.as_ref().ok_or_else(|| {
-            CliError(format!(
-                "{}: the first row must be a header: t, then one column per joint",
-                path.display()
-            ))
-        })?;
-        let column = |name: &str| header.iter().position(|h| h == name);
-        let time =
-            column("t").ok_or_else(|| CliError(format!("{}: no 't' column", path.display())))?;
-        let joints: Vec<usize> = names
-            .iter()
-            .map(|n| {
-                column(n)
-                    .or_else(|| column(&format!("{n}.pos")))
-                    .ok_or_else(|| {
-                        CliError(format!(
-                            "{}: no column for joint '{n}' (named {n} or {n}.pos)",
-                            path.display()
-                        ))
-                    })
-            })
-            .collect::<Result<_, _>>()?;
-        let times: Vec<f64> = table.rows.iter().map(|(_, r)| r[time]).collect();
-        let positions: Vec<Vec<f64>> = table
-            .rows
-            .iter()
-            .map(|(_, r)| joints.iter().map(|&c| r[c]).collect())
-            .collect();
-        Trajectory::from_samples(
-            names.iter().map(|n| n.to_string()).collect(),
-            &times,
-            &positions,
-        )
-    };
-    trajectory.map_err(|e| CliError(format!("{}: {e}", path.display())))
-}
-
 fn pair_text(pair: &[String; 2]) -> String {
     format!("{} / {}", pair[0], pair[1])
 }
 
 /// Runs `loadplan check`.
 pub fn run_check(args: &CheckArgs) -> CliResult {
-    let (robot, scene, srdf) = args.world.load()?;
-    let trajectory = read_trajectory(&args.trajectory, &robot)?;
-    let world = CollisionWorld::new(&robot, &scene, &srdf, args.world.srdf.as_deref())
-        .map_err(|e| CliError(e.to_string()))?;
+    let (loaded, trajectory) = args.world.load_with(&args.trajectory)?;
+    let world = loaded.world()?;
     let mut ws = world.workspace();
     let report = match args.sampled {
         Some(step) => world.check_sampled(&trajectory, step, &mut ws),
@@ -220,11 +172,10 @@ pub struct ClearanceArgs {
 
 /// Runs `loadplan clearance`.
 pub fn run_clearance(args: &ClearanceArgs) -> CliResult {
-    let (robot, scene, srdf) = args.world.load()?;
+    let loaded = load(&args.world.inputs())?;
     let q = io::parse_numbers(&args.joints, "--joints")?;
-    check_joint_vector(&robot, &q, "--joints")?;
-    let world = CollisionWorld::new(&robot, &scene, &srdf, args.world.srdf.as_deref())
-        .map_err(|e| CliError(e.to_string()))?;
+    check_joint_vector(&loaded.robot, &q, "--joints")?;
+    let world = loaded.world()?;
     let mut ws = world.workspace();
     let report = world.clearance(&q, args.band, &mut ws);
     if args.json {

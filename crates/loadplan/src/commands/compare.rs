@@ -3,14 +3,13 @@
 
 use super::fit::{TimingReport, timing_report};
 use super::print_json;
-use crate::args::{ViaRuleArg, bounds_for_columns, project_file};
+use crate::args::{ViaRuleArg, bounds_for_columns, load, project_file};
 use crate::error::{CliError, CliResult};
 use crate::io;
-use loadplan_collision::Scene;
 use loadplan_output::{files, plot};
 use loadplan_planner::effort::{self, EffortReport};
+use loadplan_planner::inputs::{Inputs, Loaded};
 use loadplan_planner::pipeline::EFFORT_STEP;
-use loadplan_robot::Robot;
 use loadplan_trajectory::metrics::{self, Metrics};
 use loadplan_trajectory::{EndConditions, Method, fit};
 use serde::Serialize;
@@ -109,7 +108,10 @@ pub fn run(args: &Args) -> CliResult {
         .scene
         .clone()
         .unwrap_or_else(|| project_file("docs/loader6_column.toml"));
-    let robot = Robot::load(&urdf, &Default::default())?;
+    let Loaded { robot, scene, .. } = load(&Inputs {
+        scene: Some(scene_path.clone()),
+        ..Inputs::robot(urdf.clone(), Default::default())
+    })?;
     if robot.dof() != names.len() {
         return Err(CliError(format!(
             "{}: {} joint columns, but {} has {} active joints ({}): give --robot for these key points",
@@ -120,7 +122,6 @@ pub fn run(args: &Args) -> CliResult {
             robot.active_joint_names().join(", ")
         )));
     }
-    let scene = Scene::load(&scene_path).map_err(|e| CliError(e.to_string()))?;
     let gravity = [0.0, 0.0, -9.81];
     let (dynamics, gravity_root) = effort::dynamics_of(&robot, &scene, gravity);
     let mut report = Report {

@@ -1,11 +1,11 @@
 //! `loadplan dynamics`: joint torques along a trajectory, or at given states.
 
-use crate::args::RobotOptions;
+use crate::args::{RobotOptions, load};
 use crate::error::{CliError, CliResult};
 use crate::io;
-use loadplan_collision::Scene;
 use loadplan_output::files;
 use loadplan_planner::effort::{self, EffortReport, Torques};
+use loadplan_planner::inputs::{Inputs, Loaded, read_number_table, read_trajectory};
 use loadplan_robot::Robot;
 use loadplan_trajectory::State;
 use serde::Serialize;
@@ -63,7 +63,7 @@ struct Summary<'a> {
 /// The states of a CSV: columns `t`, then `NAME.pos`, `NAME.vel`, `NAME.acc` for every
 /// active joint (in any order; other columns are ignored).
 pub fn read_states(path: &Path, robot: &Robot) -> Result<Vec<State>, CliError> {
-    let table = io::read_number_table(path)?;
+    let table = read_number_table(path)?;
     let header = table.header.as_ref().ok_or_else(|| {
         CliError(format!(
             "{}: the first row must be a header: t, then NAME.pos, NAME.vel, NAME.acc per joint",
@@ -107,7 +107,10 @@ pub fn read_states(path: &Path, robot: &Robot) -> Result<Vec<State>, CliError> {
 /// Runs `loadplan dynamics`.
 pub fn run(args: &Args) -> CliResult {
     let urdf = args.file.path();
-    let robot = args.robot.load(&urdf)?;
+    let Loaded { robot, scene, .. } = load(&Inputs {
+        scene: args.scene.clone(),
+        ..args.robot.inputs(urdf.clone())
+    })?;
     let gravity: [f64; 3] = io::parse_numbers(&args.gravity, "--gravity")?
         .try_into()
         .map_err(|v: Vec<f64>| {
@@ -116,10 +119,6 @@ pub fn run(args: &Args) -> CliResult {
                 v.len()
             ))
         })?;
-    let scene = match &args.scene {
-        Some(p) => Scene::load(p).map_err(|e| CliError(e.to_string()))?,
-        None => Scene::empty(),
-    };
     let (dynamics, gravity_root) = effort::dynamics_of(&robot, &scene, gravity);
     if !dynamics.has_mass() {
         return Err(CliError(format!(
@@ -135,7 +134,7 @@ pub fn run(args: &Args) -> CliResult {
     let mut tau = vec![0.0; n];
     let mut lines: Vec<(f64, Vec<f64>)> = Vec::new();
     let report = if is_json {
-        let trajectory = super::check::read_trajectory(&args.trajectory, &robot)?;
+        let trajectory = read_trajectory(&args.trajectory, &robot)?;
         let samples = effort::sample(&dynamics, gravity_root, &trajectory, args.dt);
         lines.extend(
             samples

@@ -120,8 +120,7 @@ pub fn timing_report(
         names,
         bounds,
         AllocationOptions::default(),
-    )
-    .map_err(|e| CliError(e.to_string()))?;
+    )?;
     let optimal_duration = timing::optimal_duration(&allocation.trajectory, bounds, 4000);
     let report = TimingReport {
         as_given,

@@ -1,7 +1,7 @@
 //! `loadplan fk`: forward kinematics of one joint vector or a file of them.
 
 use super::{PoseJson, print_json};
-use crate::args::{RobotOptions, check_joint_vector};
+use crate::args::{RobotOptions, check_joint_vector, load};
 use crate::error::{CliError, CliResult};
 use crate::io;
 use loadplan_robot::{FkWorkspace, Robot};
@@ -76,7 +76,7 @@ fn solve<'a>(
 
 /// Reads joint vectors from a CSV file, reordering columns by a header when present.
 pub fn read_joint_rows(robot: &Robot, path: &std::path::Path) -> Result<Vec<Vec<f64>>, CliError> {
-    let table = io::read_number_table(path)?;
+    let table = loadplan_planner::inputs::read_number_table(path)?;
     let names = robot.active_joint_names();
     let order: Vec<usize> = match &table.header {
         None => (0..names.len()).collect(),
@@ -122,7 +122,7 @@ pub fn read_joint_rows(robot: &Robot, path: &std::path::Path) -> Result<Vec<Vec<
 /// Runs `loadplan fk`.
 pub fn run(args: &Args) -> CliResult {
     let urdf = args.file.path();
-    let robot = args.robot.load(&urdf)?;
+    let robot = load(&args.robot.inputs(urdf.clone()))?.robot;
     let mut ws = robot.workspace();
     if let Some(path) = &args.joints_file {
         let rows = read_joint_rows(&robot, path)?;

@@ -1,7 +1,7 @@
 //! `loadplan ik`: inverse kinematics of one pose or a file of them.
 
 use super::print_json;
-use crate::args::{RobotOptions, check_joint_vector};
+use crate::args::{RobotOptions, check_joint_vector, load};
 use crate::error::{CliError, CliResult};
 use crate::io;
 use loadplan_ik::numeric::NumericOptions;
@@ -42,7 +42,7 @@ pub struct Args {
     pub all: bool,
     /// Solver: auto (OPW when the chain is OPW, else ur when it has three parallel axes,
     /// else numeric), opw, ur, numeric, or k (the k crate's Jacobian solver, the baseline)
-    #[arg(long, value_enum, default_value_t = SolverArg::Auto)]
+    #[arg(long, value_enum, default_value_t = SolverArg(SolverKind::Auto))]
     pub solver: SolverArg,
     /// A wall-clock cap on the numeric search of each pose, milliseconds [default: none;
     /// the search is budgeted in attempts]. When it cuts a search short the output says
@@ -56,21 +56,25 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Solver choice on the command line.
-#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SolverArg {
-    /// OPW when the chain is OPW, else ur when it has three parallel axes, else numeric
-    Auto,
-    /// The analytic OPW solver
-    Opw,
-    /// The analytic solver for three parallel axes and axes 5 and 6 meeting (Universal
-    /// Robots' arms)
-    Ur,
-    /// Levenberg-Marquardt with restarts, budgeted in attempts (the same result on any
-    /// machine)
-    Numeric,
-    /// The k crate's Jacobian solver
-    K,
+/// A solver on the command line: [`SolverKind`]'s names and summaries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SolverArg(pub SolverKind);
+
+impl clap::ValueEnum for SolverArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        const ALL: [SolverArg; 5] = [
+            SolverArg(SolverKind::ALL[0]),
+            SolverArg(SolverKind::ALL[1]),
+            SolverArg(SolverKind::ALL[2]),
+            SolverArg(SolverKind::ALL[3]),
+            SolverArg(SolverKind::ALL[4]),
+        ];
+        &ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.name()).help(self.0.summary()))
+    }
 }
 
 /// Parses "x,y,z,qx,qy,qz,qw" into `T_base_tip`; normalizes a nearly unit quaternion
@@ -83,7 +87,7 @@ pub fn parse_pose(text: &str, what: &str) -> Result<Isometry, CliError> {
 /// Reads a CSV of poses, one `x,y,z,qx,qy,qz,qw` a row (an optional header), as
 /// [`parse_pose`] reads each.
 pub fn read_poses(path: &std::path::Path) -> Result<Vec<Isometry>, CliError> {
-    let table = io::read_number_table(path)?;
+    let table = loadplan_planner::inputs::read_number_table(path)?;
     table
         .rows
         .iter()
@@ -166,7 +170,7 @@ fn solve(
 /// Runs `loadplan ik`.
 pub fn run(args: &Args) -> CliResult {
     let urdf = args.file.path();
-    let robot = args.robot.load(&urdf)?;
+    let robot = load(&args.robot.inputs(urdf.clone()))?.robot;
     let seed = args
         .seed
         .as_deref()
@@ -175,13 +179,7 @@ pub fn run(args: &Args) -> CliResult {
     if let Some(s) = &seed {
         check_joint_vector(&robot, s, "--seed")?;
     }
-    let kind = match args.solver {
-        SolverArg::Auto => SolverKind::Auto,
-        SolverArg::Opw => SolverKind::Opw,
-        SolverArg::Ur => SolverKind::Ur,
-        SolverArg::Numeric => SolverKind::Numeric,
-        SolverArg::K => SolverKind::K,
-    };
+    let kind = args.solver.0;
     let time_limit = args
         .time_limit
         .map(|ms| {

@@ -1,8 +1,9 @@
 //! `loadplan inspect`: what a URDF holds and which planning chain it gives.
 
 use super::{OriginJson, print_json};
-use crate::args::RobotOptions;
+use crate::args::{RobotOptions, load};
 use crate::error::CliResult;
+use loadplan_planner::inputs::Inputs;
 use loadplan_robot::{Robot, ShapeSpec};
 use serde::Serialize;
 use std::process::ExitCode;
@@ -387,7 +388,7 @@ pub fn run(args: &Args) -> CliResult {
         require_chain: false,
         ..args.robot.load_options()
     };
-    let robot = Robot::load(&args.file.path(), &options)?;
+    let robot = load(&Inputs::robot(args.file.path(), options))?.robot;
     let r = report(&robot);
     if args.json {
         print_json(&r);

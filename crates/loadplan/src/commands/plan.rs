@@ -165,7 +165,7 @@ pub fn run_plan(args: &PlanArgs) -> CliResult {
                 .unwrap_or_else(|| project_file("scenes/loading_task.toml")),
         ),
     };
-    let mut task = loaded.map_err(|e| CliError(e.to_string()))?;
+    let mut task = loaded?;
     if let Some(seed) = args.seed {
         task.seed = seed;
     }

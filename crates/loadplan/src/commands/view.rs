@@ -1,8 +1,8 @@
 //! `loadplan view`: a 3D page of any trajectory.
 
-use super::check::{WorldArgs, read_trajectory};
-use crate::error::{CliError, CliResult};
-use loadplan_collision::{CheckOptions, CollisionWorld};
+use super::check::WorldArgs;
+use crate::error::CliResult;
+use loadplan_collision::CheckOptions;
 use loadplan_output::{files, view};
 use loadplan_robot::Isometry;
 use std::path::PathBuf;
@@ -27,10 +27,9 @@ pub struct ViewArgs {
 
 /// Runs `loadplan view`.
 pub fn run_view(args: &ViewArgs) -> CliResult {
-    let (robot, scene, srdf) = args.world.load()?;
-    let trajectory = read_trajectory(&args.trajectory, &robot)?;
-    let world = CollisionWorld::new(&robot, &scene, &srdf, args.world.srdf.as_deref())
-        .map_err(|e| CliError(e.to_string()))?;
+    let (loaded, trajectory) = args.world.load_with(&args.trajectory)?;
+    let world = loaded.world()?;
+    let (robot, scene) = (&loaded.robot, &loaded.scene);
     let report = world.check(
         &trajectory,
         &CheckOptions::default(),
@@ -51,7 +50,7 @@ pub fn run_view(args: &ViewArgs) -> CliResult {
     let page = view::page(&view::ViewInput {
         title: &title,
         world: &world,
-        scene: &scene,
+        scene,
         trajectory: &trajectory,
         tool: Isometry::identity(),
         keys: &keys,

@@ -1,7 +1,7 @@
 //! `loadplan xacro`: a xacro description expanded to URDF, as ROS's `xacro` prints it.
 
 use crate::args::xacro_arg;
-use crate::error::{CliError, CliResult};
+use crate::error::CliResult;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -22,10 +22,9 @@ pub struct Args {
 
 /// Runs `loadplan xacro`.
 pub fn run(args: &Args) -> CliResult {
-    let mut package_paths = args.package_paths.clone();
-    package_paths.extend(loadplan_robot::geometry::ros_package_path());
-    let text = loadplan_robot::xacro::expand(&args.file, &args.args, &package_paths)
-        .map_err(|e| CliError(e.to_string()))?;
+    let package_paths =
+        loadplan_robot::geometry::package_search_paths(args.package_paths.iter().cloned());
+    let text = loadplan_robot::xacro::expand(&args.file, &args.args, &package_paths)?;
     print!("{text}");
     Ok(ExitCode::SUCCESS)
 }

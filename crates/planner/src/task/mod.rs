@@ -14,7 +14,7 @@
 //! margin = 0.01                              # optional: replaces the scene's margin
 //! gravity = [0.0, 0.0, -9.81]                # optional: m/s^2 in the world frame (torques)
 //! hull_vertices = 256                        # optional: most vertices of a robot mesh's hull
-//! mesh = "decomposed"                        # optional: robot meshes as convex_hull (default),
+//! mesh = "decomposed"                        # optional: robot meshes as convex-hull (default),
 //!                                            # decomposed (convex pieces) or trimesh
 //! seed = 1                                   # seed of every random choice (repair)
 //! timing = "allocate"                        # allocate (default) or uniform, when no times are given
@@ -566,33 +566,19 @@ impl Task {
         let options = LoadOptions {
             base: file.base.clone(),
             tip: file.tip.clone(),
-            package_paths: file
-                .package_paths
-                .iter()
-                .map(|p| resolve(p))
-                .chain(loadplan_robot::geometry::ros_package_path())
-                .collect(),
+            package_paths: loadplan_robot::geometry::package_search_paths(
+                file.package_paths.iter().map(|p| resolve(p)),
+            ),
             mesh_mode: match file.mesh.as_deref() {
-                None | Some("convex_hull") => loadplan_robot::MeshMode::ConvexHull,
-                Some("trimesh") => loadplan_robot::MeshMode::TriMesh,
-                Some("decomposed") => loadplan_robot::MeshMode::Decomposed,
-                Some(other) => {
-                    return Err(invalid(
-                        "mesh",
-                        format!(
-                            "\"{other}\": use \"convex_hull\" (default), \"decomposed\" or \"trimesh\""
-                        ),
-                    ));
+                None => loadplan_robot::MeshMode::ConvexHull,
+                Some(name) => {
+                    loadplan_robot::MeshMode::from_name(name).map_err(|m| invalid("mesh", m))?
                 }
             },
             hull_vertices: match file.hull_vertices {
                 None => loadplan_robot::hull::DEFAULT_HULL_VERTICES,
-                Some(n) if n >= 4 => n,
                 Some(n) => {
-                    return Err(invalid(
-                        "hull_vertices",
-                        format!("{n}: a hull needs at least 4 vertices"),
-                    ));
+                    loadplan_robot::hull::vertex_cap(n).map_err(|m| invalid("hull_vertices", m))?
                 }
             },
             limits: Some(limits_path.clone().unwrap_or_else(|| path.to_path_buf())),

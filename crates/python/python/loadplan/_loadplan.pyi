@@ -142,7 +142,7 @@ class Scene:
         file: _Path,
         pose: Optional[_Pose] = None,
         scale: Tuple[float, float, float] = (1.0, 1.0, 1.0),
-        mesh: str = "convex_hull",
+        mesh: str = "convex-hull",
     ) -> None:
         """A mesh file (STL, OBJ, COLLADA); mesh "convex_hull" (dilated) or "trimesh"."""
     def attach(

@@ -25,7 +25,7 @@ pub struct LoadOptions {
     /// link.
     pub tip: Option<String>,
     /// Folders searched for `package://NAME/...` mesh URIs, in order. Callers that follow
-    /// ROS append [`geometry::ros_package_path`].
+    /// ROS build them with [`geometry::package_search_paths`].
     pub package_paths: Vec<PathBuf>,
     /// How meshes become collision shapes.
     pub mesh_mode: MeshMode,
