@@ -328,7 +328,7 @@ pub fn page(input: &ViewInput<'_>) -> Page {
         .replace("<!--", "<\\!--");
     let html = format!(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<link rel=\"icon\" href=\"data:,\">\n<title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n{BODY}<script type=\"application/json\" id=\"loadplan-data\">{json}</script>\n<script>\n{THREE}</script>\n<script>\n{APP}</script>\n</body>\n</html>\n",
-        html_escape(input.title)
+        quick_xml::escape::escape(input.title)
     );
     Page {
         html,
@@ -686,13 +686,6 @@ fn base64(bytes: &[u8]) -> String {
         }
     }
     out
-}
-
-fn html_escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 #[cfg(test)]

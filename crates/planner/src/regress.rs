@@ -314,13 +314,6 @@ pub fn table(results: &[CaseResult]) -> String {
     s
 }
 
-fn xml_escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
 /// One `<testcase>` of a JUnit file: the case, its time and, when it failed, its
 /// problems (one a line).
 #[derive(Clone, Debug, PartialEq)]
@@ -352,35 +345,36 @@ pub fn junit(results: &[CaseResult]) -> String {
     junit_of(&results.iter().map(JunitCase::from).collect::<Vec<_>>())
 }
 
+/// The JUnit document of `cases`, written by `quick-junit`: a `<testsuites>` holding one
+/// `<testsuite>`, both named "loadplan regress"; a failed case's `<failure>` has its first
+/// problem as the message and every problem, one a line, as its text.
 fn junit_of(cases: &[JunitCase]) -> String {
-    let failed = cases.iter().filter(|c| !c.problems.is_empty()).count();
-    let total: f64 = cases.iter().map(|c| c.seconds).sum();
-    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let _ = writeln!(
-        s,
-        "<testsuite name=\"loadplan regress\" tests=\"{}\" failures=\"{failed}\" time=\"{total:.3}\">",
-        cases.len()
-    );
+    use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+    use std::time::Duration;
+    let mut suite = TestSuite::new("loadplan regress");
     for c in cases {
-        let _ = write!(
-            s,
-            "  <testcase classname=\"loadplan.regress\" name=\"{}\" time=\"{:.3}\"",
-            xml_escape(&c.name),
-            c.seconds
-        );
-        if c.problems.is_empty() {
-            s.push_str("/>\n");
-        } else {
-            let _ = writeln!(
-                s,
-                ">\n    <failure message=\"{}\">{}</failure>\n  </testcase>",
-                xml_escape(&c.problems[0]),
-                xml_escape(&c.problems.join("\n"))
-            );
-        }
+        let status = match c.problems.first() {
+            None => TestCaseStatus::success(),
+            Some(first) => {
+                let mut status = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                status
+                    .set_message(first.as_str())
+                    .set_description(c.problems.join("\n"));
+                status
+            }
+        };
+        let mut case = TestCase::new(c.name.as_str(), status);
+        case.set_classname("loadplan.regress")
+            .set_time(Duration::from_secs_f64(c.seconds));
+        suite.add_test_case(case);
     }
-    s.push_str("</testsuite>\n");
-    s
+    let total = Duration::from_secs_f64(cases.iter().map(|c| c.seconds).sum());
+    suite.set_time(total);
+    let mut report = Report::new("loadplan regress");
+    report.add_test_suite(suite).set_time(total);
+    report
+        .to_string()
+        .expect("a report of names, times and messages serializes")
 }
 
 /// Joins JUnit files written by `regress --junit` (the shards of a partition) into one,
@@ -392,15 +386,17 @@ pub fn merge_junit(files: &[(PathBuf, String)]) -> Result<(String, Vec<JunitCase
     for (path, text) in files {
         let doc = roxmltree::Document::parse(text)
             .map_err(|e| format!("{}:{}: not XML: {e}", path.display(), e.pos().row))?;
-        let suite = doc.root_element();
-        if !suite.has_tag_name("testsuite") {
+        let root = doc.root_element();
+        if !root.has_tag_name("testsuites") && !root.has_tag_name("testsuite") {
             return Err(format!(
-                "{}: the root element is <{}>, not the <testsuite> that regress --junit writes",
+                "{}: the root element is <{}>, not the <testsuites> that regress --junit writes",
                 path.display(),
-                suite.tag_name().name()
+                root.tag_name().name()
             ));
         }
-        for case in suite.children().filter(|n| n.has_tag_name("testcase")) {
+        // Earlier versions wrote a lone <testsuite>; the cases are read from either.
+        let suites = root.descendants().filter(|n| n.has_tag_name("testsuite"));
+        for case in suites.flat_map(|s| s.children().filter(|n| n.has_tag_name("testcase"))) {
             let line = doc.text_pos_at(case.range().start).row;
             let name = case
                 .attribute("name")
@@ -435,4 +431,55 @@ pub fn merge_junit(files: &[(PathBuf, String)]) -> Result<(String, Vec<JunitCase
     }
     cases.sort_by(|a, b| a.name.cmp(&b.name));
     Ok((junit_of(&cases), cases))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A shard written by an earlier version (a lone `<testsuite>`, as its JUnit was
+    /// written by hand) merges with one written now (`quick-junit`'s `<testsuites>`): both
+    /// cases, in name order, the failure's problems one a line, and read back the same
+    /// from the merged file.
+    #[test]
+    fn shards_of_either_layout_merge_into_one() {
+        let earlier = r#"<?xml version="1.0" encoding="UTF-8"?>
+<testsuite name="loadplan regress" tests="1" failures="1" time="0.250">
+  <testcase classname="loadplan.regress" name="b_case" time="0.250">
+    <failure message="outcome failed">outcome failed
+duration 3 s</failure>
+  </testcase>
+</testsuite>
+"#;
+        let now = junit_of(&[JunitCase {
+            name: "a_case".into(),
+            seconds: 1.5,
+            problems: Vec::new(),
+        }]);
+        let files = [
+            (PathBuf::from("old.xml"), earlier.to_string()),
+            (PathBuf::from("new.xml"), now),
+        ];
+        let (merged, cases) = merge_junit(&files).unwrap();
+        let expected = vec![
+            JunitCase {
+                name: "a_case".into(),
+                seconds: 1.5,
+                problems: Vec::new(),
+            },
+            JunitCase {
+                name: "b_case".into(),
+                seconds: 0.25,
+                problems: vec!["outcome failed".into(), "duration 3 s".into()],
+            },
+        ];
+        assert_eq!(cases, expected);
+        let (_, again) = merge_junit(&[(PathBuf::from("merged.xml"), merged.clone())]).unwrap();
+        assert_eq!(again, expected);
+        assert!(
+            merged.contains(r#"<failure message="outcome failed">"#)
+                && merged.contains(r#"failures="1""#),
+            "{merged}"
+        );
+    }
 }

@@ -135,11 +135,11 @@ impl PyPlan {
         json_object(py, &self.plan.report)
     }
 
-    /// Writes what `loadplan plan --out OUT_DIR --dt DT` writes: `trajectory.csv` and the
-    /// plots sampled every `dt` seconds, `trajectory.json`, `report.json`, `view.html`
-    /// (all at once, replacing an earlier plan's files there).
-    #[pyo3(signature = (out_dir, dt=0.004))]
-    fn write(&self, py: Python<'_>, out_dir: PathBuf, dt: f64) -> PyResult<()> {
+    /// Writes what `loadplan plan --out OUT --dt DT` writes into the folder `out`:
+    /// `trajectory.csv` and the plots sampled every `dt` seconds, `trajectory.json`,
+    /// `report.json`, `view.html` (all at once, replacing an earlier plan's files there).
+    #[pyo3(signature = (out, dt=0.004))]
+    fn write(&self, py: Python<'_>, out: PathBuf, dt: f64) -> PyResult<()> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(InputError::new_err(format!(
                 "dt={dt}: give a positive number of seconds"
@@ -147,7 +147,7 @@ impl PyPlan {
         }
         let (task, plan) = (&self.task, &self.plan);
         let notes = py
-            .detach(|| loadplan_output::plan::write_plan(task, plan, &out_dir, dt))
+            .detach(|| loadplan_output::plan::write_plan(task, plan, &out, dt))
             .map_err(input_error)?;
         for note in notes {
             eprintln!("note: view.html: {note}");

@@ -218,8 +218,8 @@ class Plan:
     @property
     def report(self) -> Dict[str, Any]:
         """The same dict as report.json."""
-    def write(self, out_dir: _Path, dt: float = 0.004) -> None:
-        """The files `loadplan plan --out OUT_DIR` writes."""
+    def write(self, out: _Path, dt: float = 0.004) -> None:
+        """The files `loadplan plan --out OUT --dt DT` writes."""
 
 def clearance(
     robot: Robot,

@@ -97,18 +97,16 @@ pub(super) fn set_attributes(element: &mut Element, added: Vec<(String, String)>
     }
 }
 
+/// `text` escaped as xacro (Python's minidom) writes it: `&`, `<` and `>` (quick-xml's
+/// partial escape), and in an attribute `"` too; an apostrophe stays as it is, where
+/// quick-xml's full escape would write `&apos;`.
 fn escape(text: &str, attribute: bool) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' if attribute => out.push_str("&quot;"),
-            c => out.push(c),
-        }
+    let escaped = quick_xml::escape::partial_escape(text);
+    if attribute {
+        escaped.replace('"', "&quot;")
+    } else {
+        escaped.into_owned()
     }
-    out
 }
 
 /// Writes `node` indented by `depth` (two spaces a level): one element a line, text
