@@ -20,6 +20,7 @@
 //! Frames: the world frame is the scene's; the robot's root link sits at the scene's
 //! `[robot]` pose (identity by default). Metres and radians throughout.
 
+mod allowed;
 mod bodies;
 mod load;
 pub mod moveit;

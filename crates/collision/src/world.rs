@@ -15,6 +15,7 @@
 //!
 //! [`CollisionGeometry::dilation`]: loadplan_robot::geometry::CollisionGeometry::dilation
 
+use crate::allowed::{self, key};
 use crate::bodies::{Body, LinkBodies, Placed, body, placed};
 use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
 use crate::proxy::Spheres;
@@ -175,7 +176,9 @@ impl<'r> CollisionWorld<'r> {
         Self::build(robot, bodies, scene, srdf, srdf_path)
     }
 
-    /// The world of `robot` with its link bodies `bodies`.
+    /// The world of `robot` with its link bodies `bodies`: the scene's names checked, the
+    /// attached objects added as bodies, the obstacles boxed, the allowed pairs found
+    /// ([`crate::allowed`]) and every other pair given its motion bound.
     fn build(
         robot: &'r Robot,
         mut bodies: Vec<Body>,
@@ -183,254 +186,18 @@ impl<'r> CollisionWorld<'r> {
         srdf: &[DisabledPair],
         srdf_path: Option<&std::path::Path>,
     ) -> Result<Self, FileError> {
-        let invalid = |element: String, message: String| FileError::Invalid {
-            path: scene.source.clone(),
-            element,
-            message,
-        };
-        let link_names: Vec<&str> = robot.links().iter().map(|l| l.name.as_str()).collect();
-        // An object may share its name with a link that has no collision geometry (a
-        // frame such as ROS-Industrial's `base`, which MotionBenchMaker's cages also
-        // name an object): no pair can mean that link, so every name still means one
-        // thing.
-        let solid = |name: &str| {
-            robot
-                .link_index(name)
-                .is_some_and(|l| !robot.links()[l].collision.is_empty())
-        };
-        if let Some(clash) = scene
-            .obstacles
-            .iter()
-            .map(|o| &o.name)
-            .chain(scene.attached.iter().map(|a| &a.object.name))
-            .find(|n| solid(n))
-        {
-            return Err(invalid(
-                format!("object '{clash}'"),
-                "has the name of a robot link with collision geometry; rename it".into(),
-            ));
-        }
-        let root = &robot.links()[robot.root()].name;
-        if let Some((object, frame)) = scene
-            .root_frames
-            .iter()
-            .find(|(_, f)| f.trim_start_matches('/') != root)
-        {
-            return Err(invalid(
-                format!("object '{object}'"),
-                format!(
-                    "is placed in frame '{frame}', which is neither 'world', a frame of fixed_frame_transforms nor the root link '{root}' of robot '{}'",
-                    robot.name()
-                ),
-            ));
-        }
-        let mut attached_at = Vec::new();
-        for a in &scene.attached {
-            let link = robot.link_index(&a.link).ok_or_else(|| {
-                invalid(
-                    format!("attached object '{}'", a.object.name),
-                    format!(
-                        "link '{}' is not a link of robot '{}' ({})",
-                        a.link,
-                        robot.name(),
-                        link_names.join(", ")
-                    ),
-                )
-            })?;
-            for t in &a.touch_links {
-                if robot.link_index(t).is_none() {
-                    return Err(invalid(
-                        format!("attached object '{}'", a.object.name),
-                        format!("touch link '{t}' is not a link of robot '{}'", robot.name()),
-                    ));
-                }
-            }
-            attached_at.push(bodies.len());
-            bodies.push(body(&a.object.name, link, &a.object.geometry));
-        }
-        let obstacles: Vec<Obstacle> = scene
-            .obstacles
-            .iter()
-            .map(|o| {
-                let shapes: Vec<Placed> = o.geometry.iter().map(placed).collect();
-                let mut lo = Vector::splat(f64::INFINITY);
-                let mut hi = Vector::splat(f64::NEG_INFINITY);
-                for s in &shapes {
-                    // The box holds the dilated shape, so box distances stay lower bounds.
-                    let aabb = s.shape.compute_aabb(&s.pose);
-                    lo = lo.min(aabb.mins - Vector::splat(s.dilation));
-                    hi = hi.max(aabb.maxs + Vector::splat(s.dilation));
-                }
-                // The box in the first shape's frame: a slanted plate's is thin where its
-                // world box is not.
-                let frame_from_world = shapes.first().map_or(Pose::IDENTITY, |s| s.pose.inverse());
-                let (mut flo, mut fhi) = (
-                    Vector::splat(f64::INFINITY),
-                    Vector::splat(f64::NEG_INFINITY),
-                );
-                for s in &shapes {
-                    let aabb = s.shape.compute_aabb(&(frame_from_world * s.pose));
-                    flo = flo.min(aabb.mins - Vector::splat(s.dilation));
-                    fhi = fhi.max(aabb.maxs + Vector::splat(s.dilation));
-                }
-                let volume = |[lo, hi]: [Vector; 2]| (hi - lo).element_product();
-                let (frame_from_world, frame_box) = if volume([flo, fhi]) < volume([lo, hi]) {
-                    (Some(frame_from_world), [flo, fhi])
-                } else {
-                    (None, [lo, hi])
-                };
-                Obstacle {
-                    name: o.name.clone(),
-                    shapes,
-                    aabb: [lo, hi],
-                    frame_from_world,
-                    frame_box,
-                }
-            })
-            .collect();
-
-        // Allowed pairs, by name, with their reasons.
-        let mut allowed: BTreeMap<(String, String), String> = BTreeMap::new();
-        let key = |a: &str, b: &str| {
-            if a <= b {
-                (a.to_string(), b.to_string())
-            } else {
-                (b.to_string(), a.to_string())
-            }
-        };
-        let known: HashSet<&str> = link_names
-            .iter()
-            .copied()
-            .chain(obstacles.iter().map(|o| o.name.as_str()))
-            .chain(scene.attached.iter().map(|a| a.object.name.as_str()))
-            .collect();
-        for (a, b) in &scene.allowed {
-            for n in [a, b] {
-                if !known.contains(n.as_str()) {
-                    return Err(invalid(
-                        format!("[[allow]] {a} / {b}"),
-                        format!("'{n}' is neither a robot link nor an object of the scene"),
-                    ));
-                }
-            }
-            allowed.entry(key(a, b)).or_insert_with(|| "scene".into());
-        }
-        let mut notes = Vec::new();
-        let (known_pairs, left_out): (Vec<_>, Vec<_>) = scene
-            .matrix_allowed
-            .iter()
-            .partition(|(a, b)| known.contains(a.as_str()) && known.contains(b.as_str()));
-        for (a, b) in known_pairs {
-            allowed
-                .entry(key(a, b))
-                .or_insert_with(|| "scene matrix".into());
-        }
-        if let Some((a, b)) = left_out.first() {
-            notes.push(format!(
-                "{}: {} allowed pair(s) of allowed_collision_matrix name something that is neither a link of robot '{}' nor an object of the scene (such as '{a}' / '{b}'), and are left out",
-                scene.source.display(),
-                left_out.len(),
-                robot.name()
-            ));
-        }
-        for p in srdf {
-            for n in [&p.link1, &p.link2] {
-                if robot.link_index(n).is_none() {
-                    return Err(FileError::Invalid {
-                        path: srdf_path.map(|p| p.to_path_buf()).unwrap_or_default(),
-                        element: format!(
-                            "line {}: <disable_collisions link1=\"{}\" link2=\"{}\">",
-                            p.line, p.link1, p.link2
-                        ),
-                        message: format!(
-                            "'{n}' is not a link of robot '{}': is this the SRDF of another robot?",
-                            robot.name()
-                        ),
-                    });
-                }
-            }
-            allowed
-                .entry(key(&p.link1, &p.link2))
-                .or_insert_with(|| format!("srdf: {}", p.reason));
-        }
-        for (k, a) in scene.attached.iter().enumerate() {
-            let own = &robot.links()[bodies[attached_at[k]].link].name;
-            allowed
-                .entry(key(&a.object.name, own))
-                .or_insert_with(|| "attached".into());
-            for t in &a.touch_links {
-                allowed
-                    .entry(key(&a.object.name, t))
-                    .or_insert_with(|| "touch link".into());
-            }
-        }
-        for i in 0..bodies.len() {
-            for j in i + 1..bodies.len() {
-                let (la, lb) = (bodies[i].link, bodies[j].link);
-                let between = joints_between(robot, la, lb);
-                let movable = between
-                    .iter()
-                    .filter(|&&jt| robot.joints()[jt].kind.is_movable())
-                    .count();
-                let adjacent = robot.links()[la]
-                    .parent_joint
-                    .is_some_and(|p| robot.joints()[p].parent == lb)
-                    || robot.links()[lb]
-                        .parent_joint
-                        .is_some_and(|p| robot.joints()[p].parent == la);
-                let reason = if movable == 0 {
-                    Some("rigidly connected")
-                } else if adjacent && between.len() == 1 {
-                    Some("adjacent")
-                } else {
-                    None
-                };
-                if let Some(r) = reason {
-                    allowed
-                        .entry(key(&bodies[i].name, &bodies[j].name))
-                        .or_insert_with(|| r.into());
-                }
-            }
-        }
-
-        let terms: Vec<Vec<(usize, f64)>> = bodies
-            .iter()
-            .map(|b| motion_terms(robot, b.link, &b.covering))
-            .collect();
-        let mut pairs = Vec::new();
-        for (i, bi) in bodies.iter().enumerate() {
-            let path = &terms[i];
-            for (k, o) in obstacles.iter().enumerate() {
-                if !allowed.contains_key(&key(&bi.name, &o.name)) {
-                    pairs.push(Pair {
-                        a: i,
-                        b: Other::Obstacle(k),
-                        motion: aggregate(robot, path.iter().copied()),
-                    });
-                }
-            }
-            for (j, bj) in bodies.iter().enumerate().skip(i + 1) {
-                if allowed.contains_key(&key(&bi.name, &bj.name)) {
-                    continue;
-                }
-                let other = &terms[j];
-                let shared: HashSet<usize> = path
-                    .iter()
-                    .map(|t| t.0)
-                    .filter(|jt| other.iter().any(|o| o.0 == *jt))
-                    .collect();
-                let relative = path
-                    .iter()
-                    .chain(other)
-                    .copied()
-                    .filter(|t| !shared.contains(&t.0));
-                pairs.push(Pair {
-                    a: i,
-                    b: Other::Body(j),
-                    motion: aggregate(robot, relative),
-                });
-            }
-        }
+        check_object_names(robot, scene)?;
+        let attached_at = attach(robot, scene, &mut bodies)?;
+        let obstacles: Vec<Obstacle> = scene.obstacles.iter().map(obstacle).collect();
+        let (allowed, notes) = allowed::allowed_pairs(
+            robot,
+            scene,
+            (srdf, srdf_path),
+            &bodies,
+            &attached_at,
+            &obstacles,
+        )?;
+        let pairs = checked_pairs(robot, &bodies, &obstacles, &allowed);
         let allowed = allowed
             .into_iter()
             .map(|((a, b), reason)| AllowedPair { a, b, reason })
@@ -675,12 +442,175 @@ impl<'r> CollisionWorld<'r> {
     }
 }
 
-/// The joints on the tree path between two links (both ways from their common ancestor).
-fn joints_between(robot: &Robot, a: usize, b: usize) -> Vec<usize> {
-    let pa = robot.joints_to_link(a);
-    let pb = robot.joints_to_link(b);
-    let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
-    pa[common..].iter().chain(&pb[common..]).copied().collect()
+/// Refuses an object named as a robot link with collision geometry, and an object placed
+/// in a frame that is not the robot's root.
+fn check_object_names(robot: &Robot, scene: &Scene) -> Result<(), FileError> {
+    let invalid = |element: String, message: String| FileError::Invalid {
+        path: scene.source.clone(),
+        element,
+        message,
+    };
+    // An object may share its name with a link that has no collision geometry (a
+    // frame such as ROS-Industrial's `base`, which MotionBenchMaker's cages also
+    // name an object): no pair can mean that link, so every name still means one
+    // thing.
+    let solid = |name: &str| {
+        robot
+            .link_index(name)
+            .is_some_and(|l| !robot.links()[l].collision.is_empty())
+    };
+    if let Some(clash) = scene
+        .obstacles
+        .iter()
+        .map(|o| &o.name)
+        .chain(scene.attached.iter().map(|a| &a.object.name))
+        .find(|n| solid(n))
+    {
+        return Err(invalid(
+            format!("object '{clash}'"),
+            "has the name of a robot link with collision geometry; rename it".into(),
+        ));
+    }
+    let root = &robot.links()[robot.root()].name;
+    if let Some((object, frame)) = scene
+        .root_frames
+        .iter()
+        .find(|(_, f)| f.trim_start_matches('/') != root)
+    {
+        return Err(invalid(
+            format!("object '{object}'"),
+            format!(
+                "is placed in frame '{frame}', which is neither 'world', a frame of fixed_frame_transforms nor the root link '{root}' of robot '{}'",
+                robot.name()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Adds each attached object as a body of its link; their indices in `bodies`. Refuses an
+/// unknown link or touch link.
+fn attach(robot: &Robot, scene: &Scene, bodies: &mut Vec<Body>) -> Result<Vec<usize>, FileError> {
+    let invalid = |element: String, message: String| FileError::Invalid {
+        path: scene.source.clone(),
+        element,
+        message,
+    };
+    let link_names: Vec<&str> = robot.links().iter().map(|l| l.name.as_str()).collect();
+    let mut attached_at = Vec::new();
+    for a in &scene.attached {
+        let link = robot.link_index(&a.link).ok_or_else(|| {
+            invalid(
+                format!("attached object '{}'", a.object.name),
+                format!(
+                    "link '{}' is not a link of robot '{}' ({})",
+                    a.link,
+                    robot.name(),
+                    link_names.join(", ")
+                ),
+            )
+        })?;
+        for t in &a.touch_links {
+            if robot.link_index(t).is_none() {
+                return Err(invalid(
+                    format!("attached object '{}'", a.object.name),
+                    format!("touch link '{t}' is not a link of robot '{}'", robot.name()),
+                ));
+            }
+        }
+        attached_at.push(bodies.len());
+        bodies.push(body(&a.object.name, link, &a.object.geometry));
+    }
+    Ok(attached_at)
+}
+
+/// An obstacle with its boxes: in the world frame, and in its first shape's frame where
+/// that box is smaller.
+fn obstacle(o: &crate::scene::Object) -> Obstacle {
+    let shapes: Vec<Placed> = o.geometry.iter().map(placed).collect();
+    let mut lo = Vector::splat(f64::INFINITY);
+    let mut hi = Vector::splat(f64::NEG_INFINITY);
+    for s in &shapes {
+        // The box holds the dilated shape, so box distances stay lower bounds.
+        let aabb = s.shape.compute_aabb(&s.pose);
+        lo = lo.min(aabb.mins - Vector::splat(s.dilation));
+        hi = hi.max(aabb.maxs + Vector::splat(s.dilation));
+    }
+    // The box in the first shape's frame: a slanted plate's is thin where its
+    // world box is not.
+    let frame_from_world = shapes.first().map_or(Pose::IDENTITY, |s| s.pose.inverse());
+    let (mut flo, mut fhi) = (
+        Vector::splat(f64::INFINITY),
+        Vector::splat(f64::NEG_INFINITY),
+    );
+    for s in &shapes {
+        let aabb = s.shape.compute_aabb(&(frame_from_world * s.pose));
+        flo = flo.min(aabb.mins - Vector::splat(s.dilation));
+        fhi = fhi.max(aabb.maxs + Vector::splat(s.dilation));
+    }
+    let volume = |[lo, hi]: [Vector; 2]| (hi - lo).element_product();
+    let (frame_from_world, frame_box) = if volume([flo, fhi]) < volume([lo, hi]) {
+        (Some(frame_from_world), [flo, fhi])
+    } else {
+        (None, [lo, hi])
+    };
+    Obstacle {
+        name: o.name.clone(),
+        shapes,
+        aabb: [lo, hi],
+        frame_from_world,
+        frame_box,
+    }
+}
+
+/// Every pair that is not allowed, with the bound on how fast its distance changes: each
+/// body against each obstacle, and body against body with the joints that move both left
+/// out.
+fn checked_pairs(
+    robot: &Robot,
+    bodies: &[Body],
+    obstacles: &[Obstacle],
+    allowed: &allowed::AllowedMap,
+) -> Vec<Pair> {
+    let terms: Vec<Vec<(usize, f64)>> = bodies
+        .iter()
+        .map(|b| motion_terms(robot, b.link, &b.covering))
+        .collect();
+    let mut pairs = Vec::new();
+    for (i, bi) in bodies.iter().enumerate() {
+        let path = &terms[i];
+        for (k, o) in obstacles.iter().enumerate() {
+            if !allowed.contains_key(&key(&bi.name, &o.name)) {
+                pairs.push(Pair {
+                    a: i,
+                    b: Other::Obstacle(k),
+                    motion: aggregate(robot, path.iter().copied()),
+                });
+            }
+        }
+        for (j, bj) in bodies.iter().enumerate().skip(i + 1) {
+            if allowed.contains_key(&key(&bi.name, &bj.name)) {
+                continue;
+            }
+            let other = &terms[j];
+            let shared: HashSet<usize> = path
+                .iter()
+                .map(|t| t.0)
+                .filter(|jt| other.iter().any(|o| o.0 == *jt))
+                .collect();
+            let relative = path
+                .iter()
+                .chain(other)
+                .copied()
+                .filter(|t| !shared.contains(&t.0));
+            pairs.push(Pair {
+                a: i,
+                b: Other::Body(j),
+                motion: aggregate(robot, relative),
+            });
+        }
+    }
+    pairs
 }
 
 /// For a body, each movable joint between the root and its link with the largest

@@ -27,7 +27,7 @@ pub(super) fn read_keys(
     robot: &Robot,
     default_tolerance: LinearTolerance,
     world_tcp_of: &dyn Fn(&[f64]) -> Isometry,
-    invalid: &dyn Fn(&str, String) -> TaskError,
+    invalid: super::Invalid<'_>,
     notes: &mut Vec<String>,
 ) -> Result<Vec<Key>, TaskError> {
     if fields.len() < 2 {

@@ -49,18 +49,19 @@
 //!                                            # by name: joints = { joint_1 = 0.0, ... }
 //! ```
 
+mod fields;
 mod keys;
 mod request;
 
 use crate::error::TaskError;
 use crate::rrt::RrtOptions;
 use loadplan_collision::scene::{ObjectFields, PoseFields};
-use loadplan_collision::{CollisionWorld, DisabledPair, LinkBodies, Scene, read_disabled_pairs};
+use loadplan_collision::{CollisionWorld, DisabledPair, LinkBodies, Scene};
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{IkSolver, SolverKind, SolverSetup};
 use loadplan_robot::limits::{LimitEntry, LimitsFile};
 use loadplan_robot::{FileError, Isometry, LoadOptions, Robot};
-use loadplan_trajectory::{Method, ViaRule};
+use loadplan_trajectory::Method;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -389,6 +390,9 @@ impl Task {
     }
 }
 
+/// Makes the error of an invalid field of the task file: the element, and what is wrong.
+type Invalid<'a> = &'a dyn Fn(&str, String) -> TaskError;
+
 /// The robot of a URDF text with its load options and limits, built once per process
 /// for each distinct combination (the cases of a regression run often share an arm),
 /// then cloned (its meshes are shared, not copied).
@@ -418,10 +422,7 @@ fn load_robot(
 /// Planning times the motion from every active joint's velocity limit (the acceleration
 /// and jerk limits default from it): a joint whose URDF gives none (`velocity="0"` or no
 /// attribute: unknown) needs one from the task or a limits file.
-fn require_velocity_limits(
-    robot: &Robot,
-    invalid: &dyn Fn(&str, String) -> TaskError,
-) -> Result<(), TaskError> {
+fn require_velocity_limits(robot: &Robot, invalid: Invalid<'_>) -> Result<(), TaskError> {
     let unknown: Vec<&loadplan_robot::Joint> = robot
         .active_joints()
         .filter(|j| !j.limits.velocity.is_finite())
@@ -501,116 +502,17 @@ impl Task {
                 "missing: give scene = \"PATH/TO/CELL.toml\"".into(),
             )
         })?);
-        let method = match (
-            file.method.as_deref().unwrap_or("bspline-rest"),
-            file.via_rule.as_deref(),
-        ) {
-            ("bspline", None) => Method::BSpline,
-            ("bspline-rest", None) => Method::BSplineRest,
-            ("bspline5", None) => Method::BSpline5,
-            ("quintic", None | Some("mean-slope")) => Method::Quintic(ViaRule::MeanSlope),
-            ("quintic", Some("spline")) => Method::Quintic(ViaRule::Spline),
-            ("quintic", Some(other)) => {
-                return Err(invalid(
-                    "via_rule",
-                    format!("'{other}': use mean-slope or spline"),
-                ));
-            }
-            ("bspline" | "bspline-rest" | "bspline5", Some(_)) => {
-                return Err(invalid(
-                    "via_rule",
-                    "applies to method = \"quintic\" only".into(),
-                ));
-            }
-            (other, _) => {
-                return Err(invalid(
-                    "method",
-                    format!(
-                        "unknown method '{other}': use bspline-rest, bspline, bspline5 or quintic"
-                    ),
-                ));
-            }
-        };
-        let timing = match file.timing.as_deref().unwrap_or("allocate") {
-            "allocate" => Timing::Allocate,
-            "uniform" => Timing::Uniform,
-            other => {
-                return Err(invalid(
-                    "timing",
-                    format!("'{other}': use allocate or uniform"),
-                ));
-            }
-        };
-        // Limits: the file named, then the task's overrides on top.
-        let limits_path = file.limits.as_deref().map(resolve);
-        let mut limits = match &limits_path {
-            Some(p) => LimitsFile::read(p)?,
-            None => LimitsFile::default(),
-        };
-        for (joint, entry) in &file.joint_limits {
-            let slot = limits.joints.entry(joint.clone()).or_default();
-            for (to, from) in [
-                (&mut slot.lower, entry.lower),
-                (&mut slot.upper, entry.upper),
-                (&mut slot.velocity, entry.velocity),
-                (&mut slot.acceleration, entry.acceleration),
-                (&mut slot.jerk, entry.jerk),
-                (&mut slot.effort, entry.effort),
-            ] {
-                if from.is_some() {
-                    *to = from;
-                }
-            }
-        }
-        limits.validate(path)?;
-        let options = LoadOptions {
-            base: file.base.clone(),
-            tip: file.tip.clone(),
-            package_paths: loadplan_robot::geometry::package_search_paths(
-                file.package_paths.iter().map(|p| resolve(p)),
-            ),
-            mesh_mode: match file.mesh.as_deref() {
-                None => loadplan_robot::MeshMode::ConvexHull,
-                Some(name) => {
-                    loadplan_robot::MeshMode::from_name(name).map_err(|m| invalid("mesh", m))?
-                }
-            },
-            hull_vertices: match file.hull_vertices {
-                None => loadplan_robot::hull::DEFAULT_HULL_VERTICES,
-                Some(n) => {
-                    loadplan_robot::hull::vertex_cap(n).map_err(|m| invalid("hull_vertices", m))?
-                }
-            },
-            limits: Some(limits_path.clone().unwrap_or_else(|| path.to_path_buf())),
-            require_chain: true,
-            xacro_args: file
-                .robot_args
-                .iter()
-                .map(|(k, v)| (k.clone(), v.clone()))
-                .collect(),
-        };
+        let method = fields::method(&file, &invalid)?;
+        let timing = fields::timing(&file, &invalid)?;
+        let (limits_path, limits) = fields::limits(&file, path, &resolve)?;
+        let options =
+            fields::load_options(&file, path, &resolve, limits_path.as_deref(), &invalid)?;
         let urdf = loadplan_robot::read_description(&robot_path, &options)?;
         let robot = load_robot(&urdf, &robot_path, &options, &limits)?;
         require_velocity_limits(&robot, &invalid)?;
-        let mut scene = Scene::load(&scene_path)?;
-        for a in &file.attached {
-            scene.attached.push(a.to_attached(path)?);
-        }
-        scene.check_names()?;
-        if let Some(m) = file.margin {
-            if !(m.is_finite() && m >= 0.0) {
-                return Err(invalid(
-                    "margin",
-                    format!("{m}: give a non-negative number of metres"),
-                ));
-            }
-            scene.margin = m;
-        }
+        let scene = fields::scene(&file, path, &scene_path, &invalid)?;
         let srdf_path = file.srdf.as_deref().map(resolve);
-        let srdf = match &srdf_path {
-            Some(p) => read_disabled_pairs(p)?,
-            None => Vec::new(),
-        };
+        let srdf = crate::inputs::read_srdf(srdf_path.as_deref())?;
         let tool = match &file.tool {
             Some(t) => t.to_pose(&|m| invalid("tool", m))?,
             None => Isometry::identity(),
@@ -634,43 +536,8 @@ impl Task {
             &invalid,
             &mut notes,
         )?;
-        if let Some(v) = file.tcp_speed
-            && !(v.is_finite() && v > 0.0)
-        {
-            return Err(invalid(
-                "tcp_speed",
-                format!("{v}: give a positive speed, m/s"),
-            ));
-        }
-        let timed = keys.iter().filter(|k| k.time.is_some()).count();
-        if timed != 0 && timed != keys.len() {
-            return Err(invalid(
-                "[[key]]",
-                format!(
-                    "{timed} of {} keys have a time: give every key a time, or none",
-                    keys.len()
-                ),
-            ));
-        }
-        for w in keys.windows(2) {
-            if let (Some(a), Some(b)) = (w[0].time, w[1].time)
-                && b <= a
-            {
-                return Err(invalid(
-                    &format!("key '{}'", w[1].name),
-                    format!(
-                        "time {b} s is not after the previous key's {a} s: times must strictly increase"
-                    ),
-                ));
-            }
-        }
-        let gravity = file.gravity.unwrap_or([0.0, 0.0, -9.81]);
-        if gravity.iter().any(|g| !g.is_finite()) {
-            return Err(invalid(
-                "gravity",
-                format!("{gravity:?}: give three finite numbers, m/s^2"),
-            ));
-        }
+        fields::check_key_times(&keys, file.tcp_speed, &invalid)?;
+        let gravity = fields::gravity(&file, &invalid)?;
         // Building the collision world checks the attached objects' links and the SRDF's
         // and scene's allowed pairs against this robot now, as bad input; its link bodies
         // are kept for the plans.
