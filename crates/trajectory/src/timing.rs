@@ -143,8 +143,87 @@ pub fn allocate_grouped(
     }
     let fit = |k: &KeyPoints| crate::fit(k, method, ends, joint_names.to_vec());
     let initial = fit(key)?;
-    // The knots (key points and parts of lone segments), where each key point sits, and
-    // the variables: the knot spans each one scales, with weights.
+    let Layout {
+        times,
+        points,
+        key_knot,
+        variables,
+    } = layout(key, groups, options.subdivisions, &initial);
+    let knots = KeyPoints::new(times.clone(), &points)?;
+    let t0 = times[0];
+    let base: Vec<f64> = times.windows(2).map(|w| (w[1] - w[0]).ln()).collect();
+    let times_of = |shift: &[f64]| {
+        let mut log_h = base.clone();
+        for (v, spans) in variables.iter().enumerate() {
+            for &(s, w) in spans {
+                log_h[s] += w * shift[v];
+            }
+        }
+        let mut t = Vec::with_capacity(log_h.len() + 1);
+        t.push(t0);
+        for l in log_h {
+            t.push(t[t.len() - 1] + l.exp());
+        }
+        t
+    };
+    let spans = times.len() - 1;
+    let mut evaluations = 0;
+    // The fit at `shift`: its duration after uniform scaling (the cost) and the time
+    // scale each span needs on its own (the largest over the pieces it holds).
+    let mut evaluate = |shift: &[f64]| -> Result<(f64, Vec<f64>), TrajectoryError> {
+        evaluations += 1;
+        let at = times_of(shift);
+        let q = fit(&knots.with_times(at.clone())?)?;
+        let mut need = vec![0.0_f64; spans];
+        for piece in 0..q.pieces() {
+            let middle = 0.5 * (q.breaks()[piece] + q.breaks()[piece + 1]);
+            let span = at.partition_point(|&t| t <= middle).clamp(1, spans) - 1;
+            need[span] = need[span].max(limits::piece_scale_needed(&q, bounds, piece));
+        }
+        let k = need.iter().copied().fold(0.0, f64::max);
+        Ok((k * q.duration(), need))
+    };
+    let (mut best, mut shift) = rescale_rounds(&mut evaluate, &variables, options.rounds)?;
+    sweep_coordinates(&mut evaluate, &mut shift, &mut best, options)?;
+    let (uniform, k_uniform) = uniform_scale(&initial, bounds);
+    let all_times = times_of(&shift);
+    let searched = fit(&knots.with_times(all_times.clone())?)?;
+    let (trajectory, k) = uniform_scale(&searched, bounds);
+    if uniform.duration() <= trajectory.duration() {
+        let key_times = key
+            .times()
+            .iter()
+            .map(|t| t0 + k_uniform * (t - t0))
+            .collect();
+        return Ok(Allocation {
+            key_times,
+            trajectory: uniform,
+            evaluations,
+        });
+    }
+    let key_times = key_knot
+        .iter()
+        .map(|&i| t0 + k * (all_times[i] - t0))
+        .collect();
+    Ok(Allocation {
+        key_times,
+        trajectory,
+        evaluations,
+    })
+}
+
+/// The knots of an allocation and its variables: the key points, with each lone
+/// segment cut into `subdivisions` parts (their points on `initial`); where each key
+/// point sits among the knots; and the variables, each the knot spans it scales with
+/// their weights (a part of a lone segment, or a node of a group's profile).
+struct Layout {
+    times: Vec<f64>,
+    points: Vec<Vec<f64>>,
+    key_knot: Vec<usize>,
+    variables: Vec<Vec<(usize, f64)>>,
+}
+
+fn layout(key: &KeyPoints, groups: &[usize], subdivisions: usize, initial: &Trajectory) -> Layout {
     let mut times = Vec::new();
     let mut points = Vec::new();
     let mut key_knot = Vec::with_capacity(key.len());
@@ -156,7 +235,7 @@ pub fn allocate_grouped(
             .last()
             .expect("the group has its first segment");
         let parts = if first == last {
-            options.subdivisions.max(1)
+            subdivisions.max(1)
         } else {
             1
         };
@@ -196,44 +275,29 @@ pub fn allocate_grouped(
     key_knot.push(times.len());
     times.push(key.times()[key.len() - 1]);
     points.push(key.point(key.len() - 1).to_vec());
-    let knots = KeyPoints::new(times.clone(), &points)?;
-    let t0 = times[0];
-    let base: Vec<f64> = times.windows(2).map(|w| (w[1] - w[0]).ln()).collect();
-    let times_of = |shift: &[f64]| {
-        let mut log_h = base.clone();
-        for (v, spans) in variables.iter().enumerate() {
-            for &(s, w) in spans {
-                log_h[s] += w * shift[v];
-            }
-        }
-        let mut t = Vec::with_capacity(log_h.len() + 1);
-        t.push(t0);
-        for l in log_h {
-            t.push(t[t.len() - 1] + l.exp());
-        }
-        t
-    };
-    let spans = times.len() - 1;
-    let mut evaluations = 0;
-    // The fit at `shift`: its duration after uniform scaling (the cost) and the time
-    // scale each span needs on its own (the largest over the pieces it holds).
-    let mut evaluate = |shift: &[f64]| -> Result<(f64, Vec<f64>), TrajectoryError> {
-        evaluations += 1;
-        let at = times_of(shift);
-        let q = fit(&knots.with_times(at.clone())?)?;
-        let mut need = vec![0.0_f64; spans];
-        for piece in 0..q.pieces() {
-            let middle = 0.5 * (q.breaks()[piece] + q.breaks()[piece + 1]);
-            let span = at.partition_point(|&t| t <= middle).clamp(1, spans) - 1;
-            need[span] = need[span].max(limits::piece_scale_needed(&q, bounds, piece));
-        }
-        let k = need.iter().copied().fold(0.0, f64::max);
-        Ok((k * q.duration(), need))
-    };
+    Layout {
+        times,
+        points,
+        key_knot,
+        variables,
+    }
+}
+
+/// The cost of a shift of the variables (the duration after uniform scaling) and the time
+/// scale each knot span needs.
+type Evaluate<'a> = dyn FnMut(&[f64]) -> Result<(f64, Vec<f64>), TrajectoryError> + 'a;
+
+/// Rounds that rescale every variable at once by the need of the spans it scales, from no
+/// shift; the best cost and its shift.
+fn rescale_rounds(
+    evaluate: &mut Evaluate<'_>,
+    variables: &[Vec<(usize, f64)>],
+    rounds: usize,
+) -> Result<(f64, Vec<f64>), TrajectoryError> {
     let mut shift = vec![0.0; variables.len()];
     let (mut best, mut need) = evaluate(&shift)?;
     let mut step = 1.0;
-    for _ in 0..options.rounds {
+    for _ in 0..rounds {
         let k = need.iter().copied().fold(0.0, f64::max);
         if k == 0.0 {
             // Nothing is limited: every timing is as good.
@@ -268,14 +332,24 @@ pub fn allocate_grouped(
             step *= 0.5;
         }
     }
-    // Then coordinate descent; a sweep that moves nothing would be repeated exactly by
-    // the next, so the sweeps end there.
+    Ok((best, shift))
+}
+
+/// Coordinate descent from `shift` (golden-section probes of each variable in turn),
+/// lowering `best`; a sweep that moves nothing would be repeated exactly by the next, so
+/// the sweeps end there.
+fn sweep_coordinates(
+    evaluate: &mut Evaluate<'_>,
+    shift: &mut [f64],
+    best: &mut f64,
+    options: AllocationOptions,
+) -> Result<(), TrajectoryError> {
     for _ in 0..options.sweeps {
-        let before = shift.clone();
+        let before = shift.to_vec();
         for v in 0..shift.len() {
             let centre = shift[v];
             let mut probe = |x: f64| -> Result<f64, TrajectoryError> {
-                let mut h = shift.clone();
+                let mut h = shift.to_vec();
                 h[v] = x;
                 Ok(evaluate(&h)?.0)
             };
@@ -299,40 +373,16 @@ pub fn allocate_grouped(
                 }
             }
             let (x, fx) = if fc < fd { (c, fc) } else { (d, fd) };
-            if fx < best {
-                best = fx;
+            if fx < *best {
+                *best = fx;
                 shift[v] = x;
             }
         }
-        if shift == before {
+        if *shift == before[..] {
             break;
         }
     }
-    let (uniform, k_uniform) = uniform_scale(&initial, bounds);
-    let all_times = times_of(&shift);
-    let searched = fit(&knots.with_times(all_times.clone())?)?;
-    let (trajectory, k) = uniform_scale(&searched, bounds);
-    if uniform.duration() <= trajectory.duration() {
-        let key_times = key
-            .times()
-            .iter()
-            .map(|t| t0 + k_uniform * (t - t0))
-            .collect();
-        return Ok(Allocation {
-            key_times,
-            trajectory: uniform,
-            evaluations,
-        });
-    }
-    let key_times = key_knot
-        .iter()
-        .map(|&i| t0 + k * (all_times[i] - t0))
-        .collect();
-    Ok(Allocation {
-        key_times,
-        trajectory,
-        evaluations,
-    })
+    Ok(())
 }
 
 /// The shortest time to traverse the path of `trajectory` (its geometric curve in

@@ -16,6 +16,24 @@ fn midpoint(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect()
 }
 
+/// Halves every span of the polyline from `start` through `vias` to `end` (a midpoint
+/// in each); how many via points that adds.
+fn densify(vias: &mut Vec<Vec<f64>>, start: &[f64], end: &[f64]) -> usize {
+    let polyline: Vec<&[f64]> = std::iter::once(start)
+        .chain(vias.iter().map(Vec::as_slice))
+        .chain(std::iter::once(end))
+        .collect();
+    let mut dense = Vec::new();
+    for w in polyline.windows(2) {
+        dense.push(midpoint(w[0], w[1]));
+        dense.push(w[1].to_vec());
+    }
+    dense.pop();
+    let added = dense.len() - vias.len();
+    *vias = dense;
+    added
+}
+
 /// The segment (between keys `s` and `s + 1`) containing time `t`.
 fn segment_at(key_times: &[f64], t: f64) -> usize {
     (0..key_times.len() - 1)
@@ -176,8 +194,6 @@ impl Planner<'_, '_> {
         (mut segment, mut pair): (usize, [String; 2]),
         log: &mut Vec<RepairStep>,
     ) -> Result<Attempt, Box<Failure>> {
-        let world = self.world;
-        let robot = &self.task.robot;
         let key_name = |i: usize| self.task.keys[i].name.clone();
         let mut keys_q = configurations(keys, sequence);
         let keys_q = &mut keys_q;
@@ -197,75 +213,14 @@ impl Planner<'_, '_> {
                 ));
             }
             if vias[segment].is_empty() {
-                let stage = Instant::now();
-                // Keep REPAIR_CLEARANCE beyond the margin, or half what the segment's ends have.
-                let ends = [&keys_q[segment], &keys_q[segment + 1]]
-                    .map(|q| world.clearance(q, 0.0, &mut self.ws).min_clearance)
-                    .into_iter()
-                    .fold(f64::INFINITY, f64::min);
-                let room = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
-                let options = RrtOptions {
-                    seed: self.task.seed.wrapping_add(segment as u64),
-                    ..self.task.search.clone()
-                };
                 let end = segment + 1;
-                let fixed = moves.iter().any(|m| m.key == end + 1)
+                // A linear move from the segment's last key, or the via points of the next
+                // segment, fix that key: then it is the only goal.
+                let fixed_end = moves.iter().any(|m| m.key == end + 1)
                     || vias.get(end).is_some_and(|v| !v.is_empty());
-                // With the extra clearance first; where that finds no path (a passage
-                // narrower than the extra), again with the margin alone.
-                let mut found = None;
-                for extra in [room, 0.0] {
-                    let inflated = world.with_margin(world.margin() + extra);
-                    let mut ws = inflated.workspace();
-                    // The goal set: every solution of the segment's last key that keeps the
-                    // inflated margin, the one in the sequence first, unless a linear move
-                    // or the via points of the next segment fix that key.
-                    let mut roots = vec![sequence[end]];
-                    if !fixed {
-                        for (c, candidate) in keys[end].candidates.iter().enumerate() {
-                            if c != sequence[end] && inflated.is_clear(&candidate.q, &mut ws) {
-                                roots.push(c);
-                            }
-                        }
-                    }
-                    let goals: Vec<Vec<f64>> = roots
-                        .iter()
-                        .map(|&c| keys[end].candidates[c].q.clone())
-                        .collect();
-                    let starts = std::slice::from_ref(&keys_q[segment]);
-                    let (lower, upper) = rrt::sampling_bounds(robot, starts, &goals);
-                    let (path, stats) = rrt::connect(
-                        &inflated,
-                        starts,
-                        &goals,
-                        (&lower, &upper),
-                        &options,
-                        &mut ws,
-                    );
-                    let to = match goals.len() {
-                        1 => String::new(),
-                        n => format!(" (to any of {n} solutions)"),
-                    };
-                    let beyond = if extra > 0.0 {
-                        format!(", {extra:.4} m beyond the margin")
-                    } else {
-                        String::new()
-                    };
-                    let action = format!("RRT-Connect {between}{to}{beyond}, shortcut");
-                    log.push(RepairStep {
-                        action,
-                        result: "no path found".into(),
-                        inserted: Vec::new(),
-                        search: Some(stats),
-                    });
-                    if let Some(path) = path {
-                        found = Some((path, roots, goals));
-                        break;
-                    }
-                    if extra == 0.0 {
-                        break;
-                    }
-                }
+                let stage = Instant::now();
+                let found =
+                    self.search_path(keys, sequence, keys_q, segment, fixed_end, &between, log);
                 self.timings.repair += ms(stage);
                 let Some((found, roots, goals)) = found else {
                     let tried = log
@@ -309,18 +264,7 @@ impl Planner<'_, '_> {
                     ));
                 }
                 rounds[segment] += 1;
-                let polyline: Vec<&Vec<f64>> = std::iter::once(&keys_q[segment])
-                    .chain(&vias[segment])
-                    .chain(std::iter::once(&keys_q[segment + 1]))
-                    .collect();
-                let mut dense = Vec::new();
-                for w in polyline.windows(2) {
-                    dense.push(midpoint(w[0], w[1]));
-                    dense.push(w[1].clone());
-                }
-                dense.pop();
-                let added = dense.len() - vias[segment].len();
-                vias[segment] = dense;
+                let added = densify(&mut vias[segment], &keys_q[segment], &keys_q[segment + 1]);
                 log.push(RepairStep {
                     action: format!("densify the via points {between}"),
                     result: format!("{added} midpoint(s) added"),
@@ -347,5 +291,88 @@ impl Planner<'_, '_> {
                 key_name(segment + 1)
             ));
         }
+    }
+
+    /// Searches a joint-space path for `segment`, from its first key's configuration to
+    /// the goal set of its last key (every solution of that key that keeps the inflated
+    /// margin, the one in `sequence` first, unless `fixed_end`): with up to
+    /// `REPAIR_CLEARANCE` beyond the margin first, then, where that finds no path (a
+    /// passage narrower than the extra), with the margin alone. Each search is logged. The
+    /// path found, the goal set's candidates and their configurations.
+    #[allow(clippy::too_many_arguments)]
+    fn search_path(
+        &mut self,
+        keys: &[KeySolutions],
+        sequence: &[usize],
+        keys_q: &[Vec<f64>],
+        segment: usize,
+        fixed_end: bool,
+        between: &str,
+        log: &mut Vec<RepairStep>,
+    ) -> Option<(rrt::Found, Vec<usize>, Vec<Vec<f64>>)> {
+        let world = self.world;
+        let robot = &self.task.robot;
+        // Keep REPAIR_CLEARANCE beyond the margin, or half what the segment's ends have.
+        let ends = [&keys_q[segment], &keys_q[segment + 1]]
+            .map(|q| world.clearance(q, 0.0, &mut self.ws).min_clearance)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        let room = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
+        let options = RrtOptions {
+            seed: self.task.seed.wrapping_add(segment as u64),
+            ..self.task.search.clone()
+        };
+        let end = segment + 1;
+        // With the extra clearance first; where that finds no path (a passage
+        // narrower than the extra), again with the margin alone.
+        for extra in [room, 0.0] {
+            let inflated = world.with_margin(world.margin() + extra);
+            let mut ws = inflated.workspace();
+            // The goal set: every solution of the segment's last key that keeps the
+            // inflated margin, the one in the sequence first, unless a linear move
+            // or the via points of the next segment fix that key.
+            let mut roots = vec![sequence[end]];
+            if !fixed_end {
+                for (c, candidate) in keys[end].candidates.iter().enumerate() {
+                    if c != sequence[end] && inflated.is_clear(&candidate.q, &mut ws) {
+                        roots.push(c);
+                    }
+                }
+            }
+            let goals: Vec<Vec<f64>> = roots
+                .iter()
+                .map(|&c| keys[end].candidates[c].q.clone())
+                .collect();
+            let starts = std::slice::from_ref(&keys_q[segment]);
+            let (lower, upper) = rrt::sampling_bounds(robot, starts, &goals);
+            let (path, stats) = rrt::connect(
+                &inflated,
+                starts,
+                &goals,
+                (&lower, &upper),
+                &options,
+                &mut ws,
+            );
+            let to = match goals.len() {
+                1 => String::new(),
+                n => format!(" (to any of {n} solutions)"),
+            };
+            let beyond = if extra > 0.0 {
+                format!(", {extra:.4} m beyond the margin")
+            } else {
+                String::new()
+            };
+            let action = format!("RRT-Connect {between}{to}{beyond}, shortcut");
+            log.push(RepairStep {
+                action,
+                result: "no path found".into(),
+                inserted: Vec::new(),
+                search: Some(stats),
+            });
+            if let Some(path) = path {
+                return Some((path, roots, goals));
+            }
+        }
+        None
     }
 }
