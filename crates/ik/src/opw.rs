@@ -84,14 +84,25 @@ fn rot_y(angle: f64) -> na::Rotation3<f64> {
 /// must be the configuration itself.
 pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
     six_revolute(robot, "an OPW arm")?;
-    let ZeroAxes {
-        origin: o,
-        direction: z,
-        tip,
-    } = zero_axes(robot);
+    let axes = zero_axes(robot);
+    let wrist = spherical_wrist(&axes)?;
+    let model = derive(&axes, wrist)?;
+    analytic::verify(robot, "OPW", |target, q| {
+        inverse(&model.parameters, target, &model.opw_angles(q))
+            .iter()
+            .map(|solution| model.urdf_angles(solution))
+            .collect()
+    })?;
+    Ok(model)
+}
+
+/// Checks the axes of an OPW arm at the zero configuration (axis 1 along the base z
+/// axis through its origin, axes 2 and 3 parallel and perpendicular to it, a spherical
+/// wrist); where axes 4, 5 and 6 meet, in the base frame.
+fn spherical_wrist(axes: &ZeroAxes) -> Result<na::Vector3<f64>, String> {
+    let (o, z) = (&axes.origin, &axes.direction);
     let up = na::Vector3::z();
     let fail = |what: &str, amount: f64| Err(format!("{what} (off by {amount:.3e})"));
-
     if z[0].cross(&up).norm() > TOLERANCE {
         return fail(
             "axis 1 is not along the base z axis",
@@ -144,6 +155,16 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
         );
     }
 
+    Ok(w)
+}
+
+/// The OPW parameters, offsets and signs of the arm whose zero-configuration axes are
+/// `axes` and whose wrist centre is `w` ([`spherical_wrist`]); an error when the tip frame
+/// is not on axis 6 with its z axis along it.
+fn derive(axes: &ZeroAxes, w: na::Vector3<f64>) -> Result<OpwModel, String> {
+    let (o, z, tip) = (&axes.origin, &axes.direction, &axes.tip);
+    let up = na::Vector3::z();
+    let fail = |what: &str, amount: f64| Err(format!("{what} (off by {amount:.3e})"));
     // The arm plane: y' along +-axis 2, x' = y' x z; pick the side where the shoulder
     // offset (or, without one, the wrist) is in front.
     let frame = |y: na::Vector3<f64>| (y.cross(&up), y);
@@ -212,7 +233,7 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
     if off_axis > TOLERANCE {
         return fail("the tip is not on axis 6", off_axis);
     }
-    let model = OpwModel {
+    Ok(OpwModel {
         parameters: OpwParameters {
             a1,
             a2,
@@ -231,14 +252,7 @@ pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
             s5,
             s6,
         ],
-    };
-    analytic::verify(robot, "OPW", |target, q| {
-        inverse(&model.parameters, target, &model.opw_angles(q))
-            .iter()
-            .map(|solution| model.urdf_angles(solution))
-            .collect()
-    })?;
-    Ok(model)
+    })
 }
 
 /// Up to eight OPW joint vectors (OPW angles, each in `(-pi, pi]` up to the offsets'

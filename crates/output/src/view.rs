@@ -159,11 +159,14 @@ struct DataJson<'a> {
     notes: &'a [String],
 }
 
-/// Builds the page of `input`.
-pub fn page(input: &ViewInput<'_>) -> Page {
-    let mut notes = Vec::new();
-    let robot = input.world.robot();
-    let scene = input.scene;
+/// The bodies the page draws (links with geometry or a carried object, attached objects,
+/// obstacles), their visual and collision meshes reduced and encoded, and the links whose
+/// frames the frames place, in order. What cannot be shown is said in `notes`.
+fn bodies_of(
+    robot: &loadplan_robot::Robot,
+    scene: &Scene,
+    notes: &mut Vec<String>,
+) -> (Vec<BodyJson>, Vec<usize>) {
     let mut bodies = Vec::new();
     let mut frame_links: Vec<usize> = Vec::new();
     // Meshes to draw, by body, with their pose in the body's frame, encoded once the
@@ -225,7 +228,7 @@ pub fn page(input: &ViewInput<'_>) -> Page {
             at,
             &link.collision,
             color,
-            &mut notes,
+            notes,
         );
     }
     for a in &scene.attached {
@@ -240,7 +243,7 @@ pub fn page(input: &ViewInput<'_>) -> Page {
             link,
             geometry,
             None,
-            &mut notes,
+            notes,
         );
     }
     for o in &scene.obstacles {
@@ -251,11 +254,11 @@ pub fn page(input: &ViewInput<'_>) -> Page {
             None,
             &o.geometry,
             None,
-            &mut notes,
+            notes,
         );
     }
-    reduce(&mut visual_meshes, "visual", &mut notes);
-    reduce(&mut collision_meshes, "collision", &mut notes);
+    reduce(&mut visual_meshes, "visual", notes);
+    reduce(&mut collision_meshes, "collision", notes);
     for (body, origin, (vertices, triangles)) in &visual_meshes {
         bodies[*body]
             .visual
@@ -267,45 +270,63 @@ pub fn page(input: &ViewInput<'_>) -> Page {
             .push(encode(origin, vertices, triangles));
     }
 
-    let times = frame_times(input);
-    let frames = sample_frames(input, &frame_links, &times);
+    (bodies, frame_links)
+}
+
+/// The keys' TCP poses in the world frame, at their times on the trajectory.
+fn key_poses(input: &ViewInput<'_>) -> Vec<KeyJson> {
+    let robot = input.world.robot();
     let mut fk = robot.workspace();
     let mut q = vec![0.0; robot.dof()];
-    let keys = input
+    input
         .keys
         .iter()
         .map(|(name, t)| {
             input.trajectory.position_into(*t, &mut q);
             robot.forward(&q, &mut fk);
-            let tcp = scene.robot_pose * fk.link_poses()[robot.chain().tip] * input.tool;
+            let tcp = input.scene.robot_pose * fk.link_poses()[robot.chain().tip] * input.tool;
             KeyJson {
                 name: name.clone(),
                 t: *t,
                 pose: pose7(&tcp),
             }
         })
-        .collect();
-    let c = input.check;
-    let check = CheckJson {
-        clear: c.clear,
-        certified: c.certified,
-        min_clearance: c.min_clearance,
-        min_measured: c.min_measured,
-        at_time: c.at_time,
-        pair: c.pair.clone(),
-        margin: c.margin,
-        collisions: c
-            .collisions
-            .iter()
-            .map(|i| IntervalJson {
-                t_start: i.t_start,
-                t_end: i.t_end,
-                pair: i.pair.clone(),
-                min_distance: i.min_distance,
-                at_time: i.at_time,
-            })
-            .collect(),
-    };
+        .collect()
+}
+
+impl From<&CheckReport> for CheckJson {
+    fn from(c: &CheckReport) -> Self {
+        CheckJson {
+            clear: c.clear,
+            certified: c.certified,
+            min_clearance: c.min_clearance,
+            min_measured: c.min_measured,
+            at_time: c.at_time,
+            pair: c.pair.clone(),
+            margin: c.margin,
+            collisions: c
+                .collisions
+                .iter()
+                .map(|i| IntervalJson {
+                    t_start: i.t_start,
+                    t_end: i.t_end,
+                    pair: i.pair.clone(),
+                    min_distance: i.min_distance,
+                    at_time: i.at_time,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Builds the page of `input`.
+pub fn page(input: &ViewInput<'_>) -> Page {
+    let mut notes = Vec::new();
+    let (bodies, frame_links) = bodies_of(input.world.robot(), input.scene, &mut notes);
+    let times = frame_times(input);
+    let frames = sample_frames(input, &frame_links, &times);
+    let keys = key_poses(input);
+    let check = CheckJson::from(input.check);
     let clearance = frames
         .t
         .iter()

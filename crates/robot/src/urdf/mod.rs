@@ -133,81 +133,10 @@ impl Robot {
             limits_file.map(|f| (limits_path.unwrap_or(Path::new("limits")), f)),
             &mut notes,
         )?;
-        let unknown: Vec<&str> = joints
-            .iter()
-            .filter(|j| j.kind.is_movable() && j.mimic.is_none() && j.limits.effort.is_infinite())
-            .map(|j| j.name.as_str())
-            .collect();
-        if !unknown.is_empty() {
-            notes.push(format!(
-                "no effort limit for {} (0 or none in the URDF means unknown): torques are not checked against them; give them in a limits file (effort = N m)",
-                unknown.join(", ")
-            ));
-        }
+        note_unknown_efforts(&joints, &mut notes);
 
-        let urdf_dir = path.parent().unwrap_or(Path::new("."));
-        let mut links = Vec::with_capacity(parsed.links.len());
-        for l in &parsed.links {
-            let mut collision = Vec::with_capacity(l.collision.len());
-            for (i, c) in l.collision.iter().enumerate() {
-                let line = lines
-                    .collisions
-                    .get(&l.name)
-                    .and_then(|v| v.get(i))
-                    .copied();
-                let at = Location::new(path, line);
-                let g = build_collision(c, &l.name, at.clone(), urdf_dir, options)?;
-                if let ShapeSpec::Mesh {
-                    representation,
-                    uri,
-                    ..
-                } = &g.spec
-                {
-                    if *representation != options.mesh_mode {
-                        notes.push(format!(
-                            "{at}: link '{}': the convex pieces of {uri} could not be shown to hold its surface within {} mm (in the work budget); its convex hull is used",
-                            l.name,
-                            1e3 * crate::decompose::MAX_DILATION
-                        ));
-                    }
-                }
-                collision.push(g);
-            }
-            links.push(Link {
-                name: l.name.clone(),
-                parent_joint: None,
-                collision,
-                visual: l
-                    .visual
-                    .iter()
-                    .map(|v| build_visual(v, &parsed.materials, urdf_dir, options))
-                    .collect(),
-                inertial: lines
-                    .massive
-                    .contains(&l.name)
-                    .then(|| build_inertial(&l.inertial)),
-            });
-        }
-        for link in &links {
-            let missing: Vec<&str> = link
-                .visual
-                .iter()
-                .filter_map(|v| match &v.geometry {
-                    VisualGeometry::Mesh { uri, path, .. } => path
-                        .as_ref()
-                        .map_or(true, |p| !p.is_file())
-                        .then_some(uri.as_str()),
-                    VisualGeometry::Primitive(_) => None,
-                })
-                .collect();
-            if !missing.is_empty() {
-                notes.push(format!(
-                    "link '{}': visual mesh {} not found: viewers draw its collision geometry (kinematics, collision and planning need only the collision meshes)",
-                    link.name,
-                    missing.join(", ")
-                ));
-            }
-        }
+        let mut links = build_links(&parsed, &lines, path, options, &mut notes)?;
+        note_missing_visuals(&links, &mut notes);
         for (j, joint) in joints.iter().enumerate() {
             links[joint.child].parent_joint = Some(j);
         }
@@ -234,6 +163,102 @@ impl Robot {
             notes,
             description: Arc::new(parsed),
         })
+    }
+}
+
+/// Notes the movable joints without an effort limit (their torques are not checked).
+fn note_unknown_efforts(joints: &[Joint], notes: &mut Vec<String>) {
+    let unknown: Vec<&str> = joints
+        .iter()
+        .filter(|j| j.kind.is_movable() && j.mimic.is_none() && j.limits.effort.is_infinite())
+        .map(|j| j.name.as_str())
+        .collect();
+    if !unknown.is_empty() {
+        notes.push(format!(
+        "no effort limit for {} (0 or none in the URDF means unknown): torques are not checked against them; give them in a limits file (effort = N m)",
+        unknown.join(", ")
+    ));
+    }
+}
+
+/// The links of `parsed` with their collision geometry (meshes loaded as `options` say;
+/// where convex pieces could not be shown to hold a mesh, its hull, with a note), visuals
+/// and inertials; `lines` places their elements in `path` for messages.
+fn build_links(
+    parsed: &urdf_rs::Robot,
+    lines: &read::SourceLines,
+    path: &Path,
+    options: &LoadOptions,
+    notes: &mut Vec<String>,
+) -> Result<Vec<Link>, RobotError> {
+    let urdf_dir = path.parent().unwrap_or(Path::new("."));
+    let mut links = Vec::with_capacity(parsed.links.len());
+    for l in &parsed.links {
+        let mut collision = Vec::with_capacity(l.collision.len());
+        for (i, c) in l.collision.iter().enumerate() {
+            let line = lines
+                .collisions
+                .get(&l.name)
+                .and_then(|v| v.get(i))
+                .copied();
+            let at = Location::new(path, line);
+            let g = build_collision(c, &l.name, at.clone(), urdf_dir, options)?;
+            if let ShapeSpec::Mesh {
+                representation,
+                uri,
+                ..
+            } = &g.spec
+            {
+                if *representation != options.mesh_mode {
+                    notes.push(format!(
+                    "{at}: link '{}': the convex pieces of {uri} could not be shown to hold its surface within {} mm (in the work budget); its convex hull is used",
+                    l.name,
+                    1e3 * crate::decompose::MAX_DILATION
+                ));
+                }
+            }
+            collision.push(g);
+        }
+        links.push(Link {
+            name: l.name.clone(),
+            parent_joint: None,
+            collision,
+            visual: l
+                .visual
+                .iter()
+                .map(|v| build_visual(v, &parsed.materials, urdf_dir, options))
+                .collect(),
+            inertial: lines
+                .massive
+                .contains(&l.name)
+                .then(|| build_inertial(&l.inertial)),
+        });
+    }
+    Ok(links)
+}
+
+/// Notes the links whose visual meshes are missing (viewers draw their collision
+/// geometry).
+fn note_missing_visuals(links: &[Link], notes: &mut Vec<String>) {
+    for link in links {
+        let missing: Vec<&str> = link
+            .visual
+            .iter()
+            .filter_map(|v| match &v.geometry {
+                VisualGeometry::Mesh { uri, path, .. } => path
+                    .as_ref()
+                    .map_or(true, |p| !p.is_file())
+                    .then_some(uri.as_str()),
+                VisualGeometry::Primitive(_) => None,
+            })
+            .collect();
+        if !missing.is_empty() {
+            notes.push(format!(
+            "link '{}': visual mesh {} not found: viewers draw its collision geometry (kinematics, collision and planning need only the collision meshes)",
+            link.name,
+            missing.join(", ")
+        ));
+        }
     }
 }
 

@@ -100,51 +100,7 @@ pub(crate) fn read(text: &str, path: &Path) -> Result<Document, RobotError> {
         if link_names.insert(name.to_string(), links.len()).is_some() {
             return Err(reader.invalid(link, format!("a second link named '{name}'")));
         }
-        let mut collision = Vec::new();
-        let mut collision_lines = Vec::new();
-        let mut visual = Vec::new();
-        for element in link.children().filter(|n| n.is_element()) {
-            match element.tag_name().name() {
-                "collision" => {
-                    collision.push(urdf_rs::Collision {
-                        name: element.attribute("name").map(str::to_string),
-                        origin: reader.origin(element)?,
-                        geometry: reader.geometry(element, true)?,
-                    });
-                    collision_lines.push(reader.line(element));
-                }
-                "visual" => visual.push(urdf_rs::Visual {
-                    name: element.attribute("name").map(str::to_string),
-                    origin: reader.origin(element)?,
-                    geometry: reader.geometry(element, false)?,
-                    material: element
-                        .children()
-                        .find(|n| n.has_tag_name("material"))
-                        .map(|m| reader.material(m))
-                        .transpose()?,
-                }),
-                _ => {}
-            }
-        }
-        lines.collisions.insert(name.to_string(), collision_lines);
-        let inertial = match link.children().find(|n| n.has_tag_name("inertial")) {
-            Some(element) => {
-                let inertial = reader.inertial(element)?;
-                if inertial.mass.value == 0.0 {
-                    massless.push(format!("{name} (line {})", reader.line(element)));
-                } else {
-                    lines.massive.insert(name.to_string());
-                }
-                inertial
-            }
-            None => urdf_rs::Inertial::default(),
-        };
-        links.push(urdf_rs::Link {
-            name: name.to_string(),
-            inertial,
-            visual,
-            collision,
-        });
+        links.push(reader.link(link, name, &mut lines, &mut massless)?);
     }
     if !massless.is_empty() {
         reader.notes.push(format!(
@@ -203,6 +159,62 @@ pub(super) struct Reader<'a, 'input> {
 }
 
 impl<'a, 'input> Reader<'a, 'input> {
+    /// The `<link>` element `link` named `name`: its collision and visual elements (their
+    /// lines kept in `lines`) and its inertial (a massless one named in `massless`).
+    fn link(
+        &mut self,
+        link: roxmltree::Node<'_, '_>,
+        name: &str,
+        lines: &mut SourceLines,
+        massless: &mut Vec<String>,
+    ) -> Result<urdf_rs::Link, RobotError> {
+        let mut collision = Vec::new();
+        let mut collision_lines = Vec::new();
+        let mut visual = Vec::new();
+        for element in link.children().filter(|n| n.is_element()) {
+            match element.tag_name().name() {
+                "collision" => {
+                    collision.push(urdf_rs::Collision {
+                        name: element.attribute("name").map(str::to_string),
+                        origin: self.origin(element)?,
+                        geometry: self.geometry(element, true)?,
+                    });
+                    collision_lines.push(self.line(element));
+                }
+                "visual" => visual.push(urdf_rs::Visual {
+                    name: element.attribute("name").map(str::to_string),
+                    origin: self.origin(element)?,
+                    geometry: self.geometry(element, false)?,
+                    material: element
+                        .children()
+                        .find(|n| n.has_tag_name("material"))
+                        .map(|m| self.material(m))
+                        .transpose()?,
+                }),
+                _ => {}
+            }
+        }
+        lines.collisions.insert(name.to_string(), collision_lines);
+        let inertial = match link.children().find(|n| n.has_tag_name("inertial")) {
+            Some(element) => {
+                let inertial = self.inertial(element)?;
+                if inertial.mass.value == 0.0 {
+                    massless.push(format!("{name} (line {})", self.line(element)));
+                } else {
+                    lines.massive.insert(name.to_string());
+                }
+                inertial
+            }
+            None => urdf_rs::Inertial::default(),
+        };
+        Ok(urdf_rs::Link {
+            name: name.to_string(),
+            inertial,
+            visual,
+            collision,
+        })
+    }
+
     fn line(&self, node: roxmltree::Node<'_, '_>) -> u32 {
         self.doc.text_pos_at(node.range().start).row
     }
