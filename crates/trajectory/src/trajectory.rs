@@ -634,63 +634,11 @@ impl<'a> Travel<'a> {
                         *slot = (lo.min(l), hi.max(h));
                     }
                 };
-                let mut good = a.max(t + floor).min(b);
-                merge_to(good, &mut through);
-                let mut good_m = bound(&through);
-                let (mut bad, mut bad_m) = (b, m);
-                // How the next probe is placed: where the bound, were it linear across
-                // the bracket, reaches the budget, less a 64th of the step (so that it
-                // tends to land inside); after such a probe inside, a 17th of the step
-                // further (so that the bracket is done if that one is outside); after
-                // one outside, by halving.
-                #[derive(PartialEq)]
-                enum Probe {
-                    Secant,
-                    Past,
-                    Halve,
-                }
-                let mut next = Probe::Secant;
-                for _ in 0..60 {
-                    if bad - good <= (good - t) / 16.0 {
-                        break;
-                    }
-                    let halve = || {
-                        // Halve the step's ratio while the bracket spans more than a
-                        // factor of two, then the bracket itself.
-                        if bad - t > 2.0 * (good - t) {
-                            t + ((good - t) * (bad - t)).sqrt()
-                        } else {
-                            0.5 * (good + bad)
-                        }
-                    };
-                    let mid = match next {
-                        Probe::Secant if bad_m > good_m => {
-                            let x = good + (bad - good) * ((budget - good_m) / (bad_m - good_m));
-                            let inset = (bad - good) / 64.0;
-                            (x - (x - t) / 64.0).clamp(good + inset, bad - inset)
-                        }
-                        Probe::Past => (good + (good - t) / 17.0).min(0.5 * (good + bad)),
-                        _ => halve(),
-                    };
-                    merge_to(mid, &mut through);
-                    let mid_m = bound(&through);
-                    if mid_m <= budget {
-                        (good, good_m) = (mid, mid_m);
-                        next = if next == Probe::Secant {
-                            Probe::Past
-                        } else {
-                            Probe::Secant
-                        };
-                    } else {
-                        (bad, bad_m) = (mid, mid_m);
-                        next = if next == Probe::Secant {
-                            Probe::Halve
-                        } else {
-                            Probe::Secant
-                        };
-                    }
-                }
-                return (good - t, good_m);
+                let mut measure = |s: f64| {
+                    merge_to(s, &mut through);
+                    bound(&through)
+                };
+                return search_step(t, floor, budget, (a, b), m, &mut measure);
             }
             std::mem::swap(&mut range, &mut through);
             if b >= end {
@@ -699,4 +647,73 @@ impl<'a> Travel<'a> {
         }
         (end - t, bound(&range))
     }
+}
+
+/// The longest step from `t` within `[a, b]` (a bracket of one piece: the bound at `b` is
+/// `m`, over `budget`) whose bound `measure(t + step)` stays within `budget`, at least
+/// `floor`, with that bound: probes placed by the secant where they can be, else by
+/// halving, until the step is known to within a sixteenth of itself.
+fn search_step(
+    t: f64,
+    floor: f64,
+    budget: f64,
+    (a, b): (f64, f64),
+    m: f64,
+    measure: &mut impl FnMut(f64) -> f64,
+) -> (f64, f64) {
+    let mut good = a.max(t + floor).min(b);
+    let mut good_m = measure(good);
+    let (mut bad, mut bad_m) = (b, m);
+    // How the next probe is placed: where the bound, were it linear across
+    // the bracket, reaches the budget, less a 64th of the step (so that it
+    // tends to land inside); after such a probe inside, a 17th of the step
+    // further (so that the bracket is done if that one is outside); after
+    // one outside, by halving.
+    #[derive(PartialEq)]
+    enum Probe {
+        Secant,
+        Past,
+        Halve,
+    }
+    let mut next = Probe::Secant;
+    for _ in 0..60 {
+        if bad - good <= (good - t) / 16.0 {
+            break;
+        }
+        let halve = || {
+            // Halve the step's ratio while the bracket spans more than a
+            // factor of two, then the bracket itself.
+            if bad - t > 2.0 * (good - t) {
+                t + ((good - t) * (bad - t)).sqrt()
+            } else {
+                0.5 * (good + bad)
+            }
+        };
+        let mid = match next {
+            Probe::Secant if bad_m > good_m => {
+                let x = good + (bad - good) * ((budget - good_m) / (bad_m - good_m));
+                let inset = (bad - good) / 64.0;
+                (x - (x - t) / 64.0).clamp(good + inset, bad - inset)
+            }
+            Probe::Past => (good + (good - t) / 17.0).min(0.5 * (good + bad)),
+            _ => halve(),
+        };
+        let mid_m = measure(mid);
+        if mid_m <= budget {
+            (good, good_m) = (mid, mid_m);
+            next = if next == Probe::Secant {
+                Probe::Past
+            } else {
+                Probe::Secant
+            };
+        } else {
+            (bad, bad_m) = (mid, mid_m);
+            next = if next == Probe::Secant {
+                Probe::Halve
+            } else {
+                Probe::Secant
+            };
+        }
+    }
+    (good - t, good_m)
 }

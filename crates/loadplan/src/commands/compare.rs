@@ -87,6 +87,35 @@ fn methods(via: ViaRuleArg) -> [(&'static str, Method, Option<[u32; 3]>); 4] {
     ]
 }
 
+/// The file and title of the chart of derivative `order` of `method`'s fit (`stem` names
+/// the method's files): the paper's figure numbers where it has them.
+fn chart_names(
+    stem: &str,
+    method: Method,
+    figures: Option<[u32; 3]>,
+    order: usize,
+) -> (String, String) {
+    let (what, _) = plot::quantity(order);
+    match (figures, order) {
+        (Some(numbers), 0..=2) => (
+            format!(
+                "fig{}_{stem}_{}.svg",
+                numbers[order],
+                what.replace(' ', "_")
+            ),
+            format!(
+                "Figure {}: {what} of each joint, {}",
+                numbers[order],
+                label(method)
+            ),
+        ),
+        _ => (
+            format!("{stem}_{}.svg", what.replace(' ', "_")),
+            format!("{what} of each joint, {}", label(method)),
+        ),
+    }
+}
+
 /// Runs `loadplan compare`.
 pub fn run(args: &Args) -> CliResult {
     let points = args
@@ -151,23 +180,7 @@ pub fn run(args: &Args) -> CliResult {
             &loadplan_output::plan::trajectory_csv(&q, args.dt, None),
         )?;
         for order in 0..4 {
-            let (what, _) = plot::quantity(order);
-            let file = match (figures, order) {
-                (Some(numbers), 0..=2) => format!(
-                    "fig{}_{stem}_{}.svg",
-                    numbers[order],
-                    what.replace(' ', "_")
-                ),
-                _ => format!("{stem}_{}.svg", what.replace(' ', "_")),
-            };
-            let title = match (figures, order) {
-                (Some(numbers), 0..=2) => format!(
-                    "Figure {}: {what} of each joint, {}",
-                    numbers[order],
-                    label(method)
-                ),
-                _ => format!("{what} of each joint, {}", label(method)),
-            };
+            let (file, title) = chart_names(stem, method, figures, order);
             write(
                 file,
                 &plot::trajectory_chart(&q, order, &title, args.dt, key.times())?,

@@ -6,7 +6,7 @@ use crate::error::{CliError, CliResult};
 use crate::io;
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{IkSolver, Solutions, SolverKind, solver_for};
-use loadplan_robot::{Isometry, nalgebra as na};
+use loadplan_robot::{Isometry, Robot, nalgebra as na};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -202,75 +202,79 @@ pub fn run(args: &Args) -> CliResult {
     let reference = seed
         .clone()
         .unwrap_or_else(|| robot.active_joints().map(|j| j.limits.middle()).collect());
-    let mut found = Solutions::new(robot.dof());
-    if let Some(path) = &args.poses {
-        let targets = read_poses(path)?;
-        let mut times = Vec::with_capacity(targets.len());
-        let mut unreachable = 0;
-        let mut truncated = 0;
-        for (index, target) in targets.iter().enumerate() {
-            let solved = solve(
-                solver.as_ref(),
-                target,
-                seed.as_deref(),
-                &reference,
-                args.all,
-                &mut found,
-            );
-            unreachable += usize::from(solved.solutions.is_empty());
-            truncated += usize::from(solved.truncated);
-            times.push(solved.time_us);
-            let line = IkJson {
-                index: Some(index),
-                solver: solver.name(),
-                tip: None,
-                base: None,
-                solutions: solved.solutions,
-                branches: solved.branches,
-                truncated: solved.truncated,
-                time_us: solved.time_us,
-            };
-            println!(
-                "{}",
-                serde_json::to_string(&line).expect("output types serialize")
-            );
-        }
-        times.sort_by(f64::total_cmp);
-        eprintln!(
-            "{} poses with {}: {} solved, {} unreachable; time per pose median {:.2} us, 99th percentile {:.2} us",
-            targets.len(),
-            solver.name(),
-            targets.len() - unreachable,
-            unreachable,
-            times[times.len() / 2],
-            times[(times.len() * 99) / 100]
-        );
-        if truncated > 0 {
-            eprintln!(
-                "note: --time-limit cut {truncated} search(es) short: more solutions may exist, and another run may find others"
-            );
-        }
-        return Ok(if unreachable == 0 {
-            ExitCode::SUCCESS
-        } else {
-            ExitCode::from(1)
-        });
+    let query = Query {
+        solver: solver.as_ref(),
+        seed: seed.as_deref(),
+        reference: &reference,
+        all: args.all,
+    };
+    match &args.poses {
+        Some(path) => run_poses(path, &query),
+        None => run_pose(args, &robot, &query),
     }
-    let target = parse_pose(args.pose.as_deref().unwrap_or_default(), "--pose")?;
-    let solved = solve(
-        solver.as_ref(),
-        &target,
-        seed.as_deref(),
-        &reference,
-        args.all,
-        &mut found,
+}
+
+/// `--poses FILE`: one JSON line per pose, a summary on stderr; exit 1 when a pose is
+/// unreachable.
+fn run_poses(path: &std::path::Path, query: &Query<'_>) -> CliResult {
+    let mut found = Solutions::new(query.reference.len());
+    let targets = read_poses(path)?;
+    let mut times = Vec::with_capacity(targets.len());
+    let mut unreachable = 0;
+    let mut truncated = 0;
+    for (index, target) in targets.iter().enumerate() {
+        let solved = query.solve(target, &mut found);
+        unreachable += usize::from(solved.solutions.is_empty());
+        truncated += usize::from(solved.truncated);
+        times.push(solved.time_us);
+        let line = IkJson {
+            index: Some(index),
+            solver: query.solver.name(),
+            tip: None,
+            base: None,
+            solutions: solved.solutions,
+            branches: solved.branches,
+            truncated: solved.truncated,
+            time_us: solved.time_us,
+        };
+        println!(
+            "{}",
+            serde_json::to_string(&line).expect("output types serialize")
+        );
+    }
+    times.sort_by(f64::total_cmp);
+    eprintln!(
+        "{} poses with {}: {} solved, {} unreachable; time per pose median {:.2} us, 99th percentile {:.2} us",
+        targets.len(),
+        query.solver.name(),
+        targets.len() - unreachable,
+        unreachable,
+        times[times.len() / 2],
+        times[(times.len() * 99) / 100]
     );
+    if truncated > 0 {
+        eprintln!(
+            "note: --time-limit cut {truncated} search(es) short: more solutions may exist, and another run may find others"
+        );
+    }
+    Ok(if unreachable == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+/// `--pose`: the solutions as text or JSON; exit 1 when it is unreachable.
+fn run_pose(args: &Args, robot: &Robot, query: &Query<'_>) -> CliResult {
+    let target = parse_pose(args.pose.as_deref().unwrap_or_default(), "--pose")?;
+    let mut found = Solutions::new(robot.dof());
+    let solved = query.solve(&target, &mut found);
     let reachable = !solved.solutions.is_empty();
     let time_us = solved.time_us;
     let chain = robot.chain();
     let out = IkJson {
         index: None,
-        solver: solver.name(),
+        solver: query.solver.name(),
         tip: Some(&robot.links()[chain.tip].name),
         base: Some(&robot.links()[chain.base].name),
         solutions: solved.solutions,
@@ -308,4 +312,26 @@ pub fn run(args: &Args) -> CliResult {
     } else {
         ExitCode::from(1)
     })
+}
+
+/// What every pose is solved with: the solver, the seed, the configuration to stay near
+/// and whether all solutions are kept.
+struct Query<'a> {
+    solver: &'a dyn IkSolver,
+    seed: Option<&'a [f64]>,
+    reference: &'a [f64],
+    all: bool,
+}
+
+impl Query<'_> {
+    fn solve(&self, target: &Isometry, found: &mut Solutions) -> Solved {
+        solve(
+            self.solver,
+            target,
+            self.seed,
+            self.reference,
+            self.all,
+            found,
+        )
+    }
 }
