@@ -79,6 +79,46 @@ pub struct KeySolutions {
     pub candidates: Vec<Candidate>,
 }
 
+/// The linear move `line` tracked from `start` (by `solver` and the world-to-base and
+/// tool transforms of `tracking`): where it ends, that configuration's branch, and the
+/// path.
+#[allow(clippy::type_complexity)]
+fn tracked(
+    robot: &Robot,
+    (solver, base_from_world, tool, line): (&dyn IkSolver, &Isometry, &Isometry, &Line),
+    start: &[f64],
+    fk: &mut loadplan_robot::FkWorkspace,
+) -> Result<(Vec<f64>, Branch, Vec<(f64, Vec<f64>)>), track::TrackFailure> {
+    let path = track::track(robot, solver, base_from_world, tool, line, start)?;
+    let q = path.last().expect("a tracked path has steps").1.clone();
+    let branch = branch_of(robot, fk, &q);
+    Ok((q, branch, path))
+}
+
+/// For each of `rejected` (solutions in collision that a report can name), the pair
+/// nearest it: the pair of the end of a linear move, and the nearest rejection of the key.
+fn name_rejections<'c>(
+    world: &CollisionWorld<'_>,
+    ws: &mut WorldWorkspace,
+    rejected: impl Iterator<Item = &'c Candidate>,
+    result: &mut KeySolutions,
+) {
+    for c in rejected {
+        let report = world.clearance(&c.q, 0.0, ws);
+        if let (Some(source), Some(n)) = (c.source, &report.nearest) {
+            result.end_collisions.push((source, n.pair.clone()));
+        }
+        if let Some(n) = report.nearest
+            && result
+                .nearest_rejection
+                .as_ref()
+                .is_none_or(|r| n.distance > r.1)
+        {
+            result.nearest_rejection = Some((n.pair, n.distance));
+        }
+    }
+}
+
 /// IK and filtering for every key. The seed of each solve is the previous key's first
 /// candidate (the first key's: the middle of the joint ranges). A key reached by a linear
 /// move is instead tracked along its line from each candidate of the key before it.
@@ -133,13 +173,10 @@ pub fn solve_keys(
                 };
                 let line = Line { from, to: *tcp };
                 result.line = Some(line);
+                let tracking = (solver, &base_from_world, tool, &line);
                 for (p, c) in previous.candidates.iter().enumerate() {
-                    match track::track(robot, solver, &base_from_world, tool, &line, &c.q) {
-                        Ok(path) => {
-                            let q = path.last().expect("a tracked path has steps").1.clone();
-                            let branch = branch_of(robot, &mut fk, &q);
-                            reached.push(candidate(q, branch, Some(p), path));
-                        }
+                    match tracked(robot, tracking, &c.q, &mut fk) {
+                        Ok((q, branch, path)) => reached.push(candidate(q, branch, Some(p), path)),
                         Err(failure) => result.track_failures.push((p, failure)),
                     }
                 }
@@ -182,20 +219,8 @@ pub fn solve_keys(
         // of a linear move, a key left with no solution, or one a linear move starts from.
         let named = result.candidates.is_empty()
             || matches!(keys.get(i + 1).map(|k| k.motion), Some(Motion::Linear(_)));
-        for c in rejected.iter().filter(|c| named || c.source.is_some()) {
-            let report = world.clearance(&c.q, 0.0, ws);
-            if let (Some(source), Some(n)) = (c.source, &report.nearest) {
-                result.end_collisions.push((source, n.pair.clone()));
-            }
-            if let Some(n) = report.nearest
-                && result
-                    .nearest_rejection
-                    .as_ref()
-                    .is_none_or(|r| n.distance > r.1)
-            {
-                result.nearest_rejection = Some((n.pair, n.distance));
-            }
-        }
+        let named_rejections = rejected.iter().filter(|c| named || c.source.is_some());
+        name_rejections(world, ws, named_rejections, &mut result);
         if let Some(c) = result.candidates.first() {
             seed.clone_from(&c.q);
         }

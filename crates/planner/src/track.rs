@@ -274,20 +274,7 @@ pub fn track(
         // them, its error third order in the step; the line through the last two before
         // there are three): Newton starts there, and from the last configuration only if
         // it does not converge.
-        match out.len() {
-            n if n >= 3 => {
-                let (b, c) = (&out[n - 2].1, &out[n - 3].1);
-                for (((g, q), b), c) in guess.iter_mut().zip(&previous.1).zip(b).zip(c) {
-                    *g = 3.0 * (q - b) + c;
-                }
-            }
-            2 => {
-                for ((g, q), b) in guess.iter_mut().zip(&previous.1).zip(&out[0].1) {
-                    *g = 2.0 * q - b;
-                }
-            }
-            _ => guess.clone_from(&previous.1),
-        }
+        predict(&mut guess, &out, &previous.1);
         let Some(q) = newton
             .reach(&guess, &target(s))
             .or_else(|| newton.reach(&previous.1, &target(s)))
@@ -295,21 +282,11 @@ pub fn track(
             return Err(stuck(&mut newton, solver, &target, &previous, s));
         };
         // A joint beyond its limit: where along the line it gets there.
-        if let Some((joint, side, limit)) = beyond_limit(robot, &q) {
-            let (mut lo, mut hi) = (previous.0, s);
-            let mut from = previous.1.clone();
-            for _ in 0..BISECTIONS {
-                let mid = 0.5 * (lo + hi);
-                match newton.reach(&from, &target(mid)) {
-                    Some(m) if beyond_limit(robot, &m).is_none() => {
-                        lo = mid;
-                        from = m;
-                    }
-                    _ => hi = mid,
-                }
-            }
+        if let Some(beyond) = beyond_limit(robot, &q) {
+            let at = limit_reached(robot, &mut newton, &target, &previous, s);
+            let (joint, side, limit) = beyond;
             return Err(TrackFailure {
-                at: lo,
+                at,
                 obstacle: Obstacle::JointLimit {
                     joint: names[joint].to_string(),
                     side,
@@ -387,6 +364,51 @@ fn beyond_limit(robot: &Robot, q: &[f64]) -> Option<(usize, &'static str, f64)> 
                 None
             }
         })
+}
+
+/// The guess for the next step's configuration from the configurations so far (`out`,
+/// the last of them `last`): the parabola through the last three (its error third order
+/// in the step), the line through the last two before there are three, else the last.
+fn predict(guess: &mut [f64], out: &[(f64, Vec<f64>)], last: &[f64]) {
+    match out.len() {
+        n if n >= 3 => {
+            let (b, c) = (&out[n - 2].1, &out[n - 3].1);
+            for (((g, q), b), c) in guess.iter_mut().zip(last).zip(b).zip(c) {
+                *g = 3.0 * (q - b) + c;
+            }
+        }
+        2 => {
+            for ((g, q), b) in guess.iter_mut().zip(last).zip(&out[0].1) {
+                *g = 2.0 * q - b;
+            }
+        }
+        _ => guess.copy_from_slice(last),
+    }
+}
+
+/// Where along the line, between `previous` (within limits) and `s` (beyond one), a joint
+/// reaches its limit: bisected, each probe reached by Newton from the last one within
+/// limits.
+fn limit_reached(
+    robot: &Robot,
+    newton: &mut Newton<'_>,
+    target: &dyn Fn(f64) -> Isometry,
+    previous: &(f64, Vec<f64>),
+    s: f64,
+) -> f64 {
+    let (mut lo, mut hi) = (previous.0, s);
+    let mut from = previous.1.clone();
+    for _ in 0..BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        match newton.reach(&from, &target(mid)) {
+            Some(m) if beyond_limit(robot, &m).is_none() => {
+                lo = mid;
+                from = m;
+            }
+            _ => hi = mid,
+        }
+    }
+    lo
 }
 
 /// Why the step from `previous` (its fraction along the line and configuration) to `s`
