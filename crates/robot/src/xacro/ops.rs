@@ -301,23 +301,7 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
                 )),
             }
         }
-        "min" | "max" => {
-            let items: Vec<Value> = match args {
-                [Value::List(items)] => items.clone(),
-                _ => args.to_vec(),
-            };
-            let mut best = items
-                .first()
-                .cloned()
-                .ok_or(format!("{name}() of nothing"))?;
-            for v in &items[1..] {
-                let better = compare(v, if name == "min" { "<" } else { ">" }, &best)?;
-                if better {
-                    best = v.clone();
-                }
-            }
-            Ok(best)
-        }
+        "min" | "max" => extreme(name, args),
         "len" => {
             arity(1)?;
             match &args[0] {
@@ -327,29 +311,9 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
                 v => Err(format!("object of type '{}' has no len()", v.type_name())),
             }
         }
-        "int" => {
+        "int" | "float" => {
             arity(1)?;
-            match &args[0] {
-                Value::Str(s) => s
-                    .trim()
-                    .parse::<i64>()
-                    .map(Value::Int)
-                    .map_err(|_| format!("invalid literal for int(): '{s}'")),
-                v => Ok(Value::Int(
-                    v.number().ok_or("int() needs a number")?.trunc() as i64,
-                )),
-            }
-        }
-        "float" => {
-            arity(1)?;
-            match &args[0] {
-                Value::Str(s) => s
-                    .trim()
-                    .parse::<f64>()
-                    .map(Value::Float)
-                    .map_err(|_| format!("could not convert string to float: '{s}'")),
-                v => Ok(Value::Float(v.number().ok_or("float() needs a number")?)),
-            }
+            convert(name, &args[0])
         }
         "str" => {
             arity(1)?;
@@ -370,6 +334,46 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
             }
         }
         other => Err(format!("'{other}' is a module, not a function")),
+    }
+}
+
+/// Python's `min` and `max` (`name`) of `args`, or of the one list given.
+fn extreme(name: &str, args: &[Value]) -> Result<Value, String> {
+    let items: Vec<Value> = match args {
+        [Value::List(items)] => items.clone(),
+        _ => args.to_vec(),
+    };
+    let mut best = items
+        .first()
+        .cloned()
+        .ok_or(format!("{name}() of nothing"))?;
+    for v in &items[1..] {
+        let better = compare(v, if name == "min" { "<" } else { ">" }, &best)?;
+        if better {
+            best = v.clone();
+        }
+    }
+    Ok(best)
+}
+
+/// Python's `int` and `float` (`name`) of `value`: a string parsed, a number truncated
+/// (`int`) or widened.
+fn convert(name: &str, value: &Value) -> Result<Value, String> {
+    match (name, value) {
+        ("int", Value::Str(s)) => s
+            .trim()
+            .parse::<i64>()
+            .map(Value::Int)
+            .map_err(|_| format!("invalid literal for int(): '{s}'")),
+        ("int", v) => Ok(Value::Int(
+            v.number().ok_or("int() needs a number")?.trunc() as i64,
+        )),
+        (_, Value::Str(s)) => s
+            .trim()
+            .parse::<f64>()
+            .map(Value::Float)
+            .map_err(|_| format!("could not convert string to float: '{s}'")),
+        (_, v) => Ok(Value::Float(v.number().ok_or("float() needs a number")?)),
     }
 }
 
