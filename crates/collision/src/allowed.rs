@@ -7,7 +7,6 @@
 use crate::bodies::Body;
 use crate::scene::Scene;
 use crate::srdf::DisabledPair;
-use crate::world::Obstacle;
 use loadplan_robot::{FileError, Robot};
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
@@ -34,14 +33,13 @@ pub(crate) fn allowed_pairs(
     srdf: (&[DisabledPair], Option<&Path>),
     bodies: &[Body],
     attached_at: &[usize],
-    obstacles: &[Obstacle],
 ) -> Result<(AllowedMap, Vec<String>), FileError> {
     let mut allowed = AllowedMap::new();
     let known: HashSet<&str> = robot
         .links()
         .iter()
         .map(|l| l.name.as_str())
-        .chain(obstacles.iter().map(|o| o.name.as_str()))
+        .chain(scene.obstacles.iter().map(|o| o.name.as_str()))
         .chain(scene.attached.iter().map(|a| a.object.name.as_str()))
         .collect();
     let notes = scene_allowed(robot, scene, &known, &mut allowed)?;

@@ -35,7 +35,7 @@
 //! asks the exact segment check ([`CollisionWorld::segment_clear`]) before it says so.
 
 use crate::segment::{Probe, SegmentOptions, SegmentResult};
-use crate::spheres::{Against, SphereModel};
+use crate::spheres::{Against, RakeLanes, SphereModel};
 use crate::world::{CollisionWorld, WorldWorkspace};
 use loadplan_robot::FrameLanes;
 use parry3d_f64::math::Vector;
@@ -46,24 +46,7 @@ use wide::f64x4;
 pub const ROUNDING: f64 = 1e-9;
 
 /// How many configurations are placed at once.
-pub const LANES: usize = 4;
-
-/// The rake's storage, kept in a [`WorldWorkspace`]: the lanes of the configurations
-/// placed last (one batch), each with the batch it was computed for.
-#[derive(Clone, Debug, Default)]
-pub(crate) struct RakeLanes {
-    /// Counts the batches placed.
-    batch: u64,
-    /// The kinematics' workspace, and each placed link's frame in the world.
-    steps: Vec<FrameLanes>,
-    frames: Vec<FrameLanes>,
-    /// Each sphere's centre in the world, per lane.
-    centres: Vec<(u64, [Vector; LANES])>,
-    /// Each entry's approach rate along the edge (NaN until needed).
-    rates: Vec<f64>,
-    /// Sphere pairs to measure at one interval.
-    pending: Vec<u32>,
-}
+pub const LANES: usize = FrameLanes::LANES;
 
 impl CollisionWorld<'_> {
     /// The certified check of the straight joint-space edge from `a` to `b` for a search:

@@ -28,7 +28,7 @@
 //!
 
 use crate::bodies::Body;
-use crate::world::{Obstacle, Other, Pair, aggregate, motion_terms};
+use crate::pairs::{Obstacle, Other, Pair, aggregate, motion_terms};
 use loadplan_robot::{FrameLanes, LinkKinematics, PathStep, Robot, nalgebra as na};
 use parry3d_f64::math::{Matrix, Pose, Vector};
 use std::collections::HashSet;
@@ -446,6 +446,23 @@ impl SphereModel {
             .fold(f64::INFINITY, f64::min)
             - self.dilations[k]
     }
+}
+
+/// The rake's storage ([`crate::rake`]), kept in a [`crate::WorldWorkspace`]: the lanes of the configurations
+/// placed last (one batch), each with the batch it was computed for.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct RakeLanes {
+    /// Counts the batches placed.
+    pub(crate) batch: u64,
+    /// The kinematics' workspace, and each placed link's frame in the world.
+    pub(crate) steps: Vec<FrameLanes>,
+    pub(crate) frames: Vec<FrameLanes>,
+    /// Each sphere's centre in the world, per lane.
+    pub(crate) centres: Vec<(u64, [Vector; FrameLanes::LANES])>,
+    /// Each entry's approach rate along the edge (NaN until needed).
+    pub(crate) rates: Vec<f64>,
+    /// Sphere pairs to measure at one interval.
+    pub(crate) pending: Vec<u32>,
 }
 
 #[cfg(test)]

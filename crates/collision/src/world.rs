@@ -15,50 +15,18 @@
 //!
 //! [`CollisionGeometry::dilation`]: loadplan_robot::geometry::CollisionGeometry::dilation
 
-use crate::allowed::{self, key};
-use crate::bodies::{Body, LinkBodies, Placed, body, placed};
+use crate::allowed;
+use crate::bodies::{Body, LinkBodies, Placed, body};
 use crate::narrow::{Gap, Warm, shape_contact, shape_distance};
+use crate::pairs::{Obstacle, Other, Pair, checked_pairs, obstacle};
 use crate::proxy::Spheres;
-use crate::rake::RakeLanes;
 use crate::scene::Scene;
-use crate::spheres::SphereModel;
+use crate::spheres::{RakeLanes, SphereModel};
 use crate::srdf::DisabledPair;
 use loadplan_robot::bridge::to_parry_pose;
-use loadplan_robot::{FileError, FkWorkspace, Isometry, JointKind, Robot, nalgebra as na};
+use loadplan_robot::{FileError, FkWorkspace, Isometry, Robot};
 use parry3d_f64::math::{Pose, Vector};
 use serde::Serialize;
-use std::collections::{BTreeMap, HashSet};
-
-/// A fixed obstacle, placed in the world.
-#[derive(Clone)]
-pub(crate) struct Obstacle {
-    pub name: String,
-    pub shapes: Vec<Placed>,
-    /// A world-axes box that holds the (dilated) obstacle.
-    pub aabb: [Vector; 2],
-    /// The tighter of that box and one in the frame of the obstacle's first shape
-    /// (`frame_from_world`, `None` for the world's axes), by volume: for the proxy
-    /// spheres' bound.
-    pub frame_from_world: Option<Pose>,
-    pub frame_box: [Vector; 2],
-}
-
-/// The second member of a checked pair.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Other {
-    Obstacle(usize),
-    Body(usize),
-}
-
-/// A checked pair, with the bound on how fast its members approach each other: over any
-/// interval, no point of one moves relative to the other by more than
-/// `sum(coefficient * travel of active joint)`.
-#[derive(Clone, Debug)]
-pub(crate) struct Pair {
-    pub a: usize,
-    pub b: Other,
-    pub motion: Vec<(usize, f64)>,
-}
 
 /// A pair that is never checked, and why.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -129,24 +97,6 @@ impl WorldWorkspace {
     }
 }
 
-/// The largest distance from the line through `origin` along `axis` to the covering
-/// points (plus their radius).
-fn max_distance_to_axis(
-    points: &[na::Point3<f64>],
-    radius: f64,
-    origin: &na::Point3<f64>,
-    axis: &na::Vector3<f64>,
-) -> f64 {
-    points
-        .iter()
-        .map(|p| {
-            let d = p - origin;
-            (d - axis * d.dot(axis)).norm()
-        })
-        .fold(0.0, f64::max)
-        + radius
-}
-
 impl<'r> CollisionWorld<'r> {
     /// Combines `robot` with `scene` and the SRDF's disabled pairs. Fails on an attached
     /// object whose link is unknown and on allowed pairs that name nothing.
@@ -189,14 +139,8 @@ impl<'r> CollisionWorld<'r> {
         check_object_names(robot, scene)?;
         let attached_at = attach(robot, scene, &mut bodies)?;
         let obstacles: Vec<Obstacle> = scene.obstacles.iter().map(obstacle).collect();
-        let (allowed, notes) = allowed::allowed_pairs(
-            robot,
-            scene,
-            (srdf, srdf_path),
-            &bodies,
-            &attached_at,
-            &obstacles,
-        )?;
+        let (allowed, notes) =
+            allowed::allowed_pairs(robot, scene, (srdf, srdf_path), &bodies, &attached_at)?;
         let pairs = checked_pairs(robot, &bodies, &obstacles, &allowed);
         let allowed = allowed
             .into_iter()
@@ -522,196 +466,4 @@ fn attach(robot: &Robot, scene: &Scene, bodies: &mut Vec<Body>) -> Result<Vec<us
         bodies.push(body(&a.object.name, link, &a.object.geometry));
     }
     Ok(attached_at)
-}
-
-/// An obstacle with its boxes: in the world frame, and in its first shape's frame where
-/// that box is smaller.
-fn obstacle(o: &crate::scene::Object) -> Obstacle {
-    let shapes: Vec<Placed> = o.geometry.iter().map(placed).collect();
-    let mut lo = Vector::splat(f64::INFINITY);
-    let mut hi = Vector::splat(f64::NEG_INFINITY);
-    for s in &shapes {
-        // The box holds the dilated shape, so box distances stay lower bounds.
-        let aabb = s.shape.compute_aabb(&s.pose);
-        lo = lo.min(aabb.mins - Vector::splat(s.dilation));
-        hi = hi.max(aabb.maxs + Vector::splat(s.dilation));
-    }
-    // The box in the first shape's frame: a slanted plate's is thin where its
-    // world box is not.
-    let frame_from_world = shapes.first().map_or(Pose::IDENTITY, |s| s.pose.inverse());
-    let (mut flo, mut fhi) = (
-        Vector::splat(f64::INFINITY),
-        Vector::splat(f64::NEG_INFINITY),
-    );
-    for s in &shapes {
-        let aabb = s.shape.compute_aabb(&(frame_from_world * s.pose));
-        flo = flo.min(aabb.mins - Vector::splat(s.dilation));
-        fhi = fhi.max(aabb.maxs + Vector::splat(s.dilation));
-    }
-    let volume = |[lo, hi]: [Vector; 2]| (hi - lo).element_product();
-    let (frame_from_world, frame_box) = if volume([flo, fhi]) < volume([lo, hi]) {
-        (Some(frame_from_world), [flo, fhi])
-    } else {
-        (None, [lo, hi])
-    };
-    Obstacle {
-        name: o.name.clone(),
-        shapes,
-        aabb: [lo, hi],
-        frame_from_world,
-        frame_box,
-    }
-}
-
-/// Every pair that is not allowed, with the bound on how fast its distance changes: each
-/// body against each obstacle, and body against body with the joints that move both left
-/// out.
-fn checked_pairs(
-    robot: &Robot,
-    bodies: &[Body],
-    obstacles: &[Obstacle],
-    allowed: &allowed::AllowedMap,
-) -> Vec<Pair> {
-    let terms: Vec<Vec<(usize, f64)>> = bodies
-        .iter()
-        .map(|b| motion_terms(robot, b.link, &b.covering))
-        .collect();
-    let mut pairs = Vec::new();
-    for (i, bi) in bodies.iter().enumerate() {
-        let path = &terms[i];
-        for (k, o) in obstacles.iter().enumerate() {
-            if !allowed.contains_key(&key(&bi.name, &o.name)) {
-                pairs.push(Pair {
-                    a: i,
-                    b: Other::Obstacle(k),
-                    motion: aggregate(robot, path.iter().copied()),
-                });
-            }
-        }
-        for (j, bj) in bodies.iter().enumerate().skip(i + 1) {
-            if allowed.contains_key(&key(&bi.name, &bj.name)) {
-                continue;
-            }
-            let other = &terms[j];
-            let shared: HashSet<usize> = path
-                .iter()
-                .map(|t| t.0)
-                .filter(|jt| other.iter().any(|o| o.0 == *jt))
-                .collect();
-            let relative = path
-                .iter()
-                .chain(other)
-                .copied()
-                .filter(|t| !shared.contains(&t.0));
-            pairs.push(Pair {
-                a: i,
-                b: Other::Body(j),
-                motion: aggregate(robot, relative),
-            });
-        }
-    }
-    pairs
-}
-
-/// For a body, each movable joint between the root and its link with the largest
-/// distance (metres) from that joint's axis to any point of the body, over every
-/// configuration of the joints further down (for a prismatic joint: 1, its travel moves
-/// every point by as much). Joint indices into [`Robot::joints`].
-pub(crate) fn motion_terms(
-    robot: &Robot,
-    link: usize,
-    covering: &(Vec<na::Point3<f64>>, f64),
-) -> Vec<(usize, f64)> {
-    let path = robot.joints_to_link(link);
-    let (points, radius) = covering;
-    let joints = robot.joints();
-    let mut terms = Vec::new();
-    for (n, &j) in path.iter().enumerate() {
-        let joint = &joints[j];
-        if !joint.kind.is_movable() {
-            continue;
-        }
-        if joint.kind == JointKind::Prismatic {
-            terms.push((j, 1.0));
-            continue;
-        }
-        // Walk down from joint j's child frame, composing fixed joints exactly, until the
-        // next movable joint; from there on, bound distances by the triangle inequality.
-        let axis = joint.axis.into_inner();
-        let mut to_child = Isometry::identity(); // T_(child of j)_(current link)
-        let mut reach = 0.0; // bound on |p - o| beyond the first moving joint
-        let mut anchor: Option<na::Point3<f64>> = None; // first moving joint's origin, in j's child frame
-        for &k in &path[n + 1..] {
-            let next = &joints[k];
-            match anchor {
-                None => {
-                    if next.kind.is_movable() {
-                        anchor = Some(to_child * na::Point3::from(next.origin.translation.vector));
-                        reach += prismatic_reach(next);
-                    } else {
-                        to_child *= next.origin;
-                    }
-                }
-                Some(_) => {
-                    reach += next.origin.translation.vector.norm() + prismatic_reach(next);
-                }
-            }
-        }
-        let r = match anchor {
-            None => {
-                let in_child: Vec<na::Point3<f64>> = points.iter().map(|p| to_child * p).collect();
-                max_distance_to_axis(&in_child, *radius, &na::Point3::origin(), &axis)
-            }
-            Some(o) => {
-                let to_axis = {
-                    let d = o.coords;
-                    (d - axis * d.dot(&axis)).norm()
-                };
-                let farthest = points.iter().map(|p| p.coords.norm()).fold(0.0, f64::max) + radius;
-                to_axis + reach + farthest
-            }
-        };
-        terms.push((j, r));
-    }
-    terms
-}
-
-/// The bound on how far a point fixed in link `link` (at `point`, link frame) can move as
-/// the joints move: over any interval it moves by at most `sum c * travel` of the active
-/// joints `(index in joint-vector order, c)` returned (metres per unit of joint travel;
-/// the same bound the certified check uses for bodies).
-pub fn point_motion_terms(robot: &Robot, link: usize, point: na::Point3<f64>) -> Vec<(usize, f64)> {
-    aggregate(
-        robot,
-        motion_terms(robot, link, &(vec![point], 0.0)).into_iter(),
-    )
-}
-
-fn prismatic_reach(joint: &loadplan_robot::Joint) -> f64 {
-    if joint.kind == JointKind::Prismatic {
-        joint.limits.lower.abs().max(joint.limits.upper.abs())
-    } else {
-        0.0
-    }
-}
-
-/// Motion terms by joint, summed per active joint (a mimic joint counts with its
-/// multiplier toward the joint it follows; held joints do not move).
-pub(crate) fn aggregate(
-    robot: &Robot,
-    terms: impl Iterator<Item = (usize, f64)>,
-) -> Vec<(usize, f64)> {
-    let mut by_active: BTreeMap<usize, f64> = BTreeMap::new();
-    for (j, c) in terms {
-        let mut joint = j;
-        let mut factor = 1.0;
-        while let Some(m) = &robot.joints()[joint].mimic {
-            factor *= m.multiplier.abs();
-            joint = m.joint;
-        }
-        if let Some(active) = robot.chain().active.iter().position(|&a| a == joint) {
-            *by_active.entry(active).or_insert(0.0) += factor * c;
-        }
-    }
-    by_active.into_iter().collect()
 }

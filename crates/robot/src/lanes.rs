@@ -41,6 +41,9 @@ pub struct FrameLanes {
 }
 
 impl FrameLanes {
+    /// How many frames one holds (the lanes of an `f64x4`).
+    pub const LANES: usize = 4;
+
     /// The identity in every lane.
     pub fn identity() -> FrameLanes {
         FrameLanes::splat(&na::Matrix3::identity(), &na::Vector3::zeros())
