@@ -7,8 +7,9 @@
 //! It computes what [`Robot::forward`] and [`Robot::tip_pose`] compute (tested equal on
 //! every model), a few times faster, and nothing else: no link poses.
 
+use crate::Isometry;
 use crate::lanes::{FrameLanes, Step, after_z, reduce};
-use crate::model::{Chain, Isometry, Joint, Robot};
+use crate::model::{Chain, Joint, Robot};
 use k::nalgebra as na;
 
 /// The planning chain reduced to its movable joints, built once with the robot.

@@ -3,7 +3,6 @@
 //! they must be dilated to hold every point of the mesh's surface, so that distances to
 //! the pieces stay lower bounds on distances to the mesh.
 
-use crate::geometry::MeshData;
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::SharedShape;
@@ -27,26 +26,27 @@ pub const MAX_DILATION: f64 = 0.004;
 /// piece holds all three corners ([`decomposition_dilation`]).
 const STEP: f64 = 0.004;
 
-/// The convex pieces of `mesh` (a compound of at most [`PIECES`]) and the dilation that
+/// The convex pieces of the mesh of `vertices` (metres) and `triangles` (indices into
+/// them): a compound of at most [`PIECES`], and the dilation that
 /// makes them hold its surface; `None` when there are none or they would need more than
 /// [`MAX_DILATION`] (or more work than [`WORK`]) to hold it.
-pub fn pieces(mesh: &MeshData) -> Option<(SharedShape, f64)> {
+pub fn pieces(vertices: &[Vector], triangles: &[[u32; 3]]) -> Option<(SharedShape, f64)> {
     let params = VHACDParameters {
         max_convex_hulls: PIECES,
         resolution: RESOLUTION,
         ..VHACDParameters::default()
     };
-    let shape =
-        SharedShape::convex_decomposition_with_params(&mesh.vertices, &mesh.triangles, &params);
+    let shape = SharedShape::convex_decomposition_with_params(vertices, triangles, &params);
     if shape.as_compound().is_none_or(|c| c.shapes().is_empty()) {
         return None;
     }
-    let dilation = decomposition_dilation(mesh, &shape, MAX_DILATION);
+    let dilation = decomposition_dilation(vertices, triangles, &shape, MAX_DILATION);
     (dilation <= MAX_DILATION).then_some((shape, dilation))
 }
 
 /// The radius by which the pieces of `shape` (a compound of convex pieces) must be
-/// dilated so that their union holds every point of `mesh`'s surface. A triangle whose
+/// dilated so that their union holds every point of the surface of the mesh of `vertices`
+/// and `triangles`. A triangle whose
 /// three corners lie within `d` of one piece lies wholly within `d` of it (the distance
 /// to a convex set is convex); a triangle that no piece holds so is split in four, down
 /// to edges of 4 mm, where every point lies within `edge / sqrt(3)`
@@ -54,7 +54,12 @@ pub fn pieces(mesh: &MeshData) -> Option<(SharedShape, f64)> {
 ///
 /// The search stops once the radius exceeds `limit`, or after
 /// [`WORK`] subtriangles, returning infinity (the pieces will not be used).
-pub fn decomposition_dilation(mesh: &MeshData, shape: &SharedShape, limit: f64) -> f64 {
+pub fn decomposition_dilation(
+    vertices: &[Vector],
+    triangles: &[[u32; 3]],
+    shape: &SharedShape,
+    limit: f64,
+) -> f64 {
     let Some(compound) = shape.as_compound() else {
         return 0.0;
     };
@@ -111,13 +116,13 @@ pub fn decomposition_dilation(mesh: &MeshData, shape: &SharedShape, limit: f64) 
         }
         best
     };
-    let corners: Vec<(usize, f64)> = mesh.vertices.iter().map(nearest).collect();
+    let corners: Vec<(usize, f64)> = vertices.iter().map(nearest).collect();
     let mut worst: f64 = 0.0;
     let mut work = 0;
-    for t in &mesh.triangles {
+    for t in triangles {
         let [a, b, c] = t.map(|i| i as usize);
         let mut stack = vec![(
-            [mesh.vertices[a], mesh.vertices[b], mesh.vertices[c]],
+            [vertices[a], vertices[b], vertices[c]],
             [corners[a], corners[b], corners[c]],
         )];
         while let Some((p, n)) = stack.pop() {

@@ -17,8 +17,9 @@
 //! [`Dynamics::warnings`]; extra loads (the carried column) are rigid additions to their
 //! links. Nothing is allocated per call.
 
+use crate::Isometry;
 use crate::fk::FkWorkspace;
-use crate::model::{Inertial, Isometry, JointKind, Robot};
+use crate::model::{Inertial, JointKind, Robot};
 use k::nalgebra as na;
 
 type V3 = na::Vector3<f64>;

@@ -2,7 +2,8 @@
 //! holds the joint values and link poses of the last configuration, and nothing is
 //! allocated per call.
 
-use crate::model::{Isometry, Robot};
+use crate::Isometry;
+use crate::model::Robot;
 
 /// Scratch space for [`Robot::forward`]: one per thread. Holds the position of every joint
 /// and the pose `T_root_link` of every link for the last joint vector given.

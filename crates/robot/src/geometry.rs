@@ -16,10 +16,10 @@
 //! scale, mode and hull size) is built once per process, however many links, scenes or
 //! regression cases name it.
 
+use crate::Isometry;
 use crate::climb::Climbing;
 use crate::decompose;
 use crate::hull;
-use crate::model::Isometry;
 use k::nalgebra as na;
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::SharedShape;
@@ -564,7 +564,7 @@ pub fn mesh_shape(
             0.0,
             None,
         ),
-        MeshMode::Decomposed => match decompose::pieces(mesh) {
+        MeshMode::Decomposed => match decompose::pieces(&mesh.vertices, &mesh.triangles) {
             Some((shape, dilation)) => (shape, dilation, None),
             // Open or inner surfaces the pieces do not follow: the hull holds them.
             None => return mesh_shape(mesh, MeshMode::ConvexHull, hull_vertices, what),

@@ -14,7 +14,8 @@
 //! [`Robot::forward`]'s to rounding (tested to 1e-12 on every model; about 1e-15 m per
 //! metre of reach).
 
-use crate::model::{Isometry, JointKind, Robot, drive};
+use crate::Isometry;
+use crate::model::{JointKind, Robot, drive};
 use k::nalgebra as na;
 use wide::f64x4;
 

@@ -35,6 +35,7 @@ pub mod geometry;
 pub mod hull;
 mod lanes;
 pub mod limits;
+mod location;
 pub mod mass;
 mod model;
 mod urdf;
@@ -43,12 +44,18 @@ pub mod yaml;
 
 pub use chain::ChainWorkspace;
 pub use dynamics::{Dynamics, DynamicsWorkspace, Load};
-pub use error::{FileError, Location, RobotError};
+pub use error::{FileError, RobotError};
 pub use fk::FkWorkspace;
 pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometry};
 pub use k::nalgebra;
 pub use lanes::{FrameLanes, LinkKinematics, PathStep};
 pub use limits::LimitsFile;
-pub use model::{Chain, Inertial, Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
+pub use location::Location;
+pub use model::{Chain, Inertial, Joint, JointKind, JointLimits, Link, Mimic, Robot};
+
+/// A rigid transform `T_a_b` (rotation and translation, metres): it maps coordinates in
+/// frame `b` to coordinates in frame `a`.
+pub type Isometry = nalgebra::Isometry3<f64>;
+
 pub use urdf::{LoadOptions, is_xacro, read_description};
 pub use urdf_rs;

@@ -2,14 +2,11 @@
 //! chain. Built once by [`Robot::load`](crate::Robot::load); algorithms read it and
 //! write only to their own workspaces.
 
+use crate::Isometry;
 use crate::geometry::{CollisionGeometry, Visual};
 use k::nalgebra as na;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-
-/// A rigid transform `T_a_b` (rotation and translation, metres): it maps coordinates in
-/// frame `b` to coordinates in frame `a`.
-pub type Isometry = na::Isometry3<f64>;
 
 /// The kind of a joint, as in URDF. Floating and planar joints are refused at load time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

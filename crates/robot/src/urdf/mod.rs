@@ -2,14 +2,17 @@
 //! urdfdom reads it, physics leniently) into urdf-rs's description types, this module
 //! builds the model from them, and [`tree`] chooses the planning chain.
 
+mod document;
 mod read;
 mod tree;
 
+use crate::Isometry;
 use crate::chain::ChainKinematics;
-use crate::error::{Location, RobotError};
+use crate::error::RobotError;
 use crate::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometry};
 use crate::limits::{self, LimitsFile};
-use crate::model::{Isometry, Joint, JointKind, JointLimits, Link, Mimic, Robot};
+use crate::location::Location;
+use crate::model::{Joint, JointKind, JointLimits, Link, Mimic, Robot};
 use k::nalgebra as na;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -104,11 +107,11 @@ impl Robot {
         options: &LoadOptions,
         limits_file: Option<&LimitsFile>,
     ) -> Result<Robot, RobotError> {
-        let read::Document {
+        let document::Document {
             description: parsed,
             lines,
             mut notes,
-        } = read::read(text, path)?;
+        } = document::read(text, path)?;
         let link_index: HashMap<&str, usize> = parsed
             .links
             .iter()
@@ -186,7 +189,7 @@ fn note_unknown_efforts(joints: &[Joint], notes: &mut Vec<String>) {
 /// and inertials; `lines` places their elements in `path` for messages.
 fn build_links(
     parsed: &urdf_rs::Robot,
-    lines: &read::SourceLines,
+    lines: &document::SourceLines,
     path: &Path,
     options: &LoadOptions,
     notes: &mut Vec<String>,

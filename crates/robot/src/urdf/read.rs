@@ -24,198 +24,24 @@
 //! `velocity`, a `<mass>` without `<inertia>`) and reports other errors without a
 //! position.
 
-use crate::error::{Location, RobotError};
+use crate::error::RobotError;
+use crate::location::Location;
 use crate::model::Inertial;
 use k::nalgebra as na;
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::path::Path;
 
-/// A URDF as read: the description in urdf-rs's types (the model, and the `k` crate's
-/// chain for the baseline solver, are built from it), the lines of its elements, and
-/// notes on what was read leniently.
-pub(crate) struct Document {
-    pub description: urdf_rs::Robot,
-    pub lines: SourceLines,
-    pub notes: Vec<String>,
-}
-
-/// Line numbers of the elements the model is built from, for messages after reading.
-#[derive(Default)]
-pub(crate) struct SourceLines {
-    /// Line of each `<collision>` of each link, in file order.
-    pub collisions: HashMap<String, Vec<u32>>,
-    /// The links whose `<inertial>` gives them mass (a mass other than 0).
-    pub massive: HashSet<String>,
-    /// Line of each joint's `<limit>` (or of the joint, when it has none).
-    pub limits: HashMap<String, u32>,
-}
-
-/// Reads the URDF `text` (the contents of `path`, which messages name).
-pub(crate) fn read(text: &str, path: &Path) -> Result<Document, RobotError> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| RobotError::Xml {
-        at: Location::new(path, Some(e.pos().row)),
-        message: e.to_string(),
-    })?;
-    let root = doc.root_element();
-    let mut reader = Reader {
-        doc: &doc,
-        path,
-        quaternions: false,
-        notes: Vec::new(),
-    };
-    if root.tag_name().name() != "robot" {
-        return Err(reader.invalid(
-            root,
-            format!(
-                "the root element is <{}>, not <robot>: this is not a URDF",
-                root.tag_name().name()
-            ),
-        ));
-    }
-    if let Some(x) = root.descendants().find(|n| {
-        n.is_element()
-            && n.tag_name()
-                .namespace()
-                .is_some_and(|ns| ns.contains("xacro"))
-    }) {
-        return Err(reader.invalid(
-            x,
-            "this is a xacro file: name it FILE.xacro (or FILE.urdf.xacro) and loadplan expands it, or expand it first (loadplan xacro FILE > FILE.urdf)".into(),
-        ));
-    }
-    reader.quaternions = root
-        .attribute("version")
-        .and_then(|v| {
-            let (major, minor) = v.trim().split_once('.')?;
-            Some((major.parse::<u32>().ok()?, minor.parse::<u32>().ok()?))
-        })
-        .is_some_and(|version| version >= (1, 1));
-    let mut lines = SourceLines::default();
-    let mut massless = Vec::new();
-    let mut links = Vec::new();
-    // Link names with their position in the file, for messages in file order.
-    let mut link_names: HashMap<String, usize> = HashMap::new();
-    for link in root.children().filter(|n| n.has_tag_name("link")) {
-        let name = reader.name(link)?;
-        if link_names.insert(name.to_string(), links.len()).is_some() {
-            return Err(reader.invalid(link, format!("a second link named '{name}'")));
-        }
-        links.push(reader.link(link, name, &mut lines, &mut massless)?);
-    }
-    if !massless.is_empty() {
-        reader.notes.push(format!(
-            "{}: <mass value=\"0\"> makes a link massless, its inertia ignored: {}",
-            path.display(),
-            massless.join(", ")
-        ));
-    }
-    let joint_nodes: Vec<_> = root
-        .children()
-        .filter(|n| n.has_tag_name("joint"))
-        .collect();
-    let mut joint_names: HashMap<String, u32> = HashMap::new();
-    for joint in &joint_nodes {
-        let name = reader.name(*joint)?;
-        if let Some(first) = joint_names.insert(name.to_string(), reader.line(*joint)) {
-            return Err(reader.invalid(
-                *joint,
-                format!("a second joint named '{name}' (the first is on line {first})"),
-            ));
-        }
-    }
-    let mut joints = Vec::with_capacity(joint_nodes.len());
-    let mut parent_of: HashMap<String, (String, String)> = HashMap::new();
-    for &joint in &joint_nodes {
-        let (description, limit_line) =
-            reader.joint(joint, &link_names, &joint_names, &mut parent_of)?;
-        lines.limits.insert(description.name.clone(), limit_line);
-        joints.push(description);
-    }
-    super::tree::check_mimic_cycles(&reader, &joint_nodes)?;
-    super::tree::check_tree(&reader, root, &link_names, &parent_of)?;
-    let materials = root
-        .children()
-        .filter(|n| n.has_tag_name("material"))
-        .map(|m| reader.material(m))
-        .collect::<Result<_, _>>()?;
-    Ok(Document {
-        description: urdf_rs::Robot {
-            name: root.attribute("name").unwrap_or("").to_string(),
-            links,
-            joints,
-            materials,
-        },
-        lines,
-        notes: reader.notes,
-    })
-}
-
+/// Reads the elements of one URDF document (`doc`, the file `path`), with what it notices.
 pub(super) struct Reader<'a, 'input> {
-    doc: &'a roxmltree::Document<'input>,
-    path: &'a Path,
+    pub(super) doc: &'a roxmltree::Document<'input>,
+    pub(super) path: &'a Path,
     /// Whether `<origin quat_xyzw>` is read (URDF 1.1 and later).
-    quaternions: bool,
-    notes: Vec<String>,
+    pub(super) quaternions: bool,
+    pub(super) notes: Vec<String>,
 }
 
 impl<'a, 'input> Reader<'a, 'input> {
-    /// The `<link>` element `link` named `name`: its collision and visual elements (their
-    /// lines kept in `lines`) and its inertial (a massless one named in `massless`).
-    fn link(
-        &mut self,
-        link: roxmltree::Node<'_, '_>,
-        name: &str,
-        lines: &mut SourceLines,
-        massless: &mut Vec<String>,
-    ) -> Result<urdf_rs::Link, RobotError> {
-        let mut collision = Vec::new();
-        let mut collision_lines = Vec::new();
-        let mut visual = Vec::new();
-        for element in link.children().filter(|n| n.is_element()) {
-            match element.tag_name().name() {
-                "collision" => {
-                    collision.push(urdf_rs::Collision {
-                        name: element.attribute("name").map(str::to_string),
-                        origin: self.origin(element)?,
-                        geometry: self.geometry(element, true)?,
-                    });
-                    collision_lines.push(self.line(element));
-                }
-                "visual" => visual.push(urdf_rs::Visual {
-                    name: element.attribute("name").map(str::to_string),
-                    origin: self.origin(element)?,
-                    geometry: self.geometry(element, false)?,
-                    material: element
-                        .children()
-                        .find(|n| n.has_tag_name("material"))
-                        .map(|m| self.material(m))
-                        .transpose()?,
-                }),
-                _ => {}
-            }
-        }
-        lines.collisions.insert(name.to_string(), collision_lines);
-        let inertial = match link.children().find(|n| n.has_tag_name("inertial")) {
-            Some(element) => {
-                let inertial = self.inertial(element)?;
-                if inertial.mass.value == 0.0 {
-                    massless.push(format!("{name} (line {})", self.line(element)));
-                } else {
-                    lines.massive.insert(name.to_string());
-                }
-                inertial
-            }
-            None => urdf_rs::Inertial::default(),
-        };
-        Ok(urdf_rs::Link {
-            name: name.to_string(),
-            inertial,
-            visual,
-            collision,
-        })
-    }
-
-    fn line(&self, node: roxmltree::Node<'_, '_>) -> u32 {
+    pub(super) fn line(&self, node: roxmltree::Node<'_, '_>) -> u32 {
         self.doc.text_pos_at(node.range().start).row
     }
 
@@ -261,7 +87,7 @@ impl<'a, 'input> Reader<'a, 'input> {
         self.notes.push(note);
     }
 
-    fn name(&self, node: roxmltree::Node<'a, 'input>) -> Result<&'a str, RobotError> {
+    pub(super) fn name(&self, node: roxmltree::Node<'a, 'input>) -> Result<&'a str, RobotError> {
         match node.attribute("name") {
             Some(n) if !n.trim().is_empty() => Ok(n),
             _ => Err(self.invalid(node, "has no name attribute".into())),
@@ -360,7 +186,10 @@ impl<'a, 'input> Reader<'a, 'input> {
 
     /// The `<origin>` of `element` as `T_parent_element` (xyz and rpy, or `quat_xyzw` in
     /// URDF 1.1); identity when it has none.
-    fn origin(&self, element: roxmltree::Node<'_, '_>) -> Result<urdf_rs::Pose, RobotError> {
+    pub(super) fn origin(
+        &self,
+        element: roxmltree::Node<'_, '_>,
+    ) -> Result<urdf_rs::Pose, RobotError> {
         let Some(origin) = element.children().find(|n| n.has_tag_name("origin")) else {
             return Ok(urdf_rs::Pose::default());
         };
@@ -390,7 +219,7 @@ impl<'a, 'input> Reader<'a, 'input> {
 
     /// The one shape of `element`'s `<geometry>`. Collision shapes (`strict`) need
     /// positive dimensions; a visual's need only be numbers.
-    fn geometry(
+    pub(super) fn geometry(
         &mut self,
         element: roxmltree::Node<'_, '_>,
         strict: bool,
@@ -465,7 +294,10 @@ impl<'a, 'input> Reader<'a, 'input> {
 
     /// A `<material>`: its name, and its colour and texture when given. A colour that is
     /// not four numbers is dropped with a note (only viewers use it).
-    fn material(&mut self, node: roxmltree::Node<'_, '_>) -> Result<urdf_rs::Material, RobotError> {
+    pub(super) fn material(
+        &mut self,
+        node: roxmltree::Node<'_, '_>,
+    ) -> Result<urdf_rs::Material, RobotError> {
         let color = match node.children().find(|n| n.has_tag_name("color")) {
             None => None,
             Some(c) => match self.numbers(c, "rgba", 4) {
@@ -495,7 +327,7 @@ impl<'a, 'input> Reader<'a, 'input> {
     /// `<inertial>`: its origin, a mass (required, as urdfdom requires it) and the
     /// inertia tensor (a point mass when the `<inertia>` element is missing). What no
     /// rigid body has is kept, with a note.
-    fn inertial(
+    pub(super) fn inertial(
         &mut self,
         element: roxmltree::Node<'_, '_>,
     ) -> Result<urdf_rs::Inertial, RobotError> {
@@ -553,7 +385,7 @@ impl<'a, 'input> Reader<'a, 'input> {
 
     /// A `<joint>`, with the line of its `<limit>`. Records its child's parent in
     /// `parent_of` (child -> (joint, parent)) to check the tree.
-    fn joint(
+    pub(super) fn joint(
         &mut self,
         joint: roxmltree::Node<'_, '_>,
         link_names: &HashMap<String, usize>,

@@ -1,11 +1,11 @@
-//! The shape of the tree: one root reaching every link, no cycle of mimic joints, the
-//! order the joints are visited in, the planning chain, mimic joints and the joints held
-//! still.
+//! The shape of the tree, once the document is checked ([`super::document`]): the order
+//! the joints are visited in, the planning chain, the order of mimic joints and the joints
+//! held still.
 
 use super::LoadOptions;
 use crate::error::RobotError;
 use crate::model::{Chain, Joint, Link};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 use std::path::Path;
 
 pub(super) fn topological_order(links: &[Link], joints: &[Joint], root: usize) -> Vec<usize> {
@@ -161,99 +161,4 @@ pub(super) fn held_positions(joints: &[Joint], chain: &Chain, notes: &mut Vec<St
         ));
     }
     held
-}
-
-/// One root, and every link reached from it.
-pub(super) fn check_tree(
-    reader: &super::read::Reader<'_, '_>,
-    root: roxmltree::Node<'_, '_>,
-    link_names: &HashMap<String, usize>,
-    parent_of: &HashMap<String, (String, String)>,
-) -> Result<(), RobotError> {
-    let mut roots: Vec<&String> = link_names
-        .keys()
-        .filter(|l| !parent_of.contains_key(*l))
-        .collect();
-    roots.sort_by_key(|l| link_names[*l]);
-    match roots.len() {
-        0 if link_names.is_empty() => {
-            return Err(reader.invalid(root, "the robot has no links".into()));
-        }
-        0 => {
-            return Err(reader.invalid(
-                root,
-                "every link is the child of a joint, so the joints form a cycle: one link must be the root".into(),
-            ));
-        }
-        1 => {}
-        _ => {
-            return Err(reader.invalid(
-                root,
-                format!(
-                    "{} root links ({}): every link but one must be the child of a joint; connect them",
-                    roots.len(),
-                    roots.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ")
-                ),
-            ));
-        }
-    }
-    let mut reached: HashSet<&str> = HashSet::from([roots[0].as_str()]);
-    loop {
-        let before = reached.len();
-        for (child, (_, parent)) in parent_of {
-            if reached.contains(parent.as_str()) {
-                reached.insert(child.as_str());
-            }
-        }
-        if reached.len() == before {
-            break;
-        }
-    }
-    if reached.len() != link_names.len() {
-        let mut cycle: Vec<&str> = link_names
-            .keys()
-            .map(String::as_str)
-            .filter(|l| !reached.contains(l))
-            .collect();
-        cycle.sort_by_key(|l| link_names[*l]);
-        return Err(reader.invalid(
-            root,
-            format!(
-                "links {} form a cycle of joints, apart from the root '{}'",
-                cycle.join(", "),
-                roots[0]
-            ),
-        ));
-    }
-    Ok(())
-}
-
-pub(super) fn check_mimic_cycles(
-    reader: &super::read::Reader<'_, '_>,
-    joints: &[roxmltree::Node<'_, '_>],
-) -> Result<(), RobotError> {
-    let follows: HashMap<&str, &str> = joints
-        .iter()
-        .filter_map(|j| {
-            let m = j.children().find(|n| n.has_tag_name("mimic"))?;
-            Some((j.attribute("name")?, m.attribute("joint")?))
-        })
-        .collect();
-    for node in joints {
-        let Some(start) = node.attribute("name").filter(|n| follows.contains_key(n)) else {
-            continue;
-        };
-        let mut seen = HashSet::from([start]);
-        let mut current = start;
-        while let Some(next) = follows.get(current) {
-            if !seen.insert(next) {
-                return Err(reader.invalid(
-                    *node,
-                    format!("mimic joints follow each other in a cycle through '{start}'"),
-                ));
-            }
-            current = next;
-        }
-    }
-    Ok(())
 }

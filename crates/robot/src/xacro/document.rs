@@ -4,7 +4,7 @@
 //! it, an element a line, indented by two spaces.
 
 use super::XacroError;
-use crate::error::Location;
+use crate::location::Location;
 use std::path::PathBuf;
 use std::rc::Rc;
 

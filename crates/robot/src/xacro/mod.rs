@@ -19,15 +19,16 @@ mod document;
 pub mod expr;
 mod ops;
 mod reading;
+pub mod value;
 
-use crate::error::Location;
+use crate::location::Location;
 use crate::yaml;
 use document::{Element, Node, parse_document, set_attributes, write_node};
-use expr::Value;
 use reading::{boolean, from_yaml, literal, matching, nearest_of};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
+use value::Value;
 
 /// Macro calls nested deeper than this are unbounded recursion.
 const MAX_DEPTH: usize = 200;

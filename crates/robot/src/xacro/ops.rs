@@ -3,7 +3,7 @@
 //! `xacro` modules), comparison, arithmetic (ints and floats kept apart) and the
 //! built-in functions.
 
-use super::expr::Value;
+use super::value::Value;
 
 /// The built-in functions and modules by name.
 pub(super) fn builtin(name: &str) -> Option<&'static str> {

@@ -2,7 +2,7 @@
 //! YAML values as expression values, the spans of `${...}` and `$(...)`, and the nearest
 //! name to one that is not defined.
 
-use super::expr::Value;
+use super::value::Value;
 use crate::yaml::YamlValue;
 
 pub(super) fn from_yaml(v: &YamlValue) -> Value {
