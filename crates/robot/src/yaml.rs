@@ -375,96 +375,9 @@ fn flow(chars: &[char], at: &mut usize, line: u32, inside: bool) -> Result<Yaml,
         ));
     }
     let value = match chars.get(*at) {
-        Some('[') => {
-            *at += 1;
-            let mut items = Vec::new();
-            loop {
-                skip_spaces(chars, at);
-                match chars.get(*at) {
-                    Some(']') => {
-                        *at += 1;
-                        break;
-                    }
-                    None => return Err(err("a flow sequence without its ']'".into())),
-                    _ => {}
-                }
-                items.push(flow(chars, at, line, true)?);
-                skip_spaces(chars, at);
-                match chars.get(*at) {
-                    Some(',') => *at += 1,
-                    Some(']') => {}
-                    None => return Err(err("a flow sequence without its ']'".into())),
-                    _ => return Err(err("expected ',' or ']' in a flow sequence".into())),
-                }
-            }
-            YamlValue::List(items)
-        }
-        Some('{') => {
-            *at += 1;
-            let mut entries = Vec::new();
-            loop {
-                skip_spaces(chars, at);
-                match chars.get(*at) {
-                    Some('}') => {
-                        *at += 1;
-                        break;
-                    }
-                    None => return Err(err("a flow mapping without its '}'".into())),
-                    _ => {}
-                }
-                let key = match flow(chars, at, line, true)?.value {
-                    YamlValue::Str(s) => s,
-                    other => scalar_text(&other),
-                };
-                skip_spaces(chars, at);
-                if chars.get(*at) != Some(&':') {
-                    return Err(err(format!("expected ':' after the key '{key}'")));
-                }
-                *at += 1;
-                entries.push((key, flow(chars, at, line, true)?));
-                skip_spaces(chars, at);
-                match chars.get(*at) {
-                    Some(',') => *at += 1,
-                    Some('}') => {}
-                    None => return Err(err("a flow mapping without its '}'".into())),
-                    _ => return Err(err("expected ',' or '}' in a flow mapping".into())),
-                }
-            }
-            YamlValue::Map(entries)
-        }
-        Some(q @ ('"' | '\'')) => {
-            let q = *q;
-            *at += 1;
-            let mut s = String::new();
-            loop {
-                match chars.get(*at) {
-                    None => return Err(err("a quoted string without its closing quote".into())),
-                    Some(&c) if c == q => {
-                        if q == '\'' && chars.get(*at + 1) == Some(&'\'') {
-                            s.push('\'');
-                            *at += 2;
-                            continue;
-                        }
-                        *at += 1;
-                        break;
-                    }
-                    Some('\\') if q == '"' => {
-                        let escaped = chars.get(*at + 1).copied().unwrap_or('\\');
-                        s.push(match escaped {
-                            'n' => '\n',
-                            't' => '\t',
-                            other => other,
-                        });
-                        *at += 2;
-                    }
-                    Some(&c) => {
-                        s.push(c);
-                        *at += 1;
-                    }
-                }
-            }
-            YamlValue::Str(s)
-        }
+        Some('[') => flow_sequence(chars, at, line)?,
+        Some('{') => flow_mapping(chars, at, line)?,
+        Some(&q @ ('"' | '\'')) => YamlValue::Str(quoted(chars, at, line, q)?),
         _ => {
             let start = *at;
             while let Some(&c) = chars.get(*at) {
@@ -479,7 +392,114 @@ fn flow(chars: &[char], at: &mut usize, line: u32, inside: bool) -> Result<Yaml,
             plain(chars[start..*at].iter().collect::<String>().trim())
         }
     };
-    let value = match tag.as_deref() {
+    let value = tagged(value, tag.as_deref(), line)?;
+    Ok(Yaml { value, line })
+}
+
+/// A flow sequence `[a, b, ...]` at `chars[*at]` (its `[`).
+fn flow_sequence(chars: &[char], at: &mut usize, line: u32) -> Result<YamlValue, YamlError> {
+    let err = |message: String| YamlError { line, message };
+    *at += 1;
+    let mut items = Vec::new();
+    loop {
+        skip_spaces(chars, at);
+        match chars.get(*at) {
+            Some(']') => {
+                *at += 1;
+                break;
+            }
+            None => return Err(err("a flow sequence without its ']'".into())),
+            _ => {}
+        }
+        items.push(flow(chars, at, line, true)?);
+        skip_spaces(chars, at);
+        match chars.get(*at) {
+            Some(',') => *at += 1,
+            Some(']') => {}
+            None => return Err(err("a flow sequence without its ']'".into())),
+            _ => return Err(err("expected ',' or ']' in a flow sequence".into())),
+        }
+    }
+    Ok(YamlValue::List(items))
+}
+
+/// A flow mapping `{k: v, ...}` at `chars[*at]` (its `{`).
+fn flow_mapping(chars: &[char], at: &mut usize, line: u32) -> Result<YamlValue, YamlError> {
+    let err = |message: String| YamlError { line, message };
+    *at += 1;
+    let mut entries = Vec::new();
+    loop {
+        skip_spaces(chars, at);
+        match chars.get(*at) {
+            Some('}') => {
+                *at += 1;
+                break;
+            }
+            None => return Err(err("a flow mapping without its '}'".into())),
+            _ => {}
+        }
+        let key = match flow(chars, at, line, true)?.value {
+            YamlValue::Str(s) => s,
+            other => scalar_text(&other),
+        };
+        skip_spaces(chars, at);
+        if chars.get(*at) != Some(&':') {
+            return Err(err(format!("expected ':' after the key '{key}'")));
+        }
+        *at += 1;
+        entries.push((key, flow(chars, at, line, true)?));
+        skip_spaces(chars, at);
+        match chars.get(*at) {
+            Some(',') => *at += 1,
+            Some('}') => {}
+            None => return Err(err("a flow mapping without its '}'".into())),
+            _ => return Err(err("expected ',' or '}' in a flow mapping".into())),
+        }
+    }
+    Ok(YamlValue::Map(entries))
+}
+
+/// A string quoted by `q` (`"` with backslash escapes, `'` with `''` for a quote) at
+/// `chars[*at]` (its opening quote).
+fn quoted(chars: &[char], at: &mut usize, line: u32, q: char) -> Result<String, YamlError> {
+    let err = |message: String| YamlError { line, message };
+    *at += 1;
+    let mut s = String::new();
+    loop {
+        match chars.get(*at) {
+            None => return Err(err("a quoted string without its closing quote".into())),
+            Some(&c) if c == q => {
+                if q == '\'' && chars.get(*at + 1) == Some(&'\'') {
+                    s.push('\'');
+                    *at += 2;
+                    continue;
+                }
+                *at += 1;
+                break;
+            }
+            Some('\\') if q == '"' => {
+                let escaped = chars.get(*at + 1).copied().unwrap_or('\\');
+                s.push(match escaped {
+                    'n' => '\n',
+                    't' => '\t',
+                    other => other,
+                });
+                *at += 2;
+            }
+            Some(&c) => {
+                s.push(c);
+                *at += 1;
+            }
+        }
+    }
+    Ok(s)
+}
+
+/// `value` under its tag: the core schema's tags as they are, xacro's `!degrees` and
+/// `!radians` on a number; any other tag is an error.
+fn tagged(value: YamlValue, tag: Option<&str>, line: u32) -> Result<YamlValue, YamlError> {
+    let err = |message: String| YamlError { line, message };
+    Ok(match tag {
         None | Some("!!str" | "!!int" | "!!float" | "!!bool" | "!!map" | "!!seq") => value,
         Some(t @ ("!degrees" | "!radians")) => {
             let x = match value {
@@ -499,8 +519,7 @@ fn flow(chars: &[char], at: &mut usize, line: u32, inside: bool) -> Result<Yaml,
                 "the tag {other} is not read (xacro reads !degrees and !radians)"
             )));
         }
-    };
-    Ok(Yaml { value, line })
+    })
 }
 
 /// A plain scalar's value: null, a boolean, a number, or the text.
