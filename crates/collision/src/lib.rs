@@ -19,6 +19,17 @@
 //!
 //! Frames: the world frame is the scene's; the robot's root link sits at the scene's
 //! `[robot]` pose (identity by default). Metres and radians throughout.
+//!
+//! ```no_run
+//! use loadplan_collision::{CollisionWorld, Scene};
+//! use loadplan_robot::{LoadOptions, Robot};
+//! let robot = Robot::load("robots/loader6/loader6.urdf".as_ref(), &LoadOptions::default())?;
+//! let scene = Scene::load("scenes/loading_cell.toml".as_ref())?;
+//! let world = CollisionWorld::new(&robot, &scene, &[], None)?;
+//! let report = world.clearance(&[0.0; 6], 0.1, &mut world.workspace());
+//! println!("clear: {}, nearest {:?}", report.clear, report.nearest.map(|n| n.pair));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod allowed;
 mod bodies;

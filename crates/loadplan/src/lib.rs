@@ -5,6 +5,12 @@
 //! and prints; the binary `loadplan` calls [`main`]. Exit codes: 0 success, 1 a plan or
 //! check failed (an unreachable pose, a collision), 2 bad input.
 //!
+//! ```text
+//! loadplan plan scenes/loading_task.toml --out out/plan      # plan, certify, write files
+//! loadplan check --robot arm.urdf --scene cell.toml --trajectory out/plan/trajectory.json
+//! loadplan ik --robot arm.urdf --pose 0.8,0,0.6,0,1,0,0 --all
+//! ```
+//!
 //! The modules are public so that the fuzz targets (`fuzz/`) and the tests that replay
 //! their corpora reach the same parsers the commands use ([`fuzz`]).
 

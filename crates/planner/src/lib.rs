@@ -8,6 +8,20 @@
 //! Frames: key poses place the TCP (the tip link composed with the task's tool offset)
 //! in the world (scene) frame; joint vectors are in the robot's active-joint order.
 //! Metres, radians, seconds.
+//!
+//! ```no_run
+//! use loadplan_planner::{Task, plan};
+//! let task = Task::load("scenes/loading_task.toml".as_ref())?;
+//! let result = plan(&task);
+//! match &result.trajectory {
+//!     Some(q) => println!("{:.3} s, certified clear", q.duration()),
+//!     None => println!("failed: {:?}", result.report.failure),
+//! }
+//! # Ok::<(), loadplan_planner::TaskError>(())
+//! ```
+//!
+//! [`inputs`] is how the command line and the Python package load a robot, its SRDF, a
+//! scene and a trajectory file.
 
 pub mod choose;
 pub mod effort;

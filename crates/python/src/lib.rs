@@ -6,6 +6,14 @@
 //! `loadplan._loadplan`; `python/loadplan/` is the package around it (re-exports, type
 //! stubs).
 //!
+//! ```python
+//! import loadplan
+//! task = loadplan.Task.load("scenes/loading_task.toml")
+//! plan = loadplan.plan(task)
+//! print(plan.report["outcome"], plan.trajectory.duration)
+//! plan.write("out/python")
+//! ```
+//!
 //! Conventions, as everywhere in loadplan: metres, radians, seconds; a pose is a 4x4
 //! homogeneous matrix `T_a_b` (frame `b` in frame `a`) or `[x, y, z, qx, qy, qz, qw]`
 //! (scalar last); joint vectors in the robot's active-joint order.

@@ -1,6 +1,12 @@
 //! Test support shared by loadplan's crates: where the workspace and the shared robot
 //! models are, temporary folders, and reference formulas written independently of the
 //! code under test (plain arrays, no nalgebra).
+//!
+//! ```
+//! let dir = loadplan_testkit::TempDir::new("example");
+//! let path = dir.write("scene.toml", "name = \"empty\"\n");
+//! assert!(path.starts_with(dir.path()));
+//! ```
 
 pub mod chains;
 pub mod quirks;
