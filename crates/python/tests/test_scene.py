@@ -2,6 +2,7 @@
 obey the geometry of the shapes placed."""
 
 import struct
+import warnings
 
 import numpy as np
 import pytest
@@ -135,3 +136,22 @@ def test_witness_points_lie_on_the_shapes():
         gap = near["distance"]
         assert loadplan.clearance(robot, scene, q, margin=gap - 1e-3)["clear"]
         assert not loadplan.clearance(robot, scene, q, margin=gap + 1e-3)["clear"]
+
+
+def test_a_margin_that_replaces_the_scenes_is_said_as_the_cli_says_it(tmp_path):
+    """`margin=` replaces the scene's margin; when the scene gave one, a UserWarning says
+    so (the CLI's --margin says it on stderr), and the check uses the margin given."""
+    robot = loadplan.Robot(LOADER6)
+    path = tmp_path / "margin.toml"
+    path.write_text('name = "margin"\nmargin = 0.02\n')
+    scene = loadplan.Scene.load(path)
+    q = np.zeros(6)
+    with pytest.warns(UserWarning, match="the margin 0.005 replaces the scene's margin 0.02"):
+        report = loadplan.clearance(robot, scene, q, margin=0.005)
+    assert report["margin"] == 0.005
+    # The scene's own margin, and a scene without one, say nothing.
+    empty = loadplan.Scene()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert loadplan.clearance(robot, scene, q)["margin"] == 0.02
+        assert loadplan.clearance(robot, empty, q, margin=0.005)["margin"] == 0.005
