@@ -26,13 +26,15 @@ pub(crate) fn key(a: &str, b: &str) -> (String, String) {
 /// The allowed pairs of `robot` (its link bodies and attached objects `bodies`, the
 /// attached ones at `attached_at`) in `scene` with the SRDF's pairs `srdf` (and its file),
 /// and the notes about allowed-matrix entries that name nothing here. An `[[allow]]` entry
-/// or an SRDF pair that names nothing is an error.
+/// or an SRDF pair that names nothing is an error. With `structural`, adjacent and rigidly
+/// connected link pairs are allowed too.
 pub(crate) fn allowed_pairs(
     robot: &Robot,
     scene: &Scene,
     srdf: (&[DisabledPair], Option<&Path>),
     bodies: &[Body],
     attached_at: &[usize],
+    structural: bool,
 ) -> Result<(AllowedMap, Vec<String>), FileError> {
     let mut allowed = AllowedMap::new();
     let known: HashSet<&str> = robot
@@ -55,7 +57,9 @@ pub(crate) fn allowed_pairs(
                 .or_insert_with(|| "touch link".into());
         }
     }
-    structural_allowed(robot, bodies, &mut allowed);
+    if structural {
+        structural_allowed(robot, bodies, &mut allowed);
+    }
     Ok((allowed, notes))
 }
 

@@ -106,7 +106,27 @@ impl<'r> CollisionWorld<'r> {
         srdf: &[DisabledPair],
         srdf_path: Option<&std::path::Path>,
     ) -> Result<Self, FileError> {
-        Self::build(robot, LinkBodies::new(robot).bodies, scene, srdf, srdf_path)
+        Self::build(
+            robot,
+            LinkBodies::new(robot).bodies,
+            scene,
+            (srdf, srdf_path),
+            true,
+        )
+    }
+
+    /// The robot alone, every pair of its link bodies checked, adjacent and rigidly
+    /// connected ones too: for finding which pairs an SRDF may disable
+    /// (`loadplan srdf`), not for planning.
+    pub fn every_link_pair(robot: &'r Robot) -> Self {
+        Self::build(
+            robot,
+            LinkBodies::new(robot).bodies,
+            &Scene::empty(),
+            (&[], None),
+            false,
+        )
+        .expect("an empty scene names nothing that could be missing")
     }
 
     /// [`CollisionWorld::new`] with the link bodies built before: `links`, where they are
@@ -123,7 +143,7 @@ impl<'r> CollisionWorld<'r> {
         } else {
             LinkBodies::new(robot).bodies
         };
-        Self::build(robot, bodies, scene, srdf, srdf_path)
+        Self::build(robot, bodies, scene, (srdf, srdf_path), true)
     }
 
     /// The world of `robot` with its link bodies `bodies`: the scene's names checked, the
@@ -133,14 +153,20 @@ impl<'r> CollisionWorld<'r> {
         robot: &'r Robot,
         mut bodies: Vec<Body>,
         scene: &Scene,
-        srdf: &[DisabledPair],
-        srdf_path: Option<&std::path::Path>,
+        (srdf, srdf_path): (&[DisabledPair], Option<&std::path::Path>),
+        structural: bool,
     ) -> Result<Self, FileError> {
         check_object_names(robot, scene)?;
         let attached_at = attach(robot, scene, &mut bodies)?;
         let obstacles: Vec<Obstacle> = scene.obstacles.iter().map(obstacle).collect();
-        let (allowed, notes) =
-            allowed::allowed_pairs(robot, scene, (srdf, srdf_path), &bodies, &attached_at)?;
+        let (allowed, notes) = allowed::allowed_pairs(
+            robot,
+            scene,
+            (srdf, srdf_path),
+            &bodies,
+            &attached_at,
+            structural,
+        )?;
         let pairs = checked_pairs(robot, &bodies, &obstacles, &allowed);
         let allowed = allowed
             .into_iter()

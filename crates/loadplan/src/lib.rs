@@ -48,6 +48,7 @@ enum Command {
     Dynamics(commands::dynamics::Args),
     View(commands::view::ViewArgs),
     Xacro(commands::xacro::Args),
+    Srdf(commands::srdf::Args),
 }
 
 /// Parses the command line, runs the command, prints an error (`error: ...`) when the
@@ -68,6 +69,7 @@ pub fn main() -> ExitCode {
         Command::Dynamics(a) => commands::dynamics::run(&a),
         Command::View(a) => commands::view::run_view(&a),
         Command::Xacro(a) => commands::xacro::run(&a),
+        Command::Srdf(a) => commands::srdf::run(&a),
     };
     match result {
         Ok(code) => code,

@@ -31,6 +31,7 @@ pub mod linear;
 pub mod pipeline;
 pub mod regress;
 pub mod rrt;
+pub mod self_pairs;
 pub mod task;
 pub mod track;
 

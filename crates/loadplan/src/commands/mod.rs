@@ -8,6 +8,7 @@ pub mod fk;
 pub mod ik;
 pub mod inspect;
 pub mod plan;
+pub mod srdf;
 pub mod view;
 pub mod xacro;
 
