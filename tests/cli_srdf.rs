@@ -183,3 +183,64 @@ fn srdf_audit_finds_a_disabled_pair_that_collides_with_a_configuration_where_it_
         &["samples"],
     );
 }
+
+#[test]
+fn a_plan_blocked_by_two_overlapping_links_points_to_srdf_and_plans_with_its_output() {
+    let dir = TempDir::new("srdf-plan");
+    let urdf = dir.write("arm.urdf", ARM);
+    dir.write("empty.toml", "name = \"empty\"\n");
+    let task = dir.write(
+        "task.toml",
+        r#"robot = "arm.urdf"
+scene = "empty.toml"
+
+[[key]]
+name = "a"
+joints = [1.0, 1.0]
+
+[[key]]
+name = "b"
+joints = [1.5, 1.5]
+"#,
+    );
+    let out = dir.path().join("out");
+    let run = loadplan(&[
+        "plan",
+        task.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .expect_code(1);
+    // `hub` sits in base's cube in every configuration.
+    assert!(
+        run.stdout.contains("base and hub") && run.stdout.contains("loadplan srdf --robot URDF"),
+        "{}",
+        run.stdout
+    );
+    // With the pairs `loadplan srdf` disables, the same task plans.
+    let srdf = dir.path().join("arm.srdf");
+    loadplan(&[
+        "srdf",
+        "--robot",
+        urdf.to_str().unwrap(),
+        "--samples",
+        "2000",
+        "--out",
+        srdf.to_str().unwrap(),
+    ])
+    .expect_code(0);
+    let with_srdf = dir.write(
+        "with_srdf.toml",
+        std::fs::read_to_string(&task).unwrap().replace(
+            "scene = \"empty.toml\"\n",
+            "scene = \"empty.toml\"\nsrdf = \"arm.srdf\"\n",
+        ),
+    );
+    loadplan(&[
+        "plan",
+        with_srdf.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .expect_code(0);
+}

@@ -335,7 +335,7 @@ impl Planner<'_, '_> {
         keys: &[KeySolutions],
         log: &mut Vec<RepairStep>,
     ) -> Result<Found, Box<Failure>> {
-        if let Some(failure) = unusable_key(keys, self.world.margin()) {
+        if let Some(failure) = unusable_key(keys, self.world.margin(), &self.task.robot) {
             return Err(Box::new(failure));
         }
         let stage = Instant::now();

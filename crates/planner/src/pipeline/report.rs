@@ -251,8 +251,14 @@ pub(super) fn linear_reports(task: &Task, found: &Found) -> Vec<LinearReport> {
         .collect()
 }
 
-/// The first key with no usable solution, as a failure.
-pub(super) fn unusable_key(keys: &[KeySolutions], margin: f64) -> Option<Failure> {
+/// The first key with no usable solution, as a failure. Where the least deep collision of
+/// its solutions is between two links of `robot`, the message points to `loadplan srdf`:
+/// links modelled overlapping collide in every configuration.
+pub(super) fn unusable_key(
+    keys: &[KeySolutions],
+    margin: f64,
+    robot: &loadplan_robot::Robot,
+) -> Option<Failure> {
     let i = keys.iter().position(|k| k.candidates.is_empty())?;
     let k = &keys[i];
     if let (0, Some(line)) = (k.found, k.line) {
@@ -267,7 +273,19 @@ pub(super) fn unusable_key(keys: &[KeySolutions], margin: f64) -> Option<Failure
         let nearest = k
             .nearest_rejection
             .as_ref()
-            .map(|(p, d)| format!("; the best has {} and {} at {d:.4} m", p[0], p[1]))
+            .map(|(p, d)| {
+                let self_pair = p.iter().all(|l| robot.link_index(l).is_some());
+                format!(
+                    "; the best has {} and {} at {d:.4} m{}",
+                    p[0],
+                    p[1],
+                    if self_pair {
+                        ", two links of the robot: if they touch in every configuration, an SRDF should disable the pair (`loadplan srdf --robot URDF` finds such pairs; `--audit FILE` checks an SRDF)"
+                    } else {
+                        ""
+                    }
+                )
+            })
             .unwrap_or_default();
         format!(
             "every IK solution of key pose '{}' ({}) is closer than the margin ({margin} m) to something{nearest}",
