@@ -244,3 +244,57 @@ joints = [1.5, 1.5]
     ])
     .expect_code(0);
 }
+
+/// The shared UR5's SRDF (from its vendor's MoveIt config) marks pairs "Never" in
+/// collision that collide on its own collision meshes: an independent sampling of those
+/// meshes found four (`base_link_inertia` with `upper_arm_link` and `wrist_1_link`,
+/// `shoulder_link` with `wrist_1_link` and `wrist_2_link`). The audit finds the same four,
+/// and the SRDF that `loadplan srdf` writes for the arm disables none of them.
+#[test]
+fn the_shared_ur5s_srdf_audit_finds_its_four_colliding_never_pairs() {
+    let Some(shared) = loadplan_testkit::shared_robots() else {
+        return;
+    };
+    let urdf = shared.join("ur5/ur5.urdf");
+    let run = loadplan(&[
+        "srdf",
+        "--robot",
+        urdf.to_str().unwrap(),
+        "--audit",
+        shared.join("ur5/ur5.srdf").to_str().unwrap(),
+    ])
+    .expect_code(1);
+    let mut flagged: Vec<String> = run
+        .stdout
+        .lines()
+        .filter(|l| l.contains("are in contact ("))
+        .map(|l| {
+            l.split(": ")
+                .nth(1)
+                .unwrap()
+                .split(" (")
+                .next()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    flagged.sort();
+    let four = [
+        "base_link_inertia / upper_arm_link",
+        "base_link_inertia / wrist_1_link",
+        "shoulder_link / wrist_1_link",
+        "shoulder_link / wrist_2_link",
+    ];
+    assert_eq!(flagged, four, "{}", run.stdout);
+    let written = loadplan(&["srdf", "--robot", urdf.to_str().unwrap()]).expect_code(0);
+    for pair in four {
+        let (a, b) = pair.split_once(" / ").unwrap();
+        assert!(
+            !written
+                .stdout
+                .contains(&format!("link1=\"{a}\" link2=\"{b}\"")),
+            "{pair} is disabled:\n{}",
+            written.stdout
+        );
+    }
+}
