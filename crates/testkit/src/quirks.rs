@@ -253,6 +253,16 @@ pub fn quirks() -> Vec<Quirk> {
             &[(r#"lower="-2.5" upper="2.5""#, r#"upper="2.5""#)],
             Some("no 'lower' attribute: 0, as urdfdom reads it"),
         ),
+        quirk(
+            "mimic_of_a_missing_joint",
+            &[(
+                r#"<limit lower="-2.5" upper="2.5" velocity="3" effort="50"/>"#,
+                r#"<limit lower="-2.5" upper="2.5" velocity="3" effort="50"/><mimic joint="j3_twin" multiplier="1"/>"#,
+            )],
+            Some(
+                "mimics 'j3_twin', which is not a joint of this robot: it is read as an independent joint",
+            ),
+        ),
     ]
 }
 

@@ -14,6 +14,8 @@
 //! - `<limit velocity="0">`, or none, is an unknown velocity limit (infinite): planning
 //!   asks for it; a missing `effort` is 0, unknown, as before; a missing `lower` or
 //!   `upper` is 0, as urdfdom reads it;
+//! - a `<mimic>` of a joint that does not exist leaves the joint independent, as Pinocchio
+//!   reads it;
 //! - `floating` and `planar` joints are held at their origin (loadplan plans fixed-base
 //!   arms);
 //! - `<dynamics>`, `<safety_controller>`, `<calibration>`, `<gazebo>`, `<transmission>`
@@ -464,20 +466,25 @@ impl<'a, 'input> Reader<'a, 'input> {
             None => None,
             Some(mimic) => {
                 let followed = self.attribute(mimic, "joint")?;
-                if !joint_names.contains_key(followed) {
-                    return Err(self.invalid(
-                        mimic,
-                        format!("mimics '{followed}', which is not a joint of this robot"),
-                    ));
-                }
                 if followed == name {
                     return Err(self.invalid(mimic, "a joint cannot mimic itself".into()));
                 }
-                Some(urdf_rs::Mimic {
-                    joint: followed.to_string(),
-                    multiplier: self.number(mimic, "multiplier")?,
-                    offset: self.number(mimic, "offset")?,
-                })
+                if joint_names.contains_key(followed) {
+                    Some(urdf_rs::Mimic {
+                        joint: followed.to_string(),
+                        multiplier: self.number(mimic, "multiplier")?,
+                        offset: self.number(mimic, "offset")?,
+                    })
+                } else {
+                    // As Pinocchio reads it: the joint moves on its own.
+                    self.note(
+                        mimic,
+                        &format!(
+                            "mimics '{followed}', which is not a joint of this robot: it is read as an independent joint"
+                        ),
+                    );
+                    None
+                }
             }
         };
         Ok((
