@@ -279,3 +279,68 @@ fn what_the_reference_supports_and_this_does_not_is_named() {
         assert!(e.contains("main.urdf.xacro:"), "the file and line: {e}");
     }
 }
+
+/// A macro parameter's default may hold single-quoted text with spaces, as franka's
+/// and Universal Robots' ROS 1 descriptions write it (`xyz:='0 0 0'`): xacro's parameter
+/// pattern keeps the quoted part whole, and the value drops its quotes as a property's
+/// does. An empty default (`c:=`) is none.
+#[test]
+fn macro_defaults_hold_quoted_text_with_spaces() {
+    assert_eq!(
+        ok(
+            r#"<xacro:macro name="m" params="a xyz:='0 0 0' rpy:='0 0 ${pi}' n:=2">
+                <joint name="${a}_${n}"><origin xyz="${xyz}" rpy="${rpy}"/></joint>
+              </xacro:macro>
+              <xacro:m a="j"/><xacro:m a="k" xyz="1 2 3"/>"#
+        ),
+        r#"<robot name="t"><joint name="j_2"><origin xyz="0 0 0" rpy="0 0 3.141592653589793"/></joint><joint name="k_2"><origin xyz="1 2 3" rpy="0 0 3.141592653589793"/></joint></robot>"#
+    );
+    let e = run(
+        r#"<xacro:macro name="m" params="c:="><link name="${c}"/></xacro:macro><xacro:m/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("the parameter 'c' is not given and has no default"),
+        "{e}"
+    );
+}
+
+/// Substitutions inside an expression are made before it is evaluated, as xacro does:
+/// `${xacro.load_yaml('$(find pkg)/...')}`, franka's ROS 2 form, reads the file found.
+#[test]
+fn substitutions_inside_an_expression_are_made_first() {
+    let yaml = "joint1: {velocity: 2.5}\n";
+    assert_eq!(
+        body(&run(
+            r#"<xacro:arg name="arm" default="fr3"/>
+               <xacro:property name="limits" value="${xacro.load_yaml('$(find my_pkg)/$(arg arm)/limits.yaml')}"/>
+               <link name="$(arg arm)" v="${limits['joint1']['velocity'] * 2}"/>"#,
+            &[],
+            &[
+                ("pkg/package.xml", "<package><name>my_pkg</name></package>"),
+                ("pkg/fr3/limits.yaml", yaml),
+            ],
+        )
+        .unwrap()),
+        r#"<robot name="t"><link name="fr3" v="5.0"/></robot>"#
+    );
+}
+
+/// The methods of Python's `str` that descriptions call, with Python's results (franka's
+/// `${xyz.split(' ')[0]}` among them): `split()` on runs of whitespace, `split(sep)` on
+/// each separator, empty parts kept.
+#[test]
+fn string_methods_give_pythons_results() {
+    assert_eq!(
+        ok(r#"<xacro:property name="xyz" value="0.1 0.2 0.3"/>
+              <link x="${xyz.split(' ')[0]}" n="${len('a  b'.split())}" m="${len('a  b'.split(' '))}"
+                    s="${' pad '.strip()}" l="${'--x--'.lstrip('-')}" r="${'--x--'.rstrip('-')}"
+                    lo="${'ARM'.lower()}" up="${'arm'.upper()}" rep="${'a_b'.replace('_', '-')}"
+                    j="${'/'.join(['a', 'b'])}" sw="${'panda_link0'.startswith('panda')}" ew="${'x.stl'.endswith('.dae')}"/>"#),
+        r#"<robot name="t"><link x="0.1" n="2" m="3" s="pad" l="x--" r="--x" lo="arm" up="ARM" rep="a-b" j="a/b" sw="True" ew="False"/></robot>"#
+    );
+    let e = run(r#"<link x="${'a'.nope()}"/>"#, &[], &[]).unwrap_err();
+    assert!(e.contains("'str' object has no attribute 'nope'"), "{e}");
+}

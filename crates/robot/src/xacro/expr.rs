@@ -4,9 +4,11 @@
 //! `in`, `x if c else y`; indexing, attribute access on dicts (as xacro's YAML wrapper
 //! allows), calls of `pi`, `e` and the math functions (bare or as `math.NAME`), `abs`,
 //! `min`, `max`, `len`, `int`, `float`, `str`, `bool`, `round`, `load_yaml` and
-//! `xacro.load_yaml`.
+//! `xacro.load_yaml`; the `str` methods `split`, `strip`, `lstrip`, `rstrip`, `lower`,
+//! `upper`, `replace`, `startswith`, `endswith` and `join`. An expression's own text is
+//! expanded (`$(...)`, `${...}`) before it is evaluated, as xacro does.
 
-use super::ops::{arithmetic, attribute, builtin, call_builtin, compare, subscript};
+use super::ops::{arithmetic, attribute, builtin, call_builtin, call_method, compare, subscript};
 use super::value::Value;
 
 /// What an expression needs from its surroundings: the value of a name, and YAML files.
@@ -377,6 +379,9 @@ impl Parser<'_, '_> {
     }
 
     fn call(&mut self, function: &Value, args: &[Value]) -> Result<Value, String> {
+        if let Value::Method(receiver, name) = function {
+            return call_method(receiver, name, args);
+        }
         let Value::Builtin(name) = function else {
             return Err(format!("'{}' object is not callable", function.type_name()));
         };

@@ -367,14 +367,8 @@ impl Expander<'_> {
     fn define_macro(&mut self, e: &Element) -> Result<(), XacroError> {
         let name = self.required(e, "name")?.to_string();
         let mut params = Vec::new();
-        for token in e.attribute("params").unwrap_or("").split_whitespace() {
-            let (head, default) = match token.split_once(":=") {
-                Some((h, d)) => (h, Some(d.to_string())),
-                None => match token.split_once('=') {
-                    Some((h, d)) => (h, Some(d.to_string())),
-                    None => (token, None),
-                },
-            };
+        for (token, head, default) in macro_params(e.attribute("params").unwrap_or("")) {
+            let (token, head) = (token.as_str(), head.as_str());
             let block = head.chars().take_while(|c| *c == '*').count() as u8;
             if block > 2 {
                 return Err(self.error(format!(
@@ -683,7 +677,14 @@ impl Expander<'_> {
                 parts.push(Value::Str(std::mem::take(&mut literal_text)));
             }
             parts.push(if open == '{' {
-                self.evaluate(inner)?
+                // As xacro does: the expression's own text is expanded first, so that
+                // `${xacro.load_yaml('$(find pkg)/f.yaml')}` reads the file found.
+                if inner.contains('$') {
+                    let expanded = self.eval_text(inner)?.to_string();
+                    self.evaluate(&expanded)?
+                } else {
+                    self.evaluate(inner)?
+                }
             } else {
                 Value::Str(self.substitute(inner)?)
             });
@@ -753,6 +754,52 @@ impl Expander<'_> {
             ))),
         }
     }
+}
+
+/// The parameters of a macro's `params`, as xacro splits them: each `NAME`, `NAME:=DEFAULT`
+/// or `NAME=DEFAULT` (the default may begin with `^` or `^|`), separated by whitespace; a
+/// default holds single-quoted parts with spaces (`xyz:='0 0 0'`, its quotes kept: the
+/// value is read as a property's, which drops them). An empty default is none. Each
+/// with its text as written, its name and its default.
+fn macro_params(text: &str) -> Vec<(String, String, Option<String>)> {
+    let mut out = Vec::new();
+    let mut rest = text.trim_start();
+    while !rest.is_empty() {
+        let name_end = rest
+            .find(|c: char| c.is_whitespace() || c == ':' || c == '=')
+            .unwrap_or(rest.len());
+        let name = &rest[..name_end];
+        let after = &rest[name_end..];
+        let Some(value) = after.strip_prefix(":=").or_else(|| after.strip_prefix('=')) else {
+            // No default: the token is everything up to the next whitespace.
+            let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
+            out.push((rest[..end].to_string(), rest[..end].to_string(), None));
+            rest = rest[end..].trim_start();
+            continue;
+        };
+        // The default: quoted parts (spaces allowed) and unquoted characters, up to
+        // whitespace outside quotes.
+        let mut end = 0;
+        let bytes = value.as_bytes();
+        while end < bytes.len() && !(bytes[end] as char).is_whitespace() {
+            if bytes[end] == b'\'' {
+                end += value[end + 1..]
+                    .find('\'')
+                    .map_or(value.len() - end, |q| q + 2);
+            } else {
+                end += value[end..].chars().next().map_or(1, char::len_utf8);
+            }
+        }
+        let default = &value[..end.min(value.len())];
+        let written = &rest[..name_end + (after.len() - value.len()) + default.len()];
+        out.push((
+            written.to_string(),
+            name.to_string(),
+            (!default.is_empty()).then(|| default.to_string()),
+        ));
+        rest = value[default.len()..].trim_start();
+    }
+    out
 }
 
 /// An expression's view of the expansion: properties (then arguments, for `$(eval)`),

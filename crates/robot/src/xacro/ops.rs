@@ -56,6 +56,11 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
                 .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
         },
         Value::Builtin("xacro") if name == "load_yaml" => Ok(Value::Builtin("load_yaml")),
+        Value::Str(_) => STR_METHODS
+            .iter()
+            .find(|m| **m == name)
+            .map(|m| Value::Method(Box::new(value.clone()), m))
+            .ok_or_else(|| format!("'str' object has no attribute '{name}'")),
         Value::Dict(entries) => entries
             .iter()
             .find(|(k, _)| k == name)
@@ -66,6 +71,131 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
             other.type_name()
         )),
     }
+}
+
+/// The methods of Python's `str` that descriptions call.
+const STR_METHODS: [&str; 10] = [
+    "split",
+    "strip",
+    "lstrip",
+    "rstrip",
+    "lower",
+    "upper",
+    "replace",
+    "startswith",
+    "endswith",
+    "join",
+];
+
+/// Calls `receiver.name(args)`, a method of a string, with Python's meaning.
+pub(super) fn call_method(receiver: &Value, name: &str, args: &[Value]) -> Result<Value, String> {
+    let Value::Str(s) = receiver else {
+        return Err(format!(
+            "'{}' object has no method '{name}'",
+            receiver.type_name()
+        ));
+    };
+    let text = |i: usize| -> Result<&str, String> {
+        match args.get(i) {
+            Some(Value::Str(t)) => Ok(t),
+            Some(other) => Err(format!(
+                "str.{name}() needs a str as argument {}, not '{}'",
+                i + 1,
+                other.type_name()
+            )),
+            None => Err(format!("str.{name}() needs argument {}", i + 1)),
+        }
+    };
+    let arity = |n: std::ops::RangeInclusive<usize>| -> Result<(), String> {
+        if n.contains(&args.len()) {
+            Ok(())
+        } else {
+            Err(format!(
+                "str.{name}() takes {n:?} argument(s), {} given",
+                args.len()
+            ))
+        }
+    };
+    let chars = |i: usize| -> Result<Option<Vec<char>>, String> {
+        match args.get(i) {
+            None | Some(Value::None) => Ok(None),
+            Some(_) => Ok(Some(text(i)?.chars().collect())),
+        }
+    };
+    let strings = |v: Vec<&str>| Value::List(v.into_iter().map(|p| Value::Str(p.into())).collect());
+    Ok(match name {
+        "split" => {
+            arity(0..=1)?;
+            match args.first() {
+                None | Some(Value::None) => strings(s.split_whitespace().collect()),
+                Some(_) => {
+                    let sep = text(0)?;
+                    if sep.is_empty() {
+                        return Err("empty separator".into());
+                    }
+                    strings(s.split(sep).collect())
+                }
+            }
+        }
+        "strip" | "lstrip" | "rstrip" => {
+            arity(0..=1)?;
+            let set = chars(0)?;
+            let strip = |c: char| {
+                set.as_ref()
+                    .map_or(c.is_whitespace(), |set| set.contains(&c))
+            };
+            Value::Str(
+                match name {
+                    "strip" => s.trim_matches(strip),
+                    "lstrip" => s.trim_start_matches(strip),
+                    _ => s.trim_end_matches(strip),
+                }
+                .to_string(),
+            )
+        }
+        "lower" | "upper" => {
+            arity(0..=0)?;
+            Value::Str(if name == "lower" {
+                s.to_lowercase()
+            } else {
+                s.to_uppercase()
+            })
+        }
+        "replace" => {
+            arity(2..=2)?;
+            Value::Str(s.replace(text(0)?, text(1)?))
+        }
+        "startswith" | "endswith" => {
+            arity(1..=1)?;
+            let t = text(0)?;
+            Value::Bool(if name == "startswith" {
+                s.starts_with(t)
+            } else {
+                s.ends_with(t)
+            })
+        }
+        "join" => {
+            arity(1..=1)?;
+            let Value::List(items) = &args[0] else {
+                return Err(format!(
+                    "str.join() needs a list, not '{}'",
+                    args[0].type_name()
+                ));
+            };
+            let parts: Result<Vec<&str>, String> = items
+                .iter()
+                .map(|i| match i {
+                    Value::Str(t) => Ok(t.as_str()),
+                    other => Err(format!(
+                        "str.join(): expected str items, found '{}'",
+                        other.type_name()
+                    )),
+                })
+                .collect();
+            Value::Str(parts?.join(s))
+        }
+        other => return Err(format!("'str' object has no attribute '{other}'")),
+    })
 }
 
 fn keys(entries: &[(String, Value)]) -> String {

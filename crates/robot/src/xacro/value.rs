@@ -22,6 +22,8 @@ pub enum Value {
     Dict(Vec<(String, Value)>),
     /// A function or a module (`math`, `xacro`), by name.
     Builtin(&'static str),
+    /// A string's method, bound to the string (`'a b'.split`), by name.
+    Method(Box<Value>, &'static str),
 }
 
 impl Value {
@@ -35,7 +37,7 @@ impl Value {
             Value::Str(s) => !s.is_empty(),
             Value::List(l) => !l.is_empty(),
             Value::Dict(d) => !d.is_empty(),
-            Value::Builtin(_) => true,
+            Value::Builtin(_) | Value::Method(..) => true,
         }
     }
 
@@ -58,6 +60,7 @@ impl Value {
             Value::List(_) => "list",
             Value::Dict(_) => "dict",
             Value::Builtin(_) => "function",
+            Value::Method(..) => "builtin_function_or_method",
         }
     }
 
@@ -126,6 +129,7 @@ impl fmt::Display for Value {
                 write!(f, "{{{}}}", parts.join(", "))
             }
             Value::Builtin(name) => write!(f, "<built-in function {name}>"),
+            Value::Method(_, name) => write!(f, "<built-in method {name} of str object>"),
         }
     }
 }
