@@ -344,3 +344,21 @@ fn string_methods_give_pythons_results() {
     let e = run(r#"<link x="${'a'.nope()}"/>"#, &[], &[]).unwrap_err();
     assert!(e.contains("'str' object has no attribute 'nope'"), "{e}");
 }
+
+/// ROS 2's xacro knows its elements by the `xacro:` prefix, whatever URI it is bound to:
+/// files that write `xmlns:xacro="http://www.ros.org/xacro"` expand as with the wiki URI.
+#[test]
+fn the_xacro_prefix_is_read_whatever_its_uri() {
+    let dir = TempDir::new("xacro-uri");
+    let main = dir.write(
+        "main.urdf.xacro",
+        r#"<robot name="t" xmlns:xacro="http://www.ros.org/xacro">
+  <xacro:property name="n" value="3"/>
+  <xacro:macro name="m" params="i"><link name="l${i}"/></xacro:macro>
+  <xacro:m i="${n}"/>
+</robot>
+"#,
+    );
+    let text = expand(&main, &[], &[]).unwrap();
+    assert_eq!(body(&text), r#"<robot name="t"><link name="l3"/></robot>"#);
+}

@@ -39,8 +39,15 @@ impl Element {
     }
 }
 
-pub(super) fn is_xacro_namespace(ns: Option<&str>) -> bool {
-    ns.is_some_and(|ns| ns.contains("ros.org/wiki/xacro") || ns.contains("wiki.ros.org/xacro"))
+/// Whether `ns`, the namespace of a name in `node`, is xacro's: its wiki URI, or any URI
+/// bound to the prefix `xacro` (ROS 2's xacro goes by the prefix alone, so files that bind
+/// it to `http://www.ros.org/xacro` expand too).
+pub(super) fn is_xacro_namespace(node: roxmltree::Node<'_, '_>, ns: Option<&str>) -> bool {
+    ns.is_some_and(|ns| {
+        ns.contains("ros.org/wiki/xacro")
+            || ns.contains("wiki.ros.org/xacro")
+            || node.lookup_prefix(ns) == Some("xacro")
+    })
 }
 
 /// Reads `text` (the file `file`) into a tree.
@@ -56,7 +63,7 @@ pub(super) fn parse_document(text: &str, file: &Rc<PathBuf>) -> Result<Element, 
         file: &Rc<PathBuf>,
     ) -> Element {
         let qualify = |ns: Option<&str>, local: &str| {
-            if is_xacro_namespace(ns) {
+            if is_xacro_namespace(node, ns) {
                 format!("xacro:{local}")
             } else {
                 local.to_string()
