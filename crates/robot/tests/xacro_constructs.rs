@@ -362,3 +362,30 @@ fn the_xacro_prefix_is_read_whatever_its_uri() {
     let text = expand(&main, &[], &[]).unwrap();
     assert_eq!(body(&text), r#"<robot name="t"><link name="l3"/></robot>"#);
 }
+
+/// `and`, `or` and `x if c else y` evaluate as Python does: the side or branch not taken
+/// is not evaluated, so `${d['k'] if 'k' in d else 0}` reads a dict without the key; a
+/// property named `pi` shadows the constant, as xacro's properties shadow its globals.
+#[test]
+fn conditionals_and_short_circuits_leave_the_other_side_unevaluated() {
+    let yaml = "present: 4\n";
+    assert_eq!(
+        body(&run(
+            r#"<xacro:property name="d" value="${load_yaml('d.yaml')}"/>
+               <link a="${d['absent'] if 'absent' in d else 0}" b="${d['present'] if 'present' in d else 0}"
+                     c="${'absent' in d and d['absent']}" o="${'present' in d or d['absent']}"
+                     n="${(1 if True else undefined_name) + (undefined_name if False else 2)}"/>"#,
+            &[],
+            &[("d.yaml", yaml)],
+        )
+        .unwrap()),
+        r#"<robot name="t"><link a="0" b="4" c="False" o="True" n="3"/></robot>"#
+    );
+    assert_eq!(
+        ok(r#"<xacro:property name="pi" value="3"/><link p="${pi * 2}" e="${e > 2.7}"/>"#),
+        r#"<robot name="t"><link p="6" e="True"/></robot>"#
+    );
+    // What is taken is still evaluated, and its errors are errors.
+    let e = run(r#"<link a="${undefined_name if True else 0}"/>"#, &[], &[]).unwrap_err();
+    assert!(e.contains("undefined property 'undefined_name'"), "{e}");
+}

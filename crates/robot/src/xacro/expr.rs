@@ -103,6 +103,7 @@ fn lex(text: &str) -> Result<Vec<Token>, String> {
 pub fn evaluate(text: &str, ctx: &mut dyn Context) -> Result<Value, String> {
     let tokens = lex(text)?;
     let mut p = Parser {
+        skip: 0,
         tokens: &tokens,
         at: 0,
         ctx,
@@ -121,6 +122,10 @@ struct Parser<'t, 'c> {
     tokens: &'t [Token],
     at: usize,
     ctx: &'c mut dyn Context,
+    /// Above 0 while parsing a part that Python does not evaluate (the other side of a
+    /// short-circuit `and` / `or`, the branch of a conditional not taken): its syntax is
+    /// checked, its operations give `None` instead of being done.
+    skip: u32,
 }
 
 impl Parser<'_, '_> {
@@ -154,36 +159,75 @@ impl Parser<'_, '_> {
         }
     }
 
-    fn ternary(&mut self) -> Result<Value, String> {
-        let value = self.or()?;
-        if self.eat_name("if") {
-            let condition = self.or()?;
-            if !self.eat_name("else") {
-                return Err("expected 'else' in a conditional expression".into());
-            }
-            let other = self.ternary()?;
-            return Ok(if condition.truthy() { value } else { other });
+    /// Parses with `part`, not evaluating what it parses (see [`Parser::skip`]).
+    fn skipping(
+        &mut self,
+        part: impl FnOnce(&mut Self) -> Result<Value, String>,
+    ) -> Result<(), String> {
+        self.skip += 1;
+        let parsed = part(self);
+        self.skip -= 1;
+        parsed.map(|_| ())
+    }
+
+    /// `operation`'s value, or `None` while skipping.
+    fn apply(&self, operation: impl FnOnce() -> Result<Value, String>) -> Result<Value, String> {
+        if self.skip > 0 {
+            Ok(Value::None)
+        } else {
+            operation()
         }
+    }
+
+    /// `x if c else y`, evaluated as Python does: the condition first, then the branch it
+    /// picks only (the value before `if` is parsed once unevaluated, to find the `if`).
+    fn ternary(&mut self) -> Result<Value, String> {
+        let start = self.at;
+        self.skipping(Self::or)?;
+        if !self.eat_name("if") {
+            self.at = start;
+            return self.or();
+        }
+        let condition = self.or()?;
+        if !self.eat_name("else") {
+            return Err("expected 'else' in a conditional expression".into());
+        }
+        if !condition.truthy() || self.skip > 0 {
+            if self.skip > 0 {
+                self.skipping(Self::ternary)?;
+                return Ok(Value::None);
+            }
+            return self.ternary();
+        }
+        self.skipping(Self::ternary)?;
+        let end = self.at;
+        self.at = start;
+        let value = self.or()?;
+        self.at = end;
         Ok(value)
     }
 
+    /// `a or b`: `b` is evaluated only when `a` is false.
     fn or(&mut self) -> Result<Value, String> {
         let mut value = self.and()?;
         while self.eat_name("or") {
-            let right = self.and()?;
-            if !value.truthy() {
-                value = right;
+            if value.truthy() {
+                self.skipping(Self::and)?;
+            } else {
+                value = self.and()?;
             }
         }
         Ok(value)
     }
 
+    /// `a and b`: `b` is evaluated only when `a` is true.
     fn and(&mut self) -> Result<Value, String> {
         let mut value = self.not()?;
         while self.eat_name("and") {
-            let right = self.not()?;
             if value.truthy() {
-                value = right;
+                value = self.not()?;
+            } else {
+                self.skipping(Self::not)?;
             }
         }
         Ok(value)
@@ -215,7 +259,7 @@ impl Parser<'_, '_> {
             };
             self.at += 1;
             let right = self.sum()?;
-            let holds = compare(&left, op, &right)?;
+            let holds = self.skip == 0 && compare(&left, op, &right)?;
             result = Some(result.unwrap_or(true) && holds);
             left = right;
         }
@@ -227,10 +271,10 @@ impl Parser<'_, '_> {
         loop {
             if self.eat_op("+") {
                 let r = self.product()?;
-                value = arithmetic(&value, "+", &r)?;
+                value = self.apply(|| arithmetic(&value, "+", &r))?;
             } else if self.eat_op("-") {
                 let r = self.product()?;
-                value = arithmetic(&value, "-", &r)?;
+                value = self.apply(|| arithmetic(&value, "-", &r))?;
             } else {
                 return Ok(value);
             }
@@ -246,13 +290,16 @@ impl Parser<'_, '_> {
             };
             self.at += 1;
             let r = self.unary()?;
-            value = arithmetic(&value, op, &r)?;
+            value = self.apply(|| arithmetic(&value, op, &r))?;
         }
     }
 
     fn unary(&mut self) -> Result<Value, String> {
         if self.eat_op("-") {
             let v = self.unary()?;
+            if self.skip > 0 {
+                return Ok(Value::None);
+            }
             return match v {
                 Value::Int(i) => Ok(Value::Int(-i)),
                 Value::Bool(b) => Ok(Value::Int(-i64::from(b))),
@@ -273,7 +320,7 @@ impl Parser<'_, '_> {
         let base = self.postfix()?;
         if self.eat_op("**") {
             let exponent = self.unary()?;
-            return arithmetic(&base, "**", &exponent);
+            return self.apply(|| arithmetic(&base, "**", &exponent));
         }
         Ok(base)
     }
@@ -284,13 +331,13 @@ impl Parser<'_, '_> {
             if self.eat_op("[") {
                 let index = self.ternary()?;
                 self.expect("]")?;
-                value = subscript(&value, &index)?;
+                value = self.apply(|| subscript(&value, &index))?;
             } else if self.eat_op(".") {
                 let Some(Token::Name(name)) = self.peek().cloned() else {
                     return Err("expected a name after '.'".into());
                 };
                 self.at += 1;
-                value = attribute(&value, &name)?;
+                value = self.apply(|| attribute(&value, &name))?;
             } else if self.eat_op("(") {
                 let mut args = Vec::new();
                 if !self.eat_op(")") {
@@ -302,7 +349,9 @@ impl Parser<'_, '_> {
                         self.expect(",")?;
                     }
                 }
-                value = self.call(&value, &args)?;
+                if self.skip == 0 {
+                    value = self.call(&value, &args)?;
+                }
             } else {
                 return Ok(value);
             }
@@ -329,13 +378,18 @@ impl Parser<'_, '_> {
                 "True" | "true" => Ok(Value::Bool(true)),
                 "False" | "false" => Ok(Value::Bool(false)),
                 "None" => Ok(Value::None),
-                "pi" => Ok(Value::Float(std::f64::consts::PI)),
-                "e" => Ok(Value::Float(std::f64::consts::E)),
-                "inf" => Ok(Value::Float(f64::INFINITY)),
-                "nan" => Ok(Value::Float(f64::NAN)),
+                _ if self.skip > 0 => Ok(Value::None),
+                // A property first, then Python's globals: a property named `pi` or `e`
+                // shadows the constant, as in xacro.
                 other => match self.ctx.lookup(other) {
                     Ok(v) => Ok(v),
-                    Err(undefined) => builtin(other).map(Value::Builtin).ok_or(undefined),
+                    Err(undefined) => match other {
+                        "pi" => Ok(Value::Float(std::f64::consts::PI)),
+                        "e" => Ok(Value::Float(std::f64::consts::E)),
+                        "inf" => Ok(Value::Float(f64::INFINITY)),
+                        "nan" => Ok(Value::Float(f64::NAN)),
+                        _ => builtin(other).map(Value::Builtin).ok_or(undefined),
+                    },
                 },
             },
             Token::Op("(") => {
