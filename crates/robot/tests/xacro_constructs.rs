@@ -389,3 +389,42 @@ fn conditionals_and_short_circuits_leave_the_other_side_unevaluated() {
     let e = run(r#"<link a="${undefined_name if True else 0}"/>"#, &[], &[]).unwrap_err();
     assert!(e.contains("undefined property 'undefined_name'"), "{e}");
 }
+
+/// Names xacro refuses: a property name that is not a Python identifier, is a keyword or
+/// starts with a double underscore; a macro named `call` or with a `.` in its name.
+#[test]
+fn names_that_xacro_refuses_are_refused() {
+    for (body_text, expected) in [
+        (
+            r#"<xacro:property name="a-b" value="1"/>"#,
+            "must be valid Python identifiers",
+        ),
+        (
+            r#"<xacro:property name="1a" value="1"/>"#,
+            "must be valid Python identifiers",
+        ),
+        (
+            r#"<xacro:property name="lambda" value="1"/>"#,
+            "must be valid Python identifiers",
+        ),
+        (
+            r#"<xacro:property name="__x" value="1"/>"#,
+            "double underscore",
+        ),
+        (
+            r#"<xacro:macro name="call"><link/></xacro:macro>"#,
+            "cannot be named 'call'",
+        ),
+        (
+            r#"<xacro:macro name="a.b"><link/></xacro:macro>"#,
+            "must not contain '.'",
+        ),
+    ] {
+        let e = run(body_text, &[], &[]).unwrap_err();
+        assert!(e.contains(expected), "{body_text}: {e}");
+    }
+    assert_eq!(
+        ok(r#"<xacro:property name="_ok2" value="1"/><link n="${_ok2}"/>"#),
+        r#"<robot name="t"><link n="1"/></robot>"#
+    );
+}

@@ -334,6 +334,16 @@ impl Expander<'_> {
 
     fn define_property(&mut self, e: &Element) -> Result<(), XacroError> {
         let name = self.required(e, "name")?.to_string();
+        if !is_identifier(&name) {
+            return Err(self.error(format!(
+                "property name '{name}': property names must be valid Python identifiers (and not keywords)"
+            )));
+        }
+        if name.starts_with("__") {
+            return Err(self.error(format!(
+                "property name '{name}': property names must not start with a double underscore"
+            )));
+        }
         let scope = e.attribute("scope");
         let target = match scope {
             None | Some("local") => self.frames.len() - 1,
@@ -366,6 +376,16 @@ impl Expander<'_> {
 
     fn define_macro(&mut self, e: &Element) -> Result<(), XacroError> {
         let name = self.required(e, "name")?.to_string();
+        if name == "call" {
+            return Err(self.error(
+                "a macro cannot be named 'call' (xacro:call calls a macro by name)".into(),
+            ));
+        }
+        if name.contains('.') {
+            return Err(self.error(format!(
+                "macro name '{name}': macro names must not contain '.' (it separates namespaces)"
+            )));
+        }
         let mut params = Vec::new();
         for (token, head, default) in macro_params(e.attribute("params").unwrap_or("")) {
             let (token, head) = (token.as_str(), head.as_str());
@@ -754,6 +774,21 @@ impl Expander<'_> {
             ))),
         }
     }
+}
+
+/// Whether `name` is a Python identifier that is not a keyword, as xacro requires of
+/// property names.
+fn is_identifier(name: &str) -> bool {
+    const KEYWORDS: [&str; 35] = [
+        "False", "None", "True", "and", "as", "assert", "async", "await", "break", "class",
+        "continue", "def", "del", "elif", "else", "except", "finally", "for", "from", "global",
+        "if", "import", "in", "is", "lambda", "nonlocal", "not", "or", "pass", "raise", "return",
+        "try", "while", "with", "yield",
+    ];
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c == '_' || c.is_alphabetic())
+        && chars.all(|c| c == '_' || c.is_alphanumeric())
+        && !KEYWORDS.contains(&name)
 }
 
 /// The parameters of a macro's `params`, as xacro splits them: each `NAME`, `NAME:=DEFAULT`
