@@ -428,3 +428,33 @@ fn names_that_xacro_refuses_are_refused() {
         r#"<robot name="t"><link n="1"/></robot>"#
     );
 }
+
+/// `$(eval ...)` sees what roslaunch's eval sees: a bare name is an argument (its text),
+/// `arg(NAME)` the argument typed (`2` an int, `true` a bool), `find`, `env`, `optenv`
+/// and `dirname` functions; not the document's properties. Double underscores are
+/// refused.
+#[test]
+fn eval_substitutions_see_arguments_and_functions() {
+    let files = [("pkg/package.xml", "<package><name>my_pkg</name></package>")];
+    let text = run(
+        r#"<xacro:arg name="arm" default="fr3"/><xacro:arg name="n" default="2"/><xacro:arg name="sim" default="true"/>
+           <link a="$(eval arm + '_link')" b="$(eval arg('n') * 3)" c="$(eval 'yes' if arg('sim') else 'no')"
+                 f="$(eval find('my_pkg').endswith('pkg'))" o="$(eval optenv('LOADPLAN_UNSET_VAR', 'dflt'))"/>"#,
+        &[],
+        &files,
+    )
+    .unwrap();
+    assert_eq!(
+        body(&text),
+        r#"<robot name="t"><link a="fr3_link" b="6" c="yes" f="True" o="dflt"/></robot>"#
+    );
+    let e = run(
+        r#"<xacro:property name="p" value="1"/><link a="$(eval p + 1)"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(e.contains("name 'p' is not defined"), "{e}");
+    let e = run(r#"<link a="$(eval __import__('os'))"/>"#, &[], &[]).unwrap_err();
+    assert!(e.contains("double underscores"), "{e}");
+}

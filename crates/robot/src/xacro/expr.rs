@@ -17,7 +17,13 @@ pub trait Context {
     fn lookup(&mut self, name: &str) -> Result<Value, String>;
     /// The contents of a YAML file named in the document.
     fn load_yaml(&mut self, file: &str) -> Result<Value, String>;
+    /// One of the [`SUBSTITUTION_FUNCTIONS`] (`arg`, `find`, `env`, `optenv`, `dirname`)
+    /// called with `args`: `$(eval ...)` has them, `${...}` does not.
+    fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String>;
 }
+
+/// The functions of `$(eval ...)`, as roslaunch's substitution arguments give them.
+pub const SUBSTITUTION_FUNCTIONS: [&str; 5] = ["arg", "find", "env", "optenv", "dirname"];
 
 #[derive(Clone, Debug, PartialEq)]
 enum Token {
@@ -388,7 +394,12 @@ impl Parser<'_, '_> {
                         "e" => Ok(Value::Float(std::f64::consts::E)),
                         "inf" => Ok(Value::Float(f64::INFINITY)),
                         "nan" => Ok(Value::Float(f64::NAN)),
-                        _ => builtin(other).map(Value::Builtin).ok_or(undefined),
+                        _ => builtin(other)
+                            .or_else(|| {
+                                SUBSTITUTION_FUNCTIONS.iter().copied().find(|f| *f == other)
+                            })
+                            .map(Value::Builtin)
+                            .ok_or(undefined),
                     },
                 },
             },
@@ -439,6 +450,9 @@ impl Parser<'_, '_> {
         let Value::Builtin(name) = function else {
             return Err(format!("'{}' object is not callable", function.type_name()));
         };
+        if SUBSTITUTION_FUNCTIONS.contains(name) {
+            return self.ctx.substitution(name, args);
+        }
         if *name == "load_yaml" {
             let [Value::Str(file)] = args else {
                 return Err("load_yaml takes one file name".into());
@@ -465,6 +479,9 @@ mod tests {
         }
         fn load_yaml(&mut self, _: &str) -> Result<Value, String> {
             Err("no files".into())
+        }
+        fn substitution(&mut self, name: &str, _: &[Value]) -> Result<Value, String> {
+            Err(format!("no {name}()"))
         }
     }
 

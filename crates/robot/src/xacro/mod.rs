@@ -768,7 +768,18 @@ impl Expander<'_> {
                 .parent()
                 .map(|d| d.display().to_string())
                 .unwrap_or_default()),
-            "eval" => Ok(self.evaluate(rest)?.to_string()),
+            "eval" => {
+                if rest.contains("__") {
+                    return Err(self.error(format!(
+                        "$(eval {rest}): double underscores are not allowed in $(eval ...)"
+                    )));
+                }
+                let mut ctx = EvalScope { x: self };
+                let result = expr::evaluate(rest, &mut ctx);
+                result
+                    .map(|v| v.to_string())
+                    .map_err(|m| self.error(format!("in $(eval {rest}): {m}")))
+            }
             other => Err(self.error(format!(
                 "$({other} ...) is not a substitution xacro reads here: use arg, find, env, optenv, dirname or eval"
             ))),
@@ -865,6 +876,12 @@ impl expr::Context for Scope<'_, '_> {
         }
     }
 
+    fn substitution(&mut self, name: &str, _args: &[Value]) -> Result<Value, String> {
+        Err(format!(
+            "{name}() is a function of $(eval ...); in ${{...}} write $({name} ...) instead"
+        ))
+    }
+
     fn load_yaml(&mut self, file: &str) -> Result<Value, String> {
         let current = self.x.current_file();
         let path = current.parent().unwrap_or(Path::new(".")).join(file);
@@ -873,6 +890,70 @@ impl expr::Context for Scope<'_, '_> {
         let y = yaml::parse(&text).map_err(|e| format!("load_yaml: {}: {e}", path.display()))?;
         Ok(from_yaml(&y.value))
     }
+}
+
+/// `$(eval ...)`'s view, as roslaunch's: a name is an argument (its text), and the
+/// substitutions are functions (`arg(NAME)` typed as roslaunch types it, `find(PKG)`,
+/// `env(NAME)`, `optenv(NAME, DEFAULT)`, `dirname()`); properties are not seen.
+struct EvalScope<'a, 'p> {
+    x: &'a mut Expander<'p>,
+}
+
+impl expr::Context for EvalScope<'_, '_> {
+    fn lookup(&mut self, name: &str) -> Result<Value, String> {
+        self.x
+            .args
+            .get(name)
+            .map(|a| Value::Str(a.clone()))
+            .ok_or_else(|| {
+                format!("name '{name}' is not defined (in $(eval ...), names are arguments)")
+            })
+    }
+
+    fn load_yaml(&mut self, _file: &str) -> Result<Value, String> {
+        Err("load_yaml is not available in $(eval ...)".into())
+    }
+
+    fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String> {
+        let text = |i: usize| -> Result<String, String> {
+            match args.get(i) {
+                Some(Value::Str(s)) => Ok(s.clone()),
+                Some(other) => Ok(other.to_string()),
+                None => Err(format!("{name}() needs argument {}", i + 1)),
+            }
+        };
+        let substituted = match name {
+            "dirname" => self.x.substitute("dirname"),
+            "optenv" => self.x.substitute(&format!(
+                "optenv {} {}",
+                text(0)?,
+                args.get(1).map(|v| v.to_string()).unwrap_or_default()
+            )),
+            _ => self.x.substitute(&format!("{name} {}", text(0)?)),
+        }
+        .map_err(|e| e.message)?;
+        Ok(if name == "arg" {
+            auto_value(&substituted)
+        } else {
+            Value::Str(substituted)
+        })
+    }
+}
+
+/// An argument's text typed as roslaunch's `convert_value(..., 'auto')` types it: a float
+/// when it has a `.` and reads as one, else an int when it reads as one, then `true` or
+/// `false` in any case as a bool, else the text.
+fn auto_value(text: &str) -> Value {
+    let parsed = if text.contains('.') {
+        text.trim().parse::<f64>().ok().map(Value::Float)
+    } else {
+        text.trim().parse::<i64>().ok().map(Value::Int)
+    };
+    parsed.unwrap_or_else(|| match text.to_lowercase().as_str() {
+        "true" => Value::Bool(true),
+        "false" => Value::Bool(false),
+        _ => Value::Str(text.to_string()),
+    })
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
