@@ -458,3 +458,37 @@ fn eval_substitutions_see_arguments_and_functions() {
     let e = run(r#"<link a="$(eval __import__('os'))"/>"#, &[], &[]).unwrap_err();
     assert!(e.contains("double underscores"), "{e}");
 }
+
+/// `<xacro:include optional="true">` of a file that is not there is left out (any other
+/// include of a missing file is an error); `$(cwd)` is the working folder.
+#[test]
+fn optional_includes_and_the_working_folder() {
+    let part = format!(r#"{HEAD}<link name="here"/></robot>"#);
+    assert_eq!(
+        body(
+            &run(
+                r#"<xacro:include filename="missing.xacro" optional="true"/>
+               <xacro:include filename="part.xacro" optional="True"/>"#,
+                &[],
+                &[("part.xacro", part.as_str())],
+            )
+            .unwrap()
+        ),
+        r#"<robot name="t"><link name="here"/></robot>"#
+    );
+    let e = run(
+        r#"<xacro:include filename="missing.xacro" optional="false"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(e.contains("cannot include 'missing.xacro'"), "{e}");
+    let cwd = std::env::current_dir().unwrap();
+    assert_eq!(
+        ok(r#"<link name="$(cwd)"/>"#),
+        format!(
+            r#"<robot name="t"><link name="{}"/></robot>"#,
+            cwd.display()
+        )
+    );
+}

@@ -19,12 +19,12 @@ mod document;
 pub mod expr;
 mod ops;
 mod reading;
+mod scope;
 pub mod value;
 
 use crate::location::Location;
-use crate::yaml;
 use document::{Element, Node, parse_document, set_attributes, write_node};
-use reading::{boolean, from_yaml, literal, matching, nearest_of};
+use reading::{boolean, from_yaml, is_identifier, literal, macro_params, matching, nearest_of};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -433,12 +433,28 @@ impl Expander<'_> {
                 path.display()
             )));
         }
-        let text = std::fs::read_to_string(&path).map_err(|err| {
-            self.error(format!(
-                "cannot include '{name}' ({}): {err}",
-                path.display()
-            ))
-        })?;
+        // `optional="true"`: a file that is not there is left out, as xacro leaves it.
+        let optional = match e.attribute("optional") {
+            None => false,
+            Some(text) => {
+                let value = self.eval_text(text)?;
+                boolean(&value).ok_or_else(|| {
+                    self.error(format!(
+                        "optional=\"{text}\" evaluated to \"{value}\", which is not a boolean"
+                    ))
+                })?
+            }
+        };
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(err) if optional && err.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(err) => {
+                return Err(self.error(format!(
+                    "cannot include '{name}' ({}): {err}",
+                    path.display()
+                )));
+            }
+        };
         let included = Rc::new(path);
         let root = parse_document(&text, &included)?;
         let ns = e.attribute("ns").map(str::to_string);
@@ -720,240 +736,6 @@ impl Expander<'_> {
             _ => Value::Str(parts.iter().map(|p| p.to_string()).collect()),
         })
     }
-
-    fn evaluate(&mut self, expression: &str) -> Result<Value, XacroError> {
-        let mut ctx = Scope {
-            x: self,
-            failure: None,
-        };
-        let result = expr::evaluate(expression, &mut ctx);
-        if let Some(e) = ctx.failure {
-            return Err(e);
-        }
-        result.map_err(|m| self.error(format!("in ${{{expression}}}: {m}")))
-    }
-
-    /// A `$(...)` substitution.
-    fn substitute(&mut self, inner: &str) -> Result<String, XacroError> {
-        let inner = self.eval_text(inner)?.to_string();
-        let (command, rest) = inner
-            .trim()
-            .split_once(char::is_whitespace)
-            .unwrap_or((inner.trim(), ""));
-        let rest = rest.trim();
-        match command {
-            "arg" => self.args.get(rest).cloned().ok_or_else(|| {
-                let hint = nearest_of(rest, self.args.keys().map(String::as_str))
-                    .map(|n| format!(" (the nearest defined argument is '{n}')"))
-                    .unwrap_or_default();
-                self.error(format!(
-                    "undefined argument '{rest}'{hint}: give it as {rest}:=VALUE (--xacro-arg), or declare it with <xacro:arg name=\"{rest}\" default=\"...\"/>"
-                ))
-            }),
-            "find" => crate::geometry::package_folder(rest, self.package_paths)
-                .map(|p| p.canonicalize().unwrap_or(p).display().to_string())
-                .ok_or_else(|| {
-                    self.error(format!(
-                        "$(find {rest}): package '{rest}' not found; give the folder that holds it with --package-path DIR or add it to ROS_PACKAGE_PATH"
-                    ))
-                }),
-            "env" => std::env::var(rest)
-                .map_err(|_| self.error(format!("$(env {rest}): the environment variable is not set"))),
-            "optenv" => {
-                let (var, default) = rest.split_once(char::is_whitespace).unwrap_or((rest, ""));
-                Ok(std::env::var(var).unwrap_or_else(|_| default.trim().to_string()))
-            }
-            "dirname" => Ok(self
-                .current_file()
-                .parent()
-                .map(|d| d.display().to_string())
-                .unwrap_or_default()),
-            "eval" => {
-                if rest.contains("__") {
-                    return Err(self.error(format!(
-                        "$(eval {rest}): double underscores are not allowed in $(eval ...)"
-                    )));
-                }
-                let mut ctx = EvalScope { x: self };
-                let result = expr::evaluate(rest, &mut ctx);
-                result
-                    .map(|v| v.to_string())
-                    .map_err(|m| self.error(format!("in $(eval {rest}): {m}")))
-            }
-            other => Err(self.error(format!(
-                "$({other} ...) is not a substitution xacro reads here: use arg, find, env, optenv, dirname or eval"
-            ))),
-        }
-    }
-}
-
-/// Whether `name` is a Python identifier that is not a keyword, as xacro requires of
-/// property names.
-fn is_identifier(name: &str) -> bool {
-    const KEYWORDS: [&str; 35] = [
-        "False", "None", "True", "and", "as", "assert", "async", "await", "break", "class",
-        "continue", "def", "del", "elif", "else", "except", "finally", "for", "from", "global",
-        "if", "import", "in", "is", "lambda", "nonlocal", "not", "or", "pass", "raise", "return",
-        "try", "while", "with", "yield",
-    ];
-    let mut chars = name.chars();
-    chars.next().is_some_and(|c| c == '_' || c.is_alphabetic())
-        && chars.all(|c| c == '_' || c.is_alphanumeric())
-        && !KEYWORDS.contains(&name)
-}
-
-/// The parameters of a macro's `params`, as xacro splits them: each `NAME`, `NAME:=DEFAULT`
-/// or `NAME=DEFAULT` (the default may begin with `^` or `^|`), separated by whitespace; a
-/// default holds single-quoted parts with spaces (`xyz:='0 0 0'`, its quotes kept: the
-/// value is read as a property's, which drops them). An empty default is none. Each
-/// with its text as written, its name and its default.
-fn macro_params(text: &str) -> Vec<(String, String, Option<String>)> {
-    let mut out = Vec::new();
-    let mut rest = text.trim_start();
-    while !rest.is_empty() {
-        let name_end = rest
-            .find(|c: char| c.is_whitespace() || c == ':' || c == '=')
-            .unwrap_or(rest.len());
-        let name = &rest[..name_end];
-        let after = &rest[name_end..];
-        let Some(value) = after.strip_prefix(":=").or_else(|| after.strip_prefix('=')) else {
-            // No default: the token is everything up to the next whitespace.
-            let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
-            out.push((rest[..end].to_string(), rest[..end].to_string(), None));
-            rest = rest[end..].trim_start();
-            continue;
-        };
-        // The default: quoted parts (spaces allowed) and unquoted characters, up to
-        // whitespace outside quotes.
-        let mut end = 0;
-        let bytes = value.as_bytes();
-        while end < bytes.len() && !(bytes[end] as char).is_whitespace() {
-            if bytes[end] == b'\'' {
-                end += value[end + 1..]
-                    .find('\'')
-                    .map_or(value.len() - end, |q| q + 2);
-            } else {
-                end += value[end..].chars().next().map_or(1, char::len_utf8);
-            }
-        }
-        let default = &value[..end.min(value.len())];
-        let written = &rest[..name_end + (after.len() - value.len()) + default.len()];
-        out.push((
-            written.to_string(),
-            name.to_string(),
-            (!default.is_empty()).then(|| default.to_string()),
-        ));
-        rest = value[default.len()..].trim_start();
-    }
-    out
-}
-
-/// An expression's view of the expansion: properties (then arguments, for `$(eval)`),
-/// and YAML files relative to the current file.
-struct Scope<'a, 'p> {
-    x: &'a mut Expander<'p>,
-    failure: Option<XacroError>,
-}
-
-impl expr::Context for Scope<'_, '_> {
-    fn lookup(&mut self, name: &str) -> Result<Value, String> {
-        match self.x.lookup_property(name) {
-            Some(Ok(v)) => Ok(v),
-            Some(Err(e)) => {
-                let message = e.message.clone();
-                self.failure.get_or_insert(e);
-                Err(message)
-            }
-            None => match self.x.args.get(name) {
-                Some(a) if !self.x.calls.is_empty() || self.x.frames.len() > 1 => Err(format!(
-                    "undefined property '{name}' (an argument of that name is $(arg {name}), '{a}')"
-                )),
-                _ => Err(format!(
-                    "undefined property '{name}'{}",
-                    self.x.nearest(name)
-                )),
-            },
-        }
-    }
-
-    fn substitution(&mut self, name: &str, _args: &[Value]) -> Result<Value, String> {
-        Err(format!(
-            "{name}() is a function of $(eval ...); in ${{...}} write $({name} ...) instead"
-        ))
-    }
-
-    fn load_yaml(&mut self, file: &str) -> Result<Value, String> {
-        let current = self.x.current_file();
-        let path = current.parent().unwrap_or(Path::new(".")).join(file);
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| format!("load_yaml: cannot read {}: {e}", path.display()))?;
-        let y = yaml::parse(&text).map_err(|e| format!("load_yaml: {}: {e}", path.display()))?;
-        Ok(from_yaml(&y.value))
-    }
-}
-
-/// `$(eval ...)`'s view, as roslaunch's: a name is an argument (its text), and the
-/// substitutions are functions (`arg(NAME)` typed as roslaunch types it, `find(PKG)`,
-/// `env(NAME)`, `optenv(NAME, DEFAULT)`, `dirname()`); properties are not seen.
-struct EvalScope<'a, 'p> {
-    x: &'a mut Expander<'p>,
-}
-
-impl expr::Context for EvalScope<'_, '_> {
-    fn lookup(&mut self, name: &str) -> Result<Value, String> {
-        self.x
-            .args
-            .get(name)
-            .map(|a| Value::Str(a.clone()))
-            .ok_or_else(|| {
-                format!("name '{name}' is not defined (in $(eval ...), names are arguments)")
-            })
-    }
-
-    fn load_yaml(&mut self, _file: &str) -> Result<Value, String> {
-        Err("load_yaml is not available in $(eval ...)".into())
-    }
-
-    fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String> {
-        let text = |i: usize| -> Result<String, String> {
-            match args.get(i) {
-                Some(Value::Str(s)) => Ok(s.clone()),
-                Some(other) => Ok(other.to_string()),
-                None => Err(format!("{name}() needs argument {}", i + 1)),
-            }
-        };
-        let substituted = match name {
-            "dirname" => self.x.substitute("dirname"),
-            "optenv" => self.x.substitute(&format!(
-                "optenv {} {}",
-                text(0)?,
-                args.get(1).map(|v| v.to_string()).unwrap_or_default()
-            )),
-            _ => self.x.substitute(&format!("{name} {}", text(0)?)),
-        }
-        .map_err(|e| e.message)?;
-        Ok(if name == "arg" {
-            auto_value(&substituted)
-        } else {
-            Value::Str(substituted)
-        })
-    }
-}
-
-/// An argument's text typed as roslaunch's `convert_value(..., 'auto')` types it: a float
-/// when it has a `.` and reads as one, else an int when it reads as one, then `true` or
-/// `false` in any case as a bool, else the text.
-fn auto_value(text: &str) -> Value {
-    let parsed = if text.contains('.') {
-        text.trim().parse::<f64>().ok().map(Value::Float)
-    } else {
-        text.trim().parse::<i64>().ok().map(Value::Int)
-    };
-    parsed.unwrap_or_else(|| match text.to_lowercase().as_str() {
-        "true" => Value::Bool(true),
-        "false" => Value::Bool(false),
-        _ => Value::Str(text.to_string()),
-    })
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {

@@ -1,6 +1,7 @@
 //! How xacro reads text: property values as Python literals, conditions as booleans,
-//! YAML values as expression values, the spans of `${...}` and `$(...)`, and the nearest
-//! name to one that is not defined.
+//! YAML values as expression values, the spans of `${...}` and `$(...)`, the nearest
+//! name to one that is not defined, macro parameter lists, and which names may be
+//! properties.
 
 use super::value::Value;
 use crate::yaml::YamlValue;
@@ -110,4 +111,65 @@ pub(super) fn nearest_of<'a>(name: &str, names: impl Iterator<Item = &'a str>) -
         .filter(|(d, _)| *d <= name.chars().count().div_ceil(3).max(1))
         .min()
         .map(|(_, n)| n)
+}
+
+/// Whether `name` is a Python identifier that is not a keyword, as xacro requires of
+/// property names.
+pub(super) fn is_identifier(name: &str) -> bool {
+    const KEYWORDS: [&str; 35] = [
+        "False", "None", "True", "and", "as", "assert", "async", "await", "break", "class",
+        "continue", "def", "del", "elif", "else", "except", "finally", "for", "from", "global",
+        "if", "import", "in", "is", "lambda", "nonlocal", "not", "or", "pass", "raise", "return",
+        "try", "while", "with", "yield",
+    ];
+    let mut chars = name.chars();
+    chars.next().is_some_and(|c| c == '_' || c.is_alphabetic())
+        && chars.all(|c| c == '_' || c.is_alphanumeric())
+        && !KEYWORDS.contains(&name)
+}
+
+/// The parameters of a macro's `params`, as xacro splits them: each `NAME`, `NAME:=DEFAULT`
+/// or `NAME=DEFAULT` (the default may begin with `^` or `^|`), separated by whitespace; a
+/// default holds single-quoted parts with spaces (`xyz:='0 0 0'`, its quotes kept: the
+/// value is read as a property's, which drops them). An empty default is none. Each
+/// with its text as written, its name and its default.
+pub(super) fn macro_params(text: &str) -> Vec<(String, String, Option<String>)> {
+    let mut out = Vec::new();
+    let mut rest = text.trim_start();
+    while !rest.is_empty() {
+        let name_end = rest
+            .find(|c: char| c.is_whitespace() || c == ':' || c == '=')
+            .unwrap_or(rest.len());
+        let name = &rest[..name_end];
+        let after = &rest[name_end..];
+        let Some(value) = after.strip_prefix(":=").or_else(|| after.strip_prefix('=')) else {
+            // No default: the token is everything up to the next whitespace.
+            let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
+            out.push((rest[..end].to_string(), rest[..end].to_string(), None));
+            rest = rest[end..].trim_start();
+            continue;
+        };
+        // The default: quoted parts (spaces allowed) and unquoted characters, up to
+        // whitespace outside quotes.
+        let mut end = 0;
+        let bytes = value.as_bytes();
+        while end < bytes.len() && !(bytes[end] as char).is_whitespace() {
+            if bytes[end] == b'\'' {
+                end += value[end + 1..]
+                    .find('\'')
+                    .map_or(value.len() - end, |q| q + 2);
+            } else {
+                end += value[end..].chars().next().map_or(1, char::len_utf8);
+            }
+        }
+        let default = &value[..end.min(value.len())];
+        let written = &rest[..name_end + (after.len() - value.len()) + default.len()];
+        out.push((
+            written.to_string(),
+            name.to_string(),
+            (!default.is_empty()).then(|| default.to_string()),
+        ));
+        rest = value[default.len()..].trim_start();
+    }
+    out
 }
