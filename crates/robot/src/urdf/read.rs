@@ -462,7 +462,38 @@ impl<'a, 'input> Reader<'a, 'input> {
         } else {
             (urdf_rs::JointLimit::default(), self.line(joint))
         };
-        let mimic = match joint.children().find(|n| n.has_tag_name("mimic")) {
+        let mimic = self.mimic(joint, &name, joint_names)?;
+        Ok((
+            urdf_rs::Joint {
+                name,
+                joint_type,
+                origin,
+                parent: urdf_rs::LinkName {
+                    link: ends[0].clone(),
+                },
+                child: urdf_rs::LinkName {
+                    link: ends[1].clone(),
+                },
+                axis,
+                limit,
+                calibration: None,
+                dynamics: None,
+                mimic,
+                safety_controller: None,
+            },
+            limit_line,
+        ))
+    }
+
+    /// The `<mimic>` of the joint element `joint` (named `name`), if any; one of a joint
+    /// that does not exist leaves the joint independent, with a note.
+    fn mimic(
+        &mut self,
+        joint: roxmltree::Node<'_, '_>,
+        name: &str,
+        joint_names: &HashMap<String, u32>,
+    ) -> Result<Option<urdf_rs::Mimic>, RobotError> {
+        Ok(match joint.children().find(|n| n.has_tag_name("mimic")) {
             None => None,
             Some(mimic) => {
                 let followed = self.attribute(mimic, "joint")?;
@@ -486,27 +517,7 @@ impl<'a, 'input> Reader<'a, 'input> {
                     None
                 }
             }
-        };
-        Ok((
-            urdf_rs::Joint {
-                name,
-                joint_type,
-                origin,
-                parent: urdf_rs::LinkName {
-                    link: ends[0].clone(),
-                },
-                child: urdf_rs::LinkName {
-                    link: ends[1].clone(),
-                },
-                axis,
-                limit,
-                calibration: None,
-                dynamics: None,
-                mimic,
-                safety_controller: None,
-            },
-            limit_line,
-        ))
+        })
     }
 
     /// `<limit>` of a movable joint (required for revolute and prismatic joints, as
