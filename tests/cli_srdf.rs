@@ -2,8 +2,16 @@
 
 mod common;
 
-use common::{expect_bad_input, loadplan};
+use common::{Run, expect_bad_input, loadplan};
 use loadplan_testkit::TempDir;
+use std::path::Path;
+
+/// `loadplan srdf --robot URDF` with `args`.
+fn run_srdf(urdf: &Path, args: &[&str]) -> Run {
+    let mut all = vec!["srdf", "--robot", urdf.to_str().unwrap()];
+    all.extend_from_slice(args);
+    loadplan(&all)
+}
 
 /// Two joints about the same vertical axis through the origin. `base` holds a 0.1 m cube
 /// at the origin and one at (0.5, 0, 0); `arm` (joint 1) a 5 cm ball at (0.5, 0, 0.3)
@@ -46,14 +54,7 @@ fn tip_gap(q: &[f64]) -> f64 {
 fn srdf_disables_adjacent_always_and_never_pairs_and_keeps_default_contacts() {
     let dir = TempDir::new("srdf");
     let urdf = dir.write("arm.urdf", ARM);
-    let run = loadplan(&[
-        "srdf",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--samples",
-        "2000",
-    ])
-    .expect_code(0);
+    let run = run_srdf(&urdf, &["--samples", "2000"]).expect_code(0);
     let pairs: Vec<(String, String, String)> = roxmltree::Document::parse(&run.stdout)
         .unwrap()
         .descendants()
@@ -81,24 +82,13 @@ fn srdf_disables_adjacent_always_and_never_pairs_and_keeps_default_contacts() {
         run.stderr
     );
     // The same seed gives the same file; --out writes it, and check reads it as any SRDF.
-    let again = loadplan(&[
-        "srdf",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--samples",
-        "2000",
-    ]);
+    let again = run_srdf(&urdf, &["--samples", "2000"]);
     assert_eq!(again.stdout, run.stdout);
     let srdf = dir.path().join("arm.srdf");
-    loadplan(&[
-        "srdf",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--samples",
-        "2000",
-        "--out",
-        srdf.to_str().unwrap(),
-    ])
+    run_srdf(
+        &urdf,
+        &["--samples", "2000", "--out", srdf.to_str().unwrap()],
+    )
     .expect_code(0);
     assert_eq!(std::fs::read_to_string(&srdf).unwrap(), run.stdout);
     let scene = dir.write("empty.toml", "name = \"empty\"\n");
@@ -128,15 +118,10 @@ fn srdf_audit_finds_a_disabled_pair_that_collides_with_a_configuration_where_it_
 </robot>
 "#,
     );
-    let run = loadplan(&[
-        "srdf",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--audit",
-        srdf.to_str().unwrap(),
-        "--samples",
-        "2000",
-    ])
+    let run = run_srdf(
+        &urdf,
+        &["--audit", srdf.to_str().unwrap(), "--samples", "2000"],
+    )
     .expect_code(1);
     let findings: Vec<&str> = run
         .stdout
@@ -168,15 +153,10 @@ fn srdf_audit_finds_a_disabled_pair_that_collides_with_a_configuration_where_it_
         "good.srdf",
         r#"<robot name="two_turns"><disable_collisions link1="arm" link2="hub" reason="Never"/></robot>"#,
     );
-    loadplan(&[
-        "srdf",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--audit",
-        good.to_str().unwrap(),
-        "--samples",
-        "500",
-    ])
+    run_srdf(
+        &urdf,
+        &["--audit", good.to_str().unwrap(), "--samples", "500"],
+    )
     .expect_code(0);
     expect_bad_input(
         &["srdf", "--robot", urdf.to_str().unwrap(), "--samples", "0"],
@@ -219,15 +199,10 @@ joints = [1.5, 1.5]
     );
     // With the pairs `loadplan srdf` disables, the same task plans.
     let srdf = dir.path().join("arm.srdf");
-    loadplan(&[
-        "srdf",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--samples",
-        "2000",
-        "--out",
-        srdf.to_str().unwrap(),
-    ])
+    run_srdf(
+        &urdf,
+        &["--samples", "2000", "--out", srdf.to_str().unwrap()],
+    )
     .expect_code(0);
     let with_srdf = dir.write(
         "with_srdf.toml",
@@ -256,13 +231,10 @@ fn the_shared_ur5s_srdf_audit_finds_its_four_colliding_never_pairs() {
         return;
     };
     let urdf = shared.join("ur5/ur5.urdf");
-    let run = loadplan(&[
-        "srdf",
-        "--robot",
-        urdf.to_str().unwrap(),
-        "--audit",
-        shared.join("ur5/ur5.srdf").to_str().unwrap(),
-    ])
+    let run = run_srdf(
+        &urdf,
+        &["--audit", shared.join("ur5/ur5.srdf").to_str().unwrap()],
+    )
     .expect_code(1);
     let mut flagged: Vec<String> = run
         .stdout
@@ -286,7 +258,7 @@ fn the_shared_ur5s_srdf_audit_finds_its_four_colliding_never_pairs() {
         "shoulder_link / wrist_2_link",
     ];
     assert_eq!(flagged, four, "{}", run.stdout);
-    let written = loadplan(&["srdf", "--robot", urdf.to_str().unwrap()]).expect_code(0);
+    let written = run_srdf(&urdf, &[]).expect_code(0);
     for pair in four {
         let (a, b) = pair.split_once(" / ").unwrap();
         assert!(

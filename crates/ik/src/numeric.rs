@@ -124,14 +124,7 @@ pub struct Library {
 fn search_bounds(robot: &Robot) -> (Vec<f64>, Vec<f64>) {
     robot
         .active_joints()
-        .map(|j| {
-            let (lo, hi) = (j.limits.lower, j.limits.upper);
-            if lo.is_finite() && hi.is_finite() {
-                (lo, hi)
-            } else {
-                (-std::f64::consts::PI, std::f64::consts::PI)
-            }
-        })
+        .map(|j| j.limits.sampling_range())
         .unzip()
 }
 

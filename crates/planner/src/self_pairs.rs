@@ -104,12 +104,12 @@ fn held_joints(robot: &Robot) -> Vec<&str> {
 }
 
 /// Draws the default pose, then `options.samples` configurations, and calls `visit` with
-/// each configuration (`None` for the default pose) and the link pairs in contact there,
-/// with their distances. An error names the movable joints off the chain.
+/// whether it is the default pose, the configuration and the link pairs in contact there
+/// (in name order), with their distances. An error names the movable joints off the chain.
 fn sample_contacts(
     robot: &Robot,
     options: SampleOptions,
-    mut visit: impl FnMut(Option<&[f64]>, &[([String; 2], f64)]),
+    mut visit: impl FnMut(bool, &[f64], &[([String; 2], f64)]),
 ) -> Result<(), String> {
     let held = held_joints(robot);
     if !held.is_empty() {
@@ -122,28 +122,21 @@ fn sample_contacts(
     let mut ws = world.workspace();
     let ranges: Vec<(f64, f64)> = robot
         .active_joints()
-        .map(|j| {
-            let (lo, hi) = (j.limits.lower, j.limits.upper);
-            if lo.is_finite() && hi.is_finite() {
-                (lo, hi)
-            } else {
-                (-std::f64::consts::PI, std::f64::consts::PI)
-            }
-        })
+        .map(|j| j.limits.sampling_range())
         .collect();
     let contacts = |q: &[f64], ws: &mut loadplan_collision::WorldWorkspace| {
         world
             .clearance(q, 0.0, ws)
             .colliding
             .into_iter()
-            .map(|c| (c.pair, c.distance))
+            .map(|c| (ordered(&c.pair[0], &c.pair[1]), c.distance))
             .collect::<Vec<_>>()
     };
     let default: Vec<f64> = ranges
         .iter()
         .map(|&(lo, hi)| 0.0_f64.clamp(lo, hi))
         .collect();
-    visit(None, &contacts(&default, &mut ws));
+    visit(true, &default, &contacts(&default, &mut ws));
     let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(options.seed);
     let mut q = vec![0.0; ranges.len()];
     for _ in 0..options.samples {
@@ -154,7 +147,7 @@ fn sample_contacts(
                 lo
             };
         }
-        visit(Some(&q), &contacts(&q, &mut ws));
+        visit(false, &q, &contacts(&q, &mut ws));
     }
     Ok(())
 }
@@ -191,12 +184,13 @@ fn adjacent_pairs(robot: &Robot) -> Vec<[String; 2]> {
 pub fn find(robot: &Robot, options: SampleOptions) -> Result<SelfPairs, String> {
     // Per pair: whether in contact at the default pose, and in how many samples.
     let mut seen: BTreeMap<[String; 2], (bool, usize)> = BTreeMap::new();
-    sample_contacts(robot, options, |q, contacts| {
+    sample_contacts(robot, options, |at_default, _, contacts| {
         for (pair, _) in contacts {
-            let entry = seen.entry(ordered(&pair[0], &pair[1])).or_default();
-            match q {
-                None => entry.0 = true,
-                Some(_) => entry.1 += 1,
+            let entry = seen.entry(pair.clone()).or_default();
+            if at_default {
+                entry.0 = true;
+            } else {
+                entry.1 += 1;
             }
         }
     })?;
@@ -249,22 +243,21 @@ pub fn audit(
             .iter()
             .map(|p| ordered(&p.a, &p.b))
             .collect();
+    let keys: Vec<[String; 2]> = disabled
+        .iter()
+        .map(|d| ordered(&d.link1, &d.link2))
+        .collect();
     let mut findings: Vec<Option<AuditFinding>> = vec![None; disabled.len()];
-    sample_contacts(robot, options, |q, contacts| {
+    sample_contacts(robot, options, |_, q, contacts| {
         for (pair, distance) in contacts {
-            let pair = ordered(&pair[0], &pair[1]);
-            if structural.contains(&pair) {
+            if structural.contains(pair) {
                 continue;
             }
-            for (d, slot) in disabled.iter().zip(findings.iter_mut()) {
-                if slot.is_none() && ordered(&d.link1, &d.link2) == pair {
-                    let default: Vec<f64> = robot
-                        .active_joints()
-                        .map(|j| 0.0_f64.clamp(j.limits.lower, j.limits.upper))
-                        .collect();
+            for ((d, key), slot) in disabled.iter().zip(&keys).zip(findings.iter_mut()) {
+                if slot.is_none() && key == pair {
                     *slot = Some(AuditFinding {
                         pair: d.clone(),
-                        q: q.map_or(default, <[f64]>::to_vec),
+                        q: q.to_vec(),
                         distance: *distance,
                     });
                 }

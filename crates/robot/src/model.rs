@@ -90,6 +90,16 @@ impl JointLimits {
             0.0
         }
     }
+
+    /// The range to draw positions from: `[lower, upper]`, or one turn about 0 (`[-pi,
+    /// pi]`) when either end is unlimited (a continuous joint).
+    pub fn sampling_range(&self) -> (f64, f64) {
+        if self.lower.is_finite() && self.upper.is_finite() {
+            (self.lower, self.upper)
+        } else {
+            (-std::f64::consts::PI, std::f64::consts::PI)
+        }
+    }
 }
 
 /// One joint of the model, connecting a parent link to a child link.
