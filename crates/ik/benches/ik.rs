@@ -1,14 +1,17 @@
 //! IK on 10,000 reachable poses per arm (forward kinematics of joint vectors within the
 //! limits, fixed seed; one in ten hard: a singular wrist, exactly or within 1e-7 rad, or a
 //! joint exactly at a limit): success rate (every returned solution verified by forward
-//! kinematics), on the hard poses too, median and 99th-percentile time per pose, and the
-//! ratio to the `k` crate's solver in the same run. Arms: loader6, the shared arms, and
-//! the test chains of `loadplan_testkit::chains` (7-axis, offset and tilted wrists). Then
-//! criterion timings per solver.
+//! kinematics), on the hard poses too, mean solutions per pose, median and
+//! 99th-percentile time per pose, and the ratio to the `k` crate's solver in the same run.
+//! The numeric search for every solution (`numeric-all`) runs on a tenth of the poses.
+//! Arms: loader6, the shared arms, and the test chains of `loadplan_testkit::chains`
+//! (7-axis, offset and tilted wrists, a Jaco-like spherical wrist). Then criterion timings
+//! per solver.
 //!
 //! `LOADPLAN_IK_POSES` changes the number of poses (default 10000).
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{IkSolver, Solutions, SolverKind, solver_for};
 use loadplan_robot::{Isometry, LoadOptions, Robot};
 use loadplan_testkit::chains::{self, PoseKind};
@@ -55,6 +58,8 @@ fn poses(robot: &Robot, singular: &[usize], n: usize) -> Vec<(Isometry, PoseKind
 
 struct Row {
     success: f64,
+    /// Mean solutions per pose.
+    solutions: f64,
     hard_solved: usize,
     hard: usize,
     median_us: f64,
@@ -71,6 +76,7 @@ fn measure(
     let mut ws = robot.workspace();
     let mut times = Vec::with_capacity(targets.len());
     let (mut ok, mut hard, mut hard_solved) = (0usize, 0usize, 0usize);
+    let mut solutions = 0usize;
     for (target, kind) in targets {
         let start = Instant::now();
         solver.solve(target, None, &mut found);
@@ -80,6 +86,7 @@ fn measure(
             dp <= tolerance && dr <= tolerance && robot.within_limits(s, 0.0)
         });
         let solved = !found.is_empty() && verified;
+        solutions += found.len();
         ok += usize::from(solved);
         if *kind != PoseKind::Random {
             hard += 1;
@@ -89,6 +96,7 @@ fn measure(
     times.sort_by(f64::total_cmp);
     Row {
         success: ok as f64 / targets.len() as f64,
+        solutions: solutions as f64 / targets.len() as f64,
         hard_solved,
         hard,
         median_us: times[times.len() / 2],
@@ -101,8 +109,8 @@ fn summary(n: usize, dir: &loadplan_testkit::TempDir) {
         "\nIK on {n} reachable poses per arm, one in ten hard (success: solutions returned and all verified by FK)"
     );
     println!(
-        "{:<22} {:<8} {:>9} {:>11} {:>11} {:>11} {:>13}",
-        "arm", "solver", "success", "hard", "median us", "p99 us", "k / solver"
+        "{:<22} {:<11} {:>9} {:>11} {:>9} {:>11} {:>11} {:>13}",
+        "arm", "solver", "success", "hard", "sol/pose", "median us", "p99 us", "k / solver"
     );
     for (name, urdf, singular) in arms(dir) {
         let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
@@ -116,18 +124,33 @@ fn summary(n: usize, dir: &loadplan_testkit::TempDir) {
         if let Ok(ur) = solver_for(&robot, SolverKind::Ur, Default::default()) {
             rows.push(("ur", measure(&robot, ur.as_ref(), &targets, 1e-9)));
         }
+        if let Ok(geo) = solver_for(&robot, SolverKind::Geo, Default::default()) {
+            rows.push(("geo", measure(&robot, geo.as_ref(), &targets, 1e-9)));
+        }
         let numeric = solver_for(&robot, SolverKind::Numeric, Default::default()).unwrap();
         rows.push(("numeric", measure(&robot, numeric.as_ref(), &targets, 1e-6)));
+        // Every solution by the numeric search, on a tenth of the poses (it is slow).
+        let all = NumericOptions {
+            all: true,
+            ..NumericOptions::default()
+        };
+        let numeric_all = solver_for(&robot, SolverKind::Numeric, all).unwrap();
+        let some = &targets[..targets.len().div_ceil(10)];
+        rows.push((
+            "numeric-all",
+            measure(&robot, numeric_all.as_ref(), some, 1e-6),
+        ));
         rows.push(("k", k_row));
         let k_median = rows.last().unwrap().1.median_us;
         for (solver, r) in rows {
             println!(
-                "{:<22} {:<8} {:>8.2}% {:>5}/{:<5} {:>11.2} {:>11.2} {:>12.1}x",
+                "{:<22} {:<11} {:>8.2}% {:>5}/{:<5} {:>9.2} {:>11.2} {:>11.2} {:>12.1}x",
                 name,
                 solver,
                 100.0 * r.success,
                 r.hard_solved,
                 r.hard,
+                r.solutions,
                 r.median_us,
                 r.p99_us,
                 k_median / r.median_us
@@ -152,7 +175,11 @@ fn bench(c: &mut Criterion) {
             .collect();
         let mut group = c.benchmark_group(format!("ik/{name}"));
         let mut kinds = vec![(SolverKind::Numeric, "numeric"), (SolverKind::K, "k")];
-        for (kind, label) in [(SolverKind::Ur, "ur"), (SolverKind::Opw, "opw")] {
+        for (kind, label) in [
+            (SolverKind::Geo, "geo"),
+            (SolverKind::Ur, "ur"),
+            (SolverKind::Opw, "opw"),
+        ] {
             if solver_for(&robot, kind, Default::default()).is_ok() {
                 kinds.insert(0, (kind, label));
             }

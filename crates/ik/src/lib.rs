@@ -35,9 +35,11 @@
 
 mod analytic;
 mod branch;
+pub mod geo;
 pub mod kbaseline;
 pub mod numeric;
 pub mod opw;
+mod subproblems;
 pub mod ur;
 
 pub use branch::{Branch, SingularityMeasures, branch_at, branch_of, singularity_measures};
@@ -156,6 +158,12 @@ pub trait IkSolver {
     /// Short name (`opw`, `numeric`, `k`).
     fn name(&self) -> &'static str;
 
+    /// The arm's family as the solver found it, in words ("spherical wrist (axes 4, 5, 6
+    /// meet); axes 2 and 3 parallel"); the name where the solver knows no family.
+    fn family(&self) -> String {
+        self.name().to_string()
+    }
+
     /// Replaces the contents of `out` with the solutions found for `target`
     /// (`T_base_tip`); each is within the joint limits and reproduces `target` by forward
     /// kinematics within the solver's tolerance. `seed` (one value per joint) is the
@@ -168,12 +176,14 @@ pub trait IkSolver {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SolverKind {
     /// OPW when the chain is OPW, else the three-parallel-axes solver when it has those,
-    /// else numeric.
+    /// else the subproblem solver when a family fits, else numeric.
     Auto,
     /// The analytic OPW solver (an error when the chain is not OPW).
     Opw,
     /// The analytic solver for three parallel axes (an error when the chain has not).
     Ur,
+    /// The closed-form solver by subproblems (an error when no family fits the chain).
+    Geo,
     /// The numeric solver.
     Numeric,
     /// The `k` crate's Jacobian solver.
@@ -182,10 +192,11 @@ pub enum SolverKind {
 
 impl SolverKind {
     /// Every kind, in the order help texts list them.
-    pub const ALL: [SolverKind; 5] = [
+    pub const ALL: [SolverKind; 6] = [
         SolverKind::Auto,
         SolverKind::Opw,
         SolverKind::Ur,
+        SolverKind::Geo,
         SolverKind::Numeric,
         SolverKind::K,
     ];
@@ -197,6 +208,7 @@ impl SolverKind {
             SolverKind::Auto => "auto",
             SolverKind::Opw => "opw",
             SolverKind::Ur => "ur",
+            SolverKind::Geo => "geo",
             SolverKind::Numeric => "numeric",
             SolverKind::K => "k",
         }
@@ -206,12 +218,17 @@ impl SolverKind {
     pub fn summary(self) -> &'static str {
         match self {
             SolverKind::Auto => {
-                "OPW when the chain is OPW, else ur when it has three parallel axes, else numeric"
+                "OPW when the chain is OPW, else ur when it has three parallel axes, else geo \
+                 when a subproblem family fits, else numeric"
             }
             SolverKind::Opw => "The analytic OPW solver",
             SolverKind::Ur => {
                 "The analytic solver for three parallel axes and axes 5 and 6 meeting \
                  (Universal Robots' arms)"
+            }
+            SolverKind::Geo => {
+                "The closed-form solver by subproblems (IK-Geo): a spherical wrist or shoulder, \
+                 found from the axes whatever the URDF's frames"
             }
             SolverKind::Numeric => {
                 "Levenberg-Marquardt with restarts, budgeted in attempts (the same result on \
@@ -255,6 +272,7 @@ pub fn solver_for(
 pub struct SolverSetup {
     opw: std::sync::OnceLock<Result<opw::OpwModel, String>>,
     ur: std::sync::OnceLock<Result<ur::UrModel, String>>,
+    geo: std::sync::OnceLock<Result<geo::GeoModel, String>>,
     library: std::sync::OnceLock<std::sync::Arc<numeric::Library>>,
 }
 
@@ -285,12 +303,16 @@ impl SolverSetup {
         };
         let opw = || self.opw.get_or_init(|| opw::detect(robot));
         let ur = || self.ur.get_or_init(|| ur::detect(robot));
+        let geo = || self.geo.get_or_init(|| geo::detect(robot));
         Ok(match kind {
             SolverKind::Auto => match opw() {
                 Ok(model) => Box::new(opw::OpwSolver::new(robot, *model)),
                 Err(_) => match ur() {
                     Ok(model) => Box::new(ur::UrSolver::new(robot, *model)),
-                    Err(_) => numeric_solver(numeric),
+                    Err(_) => match geo() {
+                        Ok(model) => Box::new(geo::GeoSolver::new(robot, *model)),
+                        Err(_) => numeric_solver(numeric),
+                    },
                 },
             },
             SolverKind::Opw => match opw() {
@@ -302,6 +324,10 @@ impl SolverSetup {
                 Err(reason) => {
                     return Err(format!("not an arm with three parallel axes: {reason}"));
                 }
+            },
+            SolverKind::Geo => match geo() {
+                Ok(model) => Box::new(geo::GeoSolver::new(robot, *model)),
+                Err(reason) => return Err(format!("no subproblem family fits: {reason}")),
             },
             SolverKind::Numeric => numeric_solver(numeric),
             SolverKind::K => Box::new(

@@ -28,6 +28,7 @@ use crate::analytic::{
     self, ZeroAxes, closest_points, limits_of, six_revolute, solutions_within_limits, wrap,
     zero_axes,
 };
+use crate::subproblems::{Turns, angle_taking, screw, turn, turns_meeting};
 use crate::{IkSolver, Solutions};
 use k::nalgebra as na;
 use loadplan_robot::{FkWorkspace, Isometry, Robot};
@@ -111,58 +112,6 @@ pub fn detect(robot: &Robot) -> Result<UrModel, String> {
     Ok(model)
 }
 
-/// The turn by `angle` about the unit vector `axis`.
-fn turn(axis: &na::Vector3<f64>, angle: f64) -> na::UnitQuaternion<f64> {
-    na::UnitQuaternion::from_axis_angle(&na::Unit::new_unchecked(*axis), angle)
-}
-
-/// The motion turning by `angle` about the line through `origin` along `axis`.
-fn screw(origin: &na::Vector3<f64>, axis: &na::Vector3<f64>, angle: f64) -> Isometry {
-    let r = turn(axis, angle);
-    Isometry::from_parts(na::Translation3::from(origin - r * origin), r)
-}
-
-/// The angles `a` with `v . R(k, a) x = c` (`k` a unit axis): two (equal at a
-/// tangency), none when out of reach, and `None` when every angle does (`v` and `x`
-/// both along `k`).
-fn turns_meeting(
-    k: &na::Vector3<f64>,
-    x: &na::Vector3<f64>,
-    v: &na::Vector3<f64>,
-    c: f64,
-) -> Option<Vec<f64>> {
-    // R(k, a) x = (k.x) k + cos a (x - (k.x) k) + sin a (k x x).
-    let along = k.dot(x) * k.dot(v);
-    let (p, q) = (v.dot(x) - along, v.dot(&k.cross(x)));
-    let (r, rhs) = (p.hypot(q), c - along);
-    if r < 1e-12 {
-        return (rhs.abs() >= 1e-12).then(Vec::new);
-    }
-    let ratio = rhs / r;
-    let spread = if ratio.abs() <= 1.0 {
-        ratio.acos()
-    } else if ratio.abs() <= 1.0 + 1e-12 {
-        if ratio > 0.0 { 0.0 } else { PI }
-    } else {
-        return Some(Vec::new());
-    };
-    let middle = q.atan2(p);
-    Some(vec![middle + spread, middle - spread])
-}
-
-/// The angle that turns `u` onto `w` about the unit axis `k` (their parts across `k`),
-/// or `None` when either lies along `k` to within 1e-13 (then the angle moves nothing by
-/// more than 1e-13 times its size, as at the wrist singularity). A part as small as that
-/// still gives an angle whose error moves nothing by more than rounding: the error
-/// shrinks as the part grows.
-fn angle_taking(k: &na::Vector3<f64>, u: &na::Vector3<f64>, w: &na::Vector3<f64>) -> Option<f64> {
-    let (u, w) = (u - k * k.dot(u), w - k * k.dot(w));
-    if u.norm() < 1e-13 || w.norm() < 1e-13 {
-        return None;
-    }
-    Some(k.dot(&u.cross(&w)).atan2(u.dot(&w)))
-}
-
 /// Every joint vector (URDF angles, each in `(-pi, pi]`) reaching `target` (`T_base_tip`),
 /// up to eight. Where an angle is free it is `reference`'s: the wrist point on axis 1 with
 /// no lateral offset (joint 1), and at the wrist singularity joint 6 where the arm then
@@ -178,7 +127,7 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
         &(wrist - o[0]),
         (model.wrist - o[0]).dot(&z[1]),
     )
-    .unwrap_or_else(|| vec![reference[0]]);
+    .unwrap_or(Turns::one(reference[0]));
     let (s3, s4) = (z[2].dot(&z[1]).signum(), z[3].dot(&z[1]).signum());
     // A direction across the parallel axes, to read the turn of joints 2 to 4 from.
     let helper = if z[1].x.abs() < 0.9 {
@@ -242,7 +191,7 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
                 &a,
                 0.5 * (d.norm_squared() - a.norm_squared() - b.norm_squared()),
             )
-            .unwrap_or_else(|| vec![reference[2]]);
+            .unwrap_or(Turns::one(reference[2]));
             for q3 in third {
                 let elbow = a + turn(&z[2], q3) * b;
                 let q2 = angle_taking(&z[1], &elbow, &d).unwrap_or(reference[1]);

@@ -296,6 +296,7 @@ fn solver_kinds_read_by_their_names() {
         ("auto", SolverKind::Auto),
         ("opw", SolverKind::Opw),
         ("ur", SolverKind::Ur),
+        ("geo", SolverKind::Geo),
         ("numeric", SolverKind::Numeric),
         ("k", SolverKind::K),
     ] {
@@ -303,7 +304,7 @@ fn solver_kinds_read_by_their_names() {
     }
     let refused = SolverKind::from_name("analytic").unwrap_err();
     assert!(
-        refused.contains("'auto', 'opw', 'ur', 'numeric', 'k'"),
+        refused.contains("'auto', 'opw', 'ur', 'geo', 'numeric', 'k'"),
         "{refused}"
     );
 }

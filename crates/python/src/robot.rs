@@ -27,7 +27,7 @@ pub struct PyRobot {
     setup: SolverSetup,
 }
 
-/// The solver kind named `name` (`auto`, `opw`, `ur`, `numeric`, `k`, as `loadplan ik
+/// The solver kind named `name` (`auto`, `opw`, `ur`, `geo`, `numeric`, `k`, as `loadplan ik
 /// --solver` names them).
 fn solver_kind(name: &str) -> PyResult<SolverKind> {
     SolverKind::from_name(name).map_err(|m| InputError::new_err(format!("solver={m}")))
@@ -265,7 +265,8 @@ impl PyRobot {
     /// `all`, every solution (all branches, and every angle a turn apart within limits);
     /// else the one nearest `seed` (default: the middle of each joint's range). `solver`:
     /// `auto` (OPW when the chain is OPW, else `ur` when it has three parallel axes, else
-    /// numeric), `opw`, `ur`, `numeric`, or `k` (the k crate's solver). The numeric
+    /// `geo` when a subproblem family fits, else numeric), `opw`, `ur`, `geo`, `numeric`,
+    /// or `k` (the k crate's solver). The numeric
     /// search is budgeted in attempts: the same result on any machine.
     #[pyo3(signature = (pose, seed=None, all=false, solver="auto"))]
     fn ik<'py>(

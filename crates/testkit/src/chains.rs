@@ -34,6 +34,8 @@ pub struct TestChain {
     pub joints: Vec<ChainJoint>,
     /// `tool0` in the last link's frame, metres.
     pub tool: [f64; 3],
+    /// `tool0`'s orientation in the last link's frame (URDF roll, pitch, yaw), radians.
+    pub tool_rpy: [f64; 3],
     /// Indices of joints whose value 0 puts the chain at a wrist (or elbow) singularity.
     pub singular_at_zero: Vec<usize>,
 }
@@ -87,8 +89,13 @@ impl TestChain {
         let n = self.joints.len();
         s.push_str(&format!(
             "  <joint name=\"tool\" type=\"fixed\"><parent link=\"link_{n}\"/><child link=\"tool0\"/>\
-             <origin xyz=\"{} {} {}\"/></joint>\n</robot>\n",
-            self.tool[0], self.tool[1], self.tool[2]
+             <origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/></joint>\n</robot>\n",
+            self.tool[0],
+            self.tool[1],
+            self.tool[2],
+            self.tool_rpy[0],
+            self.tool_rpy[1],
+            self.tool_rpy[2]
         ));
         s
     }
@@ -122,6 +129,7 @@ pub fn panda() -> TestChain {
             joint([0.088, 0.0, 0.0], [FRAC_PI_2, 0.0, 0.0], [-l, l]),
         ],
         tool: [0.0, 0.0, 0.107],
+        tool_rpy: [0.0, 0.0, 0.0],
         singular_at_zero: vec![4],
     }
 }
@@ -165,6 +173,7 @@ pub fn iiwa14() -> TestChain {
             ),
         ],
         tool: [0.0, 0.0, 0.045],
+        tool_rpy: [0.0, 0.0, 0.0],
         singular_at_zero: vec![3, 5],
     }
 }
@@ -184,6 +193,7 @@ pub fn offset_wrist6() -> TestChain {
             joint([0.16, 0.1, 0.0], [0.0, FRAC_PI_2, 0.0], [-3.9270, 3.9270]),
         ],
         tool: [0.0, 0.0, 0.1],
+        tool_rpy: [0.0, 0.0, 0.0],
         singular_at_zero: vec![4],
     }
 }
@@ -215,7 +225,33 @@ pub fn tilted_wrist6() -> TestChain {
             ),
         ],
         tool: [0.0, 0.0, -0.16],
+        tool_rpy: [0.0, 0.0, 0.0],
         singular_at_zero: vec![4],
+    }
+}
+
+/// A six-axis chain in the manner of the Kinova Jaco 2 with a spherical wrist (j2s6s300 in
+/// kinova_description): axes 1 and 2 meet, axes 2 and 3 are parallel (0.41 m apart), axes
+/// 3 and 4 meet 11.4 mm along axis 3, and axes 4, 5 and 6 meet. Its frames are the
+/// maker's: the base and tip frames turned (the tip's z axis against axis 6, so it is not
+/// OPW as its URDF gives it), the arm folded at zero, joints 2, 3 and 5 ranging past pi,
+/// and joints 1, 4 and 6 over two turns. Its wrist is singular at joint 5
+/// = pi.
+pub fn jaco_spherical6() -> TestChain {
+    let turns = [-2.0 * PI, 2.0 * PI];
+    TestChain {
+        name: "jaco_spherical6",
+        joints: vec![
+            joint([0.0, 0.0, 0.15675], [PI, 0.0, 0.0], turns),
+            joint([0.0, 0.0016, -0.11875], [-FRAC_PI_2, 0.0, PI], [0.82, 5.46]),
+            joint([0.0, -0.41, 0.0], [0.0, PI, 0.0], [0.33, 5.95]),
+            joint([0.0, 0.2073, -0.0114], [-FRAC_PI_2, 0.0, PI], turns),
+            joint([0.0, 0.0, -0.10375], [FRAC_PI_2, 0.0, PI], [0.52, 5.76]),
+            joint([0.0, 0.10375, 0.0], [-FRAC_PI_2, 0.0, PI], turns),
+        ],
+        tool: [0.0, 0.0, -0.16],
+        tool_rpy: [PI, 0.0, FRAC_PI_2],
+        singular_at_zero: vec![],
     }
 }
 
@@ -237,13 +273,20 @@ pub fn parallel_axes6() -> TestChain {
             joint([0.0, 0.0, 0.1], [-FRAC_PI_2, 0.0, 0.0], [-l, l]),
         ],
         tool: [0.0, 0.0, 0.08],
+        tool_rpy: [0.0, 0.0, 0.0],
         singular_at_zero: vec![4],
     }
 }
 
 /// Every test chain.
 pub fn test_chains() -> Vec<TestChain> {
-    vec![panda(), iiwa14(), offset_wrist6(), tilted_wrist6()]
+    vec![
+        panda(),
+        iiwa14(),
+        offset_wrist6(),
+        tilted_wrist6(),
+        jaco_spherical6(),
+    ]
 }
 
 /// How an IK test configuration was drawn.

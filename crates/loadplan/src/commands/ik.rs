@@ -41,7 +41,8 @@ pub struct Args {
     #[arg(long)]
     pub all: bool,
     /// Solver: auto (OPW when the chain is OPW, else ur when it has three parallel axes,
-    /// else numeric), opw, ur, numeric, or k (the k crate's Jacobian solver, the baseline)
+    /// else geo when a subproblem family fits, else numeric), opw, ur, geo, numeric, or k
+    /// (the k crate's Jacobian solver, the baseline)
     #[arg(long, value_enum, default_value_t = SolverArg(SolverKind::Auto))]
     pub solver: SolverArg,
     /// A wall-clock cap on the numeric search of each pose, milliseconds [default: none;
@@ -120,6 +121,9 @@ struct IkJson<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     index: Option<usize>,
     solver: &'static str,
+    /// The arm's family as the solver found it (`--pose` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    family: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     tip: Option<&'a str>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -230,6 +234,7 @@ fn run_poses(path: &std::path::Path, query: &Query<'_>) -> CliResult {
         let line = IkJson {
             index: Some(index),
             solver: query.solver.name(),
+            family: None,
             tip: None,
             base: None,
             solutions: solved.solutions,
@@ -246,7 +251,7 @@ fn run_poses(path: &std::path::Path, query: &Query<'_>) -> CliResult {
     eprintln!(
         "{} poses with {}: {} solved, {} unreachable; time per pose median {:.2} us, 99th percentile {:.2} us",
         targets.len(),
-        query.solver.name(),
+        query.solver_label(),
         targets.len() - unreachable,
         unreachable,
         times[times.len() / 2],
@@ -275,6 +280,7 @@ fn run_pose(args: &Args, robot: &Robot, query: &Query<'_>) -> CliResult {
     let out = IkJson {
         index: None,
         solver: query.solver.name(),
+        family: Some(query.solver.family()),
         tip: Some(&robot.links()[chain.tip].name),
         base: Some(&robot.links()[chain.base].name),
         solutions: solved.solutions,
@@ -287,13 +293,14 @@ fn run_pose(args: &Args, robot: &Robot, query: &Query<'_>) -> CliResult {
     } else if !reachable {
         println!(
             "unreachable: no solution within the joint limits ({} solver, {:.1} us)",
-            out.solver, time_us
+            query.solver_label(),
+            time_us
         );
     } else {
         println!(
             "{} solution(s) by {} in {:.1} us ({}):",
             out.solutions.len(),
-            out.solver,
+            query.solver_label(),
             time_us,
             robot.active_joint_names().join(", ")
         );
@@ -324,6 +331,17 @@ struct Query<'a> {
 }
 
 impl Query<'_> {
+    /// The solver's name, with the arm's family where it found one: `geo (spherical
+    /// wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel)`.
+    fn solver_label(&self) -> String {
+        let (name, family) = (self.solver.name(), self.solver.family());
+        if family == name {
+            name.to_string()
+        } else {
+            format!("{name} ({family})")
+        }
+    }
+
     fn solve(&self, target: &Isometry, found: &mut Solutions) -> Solved {
         solve(
             self.solver,

@@ -34,6 +34,7 @@ struct Report<'a> {
     links: Vec<LinkJson<'a>>,
     opw: OpwJson,
     ur: UrJson,
+    geo: GeoJson,
     notes: &'a [String],
 }
 
@@ -42,6 +43,17 @@ struct Report<'a> {
 #[derive(Serialize)]
 struct UrJson {
     ur: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reason: Option<String>,
+}
+
+/// Whether a subproblem family fits the chain (the `geo` solver), with the family in
+/// words or the reason none does.
+#[derive(Serialize)]
+struct GeoJson {
+    geo: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    family: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     reason: Option<String>,
 }
@@ -184,6 +196,18 @@ fn report(robot: &Robot) -> Report<'_> {
             },
             Err(reason) => UrJson {
                 ur: false,
+                reason: Some(reason),
+            },
+        },
+        geo: match loadplan_ik::geo::detect(robot) {
+            Ok(model) => GeoJson {
+                geo: true,
+                family: Some(model.family()),
+                reason: None,
+            },
+            Err(reason) => GeoJson {
+                geo: false,
+                family: None,
                 reason: Some(reason),
             },
         },
@@ -372,10 +396,21 @@ fn print_text(r: &Report<'_>) {
         (false, true, _) => println!(
             "three parallel axes: yes (axes 2, 3, 4; axes 5 and 6 meet): inverse kinematics is analytic (ur)"
         ),
-        (false, false, reason) => println!(
-            "three parallel axes: no: {}; inverse kinematics is numeric",
-            reason.as_deref().unwrap_or("")
-        ),
+        (false, false, reason) => {
+            println!(
+                "three parallel axes: no: {}",
+                reason.as_deref().unwrap_or("")
+            );
+            match (&r.geo.family, &r.geo.reason) {
+                (Some(family), _) => {
+                    println!("subproblems: yes: {family}: inverse kinematics is analytic (geo)")
+                }
+                (None, reason) => println!(
+                    "subproblems: no: {}; inverse kinematics is numeric",
+                    reason.as_deref().unwrap_or("")
+                ),
+            }
+        }
     }
     for n in r.notes {
         println!("note: {n}");

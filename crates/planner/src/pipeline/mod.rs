@@ -33,6 +33,7 @@ use lines::LinearMove;
 use loadplan_collision::{
     CheckOptions, CheckReport, CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace,
 };
+use loadplan_ik::IkSolver;
 use loadplan_trajectory::{JointBounds, LimitReport, Trajectory};
 use repair::{Found, Tried};
 use report::{linear_reports, unusable_key};
@@ -280,7 +281,7 @@ fn plan_once(task: &Task) -> Plan {
         &mut planner.ws,
     );
     planner.timings.ik = ms(stage);
-    let mut report = initial_report(task, solver.name(), &keys);
+    let mut report = initial_report(task, solver.as_ref(), &keys);
     let result = planner.find(&keys, &mut report.repair);
     if let Ok(found) = &result {
         describe_keys(&mut report, &planner, &keys, found);
@@ -377,12 +378,13 @@ impl Planner<'_, '_> {
 
 /// The report of a plan before it is made: the task, the robot and each key's IK
 /// solutions.
-fn initial_report(task: &Task, solver: &'static str, keys: &[KeySolutions]) -> PlanReport {
+fn initial_report(task: &Task, solver: &dyn IkSolver, keys: &[KeySolutions]) -> PlanReport {
     PlanReport {
         task: task.path.display().to_string(),
         name: task.name.clone(),
         robot: task.robot.name().to_string(),
-        solver,
+        solver: solver.name(),
+        solver_family: solver.family(),
         method: task.method.name(),
         outcome: "failed",
         failure: None,

@@ -186,6 +186,9 @@ pub struct PlanReport {
     pub robot: String,
     /// The IK solver used.
     pub solver: &'static str,
+    /// The arm's family as the IK solver found it, in words (the solver's name where it
+    /// knows none).
+    pub solver_family: String,
     /// The interpolation method.
     pub method: &'static str,
     /// `clear` or `failed`.

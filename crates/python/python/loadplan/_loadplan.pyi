@@ -83,7 +83,7 @@ class Robot:
     ) -> _Array:
         """Joint vectors reaching pose (T_base_tip), (k, n); k = 0 when unreachable.
 
-        solver: "auto", "opw", "ur", "numeric" or "k". Without ``all``, the one solution
+        solver: "auto", "opw", "ur", "geo", "numeric" or "k". Without ``all``, the one solution
         nearest ``seed`` (default: the middle of each joint's range).
         """
     def ik_many(

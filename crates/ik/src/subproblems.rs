@@ -1,0 +1,237 @@
+//! The geometric subproblems that the closed-form solvers ([`crate::ur`], [`crate::geo`])
+//! reduce inverse kinematics to, after Paden and Kahan, in the numbering of IK-Geo (Elias
+//! and Wen, "IK-Geo: Unified Robot Inverse Kinematics Using Subproblem Decomposition"):
+//!
+//! - subproblem 1, [`angle_taking`]: the turn about an axis that takes one vector onto
+//!   another;
+//! - subproblem 2, [`two_turns`]: the turns about two axes that take two vectors to a
+//!   common one;
+//! - subproblems 3 and 4, [`turns_meeting`]: the turns about an axis that give a turned
+//!   vector a set component along another (subproblem 3, a set distance, is one of these
+//!   after the law of cosines).
+//!
+//! Written by hand: no maintained crate offers them on `k::nalgebra`'s types (the `ik-geo`
+//! crate brings its own nalgebra and a C build). Axes are unit vectors; a positive angle
+//! turns by the right-hand rule; radians.
+
+use k::nalgebra as na;
+use loadplan_robot::Isometry;
+use std::f64::consts::PI;
+
+type V = na::Vector3<f64>;
+
+/// The turn by `angle` about the unit vector `axis`.
+pub(crate) fn turn(axis: &V, angle: f64) -> na::UnitQuaternion<f64> {
+    na::UnitQuaternion::from_axis_angle(&na::Unit::new_unchecked(*axis), angle)
+}
+
+/// `x` turned by `angle` about the unit vector `k` (Rodrigues' formula).
+pub(crate) fn rotate(k: &V, angle: f64, x: &V) -> V {
+    let (s, c) = angle.sin_cos();
+    x * c + k.cross(x) * s + k * (k.dot(x) * (1.0 - c))
+}
+
+/// The motion turning by `angle` about the line through `origin` along `axis`.
+pub(crate) fn screw(origin: &V, axis: &V, angle: f64) -> Isometry {
+    let r = turn(axis, angle);
+    Isometry::from_parts(na::Translation3::from(origin - r * origin), r)
+}
+
+/// Up to two angles, radians.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Turns {
+    angles: [f64; 2],
+    n: usize,
+}
+
+impl Turns {
+    /// One angle.
+    pub(crate) fn one(angle: f64) -> Self {
+        Self {
+            angles: [angle, 0.0],
+            n: 1,
+        }
+    }
+
+    /// Two angles (equal at a tangency).
+    fn two(a: f64, b: f64) -> Self {
+        Self {
+            angles: [a, b],
+            n: 2,
+        }
+    }
+}
+
+impl IntoIterator for Turns {
+    type Item = f64;
+    type IntoIter = std::iter::Take<std::array::IntoIter<f64, 2>>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.angles.into_iter().take(self.n)
+    }
+}
+
+/// The arccosine of `x`, with `x` up to 1e-12 beyond +-1 (rounding at a tangency) read
+/// as +-1; `None` further out.
+fn acos_near(x: f64) -> Option<f64> {
+    if x.abs() <= 1.0 {
+        Some(x.acos())
+    } else if x.abs() <= 1.0 + 1e-12 {
+        Some(if x > 0.0 { 0.0 } else { PI })
+    } else {
+        None
+    }
+}
+
+/// Subproblem 4: the angles `a` with `v . R(k, a) x = c` (`k` a unit axis): two (equal
+/// at a tangency), none when out of reach, and `None` when every angle does (the parts
+/// of `v` and `x` across `k` vanish and `c` is met).
+pub(crate) fn turns_meeting(k: &V, x: &V, v: &V, c: f64) -> Option<Turns> {
+    // R(k, a) x = (k.x) k + cos a (x - (k.x) k) + sin a (k x x).
+    let along = k.dot(x) * k.dot(v);
+    let (p, q) = (v.dot(x) - along, v.dot(&k.cross(x)));
+    let (r, rhs) = (p.hypot(q), c - along);
+    if r < 1e-12 {
+        return (rhs.abs() >= 1e-12).then(Turns::default);
+    }
+    let Some(spread) = acos_near(rhs / r) else {
+        return Some(Turns::default());
+    };
+    let middle = q.atan2(p);
+    Some(Turns::two(middle + spread, middle - spread))
+}
+
+/// Subproblem 1: the angle that turns `u` onto `w` about the unit axis `k` (their parts
+/// across `k`), or `None` when either lies along `k` to within 1e-13 (then the angle
+/// moves nothing by more than 1e-13 times its size, as at a wrist singularity). A part as
+/// small as that still gives an angle whose error moves nothing by more than rounding:
+/// the error shrinks as the part grows.
+pub(crate) fn angle_taking(k: &V, u: &V, w: &V) -> Option<f64> {
+    let (u, w) = (u - k * k.dot(u), w - k * k.dot(w));
+    if u.norm() < 1e-13 || w.norm() < 1e-13 {
+        return None;
+    }
+    Some(k.dot(&u.cross(&w)).atan2(u.dot(&w)))
+}
+
+/// Subproblem 2: the pairs `(a, b)` with `R(k1, a) u = R(k2, b) w` (`k1`, `k2` unit axes,
+/// not parallel; `u` and `w` of equal length, as where both are one point's place seen
+/// from two sides): none, one (a tangency, within 1e-12) or two. Where `u` (or `w`)
+/// lies along its axis, any `a` (or `b`) serves and `free_a` (`free_b`) is taken.
+pub(crate) fn two_turns(
+    k1: &V,
+    u: &V,
+    k2: &V,
+    w: &V,
+    free_a: f64,
+    free_b: f64,
+) -> ([(f64, f64); 2], usize) {
+    // The common vector x lies on both cones: k1 . x = k1 . u, k2 . x = k2 . w, and
+    // |x| = |u|. Write x = alpha k1 + beta k2 + gamma (k1 x k2).
+    let (c1, c2, k12) = (k1.dot(u), k2.dot(w), k1.dot(k2));
+    let den = 1.0 - k12 * k12;
+    let (alpha, beta) = ((c1 - k12 * c2) / den, (c2 - k12 * c1) / den);
+    let length2 = 0.5 * (u.norm_squared() + w.norm_squared());
+    let in_plane = alpha * alpha + beta * beta + 2.0 * alpha * beta * k12;
+    let gamma2 = (length2 - in_plane) / den;
+    let mut out = [(0.0, 0.0); 2];
+    if gamma2 < -1e-12 * length2.max(1e-300) {
+        return (out, 0);
+    }
+    let gamma = gamma2.max(0.0).sqrt();
+    let normal = k1.cross(k2);
+    let signs: &[f64] = if gamma == 0.0 { &[1.0] } else { &[1.0, -1.0] };
+    for (i, s) in signs.iter().enumerate() {
+        let x = k1 * alpha + k2 * beta + normal * (s * gamma);
+        // R(k1, a) u = x and R(k2, b) w = x.
+        let a = angle_taking(k1, u, &x).unwrap_or(free_a);
+        let b = angle_taking(k2, w, &x).unwrap_or(free_b);
+        out[i] = (a, b);
+    }
+    (out, signs.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn unit(rng: &mut impl rand::Rng) -> V {
+        V::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        )
+        .normalize()
+    }
+
+    /// Subproblem 4 finds the angle a vector was turned by, and every angle it returns
+    /// meets the equation; a brute-force scan of the circle finds no other.
+    #[test]
+    fn turns_meeting_finds_every_angle() {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(4);
+        for _ in 0..500 {
+            let (k, x, v) = (unit(&mut rng), unit(&mut rng) * 0.7, unit(&mut rng) * 1.3);
+            let a0 = rng.random_range(-PI..PI);
+            let c = v.dot(&rotate(&k, a0, &x));
+            let turns = turns_meeting(&k, &x, &v, c).unwrap();
+            let angles: Vec<f64> = turns.into_iter().collect();
+            for &a in &angles {
+                assert!((v.dot(&rotate(&k, a, &x)) - c).abs() < 1e-12);
+            }
+            assert!(
+                angles
+                    .iter()
+                    .any(|a| crate::analytic::wrap(a - a0).abs() < 1e-6)
+            );
+            // Sign changes of the residual on a fine grid: at most the two found.
+            let f = |a: f64| v.dot(&rotate(&k, a, &x)) - c;
+            let changes = (0..3600)
+                .filter(|i| {
+                    let a = -PI + 2.0 * PI * *i as f64 / 3600.0;
+                    f(a).signum() != f(a + 2.0 * PI / 3600.0).signum()
+                })
+                .count();
+            assert!(changes <= 2);
+        }
+    }
+
+    /// Subproblem 2 finds the pair of turns that made two vectors meet, and each pair it
+    /// returns makes them meet.
+    #[test]
+    fn two_turns_finds_the_pair() {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(2);
+        for _ in 0..500 {
+            let (k1, k2, u) = (unit(&mut rng), unit(&mut rng), unit(&mut rng) * 0.8);
+            let (a0, b0) = (rng.random_range(-PI..PI), rng.random_range(-PI..PI));
+            // w is chosen so that R(k1, a0) u = R(k2, b0) w.
+            let w = rotate(&k2, -b0, &rotate(&k1, a0, &u));
+            let (pairs, n) = two_turns(&k1, &u, &k2, &w, 0.0, 0.0);
+            assert!(n >= 1);
+            for &(a, b) in &pairs[..n] {
+                assert!((rotate(&k1, a, &u) - rotate(&k2, b, &w)).norm() < 1e-10);
+            }
+            assert!(pairs[..n].iter().any(|(a, b)| {
+                crate::analytic::wrap(a - a0).abs() < 1e-6
+                    && crate::analytic::wrap(b - b0).abs() < 1e-6
+            }));
+        }
+        // Out of reach: the cones do not meet.
+        let (k1, k2) = (V::z(), V::x());
+        let (_, n) = two_turns(&k1, &V::z(), &k2, &V::x(), 0.0, 0.0);
+        assert_eq!(n, 0);
+    }
+
+    /// Subproblem 1: the angle that turns one vector onto another, and `None` along the
+    /// axis.
+    #[test]
+    fn angle_taking_turns_one_vector_onto_another() {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(1);
+        for _ in 0..200 {
+            let (k, u) = (unit(&mut rng), unit(&mut rng));
+            let a0 = rng.random_range(-PI..PI);
+            let a = angle_taking(&k, &u, &rotate(&k, a0, &u)).unwrap();
+            assert!(crate::analytic::wrap(a - a0).abs() < 1e-9);
+        }
+        assert_eq!(angle_taking(&V::z(), &V::z(), &V::x()), None);
+    }
+}

@@ -1,0 +1,365 @@
+//! The closed-form solver by subproblems (`loadplan_ik::geo`): which arms it finds, and
+//! per family, on random poses with forward kinematics as the reference: every solution
+//! reaches the pose within the limits, the configuration solved from is among them (with
+//! its copies a turn apart), the solution sets equal the OPW solver's where both apply,
+//! and a dense numeric search finds no solution they lack.
+
+use loadplan_ik::geo::{self, GeoSolver};
+use loadplan_ik::numeric::{NumericOptions, NumericSolver};
+use loadplan_ik::opw::{self, OpwSolver};
+use loadplan_ik::{IkSolver, Solutions, pose_error};
+use loadplan_robot::{LoadOptions, Robot};
+use loadplan_testkit::chains::{self, ChainJoint, TestChain};
+use loadplan_testkit::{self as tk, TempDir, TestRng};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+fn load(urdf: &std::path::Path) -> Robot {
+    Robot::load(urdf, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(2.0 * PI);
+    if w > PI { w - 2.0 * PI } else { w }
+}
+
+fn joint(xyz: [f64; 3], rpy: [f64; 3], limits: [f64; 2]) -> ChainJoint {
+    ChainJoint {
+        xyz,
+        rpy,
+        axis: [0.0, 0.0, 1.0],
+        limits,
+    }
+}
+
+/// A chain read from the tip is a spherical wrist: axes 1, 2 and 3 meet at the shoulder,
+/// and axes 4 and 5 are parallel.
+fn spherical_shoulder6() -> TestChain {
+    let l = [-2.9, 2.9];
+    TestChain {
+        name: "spherical_shoulder6",
+        joints: vec![
+            joint([0.0, 0.0, 0.3], [0.0, 0.0, 0.0], l),
+            joint([0.0, 0.0, 0.0], [FRAC_PI_2, 0.0, 0.0], l),
+            joint([0.0, 0.0, 0.0], [0.0, FRAC_PI_2, 0.3], l),
+            joint([0.05, 0.02, 0.4], [0.0, -FRAC_PI_2, 0.0], l),
+            joint([0.35, 0.0, 0.03], [0.0, 0.0, 0.2], l),
+            joint([0.1, 0.0, 0.08], [FRAC_PI_2, 0.0, 0.0], l),
+        ],
+        tool: [0.0, 0.02, 0.1],
+        tool_rpy: [0.0, 0.0, 0.0],
+        singular_at_zero: vec![],
+    }
+}
+
+/// A spherical wrist behind axes 1 and 2 that are parallel (a SCARA-like shoulder).
+fn parallel_shoulder6() -> TestChain {
+    let l = [-2.9, 2.9];
+    TestChain {
+        name: "parallel_shoulder6",
+        joints: vec![
+            joint([0.0, 0.0, 0.3], [0.0, 0.0, 0.0], l),
+            joint([0.4, 0.0, 0.1], [0.0, 0.0, 0.5], l),
+            joint([0.3, 0.0, 0.0], [FRAC_PI_2, 0.0, 0.0], l),
+            joint([0.25, 0.1, 0.0], [0.0, FRAC_PI_2, 0.0], l),
+            joint([0.0, 0.0, 0.2], [0.0, -FRAC_PI_2, 0.0], l),
+            joint([0.0, 0.0, 0.0], [0.0, FRAC_PI_2, 0.0], l),
+        ],
+        tool: [0.0, 0.0, 0.12],
+        tool_rpy: [0.0, 0.0, 0.0],
+        singular_at_zero: vec![],
+    }
+}
+
+/// A spherical wrist behind axes 2 and 3 that meet, with axis 1 apart from both.
+fn meeting_elbow6() -> TestChain {
+    let l = [-2.9, 2.9];
+    TestChain {
+        name: "meeting_elbow6",
+        joints: vec![
+            joint([0.0, 0.0, 0.3], [0.0, 0.0, 0.0], l),
+            joint([0.1, 0.05, 0.2], [FRAC_PI_2, 0.0, 0.0], l),
+            joint([0.0, 0.0, 0.0], [0.0, FRAC_PI_2, 0.0], l),
+            joint([0.45, 0.0, 0.1], [0.0, -FRAC_PI_2, 0.0], l),
+            joint([0.0, 0.0, 0.3], [FRAC_PI_2, 0.0, 0.0], l),
+            joint([0.0, 0.0, 0.0], [-FRAC_PI_2, 0.0, 0.0], l),
+        ],
+        tool: [0.0, 0.0, 0.1],
+        tool_rpy: [0.0, 0.0, 0.0],
+        singular_at_zero: vec![],
+    }
+}
+
+/// Every arm the solver must find, with the family it must report: the shared arms with
+/// a spherical wrist (the KR 210 among them), loader6, the Jaco-like chain and the test
+/// chains above, one per closed form.
+fn arms(dir: &TempDir) -> Vec<(std::path::PathBuf, &'static str)> {
+    let mut arms = vec![(
+        tk::loader6_urdf(),
+        "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel",
+    )];
+    for (chain, family) in [
+        (
+            chains::jaco_spherical6(),
+            "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel",
+        ),
+        (
+            spherical_shoulder6(),
+            "spherical shoulder (axes 1, 2, 3 meet); axes 4 and 5 parallel",
+        ),
+        (
+            parallel_shoulder6(),
+            "spherical wrist (axes 4, 5, 6 meet); axes 1 and 2 parallel",
+        ),
+        (
+            meeting_elbow6(),
+            "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 meet",
+        ),
+    ] {
+        arms.push((
+            dir.write(&format!("{}.urdf", chain.name), chain.urdf()),
+            family,
+        ));
+    }
+    if let Some(shared) = tk::shared_robots() {
+        for robot in tk::shared_robot_list(&shared) {
+            if !robot.name.starts_with("ur") {
+                arms.push((
+                    robot.urdf,
+                    "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel",
+                ));
+            }
+        }
+    }
+    arms
+}
+
+/// A configuration drawn over each joint's whole range (past +-pi where it goes there).
+fn draw(limits: &[(f64, f64)], rng: &mut TestRng) -> Vec<f64> {
+    limits.iter().map(|&(lo, hi)| rng.range(lo, hi)).collect()
+}
+
+fn limits_of(robot: &Robot) -> Vec<(f64, f64)> {
+    robot
+        .active_joints()
+        .map(|j| (j.limits.lower, j.limits.upper))
+        .collect()
+}
+
+#[test]
+fn every_spherical_arm_is_found_with_its_family_whatever_its_frames() {
+    let dir = TempDir::new("geo-found");
+    for (urdf, family) in arms(&dir) {
+        let robot = load(&urdf);
+        let model = geo::detect(&robot).unwrap_or_else(|e| panic!("{}: {e}", urdf.display()));
+        assert_eq!(model.family(), family, "{}", urdf.display());
+    }
+    // The Jaco-like chain's frames keep the OPW detector from it; its geometry is found.
+    let jaco = load(&dir.write("jaco.urdf", chains::jaco_spherical6().urdf()));
+    let refused = opw::detect(&jaco).expect_err("the Jaco-like chain's frames are not OPW's");
+    assert!(
+        refused.contains("the tip frame's z axis is not along axis 6"),
+        "{refused}"
+    );
+    // Neither end of these is three meeting axes.
+    for (chain, reason) in [
+        (chains::offset_wrist6(), "axes 4, 5 and 6 do not meet"),
+        (chains::tilted_wrist6(), "axes 4, 5 and 6 do not meet"),
+        (chains::panda(), "the chain has 7 active joints"),
+    ] {
+        let robot = load(&dir.write(&format!("{}.urdf", chain.name), chain.urdf()));
+        let error = geo::detect(&robot).expect_err(chain.name);
+        assert!(error.contains(reason), "{}: {error}", chain.name);
+    }
+}
+
+#[test]
+fn every_solution_reaches_the_pose_and_the_configuration_is_among_them() {
+    let dir = TempDir::new("geo-solve");
+    let mut rng = TestRng::new(31);
+    for (urdf, _) in arms(&dir) {
+        let robot = load(&urdf);
+        let solver = GeoSolver::new(&robot, geo::detect(&robot).unwrap());
+        let limits = limits_of(&robot);
+        let mut ws = robot.workspace();
+        let mut found = Solutions::new(6);
+        for _ in 0..300 {
+            let q = draw(&limits, &mut rng);
+            robot.forward(&q, &mut ws);
+            let target = robot.tip_pose(&ws);
+            solver.solve(&target, None, &mut found);
+            for s in found.iter() {
+                let (dp, dr) = pose_error(&robot, &mut ws, s, &target);
+                assert!(dp <= 1e-9 && dr <= 1e-9, "{}: {s:?}", urdf.display());
+                assert!(robot.within_limits(s, 0.0), "{}: {s:?}", urdf.display());
+            }
+            // Every copy a turn apart is listed, so `q` itself is there.
+            assert!(
+                found.contains_near(&q, 1e-6),
+                "{}: {q:?} not among {} solutions",
+                urdf.display(),
+                found.len()
+            );
+        }
+    }
+}
+
+#[test]
+fn on_opw_arms_the_solutions_are_the_opw_solvers() {
+    let mut arms = vec![tk::loader6_urdf()];
+    if let Some(shared) = tk::shared_robots() {
+        let opw_arms = tk::opw_references(&shared);
+        arms.extend(
+            tk::shared_robot_list(&shared)
+                .into_iter()
+                .filter(|r| opw_arms.contains_key(&r.name))
+                .map(|r| r.urdf),
+        );
+    }
+    let mut rng = TestRng::new(8);
+    for urdf in arms {
+        let robot = load(&urdf);
+        let Ok(opw_model) = opw::detect(&robot) else {
+            continue;
+        };
+        let (by_opw, by_geo) = (
+            OpwSolver::new(&robot, opw_model),
+            GeoSolver::new(&robot, geo::detect(&robot).unwrap()),
+        );
+        let limits = limits_of(&robot);
+        let mut ws = robot.workspace();
+        let (mut a, mut b) = (Solutions::new(6), Solutions::new(6));
+        for _ in 0..200 {
+            let q = draw(&limits, &mut rng);
+            robot.forward(&q, &mut ws);
+            let target = robot.tip_pose(&ws);
+            by_opw.solve(&target, None, &mut a);
+            by_geo.solve(&target, None, &mut b);
+            assert_eq!(a.len(), b.len(), "{}", urdf.display());
+            for s in a.iter() {
+                assert!(b.contains_near(s, 1e-7), "{}: {s:?}", urdf.display());
+            }
+        }
+    }
+}
+
+/// The distinct shapes (solutions modulo a turn per joint) of a solution set.
+fn shapes(found: &Solutions, tolerance: f64) -> Vec<Vec<f64>> {
+    let mut shapes: Vec<Vec<f64>> = Vec::new();
+    for s in found.iter() {
+        let p: Vec<f64> = s.iter().map(|&a| wrap(a)).collect();
+        if !shapes
+            .iter()
+            .any(|t| t.iter().zip(&p).all(|(a, b)| wrap(a - b).abs() < tolerance))
+        {
+            shapes.push(p);
+        }
+    }
+    shapes
+}
+
+#[test]
+fn a_dense_numeric_search_finds_the_same_shapes() {
+    let dir = TempDir::new("geo-numeric");
+    let mut rng = TestRng::new(5);
+    for (urdf, _) in arms(&dir) {
+        let robot = load(&urdf);
+        let closed = GeoSolver::new(&robot, geo::detect(&robot).unwrap());
+        let numeric = NumericSolver::new(
+            &robot,
+            NumericOptions {
+                all: true,
+                attempts: 3000,
+                patience: 600,
+                ..NumericOptions::default()
+            },
+        );
+        let limits = limits_of(&robot);
+        let mut ws = robot.workspace();
+        let (mut a, mut b) = (Solutions::new(6), Solutions::new(6));
+        for _ in 0..4 {
+            let q = draw(&limits, &mut rng);
+            robot.forward(&q, &mut ws);
+            let target = robot.tip_pose(&ws);
+            closed.solve(&target, None, &mut a);
+            numeric.solve(&target, None, &mut b);
+            for s in b.iter() {
+                assert!(
+                    a.contains_near(s, 2e-2),
+                    "{}: the numeric solution {s:?} is not among the {} closed-form ones {:?} of {q:?}",
+                    urdf.display(),
+                    a.len(),
+                    a.iter().collect::<Vec<_>>()
+                );
+            }
+            // The numeric solver stops within 1e-6 m and rad, which near a wrist
+            // singularity leaves joints 4 and 6 a few 1e-3 rad off; distinct shapes are
+            // further apart (joint 4 by about pi).
+            assert_eq!(
+                shapes(&a, 2e-2).len(),
+                shapes(&b, 2e-2).len(),
+                "{}: shapes",
+                urdf.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn poses_at_and_within_1e_7_of_the_wrist_singularity_are_solved_with_the_seed() {
+    let dir = TempDir::new("geo-singular");
+    let mut rng = TestRng::new(17);
+    for (urdf, _) in arms(&dir) {
+        let robot = load(&urdf);
+        let model = geo::detect(&robot).unwrap();
+        if model.reversed {
+            continue;
+        }
+        let solver = GeoSolver::new(&robot, model);
+        // Joint 5 turns axis 6 onto axis 4 (or against it) at these angles.
+        let z = &model.direction;
+        let singular = z[4].dot(&z[5].cross(&z[3])).atan2(z[5].dot(&z[3]));
+        let limits = limits_of(&robot);
+        let (lo, hi) = limits[4];
+        let mut ws = robot.workspace();
+        let mut found = Solutions::new(6);
+        let mut solved = 0;
+        for _ in 0..100 {
+            let mut q = draw(&limits, &mut rng);
+            let base = singular + PI * (rng.unit() < 0.5) as u8 as f64;
+            let turns = ((lo - base) / (2.0 * PI)).ceil();
+            for near in [0.0, 1e-7, -1e-7] {
+                q[4] = base + 2.0 * PI * turns + near;
+                if q[4] > hi {
+                    continue;
+                }
+                robot.forward(&q, &mut ws);
+                let target = robot.tip_pose(&ws);
+                solver.solve(&target, Some(&q), &mut found);
+                for s in found.iter() {
+                    let (dp, dr) = pose_error(&robot, &mut ws, s, &target);
+                    assert!(dp <= 1e-9 && dr <= 1e-9, "{}: {s:?}", urdf.display());
+                }
+                // Within 1e-7 rad of the singularity joints 4 and 6 are determined only to
+                // about 1e-12 / sin(q5) rad (what rounding leaves of the arm's
+                // position): the pose is reached to rounding all the same.
+                let tolerance = |j: usize| {
+                    if near != 0.0 && (j == 3 || j == 5) {
+                        1e-3
+                    } else {
+                        1e-6
+                    }
+                };
+                assert!(
+                    found
+                        .iter()
+                        .any(|s| (0..6).all(|j| (s[j] - q[j]).abs() <= tolerance(j))),
+                    "{}: {q:?} (joint 5 {near:e} from the singularity) not among {:?}",
+                    urdf.display(),
+                    found.iter().collect::<Vec<_>>()
+                );
+                solved += 1;
+            }
+        }
+        assert!(solved >= 100, "{}: {solved} singular poses", urdf.display());
+    }
+}
