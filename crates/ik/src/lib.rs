@@ -12,6 +12,10 @@
 //! - [`ur`]: the analytic solver for arms with three parallel axes and axes 5 and 6
 //!   meeting (Universal Robots'), by subproblems on the product of exponentials of the
 //!   URDF's zero configuration ([`ur::detect`]); up to eight solutions, turned as for OPW.
+//! - [`geo`]: every six-axis revolute arm whose geometry has a subproblem decomposition
+//!   (IK-Geo), found from the axis lines whatever the URDF's frames: a spherical wrist or
+//!   shoulder in closed form, two neighbouring axes meeting by a 1-D search; every
+//!   solution.
 //! - [`numeric`]: Levenberg-Marquardt within joint limits, with random restarts
 //!   budgeted in work (attempts, iterations), for any serial chain.
 //! - [`kbaseline`]: the `k` crate's Jacobian solver, as the baseline for benchmarks.
@@ -182,7 +186,8 @@ pub enum SolverKind {
     Opw,
     /// The analytic solver for three parallel axes (an error when the chain has not).
     Ur,
-    /// The closed-form solver by subproblems (an error when no family fits the chain).
+    /// The solver by subproblems, in closed form or by a 1-D search (an error when no
+    /// family fits the chain).
     Geo,
     /// The numeric solver.
     Numeric,
@@ -227,8 +232,9 @@ impl SolverKind {
                  (Universal Robots' arms)"
             }
             SolverKind::Geo => {
-                "The closed-form solver by subproblems (IK-Geo): a spherical wrist or shoulder, \
-                 found from the axes whatever the URDF's frames"
+                "The solver by subproblems (IK-Geo), found from the axes whatever the URDF's \
+                 frames: closed form for a spherical wrist or shoulder, a 1-D search where two \
+                 neighbouring axes meet"
             }
             SolverKind::Numeric => {
                 "Levenberg-Marquardt with restarts, budgeted in attempts (the same result on \

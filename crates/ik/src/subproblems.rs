@@ -37,27 +37,41 @@ pub(crate) fn screw(origin: &V, axis: &V, angle: f64) -> Isometry {
     Isometry::from_parts(na::Translation3::from(origin - r * origin), r)
 }
 
-/// Up to two angles, radians.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// Up to two angles, radians, and how far within reach they are.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Turns {
     angles: [f64; 2],
     n: usize,
+    /// How far the equation is within reach: positive with two angles, zero at a
+    /// tangency, negative (by how far it misses) with none; infinite for a free angle.
+    pub margin: f64,
 }
 
 impl Turns {
-    /// One angle.
+    /// One angle, taken where every angle serves.
     pub(crate) fn one(angle: f64) -> Self {
         Self {
             angles: [angle, 0.0],
             n: 1,
+            margin: f64::INFINITY,
+        }
+    }
+
+    /// No angle: the equation misses by `margin` (negative).
+    fn none(margin: f64) -> Self {
+        Self {
+            angles: [0.0; 2],
+            n: 0,
+            margin,
         }
     }
 
     /// Two angles (equal at a tangency).
-    fn two(a: f64, b: f64) -> Self {
+    fn two(a: f64, b: f64, margin: f64) -> Self {
         Self {
             angles: [a, b],
             n: 2,
+            margin,
         }
     }
 }
@@ -90,14 +104,15 @@ pub(crate) fn turns_meeting(k: &V, x: &V, v: &V, c: f64) -> Option<Turns> {
     let along = k.dot(x) * k.dot(v);
     let (p, q) = (v.dot(x) - along, v.dot(&k.cross(x)));
     let (r, rhs) = (p.hypot(q), c - along);
+    let margin = r - rhs.abs();
     if r < 1e-12 {
-        return (rhs.abs() >= 1e-12).then(Turns::default);
+        return (rhs.abs() >= 1e-12).then_some(Turns::none(margin));
     }
     let Some(spread) = acos_near(rhs / r) else {
-        return Some(Turns::default());
+        return Some(Turns::none(margin));
     };
     let middle = q.atan2(p);
-    Some(Turns::two(middle + spread, middle - spread))
+    Some(Turns::two(middle + spread, middle - spread, margin))
 }
 
 /// Subproblem 1: the angle that turns `u` onto `w` about the unit axis `k` (their parts
@@ -115,8 +130,10 @@ pub(crate) fn angle_taking(k: &V, u: &V, w: &V) -> Option<f64> {
 
 /// Subproblem 2: the pairs `(a, b)` with `R(k1, a) u = R(k2, b) w` (`k1`, `k2` unit axes,
 /// not parallel; `u` and `w` of equal length, as where both are one point's place seen
-/// from two sides): none, one (a tangency, within 1e-12) or two. Where `u` (or `w`)
-/// lies along its axis, any `a` (or `b`) serves and `free_a` (`free_b`) is taken.
+/// from two sides): none, one (a tangency, within 1e-12) or two, and how far within reach
+/// they are (the squared part of the common vector across both axes: negative when the
+/// cones miss each other). Where `u` (or `w`) lies along its axis, any `a` (or `b`)
+/// serves and `free_a` (`free_b`) is taken.
 pub(crate) fn two_turns(
     k1: &V,
     u: &V,
@@ -124,7 +141,7 @@ pub(crate) fn two_turns(
     w: &V,
     free_a: f64,
     free_b: f64,
-) -> ([(f64, f64); 2], usize) {
+) -> ([(f64, f64); 2], usize, f64) {
     // The common vector x lies on both cones: k1 . x = k1 . u, k2 . x = k2 . w, and
     // |x| = |u|. Write x = alpha k1 + beta k2 + gamma (k1 x k2).
     let (c1, c2, k12) = (k1.dot(u), k2.dot(w), k1.dot(k2));
@@ -135,7 +152,7 @@ pub(crate) fn two_turns(
     let gamma2 = (length2 - in_plane) / den;
     let mut out = [(0.0, 0.0); 2];
     if gamma2 < -1e-12 * length2.max(1e-300) {
-        return (out, 0);
+        return (out, 0, gamma2);
     }
     let gamma = gamma2.max(0.0).sqrt();
     let normal = k1.cross(k2);
@@ -147,7 +164,7 @@ pub(crate) fn two_turns(
         let b = angle_taking(k2, w, &x).unwrap_or(free_b);
         out[i] = (a, b);
     }
-    (out, signs.len())
+    (out, signs.len(), gamma2)
 }
 
 #[cfg(test)]
@@ -205,7 +222,7 @@ mod tests {
             let (a0, b0) = (rng.random_range(-PI..PI), rng.random_range(-PI..PI));
             // w is chosen so that R(k1, a0) u = R(k2, b0) w.
             let w = rotate(&k2, -b0, &rotate(&k1, a0, &u));
-            let (pairs, n) = two_turns(&k1, &u, &k2, &w, 0.0, 0.0);
+            let (pairs, n, _) = two_turns(&k1, &u, &k2, &w, 0.0, 0.0);
             assert!(n >= 1);
             for &(a, b) in &pairs[..n] {
                 assert!((rotate(&k1, a, &u) - rotate(&k2, b, &w)).norm() < 1e-10);
@@ -217,7 +234,8 @@ mod tests {
         }
         // Out of reach: the cones do not meet.
         let (k1, k2) = (V::z(), V::x());
-        let (_, n) = two_turns(&k1, &V::z(), &k2, &V::x(), 0.0, 0.0);
+        let (_, n, margin) = two_turns(&k1, &V::z(), &k2, &V::x(), 0.0, 0.0);
+        assert!(margin < 0.0);
         assert_eq!(n, 0);
     }
 

@@ -7,6 +7,7 @@
 use loadplan_ik::geo::{self, GeoSolver};
 use loadplan_ik::numeric::{NumericOptions, NumericSolver};
 use loadplan_ik::opw::{self, OpwSolver};
+use loadplan_ik::ur::{self, UrSolver};
 use loadplan_ik::{IkSolver, Solutions, pose_error};
 use loadplan_robot::{LoadOptions, Robot};
 use loadplan_testkit::chains::{self, ChainJoint, TestChain};
@@ -89,6 +90,21 @@ fn meeting_elbow6() -> TestChain {
     }
 }
 
+/// A chain with no two neighbouring axes meeting or parallel.
+fn skew6() -> TestChain {
+    let l = [-2.9, 2.9];
+    let tilt = [0.4, 0.3, 0.2];
+    TestChain {
+        name: "skew6",
+        joints: (0..6)
+            .map(|i| joint([0.1, 0.05, 0.2 + 0.01 * i as f64], tilt, l))
+            .collect(),
+        tool: [0.0, 0.0, 0.1],
+        tool_rpy: [0.0, 0.0, 0.0],
+        singular_at_zero: vec![],
+    }
+}
+
 /// Every arm the solver must find, with the family it must report: the shared arms with
 /// a spherical wrist (the KR 210 among them), loader6, the Jaco-like chain and the test
 /// chains above, one per closed form.
@@ -114,20 +130,32 @@ fn arms(dir: &TempDir) -> Vec<(std::path::PathBuf, &'static str)> {
             meeting_elbow6(),
             "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 meet",
         ),
+        (
+            chains::tilted_wrist6(),
+            "1-D search over joint 4 (axes 5 and 6 meet); axes 2 and 3 parallel",
+        ),
+        (
+            chains::offset_wrist6(),
+            "1-D search over joint 6 (axes 4 and 5 meet); axes 2 and 3 parallel",
+        ),
     ] {
         arms.push((
             dir.write(&format!("{}.urdf", chain.name), chain.urdf()),
             family,
         ));
     }
+    arms.push((
+        dir.write("parallel_axes6.urdf", chains::parallel_axes6().urdf()),
+        "1-D search over joint 4 (axes 5 and 6 meet); axes 2 and 3 parallel",
+    ));
     if let Some(shared) = tk::shared_robots() {
         for robot in tk::shared_robot_list(&shared) {
-            if !robot.name.starts_with("ur") {
-                arms.push((
-                    robot.urdf,
-                    "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel",
-                ));
-            }
+            let family = if robot.name.starts_with("ur") {
+                "1-D search over joint 4 (axes 5 and 6 meet); axes 2 and 3 parallel"
+            } else {
+                "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel"
+            };
+            arms.push((robot.urdf, family));
         }
     }
     arms
@@ -160,10 +188,8 @@ fn every_spherical_arm_is_found_with_its_family_whatever_its_frames() {
         refused.contains("the tip frame's z axis is not along axis 6"),
         "{refused}"
     );
-    // Neither end of these is three meeting axes.
     for (chain, reason) in [
-        (chains::offset_wrist6(), "axes 4, 5 and 6 do not meet"),
-        (chains::tilted_wrist6(), "axes 4, 5 and 6 do not meet"),
+        (skew6(), "axes 5 and 6 do not meet"),
         (chains::panda(), "the chain has 7 active joints"),
     ] {
         let robot = load(&dir.write(&format!("{}.urdf", chain.name), chain.urdf()));
@@ -203,28 +229,23 @@ fn every_solution_reaches_the_pose_and_the_configuration_is_among_them() {
     }
 }
 
+/// Where the OPW solver or the three-parallel-axes solver applies, the solution sets are
+/// theirs: a second algorithm on the same poses.
 #[test]
-fn on_opw_arms_the_solutions_are_the_opw_solvers() {
-    let mut arms = vec![tk::loader6_urdf()];
-    if let Some(shared) = tk::shared_robots() {
-        let opw_arms = tk::opw_references(&shared);
-        arms.extend(
-            tk::shared_robot_list(&shared)
-                .into_iter()
-                .filter(|r| opw_arms.contains_key(&r.name))
-                .map(|r| r.urdf),
-        );
-    }
+fn where_the_opw_or_ur_solver_applies_the_solutions_are_theirs() {
+    let dir = TempDir::new("geo-same");
     let mut rng = TestRng::new(8);
-    for urdf in arms {
+    let mut compared = 0;
+    for (urdf, _) in arms(&dir) {
         let robot = load(&urdf);
-        let Ok(opw_model) = opw::detect(&robot) else {
+        let other: Box<dyn IkSolver> = if let Ok(model) = opw::detect(&robot) {
+            Box::new(OpwSolver::new(&robot, model))
+        } else if let Ok(model) = ur::detect(&robot) {
+            Box::new(UrSolver::new(&robot, model))
+        } else {
             continue;
         };
-        let (by_opw, by_geo) = (
-            OpwSolver::new(&robot, opw_model),
-            GeoSolver::new(&robot, geo::detect(&robot).unwrap()),
-        );
+        let by_geo = GeoSolver::new(&robot, geo::detect(&robot).unwrap());
         let limits = limits_of(&robot);
         let mut ws = robot.workspace();
         let (mut a, mut b) = (Solutions::new(6), Solutions::new(6));
@@ -232,14 +253,24 @@ fn on_opw_arms_the_solutions_are_the_opw_solvers() {
             let q = draw(&limits, &mut rng);
             robot.forward(&q, &mut ws);
             let target = robot.tip_pose(&ws);
-            by_opw.solve(&target, None, &mut a);
+            other.solve(&target, None, &mut a);
             by_geo.solve(&target, None, &mut b);
-            assert_eq!(a.len(), b.len(), "{}", urdf.display());
+            assert_eq!(
+                a.len(),
+                b.len(),
+                "{} ({}) {:?} {:?} {q:?}",
+                urdf.display(),
+                other.name(),
+                shapes(&a, 1e-6),
+                shapes(&b, 1e-6)
+            );
             for s in a.iter() {
                 assert!(b.contains_near(s, 1e-7), "{}: {s:?}", urdf.display());
             }
         }
+        compared += 1;
     }
+    assert!(compared >= 2, "{compared} arms compared");
 }
 
 /// The distinct shapes (solutions modulo a turn per joint) of a solution set.
@@ -311,7 +342,7 @@ fn poses_at_and_within_1e_7_of_the_wrist_singularity_are_solved_with_the_seed() 
     for (urdf, _) in arms(&dir) {
         let robot = load(&urdf);
         let model = geo::detect(&robot).unwrap();
-        if model.reversed {
+        if model.reversed || !matches!(model.kind, geo::Family::SphericalWrist { .. }) {
             continue;
         }
         let solver = GeoSolver::new(&robot, model);

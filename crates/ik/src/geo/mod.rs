@@ -1,37 +1,44 @@
-//! Closed-form inverse kinematics of six-axis revolute arms by subproblem decomposition,
-//! after IK-Geo (Elias and Wen, "IK-Geo: Unified Robot Inverse Kinematics Using
-//! Subproblem Decomposition"), found from the URDF whatever its frames.
+//! Inverse kinematics of six-axis revolute arms by subproblem decomposition, after IK-Geo
+//! (Elias and Wen, "IK-Geo: Unified Robot Inverse Kinematics Using Subproblem
+//! Decomposition"), found from the URDF whatever its frames: every solution, in closed
+//! form or by a 1-D search.
 //!
 //! The chain is taken as a product of exponentials from the URDF's zero configuration,
 //! as in [`crate::ur`]: `T(q) = E_1(q_1) ... E_6(q_6) M`, with `E_i(a)` the turn by `a`
 //! about joint `i`'s axis line there and `M` the tip's pose there. Only the axis lines
 //! enter, so axis directions, zero positions, joint signs and the base and tip frames are
-//! free: an arm is detected by its geometry alone.
+//! free: an arm is detected by its geometry alone. Each family is also tried read from the
+//! tip: the chain is then solved reversed, `T^-1 = M^-1 E_6(-q_6) ... E_1(-q_1)`.
 //!
-//! The family solved here is the **spherical wrist**: axes 4, 5 and 6 meet at one point
-//! `w` (or, read from the tip, axes 1, 2 and 3 meet: the chain is then solved reversed,
-//! `T^-1 = M^-1 E_6(-q_6) ... E_1(-q_1)`). With `g = T M^-1`:
+//! Every family needs two of the first three axes parallel or meeting, so that where three
+//! joints put one point has a closed form ([`Position`], up to four solutions). Then:
 //!
-//! 1. `E_4 E_5 E_6` keep `w`, so `E_1 E_2 E_3 w = g w`: a position problem of three
-//!    joints, solved in closed form where two of axes 1 to 3 are parallel or meet
-//!    ([`position`]); up to four solutions.
-//! 2. The wrist must turn by `R_w = (R_1 R_2 R_3)^-1 R_g`. Axis 6's direction `h_6` goes
-//!    to `t = R_w h_6`: `q_5` makes `R_5 h_6` lie at `t`'s angle from `h_4` (two
-//!    solutions), `q_4` turns it onto `t`, and `q_6` does the rest. Where axis 5 is
-//!    square to axes 4 and 6 (every industrial wrist), `R_5 h_6` sweeps a great circle
-//!    through `h_4`, and `q_5` is the angle along it, `atan2(|h_4 x t|, h_4 . t)` from the
-//!    singular one: exact to rounding however near the singularity. At the singularity
-//!    (`t` within 1e-10 rad of `+-h_4`) only `q_4 + q_6` is determined; `q_4` is the
-//!    reference's and the two flips coincide.
+//! - **Spherical wrist** (closed form): axes 4, 5 and 6 meet at `w`. With `g = T M^-1`,
+//!   `E_4 E_5 E_6` keep `w`, so `E_1 E_2 E_3 w = g w` gives joints 1 to 3. The wrist must
+//!   turn by `R_w = (R_1 R_2 R_3)^-1 R_g`: axis 6's direction `h_6` goes to `t = R_w h_6`,
+//!   `q_5` makes `R_5 h_6` lie at `t`'s angle from `h_4` (two solutions), `q_4` turns it
+//!   onto `t`, and `q_6` does the rest. Where axis 5 is square to axes 4 and 6 (every
+//!   industrial wrist), `R_5 h_6` sweeps a great circle through `h_4`, and `q_5` is the
+//!   angle along it, `atan2(|h_4 x t|, h_4 . t)` from the singular one: exact to rounding
+//!   however near the singularity. At the singularity (`t` within 1e-10 rad of `+-h_4`)
+//!   only `q_4 + q_6` is determined; `q_4` is the reference's and the two flips
+//!   coincide. Up to eight solutions.
+//! - **Two neighbouring axes meeting** (5 and 6, or 4 and 5) without a spherical wrist: a
+//!   1-D search over joint 4 (or 6), on which the rest has the closed form above; up to
+//!   sixteen solutions. How the search finds every root, and what it can miss, is in the
+//!   docs of the search (`geo/search.rs`).
 //!
-//! Up to eight solutions, each verified by forward kinematics; every joint then takes
-//! every angle equal to it modulo 2 pi within its limits, as for OPW arms.
+//! Each solution is verified by forward kinematics; every joint then takes every angle
+//! equal to it modulo 2 pi within its limits, as for OPW arms. A chain with no such pair
+//! (no two neighbouring axes meeting or parallel at either end) is left to the numeric
+//! solver.
 //!
 //! Detection tolerance: [`TOLERANCE`] (axes parallel or meeting to 1e-7 m and rad). The
 //! model is then verified on 32 random configurations, as the OPW and UR models are.
 //! Frames: the planning chain's base frame; metres and radians.
 
 mod position;
+mod search;
 
 pub use position::Position;
 
@@ -57,9 +64,23 @@ pub const TOLERANCE: f64 = 1e-7;
 /// reference's angle, which moves the pose by at most this much.
 const SINGULAR: f64 = 1e-10;
 
+/// Which family an arm belongs to, in the order its axes are solved.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Family {
+    /// Axes 4, 5 and 6 meet; `square`: axis 5 is square to axes 4 and 6.
+    SphericalWrist {
+        /// Axis 5 square to axes 4 and 6 (to [`TOLERANCE`]).
+        square: bool,
+    },
+    /// Axes 5 and 6 meet; joint 4 is searched (see the module docs).
+    SearchJoint4,
+    /// Axes 4 and 5 meet; joint 6 is searched (see the module docs).
+    SearchJoint6,
+}
+
 /// A model of a six-axis arm solved by subproblems: its axes at the zero configuration
-/// (in the order solved: reversed when the chain is read from the tip), the wrist point
-/// and the closed form of the position problem.
+/// (in the order solved: reversed when the chain is read from the tip), the point where
+/// its meeting axes meet, and the closed form of the position problem.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GeoModel {
     /// A point of each joint axis, metres, in the order solved.
@@ -68,35 +89,49 @@ pub struct GeoModel {
     pub direction: [V; 6],
     /// The tip's pose at the zero configuration (`M^-1` when reversed).
     pub tip: Isometry,
-    /// Where the three wrist axes meet, metres.
+    /// Where the meeting axes meet (the wrist centre of a spherical wrist), metres.
     pub wrist: V,
     /// The closed form of the position problem of the first three axes solved.
     pub position: Position,
-    /// True when the chain is solved from the tip: axes 1, 2 and 3 of the URDF meet.
+    /// True when the chain is solved from the tip (`T^-1`, joints 6 to 1).
     pub reversed: bool,
-    /// True when axis 5 (solved order) is square to axes 4 and 6.
-    square_wrist: bool,
+    /// The family.
+    pub kind: Family,
 }
 
 impl GeoModel {
     /// The family, in words, with the URDF's joint numbers: "spherical wrist (axes 4, 5,
-    /// 6 meet); axes 2 and 3 parallel".
+    /// 6 meet); axes 2 and 3 parallel", "1-D search over joint 4 (axes 5 and 6 meet);
+    /// axes 2 and 3 parallel".
     pub fn family(&self) -> String {
         let number = |i: usize| if self.reversed { 6 - i } else { i + 1 };
-        let wrist = [3, 4, 5].map(number);
-        let (name, mut axes) = if self.reversed {
-            ("spherical shoulder", wrist)
-        } else {
-            ("spherical wrist", wrist)
+        let pair = |a: usize, b: usize| {
+            let (a, b) = (number(a), number(b));
+            (a.min(b), a.max(b))
         };
-        axes.sort_unstable();
-        format!(
-            "{name} (axes {}, {}, {} meet); {}",
-            axes[0],
-            axes[1],
-            axes[2],
-            self.position.describe([0, 1, 2].map(number))
-        )
+        let position = self.position.describe([0, 1, 2].map(number));
+        match self.kind {
+            Family::SphericalWrist { .. } => {
+                let name = if self.reversed {
+                    "spherical shoulder"
+                } else {
+                    "spherical wrist"
+                };
+                let mut axes = [3, 4, 5].map(number);
+                axes.sort_unstable();
+                format!(
+                    "{name} (axes {}, {}, {} meet); {position}",
+                    axes[0], axes[1], axes[2]
+                )
+            }
+            Family::SearchJoint4 | Family::SearchJoint6 => {
+                let (searched, (a, b)) = match self.kind {
+                    Family::SearchJoint4 => (number(3), pair(4, 5)),
+                    _ => (number(5), pair(3, 4)),
+                };
+                format!("1-D search over joint {searched} (axes {a} and {b} meet); {position}")
+            }
+        }
     }
 }
 
@@ -115,62 +150,107 @@ fn reversed(axes: &ZeroAxes) -> ZeroAxes {
     }
 }
 
-/// The spherical-wrist model of `axes` read in their order, or why it is not one.
-fn spherical(axes: &ZeroAxes, reversed: bool) -> Result<GeoModel, String> {
+/// Where axes `a` and `b` of `axes` meet, or why they do not (parallel, or apart by more
+/// than [`TOLERANCE`]).
+fn meeting(axes: &ZeroAxes, a: usize, b: usize) -> Result<V, String> {
     let (o, z) = (&axes.origin, &axes.direction);
-    let parallel = |a: usize, b: usize| z[a].cross(&z[b]).norm() <= TOLERANCE;
-    if parallel(3, 4) || parallel(4, 5) {
-        return Err("two neighbouring wrist axes are parallel".into());
+    if z[a].cross(&z[b]).norm() <= TOLERANCE {
+        return Err(format!("axes {} and {} are parallel", a + 1, b + 1));
     }
-    let (w, _, apart) = closest_points(o[3], z[3], o[4], z[4]);
-    let off6 = ((w - o[5]) - z[5] * (w - o[5]).dot(&z[5])).norm();
-    if apart.max(off6) > TOLERANCE {
+    let (w, _, apart) = closest_points(o[a], z[a], o[b], z[b]);
+    if apart > TOLERANCE {
         return Err(format!(
-            "axes 4, 5 and 6 do not meet (apart by {:.3e})",
-            apart.max(off6)
+            "axes {} and {} do not meet (apart by {apart:.3e})",
+            a + 1,
+            b + 1
         ));
     }
-    let position = Position::detect(o, z, &w, TOLERANCE)?;
+    Ok(w)
+}
+
+/// The model of `axes` (read in their order) in `family`, or why it does not fit.
+fn model(axes: &ZeroAxes, reversed: bool, family: Family) -> Result<GeoModel, String> {
+    let (o, z) = (&axes.origin, &axes.direction);
+    let wrist = match family {
+        Family::SphericalWrist { .. } => {
+            let w = meeting(axes, 3, 4)?;
+            let off6 = ((w - o[5]) - z[5] * (w - o[5]).dot(&z[5])).norm();
+            if z[5].cross(&z[4]).norm() <= TOLERANCE || off6 > TOLERANCE {
+                return Err(format!("axes 4, 5 and 6 do not meet (apart by {off6:.3e})"));
+            }
+            w
+        }
+        Family::SearchJoint4 => meeting(axes, 4, 5)?,
+        Family::SearchJoint6 => meeting(axes, 3, 4)?,
+    };
+    let position = Position::detect(o, z, &wrist, TOLERANCE)?;
+    let kind = match family {
+        Family::SphericalWrist { .. } => Family::SphericalWrist {
+            square: z[4].dot(&z[3]).abs().max(z[4].dot(&z[5]).abs()) <= TOLERANCE,
+        },
+        other => other,
+    };
     Ok(GeoModel {
         origin: *o,
         direction: *z,
         tip: axes.tip,
-        wrist: w,
+        wrist,
         position,
         reversed,
-        square_wrist: z[4].dot(&z[3]).abs().max(z[4].dot(&z[5]).abs()) <= TOLERANCE,
+        kind,
     })
 }
 
-/// Whether `robot`'s planning chain is solved by subproblems here (a spherical wrist, or a
-/// spherical shoulder, with two of the other three axes parallel or meeting), with its
-/// model when it is and the reason when it is not. The model is verified on 32 random
-/// configurations: every solution must reproduce the pose by forward kinematics to
-/// 1e-9 m and 1e-9 rad, and one must be the configuration itself.
+/// Whether `robot`'s planning chain is solved by subproblems here, with its model when it
+/// is and the reason when it is not. The families are tried in this order, each read from
+/// the base and then from the tip: a spherical wrist (closed form), then axes 5 and 6
+/// meeting (joint 4 searched), then axes 4 and 5 meeting (joint 6 searched); each with
+/// two of the first three axes parallel or meeting. The first whose model is verified is
+/// taken: on 32 random configurations every solution must reproduce the pose by forward
+/// kinematics to 1e-9 m and 1e-9 rad, and one must be the configuration itself.
 pub fn detect(robot: &Robot) -> Result<GeoModel, String> {
     six_revolute(robot, "an arm solved by subproblems")?;
-    let axes = zero_axes(robot);
-    let model = match spherical(&axes, false) {
-        Ok(model) => model,
-        Err(wrist) => spherical(&reversed(&axes), true).map_err(|shoulder| {
-            format!("no spherical wrist: {wrist}; read from the tip, {shoulder}")
-        })?,
-    };
-    analytic::verify(robot, "subproblem", |target, reference| {
-        inverse(&model, target, reference)
-    })?;
-    Ok(model)
+    let forward = zero_axes(robot);
+    let backward = reversed(&forward);
+    let mut reasons = Vec::new();
+    for family in [
+        Family::SphericalWrist { square: false },
+        Family::SearchJoint4,
+        Family::SearchJoint6,
+    ] {
+        for (axes, from_tip) in [(&forward, false), (&backward, true)] {
+            let found = model(axes, from_tip, family).and_then(|model| {
+                analytic::verify(robot, "subproblem", |target, reference| {
+                    inverse(&model, target, reference)
+                })
+                .map(|()| model)
+            });
+            match found {
+                Ok(model) => return Ok(model),
+                Err(reason) => reasons.push(if from_tip {
+                    format!("read from the tip, {reason}")
+                } else {
+                    reason
+                }),
+            }
+        }
+    }
+    Err(reasons.join("; "))
 }
 
-/// Every joint vector (URDF angles, each in `(-pi, pi]`) reaching `target` (`T_base_tip`),
-/// up to eight. Where an angle is free, `reference`'s is taken (see the module docs).
+/// Every joint vector (URDF angles, each in `(-pi, pi]`) reaching `target` (`T_base_tip`):
+/// up to eight in closed form, up to sixteen by search. Where an angle is free,
+/// `reference`'s is taken (see the module docs).
 pub fn inverse(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
     let (target, reference) = if model.reversed {
         (target.inverse(), std::array::from_fn(|i| -reference[5 - i]))
     } else {
         (*target, *reference)
     };
-    let mut out = solve_spherical(model, &target, &reference);
+    let mut out = match model.kind {
+        Family::SphericalWrist { square } => solve_spherical(model, square, &target, &reference),
+        Family::SearchJoint4 | Family::SearchJoint6 => search::solve(model, &target, &reference),
+    };
     if model.reversed {
         for q in &mut out {
             *q = std::array::from_fn(|i| wrap(-q[5 - i]));
@@ -180,24 +260,36 @@ pub fn inverse(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -> Vec
 }
 
 /// [`inverse`] in the order solved.
-fn solve_spherical(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
+fn solve_spherical(
+    model: &GeoModel,
+    square: bool,
+    target: &Isometry,
+    reference: &[f64; 6],
+) -> Vec<[f64; 6]> {
     let (o, z) = (&model.origin, &model.direction);
     let g = target * model.tip.inverse();
     let p = g.transform_point(&na::Point3::from(model.wrist)).coords;
     let mut arm = Vec::with_capacity(4);
-    model
-        .position
-        .solve(o, z, &model.wrist, &p, reference, &mut arm);
+    model.position.solve(
+        o,
+        z,
+        &model.wrist,
+        &p,
+        reference,
+        None,
+        &mut arm,
+        &mut [0.0; 4],
+    );
     // A direction across axis 6, to read its turn from.
     let helper = if z[5].x.abs() < 0.9 { V::x() } else { V::y() };
     let across6 = z[5].cross(&helper).normalize();
     let mut out = Vec::with_capacity(8);
-    for [q1, q2, q3] in arm {
+    for (_, [q1, q2, q3]) in arm {
         let r123 = turn(&z[0], q1) * turn(&z[1], q2) * turn(&z[2], q3);
         let rw = r123.inverse() * g.rotation;
         let t = rw * z[5];
         let mut fifth = [0.0; 2];
-        let n5 = if model.square_wrist {
+        let n5 = if square {
             // R(h5, q5) h6 sweeps a great circle through h4.
             let Some(singular) = angle_taking(&z[4], &z[5], &z[3]) else {
                 continue;
@@ -227,7 +319,7 @@ fn solve_spherical(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) ->
         };
         for &q5 in &fifth[..n5] {
             let u = rotate(&z[4], q5, &z[5]);
-            let q4 = if n5 == 1 && model.square_wrist {
+            let q4 = if n5 == 1 && square {
                 reference[3]
             } else {
                 angle_taking(&z[3], &u, &t).unwrap_or(reference[3])

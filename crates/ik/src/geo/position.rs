@@ -85,8 +85,15 @@ impl Position {
     }
 
     /// Adds to `out` every `(q1, q2, q3)` (radians, not wrapped) with
-    /// `E1(q1) E2(q2) E3(q3) w = p` (up to four). Where an angle is free (a point on the
-    /// axis it would be found from), `reference`'s is taken.
+    /// `E1(q1) E2(q2) E3(q3) w = p` (up to four), each with its branch (0 to 3: twice the
+    /// index of the first angle found plus that of the second, so that a branch follows
+    /// one continuous family of solutions as `w` and `p` move). Where an angle is free (a
+    /// point on the axis it would be found from), `reference`'s is taken. `margins` gets,
+    /// per branch, how far within reach it is: positive where it exists, negative (by how
+    /// far its subproblems miss) where it does not; continuous while the first subproblem
+    /// is within reach. With `only`, the branches that share its first angle are the only
+    /// ones solved (the others are left out, their margins unset).
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &self,
         o: &[V],
@@ -94,10 +101,19 @@ impl Position {
         w: &V,
         p: &V,
         reference: &[f64],
-        out: &mut Vec<[f64; 3]>,
+        only: Option<usize>,
+        out: &mut Vec<(u8, [f64; 3])>,
+        margins: &mut [f64; 4],
     ) {
+        let skip = |i: usize| only.is_some_and(|b| b / 2 != i);
         let law_of_cosines =
             |a: &V, b: &V, d: &V| 0.5 * (d.norm_squared() - a.norm_squared() - b.norm_squared());
+        // Each branch is within reach as far as both of its subproblems are (a free angle's
+        // margin is infinite: then only its first branch exists).
+        let mut record = |i: usize, outer: f64, inner: f64| {
+            margins[2 * i] = outer.min(inner);
+            margins[2 * i + 1] = outer.min(inner);
+        };
         match *self {
             Position::Parallel23 => {
                 let across = |x: V| x - z[1] * x.dot(&z[1]);
@@ -105,15 +121,21 @@ impl Position {
                 let first = turns_meeting(&z[0], &(p - o[0]), &z[1], z[1].dot(&(w - o[0])))
                     .unwrap_or(Turns::one(-reference[0]));
                 let (a, b) = (across(o[2] - o[1]), across(w - o[2]));
-                for minus_q1 in first {
+                record(0, first.margin, f64::INFINITY);
+                record(1, first.margin, f64::INFINITY);
+                for (i, minus_q1) in first.into_iter().enumerate() {
+                    if skip(i) {
+                        continue;
+                    }
                     let p1 = o[0] + rotate(&z[0], minus_q1, &(p - o[0]));
                     let d = across(p1 - o[1]);
                     let third = turns_meeting(&z[2], &b, &a, law_of_cosines(&a, &b, &d))
                         .unwrap_or(Turns::one(reference[2]));
-                    for q3 in third {
+                    record(i, first.margin, third.margin);
+                    for (j, q3) in third.into_iter().enumerate() {
                         let elbow = a + rotate(&z[2], q3, &b);
                         let q2 = angle_taking(&z[1], &elbow, &d).unwrap_or(reference[1]);
-                        out.push([-minus_q1, q2, q3]);
+                        out.push(((2 * i + j) as u8, [-minus_q1, q2, q3]));
                     }
                 }
             }
@@ -121,12 +143,19 @@ impl Position {
                 let (a, b, d) = (o[2] - c, w - o[2], p - c);
                 let third = turns_meeting(&z[2], &b, &a, law_of_cosines(&a, &b, &d))
                     .unwrap_or(Turns::one(reference[2]));
-                for q3 in third {
+                record(0, third.margin, f64::INFINITY);
+                record(1, third.margin, f64::INFINITY);
+                for (i, q3) in third.into_iter().enumerate() {
+                    if skip(i) {
+                        continue;
+                    }
                     // R(h1, q1) R(h2, q2) v = d, so R(h2, q2) v = R(h1, -q1) d.
                     let v = a + rotate(&z[2], q3, &b);
-                    let (pairs, n) = two_turns(&z[1], &v, &z[0], &d, reference[1], -reference[0]);
-                    for &(q2, minus_q1) in &pairs[..n] {
-                        out.push([-minus_q1, q2, q3]);
+                    let (pairs, n, margin) =
+                        two_turns(&z[1], &v, &z[0], &d, reference[1], -reference[0]);
+                    record(i, third.margin, margin);
+                    for (j, &(q2, minus_q1)) in pairs[..n].iter().enumerate() {
+                        out.push(((2 * i + j) as u8, [-minus_q1, q2, q3]));
                     }
                 }
             }
@@ -135,13 +164,19 @@ impl Position {
                 let (a, b) = (o[0] - c, p - o[0]);
                 let first = turns_meeting(&z[0], &b, &a, law_of_cosines(&a, &b, &(w - c)))
                     .unwrap_or(Turns::one(-reference[0]));
-                for minus_q1 in first {
+                record(0, first.margin, f64::INFINITY);
+                record(1, first.margin, f64::INFINITY);
+                for (i, minus_q1) in first.into_iter().enumerate() {
+                    if skip(i) {
+                        continue;
+                    }
                     let d = a + rotate(&z[0], minus_q1, &b);
                     // R(h2, q2) R(h3, q3) (w - c) = d.
-                    let (pairs, n) =
+                    let (pairs, n, margin) =
                         two_turns(&z[2], &(w - c), &z[1], &d, reference[2], -reference[1]);
-                    for &(q3, minus_q2) in &pairs[..n] {
-                        out.push([-minus_q1, -minus_q2, q3]);
+                    record(i, first.margin, margin);
+                    for (j, &(q3, minus_q2)) in pairs[..n].iter().enumerate() {
+                        out.push(((2 * i + j) as u8, [-minus_q1, -minus_q2, q3]));
                     }
                 }
             }
@@ -151,15 +186,21 @@ impl Position {
                 let third = turns_meeting(&z[2], &(w - o[2]), &z[0], z[0].dot(&(p - o[2])))
                     .unwrap_or(Turns::one(reference[2]));
                 let (a, d) = (across(o[1] - o[0]), across(p - o[0]));
-                for q3 in third {
+                record(0, third.margin, f64::INFINITY);
+                record(1, third.margin, f64::INFINITY);
+                for (i, q3) in third.into_iter().enumerate() {
+                    if skip(i) {
+                        continue;
+                    }
                     let v = o[2] + rotate(&z[2], q3, &(w - o[2]));
                     let b = across(v - o[1]);
                     let second = turns_meeting(&z[1], &b, &a, law_of_cosines(&a, &b, &d))
                         .unwrap_or(Turns::one(reference[1]));
-                    for q2 in second {
+                    record(i, third.margin, second.margin);
+                    for (j, q2) in second.into_iter().enumerate() {
                         let e = a + rotate(&z[1], q2, &b);
                         let q1 = angle_taking(&z[0], &e, &d).unwrap_or(reference[0]);
-                        out.push([q1, q2, q3]);
+                        out.push(((2 * i + j) as u8, [q1, q2, q3]));
                     }
                 }
             }
@@ -217,9 +258,9 @@ mod tests {
                 };
                 let p = place(&q0);
                 let mut found = Vec::new();
-                kind.solve(&o, &z, &w, &p, &[0.0; 3], &mut found);
+                kind.solve(&o, &z, &w, &p, &[0.0; 3], None, &mut found, &mut [0.0; 4]);
                 assert!(found.len() <= 4);
-                for q in &found {
+                for (_, q) in &found {
                     assert!(
                         (place(q) - p).norm() < 1e-9,
                         "{kind:?}: {}",
@@ -227,12 +268,10 @@ mod tests {
                     );
                 }
                 assert!(
-                    found
+                    found.iter().any(|(_, q)| q
                         .iter()
-                        .any(|q| q
-                            .iter()
-                            .zip(&q0)
-                            .all(|(a, b)| crate::analytic::wrap(a - b).abs() < 1e-6)),
+                        .zip(&q0)
+                        .all(|(a, b)| crate::analytic::wrap(a - b).abs() < 1e-6)),
                     "{kind:?}: {q0:?} not among {found:?}"
                 );
             }

@@ -1,0 +1,493 @@
+//! Arms with two neighbouring axes meeting at the far end but no spherical wrist, solved by
+//! a 1-D search over one joint, after IK-Geo's search families: every solution, not random
+//! restarts.
+//!
+//! - **Axes 5 and 6 meet** at `w` (joint 4 searched): for a trial `q4`, the point
+//!   `E4(q4) w` must go to `g w` under joints 1 to 3, a closed-form position problem
+//!   ([`super::position`]) with up to four branches. Joints 5 and 6 must then turn by
+//!   `R_r = (R_1 R_2 R_3 R_4)^-1 R_g`, which they can only if `R_r h6` lies at the angle of
+//!   `h6` from `h5`: the residual `h5 . R_r h6 - h5 . h6`.
+//! - **Axes 4 and 5 meet** at `w` (joint 6 searched): for a trial `q6`, `w` must go to
+//!   `g E6(-q6) w` under joints 1 to 3, and joints 4 and 5 must turn by
+//!   `R_r = (R_1 R_2 R_3)^-1 R_g R_6^-1`: the residual `h4 . R_r h5 - h4 . h5`.
+//!
+//! Each branch's residual is a smooth function of the searched angle while the branch
+//! exists. It is sampled at [`SAMPLES`] angles over a turn, and:
+//!
+//! - every sign change is refined by the Illinois method to 1e-14 rad;
+//! - every interval between samples of one sign, with an end below [`TANGENCY`] and
+//!   `|residual|` not monotone across it and its neighbours, is searched (golden section)
+//!   for a touch or a close pair of roots;
+//! - where a branch ends between two samples (it meets its partner there, at a
+//!   singularity of the position problem), its end is found to 1e-13 rad (the Illinois
+//!   method on its margin, how far its subproblems are within reach), and its arc up to
+//!   the end is sampled at [`END_SAMPLES`] points spaced as squares toward the end (the
+//!   angles change there as the square root of the distance to it) and searched as above;
+//! - a branch that exists only between two samples is found from its margin: where the
+//!   margins rise into the interval and fall after it, and their tangents meet above zero,
+//!   the maximum is sought (golden section) and the window's two arcs searched.
+//!
+//! A root closer than a sample spacing to another on the same branch, where the two show
+//! in neither the samples' signs nor their dips, can be missed: on 20,000 random poses per
+//! arm, 2 to 9 configurations (at most 0.05%) were not among the solutions returned, each
+//! next to an elbow or shoulder singularity of the position problem. The tests count
+//! solutions against a dense numeric search. The remaining two joints follow by
+//! subproblem 1.
+//!
+//! Frames: the order solved ([`super::GeoModel`]); metres and radians.
+
+use super::{Family, GeoModel};
+use crate::analytic::wrap;
+use crate::subproblems::{angle_taking, rotate, turn};
+use k::nalgebra as na;
+use loadplan_robot::Isometry;
+use std::f64::consts::PI;
+
+type V = na::Vector3<f64>;
+
+/// Samples of the searched angle over a turn.
+pub const SAMPLES: usize = 64;
+
+/// Samples of a branch's arc between its end and the nearest sample beyond it.
+pub const END_SAMPLES: usize = 8;
+
+/// An interval between samples of one sign with `|residual|` below this at an end is
+/// searched for a touch.
+pub const TANGENCY: f64 = 0.02;
+
+/// What one trial angle gives: per branch (0 to 3), the residual and joints 1 to 3 where
+/// the branch exists, and how far within reach it is ([`super::Position::solve`]).
+#[derive(Clone, Copy)]
+struct Trial {
+    branches: [Option<(f64, [f64; 3])>; 4],
+    margins: [f64; 4],
+}
+
+/// The solutions of `model` (a search family) reaching `target`, in the order solved.
+pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
+    let g = target * model.tip.inverse();
+    let scratch = std::cell::RefCell::new(Vec::with_capacity(4));
+    // Every branch at the samples; one branch (`Some(b)`) while one is refined.
+    let trial_of = |theta: f64, only: Option<usize>| {
+        evaluate(model, &g, theta, reference, only, &mut scratch.borrow_mut())
+    };
+    let trial = |theta: f64| trial_of(theta, None);
+    let step = 2.0 * PI / SAMPLES as f64;
+    let angles: Vec<f64> = (0..=SAMPLES).map(|k| -PI + step * k as f64).collect();
+    let mut samples: Vec<Trial> = angles[..SAMPLES].iter().map(|&a| trial(a)).collect();
+    samples.push(samples[0]);
+    let mut roots: Vec<(u8, f64)> = Vec::new();
+    for branch in 0..4u8 {
+        let bi = branch as usize;
+        let value = |t: &Trial| t.branches[bi].map(|(e, _)| e);
+        let this = |theta: f64| trial_of(theta, Some(bi));
+        let mut residual = |theta: f64| value(&this(theta));
+        for k in 0..SAMPLES {
+            let (a, b) = match (value(&samples[k]), value(&samples[k + 1])) {
+                (Some(a), Some(b)) => (a, b),
+                // The branch may exist in a window narrower than the samples, where its
+                // margin rises into the interval and falls after it.
+                (None, None) => {
+                    let margin = |i: usize| samples[i % SAMPLES].margins[bi];
+                    let trend = [
+                        margin(k + SAMPLES - 1),
+                        margin(k),
+                        margin(k + 1),
+                        margin(k + 2),
+                    ];
+                    let Some(inside) = window(&this, bi, angles[k], step, trend) else {
+                        continue;
+                    };
+                    let Some(e) = residual(inside) else {
+                        continue;
+                    };
+                    for side in [angles[k], angles[k + 1]] {
+                        let end = branch_end(&this, bi, inside, side);
+                        let found = arc_roots(&mut residual, end, inside, e);
+                        roots.extend(found.into_iter().map(|r| (branch, r)));
+                    }
+                    continue;
+                }
+                // The branch ends between the samples (where it meets its partner, at a
+                // singularity of the position problem): its arc up to the end is searched.
+                (Some(a), None) => {
+                    let end = branch_end(&this, bi, angles[k], angles[k + 1]);
+                    let found = arc_roots(&mut residual, end, angles[k], a);
+                    roots.extend(found.into_iter().map(|r| (branch, r)));
+                    continue;
+                }
+                (None, Some(b)) => {
+                    let end = branch_end(&this, bi, angles[k + 1], angles[k]);
+                    let found = arc_roots(&mut residual, end, angles[k + 1], b);
+                    roots.extend(found.into_iter().map(|r| (branch, r)));
+                    continue;
+                }
+            };
+            if (a >= 0.0) != (b >= 0.0) {
+                if let Some(root) = illinois(&mut residual, angles[k], a, angles[k + 1], b) {
+                    roots.push((branch, root));
+                }
+                continue;
+            }
+            // A dip toward zero between samples of one sign: a touch, or two close roots.
+            let before = value(&samples[(k + SAMPLES - 1) % SAMPLES]);
+            let after = value(&samples[(k + 2) % SAMPLES]);
+            if dips(before, a, b, after) {
+                let found = touch(
+                    &mut residual,
+                    (angles[k], a),
+                    (angles[k + 1], b),
+                    a.signum(),
+                );
+                roots.extend(found.into_iter().map(|r| (branch, r)));
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(roots.len());
+    for (branch, theta) in roots {
+        if let Some((_, arm)) = trial(theta).branches[branch as usize] {
+            out.push(finish(model, &g, theta, arm, reference));
+        }
+    }
+    out
+}
+
+/// The residual and joints 1 to 3 of each branch (or `only` the one) at the searched angle
+/// `theta`. The residual is read as `(R_1 R_2 R_3 [R_4] h_a) . (R_g [R_6^-1] h_b) - h_a .
+/// h_b`, each side turned as a vector, which is the residual of the module docs.
+fn evaluate(
+    model: &GeoModel,
+    g: &Isometry,
+    theta: f64,
+    reference: &[f64; 6],
+    only: Option<usize>,
+    scratch: &mut Vec<(u8, [f64; 3])>,
+) -> Trial {
+    let (o, z) = (&model.origin, &model.direction);
+    let w = &model.wrist;
+    let (a, b) = pair(model);
+    let (carried, goal, far, near) = match model.kind {
+        Family::SearchJoint4 => (
+            o[3] + rotate(&z[3], theta, &(w - o[3])),
+            g.transform_point(&na::Point3::from(*w)).coords,
+            g.rotation * z[b],
+            rotate(&z[3], theta, &z[a]),
+        ),
+        _ => {
+            let back = o[5] + rotate(&z[5], -theta, &(w - o[5]));
+            (
+                *w,
+                g.transform_point(&na::Point3::from(back)).coords,
+                g.rotation * rotate(&z[5], -theta, &z[b]),
+                z[a],
+            )
+        }
+    };
+    scratch.clear();
+    let mut out = Trial {
+        branches: [None; 4],
+        margins: [0.0; 4],
+    };
+    model.position.solve(
+        o,
+        z,
+        &carried,
+        &goal,
+        reference,
+        only,
+        scratch,
+        &mut out.margins,
+    );
+    let square = z[a].dot(&z[b]);
+    for &(branch, arm) in scratch.iter() {
+        if only.is_some_and(|b| b != branch as usize) {
+            continue;
+        }
+        let turned = rotate(
+            &z[0],
+            arm[0],
+            &rotate(&z[1], arm[1], &rotate(&z[2], arm[2], &near)),
+        );
+        out.branches[branch as usize] = Some((turned.dot(&far) - square, arm));
+    }
+    out
+}
+
+/// The two axes that are not searched and not among the first three: (5, 6) when joint 4
+/// is searched, (4, 5) when joint 6 is (0-based).
+fn pair(model: &GeoModel) -> (usize, usize) {
+    match model.kind {
+        Family::SearchJoint4 => (4, 5),
+        _ => (3, 4),
+    }
+}
+
+/// The turn the two joints that are not searched must make, for joints 1 to 3 at `arm`
+/// and the searched joint at `theta`.
+fn remaining(
+    model: &GeoModel,
+    g: &Isometry,
+    theta: f64,
+    arm: &[f64; 3],
+) -> na::UnitQuaternion<f64> {
+    let z = &model.direction;
+    let r123 = turn(&z[0], arm[0]) * turn(&z[1], arm[1]) * turn(&z[2], arm[2]);
+    match model.kind {
+        Family::SearchJoint4 => (r123 * turn(&z[3], theta)).inverse() * g.rotation,
+        _ => r123.inverse() * g.rotation * turn(&z[5], -theta),
+    }
+}
+
+/// The whole solution (order solved) for a root `theta` with joints 1 to 3 at `arm`: the
+/// two joints left by subproblem 1 (the first of them `reference`'s where it is free).
+fn finish(
+    model: &GeoModel,
+    g: &Isometry,
+    theta: f64,
+    arm: [f64; 3],
+    reference: &[f64; 6],
+) -> [f64; 6] {
+    let z = &model.direction;
+    let rr = remaining(model, g, theta, &arm);
+    // The pair (a, b) with R_a R_b = R_r: a from where h_b must go, b from the rest.
+    let (a, b) = pair(model);
+    let first = angle_taking(&z[a], &z[b], &(rr * z[b])).unwrap_or(reference[a]);
+    let helper = if z[b].x.abs() < 0.9 { V::x() } else { V::y() };
+    let across = z[b].cross(&helper).normalize();
+    let rest = turn(&z[a], first).inverse() * rr;
+    let second = angle_taking(&z[b], &across, &(rest * across)).unwrap_or(reference[b]);
+    let [q1, q2, q3] = arm;
+    let q = match model.kind {
+        Family::SearchJoint4 => [q1, q2, q3, theta, first, second],
+        _ => [q1, q2, q3, first, second, theta],
+    };
+    q.map(wrap)
+}
+
+/// An angle in `[low, low + step]` where branch `b` exists, when its margins at the
+/// samples around (`trend`: before `low`, at `low`, at `low + step`, after it) rise into
+/// the interval and fall after it, and the tangents they give meet above zero: then the
+/// margin's maximum is sought by golden section until it is reached or passes zero.
+fn window(
+    trial: &impl Fn(f64) -> Trial,
+    b: usize,
+    low: f64,
+    step: f64,
+    trend: [f64; 4],
+) -> Option<f64> {
+    let [before, at_low, at_high, after] = trend;
+    let (rise, fall) = ((at_low - before) / step, (at_high - after) / step);
+    if !(rise > 0.0 && fall > 0.0) {
+        return None;
+    }
+    // The tangents m = at_low + rise (t - low) and m = at_high + fall (low + step - t).
+    let t = ((at_high - at_low + fall * step) / (rise + fall)).clamp(0.0, step);
+    if at_low + rise * t < 0.0 {
+        return None;
+    }
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut z) = (low, low + step);
+    let probe = |x: f64| {
+        let found = trial(x);
+        (found.margins[b], found.branches[b].is_some())
+    };
+    let (mut c, mut d) = (z - ratio * (z - a), a + ratio * (z - a));
+    let ((mut mc, ec), (mut md, ed)) = (probe(c), probe(d));
+    if ec {
+        return Some(c);
+    }
+    if ed {
+        return Some(d);
+    }
+    for _ in 0..60 {
+        if z - a < 1e-13 {
+            break;
+        }
+        let x = if mc > md {
+            (z, d, md) = (d, c, mc);
+            c = z - ratio * (z - a);
+            c
+        } else {
+            (a, c, mc) = (c, d, md);
+            d = a + ratio * (z - a);
+            d
+        };
+        let (m, exists) = probe(x);
+        if exists {
+            return Some(x);
+        }
+        if x == c {
+            mc = m;
+        } else {
+            md = m;
+        }
+    }
+    None
+}
+
+/// The end of branch `b` between `there`, where it exists, and `gone`, where it does not:
+/// the last angle (to 1e-13 rad) where it still exists. Its margin crosses zero there, so
+/// the bracket is narrowed by the Illinois method on the margin.
+fn branch_end(trial: &impl Fn(f64) -> Trial, b: usize, mut there: f64, mut gone: f64) -> f64 {
+    let margin = |t: &Trial| t.margins[b];
+    let (mut m_there, mut m_gone) = (margin(&trial(there)).max(0.0), margin(&trial(gone)));
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if (gone - there).abs() <= 1e-13 {
+            break;
+        }
+        let mut c = gone - m_gone * (gone - there) / (m_gone - m_there);
+        if !c.is_finite() || (c - there) * (c - gone) >= 0.0 {
+            c = 0.5 * (there + gone);
+        }
+        let found = trial(c);
+        if found.branches[b].is_some() {
+            (there, m_there) = (c, margin(&found).max(0.0));
+            if side == 1 {
+                m_gone *= 0.5;
+            }
+            side = 1;
+        } else {
+            (gone, m_gone) = (c, margin(&found).min(-1e-300));
+            if side == -1 {
+                m_there *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    there
+}
+
+/// The roots of `f` on a branch's arc from its `end` to `far` (where it is `f_far`).
+/// Near its end a branch's angles change as the square root of the distance to it, so the
+/// arc is sampled at [`END_SAMPLES`] points spaced as squares toward the end; each sign
+/// change is refined and each dip toward zero searched, as between the main samples.
+fn arc_roots(f: &mut impl FnMut(f64) -> Option<f64>, end: f64, far: f64, f_far: f64) -> Vec<f64> {
+    let mut arc = vec![(far, f_far)];
+    for i in (0..END_SAMPLES).rev() {
+        let s = i as f64 / END_SAMPLES as f64;
+        let t = end + (far - end) * s * s;
+        let Some(ft) = f(t) else {
+            break;
+        };
+        arc.push((t, ft));
+    }
+    let mut roots = Vec::new();
+    for i in 1..arc.len() {
+        let ((t0, f0), (t1, f1)) = (arc[i - 1], arc[i]);
+        if (f0 >= 0.0) != (f1 >= 0.0) {
+            roots.extend(illinois(f, t1, f1, t0, f0));
+        } else if dips(
+            i.checked_sub(2).map(|j| arc[j].1),
+            f0,
+            f1,
+            arc.get(i + 1).map(|x| x.1),
+        ) {
+            roots.extend(touch(f, (t1, f1), (t0, f0), f0.signum()));
+        }
+    }
+    roots
+}
+
+/// Whether `f` may dip toward zero between two samples `a` and `b` of one sign, from them
+/// and their neighbours (`None` where there is none): one of them is within [`TANGENCY`]
+/// of zero, and `|f|` is not monotone across the neighbours and both samples (a
+/// neighbour of the other sign counts as a turn).
+fn dips(before: Option<f64>, a: f64, b: f64, after: Option<f64>) -> bool {
+    if a.abs().min(b.abs()) >= TANGENCY {
+        return false;
+    }
+    let same = |x: f64| x.signum() == a.signum();
+    let (before, after) = (before.filter(|&x| same(x)), after.filter(|&x| same(x)));
+    let sizes: Vec<f64> = [before, Some(a), Some(b), after]
+        .into_iter()
+        .flatten()
+        .map(f64::abs)
+        .collect();
+    let rising = sizes.windows(2).all(|w| w[1] > w[0]);
+    let falling = sizes.windows(2).all(|w| w[1] < w[0]);
+    let known = before.is_some() && after.is_some();
+    !(known && (rising || falling))
+}
+
+/// The root of `f` between `a` (value `fa`) and `b` (`fb`, of the other sign) by the
+/// Illinois method, to 1e-14 rad; `None` when the branch ends inside the bracket.
+fn illinois(
+    f: &mut impl FnMut(f64) -> Option<f64>,
+    mut a: f64,
+    mut fa: f64,
+    mut b: f64,
+    mut fb: f64,
+) -> Option<f64> {
+    for _ in 0..100 {
+        let c = b - fb * (b - a) / (fb - fa);
+        let fc = f(c)?;
+        if fc == 0.0 {
+            return Some(c);
+        }
+        if (fc >= 0.0) != (fb >= 0.0) {
+            (a, fa) = (b, fb);
+        } else {
+            fa *= 0.5;
+        }
+        (b, fb) = (c, fc);
+        if (b - a).abs() < 1e-14 {
+            break;
+        }
+    }
+    Some(b)
+}
+
+/// The roots near a dip of `f` toward zero in `[low, high]`, where `f` has the sign
+/// `sign` at both ends (values `f_low`, `f_high`): the least of `sign * f` by golden
+/// section; two roots where it crosses zero, one (a touch) where it comes within 1e-12 of
+/// it. The search stops early where the least lies at an end (after four steps the
+/// inner points are no lower than the lower end).
+fn touch(
+    f: &mut impl FnMut(f64) -> Option<f64>,
+    (low, f_low): (f64, f64),
+    (high, f_high): (f64, f64),
+    sign: f64,
+) -> Vec<f64> {
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let (g_low, g_high) = (sign * f_low, sign * f_high);
+    let (mut a, mut b) = (low, high);
+    let mut g = |x: f64| f(x).map(|v| sign * v);
+    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
+    let (Some(mut gc), Some(mut gd)) = (g(c), g(d)) else {
+        return Vec::new();
+    };
+    for step in 0..80 {
+        if gc.min(gd) <= 0.0 || (b - a) < 1e-13 {
+            break;
+        }
+        if step >= 4 && gc.min(gd) >= g_low.min(g_high) {
+            return Vec::new();
+        }
+        if gc < gd {
+            (b, d, gd) = (d, c, gc);
+            c = b - ratio * (b - a);
+            let Some(v) = g(c) else { return Vec::new() };
+            gc = v;
+        } else {
+            (a, c, gc) = (c, d, gd);
+            d = a + ratio * (b - a);
+            let Some(v) = g(d) else { return Vec::new() };
+            gd = v;
+        }
+    }
+    let (m, gm) = if gc < gd { (c, gc) } else { (d, gd) };
+    if gm > 1e-12 {
+        return Vec::new();
+    }
+    if gm > 0.0 {
+        return vec![m];
+    }
+    [
+        illinois(&mut g, low, g_low, m, gm),
+        illinois(&mut g, m, gm, high, g_high),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
