@@ -6,7 +6,7 @@
 
 use crate::{LIMIT_TOLERANCE, Solutions, pose_error};
 use k::nalgebra as na;
-use loadplan_robot::{FkWorkspace, Isometry, JointKind, Robot};
+use loadplan_robot::{ChainWorkspace, Isometry, JointKind, Robot};
 use rand::{RngExt, SeedableRng};
 use std::f64::consts::PI;
 
@@ -98,13 +98,13 @@ pub(crate) fn wrap(a: f64) -> f64 {
 
 /// Replaces the contents of `out` with every joint vector equal to one of the
 /// closed-form `solutions` (URDF angles) modulo 2 pi joint by joint that lies within
-/// `limits`; a solution that forward kinematics does not confirm to 1e-9 m and 1e-9 rad
-/// is dropped, and one equal to an earlier one (within 1e-9 per joint, modulo 2 pi, as
+/// `limits`; a solution that forward kinematics of the chain ([`Robot::chain_forward`])
+/// does not confirm to 1e-9 m and 1e-9 rad is dropped, and one equal to an earlier one (within 1e-9 per joint, modulo 2 pi, as
 /// at a singularity) is taken once.
 pub(crate) fn solutions_within_limits(
     robot: &Robot,
     limits: &[(f64, f64)],
-    ws: &mut FkWorkspace,
+    ws: &mut ChainWorkspace,
     solutions: impl IntoIterator<Item = [f64; 6]>,
     target: &Isometry,
     out: &mut Solutions,
@@ -127,7 +127,7 @@ pub(crate) fn solutions_within_limits(
 fn push_within_limits(
     robot: &Robot,
     limits: &[(f64, f64)],
-    ws: &mut FkWorkspace,
+    ws: &mut ChainWorkspace,
     q: &[f64; 6],
     target: &Isometry,
     seen: &mut Vec<[f64; 6]>,
@@ -166,12 +166,14 @@ fn push_within_limits(
     // Angles a turn apart reach the same pose and lie on the same branch: one forward
     // kinematics check serves them all.
     let first: [f64; 6] = std::array::from_fn(|i| options[i][0]);
-    let (dp, dr) = pose_error(robot, ws, &first, target);
-    if dp > 1e-9 || dr > 1e-9 {
+    robot.chain_forward(&first, ws);
+    let reached = ws.tip_pose();
+    let dp = (reached.translation.vector - target.translation.vector).norm();
+    if dp > 1e-9 || reached.rotation.angle_to(&target.rotation) > 1e-9 {
         return;
     }
     seen.push(*q);
-    let branch = crate::branch::branch_at(robot, ws);
+    let branch = crate::branch::chain_branch(ws);
     let mut index = [0usize; 6];
     loop {
         let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);

@@ -2,7 +2,9 @@
 //! to, computed from the geometry of the configuration itself (so every solver labels
 //! alike, and a planner can keep one branch along a path).
 
-use loadplan_robot::{FkWorkspace, Robot};
+use loadplan_robot::{ChainWorkspace, FkWorkspace, Robot};
+
+type V = loadplan_robot::nalgebra::Vector3<f64>;
 use serde::Serialize;
 
 /// Shoulder, elbow and wrist flags, each +1, -1, or 0 at the singularity that separates
@@ -99,14 +101,34 @@ pub fn singularity_measures(robot: &Robot, ws: &FkWorkspace) -> Option<Singulari
         return None;
     }
     let base_inv = ws.link_pose(robot.chain().base).inverse();
-    let axis = |i: usize| {
+    Some(measures(n, |i| {
         let joint = &robot.joints()[robot.chain().active[i]];
         let frame = base_inv * ws.link_pose(joint.child);
         (
             frame.translation.vector,
             frame.rotation * joint.axis.into_inner(),
         )
-    };
+    }))
+}
+
+/// The branch of the configuration last passed to [`Robot::chain_forward`] with `ws`, for
+/// a chain whose movable joints are all active (none mimics another): the same as
+/// [`branch_at`] after [`Robot::forward`], from the chain's joint axes alone.
+pub(crate) fn chain_branch(ws: &ChainWorkspace) -> Branch {
+    let n = ws.joint_axes().len();
+    if n < 6 {
+        return Branch::default();
+    }
+    measures(n, |i| {
+        let (o, z) = ws.joint_axes().nth(i).expect("a joint of the chain");
+        (*o, *z)
+    })
+    .branch()
+}
+
+/// The measures of a chain of `n` joints, joint `i`'s axis a point and a unit direction
+/// in the base frame (`axis(i)`).
+fn measures(n: usize, axis: impl Fn(usize) -> (V, V)) -> SingularityMeasures {
     let (o1, z1) = axis(0);
     let (o2, z2) = axis(1);
     let (o3, _) = axis(2);
@@ -126,9 +148,9 @@ pub fn singularity_measures(robot: &Robot, ws: &FkWorkspace) -> Option<Singulari
     let forward = z2.cross(&z1);
     // The elbow: the triangle shoulder, elbow, wrist seen along axis 2.
     let (shoulder_wrist, upper_arm) = ((p - o2), (o3 - o2));
-    let flat = |v: loadplan_robot::nalgebra::Vector3<f64>| v - z2 * z2.dot(&v);
+    let flat = |v: V| v - z2 * z2.dot(&v);
     let lengths = flat(shoulder_wrist).norm() * flat(upper_arm).norm();
-    Some(SingularityMeasures {
+    SingularityMeasures {
         shoulder: (p - o1).dot(&forward) / forward.norm().max(1e-12),
         elbow: if lengths > 0.0 {
             shoulder_wrist.cross(&upper_arm).dot(&z2) / lengths
@@ -136,5 +158,54 @@ pub fn singularity_measures(robot: &Robot, ws: &FkWorkspace) -> Option<Singulari
             0.0
         },
         wrist: z4.cross(&z6).dot(&z5),
-    })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use loadplan_robot::LoadOptions;
+    use loadplan_testkit::{self as tk, TestRng, chains};
+
+    /// The branch from the chain's own kinematics is the one from the whole robot's, on
+    /// every arm of six joints or more, and the measures agree to rounding.
+    #[test]
+    fn the_chain_alone_gives_the_same_branch() {
+        let dir = tk::TempDir::new("chain-branch");
+        let mut urdfs = vec![tk::loader6_urdf()];
+        if let Some(shared) = tk::shared_robots() {
+            urdfs.extend(tk::shared_robot_list(&shared).into_iter().map(|r| r.urdf));
+        }
+        for chain in chains::test_chains() {
+            urdfs.push(dir.write(&format!("{}.urdf", chain.name), chain.urdf()));
+        }
+        let mut rng = TestRng::new(12);
+        for urdf in urdfs {
+            let robot = Robot::load(&urdf, &LoadOptions::default()).unwrap();
+            let (mut full, mut chain) = (robot.workspace(), robot.chain_workspace());
+            for _ in 0..300 {
+                let q: Vec<f64> = robot
+                    .active_joints()
+                    .map(|j| rng.range(j.limits.lower.max(-7.0), j.limits.upper.min(7.0)))
+                    .collect();
+                robot.forward(&q, &mut full);
+                robot.chain_forward(&q, &mut chain);
+                let (a, b) = (singularity_measures(&robot, &full).unwrap(), {
+                    let n = chain.joint_axes().len();
+                    measures(n, |i| {
+                        let (o, z) = chain.joint_axes().nth(i).unwrap();
+                        (*o, *z)
+                    })
+                });
+                for (x, y) in [
+                    (a.shoulder, b.shoulder),
+                    (a.elbow, b.elbow),
+                    (a.wrist, b.wrist),
+                ] {
+                    assert!((x - y).abs() < 1e-12, "{}: {a:?} {b:?}", urdf.display());
+                }
+                assert_eq!(branch_at(&robot, &full), chain_branch(&chain));
+            }
+        }
+    }
 }

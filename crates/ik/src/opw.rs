@@ -16,7 +16,7 @@ use crate::analytic::{
 };
 use crate::{IkSolver, Solutions};
 use k::nalgebra as na;
-use loadplan_robot::{FkWorkspace, Isometry, Robot};
+use loadplan_robot::{ChainWorkspace, Isometry, Robot};
 use serde::Serialize;
 use std::cell::RefCell;
 use std::f64::consts::PI;
@@ -373,8 +373,8 @@ pub struct OpwSolver<'a> {
     robot: &'a Robot,
     model: OpwModel,
     limits: Vec<(f64, f64)>,
-    /// Forward kinematics for the checks, reused by every solve.
-    ws: RefCell<FkWorkspace>,
+    /// Forward kinematics of the chain for the checks, reused by every solve.
+    ws: RefCell<ChainWorkspace>,
 }
 
 impl<'a> OpwSolver<'a> {
@@ -384,7 +384,7 @@ impl<'a> OpwSolver<'a> {
             robot,
             model,
             limits: limits_of(robot),
-            ws: RefCell::new(robot.workspace()),
+            ws: RefCell::new(robot.chain_workspace()),
         }
     }
 

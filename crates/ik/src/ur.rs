@@ -31,7 +31,7 @@ use crate::analytic::{
 use crate::subproblems::{Turns, angle_taking, screw, turn, turns_meeting};
 use crate::{IkSolver, Solutions};
 use k::nalgebra as na;
-use loadplan_robot::{FkWorkspace, Isometry, Robot};
+use loadplan_robot::{ChainWorkspace, Isometry, Robot};
 use std::cell::RefCell;
 use std::f64::consts::PI;
 
@@ -211,8 +211,8 @@ pub struct UrSolver<'a> {
     robot: &'a Robot,
     model: UrModel,
     limits: Vec<(f64, f64)>,
-    /// Forward kinematics for the checks, reused by every solve.
-    ws: RefCell<FkWorkspace>,
+    /// Forward kinematics of the chain for the checks, reused by every solve.
+    ws: RefCell<ChainWorkspace>,
 }
 
 impl<'a> UrSolver<'a> {
@@ -222,7 +222,7 @@ impl<'a> UrSolver<'a> {
             robot,
             model,
             limits: limits_of(robot),
-            ws: RefCell::new(robot.workspace()),
+            ws: RefCell::new(robot.chain_workspace()),
         }
     }
 }

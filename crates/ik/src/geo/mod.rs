@@ -49,7 +49,7 @@ use crate::analytic::{
 use crate::subproblems::{angle_taking, rotate, turn, turns_meeting};
 use crate::{IkSolver, Solutions};
 use k::nalgebra as na;
-use loadplan_robot::{FkWorkspace, Isometry, Robot};
+use loadplan_robot::{ChainWorkspace, Isometry, Robot};
 use std::cell::RefCell;
 use std::f64::consts::PI;
 
@@ -342,8 +342,8 @@ pub struct GeoSolver<'a> {
     robot: &'a Robot,
     model: GeoModel,
     limits: Vec<(f64, f64)>,
-    /// Forward kinematics for the checks, reused by every solve.
-    ws: RefCell<FkWorkspace>,
+    /// Forward kinematics of the chain for the checks, reused by every solve.
+    ws: RefCell<ChainWorkspace>,
 }
 
 impl<'a> GeoSolver<'a> {
@@ -353,7 +353,7 @@ impl<'a> GeoSolver<'a> {
             robot,
             model,
             limits: limits_of(robot),
-            ws: RefCell::new(robot.workspace()),
+            ws: RefCell::new(robot.chain_workspace()),
         }
     }
 
