@@ -275,7 +275,11 @@ fn bad_planning_scenes_name_the_line() {
             "world:\n  octomap:\n    octomap:\n      data: [1, 2]\n".into(),
             &[":4:", "octomaps are not supported"],
         ),
-        ("world: {collision_objects: [\n".into(), &[":1:"]),
+        // An unclosed flow collection is found where the text ends, as PyYAML finds it.
+        (
+            "world: {collision_objects: [\n".into(),
+            &[":2:", "did not find expected"],
+        ),
     ];
     for (i, (text, fragments)) in cases.iter().enumerate() {
         let name = format!("bad{i}.yaml");

@@ -1,9 +1,13 @@
-//! The YAML that robot descriptions carry (ROS configuration files read by xacro's
-//! `load_yaml`): block mappings and sequences, flow sequences and mappings, plain and
-//! quoted scalars, comments, `---`, and the angle tags xacro's loader adds, `!degrees`
-//! (the value times pi/180) and `!radians`. Every value keeps its line, for messages.
-//! Anchors, aliases, block scalars (`|`, `>`) and multi-line plain scalars are refused
-//! with the line, not misread.
+//! The YAML that robot descriptions and ROS configuration carry (xacro's `load_yaml`,
+//! `joint_limits.yaml`, MoveIt's PlanningScene and MotionPlanRequest files), read by the
+//! maintained `yaml-rust2` parser into a tree where every value keeps its line, for
+//! messages. What the parser gives is taken as PyYAML's `safe_load` (which xacro uses)
+//! takes it: anchors and aliases, merge keys (`<<`), block scalars (`|`, `>`), multi-line
+//! and escaped scalars; a repeated key keeps its last value; one document only. Plain
+//! scalars are resolved as YAML 1.1 resolves them (numbers as Rust reads them), and the
+//! angle tags xacro's loader adds are read: `!degrees` (the value times pi/180) and
+//! `!radians`. Written by hand only here: the tree with lines and the resolution,
+//! which no YAML crate does as PyYAML does.
 
 use std::fmt;
 
@@ -119,418 +123,321 @@ impl Yaml {
     }
 }
 
-/// One meaningful line: its number, indentation and content without the comment.
-struct Line<'a> {
-    number: u32,
-    indent: usize,
-    text: &'a str,
-}
-
-/// Parses a YAML document.
+/// Parses a YAML text of one document (none: null), as xacro's `load_yaml` (PyYAML's
+/// `safe_load`) reads it: anchors and aliases, merge keys (`<<`), block and flow
+/// collections, block scalars, quoted and multi-line scalars; a repeated key keeps its
+/// last value, at its first place. More than one document is an error, as in PyYAML.
 pub fn parse(text: &str) -> Result<Yaml, YamlError> {
-    let mut lines = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let number = u32::try_from(i + 1).unwrap_or(u32::MAX);
-        let content = strip_comment(raw).trim_end();
-        let trimmed = content.trim_start();
-        if trimmed.is_empty() || trimmed == "---" || trimmed.starts_with('%') {
-            continue;
-        }
-        if trimmed == "..." {
+    let mut parser = yaml_rust2::parser::Parser::new_from_str(text);
+    let mut builder = Builder::default();
+    loop {
+        let (event, mark) = parser.next_token().map_err(|e| YamlError {
+            line: line_of(e.marker()),
+            message: e.info().to_string(),
+        })?;
+        if builder.take(event, line_of(&mark))? {
             break;
         }
-        if content.starts_with('\t') {
+    }
+    Ok(builder.document.unwrap_or(Yaml {
+        value: YamlValue::Null,
+        line: 1,
+    }))
+}
+
+/// A marker's 1-based line.
+fn line_of(mark: &yaml_rust2::scanner::Marker) -> u32 {
+    u32::try_from(mark.line().max(1)).unwrap_or(u32::MAX)
+}
+
+/// A collection being read: its entries so far, and for a mapping the key waiting for
+/// its value.
+enum Open {
+    List {
+        items: Vec<Yaml>,
+        line: u32,
+        anchor: usize,
+        tag: Option<String>,
+    },
+    Map {
+        entries: Vec<(String, Yaml)>,
+        key: Option<(String, u32)>,
+        /// What `<<` merge keys bring: taken where the mapping has no entry of its own.
+        merged: Vec<(String, Yaml)>,
+        line: u32,
+        anchor: usize,
+        tag: Option<String>,
+    },
+}
+
+/// The tree built from the parser's events.
+#[derive(Default)]
+struct Builder {
+    open: Vec<Open>,
+    anchors: std::collections::HashMap<usize, Yaml>,
+    document: Option<Yaml>,
+    documents: usize,
+}
+
+impl Builder {
+    /// Takes one event; true at the end of the stream.
+    fn take(&mut self, event: yaml_rust2::Event, line: u32) -> Result<bool, YamlError> {
+        use yaml_rust2::Event;
+        let err = |message: String| YamlError { line, message };
+        match event {
+            Event::StreamEnd => return Ok(true),
+            Event::DocumentStart => {
+                self.documents += 1;
+                if self.documents > 1 {
+                    return Err(err(
+                        "a second document ('---'): the file must hold one, as xacro's \
+                         load_yaml reads it"
+                            .into(),
+                    ));
+                }
+            }
+            Event::Alias(id) => {
+                let value = self.anchors.get(&id).cloned().ok_or_else(|| {
+                    err("an alias ('*') of an anchor not defined before it".into())
+                })?;
+                self.add(Yaml { line, ..value })?;
+            }
+            Event::Scalar(text, style, anchor, tag) => {
+                let quoted = style != yaml_rust2::scanner::TScalarStyle::Plain;
+                let value = scalar(text, quoted, tag.map(tag_name).as_deref(), line)?;
+                self.finish(Yaml { value, line }, anchor)?;
+            }
+            Event::SequenceStart(anchor, tag) => self.open.push(Open::List {
+                items: Vec::new(),
+                line,
+                anchor,
+                tag: tag.map(tag_name),
+            }),
+            Event::MappingStart(anchor, tag) => self.open.push(Open::Map {
+                entries: Vec::new(),
+                key: None,
+                merged: Vec::new(),
+                line,
+                anchor,
+                tag: tag.map(tag_name),
+            }),
+            Event::SequenceEnd | Event::MappingEnd => {
+                let (value, line, anchor, tag) = match self.open.pop() {
+                    Some(Open::List {
+                        items,
+                        line,
+                        anchor,
+                        tag,
+                    }) => (YamlValue::List(items), line, anchor, tag),
+                    Some(Open::Map {
+                        mut entries,
+                        merged,
+                        line,
+                        anchor,
+                        tag,
+                        ..
+                    }) => {
+                        for (k, v) in merged {
+                            if !entries.iter().any(|(e, _)| *e == k) {
+                                entries.push((k, v));
+                            }
+                        }
+                        (YamlValue::Map(entries), line, anchor, tag)
+                    }
+                    None => return Err(err("the end of a collection never opened".into())),
+                };
+                let value = collection(value, tag.as_deref(), line)?;
+                self.finish(Yaml { value, line }, anchor)?;
+            }
+            Event::Nothing | Event::StreamStart | Event::DocumentEnd => {}
+        }
+        Ok(false)
+    }
+
+    /// Records a finished node under its anchor (0: none) and adds it to its parent.
+    fn finish(&mut self, node: Yaml, anchor: usize) -> Result<(), YamlError> {
+        if anchor != 0 {
+            self.anchors.insert(anchor, node.clone());
+        }
+        self.add(node)
+    }
+
+    /// Adds a finished node to the open collection (as a mapping's key or value), or as
+    /// the document.
+    fn add(&mut self, node: Yaml) -> Result<(), YamlError> {
+        let line = node.line;
+        match self.open.last_mut() {
+            None => self.document = Some(node),
+            Some(Open::List { items, .. }) => items.push(node),
+            Some(Open::Map {
+                entries,
+                key,
+                merged,
+                ..
+            }) => match key.take() {
+                None => {
+                    let name = match &node.value {
+                        YamlValue::List(_) | YamlValue::Map(_) => {
+                            return Err(YamlError {
+                                line,
+                                message: "a collection as a mapping key: keys are read as \
+                                          text"
+                                    .into(),
+                            });
+                        }
+                        other => scalar_text(other),
+                    };
+                    *key = Some((name, line));
+                }
+                Some((name, key_line)) if name == "<<" => {
+                    merge(merged, node, key_line)?;
+                }
+                Some((name, _)) => {
+                    // As PyYAML: a repeated key keeps its first place and its last value.
+                    match entries.iter_mut().find(|(k, _)| *k == name) {
+                        Some((_, value)) => *value = node,
+                        None => entries.push((name, node)),
+                    }
+                }
+            },
+        }
+        Ok(())
+    }
+}
+
+/// Adds what a merge key's value brings to `merged`: a mapping's entries, or those of each
+/// mapping of a list, the earlier ones first; a key already brought stays.
+fn merge(merged: &mut Vec<(String, Yaml)>, node: Yaml, line: u32) -> Result<(), YamlError> {
+    let maps = match node.value {
+        YamlValue::Map(entries) => vec![entries],
+        YamlValue::List(items) => items
+            .into_iter()
+            .map(|item| match item.value {
+                YamlValue::Map(entries) => Ok(entries),
+                _ => Err(()),
+            })
+            .collect::<Result<Vec<_>, ()>>()
+            .map_err(|()| YamlError {
+                line,
+                message: "a merge key ('<<') takes a mapping or a list of mappings".into(),
+            })?,
+        _ => {
             return Err(YamlError {
-                line: number,
-                message: "a tab in the indentation: YAML indents with spaces".into(),
+                line,
+                message: "a merge key ('<<') takes a mapping or a list of mappings".into(),
             });
         }
-        lines.push(Line {
-            number,
-            indent: content.len() - trimmed.len(),
-            text: trimmed,
-        });
-    }
-    if lines.is_empty() {
-        return Ok(Yaml {
-            value: YamlValue::Null,
-            line: 1,
-        });
-    }
-    let mut at = 0;
-    let indent = lines[0].indent;
-    let value = block(&lines, &mut at, indent)?;
-    if let Some(extra) = lines.get(at) {
-        return Err(YamlError {
-            line: extra.number,
-            message: "unexpected indentation".into(),
-        });
-    }
-    Ok(value)
-}
-
-/// The text before a `#` that starts a comment (not inside quotes).
-fn strip_comment(line: &str) -> &str {
-    let mut quote = None;
-    let bytes = line.as_bytes();
-    for (i, &c) in bytes.iter().enumerate() {
-        match (quote, c) {
-            (None, b'\'' | b'"') => quote = Some(c),
-            (Some(q), _) if c == q => quote = None,
-            (None, b'#') if i == 0 || bytes[i - 1] == b' ' || bytes[i - 1] == b'\t' => {
-                return &line[..i];
-            }
-            _ => {}
-        }
-    }
-    line
-}
-
-/// The block (mapping, sequence or scalar) whose lines start at `lines[*at]`, indented
-/// by `indent`.
-fn block(lines: &[Line<'_>], at: &mut usize, indent: usize) -> Result<Yaml, YamlError> {
-    let first = &lines[*at];
-    if first.text == "-" || first.text.starts_with("- ") {
-        let mut items = Vec::new();
-        while let Some(l) = lines.get(*at) {
-            if l.indent != indent || !(l.text == "-" || l.text.starts_with("- ")) {
-                break;
-            }
-            let rest = l.text[1..].trim_start();
-            *at += 1;
-            if rest.is_empty() {
-                items.push(nested(lines, at, indent, l.number)?);
-            } else if split_key(rest).is_some() {
-                // "- key: value" starts a mapping indented past the dash.
-                let inner = indent + (l.text.len() - rest.len());
-                let virtual_line = [Line {
-                    number: l.number,
-                    indent: inner,
-                    text: rest,
-                }];
-                let mut merged: Vec<Line<'_>> = virtual_line.into_iter().collect();
-                let start = *at;
-                while let Some(n) = lines.get(*at) {
-                    if n.indent < inner {
-                        break;
-                    }
-                    *at += 1;
-                }
-                merged.extend(lines[start..*at].iter().map(|n| Line {
-                    number: n.number,
-                    indent: n.indent,
-                    text: n.text,
-                }));
-                let mut k = 0;
-                items.push(block(&merged, &mut k, inner)?);
-            } else {
-                items.push(scalar_or_flow(rest, l.number)?);
-            }
-        }
-        return Ok(Yaml {
-            value: YamlValue::List(items),
-            line: first.number,
-        });
-    }
-    if split_key(first.text).is_some() {
-        let mut entries: Vec<(String, Yaml)> = Vec::new();
-        while let Some(l) = lines.get(*at) {
-            if l.indent != indent {
-                if l.indent > indent {
-                    return Err(YamlError {
-                        line: l.number,
-                        message: "unexpected indentation".into(),
-                    });
-                }
-                break;
-            }
-            let Some((key, rest)) = split_key(l.text) else {
-                return Err(YamlError {
-                    line: l.number,
-                    message: format!("expected 'key: value', got '{}'", l.text),
-                });
-            };
-            if entries.iter().any(|(k, _)| *k == key) {
-                return Err(YamlError {
-                    line: l.number,
-                    message: format!("a second key '{key}' in this mapping"),
-                });
-            }
-            *at += 1;
-            let value = if rest.is_empty() {
-                nested(lines, at, indent, l.number)?
-            } else {
-                scalar_or_flow(rest, l.number)?
-            };
-            entries.push((key, value));
-        }
-        return Ok(Yaml {
-            value: YamlValue::Map(entries),
-            line: first.number,
-        });
-    }
-    *at += 1;
-    if lines.get(*at).is_some_and(|n| n.indent > indent) {
-        return Err(YamlError {
-            line: first.number,
-            message: "a plain scalar over several lines is not read: quote it on one line".into(),
-        });
-    }
-    scalar_or_flow(first.text, first.number)
-}
-
-/// The value under a key or dash whose line holds nothing more: the block indented
-/// deeper on the next lines, a sequence at the same indentation (under a key), or null.
-fn nested(lines: &[Line<'_>], at: &mut usize, indent: usize, line: u32) -> Result<Yaml, YamlError> {
-    match lines.get(*at) {
-        Some(n) if n.indent > indent => {
-            let inner = n.indent;
-            block(lines, at, inner)
-        }
-        Some(n) if n.indent == indent && (n.text == "-" || n.text.starts_with("- ")) => {
-            block(lines, at, indent)
-        }
-        _ => Ok(Yaml {
-            value: YamlValue::Null,
-            line,
-        }),
-    }
-}
-
-/// `key: rest` when `text` is a mapping entry (a key, then a colon and a space or the
-/// end of the line).
-fn split_key(text: &str) -> Option<(String, &str)> {
-    let (key, rest) = if let Some(q @ ('"' | '\'')) = text.chars().next() {
-        let end = text[1..].find(q)? + 1;
-        let after = text[end + 1..].trim_start();
-        let rest = after.strip_prefix(':')?;
-        (text[1..end].to_string(), rest)
-    } else {
-        let mut split = None;
-        for (i, c) in text.char_indices() {
-            if c == ':' && text[i + 1..].chars().next().is_none_or(|n| n == ' ') {
-                split = Some(i);
-                break;
-            }
-            if matches!(c, '[' | '{') && i == 0 {
-                return None;
-            }
-        }
-        let i = split?;
-        (text[..i].trim().to_string(), &text[i + 1..])
     };
-    if !(rest.is_empty() || rest.starts_with(' ')) {
-        return None;
-    }
-    Some((key, rest.trim()))
-}
-
-/// A scalar, or a flow collection, on one line.
-fn scalar_or_flow(text: &str, line: u32) -> Result<Yaml, YamlError> {
-    let mut chars: Vec<char> = text.chars().collect();
-    chars.retain(|c| *c != '\r');
-    let mut at = 0;
-    let value = flow(&chars, &mut at, line, false)?;
-    skip_spaces(&chars, &mut at);
-    if at != chars.len() {
-        return Err(YamlError {
-            line,
-            message: format!(
-                "unexpected '{}' after the value",
-                chars[at..].iter().collect::<String>()
-            ),
-        });
-    }
-    Ok(value)
-}
-
-fn skip_spaces(chars: &[char], at: &mut usize) {
-    while chars.get(*at).is_some_and(|c| c.is_whitespace()) {
-        *at += 1;
-    }
-}
-
-/// A flow value at `chars[*at]`; `inside`: within `[...]` or `{...}` (where `,` ends a
-/// plain scalar).
-fn flow(chars: &[char], at: &mut usize, line: u32, inside: bool) -> Result<Yaml, YamlError> {
-    let err = |message: String| YamlError { line, message };
-    skip_spaces(chars, at);
-    let mut tag = None;
-    if chars.get(*at) == Some(&'!') {
-        let start = *at;
-        while chars.get(*at).is_some_and(|c| !c.is_whitespace()) {
-            *at += 1;
-        }
-        tag = Some(chars[start..*at].iter().collect::<String>());
-        skip_spaces(chars, at);
-    }
-    if matches!(chars.get(*at), Some('&' | '*')) {
-        return Err(err(
-            "anchors and aliases are not read: write the value out".into()
-        ));
-    }
-    if matches!(chars.get(*at), Some('|' | '>')) && !inside {
-        return Err(err(
-            "block scalars (| and >) are not read: quote the text on one line".into(),
-        ));
-    }
-    let value = match chars.get(*at) {
-        Some('[') => flow_sequence(chars, at, line)?,
-        Some('{') => flow_mapping(chars, at, line)?,
-        Some(&q @ ('"' | '\'')) => YamlValue::Str(quoted(chars, at, line, q)?),
-        _ => {
-            let start = *at;
-            while let Some(&c) = chars.get(*at) {
-                if inside && matches!(c, ',' | ']' | '}') {
-                    break;
-                }
-                if inside && c == ':' && chars.get(*at + 1).is_none_or(|n| n.is_whitespace()) {
-                    break;
-                }
-                *at += 1;
+    for entries in maps {
+        for (k, v) in entries {
+            if !merged.iter().any(|(m, _)| *m == k) {
+                merged.push((k, v));
             }
-            plain(chars[start..*at].iter().collect::<String>().trim())
+        }
+    }
+    Ok(())
+}
+
+/// A tag as written: `!!str` for the core schema's (`tag:yaml.org,2002:str`), `!degrees`
+/// for a local one.
+fn tag_name(tag: yaml_rust2::parser::Tag) -> String {
+    match tag.handle.as_str() {
+        "tag:yaml.org,2002:" => format!("!!{}", tag.suffix),
+        handle => format!("{handle}{}", tag.suffix),
+    }
+}
+
+/// A scalar's value from its text: plain scalars resolved ([`plain`]), quoted ones text;
+/// under a tag, the core schema's tags as PyYAML reads them and xacro's `!degrees` (the
+/// number times pi/180) and `!radians` on a number. Any other tag is an error.
+fn scalar(
+    text: String,
+    quoted: bool,
+    tag: Option<&str>,
+    line: u32,
+) -> Result<YamlValue, YamlError> {
+    let err = |message: String| YamlError { line, message };
+    let resolved = || {
+        if quoted {
+            YamlValue::Str(text.clone())
+        } else {
+            plain(&text)
         }
     };
-    let value = tagged(value, tag.as_deref(), line)?;
-    Ok(Yaml { value, line })
-}
-
-/// A flow sequence `[a, b, ...]` at `chars[*at]` (its `[`).
-fn flow_sequence(chars: &[char], at: &mut usize, line: u32) -> Result<YamlValue, YamlError> {
-    let err = |message: String| YamlError { line, message };
-    *at += 1;
-    let mut items = Vec::new();
-    loop {
-        skip_spaces(chars, at);
-        match chars.get(*at) {
-            Some(']') => {
-                *at += 1;
-                break;
-            }
-            None => return Err(err("a flow sequence without its ']'".into())),
-            _ => {}
-        }
-        items.push(flow(chars, at, line, true)?);
-        skip_spaces(chars, at);
-        match chars.get(*at) {
-            Some(',') => *at += 1,
-            Some(']') => {}
-            None => return Err(err("a flow sequence without its ']'".into())),
-            _ => return Err(err("expected ',' or ']' in a flow sequence".into())),
-        }
-    }
-    Ok(YamlValue::List(items))
-}
-
-/// A flow mapping `{k: v, ...}` at `chars[*at]` (its `{`).
-fn flow_mapping(chars: &[char], at: &mut usize, line: u32) -> Result<YamlValue, YamlError> {
-    let err = |message: String| YamlError { line, message };
-    *at += 1;
-    let mut entries = Vec::new();
-    loop {
-        skip_spaces(chars, at);
-        match chars.get(*at) {
-            Some('}') => {
-                *at += 1;
-                break;
-            }
-            None => return Err(err("a flow mapping without its '}'".into())),
-            _ => {}
-        }
-        let key = match flow(chars, at, line, true)?.value {
-            YamlValue::Str(s) => s,
-            other => scalar_text(&other),
-        };
-        skip_spaces(chars, at);
-        if chars.get(*at) != Some(&':') {
-            return Err(err(format!("expected ':' after the key '{key}'")));
-        }
-        *at += 1;
-        entries.push((key, flow(chars, at, line, true)?));
-        skip_spaces(chars, at);
-        match chars.get(*at) {
-            Some(',') => *at += 1,
-            Some('}') => {}
-            None => return Err(err("a flow mapping without its '}'".into())),
-            _ => return Err(err("expected ',' or '}' in a flow mapping".into())),
-        }
-    }
-    Ok(YamlValue::Map(entries))
-}
-
-/// A string quoted by `q` (`"` with backslash escapes, `'` with `''` for a quote) at
-/// `chars[*at]` (its opening quote).
-fn quoted(chars: &[char], at: &mut usize, line: u32, q: char) -> Result<String, YamlError> {
-    let err = |message: String| YamlError { line, message };
-    *at += 1;
-    let mut s = String::new();
-    loop {
-        match chars.get(*at) {
-            None => return Err(err("a quoted string without its closing quote".into())),
-            Some(&c) if c == q => {
-                if q == '\'' && chars.get(*at + 1) == Some(&'\'') {
-                    s.push('\'');
-                    *at += 2;
-                    continue;
-                }
-                *at += 1;
-                break;
-            }
-            Some('\\') if q == '"' => {
-                let escaped = chars.get(*at + 1).copied().unwrap_or('\\');
-                s.push(match escaped {
-                    'n' => '\n',
-                    't' => '\t',
-                    other => other,
-                });
-                *at += 2;
-            }
-            Some(&c) => {
-                s.push(c);
-                *at += 1;
-            }
-        }
-    }
-    Ok(s)
-}
-
-/// `value` under its tag: the core schema's tags as they are, xacro's `!degrees` and
-/// `!radians` on a number; any other tag is an error.
-fn tagged(value: YamlValue, tag: Option<&str>, line: u32) -> Result<YamlValue, YamlError> {
-    let err = |message: String| YamlError { line, message };
+    let wrong = |what: &str| err(format!("'{text}' is not {what}"));
     Ok(match tag {
-        None | Some("!!str" | "!!int" | "!!float" | "!!bool" | "!!map" | "!!seq") => value,
+        None => resolved(),
+        Some("!!str") => YamlValue::Str(text),
+        Some("!!int") => match plain(&text) {
+            YamlValue::Int(i) => YamlValue::Int(i),
+            _ => return Err(wrong("an integer (!!int)")),
+        },
+        Some("!!float") => match plain(&text) {
+            YamlValue::Int(i) => YamlValue::Float(i as f64),
+            YamlValue::Float(x) => YamlValue::Float(x),
+            _ => return Err(wrong("a number (!!float)")),
+        },
+        Some("!!bool") => match plain(&text) {
+            YamlValue::Bool(b) => YamlValue::Bool(b),
+            _ => return Err(wrong("a boolean (!!bool)")),
+        },
+        Some("!!null") => match plain(&text) {
+            YamlValue::Null => YamlValue::Null,
+            _ => return Err(wrong("null (!!null)")),
+        },
         Some(t @ ("!degrees" | "!radians")) => {
-            let x = match value {
+            let x = match plain(&text) {
                 YamlValue::Int(i) => i as f64,
                 YamlValue::Float(x) => x,
-                other => {
+                _ => {
                     return Err(err(format!(
-                        "{t} takes a number, got '{}'",
-                        scalar_text(&other)
+                        "{t} takes a number, got '{text}' (expressions are not read here)"
                     )));
                 }
             };
             YamlValue::Float(if t == "!degrees" { x.to_radians() } else { x })
         }
-        Some(other) => {
-            return Err(err(format!(
-                "the tag {other} is not read (xacro reads !degrees and !radians)"
-            )));
-        }
+        Some(other) => return Err(unread_tag(other, line)),
     })
 }
 
-/// A plain scalar's value: null, a boolean, a number, or the text.
+/// A collection under its tag: none, `!!map` or `!!seq`; any other is an error.
+fn collection(value: YamlValue, tag: Option<&str>, line: u32) -> Result<YamlValue, YamlError> {
+    match tag {
+        None | Some("!!map" | "!!seq" | "!!omap") => Ok(value),
+        Some(other) => Err(unread_tag(other, line)),
+    }
+}
+
+fn unread_tag(tag: &str, line: u32) -> YamlError {
+    YamlError {
+        line,
+        message: format!(
+            "the tag {tag} is not read (the core schema's and xacro's !degrees and \
+             !radians are)"
+        ),
+    }
+}
+
+/// A plain scalar's value, resolved as PyYAML's `safe_load` resolves it (YAML 1.1, which
+/// xacro reads), but for numbers: null (`~`, `null`, nothing), a boolean (`true`,
+/// `false`, `yes`, `no`, `on`, `off`, in lower, title or upper case), a number (as Rust
+/// reads it: `1e3` too, which PyYAML leaves text but ROS's C++ readers take as a number),
+/// `.inf` and `.nan`, or the text.
 fn plain(text: &str) -> YamlValue {
     match text {
         "" | "~" | "null" | "Null" | "NULL" => return YamlValue::Null,
-        "true" | "True" | "TRUE" => return YamlValue::Bool(true),
-        "false" | "False" | "FALSE" => return YamlValue::Bool(false),
-        ".inf" | "+.inf" | ".Inf" => return YamlValue::Float(f64::INFINITY),
-        "-.inf" | "-.Inf" => return YamlValue::Float(f64::NEG_INFINITY),
-        ".nan" | ".NaN" => return YamlValue::Float(f64::NAN),
+        "true" | "True" | "TRUE" | "yes" | "Yes" | "YES" | "on" | "On" | "ON" => {
+            return YamlValue::Bool(true);
+        }
+        "false" | "False" | "FALSE" | "no" | "No" | "NO" | "off" | "Off" | "OFF" => {
+            return YamlValue::Bool(false);
+        }
+        ".inf" | "+.inf" | ".Inf" | "+.Inf" | ".INF" | "+.INF" => {
+            return YamlValue::Float(f64::INFINITY);
+        }
+        "-.inf" | "-.Inf" | "-.INF" => return YamlValue::Float(f64::NEG_INFINITY),
+        ".nan" | ".NaN" | ".NAN" => return YamlValue::Float(f64::NAN),
         _ => {}
     }
     if let Ok(i) = text.parse::<i64>() {
@@ -596,15 +503,103 @@ mod tests {
     #[test]
     fn what_is_not_read_is_refused_with_its_line() {
         for (text, line, fragment) in [
-            ("a: &x 1\n", 1, "anchors"),
-            ("a:\n  b: |\n    text\n", 2, "block scalars"),
-            ("a: [1, 2\n", 1, "without its ']'"),
-            ("a: 1\na: 2\n", 2, "a second key"),
+            ("a: [1, 2\n", 2, "flow sequence"),
             ("a: !weird 1\n", 1, "the tag !weird"),
+            ("a: 1\n---\nb: 2\n", 2, "a second document"),
+            ("a: *nothing\n", 1, "anchor"),
+            ("a: !degrees ninety\n", 1, "!degrees takes a number"),
+            ("<<: 3\n", 1, "merge key"),
+            ("a: !!int 1.5\n", 1, "not an integer"),
         ] {
             let e = parse(text).unwrap_err();
-            assert_eq!(e.line, line, "{text}");
-            assert!(e.message.contains(fragment), "{e}");
+            assert_eq!(e.line, line, "{text}: {e}");
+            assert!(e.message.contains(fragment), "{text}: {e}");
         }
+    }
+
+    fn list(y: &Yaml) -> &[Yaml] {
+        match &y.value {
+            YamlValue::List(items) => items,
+            other => panic!("not a list: {other:?}"),
+        }
+    }
+
+    /// What the hand-written reader misread, read as PyYAML reads it (each value here
+    /// checked against `yaml.safe_load`'s).
+    #[test]
+    fn what_was_misread_reads_as_pyyaml_reads_it() {
+        // `- - 1` is a list in a list.
+        let y = parse("- - 1\n  - 2\n- 3\n").unwrap();
+        let outer = list(&y);
+        assert_eq!(list(&outer[0])[1].value, YamlValue::Int(2));
+        assert_eq!(outer[1].value, YamlValue::Int(3));
+        // An apostrophe inside a plain value starts no quote: the comment after it goes.
+        let y = parse("name: robot's arm # a comment\n").unwrap();
+        assert_eq!(
+            y.get("name").unwrap().value,
+            YamlValue::Str("robot's arm".into())
+        );
+        // Escapes in double quotes.
+        let y = parse("unit: \"\\u00b0\"\n").unwrap();
+        assert_eq!(
+            y.get("unit").unwrap().value,
+            YamlValue::Str("\u{b0}".into())
+        );
+        // A repeated key: its last value, at its first place.
+        let y = parse("wrist_1: 1\nwrist_2: 2\nwrist_1: 3\n").unwrap();
+        let YamlValue::Map(entries) = &y.value else {
+            panic!()
+        };
+        assert_eq!(entries[0].0, "wrist_1");
+        assert_eq!(entries[0].1.value, YamlValue::Int(3));
+        assert_eq!(entries.len(), 2);
+    }
+
+    /// Anchors, aliases and merge keys (PyYAML's safe_load: the mapping's own keys win,
+    /// then the merged mappings in order), block scalars, multi-line plain scalars and
+    /// YAML 1.1 booleans.
+    #[test]
+    fn the_rest_of_yaml_that_pyyaml_reads() {
+        let y = parse(
+            "base: &base {velocity: 1.0, effort: 5}\nother: &other {effort: 9, jerk: 3}\njoint:\n  <<: [*base, *other]\n  effort: 7\ncopy: *base\ntext: |\n  two\n  lines\nfolded: >\n  one\n  line\nlong: a plain\n  scalar\nflags: [yes, No, on, OFF]\n",
+        )
+        .unwrap();
+        let joint = y.get("joint").unwrap();
+        assert_eq!(joint.get("velocity").unwrap().value, YamlValue::Float(1.0));
+        assert_eq!(joint.get("effort").unwrap().value, YamlValue::Int(7));
+        assert_eq!(joint.get("jerk").unwrap().value, YamlValue::Int(3));
+        assert_eq!(
+            y.get("copy").unwrap().get("effort").unwrap().value,
+            YamlValue::Int(5)
+        );
+        assert_eq!(y.get("copy").unwrap().line, 6);
+        assert_eq!(
+            y.get("text").unwrap().value,
+            YamlValue::Str("two\nlines\n".into())
+        );
+        assert_eq!(
+            y.get("folded").unwrap().value,
+            YamlValue::Str("one line\n".into())
+        );
+        assert_eq!(
+            y.get("long").unwrap().value,
+            YamlValue::Str("a plain scalar".into())
+        );
+        let flags: Vec<_> = list(y.get("flags").unwrap())
+            .iter()
+            .map(|f| f.value.clone())
+            .collect();
+        assert_eq!(
+            flags,
+            [true, false, true, false].map(YamlValue::Bool).to_vec()
+        );
+        // Quoted text stays text; core tags convert.
+        let y = parse("a: '1'\nb: !!str 1.50\nc: !!float 2\nd: \"true\"\n").unwrap();
+        assert_eq!(y.get("a").unwrap().value, YamlValue::Str("1".into()));
+        assert_eq!(y.get("b").unwrap().value, YamlValue::Str("1.50".into()));
+        assert_eq!(y.get("c").unwrap().value, YamlValue::Float(2.0));
+        assert_eq!(y.get("d").unwrap().value, YamlValue::Str("true".into()));
+        // Nothing at all is null.
+        assert_eq!(parse("# only a comment\n").unwrap().value, YamlValue::Null);
     }
 }
