@@ -1,6 +1,7 @@
-//! What the closed-form solvers ([`crate::opw`], [`crate::ur`]) share: the check that a
-//! chain has six plain revolute joints, the joint axes at the URDF's zero configuration,
-//! and the step from one closed-form solution to every joint vector within the limits.
+//! What the closed-form solvers ([`crate::opw`], [`crate::ur`], [`crate::geo`]) share: the
+//! check that a chain has plain revolute joints, the joint axes at the URDF's zero
+//! configuration, and the step from one closed-form solution to every joint vector within
+//! the limits.
 //!
 //! Frames: everything in the planning chain's base frame; metres and radians.
 
@@ -10,12 +11,12 @@ use loadplan_robot::{ChainWorkspace, Isometry, JointKind, Robot};
 use rand::{RngExt, SeedableRng};
 use std::f64::consts::PI;
 
-/// Why `robot`'s planning chain is not six revolute joints without mimics, if it is not;
+/// Why `robot`'s planning chain is not `n` revolute joints without mimics, if it is not;
 /// `arm` names the family in the message ("an OPW arm").
-pub(crate) fn six_revolute(robot: &Robot, arm: &str) -> Result<(), String> {
-    if robot.dof() != 6 {
+pub(crate) fn revolute_chain(robot: &Robot, n: usize, arm: &str) -> Result<(), String> {
+    if robot.dof() != n {
         return Err(format!(
-            "the chain has {} active joints; {arm} has six",
+            "the chain has {} active joints; {arm} has {n}",
             robot.dof()
         ));
     }
@@ -23,7 +24,7 @@ pub(crate) fn six_revolute(robot: &Robot, arm: &str) -> Result<(), String> {
         let joint = &robot.joints()[j];
         if joint.kind == JointKind::Prismatic {
             return Err(format!(
-                "joint '{}' is prismatic; {arm} has six revolute joints",
+                "joint '{}' is prismatic; {arm} has revolute joints only",
                 joint.name
             ));
         }
@@ -37,23 +38,29 @@ pub(crate) fn six_revolute(robot: &Robot, arm: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// The six joint axes at the zero configuration, in the chain's base frame: axis `i`
-/// passes through `origin[i]` along the unit vector `direction[i]` (a positive angle
-/// turns the child about it by the right-hand rule), and the tip's pose there.
-pub(crate) struct ZeroAxes {
-    pub origin: [na::Vector3<f64>; 6],
-    pub direction: [na::Vector3<f64>; 6],
+/// The joint axes at the zero configuration (`N` of them: six but for redundant arms), in
+/// the chain's base frame: axis `i` passes through `origin[i]` along the unit vector
+/// `direction[i]` (a positive angle turns the child about it by the right-hand rule), and
+/// the tip's pose there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ZeroAxes<const N: usize = 6> {
+    pub origin: [na::Vector3<f64>; N],
+    pub direction: [na::Vector3<f64>; N],
     pub tip: Isometry,
 }
 
-/// [`ZeroAxes`] of a six-joint chain.
-pub(crate) fn zero_axes(robot: &Robot) -> ZeroAxes {
+/// [`ZeroAxes`] of a chain of `N` joints.
+///
+/// # Panics
+/// When the chain has not `N` active joints.
+pub(crate) fn zero_axes<const N: usize>(robot: &Robot) -> ZeroAxes<N> {
+    assert_eq!(robot.dof(), N, "active joints");
     let chain = robot.chain();
     let mut ws = robot.workspace();
-    robot.forward(&[0.0; 6], &mut ws);
+    robot.forward(&[0.0; N], &mut ws);
     let base_inv = ws.link_pose(chain.base).inverse();
-    let mut origin = [na::Vector3::zeros(); 6];
-    let mut direction = [na::Vector3::zeros(); 6];
+    let mut origin = [na::Vector3::zeros(); N];
+    let mut direction = [na::Vector3::zeros(); N];
     for (i, &j) in chain.active.iter().enumerate() {
         let joint = &robot.joints()[j];
         let frame = base_inv * ws.link_pose(joint.child);
@@ -101,11 +108,11 @@ pub(crate) fn wrap(a: f64) -> f64 {
 /// `limits`; a solution that forward kinematics of the chain ([`Robot::chain_forward`])
 /// does not confirm to 1e-9 m and 1e-9 rad is dropped, and one equal to an earlier one (within 1e-9 per joint, modulo 2 pi, as
 /// at a singularity) is taken once.
-pub(crate) fn solutions_within_limits(
+pub(crate) fn solutions_within_limits<const N: usize>(
     robot: &Robot,
     limits: &[(f64, f64)],
     ws: &mut ChainWorkspace,
-    solutions: impl IntoIterator<Item = [f64; 6]>,
+    solutions: impl IntoIterator<Item = [f64; N]>,
     target: &Isometry,
     out: &mut Solutions,
 ) {
@@ -124,13 +131,13 @@ pub(crate) fn solutions_within_limits(
 /// (within 1e-9 per joint, modulo 2 pi) one of the solutions in `seen`, where it goes
 /// otherwise: the joint vectors added are then new, and are added without a search of
 /// `out`.
-fn push_within_limits(
+pub(crate) fn push_within_limits<const N: usize>(
     robot: &Robot,
     limits: &[(f64, f64)],
     ws: &mut ChainWorkspace,
-    q: &[f64; 6],
+    q: &[f64; N],
     target: &Isometry,
-    seen: &mut Vec<[f64; 6]>,
+    seen: &mut Vec<[f64; N]>,
     out: &mut Solutions,
 ) {
     if seen
@@ -139,9 +146,9 @@ fn push_within_limits(
     {
         return;
     }
-    let mut options: [[f64; 4]; 6] = [[0.0; 4]; 6];
-    let mut counts = [0usize; 6];
-    for i in 0..6 {
+    let mut options: [[f64; 4]; N] = [[0.0; 4]; N];
+    let mut counts = [0usize; N];
+    for i in 0..N {
         let (lo, hi) = limits[i];
         let principal = wrap(q[i]);
         if lo.is_infinite() && hi.is_infinite() {
@@ -165,7 +172,7 @@ fn push_within_limits(
     }
     // Angles a turn apart reach the same pose and lie on the same branch: one forward
     // kinematics check serves them all.
-    let first: [f64; 6] = std::array::from_fn(|i| options[i][0]);
+    let first: [f64; N] = std::array::from_fn(|i| options[i][0]);
     robot.chain_forward(&first, ws);
     let reached = ws.tip_pose();
     let dp = (reached.translation.vector - target.translation.vector).norm();
@@ -174,12 +181,12 @@ fn push_within_limits(
     }
     seen.push(*q);
     let branch = crate::branch::chain_branch(ws);
-    let mut index = [0usize; 6];
+    let mut index = [0usize; N];
     loop {
-        let candidate: [f64; 6] = std::array::from_fn(|i| options[i][index[i]]);
+        let candidate: [f64; N] = std::array::from_fn(|i| options[i][index[i]]);
         out.push_new(&candidate, branch);
         let mut i = 0;
-        while i < 6 {
+        while i < N {
             index[i] += 1;
             if index[i] < counts[i] {
                 break;
@@ -187,7 +194,7 @@ fn push_within_limits(
             index[i] = 0;
             i += 1;
         }
-        if i == 6 {
+        if i == N {
             return;
         }
     }

@@ -15,7 +15,8 @@
 //! - [`geo`]: every six-axis revolute arm whose geometry has a subproblem decomposition
 //!   (IK-Geo), found from the axis lines whatever the URDF's frames: a spherical wrist or
 //!   shoulder in closed form, two neighbouring axes meeting by a 1-D search; every
-//!   solution.
+//!   solution. Seven-axis arms with an end joint held ([`geo::redundant`]), swept for
+//!   every solution.
 //! - [`numeric`]: Levenberg-Marquardt within joint limits, with random restarts
 //!   budgeted in work (attempts, iterations), for any serial chain.
 //! - [`kbaseline`]: the `k` crate's Jacobian solver, as the baseline for benchmarks.
@@ -234,7 +235,8 @@ impl SolverKind {
             SolverKind::Geo => {
                 "The solver by subproblems (IK-Geo), found from the axes whatever the URDF's \
                  frames: closed form for a spherical wrist or shoulder, a 1-D search where two \
-                 neighbouring axes meet"
+                 neighbouring axes meet; on seven axes an end joint held at the seed's value, \
+                 or swept without a seed"
             }
             SolverKind::Numeric => {
                 "Levenberg-Marquardt with restarts, budgeted in attempts (the same result on \
@@ -279,6 +281,7 @@ pub struct SolverSetup {
     opw: std::sync::OnceLock<Result<opw::OpwModel, String>>,
     ur: std::sync::OnceLock<Result<ur::UrModel, String>>,
     geo: std::sync::OnceLock<Result<geo::GeoModel, String>>,
+    redundant: std::sync::OnceLock<Result<geo::redundant::RedundantModel, String>>,
     library: std::sync::OnceLock<std::sync::Arc<numeric::Library>>,
 }
 
@@ -331,6 +334,12 @@ impl SolverSetup {
                     return Err(format!("not an arm with three parallel axes: {reason}"));
                 }
             },
+            SolverKind::Geo if robot.dof() == 7 => {
+                match self.redundant.get_or_init(|| geo::redundant::detect(robot)) {
+                    Ok(model) => Box::new(geo::redundant::RedundantSolver::new(robot, *model)),
+                    Err(reason) => return Err(format!("no subproblem family fits: {reason}")),
+                }
+            }
             SolverKind::Geo => match geo() {
                 Ok(model) => Box::new(geo::GeoSolver::new(robot, *model)),
                 Err(reason) => return Err(format!("no subproblem family fits: {reason}")),

@@ -11,7 +11,7 @@
 //! `q_opw[i] = sign_corrections[i] * q_urdf[i] - offsets[i]`.
 
 use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, six_revolute, solutions_within_limits, wrap,
+    self, ZeroAxes, closest_points, limits_of, revolute_chain, solutions_within_limits, wrap,
     zero_axes,
 };
 use crate::{IkSolver, Solutions};
@@ -83,8 +83,8 @@ fn rot_y(angle: f64) -> na::Rotation3<f64> {
 /// every OPW solution must reproduce the pose to 1e-9 m and 1e-9 rad, and one of them
 /// must be the configuration itself.
 pub fn detect(robot: &Robot) -> Result<OpwModel, String> {
-    six_revolute(robot, "an OPW arm")?;
-    let axes = zero_axes(robot);
+    revolute_chain(robot, 6, "an OPW arm")?;
+    let axes = zero_axes::<6>(robot);
     let wrist = spherical_wrist(&axes)?;
     let model = derive(&axes, wrist)?;
     analytic::verify(robot, "OPW", |target, q| {

@@ -25,7 +25,7 @@
 //! chain's base frame; metres and radians.
 
 use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, six_revolute, solutions_within_limits, wrap,
+    self, ZeroAxes, closest_points, limits_of, revolute_chain, solutions_within_limits, wrap,
     zero_axes,
 };
 use crate::subproblems::{Turns, angle_taking, screw, turn, turns_meeting};
@@ -57,12 +57,12 @@ pub struct UrModel {
 /// verified on 32 random configurations: every solution must reproduce the pose by
 /// forward kinematics to 1e-9 m and 1e-9 rad, and one must be the configuration itself.
 pub fn detect(robot: &Robot) -> Result<UrModel, String> {
-    six_revolute(robot, "an arm with three parallel axes")?;
+    revolute_chain(robot, 6, "an arm with three parallel axes")?;
     let ZeroAxes {
         origin,
         direction: z,
         tip,
-    } = zero_axes(robot);
+    } = zero_axes::<6>(robot);
     let across = |x: na::Vector3<f64>| x - z[1] * x.dot(&z[1]);
     let (wrist, _, apart) = closest_points(origin[4], z[4], origin[5], z[5]);
     // What must vanish, and what must not (where the subproblems degenerate).

@@ -394,3 +394,54 @@ fn poses_at_and_within_1e_7_of_the_wrist_singularity_are_solved_with_the_seed() 
         assert!(solved >= 100, "{}: {solved} singular poses", urdf.display());
     }
 }
+
+/// Seven-axis arms with a spherical shoulder (the Panda, the iiwa): with joint 7 held at
+/// the seed's value every solution reaches the pose and the configuration is among them;
+/// the sweep's solutions all reach it, and within half a step of the configuration's joint
+/// 7 one is on its branch.
+#[test]
+fn seven_axis_arms_with_an_end_joint_held() {
+    use loadplan_ik::geo::redundant::{self, RedundantSolver};
+    let dir = TempDir::new("geo-seven");
+    let mut rng = TestRng::new(77);
+    for (chain, family) in [
+        (
+            chains::panda(),
+            "joint 7 held (swept for every solution): spherical shoulder (axes 1, 2, 3 meet); axes 5 and 6 meet",
+        ),
+        (
+            chains::iiwa14(),
+            "joint 7 held (swept for every solution): spherical shoulder (axes 1, 2, 3 meet); axes 5 and 6 meet",
+        ),
+    ] {
+        let robot = load(&dir.write(&format!("{}.urdf", chain.name), chain.urdf()));
+        let model = redundant::detect(&robot).unwrap_or_else(|e| panic!("{}: {e}", chain.name));
+        assert_eq!(model.family(), family, "{}", chain.name);
+        let solver = RedundantSolver::new(&robot, model);
+        let limits = limits_of(&robot);
+        let mut ws = robot.workspace();
+        let mut found = Solutions::new(7);
+        for i in 0..60 {
+            let q = draw(&limits, &mut rng);
+            robot.forward(&q, &mut ws);
+            let target = robot.tip_pose(&ws);
+            solver.solve(&target, Some(&q), &mut found);
+            assert!(found.contains_near(&q, 1e-6), "{}: {q:?}", chain.name);
+            if i % 10 == 0 {
+                solver.solve(&target, None, &mut found);
+                for s in found.iter() {
+                    let (dp, dr) = pose_error(&robot, &mut ws, s, &target);
+                    assert!(dp <= 1e-9 && dr <= 1e-9, "{}: {s:?}", chain.name);
+                }
+                // Within half a step of q's joint 7 the sweep has a solution on q's branch.
+                let branch = loadplan_ik::branch_of(&robot, &mut ws, &q);
+                assert!(
+                    (0..found.len()).any(|k| (found.get(k)[6] - q[6]).abs() <= 0.5f64.to_radians()
+                        && found.branch(k) == branch),
+                    "{}: no sweep solution on {q:?}'s branch {branch}",
+                    chain.name
+                );
+            }
+        }
+    }
+}

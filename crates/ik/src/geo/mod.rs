@@ -38,12 +38,13 @@
 //! Frames: the planning chain's base frame; metres and radians.
 
 mod position;
+pub mod redundant;
 mod search;
 
 pub use position::Position;
 
 use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, six_revolute, solutions_within_limits, wrap,
+    self, ZeroAxes, closest_points, limits_of, revolute_chain, solutions_within_limits, wrap,
     zero_axes,
 };
 use crate::subproblems::{angle_taking, rotate, turn, turns_meeting};
@@ -209,8 +210,8 @@ fn model(axes: &ZeroAxes, reversed: bool, family: Family) -> Result<GeoModel, St
 /// taken: on 32 random configurations every solution must reproduce the pose by forward
 /// kinematics to 1e-9 m and 1e-9 rad, and one must be the configuration itself.
 pub fn detect(robot: &Robot) -> Result<GeoModel, String> {
-    six_revolute(robot, "an arm solved by subproblems")?;
-    let forward = zero_axes(robot);
+    revolute_chain(robot, 6, "an arm solved by subproblems")?;
+    let forward = zero_axes::<6>(robot);
     let backward = reversed(&forward);
     let mut reasons = Vec::new();
     for family in [
