@@ -202,3 +202,66 @@ fn bad_input_exits_2() {
         );
     }
 }
+
+/// An arm whose frames the OPW detector does not read (the Jaco-like test chain) is solved
+/// by subproblems: `inspect` names the family, and `ik --all` returns every solution by
+/// `geo`, each putting the tip at the pose by `fk`.
+#[test]
+fn an_arm_outside_opw_is_solved_by_subproblems_and_named() {
+    let dir = TempDir::new("cli-ik-geo");
+    let urdf = dir.write("jaco.urdf", tk::chains::jaco_spherical6().urdf());
+    let urdf = urdf.to_str().unwrap();
+    let inspect = loadplan(&["inspect", "--robot", urdf]).expect_code(0);
+    assert!(
+        inspect.stdout.contains(
+            "subproblems: yes: spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel: inverse kinematics is analytic (geo)"
+        ),
+        "{}",
+        inspect.stdout
+    );
+    let fk = |joints: &str| {
+        let v = loadplan(&["fk", "--robot", urdf, "--joints", joints, "--json"])
+            .expect_code(0)
+            .json();
+        let (p, q): (Vec<f64>, Vec<f64>) = (json_as(&v["position"]), json_as(&v["quaternion"]));
+        [p, q].concat()
+    };
+    let pose = fk("1.0,2.5,1.2,0.4,2.0,-0.3");
+    let text = pose
+        .iter()
+        .map(f64::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    let v = loadplan(&["ik", "--robot", urdf, "--pose", &text, "--all", "--json"])
+        .expect_code(0)
+        .json();
+    assert_eq!(v["solver"], "geo");
+    assert_eq!(
+        v["family"],
+        "spherical wrist (axes 4, 5, 6 meet); axes 2 and 3 parallel"
+    );
+    let all = solutions(&v);
+    assert!(all.len() >= 8, "{} solutions", all.len());
+    for s in &all {
+        let joints = s.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+        let reached = fk(&joints);
+        let sign = if reached[3..]
+            .iter()
+            .zip(&pose[3..])
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            < 0.0
+        {
+            -1.0
+        } else {
+            1.0
+        };
+        for i in 0..7 {
+            let want = if i < 3 { pose[i] } else { sign * pose[i] };
+            assert!(
+                (reached[i] - want).abs() < 1e-9,
+                "{s:?}: {reached:?} against {pose:?}"
+            );
+        }
+    }
+}

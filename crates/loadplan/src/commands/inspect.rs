@@ -199,10 +199,14 @@ fn report(robot: &Robot) -> Report<'_> {
                 reason: Some(reason),
             },
         },
-        geo: match loadplan_ik::geo::detect(robot) {
-            Ok(model) => GeoJson {
+        geo: match if robot.dof() == 7 {
+            loadplan_ik::geo::redundant::detect(robot).map(|m| m.family())
+        } else {
+            loadplan_ik::geo::detect(robot).map(|m| m.family())
+        } {
+            Ok(family) => GeoJson {
                 geo: true,
-                family: Some(model.family()),
+                family: Some(family),
                 reason: None,
             },
             Err(reason) => GeoJson {
@@ -402,6 +406,10 @@ fn print_text(r: &Report<'_>) {
                 reason.as_deref().unwrap_or("")
             );
             match (&r.geo.family, &r.geo.reason) {
+                (Some(family), _) if r.dof == 7 => println!(
+                    "subproblems: yes: {family}: analytic with --solver geo; inverse kinematics \
+                     is numeric by default (auto)"
+                ),
                 (Some(family), _) => {
                     println!("subproblems: yes: {family}: inverse kinematics is analytic (geo)")
                 }
