@@ -538,6 +538,24 @@ mod tests {
             ("True + 1", "2"),
             ("0 or 'default'", "default"),
             ("floor(-1.5)", "-2"),
+            // Python 3 with range and zip made lists (printed directly, Python shows a
+            // range and tuples).
+            ("range(3)", "[0, 1, 2]"),
+            ("range(1, 7, 2)", "[1, 3, 5]"),
+            ("range(5, 0, -2)", "[5, 3, 1]"),
+            ("range(0)", "[]"),
+            ("list('ab')", "['a', 'b']"),
+            ("zip([1, 2, 3], ['a', 'b'])", "[[1, 'a'], [2, 'b']]"),
+            ("sorted([3, 1.5, 2])", "[1.5, 2, 3]"),
+            ("sorted(['b', 'a'])", "['a', 'b']"),
+            ("sum([1, 2, 3.5])", "6.5"),
+            ("sum(range(4))", "6"),
+            ("any([0, '', 1])", "True"),
+            ("all([1, 'x'])", "True"),
+            ("all([])", "True"),
+            ("len(range(10))", "10"),
+            ("list({'a': 1, 'b': 2})", "['a', 'b']"),
+            ("max(range(4))", "3"),
         ] {
             assert_eq!(eval(text).to_string(), expected, "{text}");
         }
@@ -554,6 +572,10 @@ mod tests {
             ("(1", "expected ')'"),
             ("1 $ 2", "'$' is not part"),
             ("sin(1, 2)", "takes 1 argument"),
+            ("range(1.5)", "cannot be interpreted as an integer"),
+            ("range(1, 2, 0)", "must not be zero"),
+            ("sorted([1, 'a'])", "'<'"),
+            ("list(3)", "not iterable"),
         ] {
             let e = evaluate(text, &mut names).unwrap_err();
             assert!(e.contains(fragment), "{text}: {e}");

@@ -38,6 +38,13 @@ pub(super) fn builtin(name: &str) -> Option<&'static str> {
         "str",
         "bool",
         "round",
+        "range",
+        "list",
+        "zip",
+        "sorted",
+        "sum",
+        "any",
+        "all",
         "load_yaml",
         "math",
         "xacro",
@@ -51,7 +58,24 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
             "pi" => Ok(Value::Float(std::f64::consts::PI)),
             "e" => Ok(Value::Float(std::f64::consts::E)),
             _ => builtin(name)
-                .filter(|n| !["load_yaml", "math", "xacro", "len", "str", "bool"].contains(n))
+                .filter(|n| {
+                    ![
+                        "load_yaml",
+                        "math",
+                        "xacro",
+                        "len",
+                        "str",
+                        "bool",
+                        "range",
+                        "list",
+                        "zip",
+                        "sorted",
+                        "sum",
+                        "any",
+                        "all",
+                    ]
+                    .contains(n)
+                })
                 .map(Value::Builtin)
                 .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
         },
@@ -463,8 +487,111 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
                 }
             }
         }
+        "range" => range(args),
+        "list" => {
+            arity(1)?;
+            items(name, &args[0]).map(Value::List)
+        }
+        "zip" => {
+            let lists = args
+                .iter()
+                .map(|a| items(name, a))
+                .collect::<Result<Vec<_>, _>>()?;
+            let n = lists.iter().map(Vec::len).min().unwrap_or(0);
+            Ok(Value::List(
+                (0..n)
+                    .map(|i| Value::List(lists.iter().map(|l| l[i].clone()).collect()))
+                    .collect(),
+            ))
+        }
+        "sorted" => {
+            arity(1)?;
+            let mut list = items(name, &args[0])?;
+            // Insertion sort by Python's `<`: stable, and an error (not a guess) where
+            // two items do not compare.
+            for i in 1..list.len() {
+                let mut j = i;
+                while j > 0 && compare(&list[j], "<", &list[j - 1])? {
+                    list.swap(j, j - 1);
+                    j -= 1;
+                }
+            }
+            Ok(Value::List(list))
+        }
+        "sum" => {
+            let mut total = args.get(1).cloned().unwrap_or(Value::Int(0));
+            for item in items(name, args.first().ok_or("sum() needs a list")?)? {
+                total = arithmetic(&total, "+", &item)?;
+            }
+            Ok(total)
+        }
+        "any" | "all" => {
+            arity(1)?;
+            let list = items(name, &args[0])?;
+            Ok(Value::Bool(if name == "any" {
+                list.iter().any(Value::truthy)
+            } else {
+                list.iter().all(Value::truthy)
+            }))
+        }
         other => Err(format!("'{other}' is a module, not a function")),
     }
+}
+
+/// The items of an iterable, as Python's `name()` iterates it: a list's items, a string's
+/// characters, a dict's keys.
+fn items(name: &str, value: &Value) -> Result<Vec<Value>, String> {
+    match value {
+        Value::List(l) => Ok(l.clone()),
+        Value::Str(s) => Ok(s.chars().map(|c| Value::Str(c.to_string())).collect()),
+        Value::Dict(d) => Ok(d.iter().map(|(k, _)| Value::Str(k.clone())).collect()),
+        v => Err(format!(
+            "{name}(): '{}' object is not iterable",
+            v.type_name()
+        )),
+    }
+}
+
+/// Python's `range(stop)`, `range(start, stop)` and `range(start, stop, step)`, as a
+/// list; ints only.
+fn range(args: &[Value]) -> Result<Value, String> {
+    let int = |v: &Value| match v {
+        Value::Int(i) => Ok(*i),
+        Value::Bool(b) => Ok(i64::from(*b)),
+        v => Err(format!(
+            "range(): '{}' object cannot be interpreted as an integer",
+            v.type_name()
+        )),
+    };
+    let (start, stop, step) = match args {
+        [stop] => (0, int(stop)?, 1),
+        [start, stop] => (int(start)?, int(stop)?, 1),
+        [start, stop, step] => (int(start)?, int(stop)?, int(step)?),
+        _ => {
+            return Err(format!(
+                "range() takes 1 to 3 arguments, {} given",
+                args.len()
+            ));
+        }
+    };
+    if step == 0 {
+        return Err("range() arg 3 must not be zero".into());
+    }
+    let count = if step > 0 {
+        (stop - start + step - 1).div_euclid(step)
+    } else {
+        (start - stop - step - 1).div_euclid(-step)
+    };
+    if count > 1_000_000 {
+        return Err(format!(
+            "range() of {count} items: more than xacro files need"
+        ));
+    }
+    Ok(Value::List(
+        (0..count.max(0))
+            .map(|k| Value::Int(start + k * step))
+            .collect(),
+    ))
 }
 
 /// Python's `min` and `max` (`name`) of `args`, or of the one list given.
