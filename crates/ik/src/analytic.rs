@@ -126,7 +126,8 @@ pub(crate) fn solutions_within_limits<const N: usize>(
 /// Adds to `out` every joint vector equal to the closed-form solution `q` (URDF angles)
 /// modulo 2 pi joint by joint that lies within `limits` (a joint without limits: the
 /// angle in `(-pi, pi]`); an angle within [`LIMIT_TOLERANCE`] outside a limit (rounding,
-/// for a configuration exactly at the limit) is clamped onto it. Nothing is added when
+/// for a configuration exactly at the limit) is clamped onto it. A `q` that misses the
+/// target by between 1e-9 and 1e-6 is first polished ([`polish`]). Nothing is added when
 /// forward kinematics does not confirm `q` to 1e-9 m and 1e-9 rad, or when `q` equals
 /// (within 1e-9 per joint, modulo 2 pi) one of the solutions in `seen`, where it goes
 /// otherwise: the joint vectors added are then new, and are added without a search of
@@ -172,12 +173,27 @@ pub(crate) fn push_within_limits<const N: usize>(
     }
     // Angles a turn apart reach the same pose and lie on the same branch: one forward
     // kinematics check serves them all.
-    let first: [f64; N] = std::array::from_fn(|i| options[i][0]);
-    robot.chain_forward(&first, ws);
-    let reached = ws.tip_pose();
-    let dp = (reached.translation.vector - target.translation.vector).norm();
-    if dp > 1e-9 || reached.rotation.angle_to(&target.rotation) > 1e-9 {
+    let mut first: [f64; N] = std::array::from_fn(|i| options[i][0]);
+    let (dp, dr) = pose_error_of(robot, ws, &first, target);
+    if dp.max(dr) > 1e-6 {
         return;
+    }
+    if dp.max(dr) > 1e-9 {
+        let raw = first;
+        if !polish(robot, ws, &mut first, target) {
+            return;
+        }
+        for i in 0..N {
+            let (lo, hi) = limits[i];
+            for option in &mut options[i][..counts[i]] {
+                *option += first[i] - raw[i];
+                if *option < lo - LIMIT_TOLERANCE || *option > hi + LIMIT_TOLERANCE {
+                    return;
+                }
+                *option = option.clamp(lo, hi);
+            }
+        }
+        robot.chain_forward(&first, ws);
     }
     seen.push(*q);
     let branch = crate::branch::chain_branch(ws);
@@ -198,6 +214,57 @@ pub(crate) fn push_within_limits<const N: usize>(
             return;
         }
     }
+}
+
+/// The position error (m) and orientation error (rad) of the tip at `q` against `target`,
+/// by the chain's own kinematics (left in `ws`).
+fn pose_error_of(
+    robot: &Robot,
+    ws: &mut ChainWorkspace,
+    q: &[f64],
+    target: &Isometry,
+) -> (f64, f64) {
+    robot.chain_forward(q, ws);
+    let reached = ws.tip_pose();
+    (
+        (reached.translation.vector - target.translation.vector).norm(),
+        reached.rotation.angle_to(&target.rotation),
+    )
+}
+
+/// Polishes a closed-form solution `q` that misses `target` by between 1e-9 and 1e-6 (m and
+/// rad), as next to a tangency of a subproblem, whose square root leaves the square root of
+/// the rounding (1.5e-8): up to three Gauss-Newton steps on the chain's Jacobian (damped by
+/// 1e-12, so that a singular configuration still takes the least step). True when `q` then
+/// reaches `target` to 1e-9 m and 1e-9 rad.
+fn polish(robot: &Robot, ws: &mut ChainWorkspace, q: &mut [f64], target: &Isometry) -> bool {
+    let n = q.len();
+    let mut jacobian = na::Matrix6xX::zeros(n);
+    for _ in 0..3 {
+        robot.chain_forward(q, ws);
+        let reached = ws.tip_pose();
+        let linear = target.translation.vector - reached.translation.vector;
+        let angular = (target.rotation * reached.rotation.inverse()).scaled_axis();
+        if linear.norm().max(angular.norm()) <= 1e-9 {
+            return true;
+        }
+        robot.chain_jacobian(ws, &mut jacobian);
+        let error = na::Vector6::new(
+            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z,
+        );
+        let normal = jacobian.transpose() * &jacobian + na::DMatrix::identity(n, n) * 1e-12;
+        let Some(step) = normal
+            .cholesky()
+            .map(|c| c.solve(&(jacobian.transpose() * error)))
+        else {
+            return false;
+        };
+        for (v, d) in q.iter_mut().zip(step.iter()) {
+            *v += d;
+        }
+    }
+    let (dp, dr) = pose_error_of(robot, ws, q, target);
+    dp.max(dr) <= 1e-9
 }
 
 /// The position limits of the chain's six joints.
