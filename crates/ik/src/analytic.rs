@@ -308,3 +308,34 @@ pub(crate) fn verify(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use loadplan_robot::LoadOptions;
+
+    /// A closed-form solution a little off its pose (as next to a tangency) is polished onto
+    /// it; one far off is dropped.
+    #[test]
+    fn a_solution_slightly_off_its_pose_is_polished_and_one_far_off_dropped() {
+        let robot =
+            Robot::load(&loadplan_testkit::loader6_urdf(), &LoadOptions::default()).unwrap();
+        let limits = limits_of(&robot);
+        let mut ws = robot.chain_workspace();
+        let mut full = robot.workspace();
+        let q = [0.3, 1.2, 1.9, 0.1, 0.8, -0.2];
+        robot.forward(&q, &mut full);
+        let target = robot.tip_pose(&full);
+        let mut out = Solutions::new(6);
+        let off = |d: f64| -> [f64; 6] { std::array::from_fn(|i| q[i] + d * (i as f64 - 2.5)) };
+        let (dp, _) = crate::pose_error(&robot, &mut full, &off(3e-8), &target);
+        assert!(dp > 1e-9, "the test's offset must miss the pose ({dp:e})");
+        solutions_within_limits(&robot, &limits, &mut ws, [off(3e-8)], &target, &mut out);
+        assert_eq!(out.len(), 1);
+        assert!(out.contains_near(&q, 1e-7), "{:?}", out.get(0));
+        let (dp, dr) = crate::pose_error(&robot, &mut full, out.get(0), &target);
+        assert!(dp <= 1e-9 && dr <= 1e-9);
+        solutions_within_limits(&robot, &limits, &mut ws, [off(1e-3)], &target, &mut out);
+        assert!(out.is_empty());
+    }
+}
