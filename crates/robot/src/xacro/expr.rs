@@ -8,7 +8,9 @@
 //! `upper`, `replace`, `startswith`, `endswith` and `join`. An expression's own text is
 //! expanded (`$(...)`, `${...}`) before it is evaluated, as xacro does.
 
-use super::ops::{arithmetic, attribute, builtin, call_builtin, call_method, compare, subscript};
+use super::ops::{
+    arithmetic, attribute, builtin, call_builtin, call_method, compare, slice, subscript,
+};
 use super::value::Value;
 
 /// What an expression needs from its surroundings: the value of a name, and YAML files.
@@ -335,7 +337,26 @@ impl Parser<'_, '_> {
         let mut value = self.atom()?;
         loop {
             if self.eat_op("[") {
-                let index = self.ternary()?;
+                // An index, or a slice `[start:stop:step]` with any part left out.
+                let part = |p: &mut Self, ends: &[&str]| -> Result<Option<Value>, String> {
+                    match p.peek() {
+                        Some(Token::Op(op)) if ends.contains(op) => Ok(None),
+                        _ => p.ternary().map(Some),
+                    }
+                };
+                let start = part(self, &[":"])?;
+                if self.eat_op(":") {
+                    let stop = part(self, &[":", "]"])?;
+                    let step = if self.eat_op(":") {
+                        part(self, &["]"])?
+                    } else {
+                        None
+                    };
+                    self.expect("]")?;
+                    value = self.apply(|| slice(&value, [&start, &stop, &step]))?;
+                    continue;
+                }
+                let index = start.ok_or("expected an index inside '[]'")?;
                 self.expect("]")?;
                 value = self.apply(|| subscript(&value, &index))?;
             } else if self.eat_op(".") {
@@ -556,6 +577,16 @@ mod tests {
             ("len(range(10))", "10"),
             ("list({'a': 1, 'b': 2})", "['a', 'b']"),
             ("max(range(4))", "3"),
+            ("[1, 2, 3, 4][1:3]", "[2, 3]"),
+            ("[1, 2, 3, 4][::-1]", "[4, 3, 2, 1]"),
+            ("[1, 2, 3, 4][-2:]", "[3, 4]"),
+            ("'abcdef'[1:5:2]", "bd"),
+            ("'abcdef'[:-1]", "abcde"),
+            ("[1, 2, 3][5:]", "[]"),
+            ("[1, 2, 3][::2]", "[1, 3]"),
+            ("'abc'[::-2]", "ca"),
+            ("[1, 2, 3, 4][3:0:-1]", "[4, 3, 2]"),
+            ("[1,2,3][-10:2]", "[1, 2]"),
         ] {
             assert_eq!(eval(text).to_string(), expected, "{text}");
         }
@@ -576,6 +607,8 @@ mod tests {
             ("range(1, 2, 0)", "must not be zero"),
             ("sorted([1, 'a'])", "'<'"),
             ("list(3)", "not iterable"),
+            ("[1, 2][::0]", "cannot be zero"),
+            ("[1, 2][0.5:]", "must be integers"),
         ] {
             let e = evaluate(text, &mut names).unwrap_err();
             assert!(e.contains(fragment), "{text}: {e}");

@@ -230,6 +230,71 @@ fn keys(entries: &[(String, Value)]) -> String {
         .join(", ")
 }
 
+/// Python's slice `value[start:stop:step]` of a list or a string (`None` where a part is
+/// left out): negative indices count from the end, and indices beyond the ends are
+/// clamped to them.
+pub(super) fn slice(value: &Value, parts: [&Option<Value>; 3]) -> Result<Value, String> {
+    let int = |v: &Option<Value>| -> Result<Option<i64>, String> {
+        match v {
+            None | Some(Value::None) => Ok(None),
+            Some(Value::Int(i)) => Ok(Some(*i)),
+            Some(Value::Bool(b)) => Ok(Some(i64::from(*b))),
+            Some(v) => Err(format!(
+                "slice indices must be integers or None, not '{}'",
+                v.type_name()
+            )),
+        }
+    };
+    let [start, stop, step] = parts;
+    let step = int(step)?.unwrap_or(1);
+    if step == 0 {
+        return Err("slice step cannot be zero".into());
+    }
+    let pick = |n: usize| -> Result<Vec<usize>, String> {
+        let n = n as i64;
+        let bound = |i: Option<i64>, default: i64| -> i64 {
+            match i {
+                None => default,
+                Some(i) => {
+                    let i = if i < 0 { i + n } else { i };
+                    if step > 0 {
+                        i.clamp(0, n)
+                    } else {
+                        i.clamp(-1, n - 1)
+                    }
+                }
+            }
+        };
+        let (from, to) = if step > 0 {
+            (bound(int(start)?, 0), bound(int(stop)?, n))
+        } else {
+            (bound(int(start)?, n - 1), bound(int(stop)?, -1))
+        };
+        let mut out = Vec::new();
+        let mut i = from;
+        while (step > 0 && i < to) || (step < 0 && i > to) {
+            out.push(i as usize);
+            i += step;
+        }
+        Ok(out)
+    };
+    match value {
+        Value::List(items) => Ok(Value::List(
+            pick(items.len())?
+                .into_iter()
+                .map(|i| items[i].clone())
+                .collect(),
+        )),
+        Value::Str(s) => {
+            let chars: Vec<char> = s.chars().collect();
+            Ok(Value::Str(
+                pick(chars.len())?.into_iter().map(|i| chars[i]).collect(),
+            ))
+        }
+        v => Err(format!("'{}' object is not subscriptable", v.type_name())),
+    }
+}
+
 pub(super) fn subscript(value: &Value, index: &Value) -> Result<Value, String> {
     match (value, index) {
         (Value::Dict(entries), key) => {
