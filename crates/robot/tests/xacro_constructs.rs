@@ -492,3 +492,27 @@ fn optional_includes_and_the_working_folder() {
         )
     );
 }
+
+/// `xacro.abs_filename` puts the current file's folder before a relative name, as xacro's
+/// `abs_filename_spec` does, in an included file too; an absolute name stays.
+#[test]
+fn abs_filename_is_relative_to_the_current_file() {
+    let dir = TempDir::new("xacro-abs");
+    dir.write(
+        "sub/part.xacro",
+        format!(
+            "{HEAD}<link name=\"p\" f=\"${{xacro.abs_filename('mesh.stl')}}\" a=\"${{xacro.abs_filename('/m/x.stl')}}\"/></robot>"
+        ),
+    );
+    let main = dir.write(
+        "main.urdf.xacro",
+        format!(
+            "{HEAD}<link name=\"m\" f=\"${{xacro.abs_filename('c.yaml')}}\"/><xacro:include filename=\"sub/part.xacro\"/></robot>\n"
+        ),
+    );
+    let text = expand(&main, &[], &[]).unwrap_or_else(|e| panic!("{e}"));
+    let folder = dir.path().display().to_string();
+    assert!(text.contains(&format!("f=\"{folder}/c.yaml\"")), "{text}");
+    assert!(text.contains(&format!("f=\"{folder}/sub/mesh.stl\"")), "{text}");
+    assert!(text.contains("a=\"/m/x.stl\""), "{text}");
+}

@@ -17,8 +17,9 @@ use super::value::Value;
 pub trait Context {
     /// The value of a property; `Err` with the message when it is undefined.
     fn lookup(&mut self, name: &str) -> Result<Value, String>;
-    /// The contents of a YAML file named in the document.
-    fn load_yaml(&mut self, file: &str) -> Result<Value, String>;
+    /// One of xacro's functions of a file named in the document: `load_yaml` (its
+    /// contents) or `abs_filename` (its path, relative to the current file's folder).
+    fn file(&mut self, function: &str, file: &str) -> Result<Value, String>;
     /// One of the [`SUBSTITUTION_FUNCTIONS`] (`arg`, `find`, `env`, `optenv`, `dirname`)
     /// called with `args`: `$(eval ...)` has them, `${...}` does not.
     fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String>;
@@ -474,11 +475,11 @@ impl Parser<'_, '_> {
         if SUBSTITUTION_FUNCTIONS.contains(name) {
             return self.ctx.substitution(name, args);
         }
-        if *name == "load_yaml" {
+        if matches!(*name, "load_yaml" | "abs_filename") {
             let [Value::Str(file)] = args else {
-                return Err("load_yaml takes one file name".into());
+                return Err(format!("{name} takes one file name"));
             };
-            return self.ctx.load_yaml(file);
+            return self.ctx.file(name, file);
         }
         call_builtin(name, args)
     }
@@ -498,7 +499,7 @@ mod tests {
                 .map(|(_, v)| v.clone())
                 .ok_or_else(|| format!("undefined '{name}'"))
         }
-        fn load_yaml(&mut self, _: &str) -> Result<Value, String> {
+        fn file(&mut self, _: &str, _: &str) -> Result<Value, String> {
             Err("no files".into())
         }
         fn substitution(&mut self, name: &str, _: &[Value]) -> Result<Value, String> {

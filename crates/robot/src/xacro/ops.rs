@@ -46,6 +46,7 @@ pub(super) fn builtin(name: &str) -> Option<&'static str> {
         "any",
         "all",
         "load_yaml",
+        "abs_filename",
         "math",
         "xacro",
     ];
@@ -80,6 +81,7 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
                 .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
         },
         Value::Builtin("xacro") if name == "load_yaml" => Ok(Value::Builtin("load_yaml")),
+        Value::Builtin("xacro") if name == "abs_filename" => Ok(Value::Builtin("abs_filename")),
         Value::Str(_) => STR_METHODS
             .iter()
             .find(|m| **m == name)

@@ -112,9 +112,14 @@ impl expr::Context for Scope<'_, '_> {
         ))
     }
 
-    fn load_yaml(&mut self, file: &str) -> Result<Value, String> {
+    fn file(&mut self, function: &str, file: &str) -> Result<Value, String> {
         let current = self.x.current_file();
         let path = current.parent().unwrap_or(Path::new(".")).join(file);
+        if function == "abs_filename" {
+            // As xacro's abs_filename_spec: the current file's folder before a relative
+            // name (an absolute one is kept, as `join` keeps it).
+            return Ok(Value::Str(path.display().to_string()));
+        }
         let text = std::fs::read_to_string(&path)
             .map_err(|e| format!("load_yaml: cannot read {}: {e}", path.display()))?;
         let y = yaml::parse(&text).map_err(|e| format!("load_yaml: {}: {e}", path.display()))?;
@@ -140,8 +145,8 @@ impl expr::Context for EvalScope<'_, '_> {
             })
     }
 
-    fn load_yaml(&mut self, _file: &str) -> Result<Value, String> {
-        Err("load_yaml is not available in $(eval ...)".into())
+    fn file(&mut self, function: &str, _file: &str) -> Result<Value, String> {
+        Err(format!("{function} is not available in $(eval ...)"))
     }
 
     fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String> {
