@@ -513,6 +513,9 @@ fn abs_filename_is_relative_to_the_current_file() {
     let text = expand(&main, &[], &[]).unwrap_or_else(|e| panic!("{e}"));
     let folder = dir.path().display().to_string();
     assert!(text.contains(&format!("f=\"{folder}/c.yaml\"")), "{text}");
-    assert!(text.contains(&format!("f=\"{folder}/sub/mesh.stl\"")), "{text}");
+    assert!(
+        text.contains(&format!("f=\"{folder}/sub/mesh.stl\"")),
+        "{text}"
+    );
     assert!(text.contains("a=\"/m/x.stl\""), "{text}");
 }
