@@ -5,52 +5,39 @@
 
 use super::value::Value;
 
+/// Python's `math` functions that xacro's expressions reach, bare or as `math.NAME`.
+const MATH: &[&str] = &[
+    "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "sqrt", "exp",
+    "log", "log10", "pow", "fabs", "floor", "ceil", "radians", "degrees", "hypot",
+];
+
+/// Python's built-in functions, and xacro's functions and modules, by name.
+const OTHERS: &[&str] = &[
+    "abs",
+    "min",
+    "max",
+    "len",
+    "int",
+    "float",
+    "str",
+    "bool",
+    "round",
+    "range",
+    "list",
+    "zip",
+    "sorted",
+    "sum",
+    "any",
+    "all",
+    "load_yaml",
+    "abs_filename",
+    "math",
+    "xacro",
+];
+
 /// The built-in functions and modules by name.
 pub(super) fn builtin(name: &str) -> Option<&'static str> {
-    const NAMES: &[&str] = &[
-        "sin",
-        "cos",
-        "tan",
-        "asin",
-        "acos",
-        "atan",
-        "atan2",
-        "sinh",
-        "cosh",
-        "tanh",
-        "sqrt",
-        "exp",
-        "log",
-        "log10",
-        "pow",
-        "fabs",
-        "floor",
-        "ceil",
-        "radians",
-        "degrees",
-        "hypot",
-        "abs",
-        "min",
-        "max",
-        "len",
-        "int",
-        "float",
-        "str",
-        "bool",
-        "round",
-        "range",
-        "list",
-        "zip",
-        "sorted",
-        "sum",
-        "any",
-        "all",
-        "load_yaml",
-        "abs_filename",
-        "math",
-        "xacro",
-    ];
-    NAMES.iter().copied().find(|n| *n == name)
+    MATH.iter().chain(OTHERS).copied().find(|n| *n == name)
 }
 
 pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
@@ -58,30 +45,20 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
         Value::Builtin("math") => match name {
             "pi" => Ok(Value::Float(std::f64::consts::PI)),
             "e" => Ok(Value::Float(std::f64::consts::E)),
-            _ => builtin(name)
-                .filter(|n| {
-                    ![
-                        "load_yaml",
-                        "math",
-                        "xacro",
-                        "len",
-                        "str",
-                        "bool",
-                        "range",
-                        "list",
-                        "zip",
-                        "sorted",
-                        "sum",
-                        "any",
-                        "all",
-                    ]
-                    .contains(n)
-                })
+            _ => MATH
+                .iter()
+                .copied()
+                .find(|n| *n == name)
                 .map(Value::Builtin)
                 .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
         },
-        Value::Builtin("xacro") if name == "load_yaml" => Ok(Value::Builtin("load_yaml")),
-        Value::Builtin("xacro") if name == "abs_filename" => Ok(Value::Builtin("abs_filename")),
+        Value::Builtin("xacro") if matches!(name, "load_yaml" | "abs_filename") => {
+            Ok(Value::Builtin(if name == "load_yaml" {
+                "load_yaml"
+            } else {
+                "abs_filename"
+            }))
+        }
         Value::Str(_) => STR_METHODS
             .iter()
             .find(|m| **m == name)
