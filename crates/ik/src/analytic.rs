@@ -5,10 +5,11 @@
 //!
 //! Frames: everything in the planning chain's base frame; metres and radians.
 
-use crate::{LIMIT_TOLERANCE, Solutions, pose_error};
+use crate::{IkSolver, LIMIT_TOLERANCE, Solutions, pose_error};
 use k::nalgebra as na;
 use loadplan_robot::{ChainWorkspace, Isometry, JointKind, Robot};
 use rand::{RngExt, SeedableRng};
+use std::cell::RefCell;
 use std::f64::consts::PI;
 
 /// Why `robot`'s planning chain is not `n` revolute joints without mimics, if it is not;
@@ -101,6 +102,73 @@ pub(crate) fn closest_points(
 pub(crate) fn wrap(a: f64) -> f64 {
     let w = a.rem_euclid(2.0 * PI);
     if w > PI { w - 2.0 * PI } else { w }
+}
+
+/// A closed-form model of a six-axis chain ([`crate::opw::OpwModel`],
+/// [`crate::ur::UrModel`], [`crate::geo::GeoModel`]): the joint vectors that reach a pose.
+pub trait ClosedForm {
+    /// The solver's name (`opw`, `ur`, `geo`).
+    const NAME: &'static str;
+
+    /// The arm's family in words; the name where there is no more to say.
+    fn family(&self) -> String {
+        Self::NAME.to_string()
+    }
+
+    /// The closed-form joint vectors (URDF angles) reaching `target` (`T_base_tip`);
+    /// where an angle is free (at a singularity), `reference`'s (URDF angles in
+    /// `(-pi, pi]`).
+    fn solutions(&self, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]>;
+}
+
+/// The solver of a closed-form model `M` for one robot.
+pub struct AnalyticSolver<'a, M> {
+    robot: &'a Robot,
+    model: M,
+    limits: Vec<(f64, f64)>,
+    /// Forward kinematics of the chain for the checks, reused by every solve.
+    ws: RefCell<ChainWorkspace>,
+}
+
+impl<'a, M: ClosedForm> AnalyticSolver<'a, M> {
+    /// The solver for `robot` with its detected `model`.
+    pub fn new(robot: &'a Robot, model: M) -> Self {
+        Self {
+            robot,
+            model,
+            limits: limits_of(robot),
+            ws: RefCell::new(robot.chain_workspace()),
+        }
+    }
+
+    /// The model in use.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+}
+
+impl<M: ClosedForm> IkSolver for AnalyticSolver<'_, M> {
+    fn name(&self) -> &'static str {
+        M::NAME
+    }
+
+    fn family(&self) -> String {
+        self.model.family()
+    }
+
+    /// Every solution within the limits: each closed-form solution with every angle equal
+    /// to it modulo 2 pi within its joint's limits (a continuous joint: the one in
+    /// `(-pi, pi]`), confirmed by forward kinematics to 1e-9 m and 1e-9 rad (see
+    /// [`solutions_within_limits`]). The seed, wrapped, gives the free angles.
+    fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
+        let reference: [f64; 6] = match seed {
+            Some(s) => std::array::from_fn(|i| wrap(s[i])),
+            None => [0.0; 6],
+        };
+        let solutions = self.model.solutions(target, &reference);
+        let ws = &mut *self.ws.borrow_mut();
+        solutions_within_limits(self.robot, &self.limits, ws, solutions, target, out);
+    }
 }
 
 /// Replaces the contents of `out` with every joint vector equal to one of the

@@ -115,15 +115,11 @@ pub fn singularity_measures(robot: &Robot, ws: &FkWorkspace) -> Option<Singulari
 /// a chain whose movable joints are all active (none mimics another): the same as
 /// [`branch_at`] after [`Robot::forward`], from the chain's joint axes alone.
 pub(crate) fn chain_branch(ws: &ChainWorkspace) -> Branch {
-    let n = ws.joint_axes().len();
-    if n < 6 {
+    let (origins, axes) = ws.joint_axes();
+    if axes.len() < 6 {
         return Branch::default();
     }
-    measures(n, |i| {
-        let (o, z) = ws.joint_axes().nth(i).expect("a joint of the chain");
-        (*o, *z)
-    })
-    .branch()
+    measures(axes.len(), |i| (origins[i], axes[i])).branch()
 }
 
 /// The measures of a chain of `n` joints, joint `i`'s axis a point and a unit direction
@@ -190,13 +186,9 @@ mod tests {
                     .collect();
                 robot.forward(&q, &mut full);
                 robot.chain_forward(&q, &mut chain);
-                let (a, b) = (singularity_measures(&robot, &full).unwrap(), {
-                    let n = chain.joint_axes().len();
-                    measures(n, |i| {
-                        let (o, z) = chain.joint_axes().nth(i).unwrap();
-                        (*o, *z)
-                    })
-                });
+                let (origins, axes) = chain.joint_axes();
+                let a = singularity_measures(&robot, &full).unwrap();
+                let b = measures(axes.len(), |i| (origins[i], axes[i]));
                 for (x, y) in [
                     (a.shoulder, b.shoulder),
                     (a.elbow, b.elbow),

@@ -47,6 +47,7 @@ pub mod opw;
 mod subproblems;
 pub mod ur;
 
+pub use analytic::{AnalyticSolver, ClosedForm};
 pub use branch::{Branch, SingularityMeasures, branch_at, branch_of, singularity_measures};
 
 use loadplan_robot::{FkWorkspace, Isometry, Robot};
@@ -315,21 +316,21 @@ impl SolverSetup {
         let geo = || self.geo.get_or_init(|| geo::detect(robot));
         Ok(match kind {
             SolverKind::Auto => match opw() {
-                Ok(model) => Box::new(opw::OpwSolver::new(robot, *model)),
+                Ok(model) => Box::new(AnalyticSolver::new(robot, *model)),
                 Err(_) => match ur() {
-                    Ok(model) => Box::new(ur::UrSolver::new(robot, *model)),
+                    Ok(model) => Box::new(AnalyticSolver::new(robot, *model)),
                     Err(_) => match geo() {
-                        Ok(model) => Box::new(geo::GeoSolver::new(robot, *model)),
+                        Ok(model) => Box::new(AnalyticSolver::new(robot, *model)),
                         Err(_) => numeric_solver(numeric),
                     },
                 },
             },
             SolverKind::Opw => match opw() {
-                Ok(model) => Box::new(opw::OpwSolver::new(robot, *model)),
+                Ok(model) => Box::new(AnalyticSolver::new(robot, *model)),
                 Err(reason) => return Err(format!("not an OPW arm: {reason}")),
             },
             SolverKind::Ur => match ur() {
-                Ok(model) => Box::new(ur::UrSolver::new(robot, *model)),
+                Ok(model) => Box::new(AnalyticSolver::new(robot, *model)),
                 Err(reason) => {
                     return Err(format!("not an arm with three parallel axes: {reason}"));
                 }
@@ -341,7 +342,7 @@ impl SolverSetup {
                 }
             }
             SolverKind::Geo => match geo() {
-                Ok(model) => Box::new(geo::GeoSolver::new(robot, *model)),
+                Ok(model) => Box::new(AnalyticSolver::new(robot, *model)),
                 Err(reason) => return Err(format!("no subproblem family fits: {reason}")),
             },
             SolverKind::Numeric => numeric_solver(numeric),

@@ -10,15 +10,11 @@
 //! orientation. A URDF's joint angles relate to the OPW angles by
 //! `q_opw[i] = sign_corrections[i] * q_urdf[i] - offsets[i]`.
 
-use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, revolute_chain, solutions_within_limits, wrap,
-    zero_axes,
-};
-use crate::{IkSolver, Solutions};
+use crate::analytic::{self, ZeroAxes, closest_points, revolute_chain, wrap, zero_axes};
+use crate::{AnalyticSolver, ClosedForm};
 use k::nalgebra as na;
-use loadplan_robot::{ChainWorkspace, Isometry, Robot};
+use loadplan_robot::{Isometry, Robot};
 use serde::Serialize;
-use std::cell::RefCell;
 use std::f64::consts::PI;
 
 /// The seven OPW parameters, metres.
@@ -369,47 +365,16 @@ pub fn inverse(p: &OpwParameters, target: &Isometry, reference: &[f64; 6]) -> Ra
 }
 
 /// The analytic solver for an OPW chain.
-pub struct OpwSolver<'a> {
-    robot: &'a Robot,
-    model: OpwModel,
-    limits: Vec<(f64, f64)>,
-    /// Forward kinematics of the chain for the checks, reused by every solve.
-    ws: RefCell<ChainWorkspace>,
-}
+pub type OpwSolver<'a> = AnalyticSolver<'a, OpwModel>;
 
-impl<'a> OpwSolver<'a> {
-    /// The solver for `robot` with its detected `model`.
-    pub fn new(robot: &'a Robot, model: OpwModel) -> Self {
-        Self {
-            robot,
-            model,
-            limits: limits_of(robot),
-            ws: RefCell::new(robot.chain_workspace()),
-        }
-    }
+impl ClosedForm for OpwModel {
+    const NAME: &'static str = "opw";
 
-    /// The model in use.
-    pub fn model(&self) -> &OpwModel {
-        &self.model
-    }
-}
-
-impl IkSolver for OpwSolver<'_> {
-    fn name(&self) -> &'static str {
-        "opw"
-    }
-
-    /// Every solution within the limits: for each of the (up to eight) OPW solutions,
-    /// each joint takes every angle equal to it modulo 2 pi that lies within its limits
-    /// (a continuous joint: the one in `(-pi, pi]`); an angle within [`crate::LIMIT_TOLERANCE`]
-    /// outside a limit (rounding, for a configuration exactly at the limit) is clamped
-    /// onto it. Solutions that forward kinematics
-    /// does not confirm to 1e-9 m and 1e-9 rad are dropped.
-    fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
-        let reference = self.model.opw_angles(seed.unwrap_or(&[0.0; 6])).map(wrap);
-        let raw = inverse(&self.model.parameters, target, &reference);
-        let solutions = raw.iter().map(|q| self.model.urdf_angles(q));
-        let ws = &mut *self.ws.borrow_mut();
-        solutions_within_limits(self.robot, &self.limits, ws, solutions, target, out);
+    fn solutions(&self, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
+        let reference = self.opw_angles(reference).map(wrap);
+        inverse(&self.parameters, target, &reference)
+            .iter()
+            .map(|q| self.urdf_angles(q))
+            .collect()
     }
 }

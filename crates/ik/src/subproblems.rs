@@ -168,11 +168,12 @@ pub(crate) fn two_turns(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
 
-    fn unit(rng: &mut impl rand::Rng) -> V {
+    /// A random unit vector.
+    pub(crate) fn unit(rng: &mut impl rand::Rng) -> V {
         V::new(
             rng.random_range(-1.0..1.0),
             rng.random_range(-1.0..1.0),

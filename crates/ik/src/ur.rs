@@ -24,15 +24,11 @@
 //! Eight solutions at most, each verified by forward kinematics. Frames: the planning
 //! chain's base frame; metres and radians.
 
-use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, revolute_chain, solutions_within_limits, wrap,
-    zero_axes,
-};
+use crate::analytic::{self, ZeroAxes, closest_points, revolute_chain, wrap, zero_axes};
 use crate::subproblems::{Turns, angle_taking, screw, turn, turns_meeting};
-use crate::{IkSolver, Solutions};
+use crate::{AnalyticSolver, ClosedForm};
 use k::nalgebra as na;
-use loadplan_robot::{ChainWorkspace, Isometry, Robot};
-use std::cell::RefCell;
+use loadplan_robot::{Isometry, Robot};
 use std::f64::consts::PI;
 
 /// Geometric tolerance of detection, metres and radians (as for OPW arms).
@@ -207,41 +203,12 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
 }
 
 /// The analytic solver for a chain with three parallel axes and an offset wrist.
-pub struct UrSolver<'a> {
-    robot: &'a Robot,
-    model: UrModel,
-    limits: Vec<(f64, f64)>,
-    /// Forward kinematics of the chain for the checks, reused by every solve.
-    ws: RefCell<ChainWorkspace>,
-}
+pub type UrSolver<'a> = AnalyticSolver<'a, UrModel>;
 
-impl<'a> UrSolver<'a> {
-    /// The solver for `robot` with its detected `model`.
-    pub fn new(robot: &'a Robot, model: UrModel) -> Self {
-        Self {
-            robot,
-            model,
-            limits: limits_of(robot),
-            ws: RefCell::new(robot.chain_workspace()),
-        }
-    }
-}
+impl ClosedForm for UrModel {
+    const NAME: &'static str = "ur";
 
-impl IkSolver for UrSolver<'_> {
-    fn name(&self) -> &'static str {
-        "ur"
-    }
-
-    /// Every solution within the limits, as the OPW solver gives them: each of the (up
-    /// to eight) closed-form solutions with every angle equal to it modulo 2 pi within
-    /// its joint's limits, confirmed by forward kinematics to 1e-9 m and 1e-9 rad.
-    fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
-        let reference: [f64; 6] = match seed {
-            Some(s) => std::array::from_fn(|i| wrap(s[i])),
-            None => [0.0; 6],
-        };
-        let solutions = inverse(&self.model, target, &reference);
-        let ws = &mut *self.ws.borrow_mut();
-        solutions_within_limits(self.robot, &self.limits, ws, solutions, target, out);
+    fn solutions(&self, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
+        inverse(self, target, reference)
     }
 }

@@ -10,7 +10,7 @@ use loadplan_ik::opw::{self, OpwSolver};
 use loadplan_ik::ur::{self, UrSolver};
 use loadplan_ik::{IkSolver, Solutions, pose_error};
 use loadplan_robot::{LoadOptions, Robot};
-use loadplan_testkit::chains::{self, ChainJoint, TestChain};
+use loadplan_testkit::chains::{self, TestChain, joint};
 use loadplan_testkit::{self as tk, TempDir, TestRng};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -21,15 +21,6 @@ fn load(urdf: &std::path::Path) -> Robot {
 fn wrap(a: f64) -> f64 {
     let w = a.rem_euclid(2.0 * PI);
     if w > PI { w - 2.0 * PI } else { w }
-}
-
-fn joint(xyz: [f64; 3], rpy: [f64; 3], limits: [f64; 2]) -> ChainJoint {
-    ChainJoint {
-        xyz,
-        rpy,
-        axis: [0.0, 0.0, 1.0],
-        limits,
-    }
 }
 
 /// A chain read from the tip is a spherical wrist: axes 1, 2 and 3 meet at the shoulder,

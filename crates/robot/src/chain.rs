@@ -81,12 +81,11 @@ impl ChainWorkspace {
         &self.tip_translation
     }
 
-    /// Each of the chain's movable joints (base first): a point of its axis (its frame's
-    /// origin) and the axis's unit direction along the URDF's `<axis>`, in the base frame.
-    pub fn joint_axes(
-        &self,
-    ) -> impl ExactSizeIterator<Item = (&na::Vector3<f64>, &na::Vector3<f64>)> {
-        self.origins.iter().zip(&self.axes)
+    /// For each of the chain's movable joints (base first): a point of its axis (its
+    /// frame's origin), and the axis's unit direction along the URDF's `<axis>`; base
+    /// frame.
+    pub fn joint_axes(&self) -> (&[na::Vector3<f64>], &[na::Vector3<f64>]) {
+        (&self.origins, &self.axes)
     }
 }
 

@@ -101,7 +101,9 @@ impl TestChain {
     }
 }
 
-fn joint(xyz: [f64; 3], rpy: [f64; 3], limits: [f64; 2]) -> ChainJoint {
+/// A revolute joint about its frame's z axis, at `xyz` and `rpy` (metres, radians) in its
+/// parent, within `limits` (radians).
+pub fn joint(xyz: [f64; 3], rpy: [f64; 3], limits: [f64; 2]) -> ChainJoint {
     ChainJoint {
         xyz,
         rpy,

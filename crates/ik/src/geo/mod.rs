@@ -43,15 +43,11 @@ mod search;
 
 pub use position::Position;
 
-use crate::analytic::{
-    self, ZeroAxes, closest_points, limits_of, revolute_chain, solutions_within_limits, wrap,
-    zero_axes,
-};
+use crate::analytic::{self, ZeroAxes, closest_points, revolute_chain, wrap, zero_axes};
 use crate::subproblems::{angle_taking, rotate, turn, turns_meeting};
-use crate::{IkSolver, Solutions};
+use crate::{AnalyticSolver, ClosedForm};
 use k::nalgebra as na;
-use loadplan_robot::{ChainWorkspace, Isometry, Robot};
-use std::cell::RefCell;
+use loadplan_robot::{Isometry, Robot};
 use std::f64::consts::PI;
 
 type V = na::Vector3<f64>;
@@ -105,7 +101,19 @@ impl GeoModel {
     /// 6 meet); axes 2 and 3 parallel", "1-D search over joint 4 (axes 5 and 6 meet);
     /// axes 2 and 3 parallel".
     pub fn family(&self) -> String {
-        let number = |i: usize| if self.reversed { 6 - i } else { i + 1 };
+        self.family_numbered(1)
+    }
+
+    /// [`GeoModel::family`] with the six joints numbered from `first` (2 where they are a
+    /// seven-axis arm's joints 2 to 7).
+    pub(crate) fn family_numbered(&self, first: usize) -> String {
+        let number = |i: usize| {
+            if self.reversed {
+                first + 5 - i
+            } else {
+                first + i
+            }
+        };
         let pair = |a: usize, b: usize| {
             let (a, b) = (number(a), number(b));
             (a.min(b), a.max(b))
@@ -339,50 +347,16 @@ fn solve_spherical(
 }
 
 /// The solver for an arm solved by subproblems.
-pub struct GeoSolver<'a> {
-    robot: &'a Robot,
-    model: GeoModel,
-    limits: Vec<(f64, f64)>,
-    /// Forward kinematics of the chain for the checks, reused by every solve.
-    ws: RefCell<ChainWorkspace>,
-}
+pub type GeoSolver<'a> = AnalyticSolver<'a, GeoModel>;
 
-impl<'a> GeoSolver<'a> {
-    /// The solver for `robot` with its detected `model`.
-    pub fn new(robot: &'a Robot, model: GeoModel) -> Self {
-        Self {
-            robot,
-            model,
-            limits: limits_of(robot),
-            ws: RefCell::new(robot.chain_workspace()),
-        }
-    }
-
-    /// The model in use.
-    pub fn model(&self) -> &GeoModel {
-        &self.model
-    }
-}
-
-impl IkSolver for GeoSolver<'_> {
-    fn name(&self) -> &'static str {
-        "geo"
-    }
+impl ClosedForm for GeoModel {
+    const NAME: &'static str = "geo";
 
     fn family(&self) -> String {
-        self.model.family()
+        GeoModel::family(self)
     }
 
-    /// Every solution within the limits, as the OPW solver gives them: each of the (up
-    /// to eight) closed-form solutions with every angle equal to it modulo 2 pi within
-    /// its joint's limits, confirmed by forward kinematics to 1e-9 m and 1e-9 rad.
-    fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
-        let reference: [f64; 6] = match seed {
-            Some(s) => std::array::from_fn(|i| wrap(s[i])),
-            None => [0.0; 6],
-        };
-        let solutions = inverse(&self.model, target, &reference);
-        let ws = &mut *self.ws.borrow_mut();
-        solutions_within_limits(self.robot, &self.limits, ws, solutions, target, out);
+    fn solutions(&self, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
+        inverse(self, target, reference)
     }
 }

@@ -212,17 +212,9 @@ impl Position {
 mod tests {
     use super::*;
     use crate::subproblems::screw;
+    use crate::subproblems::tests::unit;
     use rand::{RngExt, SeedableRng};
     use std::f64::consts::PI;
-
-    fn unit(rng: &mut impl rand::Rng) -> V {
-        V::new(
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-        )
-        .normalize()
-    }
 
     fn point(rng: &mut impl rand::Rng) -> V {
         unit(rng) * rng.random_range(0.1..0.8)

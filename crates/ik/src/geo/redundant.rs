@@ -38,10 +38,8 @@ pub struct RedundantModel {
     six: ZeroAxes,
     /// The held joint's axis at the zero configuration: a point and its direction.
     axis: (Vv, Vv),
-    /// The family of the six-axis arm left, and whether it is read from the tip.
-    kind: Family,
-    from_tip: bool,
-    /// The six-axis model with the held joint at 0 (for its description).
+    /// The six-axis model with the held joint at 0: its family, and whether it is read
+    /// from the tip.
     at_zero: GeoModel,
 }
 
@@ -50,11 +48,10 @@ type Vv = k::nalgebra::Vector3<f64>;
 impl RedundantModel {
     /// The family, in words: the six-axis arm's, with the held joint named.
     pub fn family(&self) -> String {
-        let mut six = self.at_zero.family();
-        if self.held == 0 {
-            // The six-axis arm's joints are the URDF's 2 to 7.
-            six = renumber(&six);
-        }
+        // Holding joint 1 leaves the URDF's joints 2 to 7.
+        let six = self
+            .at_zero
+            .family_numbered(if self.held == 0 { 2 } else { 1 });
         format!(
             "joint {} held (swept for every solution): {six}",
             self.held + 1
@@ -71,8 +68,9 @@ impl RedundantModel {
         } else {
             screw(&o, &z, -a) * target
         };
-        let axes = if self.from_tip { reversed(&axes) } else { axes };
-        Some((model(&axes, self.from_tip, self.kind).ok()?, target))
+        let from_tip = self.at_zero.reversed;
+        let axes = if from_tip { reversed(&axes) } else { axes };
+        Some((model(&axes, from_tip, self.at_zero.kind).ok()?, target))
     }
 
     /// Every seven-joint vector (URDF angles; the held joint at `a`, the others in
@@ -95,16 +93,6 @@ impl RedundantModel {
             })
             .collect()
     }
-}
-
-/// A six-axis family's description with the joints numbered as the URDF's 2 to 7.
-fn renumber(text: &str) -> String {
-    text.chars()
-        .map(|c| match c.to_digit(10) {
-            Some(d @ 1..=6) => char::from_digit(d + 1, 10).unwrap_or(c),
-            _ => c,
-        })
-        .collect()
 }
 
 /// Whether `robot`'s planning chain is a seven-axis arm with an end joint whose holding
@@ -131,8 +119,6 @@ pub fn detect(robot: &Robot) -> Result<RedundantModel, String> {
                     held,
                     six,
                     axis,
-                    kind: at_zero.kind,
-                    from_tip,
                     at_zero,
                 };
                 verify(robot, &candidate).map(|()| candidate)
@@ -251,8 +237,6 @@ impl IkSolver for RedundantSolver<'_> {
             limits[held] = (a, a);
             seen.clear();
             for q in self.model.solve_at(a, target, &reference) {
-                let mut q = q;
-                q[held] = a;
                 push_within_limits(self.robot, &limits, ws, &q, target, &mut seen, out);
             }
         }

@@ -73,9 +73,10 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
     };
     let trial = |theta: f64| trial_of(theta, None);
     let step = 2.0 * PI / SAMPLES as f64;
-    let angles: Vec<f64> = (0..=SAMPLES).map(|k| -PI + step * k as f64).collect();
-    let mut samples: Vec<Trial> = angles[..SAMPLES].iter().map(|&a| trial(a)).collect();
-    samples.push(samples[0]);
+    // The turn's samples; the one after the last is the first again.
+    let angles: [f64; SAMPLES + 1] = std::array::from_fn(|k| -PI + step * k as f64);
+    let samples: [Trial; SAMPLES] = std::array::from_fn(|k| trial(angles[k]));
+    let sample = |k: usize| &samples[k % SAMPLES];
     let mut roots: Vec<(u8, f64)> = Vec::new();
     for branch in 0..4u8 {
         let bi = branch as usize;
@@ -83,12 +84,12 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
         let this = |theta: f64| trial_of(theta, Some(bi));
         let mut residual = |theta: f64| value(&this(theta));
         for k in 0..SAMPLES {
-            let (a, b) = match (value(&samples[k]), value(&samples[k + 1])) {
+            let (a, b) = match (value(sample(k)), value(sample(k + 1))) {
                 (Some(a), Some(b)) => (a, b),
                 // The branch may exist in a window narrower than the samples, where its
                 // margin rises into the interval and falls after it.
                 (None, None) => {
-                    let margin = |i: usize| samples[i % SAMPLES].margins[bi];
+                    let margin = |i: usize| sample(i).margins[bi];
                     let trend = [
                         margin(k + SAMPLES - 1),
                         margin(k),
@@ -130,8 +131,8 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
                 continue;
             }
             // A dip toward zero between samples of one sign: a touch, or two close roots.
-            let before = value(&samples[(k + SAMPLES - 1) % SAMPLES]);
-            let after = value(&samples[(k + 2) % SAMPLES]);
+            let before = value(sample(k + SAMPLES - 1));
+            let after = value(sample(k + 2));
             if dips(before, a, b, after) {
                 let found = touch(
                     &mut residual,
