@@ -158,8 +158,8 @@ impl<M: ClosedForm> IkSolver for AnalyticSolver<'_, M> {
 
     /// Every solution within the limits: each closed-form solution with every angle equal
     /// to it modulo 2 pi within its joint's limits (a continuous joint: the one in
-    /// `(-pi, pi]`), confirmed by forward kinematics to 1e-9 m and 1e-9 rad (see
-    /// [`solutions_within_limits`]). The seed, wrapped, gives the free angles.
+    /// `(-pi, pi]`), confirmed by forward kinematics to 1e-9 m and 1e-9 rad (a solution
+    /// a little off is polished first). The seed, wrapped, gives the free angles.
     fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
         let reference: [f64; 6] = match seed {
             Some(s) => std::array::from_fn(|i| wrap(s[i])),
