@@ -194,7 +194,17 @@ fn bad_requests_name_the_file_and_line() {
             "  - joint_constraints:",
             "  - position_constraints:\n      - link_name: arm\n    joint_constraints:",
         ),
-        &["bad.yaml:15", "position_constraints are not read"],
+        &[
+            "bad.yaml:17",
+            "joint_constraints beside a pose goal are not read",
+        ],
+    );
+    run(
+        &REQUEST.replace(
+            "  - joint_constraints:",
+            "  - position_constraints:\n      - link_name: arm\n    unused:",
+        ),
+        &["bad.yaml:15", "orientation_constraints is missing"],
     );
     run(
         &REQUEST.replace("position: 2.0", "position: 9.0"),
@@ -272,4 +282,134 @@ fn the_requests_group_names_the_tip_through_the_srdf() {
     .expect_code(0);
     let notes = run.json()["notes"].to_string();
     assert!(!notes.contains("group 'arm'"), "{notes}");
+}
+
+/// A pose goal as MoveIt writes one (a position constraint whose region is centred on
+/// the target, with a point offset on the link, and an orientation constraint on the same
+/// link) plans to that pose: loader6 from its zero configuration in an empty scene, the
+/// pose from `loadplan fk` of a configuration, the point 0.1 m along the tip's z axis.
+/// The configuration reached is checked by `loadplan fk` again.
+#[test]
+fn a_pose_goal_plans_to_its_pose_through_ik() {
+    let dir = TempDir::new("cli-request-pose");
+    let urdf = loadplan_testkit::loader6_urdf();
+    let urdf = urdf.to_str().unwrap();
+    let fk = |q: &str| {
+        let run = loadplan(&["fk", "--robot", urdf, "--joints", q, "--json"]).expect_code(0);
+        let v = run.json();
+        let numbers = |key: &str| -> Vec<f64> {
+            v[key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        (numbers("position"), numbers("quaternion"))
+    };
+    // The point `offset` on a link at position `p`, orientation `r` ([x, y, z, w]).
+    let point = |p: &[f64], r: &[f64], offset: [f64; 3]| -> Vec<f64> {
+        let (u, w) = ([r[0], r[1], r[2]], r[3]);
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let t = cross(u, offset).map(|x| 2.0 * x);
+        let ut = cross(u, t);
+        (0..3)
+            .map(|i| p[i] + offset[i] + w * t[i] + ut[i])
+            .collect()
+    };
+    let (p, r) = fk("0.3,0.4,0.5,0.2,0.6,-0.3");
+    let target = point(&p, &r, [0.0, 0.0, 0.1]);
+    let scene = dir.write("scene.yaml", "world:\n  collision_objects: []\n");
+    let request = |link_o: &str, frame: &str| {
+        format!(
+            "group_name: manipulator
+start_state:
+  joint_state:
+    name: [joint_1, joint_2, joint_3, joint_4, joint_5, joint_6]
+    position: [0, 0, 0, 0, 0, 0]
+goal_constraints:
+  - joint_constraints: []
+    position_constraints:
+      - header: {{frame_id: {frame}}}
+        link_name: tool0
+        target_point_offset: {{x: 0, y: 0, z: 0.1}}
+        constraint_region:
+          primitives: [{{type: 2, dimensions: [0.001]}}]
+          primitive_poses:
+            - position: {{x: {}, y: {}, z: {}}}
+              orientation: {{x: 0, y: 0, z: 0, w: 1}}
+        weight: 1.0
+    orientation_constraints:
+      - header: {{frame_id: ''}}
+        link_name: {link_o}
+        orientation: {{x: {}, y: {}, z: {}, w: {}}}
+        absolute_x_axis_tolerance: 0.001
+        absolute_y_axis_tolerance: 0.001
+        absolute_z_axis_tolerance: 0.001
+        weight: 1.0
+",
+            target[0], target[1], target[2], r[0], r[1], r[2], r[3]
+        )
+    };
+    let good = dir.write("pose.yaml", request("tool0", "world"));
+    let out = dir.path().join("out");
+    let scene = scene.to_str().unwrap();
+    let plan = |request: &std::path::Path| {
+        [
+            "plan".to_string(),
+            "--robot".into(),
+            urdf.into(),
+            "--scene".into(),
+            scene.into(),
+            "--request".into(),
+            request.to_str().unwrap().into(),
+        ]
+    };
+    let args = plan(&good);
+    let mut args: Vec<&str> = args.iter().map(String::as_str).collect();
+    args.extend(["--out", out.to_str().unwrap(), "--json"]);
+    let run = loadplan(&args).expect_code(0);
+    let report = run.json();
+    let goal = &report["keys"][1];
+    assert_eq!(goal["kind"], "pose", "{goal}");
+    assert!(goal["position_error"].as_f64().unwrap() < 1e-6, "{goal}");
+    assert!(goal["orientation_error"].as_f64().unwrap() < 1e-6, "{goal}");
+    let chosen: Vec<String> = goal["chosen"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.to_string())
+        .collect();
+    let (p2, r2) = fk(&chosen.join(","));
+    let reached = point(&p2, &r2, [0.0, 0.0, 0.1]);
+    for i in 0..3 {
+        assert!(
+            (reached[i] - target[i]).abs() < 1e-6,
+            "{reached:?} against {target:?}"
+        );
+    }
+    let dot: f64 = (0..4).map(|i| r[i] * r2[i]).sum();
+    assert!(dot.abs() > 1.0 - 1e-9, "{r:?} against {r2:?}");
+    for (name, text, fragment) in [
+        (
+            "frame.yaml",
+            request("tool0", "base_link"),
+            "frame_id 'base_link'",
+        ),
+        (
+            "links.yaml",
+            request("link_6", "world"),
+            "a pose goal constrains one link",
+        ),
+    ] {
+        let args = plan(&dir.write(name, text));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        expect_bad_input(&args, &[name, fragment]);
+    }
 }

@@ -45,6 +45,7 @@ pub mod segment;
 pub mod spheres;
 pub mod srdf;
 pub mod sweep;
+mod targets;
 mod world;
 
 pub use bodies::LinkBodies;

@@ -8,7 +8,6 @@ use crate::allowed::{AllowedMap, key};
 use crate::bodies::{Body, Placed, placed};
 use loadplan_robot::{Isometry, JointKind, Robot, nalgebra as na};
 use parry3d_f64::math::{Pose, Vector};
-use std::collections::{BTreeMap, HashSet};
 
 /// A fixed obstacle, placed in the world.
 #[derive(Clone)]
@@ -113,39 +112,35 @@ pub(crate) fn checked_pairs(
         .collect();
     let mut pairs = Vec::new();
     for (i, bi) in bodies.iter().enumerate() {
-        let path = &terms[i];
+        let motion = aggregate(robot, terms[i].iter().copied());
         for (k, o) in obstacles.iter().enumerate() {
             if !allowed.contains_key(&key(&bi.name, &o.name)) {
                 pairs.push(Pair {
                     a: i,
                     b: Other::Obstacle(k),
-                    motion: aggregate(robot, path.iter().copied()),
+                    motion: motion.clone(),
                 });
             }
         }
         for (j, bj) in bodies.iter().enumerate().skip(i + 1) {
-            if allowed.contains_key(&key(&bi.name, &bj.name)) {
-                continue;
+            if !allowed.contains_key(&key(&bi.name, &bj.name)) {
+                pairs.push(Pair {
+                    a: i,
+                    b: Other::Body(j),
+                    motion: relative(robot, &terms[i], &terms[j]),
+                });
             }
-            let other = &terms[j];
-            let shared: HashSet<usize> = path
-                .iter()
-                .map(|t| t.0)
-                .filter(|jt| other.iter().any(|o| o.0 == *jt))
-                .collect();
-            let relative = path
-                .iter()
-                .chain(other)
-                .copied()
-                .filter(|t| !shared.contains(&t.0));
-            pairs.push(Pair {
-                a: i,
-                b: Other::Body(j),
-                motion: aggregate(robot, relative),
-            });
         }
     }
     pairs
+}
+
+/// How fast two members of the robot with motion terms `a` and `b` (by joint, as
+/// [`motion_terms`] gives them) approach each other, per active joint: the joints on the
+/// path between their links (a joint that moves both moves them as one).
+pub(crate) fn relative(robot: &Robot, a: &[(usize, f64)], b: &[(usize, f64)]) -> Vec<(usize, f64)> {
+    let shared = |j: usize| a.iter().any(|t| t.0 == j) && b.iter().any(|t| t.0 == j);
+    aggregate(robot, a.iter().chain(b).copied().filter(|t| !shared(t.0)))
 }
 
 /// For a body, each movable joint between the root and its link with the largest
@@ -236,7 +231,8 @@ pub(crate) fn aggregate(
     robot: &Robot,
     terms: impl Iterator<Item = (usize, f64)>,
 ) -> Vec<(usize, f64)> {
-    let mut by_active: BTreeMap<usize, f64> = BTreeMap::new();
+    let active = &robot.chain().active;
+    let mut by_active: Vec<Option<f64>> = vec![None; active.len()];
     for (j, c) in terms {
         let mut joint = j;
         let mut factor = 1.0;
@@ -244,9 +240,13 @@ pub(crate) fn aggregate(
             factor *= m.multiplier.abs();
             joint = m.joint;
         }
-        if let Some(active) = robot.chain().active.iter().position(|&a| a == joint) {
-            *by_active.entry(active).or_insert(0.0) += factor * c;
+        if let Some(a) = active.iter().position(|&a| a == joint) {
+            *by_active[a].get_or_insert(0.0) += factor * c;
         }
     }
-    by_active.into_iter().collect()
+    by_active
+        .into_iter()
+        .enumerate()
+        .filter_map(|(a, sum)| Some((a, sum?)))
+        .collect()
 }

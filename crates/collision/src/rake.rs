@@ -5,29 +5,37 @@
 //! The model it checks, the spheres and the bounds on their motion, is
 //! [`crate::spheres`].
 //!
-//! **Order.** Intervals are taken breadth first from the whole edge: the middle first,
-//! then what is left on either side, so the edge is checked coarse to fine and a blocked
-//! edge is found early. Each checked pair of the world is first a group: one sphere that
-//! holds all of a body's against the obstacle (or the other body's such sphere), proven
-//! by the same bound; only where that does not prove the whole interval are its sphere
-//! pairs measured. At each configuration only what is still open on that interval is
-//! measured; what its clearance proves over the whole interval is closed for all of it,
-//! and each side left open keeps only what its own clearance does not prove over that
-//! whole side. Free space needs a handful of configurations per edge; only the part near
-//! contact gets dense.
+//! **Order.** Intervals are taken breadth first from the whole edge cut in [`LANES`]
+//! equal parts: their middles first, then what is left on either side of each, so the
+//! edge is checked coarse to fine and a blocked edge is found early. Each checked pair of
+//! the world is first a group: one sphere that holds all of a body's against the
+//! obstacle (or the other body's such sphere), proven by the same bound; only where that
+//! does not prove the whole interval are its sphere pairs measured, at once. At each
+//! configuration only what is still open on that interval is measured; what its clearance
+//! proves over the whole interval is closed for all of it, and each side left open keeps
+//! only what its own clearance does not prove over that whole side. Free space needs a
+//! handful of configurations per edge; only the part near contact gets dense.
+//!
+//! **The last hit first.** A search's edges are blocked mostly by the few pairs near its
+//! trees, and a blocked edge costs what is measured before the hit. So the group that
+//! blocked the last blocked edge is measured first at every configuration, and the sphere
+//! pair that blocked it is tried at every configuration of a batch before anything else
+//! is measured there (a hit there is a hit: the edge is blocked at that configuration).
+//! On every 10th MotionBenchMaker problem these cut the search's instructions by a
+//! third (UR5) and a half (Panda), with the eager centres and flat entries below.
 //!
 //! **Lanes.** The middles of up to [`LANES`] intervals, the front of the breadth-first
 //! queue, are placed at once: the forward kinematics of every link with spheres in SIMD
 //! lanes ([`loadplan_robot::LinkKinematics`]: IEEE double arithmetic per lane, no
-//! instruction set chosen at run time), and each sphere's centre in the same lanes the
-//! first time any interval of the batch asks for it. The distances are then taken one
-//! interval at a time, for the entries open there: the intervals of a batch share few
-//! entries (on the UR5's cages, 23% of the distances one interval needs are also needed
-//! by another of its batch), so distances in configuration lanes cost more than they
-//! save (6% more instructions, measured). The intervals are decided in queue order, as
-//! one at a time would decide them: the answer does not depend on the lanes. The lane
-//! kinematics agree with the scalar ones to about 1e-15 m per metre of reach, far inside
-//! [`ROUNDING`].
+//! instruction set chosen at run time), then every sphere's centre in the same lanes.
+//! The distances are then taken one interval at a time, for the entries open there (flat
+//! `spheres::Entry` records): the intervals of a batch share few entries past
+//! the first batch (on the UR5's cages, 23% of the distances one interval needs are also
+//! needed by another of its batch), so distances in configuration lanes cost more than
+//! they save (6% more instructions, measured). Whether an edge is clear does not depend
+//! on the order the intervals of a batch are measured in; which blocked configuration is
+//! reported may. The lane kinematics agree with the scalar ones to about 1e-15 m per
+//! metre of reach, far inside [`ROUNDING`].
 //!
 //! **Answers.** `Clear` is proven for the spheres, so for the bodies they hold.
 //! `Blocked` is final only where the spheres are the geometry and every obstacle was
@@ -35,7 +43,7 @@
 //! asks the exact segment check ([`CollisionWorld::segment_clear`]) before it says so.
 
 use crate::segment::{Probe, SegmentOptions, SegmentResult};
-use crate::spheres::{Against, RakeLanes, SphereModel};
+use crate::spheres::{Against, Check, RakeLanes, SphereModel};
 use crate::world::{CollisionWorld, WorldWorkspace};
 use loadplan_robot::FrameLanes;
 use parry3d_f64::math::Vector;
@@ -80,28 +88,38 @@ impl CollisionWorld<'_> {
         let model = self.sphere_model();
         let mut lanes = std::mem::take(&mut ws.rake);
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
-        // The groups' rates now; a sphere pair's when its group first opens (NaN before).
+        // The groups' rates now; a sphere pair's when its group first opens, and a
+        // sphere's speed when a rate first asks for it (NaN before).
+        lanes.sphere_rates.clear();
+        lanes.sphere_rates.resize(model.spheres.len(), f64::NAN);
         lanes.rates.clear();
-        lanes
-            .rates
-            .extend(model.groups.iter().map(|g| rate(&g.bounds.motion, &delta)));
+        for g in &model.groups {
+            let r = check_rate(&g.bounds, model, &mut lanes.sphere_rates, &delta);
+            lanes.rates.push(r);
+        }
         let entries = model.groups.len() + model.checks.len();
         lanes.rates.resize(entries, f64::NAN);
-        lanes
-            .centres
-            .resize(model.spheres.len(), (0, [Vector::ZERO; LANES]));
-        lanes
-            .frames
-            .resize(model.kinematics.link_count(), FrameLanes::identity());
+        lanes.centres.resize(model.spheres.len(), [[0.0; LANES]; 3]);
         let mut probe = Rake {
-            world: self,
             model,
             lanes,
             delta,
             tolerance: o.tolerance,
+            floor: self.margin + ROUNDING,
         };
-        let first = (0..model.groups.len() as u32).collect();
+        if probe.lanes.order.len() != model.groups.len() {
+            probe.lanes.order = (0..model.groups.len() as u32).collect();
+            probe.lanes.last = None;
+        }
+        probe.lanes.last = probe.lanes.last.filter(|&id| id < entries);
+        let first = probe.lanes.order.clone();
         let result = self.bisect(a, b, o.budget, LANES, first, &mut probe);
+        if let SegmentResult::Blocked { pair, .. } = result {
+            let order = &mut probe.lanes.order;
+            if let Some(at) = order.iter().position(|&g| g as usize == pair) {
+                order[..=at].rotate_right(1);
+            }
+        }
         ws.rake = probe.lanes;
         result
     }
@@ -113,64 +131,154 @@ fn rate(motion: &[(usize, f64)], delta: &[f64]) -> f64 {
     motion.iter().map(|&(j, k)| k * delta[j].abs()).sum()
 }
 
+/// How fast check `c`'s members approach along the edge: its sphere's speed against an
+/// obstacle (kept in `sphere_rates` on first use, NaN before), else by its relative
+/// motion terms.
+fn check_rate(c: &Check, model: &SphereModel, sphere_rates: &mut [f64], delta: &[f64]) -> f64 {
+    match c.relative.as_deref() {
+        Some(m) => rate(m, delta),
+        None => {
+            let speed = &mut sphere_rates[c.a];
+            if speed.is_nan() {
+                *speed = rate(&model.motions[c.a], delta);
+            }
+            *speed
+        }
+    }
+}
+
 /// The rake of one edge, as [`CollisionWorld::bisect`] asks it.
-struct Rake<'a, 'w> {
-    world: &'a CollisionWorld<'w>,
+struct Rake<'a> {
     model: &'a SphereModel,
     lanes: RakeLanes,
     delta: Vec<f64>,
     tolerance: f64,
+    /// The margin and [`ROUNDING`], taken off every distance.
+    floor: f64,
 }
 
-impl Rake<'_, '_> {
-    /// Sphere `s`'s centre in the world in lane `lane` (placed in every lane when the
-    /// batch first asks).
-    fn centre(&mut self, s: usize, lane: usize) -> Vector {
-        let lanes = &mut self.lanes;
-        if lanes.centres[s].0 != lanes.batch {
-            let sphere = &self.model.spheres[s];
-            let c = sphere.centre;
-            let [x, y, z] = lanes.frames[sphere.frame]
-                .apply(&[c.x, c.y, c.z])
-                .map(f64x4::to_array);
-            lanes.centres[s] = (
-                lanes.batch,
-                std::array::from_fn(|i| Vector::new(x[i], y[i], z[i])),
-            );
-        }
-        lanes.centres[s].1[lane]
+impl Rake<'_> {
+    /// Sphere `s`'s centre in the world in lane `lane`.
+    fn centre(&self, s: usize, lane: usize) -> Vector {
+        let [x, y, z] = &self.lanes.centres[s];
+        Vector::new(x[lane], y[lane], z[lane])
     }
 
     /// Entry `id`'s clearance beyond the margin in lane `lane`, less [`ROUNDING`].
-    fn clearance(&mut self, id: usize, lane: usize) -> f64 {
-        let groups = self.model.groups.len();
-        let c = if id < groups {
-            &self.model.groups[id].bounds
-        } else {
-            &self.model.checks[id - groups]
-        };
-        let (a, b) = (c.a, c.b);
-        let centre = self.centre(a, lane);
-        let distance = match b {
+    fn clearance(&self, id: usize, lane: usize) -> f64 {
+        let e = &self.model.entries[id];
+        let centre = self.centre(e.a, lane);
+        let distance = match e.b {
             Against::Obstacle(k) => self.model.obstacle_distance(k, centre),
+            Against::Sphere(s) => (centre - self.centre(s, lane)).length(),
+        };
+        distance - e.offset - self.floor
+    }
+
+    /// Entry `id`'s clearance as [`Rake::clearance`] in every lane.
+    fn clearance_lanes(&self, id: usize) -> f64x4 {
+        let e = &self.model.entries[id];
+        let centre = self.lanes.centres[e.a].map(f64x4::new);
+        let distance = match e.b {
+            Against::Obstacle(k) => self.model.obstacle_distance_lanes(k, &centre),
             Against::Sphere(s) => {
-                (centre - self.centre(s, lane)).length() - self.model.spheres[s].radius
+                let [x, y, z] = self.lanes.centres[s].map(f64x4::new);
+                let [dx, dy, dz] = [centre[0] - x, centre[1] - y, centre[2] - z];
+                (dx * dx + dy * dy + dz * dz).sqrt()
             }
         };
-        distance - self.model.spheres[a].radius - self.world.margin - ROUNDING
+        distance - f64x4::splat(e.offset) - f64x4::splat(self.floor)
+    }
+
+    /// Opens group `id` in lane `lane`: measures each of its sphere pairs there (see
+    /// [`Rake::measure_check`]).
+    fn open(
+        &mut self,
+        id: usize,
+        lane: usize,
+        half: f64,
+        still: &mut Vec<(u32, f64)>,
+    ) -> Result<(), usize> {
+        for c in self.model.groups[id].checks.clone() {
+            let slot = self.rate_check(c);
+            self.measure_check(slot, lane, half, still)?;
+        }
+        Ok(())
+    }
+
+    /// The slot of the model's sphere pair `c`, its rate set on first use.
+    fn rate_check(&mut self, c: u32) -> usize {
+        let slot = self.model.groups.len() + c as usize;
+        if self.lanes.rates[slot].is_nan() {
+            self.lanes.rates[slot] = check_rate(
+                &self.model.checks[c as usize],
+                self.model,
+                &mut self.lanes.sphere_rates,
+                &self.delta,
+            );
+        }
+        slot
+    }
+
+    /// The checked pair of the world that the sphere pair in slot `id` belongs to.
+    fn pair(&self, id: usize) -> usize {
+        self.model.checks[id - self.model.groups.len()].pair
+    }
+
+    /// Measures the sphere pair in slot `id` (after the groups) in lane `lane`: see
+    /// [`Rake::decide`].
+    fn measure_check(
+        &mut self,
+        id: usize,
+        lane: usize,
+        half: f64,
+        still: &mut Vec<(u32, f64)>,
+    ) -> Result<(), usize> {
+        let d = self.clearance(id, lane);
+        self.decide(id, d, half, still)
+    }
+
+    /// With the clearance `d` of the sphere pair in slot `id`: the checked pair it
+    /// belongs to when it is blocked, else into `still` unless `d` proves the whole
+    /// interval of half width `half`.
+    fn decide(
+        &mut self,
+        id: usize,
+        d: f64,
+        half: f64,
+        still: &mut Vec<(u32, f64)>,
+    ) -> Result<(), usize> {
+        if d <= self.tolerance {
+            self.lanes.last = Some(id);
+            return Err(self.pair(id));
+        }
+        let rate = self.lanes.rates[id];
+        if d < rate * half {
+            still.push((id as u32, d / rate));
+        }
+        Ok(())
     }
 }
 
-impl Probe for Rake<'_, '_> {
+impl Probe for Rake<'_> {
     fn place(&mut self, qs: &[Vec<f64>]) {
         let q = |i: usize| qs[i.min(qs.len() - 1)].as_slice();
-        let lanes = &mut self.lanes;
-        lanes.batch += 1;
-        self.model.kinematics.place(
-            [q(0), q(1), q(2), q(3)],
-            &mut lanes.steps,
-            &mut lanes.frames,
-        );
+        let (lanes, kinematics) = (&mut self.lanes, &self.model.kinematics);
+        kinematics.place_steps([q(0), q(1), q(2), q(3)], &mut lanes.steps);
+        for ((step, p), centre) in self.model.in_steps.iter().zip(&mut lanes.centres) {
+            let frame = step.map_or(kinematics.base(), |s| &lanes.steps[s]);
+            *centre = frame.apply(p).map(f64x4::to_array);
+        }
+    }
+
+    fn quick(&mut self, lane: usize) -> Result<(), usize> {
+        let Some(id) = self.lanes.last else {
+            return Ok(());
+        };
+        if self.clearance(id, lane) <= self.tolerance {
+            return Err(self.pair(id));
+        }
+        Ok(())
     }
 
     fn measure(
@@ -181,39 +289,53 @@ impl Probe for Rake<'_, '_> {
         still: &mut Vec<(u32, f64)>,
     ) -> Result<(), usize> {
         let groups = self.model.groups.len();
-        let mut pending = std::mem::take(&mut self.lanes.pending);
-        pending.clear();
         for &id in entries {
             let id = id as usize;
             if id >= groups {
-                pending.push(id as u32);
+                self.measure_check(id, lane, half, still)?;
+            } else if self.clearance(id, lane) < self.lanes.rates[id] * half {
+                self.open(id, lane, half, still)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Each group's bound in every lane at once (the first batch's intervals share their
+    /// entries: all the groups, as [`CollisionWorld::rake`] starts them), then, where it
+    /// does not prove a lane's interval, its sphere pairs there: group by group, so that a
+    /// hit in any lane ends it early.
+    fn measure_shared(
+        &mut self,
+        half: f64,
+        entries: &[u32],
+        stills: &mut [Vec<(u32, f64)>],
+    ) -> Result<(), (usize, usize)> {
+        let mut opened = [false; LANES];
+        for &id in entries {
+            let id = id as usize;
+            let clearances = self.clearance_lanes(id).to_array();
+            let need = self.lanes.rates[id] * half;
+            let mut count = 0;
+            for lane in 0..stills.len() {
+                opened[lane] = clearances[lane] < need;
+                count += usize::from(opened[lane]);
+            }
+            if count == 0 {
                 continue;
             }
-            if self.clearance(id, lane) < self.lanes.rates[id] * half {
-                let g = &self.model.groups[id];
-                for c in g.checks.clone() {
-                    let slot = groups + c as usize;
-                    if self.lanes.rates[slot].is_nan() {
-                        self.lanes.rates[slot] =
-                            rate(&self.model.checks[c as usize].motion, &self.delta);
+            for c in self.model.groups[id].checks.clone() {
+                let slot = self.rate_check(c);
+                // In lanes where the group opens in more than one.
+                let lanes = (count > 1).then(|| self.clearance_lanes(slot).to_array());
+                for (lane, still) in stills.iter_mut().enumerate() {
+                    if opened[lane] {
+                        let d = lanes.map_or_else(|| self.clearance(slot, lane), |d| d[lane]);
+                        self.decide(slot, d, half, still)
+                            .map_err(|pair| (lane, pair))?;
                     }
-                    pending.push(slot as u32);
                 }
             }
         }
-        let mut result = Ok(());
-        for &id in &pending {
-            let d = self.clearance(id as usize, lane);
-            if d <= self.tolerance {
-                result = Err(self.model.checks[id as usize - groups].pair);
-                break;
-            }
-            let rate = self.lanes.rates[id as usize];
-            if d < rate * half {
-                still.push((id, d / rate));
-            }
-        }
-        self.lanes.pending = pending;
-        result
+        Ok(())
     }
 }

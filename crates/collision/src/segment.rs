@@ -83,6 +83,31 @@ pub(crate) trait Probe {
         entries: &[u32],
         still: &mut Vec<(u32, f64)>,
     ) -> Result<(), usize>;
+
+    /// Before any interval of a batch is measured: the checked pair found blocked at the
+    /// middle of the batch's interval `lane` by a quick test (such as the pair that
+    /// blocked the last edge), if any. A hit must mean what a blocked `measure` means: a
+    /// pair within the tolerance of the margin there, whatever else is proven.
+    fn quick(&mut self, _lane: usize) -> Result<(), usize> {
+        Ok(())
+    }
+
+    /// [`Probe::measure`] for every interval of a batch that shares its open `entries`
+    /// and (at most) its half width `half`, as the first batch does: one `still` per
+    /// interval, in lane order; or the first lane found blocked and its pair. The order
+    /// of the measures is the probe's.
+    fn measure_shared(
+        &mut self,
+        half: f64,
+        entries: &[u32],
+        stills: &mut [Vec<(u32, f64)>],
+    ) -> Result<(), (usize, usize)> {
+        for (lane, still) in stills.iter_mut().enumerate() {
+            self.measure(lane, half, entries, still)
+                .map_err(|pair| (lane, pair))?;
+        }
+        Ok(())
+    }
 }
 
 /// [`CollisionWorld::segment_clear`]'s probe: every pair, by boxes, proxy spheres and
@@ -184,13 +209,13 @@ impl CollisionWorld<'_> {
     }
 
     /// The breadth-first search along `q(s) = a + s (b - a)` that the edge checks share:
-    /// the middle of the whole segment first, then what is left on either side. The
-    /// intervals are taken from the front of the queue up to `lanes` at a time: `probe`
-    /// places their middles (at most `budget` in all), then measures each in order, given
-    /// its half width and its open entries (`first` for the whole segment). What no entry
-    /// leaves open is proven; each side beyond the shortest reach is searched again with
-    /// the entries whose own reach does not cover it. The answer is the one a search of
-    /// one interval at a time gives.
+    /// the middles of `lanes` equal parts of the segment first, then what is left on
+    /// either side of each. The intervals are taken from the front of the queue up to
+    /// `lanes` at a time: `probe` places their middles (at most `budget` in all), tries its
+    /// quick test at each, then measures each in order, given its half width and its open
+    /// entries (`first` for each first part). What no entry leaves open is proven; each
+    /// side beyond the shortest reach is searched again with the entries whose own reach
+    /// does not cover it.
     pub(crate) fn bisect(
         &self,
         a: &[f64],
@@ -204,16 +229,20 @@ impl CollisionWorld<'_> {
         // by the entries of each interval pushed, and is dropped with the edge).
         let mut arena = first;
         let mut open: VecDeque<(f64, f64, std::ops::Range<usize>)> = VecDeque::new();
-        open.push_back((0.0, 1.0, 0..arena.len()));
+        for i in 0..lanes {
+            let (lo, hi) = (i as f64 / lanes as f64, (i + 1) as f64 / lanes as f64);
+            open.push_back((lo, hi, 0..arena.len()));
+        }
         let mut qs = vec![a.to_vec(); lanes];
         let mut batch = Vec::with_capacity(lanes);
         let mut placed = 0;
-        let mut still = Vec::new();
+        let mut stills = vec![Vec::new(); lanes];
         while !open.is_empty() {
             if placed == budget {
                 return SegmentResult::Unproven;
             }
             let k = lanes.min(open.len()).min(budget - placed);
+            let shared = placed == 0;
             placed += k;
             batch.clear();
             batch.extend(open.drain(..k));
@@ -224,12 +253,39 @@ impl CollisionWorld<'_> {
                 }
             }
             probe.place(&qs[..k]);
-            for (lane, (lo, hi, entries)) in batch.drain(..).enumerate() {
-                let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
-                still.clear();
-                if let Err(pair) = probe.measure(lane, half, &arena[entries], &mut still) {
-                    return SegmentResult::Blocked { s: mid, pair };
+            let blocked = |(lo, hi, _): &(f64, f64, _), pair| SegmentResult::Blocked {
+                s: 0.5 * (lo + hi),
+                pair,
+            };
+            for (lane, interval) in batch.iter().enumerate() {
+                if let Err(pair) = probe.quick(lane) {
+                    return blocked(interval, pair);
                 }
+            }
+            stills.iter_mut().for_each(Vec::clear);
+            if shared {
+                // The first batch: equal parts, each with every entry.
+                let half = batch
+                    .iter()
+                    .map(|(lo, hi, _)| 0.5 * (hi - lo))
+                    .fold(0.0, f64::max);
+                let entries = &arena[batch[0].2.clone()];
+                if let Err((lane, pair)) = probe.measure_shared(half, entries, &mut stills[..k]) {
+                    return blocked(&batch[lane], pair);
+                }
+            } else {
+                for (lane, interval) in batch.iter().enumerate() {
+                    let (lo, hi, entries) = interval;
+                    let half = 0.5 * (hi - lo);
+                    if let Err(pair) =
+                        probe.measure(lane, half, &arena[entries.clone()], &mut stills[lane])
+                    {
+                        return blocked(interval, pair);
+                    }
+                }
+            }
+            for ((lo, hi, _), still) in batch.drain(..).zip(&stills) {
+                let mid = 0.5 * (lo + hi);
                 let reach = still.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
                 if mid - reach > lo {
                     let start = arena.len();

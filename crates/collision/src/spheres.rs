@@ -28,10 +28,11 @@
 //!
 
 use crate::bodies::Body;
-use crate::pairs::{Obstacle, Other, Pair, aggregate, motion_terms};
+use crate::pairs::{Obstacle, Other, Pair, aggregate, motion_terms, relative};
+use crate::targets::{PointLanes, Target, obstacle_targets};
 use loadplan_robot::{FrameLanes, LinkKinematics, PathStep, Robot, nalgebra as na};
-use parry3d_f64::math::{Matrix, Pose, Vector};
-use std::collections::HashSet;
+use parry3d_f64::math::Vector;
+use wide::f64x4;
 
 /// A robot sphere: in the frame of one of the model's placed links
 /// ([`SphereModel::kinematics`]), and its link for the motion bounds.
@@ -41,75 +42,6 @@ pub(crate) struct RobotSphere {
     pub(crate) frame: usize,
     pub(crate) centre: Vector,
     pub(crate) radius: f64,
-}
-
-/// A rigid transform as a rotation matrix and a translation: applied to a point with
-/// nine products, where a quaternion takes about thrice as many.
-#[derive(Clone, Copy, Debug)]
-struct Frame {
-    rotation: Matrix,
-    translation: Vector,
-}
-
-impl Frame {
-    fn new(pose: Pose) -> Frame {
-        Frame {
-            rotation: Matrix::from_quat(pose.rotation),
-            translation: pose.translation,
-        }
-    }
-
-    fn apply(&self, p: Vector) -> Vector {
-        self.rotation * p + self.translation
-    }
-}
-
-/// An obstacle's shape as measured from a sphere's centre.
-#[derive(Clone, Debug)]
-enum Target {
-    /// A box: the world-to-box transform and its half extents.
-    Cuboid { from_world: Frame, half: Vector },
-    /// A sphere.
-    Ball { centre: Vector, radius: f64 },
-    /// A capsule: its axis segment and radius.
-    Capsule { a: Vector, b: Vector, radius: f64 },
-    /// A cylinder along its frame's y axis.
-    Cylinder {
-        from_world: Frame,
-        half_height: f64,
-        radius: f64,
-    },
-}
-
-impl Target {
-    /// The signed distance from the point `p` to the shape (negative inside).
-    fn distance(&self, p: Vector) -> f64 {
-        match self {
-            Target::Cuboid { from_world, half } => {
-                let q = from_world.apply(p).abs() - *half;
-                let outside = q.max(Vector::ZERO).length();
-                outside + q.max_element().min(0.0)
-            }
-            Target::Ball { centre, radius } => (p - *centre).length() - radius,
-            Target::Capsule { a, b, radius } => {
-                let ab = *b - *a;
-                let t =
-                    ((p - *a).dot(ab) / ab.length_squared().max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
-                (p - (*a + ab * t)).length() - radius
-            }
-            Target::Cylinder {
-                from_world,
-                half_height,
-                radius,
-            } => {
-                let l = from_world.apply(p);
-                let radial = (l.x * l.x + l.z * l.z).sqrt() - radius;
-                let axial = l.y.abs() - half_height;
-                let outside = (radial.max(0.0).powi(2) + axial.max(0.0).powi(2)).sqrt();
-                outside + radial.max(axial).min(0.0)
-            }
-        }
-    }
 }
 
 /// What a sphere is checked against.
@@ -122,13 +54,25 @@ pub(crate) enum Against {
 }
 
 /// One checked sphere pair: robot sphere `a` against `b`, the world pair it belongs to,
-/// and how fast the two approach (per active joint, metres per unit of joint travel).
+/// and how fast the two approach (per active joint, metres per unit of joint travel):
+/// against an obstacle as fast as `a` moves (`None`: [`SphereModel::motions`] of `a`,
+/// shared by all its checks), against another sphere by their relative motion terms.
 #[derive(Clone, Debug)]
 pub(crate) struct Check {
     pub(crate) a: usize,
     pub(crate) b: Against,
     pub(crate) pair: usize,
-    pub(crate) motion: Vec<(usize, f64)>,
+    pub(crate) relative: Option<Vec<(usize, f64)>>,
+}
+
+/// An entry the rake measures: robot sphere `a`'s centre against `b` (obstacle `k`'s
+/// targets, or another sphere's centre), `offset` taken off the distance: `a`'s radius
+/// and `k`'s dilation or the other sphere's radius.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Entry {
+    pub(crate) a: usize,
+    pub(crate) b: Against,
+    pub(crate) offset: f64,
 }
 
 /// A checked pair of the world as a group of sphere pairs: the pair of its members'
@@ -149,10 +93,18 @@ pub struct SphereModel {
     pub(crate) kinematics: LinkKinematics,
     /// The bodies' spheres, then one bounding sphere per body.
     pub(crate) spheres: Vec<RobotSphere>,
-    targets: Vec<Vec<Target>>,
-    /// Per obstacle, its dilation (subtracted from every distance to it).
-    dilations: Vec<f64>,
+    /// Per sphere, its centre in the frame that carries it
+    /// ([`LinkKinematics::in_step`]).
+    pub(crate) in_steps: Vec<(Option<usize>, [f64; 3])>,
+    /// Every obstacle's targets, obstacle `k`'s at `target_ranges[k]`.
+    targets: Vec<Target>,
+    target_ranges: Vec<std::ops::Range<usize>>,
+    /// The groups' bounding pairs, then `checks`, flat for the rake's measures.
+    pub(crate) entries: Vec<Entry>,
     pub(crate) checks: Vec<Check>,
+    /// Per sphere, how fast its centre moves (per active joint, metres per unit of joint
+    /// travel): the motion of its checks against obstacles.
+    pub(crate) motions: Vec<Vec<(usize, f64)>>,
     /// One per checked pair of the world, in its order.
     pub(crate) groups: Vec<Group>,
     exact: bool,
@@ -220,24 +172,6 @@ fn facing_terms<'m>(
     }
 }
 
-/// How fast two robot spheres with motion terms `a` and `b` approach each other, per
-/// active joint: the joints on the path between their links (a joint that moves both
-/// moves them as one).
-fn relative(robot: &Robot, a: &[(usize, f64)], b: &[(usize, f64)]) -> Vec<(usize, f64)> {
-    let shared: HashSet<usize> = a
-        .iter()
-        .map(|t| t.0)
-        .filter(|j| b.iter().any(|u| u.0 == *j))
-        .collect();
-    aggregate(
-        robot,
-        a.iter()
-            .chain(b)
-            .copied()
-            .filter(|t| !shared.contains(&t.0)),
-    )
-}
-
 /// One sphere (in the same frame) that holds `spheres`.
 fn bounding(spheres: &[RobotSphere]) -> RobotSphere {
     let centre = spheres.iter().map(|s| s.centre).sum::<Vector>() / spheres.len() as f64;
@@ -284,55 +218,6 @@ fn body_spheres(body: &Body, frame: usize) -> (Vec<RobotSphere>, bool) {
     }
 }
 
-/// An obstacle's targets and dilation, and whether they are its shapes (otherwise its
-/// box, which holds them).
-fn obstacle_targets(o: &Obstacle) -> (Vec<Target>, f64, bool) {
-    let mut list = Vec::new();
-    let mut dilation: f64 = 0.0;
-    for s in &o.shapes {
-        dilation = dilation.max(s.dilation);
-        let target = if let Some(c) = s.shape.as_cuboid() {
-            Target::Cuboid {
-                from_world: Frame::new(s.pose.inverse()),
-                half: c.half_extents,
-            }
-        } else if let Some(b) = s.shape.as_ball() {
-            Target::Ball {
-                centre: s.pose.translation,
-                radius: b.radius,
-            }
-        } else if let Some(c) = s.shape.as_capsule() {
-            Target::Capsule {
-                a: s.pose.transform_point(c.segment.a),
-                b: s.pose.transform_point(c.segment.b),
-                radius: c.radius,
-            }
-        } else if let Some(c) = s.shape.as_cylinder() {
-            Target::Cylinder {
-                from_world: Frame::new(s.pose.inverse()),
-                half_height: c.half_height,
-                radius: c.radius,
-            }
-        } else {
-            list.clear();
-            break;
-        };
-        list.push(target);
-    }
-    if !list.is_empty() {
-        return (list, dilation, true);
-    }
-    // The obstacle's box (which holds its dilated shapes): a lower bound.
-    let [lo, hi] = o.frame_box;
-    let to_frame = o.frame_from_world.unwrap_or(Pose::IDENTITY);
-    let centre = 0.5 * (lo + hi);
-    let cuboid = Target::Cuboid {
-        from_world: Frame::new(Pose::from_translation(-centre) * to_frame),
-        half: 0.5 * (hi - lo),
-    };
-    (vec![cuboid], 0.0, false)
-}
-
 impl SphereModel {
     /// The spheres of a world's bodies (the robot's root at `robot_pose` in the world)
     /// and the sphere pairs of its checked pairs.
@@ -367,16 +252,21 @@ impl SphereModel {
                 spheres.len() - 1
             })
             .collect();
-        let (mut targets, mut dilations) = (Vec::new(), Vec::new());
+        let (mut targets, mut target_ranges, mut dilations) = (Vec::new(), Vec::new(), Vec::new());
         for o in obstacles {
             let (list, dilation, measured) = obstacle_targets(o);
             exact &= measured;
-            targets.push(list);
+            target_ranges.push(targets.len()..targets.len() + list.len());
+            targets.extend(list);
             dilations.push(dilation);
         }
         let terms: Vec<Vec<(usize, f64)>> =
             spheres.iter().map(|s| sphere_terms(robot, s)).collect();
         let kinematics = robot.link_kinematics(robot_pose, &links);
+        let motions = terms
+            .iter()
+            .map(|t| aggregate(robot, t.iter().copied()))
+            .collect();
         let (mut checks, mut groups) = (Vec::new(), Vec::new());
         {
             let facing = facing_terms(&kinematics, &spheres, &terms);
@@ -385,7 +275,7 @@ impl SphereModel {
                     a,
                     b: Against::Obstacle(k),
                     pair,
-                    motion: aggregate(robot, terms[a].iter().copied()),
+                    relative: None,
                 },
                 Other::Body(j) => {
                     let b = map(j);
@@ -393,7 +283,7 @@ impl SphereModel {
                         a,
                         b: Against::Sphere(b),
                         pair,
-                        motion: relative(robot, &facing(a, b), &facing(b, a)),
+                        relative: Some(relative(robot, &facing(a, b), &facing(b, a))),
                     }
                 }
             };
@@ -415,12 +305,33 @@ impl SphereModel {
                 });
             }
         }
+        let entries = groups
+            .iter()
+            .map(|g| &g.bounds)
+            .chain(&checks)
+            .map(|c| Entry {
+                a: c.a,
+                b: c.b,
+                offset: spheres[c.a].radius
+                    + match c.b {
+                        Against::Obstacle(k) => dilations[k],
+                        Against::Sphere(s) => spheres[s].radius,
+                    },
+            })
+            .collect();
+        let in_steps = spheres
+            .iter()
+            .map(|s| kinematics.in_step(s.frame, &s.centre.to_array()))
+            .collect();
         SphereModel {
             kinematics,
             spheres,
+            in_steps,
             targets,
-            dilations,
+            target_ranges,
+            entries,
             checks,
+            motions,
             groups,
             exact,
             bodies: bodies.len(),
@@ -438,37 +349,47 @@ impl SphereModel {
         self.spheres.len() - self.bodies
     }
 
-    /// The signed distance from the point `p` to obstacle `k` (its dilation taken off).
+    /// [`SphereModel::obstacle_distance`] at four points at once.
+    pub(crate) fn obstacle_distance_lanes(&self, k: usize, p: &PointLanes) -> f64x4 {
+        self.targets[self.target_ranges[k].clone()]
+            .iter()
+            .map(|t| t.distance_lanes(p))
+            .fold(f64x4::splat(f64::INFINITY), f64x4::min)
+    }
+
+    /// The signed distance from the point `p` to obstacle `k`'s targets (its dilation
+    /// not taken off: see [`Entry::offset`]).
     pub(crate) fn obstacle_distance(&self, k: usize, p: Vector) -> f64 {
-        self.targets[k]
+        self.targets[self.target_ranges[k].clone()]
             .iter()
             .map(|t| t.distance(p))
             .fold(f64::INFINITY, f64::min)
-            - self.dilations[k]
     }
 }
 
 /// The rake's storage ([`crate::rake`]), kept in a [`crate::WorldWorkspace`]: the lanes of the configurations
-/// placed last (one batch), each with the batch it was computed for.
+/// placed last (one batch).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct RakeLanes {
-    /// Counts the batches placed.
-    pub(crate) batch: u64,
-    /// The kinematics' workspace, and each placed link's frame in the world.
+    /// The movable joints' z frames in the world ([`LinkKinematics::place_steps`]).
     pub(crate) steps: Vec<FrameLanes>,
-    pub(crate) frames: Vec<FrameLanes>,
-    /// Each sphere's centre in the world, per lane.
-    pub(crate) centres: Vec<(u64, [Vector; FrameLanes::LANES])>,
+    /// Each sphere's centre in the world: x, y and z, per lane.
+    pub(crate) centres: Vec<[[f64; FrameLanes::LANES]; 3]>,
+    /// Each sphere's speed along the edge (the rate of its checks against obstacles),
+    /// NaN until needed.
+    pub(crate) sphere_rates: Vec<f64>,
     /// Each entry's approach rate along the edge (NaN until needed).
     pub(crate) rates: Vec<f64>,
-    /// Sphere pairs to measure at one interval.
-    pub(crate) pending: Vec<u32>,
+    /// The groups in the order each edge measures them: the one that blocked the last
+    /// blocked edge first (see [`crate::rake`]).
+    pub(crate) order: Vec<u32>,
+    /// The entry (a sphere pair's slot) that blocked the last blocked edge.
+    pub(crate) last: Option<usize>,
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, Shape};
 
     /// A three-joint arm of spheres: on the first joint's axis (base, turret) and off it
     /// (the turret's second sphere, off the second joint's axis too), on the second
@@ -538,7 +459,13 @@ mod tests {
                 let Against::Sphere(other) = c.b else {
                     continue;
                 };
-                let rate: f64 = c.motion.iter().map(|&(j, k)| k * delta[j].abs()).sum();
+                let rate: f64 = c
+                    .relative
+                    .as_deref()
+                    .unwrap_or(&model.motions[c.a])
+                    .iter()
+                    .map(|&(j, k)| k * delta[j].abs())
+                    .sum();
                 let radii = model.spheres[c.a].radius + model.spheres[other].radius;
                 let mut previous: Option<f64> = None;
                 for k in 0..=400 {
@@ -564,77 +491,5 @@ mod tests {
         assert!(compared > 100_000, "{compared} steps compared");
         // The bounds are not loose everywhere: some step comes within 10% of its rate.
         assert!(tight > 0.9, "the closest step reaches {tight} of its rate");
-    }
-
-    /// Each closed-form distance equals parry's point projection (signed: negative
-    /// inside), from points all around and inside a slanted shape of each kind.
-    #[test]
-    fn target_distances_equal_parrys_point_projections() {
-        let pose = Pose::from_parts(
-            Vector::new(0.3, -0.2, 0.5),
-            parry3d_f64::math::Rotation::from_scaled_axis(Vector::new(0.4, -0.7, 0.2)),
-        );
-        let capsule = Capsule::new(
-            Vector::new(0.0, -0.2, 0.0),
-            Vector::new(0.1, 0.3, 0.0),
-            0.07,
-        );
-        let shapes: Vec<(Box<dyn Shape>, Target)> = vec![
-            (
-                Box::new(Cuboid::new(Vector::new(0.2, 0.05, 0.3))),
-                Target::Cuboid {
-                    from_world: Frame::new(pose.inverse()),
-                    half: Vector::new(0.2, 0.05, 0.3),
-                },
-            ),
-            (
-                Box::new(Ball::new(0.15)),
-                Target::Ball {
-                    centre: pose.translation,
-                    radius: 0.15,
-                },
-            ),
-            (
-                Box::new(capsule),
-                Target::Capsule {
-                    a: pose.transform_point(capsule.segment.a),
-                    b: pose.transform_point(capsule.segment.b),
-                    radius: 0.07,
-                },
-            ),
-            (
-                Box::new(Cylinder::new(0.25, 0.1)),
-                Target::Cylinder {
-                    from_world: Frame::new(pose.inverse()),
-                    half_height: 0.25,
-                    radius: 0.1,
-                },
-            ),
-        ];
-        let mut rng = loadplan_testkit::TestRng::new(17);
-        for (shape, target) in &shapes {
-            let (mut inside, mut outside) = (0, 0);
-            for _ in 0..2000 {
-                let p = pose.translation
-                    + Vector::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5) * 0.9;
-                let projection = shape.project_point(&pose, p, false);
-                let gap = (p - projection.point).length();
-                let expected = if projection.is_inside { -gap } else { gap };
-                let d = target.distance(p);
-                assert!(
-                    (d - expected).abs() < 1e-12,
-                    "{target:?} at {p}: {d} vs {expected}"
-                );
-                if projection.is_inside {
-                    inside += 1;
-                } else {
-                    outside += 1;
-                }
-            }
-            assert!(
-                inside > 20 && outside > 20,
-                "{target:?}: {inside} / {outside}"
-            );
-        }
     }
 }

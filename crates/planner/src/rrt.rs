@@ -1,4 +1,6 @@
-//! Joint-space RRT-Connect (Kuffner and LaValle, 2000) with shortcutting, for repair.
+//! Joint-space RRT-Connect (Kuffner and LaValle, 2000) with a dynamic domain (Yershova,
+//! Jaillet, Simeon and LaValle, 2005) and balanced trees, as VAMP runs it, then
+//! shortcutting and smoothing, for repair.
 //! Edges are straight lines in joint space, each proven clear by the certified edge
 //! check ([`CollisionWorld::edge_clear`]: the bodies' spheres, then the exact geometry
 //! where they do not prove it); every random draw comes from a generator seeded by the
@@ -41,6 +43,9 @@ impl Default for RrtOptions {
 pub struct RrtStats {
     /// Random samples drawn.
     pub samples: usize,
+    /// Samples skipped by the dynamic domain: farther from their nearest node than its
+    /// radius, so that no edge was checked for them.
+    pub outside_domain: usize,
     /// Nodes in both trees.
     pub nodes: usize,
     /// Edges checked.
@@ -142,10 +147,21 @@ fn toward(from: &[f64], to: &[f64], step: f64) -> Vec<f64> {
     from.iter().zip(to).map(|(a, b)| a + f * (b - a)).collect()
 }
 
-/// A forest: every root is its own parent.
+/// Dynamic domain (Yershova et al., ICRA 2005, as VAMP sets it): the radius, in steps,
+/// that a node gets when an extension from it first fails; a sample farther than its
+/// nearest node's radius is skipped.
+const DOMAIN_RADIUS: f64 = 4.0;
+/// The smallest radius, in steps.
+const DOMAIN_MIN_RADIUS: f64 = 1.0;
+/// How much a radius widens after a success and narrows after a failure.
+const DOMAIN_ALPHA: f64 = 1e-4;
+
+/// A forest: every root is its own parent. Each node has a dynamic-domain radius
+/// (infinite until an extension from it fails).
 struct Tree {
     nodes: Vec<Vec<f64>>,
     parents: Vec<usize>,
+    radii: Vec<f64>,
 }
 
 impl Tree {
@@ -153,12 +169,20 @@ impl Tree {
         Tree {
             nodes: roots.to_vec(),
             parents: (0..roots.len()).collect(),
+            radii: vec![f64::INFINITY; roots.len()],
         }
     }
 
-    /// The node nearest `q` (the first of equals). Each distance stops once a joint's
-    /// change passes the best so far.
-    fn nearest(&self, q: &[f64]) -> usize {
+    fn push(&mut self, q: Vec<f64>, parent: usize) -> usize {
+        self.nodes.push(q);
+        self.parents.push(parent);
+        self.radii.push(f64::INFINITY);
+        self.nodes.len() - 1
+    }
+
+    /// The node nearest `q` (the first of equals) and its distance. Each distance stops
+    /// once a joint's change passes the best so far.
+    fn nearest(&self, q: &[f64]) -> (usize, f64) {
         let mut best = (0, f64::INFINITY);
         for (i, node) in self.nodes.iter().enumerate() {
             let mut d = 0.0_f64;
@@ -172,25 +196,20 @@ impl Tree {
                 best = (i, d);
             }
         }
-        best.0
+        best
     }
 
-    /// Extends toward `target` by one step: the new node, if its edge is clear, else
-    /// the node nearest `target` that it would have grown from.
-    fn extend(
-        &mut self,
-        target: &[f64],
-        step: f64,
-        edges: &mut Edges<'_, '_>,
-    ) -> Result<usize, usize> {
-        let near = self.nearest(target);
-        let new = toward(&self.nodes[near], target, step);
-        if !edges.clear(&self.nodes[near], &new) {
-            return Err(near);
-        }
-        self.nodes.push(new);
-        self.parents.push(near);
-        Ok(self.nodes.len() - 1)
+    /// After an extension from `node`: a success widens a finite radius by
+    /// [`DOMAIN_ALPHA`]; a failure sets an infinite one to [`DOMAIN_RADIUS`] steps, or
+    /// narrows it by that fraction, to at least [`DOMAIN_MIN_RADIUS`] steps.
+    fn adapt(&mut self, node: usize, clear: bool, step: f64) {
+        let r = &mut self.radii[node];
+        *r = match (clear, r.is_finite()) {
+            (true, true) => *r * (1.0 + DOMAIN_ALPHA),
+            (true, false) => f64::INFINITY,
+            (false, false) => DOMAIN_RADIUS * step,
+            (false, true) => (*r * (1.0 - DOMAIN_ALPHA)).max(DOMAIN_MIN_RADIUS * step),
+        };
     }
 
     /// The path from `node` to its root, and the root's index.
@@ -277,45 +296,75 @@ fn search(
     }
     let mut a = Tree::rooted_at(starts);
     let mut b = Tree::rooted_at(goals);
+    // `a` is the tree extended toward each sample; `a_is_start` says which it is.
     let mut a_is_start = true;
+    let step = options.step;
     for _ in 0..options.samples {
+        // Balanced trees: grow the other tree unless this one has fewer than half its
+        // nodes.
+        if 2 * a.nodes.len() >= b.nodes.len() {
+            std::mem::swap(&mut a, &mut b);
+            a_is_start = !a_is_start;
+        }
         stats.samples += 1;
         let sample: Vec<f64> = lower
             .iter()
             .zip(upper)
             .map(|(lo, hi)| rng.random_range(*lo..=*hi))
             .collect();
-        if let Ok(new) = a.extend(&sample, options.step, edges) {
-            let target = a.nodes[new].clone();
-            // Connect: extend b toward the new node until it is reached or blocked.
-            loop {
-                match b.extend(&target, options.step, edges) {
-                    Ok(reached) if distance(&b.nodes[reached], &target) == 0.0 => {
-                        stats.nodes = a.nodes.len() + b.nodes.len();
-                        let ((from_a, root_a), (from_b, root_b)) =
-                            (a.path_to_root(new), b.path_to_root(reached));
-                        let mut path: Vec<Vec<f64>> = from_a.into_iter().rev().collect();
-                        path.extend(from_b.into_iter().skip(1));
-                        let (start, goal) = if a_is_start {
-                            (root_a, root_b)
-                        } else {
-                            path.reverse();
-                            (root_b, root_a)
-                        };
-                        return Some(Found { path, start, goal });
-                    }
-                    Ok(_) => {}
-                    Err(near) => {
-                        let gap = distance(&b.nodes[near], &target);
-                        stats.closest_approach =
-                            Some(stats.closest_approach.map_or(gap, |c: f64| c.min(gap)));
-                        break;
-                    }
-                }
-            }
+        let (near, d) = a.nearest(&sample);
+        if d > a.radii[near] {
+            // Dynamic domain: the sample lies beyond the reach of its nearest node.
+            stats.outside_domain += 1;
+            continue;
         }
-        std::mem::swap(&mut a, &mut b);
-        a_is_start = !a_is_start;
+        let new = toward(&a.nodes[near], &sample, step);
+        let clear = edges.clear(&a.nodes[near], &new);
+        a.adapt(near, clear, step);
+        if !clear {
+            continue;
+        }
+        let new = a.push(new, near);
+        // Connect: from b's nearest node toward the new one, in equal steps of at most
+        // `step`, until it is reached or an edge is blocked.
+        let target = a.nodes[new].clone();
+        let (mut from, gap) = b.nearest(&target);
+        let n = (gap / step).ceil().max(1.0) as usize;
+        let origin = b.nodes[from].clone();
+        let mut connected = true;
+        for i in 1..=n {
+            let next: Vec<f64> = if i == n {
+                target.clone()
+            } else {
+                let f = i as f64 / n as f64;
+                origin
+                    .iter()
+                    .zip(&target)
+                    .map(|(o, t)| o + f * (t - o))
+                    .collect()
+            };
+            if !edges.clear(&b.nodes[from], &next) {
+                let left = distance(&b.nodes[from], &target);
+                stats.closest_approach =
+                    Some(stats.closest_approach.map_or(left, |c: f64| c.min(left)));
+                connected = false;
+                break;
+            }
+            from = b.push(next, from);
+        }
+        if connected {
+            stats.nodes = a.nodes.len() + b.nodes.len();
+            let ((from_a, root_a), (from_b, root_b)) = (a.path_to_root(new), b.path_to_root(from));
+            let mut path: Vec<Vec<f64>> = from_a.into_iter().rev().collect();
+            path.extend(from_b.into_iter().skip(1));
+            let (start, goal) = if a_is_start {
+                (root_a, root_b)
+            } else {
+                path.reverse();
+                (root_b, root_a)
+            };
+            return Some(Found { path, start, goal });
+        }
     }
     stats.nodes = a.nodes.len() + b.nodes.len();
     None

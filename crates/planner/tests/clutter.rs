@@ -11,6 +11,7 @@ use clutter::{Arm, Kind};
 use loadplan_planner::pipeline::SEQUENCES;
 use loadplan_planner::{KeyTarget, Task, plan};
 use loadplan_testkit::{self as tk, TempDir};
+use std::path::Path;
 
 fn loader6() -> Arm {
     Arm::loader6(&tk::workspace_root().join("robots/loader6"))
@@ -122,8 +123,44 @@ fn planned_clutter_problems_hold_up_to_independent_checks() {
             dense.collisions.first()
         );
         assert!(dense.min_clearance >= p.report.clearance.as_ref().unwrap().min_clearance);
+        // Repaired segments run along their paths, certified by their edges: the
+        // trajectory check (conservative advancement on the exact geometry) finds the
+        // motion clear too.
+        let exact = world.check(&q, &Default::default(), &mut world.workspace());
+        assert!(
+            exact.clear,
+            "{} {seed}: {:?}",
+            kind.name(),
+            exact.collisions.first()
+        );
     }
     assert_eq!(planned, 5);
+}
+
+/// The regression case around a post: the repaired segment stops at each waypoint of
+/// its path, and the trajectory check on the exact geometry finds the motion clear.
+#[test]
+fn a_repaired_segment_stops_at_each_waypoint_of_its_certified_path() {
+    let task = Task::load(Path::new("../../tests/regress/loader6_repair/task.toml")).unwrap();
+    let p = plan(&task);
+    let q = p.trajectory.expect("the case is repaired");
+    let vias: Vec<&Vec<f64>> = p.report.repair.iter().flat_map(|s| &s.inserted).collect();
+    assert!(!vias.is_empty(), "{:?}", p.report.repair);
+    let dof = task.robot.dof();
+    for via in vias {
+        let at = q
+            .breaks()
+            .iter()
+            .find(|&&t| (0..dof).all(|j| (q.value(j, 0, t) - via[j]).abs() < 1e-12));
+        let Some(&t) = at else {
+            panic!("no break at the waypoint {via:?}");
+        };
+        assert!((0..dof).all(|j| q.value(j, 1, t).abs() < 1e-12 && q.value(j, 2, t).abs() < 1e-9));
+    }
+    let world = task.world().unwrap();
+    let exact = world.check(&q, &Default::default(), &mut world.workspace());
+    assert!(exact.clear, "{:?}", exact.collisions.first());
+    assert!(exact.min_clearance >= world.margin());
 }
 
 /// loader6 cage 8: the turret (link_1, moved by the first joint alone) meets the cage's

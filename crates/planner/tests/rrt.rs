@@ -32,6 +32,9 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
     let (none, stats) = rrt::connect(&world, &start, &[vec![2.0]], bounds, &options, &mut ws);
     assert!(none.is_none());
     assert_eq!(stats.samples, options.samples);
+    // Once extensions toward the plate fail, the nodes there get a finite domain: the
+    // samples beyond it (on the goal's side, for the start tree's nodes) cost no edge.
+    assert!(stats.outside_domain > 0, "{stats:?}");
     // With -1.5 rad in the set the search ends there, second of the set.
     let goals = [vec![2.0], vec![-1.5]];
     let (found, _) = rrt::connect(&world, &start, &goals, bounds, &options, &mut ws);

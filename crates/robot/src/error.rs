@@ -1,7 +1,7 @@
 //! Errors of robot loading. Every error names the file and, where it is known, the line
 //! and the element, and says what to do about it.
 
-use crate::location::Location;
+use crate::Location;
 use std::path::{Path, PathBuf};
 
 /// What is wrong with an input file other than the robot model (a scene, an SRDF, a

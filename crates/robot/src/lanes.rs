@@ -324,20 +324,46 @@ impl LinkKinematics {
     /// When a configuration's length is not the robot's [`Robot::dof`], or `out` does not
     /// hold one entry per link.
     pub fn place(&self, qs: [&[f64]; 4], steps: &mut Vec<FrameLanes>, out: &mut [FrameLanes]) {
+        assert_eq!(out.len(), self.links.len(), "one frame per link");
+        self.place_steps(qs, steps);
+        for (frame, (step, rotation, translation)) in out.iter_mut().zip(&self.links) {
+            *frame = step.map_or(self.base, |s| steps[s]);
+            frame.then(rotation, translation);
+        }
+    }
+
+    /// The first half of [`LinkKinematics::place`]: the z frame `T_base_z` of every
+    /// movable joint into `steps`, lane `i` at `qs[i]`. A point fixed in a placed link is
+    /// then mapped by its step's frame from where [`LinkKinematics::in_step`] puts it, one
+    /// transform fewer per link.
+    ///
+    /// # Panics
+    /// When a configuration's length is not the robot's [`Robot::dof`].
+    pub fn place_steps(&self, qs: [&[f64]; 4], steps: &mut Vec<FrameLanes>) {
         assert!(
             qs.iter().all(|q| q.len() == self.dof),
             "joint vector length"
         );
-        assert_eq!(out.len(), self.links.len(), "one frame per link");
         steps.resize(self.steps.len(), self.base);
         for (i, s) in self.steps.iter().enumerate() {
             let mut frame = s.parent.map_or(self.base, |p| steps[p]);
             s.step.advance(&mut frame, |c| f64x4::new(qs.map(|q| q[c])));
             steps[i] = frame;
         }
-        for (frame, (step, rotation, translation)) in out.iter_mut().zip(&self.links) {
-            *frame = step.map_or(self.base, |s| steps[s]);
-            frame.then(rotation, translation);
-        }
+    }
+
+    /// The point `p`, fixed in the `position`-th placed link's frame, in the frame that
+    /// carries it: the z frame of its nearest movable ancestor (that step's index, as
+    /// [`LinkKinematics::place_steps`] fills them), or `None` and the base frame
+    /// ([`LinkKinematics::base`]) where no movable joint carries it.
+    pub fn in_step(&self, position: usize, p: &[f64; 3]) -> (Option<usize>, [f64; 3]) {
+        let (step, rotation, translation) = &self.links[position];
+        let q = rotation * na::Vector3::new(p[0], p[1], p[2]) + translation;
+        (*step, [q.x, q.y, q.z])
+    }
+
+    /// The root's frame in the base frame, `T_base_root`, in every lane.
+    pub fn base(&self) -> &FrameLanes {
+        &self.base
     }
 }

@@ -35,12 +35,11 @@ pub mod geometry;
 pub mod hull;
 mod lanes;
 pub mod limits;
-mod location;
 pub mod mass;
 mod model;
 mod urdf;
-pub mod xacro;
-pub mod yaml;
+pub use loadplan_xacro as xacro;
+pub use loadplan_xacro::yaml;
 
 pub use chain::ChainWorkspace;
 pub use dynamics::{Dynamics, DynamicsWorkspace, Load};
@@ -50,7 +49,7 @@ pub use geometry::{CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometr
 pub use k::nalgebra;
 pub use lanes::{FrameLanes, LinkKinematics, PathStep};
 pub use limits::LimitsFile;
-pub use location::Location;
+pub use loadplan_xacro::Location;
 pub use model::{Chain, Inertial, Joint, JointKind, JointLimits, Link, Mimic, Robot};
 
 /// A rigid transform `T_a_b` (rotation and translation, metres): it maps coordinates in

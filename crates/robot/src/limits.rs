@@ -25,8 +25,8 @@
 //! may carry xacro's `!degrees`). A value
 //! from a file replaces the URDF's, and the robot's notes say so.
 
+use crate::Location;
 use crate::error::RobotError;
-use crate::location::Location;
 use crate::model::Joint;
 use crate::yaml::{self, YamlValue};
 use serde::Deserialize;

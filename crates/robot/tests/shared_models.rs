@@ -369,6 +369,7 @@ const BRANCHED_URDF: &str = r#"<robot name="branched">
 
 #[test]
 fn link_kinematics_in_lanes_equal_the_full_forward_kinematics_on_every_model() {
+    // Each placed link's frame, and a point fixed in it through `in_step`.
     let dir = tk::TempDir::new("link-fk");
     let mut urdfs = kinematics_models(&dir);
     urdfs.push((dir.write("branched.urdf", BRANCHED_URDF), None));
@@ -393,9 +394,20 @@ fn link_kinematics_in_lanes_equal_the_full_forward_kinematics_on_every_model() {
         for _ in 0..20 {
             let qs: [Vec<f64>; 4] = std::array::from_fn(|_| random_configuration(&robot, &mut rng));
             kinematics.place([&qs[0], &qs[1], &qs[2], &qs[3]], &mut steps, &mut frames);
+            let point = [0.3, -0.1, 0.25];
             for (lane, q) in qs.iter().enumerate() {
                 robot.forward(q, &mut ws);
-                for (frame, &link) in frames.iter().zip(&links) {
+                for (position, (frame, &link)) in frames.iter().zip(&links).enumerate() {
+                    // A point fixed in the link, through the frame that carries it.
+                    let (step, local) = kinematics.in_step(position, &point);
+                    let carrier = step.map_or(kinematics.base(), |s| &steps[s]);
+                    let placed = carrier.apply(&local).map(|c| c.to_array()[lane]);
+                    let p = base
+                        * ws.link_pose(link)
+                        * loadplan_robot::nalgebra::Point3::new(point[0], point[1], point[2]);
+                    for (got, want) in placed.iter().zip(p.iter()) {
+                        assert!((got - want).abs() < 1e-12, "{}: point", urdf.display());
+                    }
                     let expected = (base * ws.link_pose(link)).to_homogeneous();
                     for i in 0..3 {
                         let t = frame.translation[i].to_array()[lane];

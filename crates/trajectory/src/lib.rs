@@ -3,6 +3,7 @@
 //! Trajectory math, knowing joint vectors and times only (no robot): interpolation of
 //! key points by cubic B-splines (the paper's Method 2), fifth-degree polynomial
 //! segments (Method 1) and degree-5 B-splines (continuous jerk, rest at both ends);
+//! straight moves from rest to rest, as fast as jerk-limited joints allow ([`scurve`]);
 //! exact evaluation, metrics and limit checks; time scaling.
 //!
 //! Every method yields a [`Trajectory`]: per joint, one polynomial per interval between
@@ -29,6 +30,7 @@ pub mod limits;
 pub mod metrics;
 pub mod poly;
 pub mod quintic;
+pub mod scurve;
 pub mod timing;
 mod trajectory;
 

@@ -348,6 +348,56 @@ impl Trajectory {
         )
     }
 
+    /// The trajectories `parts` one after another: each part's breaks shifted so that
+    /// it starts where the previous one ends (the first keeps its times), in the highest
+    /// degree among them (a lower one's pieces padded with zero coefficients). The parts
+    /// must share joint names; the result is continuous in a derivative only where the
+    /// parts meet with equal values of it (at rest, say). Labelled as the first.
+    pub fn concatenate(parts: &[Trajectory]) -> Result<Trajectory, TrajectoryError> {
+        let Some(first) = parts.first() else {
+            return Err(TrajectoryError::Invalid(
+                "no trajectories to concatenate".into(),
+            ));
+        };
+        let degree = parts.iter().map(|p| p.degree).max().unwrap_or(0);
+        let mut breaks = vec![first.start()];
+        let mut coefficients = Vec::new();
+        for (i, part) in parts.iter().enumerate() {
+            if part.joint_names != first.joint_names {
+                return Err(TrajectoryError::Invalid(format!(
+                    "part {i} has other joints than the first"
+                )));
+            }
+            let shift = breaks[breaks.len() - 1] - part.start();
+            breaks.extend(part.breaks[1..].iter().map(|t| t + shift));
+            for piece in part.coefficients.chunks(part.degree + 1) {
+                coefficients.extend_from_slice(piece);
+                coefficients.extend(std::iter::repeat_n(0.0, degree - part.degree));
+            }
+        }
+        Trajectory::new(
+            first.joint_names.clone(),
+            &first.label,
+            degree,
+            breaks,
+            coefficients,
+        )
+    }
+
+    /// The pieces from break `from` to break `to` (`from < to <= pieces()`), on their
+    /// own times.
+    pub fn between_breaks(&self, from: usize, to: usize) -> Trajectory {
+        assert!(from < to && to <= self.pieces(), "breaks {from} to {to}");
+        let stride = self.dof() * (self.degree + 1);
+        Trajectory {
+            joint_names: self.joint_names.clone(),
+            label: self.label.clone(),
+            degree: self.degree,
+            breaks: self.breaks[from..=to].to_vec(),
+            coefficients: self.coefficients[from * stride..to * stride].to_vec(),
+        }
+    }
+
     /// The same path `k` times slower: `q_new(t_0 + k (t - t_0)) = q(t)`, so velocities
     /// divide by `k`, accelerations by `k^2`, jerks by `k^3`.
     pub fn time_scaled(&self, k: f64) -> Trajectory {

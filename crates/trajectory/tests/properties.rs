@@ -71,6 +71,35 @@ proptest! {
         }
     }
 
+    /// Two key points, at rest at both ends: every method moves each joint by the same
+    /// fraction of its travel at every instant, never past either end, so the motion
+    /// runs along the straight segment between them (what the planner's certificate of
+    /// that segment relies on).
+    #[test]
+    fn two_key_points_are_joined_along_their_segment(
+        ends in prop::collection::vec((-3.0f64..3.0, -3.0f64..3.0), 1..7),
+        gap in 0.1f64..5.0,
+    ) {
+        let a: Vec<f64> = ends.iter().map(|e| e.0).collect();
+        let b: Vec<f64> = ends.iter().map(|e| e.1).collect();
+        let key = KeyPoints::new(vec![1.0, 1.0 + gap], &[a.clone(), b.clone()]).unwrap();
+        let far = (0..a.len()).max_by(|&x, &y| (b[x] - a[x]).abs().total_cmp(&(b[y] - a[y]).abs())).unwrap();
+        for method in METHODS {
+            let q = fit(&key, method, &EndConditions::default(), names(a.len())).unwrap();
+            for (j, (x, y)) in a.iter().zip(&b).enumerate() {
+                let (low, high) = q.position_range(j, q.start(), q.end());
+                prop_assert!(low >= x.min(*y) - 1e-12 && high <= x.max(*y) + 1e-12, "{method:?}");
+            }
+            for k in 0..=40 {
+                let t = q.start() + q.duration() * k as f64 / 40.0;
+                let s = (q.value(far, 0, t) - a[far]) / (b[far] - a[far]);
+                for j in 0..a.len() {
+                    prop_assert!((q.value(j, 0, t) - (a[j] + s * (b[j] - a[j]))).abs() < 1e-12, "{method:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn every_method_starts_and_ends_at_rest(key in key_points()) {
         for method in METHODS {

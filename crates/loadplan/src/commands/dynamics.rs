@@ -6,6 +6,7 @@ use crate::io;
 use loadplan_output::files;
 use loadplan_planner::effort::{self, EffortReport, Torques};
 use loadplan_planner::inputs::{Inputs, Loaded, read_number_table, read_trajectory};
+use loadplan_planner::pipeline::effort_step;
 use loadplan_robot::Robot;
 use loadplan_trajectory::State;
 use serde::Serialize;
@@ -36,9 +37,10 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     pub gravity: String,
-    /// Step of the evaluation of a JSON trajectory, seconds
-    #[arg(long, default_value_t = 0.004, value_name = "S", value_parser = crate::args::positive_seconds)]
-    pub dt: f64,
+    /// Step of the evaluation of a JSON trajectory, seconds [default: 0.004, or a
+    /// thousandth of a motion longer than 4 s, as `plan` samples it]
+    #[arg(long, value_name = "S", value_parser = crate::args::positive_seconds)]
+    pub dt: Option<f64>,
     /// Also draw the torques as an SVG plot
     #[arg(long, value_name = "FILE.svg")]
     pub svg: Option<PathBuf>,
@@ -135,7 +137,10 @@ pub fn run(args: &Args) -> CliResult {
     let mut lines: Vec<(f64, Vec<f64>)> = Vec::new();
     let report = if is_json {
         let trajectory = read_trajectory(&args.trajectory, &robot)?;
-        let samples = effort::sample(&dynamics, gravity_root, &trajectory, args.dt);
+        let dt = args
+            .dt
+            .unwrap_or_else(|| effort_step(trajectory.duration()));
+        let samples = effort::sample(&dynamics, gravity_root, &trajectory, dt);
         lines.extend(
             samples
                 .times

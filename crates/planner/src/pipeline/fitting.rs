@@ -2,14 +2,15 @@
 //! limits, then its certified check: one attempt.
 
 use super::lines::LinearMove;
-use super::{EFFORT_STEP, Failure, Planner, Timed, ms};
+use super::{Failure, Planner, Timed, effort_step, ms};
 use crate::effort;
 use crate::linear::LineCertificate;
 use crate::rrt;
 use crate::task::Timing;
 use loadplan_collision::CheckReport;
+use loadplan_trajectory::scurve;
 use loadplan_trajectory::timing::{self, AllocationOptions};
-use loadplan_trajectory::{EndConditions, JointBounds, KeyPoints, fit, limits};
+use loadplan_trajectory::{EndConditions, JointBounds, KeyPoints, Trajectory, fit, limits};
 use std::time::Instant;
 
 /// Rounds of halving a linear move's via spacing where the fit leaves its tolerance.
@@ -57,8 +58,18 @@ fn guess_durations(points: &[Vec<f64>], bounds: &[JointBounds], groups: &[usize]
     out
 }
 
+/// A segment's certified joint path: the waypoints between its two keys, every edge of
+/// the polyline from the first key through them to the second proven clear by the
+/// search's edge check.
+#[derive(Clone, Debug)]
+pub(super) struct Path {
+    pub(super) vias: Vec<Vec<f64>>,
+    /// The clearance every edge was proven to keep, metres (the margin, or more).
+    pub(super) clearance: f64,
+}
+
 /// The knots of a motion: the key configurations with the via points of each segment
-/// (`vias[s]` between keys `s` and `s + 1`; a linear move's own for its segment).
+/// (the waypoints of a segment's certified path, or a linear move's own).
 pub(super) struct Knots {
     pub(super) points: Vec<Vec<f64>>,
     /// Where each key sits among the points.
@@ -66,14 +77,21 @@ pub(super) struct Knots {
     /// The timing group of each span between points: its own for a span of a free move,
     /// one for all the spans of a linear move.
     pub(super) groups: Vec<usize>,
+    /// The points where the motion comes to rest, in order: the first and the last, and
+    /// every point of a segment that runs along its certified path (see [`Knots::pieces`]).
+    pub(super) stops: Vec<usize>,
+    /// Per segment between keys, the clearance its certified path keeps, where it has one.
+    pub(super) proven: Vec<Option<f64>>,
 }
 
 impl Knots {
-    pub(super) fn new(keys_q: &[Vec<f64>], vias: &[Vec<Vec<f64>>], moves: &[LinearMove]) -> Self {
+    pub(super) fn new(keys_q: &[Vec<f64>], paths: &[Option<Path>], moves: &[LinearMove]) -> Self {
         let mut knots = Knots {
             points: Vec::new(),
             key_index: Vec::new(),
             groups: Vec::new(),
+            stops: vec![0],
+            proven: Vec::new(),
         };
         for (i, q) in keys_q.iter().enumerate() {
             knots.key_index.push(knots.points.len());
@@ -82,6 +100,8 @@ impl Knots {
                 break;
             }
             let group = knots.groups.last().map_or(0, |g| g + 1);
+            let path = paths.get(i).and_then(Option::as_ref);
+            knots.proven.push(path.map(|p| p.clearance));
             match moves.iter().find(|m| m.key == i + 1) {
                 Some(m) => {
                     knots.points.extend(m.vias());
@@ -90,13 +110,28 @@ impl Knots {
                         .extend(std::iter::repeat_n(group, m.knots.len() - 1));
                 }
                 None => {
-                    let free = vias.get(i).map_or(&[][..], |v| v.as_slice());
-                    knots.points.extend(free.iter().cloned());
-                    knots.groups.extend(group..=group + free.len());
+                    let vias = path.map_or(&[][..], |p| p.vias.as_slice());
+                    let first = knots.points.len() - 1;
+                    knots.points.extend(vias.iter().cloned());
+                    knots.groups.extend(group..=group + vias.len());
+                    if path.is_some() {
+                        knots.stops.extend(first..=first + vias.len() + 1);
+                    }
                 }
             }
         }
+        knots.stops.push(knots.points.len() - 1);
+        knots.stops.dedup();
         knots
+    }
+
+    /// The motion's pieces, each fitted on its own from rest to rest: the points from
+    /// one stop to the next. A piece of two points is one edge of a certified path, or a
+    /// motion of two keys: every method fits it along the straight joint-space segment
+    /// between them (each joint the same linear map of the two values), from one end to
+    /// the other without passing either (tested for every method).
+    pub(super) fn pieces(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.stops.windows(2).map(|w| w[0]..w[1] + 1)
     }
 }
 
@@ -106,6 +141,8 @@ pub(super) struct Attempt {
     /// Where each key sits among the knots.
     pub(super) key_index: Vec<usize>,
     pub(super) check: CheckReport,
+    /// The segment (between keys `s` and `s + 1`) of the first collision, if any.
+    pub(super) collided: Option<usize>,
     /// The certificate of each linear move.
     pub(super) lines: Vec<LineCertificate>,
     /// The torques sampled along the motion, when it is clear and the robot has mass.
@@ -123,24 +160,20 @@ impl Attempt {
 }
 
 impl Planner<'_, '_> {
-    /// Times for `points` (keys with via points; `key_index[i]` is where key `i` sits;
-    /// `groups` as [`guess_durations`] takes them), the fit, and the time scaling within
-    /// the limits.
-    fn time_and_fit(
-        &mut self,
-        points: &[Vec<f64>],
-        key_index: &[usize],
-        groups: &[usize],
-    ) -> Result<Timed, String> {
+    /// Times for the knots, the fit of each piece ([`Knots::pieces`]) and the time
+    /// scaling within the limits: an edge of a certified path is the fastest jerk-limited
+    /// move along it, any other piece is timed as the task's timing says. With the keys'
+    /// times given, every piece is the method's fit at those times (slowed uniformly where
+    /// that exceeds a limit).
+    fn time_and_fit(&mut self, knots: &Knots) -> Result<Timed, String> {
         let start = Instant::now();
         let given: Option<Vec<f64>> = self.task.keys.iter().map(|k| k.time).collect();
-        let ends = EndConditions::default();
-        let method = self.task.method;
+        let points = &knots.points;
         let result = match given {
             Some(key_times) => {
                 // Via points share their segment's time in proportion to joint travel.
                 let mut times = vec![0.0; points.len()];
-                for (s, w) in key_index.windows(2).enumerate() {
+                for (s, w) in knots.key_index.windows(2).enumerate() {
                     // Every knot gets a share, even where the joints do not move.
                     let lengths: Vec<f64> = (w[0]..w[1])
                         .map(|i| rrt::distance(&points[i], &points[i + 1]) + 1e-3)
@@ -153,41 +186,17 @@ impl Planner<'_, '_> {
                         times[i + 1] = t;
                     }
                 }
-                self.fit_at(times, points, "the given key times exceed the joint limits")?
+                self.fit_at(times, knots, "the given key times exceed the joint limits")?
             }
             None => {
-                let mut times = vec![0.0];
-                for h in guess_durations(points, &self.bounds, groups) {
-                    times.push(times[times.len() - 1] + h);
+                let (mut parts, mut times) = (Vec::new(), vec![0.0]);
+                for piece in knots.pieces() {
+                    let (trajectory, piece_times) = self.time_piece(knots, piece)?;
+                    let t0 = times[times.len() - 1];
+                    times.extend(piece_times[1..].iter().map(|t| t0 + t));
+                    parts.push(trajectory);
                 }
-                let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
-                let (trajectory, times) = match self.task.timing {
-                    Timing::Allocate => {
-                        let options = AllocationOptions {
-                            subdivisions: 2,
-                            rounds: 8,
-                            sweeps: 2,
-                            probes: 8,
-                        };
-                        let a = timing::allocate_grouped(
-                            &key,
-                            method,
-                            &ends,
-                            &self.names,
-                            &self.bounds,
-                            options,
-                            groups,
-                        )
-                        .map_err(|e| e.to_string())?;
-                        (a.trajectory, a.key_times)
-                    }
-                    Timing::Uniform => {
-                        let q = fit(&key, method, &ends, self.names.clone())
-                            .map_err(|e| e.to_string())?;
-                        let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
-                        (scaled, key.times().iter().map(|t| k * t).collect())
-                    }
-                };
+                let trajectory = Trajectory::concatenate(&parts).map_err(|e| e.to_string())?;
                 Timed {
                     limits: limits::check(&trajectory, &self.bounds, 1e-9),
                     trajectory,
@@ -199,21 +208,88 @@ impl Planner<'_, '_> {
         Ok(result)
     }
 
-    /// The fit through `points` at `times`; when it exceeds a limit, slowed uniformly until
-    /// it does not, with a note that says so and `why` it did.
-    fn fit_at(&mut self, times: Vec<f64>, points: &[Vec<f64>], why: &str) -> Result<Timed, String> {
+    /// One piece timed from 0: its trajectory and the times of its points.
+    fn time_piece(
+        &self,
+        knots: &Knots,
+        piece: std::ops::Range<usize>,
+    ) -> Result<(Trajectory, Vec<f64>), String> {
+        let ends = EndConditions::default();
+        let method = self.task.method;
+        let points = &knots.points[piece.clone()];
+        let groups = &knots.groups[piece.start..piece.end - 1];
+        let mut times = vec![0.0];
+        for h in guess_durations(points, &self.bounds, groups) {
+            times.push(times[times.len() - 1] + h);
+        }
         let key = KeyPoints::new(times, points).map_err(|e| e.to_string())?;
-        let q = fit(
+        let uniform = || -> Result<(Trajectory, Vec<f64>), String> {
+            let q = fit(&key, method, &ends, self.names.clone()).map_err(|e| e.to_string())?;
+            let (scaled, k) = timing::uniform_scale(&q, &self.bounds);
+            Ok((scaled, key.times().iter().map(|t| k * t).collect()))
+        };
+        let segment = knots.key_index.partition_point(|&k| k <= piece.start) - 1;
+        if knots.proven.get(segment).is_some_and(Option::is_some) {
+            // An edge of a certified path: the fastest jerk-limited move along it (where
+            // it moves and its limits are finite; else the method's fit of its two ends,
+            // which runs along it too).
+            return match scurve::straight_move(
+                &points[0],
+                &points[1],
+                &self.bounds,
+                self.names.clone(),
+            ) {
+                Ok(q) => {
+                    let duration = q.duration();
+                    Ok((q, vec![0.0, duration]))
+                }
+                Err(_) => uniform(),
+            };
+        }
+        if matches!(self.task.timing, Timing::Uniform) {
+            return uniform();
+        }
+        let options = AllocationOptions {
+            subdivisions: 2,
+            rounds: 8,
+            sweeps: 2,
+            probes: 8,
+        };
+        let a = timing::allocate_grouped(
             &key,
-            self.task.method,
-            &EndConditions::default(),
-            self.names.clone(),
+            method,
+            &ends,
+            &self.names,
+            &self.bounds,
+            options,
+            groups,
         )
         .map_err(|e| e.to_string())?;
+        Ok((a.trajectory, a.key_times))
+    }
+
+    /// The fit of each piece of `knots` at `times`, one after another; when that exceeds
+    /// a limit, slowed uniformly until it does not, with a note that says so and `why` it
+    /// did.
+    fn fit_at(&mut self, times: Vec<f64>, knots: &Knots, why: &str) -> Result<Timed, String> {
+        let parts = knots
+            .pieces()
+            .map(|piece| {
+                let key = KeyPoints::new(times[piece.clone()].to_vec(), &knots.points[piece])?;
+                fit(
+                    &key,
+                    self.task.method,
+                    &EndConditions::default(),
+                    self.names.clone(),
+                )
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| e.to_string())?;
+        let q = Trajectory::concatenate(&parts).map_err(|e| e.to_string())?;
         let report = limits::check(&q, &self.bounds, 1e-9);
         if report.within {
             return Ok(Timed {
-                times: key.times().to_vec(),
+                times,
                 trajectory: q,
                 limits: report,
             });
@@ -221,7 +297,7 @@ impl Planner<'_, '_> {
         let k = limits::uniform_scale_needed(&q, &self.bounds);
         self.note(format!("{why}: the motion was slowed uniformly by {k:.4}"));
         let mut timed = Timed {
-            times: key.times().to_vec(),
+            times,
             trajectory: q,
             limits: report,
         };
@@ -230,14 +306,14 @@ impl Planner<'_, '_> {
         Ok(timed)
     }
 
-    /// Times, fits and checks the motion through `keys_q` with the via points `vias` of
-    /// free segments and those of the linear moves `moves`, refined until every linear
-    /// move is certified within its tolerance (and stretched in time to meet
+    /// Times, fits and checks the motion through `keys_q` with the certified `paths` of
+    /// free segments and the via points of the linear moves `moves`, refined until every
+    /// linear move is certified within its tolerance (and stretched in time to meet
     /// `tcp_speed`).
     pub(super) fn attempt(
         &mut self,
         keys_q: &[Vec<f64>],
-        vias: &[Vec<Vec<f64>>],
+        paths: &[Option<Path>],
         moves: &mut [LinearMove],
     ) -> Result<Attempt, Box<Failure>> {
         let timing_failure = |message| {
@@ -249,10 +325,8 @@ impl Planner<'_, '_> {
                 pair: None,
             })
         };
-        let mut knots = Knots::new(keys_q, vias, moves);
-        let mut timed = self
-            .time_and_fit(&knots.points, &knots.key_index, &knots.groups)
-            .map_err(timing_failure)?;
+        let mut knots = Knots::new(keys_q, paths, moves);
+        let mut timed = self.time_and_fit(&knots).map_err(timing_failure)?;
         let (mut rounds, mut stretches) = (0, 0);
         let mut lines = loop {
             let lines = self.certify(&timed, &knots.key_index, moves);
@@ -266,10 +340,8 @@ impl Planner<'_, '_> {
                     return Err(self.linear_failure(&timed, &moves[m], &lines[m], why));
                 }
                 rounds += 1;
-                knots = Knots::new(keys_q, vias, moves);
-                timed = self
-                    .time_and_fit(&knots.points, &knots.key_index, &knots.groups)
-                    .map_err(timing_failure)?;
+                knots = Knots::new(keys_q, paths, moves);
+                timed = self.time_and_fit(&knots).map_err(timing_failure)?;
                 continue;
             }
             let Some(limit) = self.task.tcp_speed else {
@@ -297,7 +369,7 @@ impl Planner<'_, '_> {
                 timed = self
                     .fit_at(
                         times,
-                        &knots.points,
+                        &knots,
                         "the linear moves slowed for tcp_speed exceed a joint limit",
                     )
                     .map_err(timing_failure)?;
@@ -311,7 +383,7 @@ impl Planner<'_, '_> {
             }
             self.timings.timing += ms(stage);
         };
-        let mut check = self.check(&timed.trajectory);
+        let (mut check, mut collided) = self.check_motion(&timed, &knots);
         let mut torques = None;
         if check.clear {
             // The torques only for a motion that can be the answer (a colliding one is
@@ -321,13 +393,14 @@ impl Planner<'_, '_> {
             if timed.trajectory.duration() != duration {
                 // Slowed for the torques: the same path, slower; certified again.
                 lines = self.certify(&timed, &knots.key_index, moves);
-                check = self.check(&timed.trajectory);
+                (check, collided) = self.check_motion(&timed, &knots);
             }
         }
         Ok(Attempt {
             timed,
             key_index: knots.key_index,
             check,
+            collided,
             lines,
             torques,
         })
@@ -355,7 +428,13 @@ impl Planner<'_, '_> {
             })
         };
         let mut total = 1.0;
-        let mut samples = effort::sample(dynamics, *gravity, &timed.trajectory, EFFORT_STEP);
+        let step = |q: &Trajectory| effort_step(q.duration());
+        let mut samples = effort::sample(
+            dynamics,
+            *gravity,
+            &timed.trajectory,
+            step(&timed.trajectory),
+        );
         let mut k = effort::time_scale_for_effort(dynamics, *gravity, &timed.trajectory, &samples)
             .map_err(fail)?;
         for _ in 0..5 {
@@ -366,7 +445,12 @@ impl Planner<'_, '_> {
             total *= k;
             // Between samples a peak may still exceed: slow by the square root of the
             // largest ratio (the inertial part shrinks with the square of the scale).
-            samples = effort::sample(dynamics, *gravity, &timed.trajectory, EFFORT_STEP);
+            samples = effort::sample(
+                dynamics,
+                *gravity,
+                &timed.trajectory,
+                step(&timed.trajectory),
+            );
             let report = effort::check(
                 dynamics,
                 *gravity,

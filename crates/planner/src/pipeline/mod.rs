@@ -6,15 +6,17 @@
 //!
 //! Repair, in order: the next-best solution sequences of the dynamic programming
 //! ([`SEQUENCES`]; [`SCREENED_SEQUENCES`] for two keys joined by a free move, each
-//! screened by its straight joint path first); then,
-//! for the segment of the first collision, a joint-space RRT-Connect path from its first
-//! key point to any solution of its last key (a goal set, when no linear move or via
-//! points fix that key; edges certified clear with the margin plus
-//! [`REPAIR_CLEARANCE`], then with the margin alone where that finds no path: a passage
-//! narrower than the extra), shortcut, whose waypoints are inserted as joint-space via
-//! points, refitted and checked again; while that segment still collides, the via
-//! points are densified (midpoints of the path's edges). It stops when the trajectory is
-//! certified clear, or fails with the segment, the pair and everything tried.
+//! screened by its straight joint path first); then, for the segment of the first
+//! collision, a joint-space RRT-Connect path from its first key point to any solution of
+//! its last key (a goal set, when no linear move or next segment's path fixes that key;
+//! edges certified clear with the margin plus [`REPAIR_CLEARANCE`], then with the margin
+//! alone where that finds no path: a passage narrower than the extra), shortcut and
+//! smoothed. The segment then runs along that path, edge by edge, each a straight
+//! jerk-limited move from rest to rest ([`loadplan_trajectory::scurve`]), so the edges'
+//! certificate covers it; the rest of the motion is fitted in pieces between the keys at
+//! rest and checked on the trajectory, and a collision there is repaired the same way.
+//! It stops when the trajectory is certified clear, or fails with the segment, the pair
+//! and everything tried.
 
 mod fitting;
 mod lines;
@@ -28,7 +30,7 @@ pub use report::{
 use crate::choose::{self, KeySolutions};
 use crate::effort;
 use crate::task::{KeyTarget, Motion, Task};
-use fitting::Attempt;
+use fitting::{Attempt, Knots};
 use lines::LinearMove;
 use loadplan_collision::{
     CheckOptions, CheckReport, CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace,
@@ -39,9 +41,9 @@ use repair::{Found, Tried};
 use report::{linear_reports, unusable_key};
 use std::time::Instant;
 
-/// Clearance beyond the margin that repair paths keep (or half the clearance of the
-/// segment's ends, when that is less), so the spline through their waypoints has room to
-/// deviate from the straight edges (metres).
+/// Clearance beyond the margin that repair paths keep where they can (or half the
+/// clearance of the segment's ends, when that is less), metres: the certified clearance
+/// of a repaired segment.
 pub const REPAIR_CLEARANCE: f64 = 0.03;
 
 /// How many solution sequences are tried before sampling-based repair.
@@ -53,8 +55,22 @@ pub const SEQUENCES: usize = 5;
 /// solutions, for arms with up to eight each.
 pub const SCREENED_SEQUENCES: usize = 64;
 
-/// The sampling step of the torque peak search, seconds.
+/// The sampling step of the torque peak search, seconds, for motions up to
+/// [`EFFORT_SAMPLES`] times as long (4 s); a longer motion is sampled at that many
+/// evenly spaced times ([`effort_step`]).
 pub const EFFORT_STEP: f64 = 0.004;
+
+/// The most torque samples of one motion (before the peaks are refined).
+pub const EFFORT_SAMPLES: f64 = 1000.0;
+
+/// The torque sampling step for a motion of `duration` seconds: [`EFFORT_STEP`], or a
+/// thousandth of the duration where that is longer. Each sampled local maximum is
+/// refined by a 1-D search, so the step only needs to part the peaks; a motion long
+/// enough for a coarser step is a slow one (the torques change with the speed of the
+/// joints), and its cost stays bounded.
+pub fn effort_step(duration: f64) -> f64 {
+    EFFORT_STEP.max(duration / EFFORT_SAMPLES)
+}
 
 /// The first spacing of a linear move's via points: the TCP travel (metres) or turn
 /// (radians) between them, whichever needs more.
@@ -94,6 +110,9 @@ struct Planner<'t, 'w> {
     notes: Vec<String>,
     /// The pair of the last collision the check found.
     last_collision: Option<[String; 2]>,
+    /// The clearances measured at key configurations: the configuration, the smallest
+    /// distance (metres) and its pair (see [`Planner::key_clearance`]).
+    key_clearances: Vec<(Vec<f64>, f64, [String; 2])>,
 }
 
 impl Planner<'_, '_> {
@@ -104,37 +123,111 @@ impl Planner<'_, '_> {
         }
     }
 
-    /// The certified check; a collision ends the check there (the report names the first
-    /// one found, the pair of the last collision checked first), a clear trajectory gets
-    /// its refined lower bound.
-    fn check(&mut self, trajectory: &Trajectory) -> CheckReport {
+    /// The smallest distance of any checked pair at the key configuration `q` (metres)
+    /// and that pair, measured once per configuration (the search and the report of a
+    /// segment both ask for its keys').
+    fn key_clearance(&mut self, q: &[f64]) -> (f64, [String; 2]) {
+        if let Some((_, d, pair)) = self.key_clearances.iter().find(|(k, ..)| k == q) {
+            return (*d, pair.clone());
+        }
+        let c = self.world.clearance(q, 0.0, &mut self.ws);
+        let pair = c.nearest.map(|p| p.pair).unwrap_or_default();
+        self.key_clearances
+            .push((q.to_vec(), c.min_clearance, pair.clone()));
+        (c.min_clearance, pair)
+    }
+
+    /// The certified check of a timed motion: a segment that runs along its certified
+    /// path (`knots.proven`) is covered by its edges' proof, and its keys' clearances are
+    /// measured for the report; each run of other segments is checked on the trajectory. A collision ends the check there (the report names
+    /// the first one found, the pair of the last collision checked first; with the
+    /// segment it lies in); a clear motion gets the lowest of its segments' certified
+    /// lower bounds.
+    fn check_motion(&mut self, timed: &Timed, knots: &Knots) -> (CheckReport, Option<usize>) {
         let start = Instant::now();
         let options = CheckOptions {
             stop_at_first: true,
             check_first: self.last_collision.iter().cloned().collect(),
             ..CheckOptions::default()
         };
-        let report = self.world.check(trajectory, &options, &mut self.ws);
-        if let Some(c) = report.collisions.first() {
-            self.last_collision = Some(c.pair.clone());
+        let trajectory = &timed.trajectory;
+        let margin = self.world.margin();
+        let mut report = CheckReport {
+            clear: true,
+            certified: true,
+            min_clearance: f64::INFINITY,
+            min_measured: f64::INFINITY,
+            at_time: trajectory.start(),
+            pair: [String::new(), String::new()],
+            margin,
+            distance_queries: 0,
+            bound_queries: 0,
+            collisions: Vec::new(),
+            start_in_collision: false,
+            pairs_checked: self.world.pair_count(),
+        };
+        let mut measured_keys = Vec::new();
+        let mut s = 0;
+        while s < knots.proven.len() {
+            if let Some(clearance) = knots.proven[s] {
+                report.min_clearance = report.min_clearance.min(clearance);
+                measured_keys.extend([knots.key_index[s], knots.key_index[s + 1]]);
+                s += 1;
+                continue;
+            }
+            // The run of segments without a path from `s`, checked as one.
+            let end = (s..knots.proven.len())
+                .find(|&e| knots.proven[e].is_some())
+                .unwrap_or(knots.proven.len());
+            let key_time = |k: usize| timed.times[knots.key_index[k]];
+            let window = trajectory.between_breaks(
+                break_at(trajectory, key_time(s)),
+                break_at(trajectory, key_time(end)),
+            );
+            let part = self.world.check(&window, &options, &mut self.ws);
+            if !part.clear {
+                // The first collision, on the trajectory's own times, and its segment.
+                let t = part.collisions.first().map_or(key_time(s), |c| c.t_start);
+                let segment = (s..end).rfind(|&k| key_time(k) <= t).unwrap_or(s);
+                self.last_collision = part.collisions.first().map(|c| c.pair.clone());
+                self.timings.check += ms(start);
+                return (part, Some(segment));
+            }
+            report.min_clearance = report.min_clearance.min(part.min_clearance);
+            if part.min_measured < report.min_measured {
+                report.min_measured = part.min_measured;
+                report.at_time = part.at_time;
+                report.pair = part.pair;
+            }
+            report.distance_queries += part.distance_queries;
+            report.bound_queries += part.bound_queries;
+            s = end;
+        }
+        measured_keys.dedup();
+        for k in measured_keys {
+            let (distance, pair) = self.key_clearance(&knots.points[k]);
+            if distance < report.min_measured {
+                report.min_measured = distance;
+                report.at_time = timed.times[k];
+                report.pair = pair;
+            }
         }
         self.timings.check += ms(start);
-        report
+        (report, None)
     }
 
-    /// For a motion of two keys joined by a free move (`keys_q`, no linear move), the pair
-    /// found closer than the margin on the straight joint-space segment between them by
-    /// the certified segment check, and where (`s` in `[0, 1]`). Every method fits each
-    /// joint by the same linear map of its values at the knots, and the timing search
-    /// adds knots only on the curve, so the fit through two key points runs along that
-    /// segment from one end to the other: it passes there too, and its own check could
-    /// not be clear. `None` when the segment is clear or not proven either way: then the
-    /// trajectory decides.
-    fn straight_path_blocked(
+    /// For a motion of two keys joined by a free move (`keys_q`, no linear move), the
+    /// certified segment check of the straight joint-space segment between them. Every
+    /// method fits two key points along that segment from one end to the other (each
+    /// joint by the same linear map of its two values), so where the segment is clear the
+    /// motion is certified by it, and where a pair comes closer than the margin there
+    /// (`Blocked`, with `s` in `[0, 1]`) the motion passes there too. `None` for other
+    /// motions.
+    fn straight_path(
         &mut self,
         keys_q: &[Vec<f64>],
         moves: &[LinearMove],
-    ) -> Option<([String; 2], f64)> {
+    ) -> Option<SegmentResult> {
         if keys_q.len() != 2 || !moves.is_empty() {
             return None;
         }
@@ -145,16 +238,25 @@ impl Planner<'_, '_> {
         };
         let result = self
             .world
-            .segment_clear(&keys_q[0], &keys_q[1], &options, &mut self.ws);
+            .edge_clear(&keys_q[0], &keys_q[1], &options, &mut self.ws);
         self.timings.check += ms(start);
-        match result {
-            SegmentResult::Blocked { s, pair } => {
-                let names = self.world.pair_names(pair);
-                self.last_collision = Some(names.clone());
-                Some((names, s))
-            }
-            SegmentResult::Clear | SegmentResult::Unproven => None,
+        if let SegmentResult::Blocked { pair, .. } = result {
+            self.last_collision = Some(self.world.pair_names(pair));
         }
+        Some(result)
+    }
+}
+
+/// The index of the break of `trajectory` at time `t` (a knot's time: the fit puts a
+/// break there; the nearest break is taken, as a time and its break may differ in the
+/// last bit after scaling).
+fn break_at(trajectory: &Trajectory, t: f64) -> usize {
+    let breaks = trajectory.breaks();
+    let i = breaks.partition_point(|&b| b < t).min(breaks.len() - 1);
+    if i > 0 && (t - breaks[i - 1]).abs() < (breaks[i] - t).abs() {
+        i - 1
+    } else {
+        i
     }
 }
 
@@ -269,6 +371,7 @@ fn plan_once(task: &Task) -> Plan {
         timings: Timings::default(),
         notes,
         last_collision: None,
+        key_clearances: Vec::new(),
     };
     let stage = Instant::now();
     let keys = choose::solve_keys(

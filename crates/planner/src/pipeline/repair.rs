@@ -1,45 +1,13 @@
 //! Repair: the next-best solution sequences, then a joint-space search for the segment of
-//! the first collision, its path inserted as via points and densified.
+//! the first collision, which then runs along the path found.
 
-use super::fitting::Attempt;
+use super::fitting::{Attempt, Path};
 use super::lines::LinearMove;
 use super::{Failure, Planner, REPAIR_CLEARANCE, RepairStep, configurations, ms};
 use crate::choose::KeySolutions;
 use crate::rrt::{self, RrtOptions};
+use loadplan_collision::SegmentResult;
 use std::time::Instant;
-
-/// Rounds of via-point densification per repaired segment.
-const DENSIFY_ROUNDS: usize = 5;
-
-/// The midpoint of two configurations.
-fn midpoint(a: &[f64], b: &[f64]) -> Vec<f64> {
-    a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect()
-}
-
-/// Halves every span of the polyline from `start` through `vias` to `end` (a midpoint
-/// in each); how many via points that adds.
-fn densify(vias: &mut Vec<Vec<f64>>, start: &[f64], end: &[f64]) -> usize {
-    let polyline: Vec<&[f64]> = std::iter::once(start)
-        .chain(vias.iter().map(Vec::as_slice))
-        .chain(std::iter::once(end))
-        .collect();
-    let mut dense = Vec::new();
-    for w in polyline.windows(2) {
-        dense.push(midpoint(w[0], w[1]));
-        dense.push(w[1].to_vec());
-    }
-    dense.pop();
-    let added = dense.len() - vias.len();
-    *vias = dense;
-    added
-}
-
-/// The segment (between keys `s` and `s + 1`) containing time `t`.
-fn segment_at(key_times: &[f64], t: f64) -> usize {
-    (0..key_times.len() - 1)
-        .rfind(|&s| key_times[s] <= t)
-        .unwrap_or(0)
-}
 
 /// What a search that found nothing tried, for its failure's message.
 fn tried(stats: &rrt::RrtStats) -> String {
@@ -53,9 +21,18 @@ fn tried(stats: &rrt::RrtStats) -> String {
         .map(|([a, b], n)| format!("; {a} and {b} blocked the most edges ({n})"))
         .unwrap_or_default();
     format!(
-        " (RRT-Connect with the margin alone: {} samples, {} nodes, {} edges checked{closest}{blocked}; a task's [search] samples and step set its budget)",
-        stats.samples, stats.nodes, stats.edges_checked
+        " (RRT-Connect with the margin alone: {} samples ({} outside the dynamic domain), {} nodes, {} edges checked{closest}{blocked}; a task's [search] samples and step set its budget)",
+        stats.samples, stats.outside_domain, stats.nodes, stats.edges_checked
     )
+}
+
+/// A path a search found for a segment: the goal set's candidates and their
+/// configurations, and the clearance its edges were proven to keep (metres).
+struct Searched {
+    found: rrt::Found,
+    roots: Vec<usize>,
+    goals: Vec<Vec<f64>>,
+    clearance: f64,
 }
 
 /// A certified trajectory and where it came from.
@@ -107,24 +84,33 @@ impl Planner<'_, '_> {
         for (rank, (_, seq)) in sequences.iter().enumerate() {
             let keys_q = configurations(keys, seq);
             let mut moves = LinearMove::of(self.task, keys, seq);
-            if let Some((pair, s)) = self.straight_path_blocked(&keys_q, &moves) {
-                repair.push(RepairStep {
-                    action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
-                    result: format!(
-                        "collision of {} and {} on the straight joint path from '{}' to '{}', {:.0}% of the way (which any fit of two keys follows)",
-                        pair[0],
-                        pair[1],
-                        self.task.keys[0].name,
-                        self.task.keys[1].name,
-                        100.0 * s
-                    ),
-                    inserted: Vec::new(),
-                    search: None,
-                });
-                first.get_or_insert((rank, 0, pair));
-                continue;
+            let mut paths = Vec::new();
+            match self.straight_path(&keys_q, &moves) {
+                Some(SegmentResult::Blocked { s, pair }) => {
+                    let pair = self.world.pair_names(pair);
+                    repair.push(RepairStep {
+                        action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
+                        result: format!(
+                            "collision of {} and {} on the straight joint path from '{}' to '{}', {:.0}% of the way (which any fit of two keys follows)",
+                            pair[0],
+                            pair[1],
+                            self.task.keys[0].name,
+                            self.task.keys[1].name,
+                            100.0 * s
+                        ),
+                        inserted: Vec::new(),
+                        search: None,
+                    });
+                    first.get_or_insert((rank, 0, pair));
+                    continue;
+                }
+                Some(SegmentResult::Clear) => paths.push(Some(Path {
+                    vias: Vec::new(),
+                    clearance: self.world.margin(),
+                })),
+                Some(SegmentResult::Unproven) | None => {}
             }
-            let attempt = match self.attempt(&keys_q, &[], &mut moves) {
+            let attempt = match self.attempt(&keys_q, &paths, &mut moves) {
                 Err(failure) if failure.stage == "linear" => {
                     repair.push(RepairStep {
                         action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
@@ -153,7 +139,7 @@ impl Planner<'_, '_> {
                 })));
             }
             let c = &attempt.check.collisions[0];
-            let s = segment_at(&attempt.key_times(), c.t_start);
+            let s = attempt.collided.expect("a collision lies in a segment");
             repair.push(RepairStep {
                 action: format!("solution sequence {} of {}", rank + 1, sequences.len()),
                 result: format!(
@@ -197,8 +183,7 @@ impl Planner<'_, '_> {
         let key_name = |i: usize| self.task.keys[i].name.clone();
         let mut keys_q = configurations(keys, sequence);
         let keys_q = &mut keys_q;
-        let mut vias: Vec<Vec<Vec<f64>>> = vec![Vec::new(); keys_q.len() - 1];
-        let mut rounds = vec![0usize; keys_q.len() - 1];
+        let mut paths: Vec<Option<Path>> = vec![None; keys_q.len() - 1];
         loop {
             let between = format!(
                 "between '{}' and '{}'",
@@ -212,75 +197,62 @@ impl Planner<'_, '_> {
                     "repair does not change linear moves: move its keys, or what is in the way",
                 ));
             }
-            if vias[segment].is_empty() {
-                let end = segment + 1;
-                // A linear move from the segment's last key, or the via points of the next
-                // segment, fix that key: then it is the only goal.
-                let fixed_end = moves.iter().any(|m| m.key == end + 1)
-                    || vias.get(end).is_some_and(|v| !v.is_empty());
-                let stage = Instant::now();
-                let found =
-                    self.search_path(keys, sequence, keys_q, segment, fixed_end, &between, log);
-                self.timings.repair += ms(stage);
-                let Some((found, roots, goals)) = found else {
-                    let tried = log
-                        .last()
-                        .and_then(|step| step.search.as_ref())
-                        .map(tried)
-                        .unwrap_or_default();
-                    return Err(self.segment_failure(
-                        segment,
-                        pair,
-                        &format!("no collision-free joint-space path was found{tried}"),
-                    ));
-                };
-                let path = found.path;
-                vias[segment] = path[1..path.len() - 1].to_vec();
-                let mut result = format!("a path with {} via point(s)", vias[segment].len());
-                if found.goal != 0 {
-                    sequence[end] = roots[found.goal];
-                    keys_q[end] = goals[found.goal].clone();
-                    result.push_str(&format!(
-                        ", ending at solution {} of '{}' ({})",
-                        sequence[end] + 1,
-                        key_name(end),
-                        keys[end].candidates[sequence[end]].branch
-                    ));
-                }
-                let last = log.last_mut().expect("the search was logged");
-                last.result = result;
-                last.inserted = vias[segment].clone();
-                if vias[segment].is_empty() {
-                    // The straight joint-space segment is clear with room to spare; the
-                    // spline strayed from it. Its midpoint pins it down.
-                    vias[segment].push(midpoint(&keys_q[segment], &keys_q[segment + 1]));
-                }
-            } else {
-                if rounds[segment] == DENSIFY_ROUNDS {
-                    return Err(self.segment_failure(
-                        segment,
-                        pair,
-                        &format!("still does after {DENSIFY_ROUNDS} rounds of via points"),
-                    ));
-                }
-                rounds[segment] += 1;
-                let added = densify(&mut vias[segment], &keys_q[segment], &keys_q[segment + 1]);
-                log.push(RepairStep {
-                    action: format!("densify the via points {between}"),
-                    result: format!("{added} midpoint(s) added"),
-                    inserted: Vec::new(),
-                    search: None,
-                });
+            let end = segment + 1;
+            // A linear move from the segment's last key, or the path of the next segment,
+            // fix that key: then it is the only goal.
+            let fixed_end = moves.iter().any(|m| m.key == end + 1)
+                || paths.get(end).is_some_and(Option::is_some);
+            let stage = Instant::now();
+            let found = self.search_path(keys, sequence, keys_q, segment, fixed_end, &between, log);
+            self.timings.repair += ms(stage);
+            let Some(Searched {
+                found,
+                roots,
+                goals,
+                clearance,
+            }) = found
+            else {
+                let tried = log
+                    .last()
+                    .and_then(|step| step.search.as_ref())
+                    .map(tried)
+                    .unwrap_or_default();
+                return Err(self.segment_failure(
+                    segment,
+                    pair,
+                    &format!("no collision-free joint-space path was found{tried}"),
+                ));
+            };
+            let path = found.path;
+            let vias = path[1..path.len() - 1].to_vec();
+            let mut result = format!(
+                "a path with {} via point(s), the motion stopping at each",
+                vias.len()
+            );
+            if found.goal != 0 {
+                sequence[end] = roots[found.goal];
+                keys_q[end] = goals[found.goal].clone();
+                result.push_str(&format!(
+                    ", ending at solution {} of '{}' ({})",
+                    sequence[end] + 1,
+                    key_name(end),
+                    keys[end].candidates[sequence[end]].branch
+                ));
             }
-            let attempt = self.attempt(keys_q, &vias, moves)?;
+            let last = log.last_mut().expect("the search was logged");
+            last.result = result;
+            last.inserted = vias.clone();
+            paths[segment] = Some(Path { vias, clearance });
+            let attempt = self.attempt(keys_q, &paths, moves)?;
             let last = log.last_mut().expect("a step was logged");
             if attempt.check.clear {
                 last.result.push_str("; certified clear");
                 return Ok(attempt);
             }
             let c = &attempt.check.collisions[0];
-            let key_times = attempt.key_times();
-            segment = segment_at(&key_times, c.t_start);
+            // Only segments without a path are checked on the trajectory, so each round
+            // gives one more segment its path.
+            segment = attempt.collided.expect("a collision lies in a segment");
             pair = c.pair.clone();
             last.result.push_str(&format!(
                 "; still collides: {} and {} at t = {:.3} s, between '{}' and '{}'",
@@ -297,8 +269,7 @@ impl Planner<'_, '_> {
     /// the goal set of its last key (every solution of that key that keeps the inflated
     /// margin, the one in `sequence` first, unless `fixed_end`): with up to
     /// `REPAIR_CLEARANCE` beyond the margin first, then, where that finds no path (a
-    /// passage narrower than the extra), with the margin alone. Each search is logged. The
-    /// path found, the goal set's candidates and their configurations.
+    /// passage narrower than the extra), with the margin alone. Each search is logged.
     #[allow(clippy::too_many_arguments)]
     fn search_path(
         &mut self,
@@ -309,12 +280,12 @@ impl Planner<'_, '_> {
         fixed_end: bool,
         between: &str,
         log: &mut Vec<RepairStep>,
-    ) -> Option<(rrt::Found, Vec<usize>, Vec<Vec<f64>>)> {
+    ) -> Option<Searched> {
         let world = self.world;
         let robot = &self.task.robot;
         // Keep REPAIR_CLEARANCE beyond the margin, or half what the segment's ends have.
         let ends = [&keys_q[segment], &keys_q[segment + 1]]
-            .map(|q| world.clearance(q, 0.0, &mut self.ws).min_clearance)
+            .map(|q| self.key_clearance(q).0)
             .into_iter()
             .fold(f64::INFINITY, f64::min);
         let room = REPAIR_CLEARANCE.min(0.5 * (ends - world.margin())).max(0.0);
@@ -370,7 +341,12 @@ impl Planner<'_, '_> {
                 search: Some(stats),
             });
             if let Some(path) = path {
-                return Some((path, roots, goals));
+                return Some(Searched {
+                    found: path,
+                    roots,
+                    goals,
+                    clearance: inflated.margin(),
+                });
             }
         }
         None

@@ -463,11 +463,12 @@ impl Task {
     }
 
     /// The task of a MoveIt MotionPlanRequest file `request` (YAML, as MotionBenchMaker
-    /// and robowflex write it): two joint-space keys, `start` from its `start_state` and
-    /// `goal` from its one set of joint `goal_constraints`, joints matched by name, with
-    /// the robot `robot`, its SRDF and the scene `scene`. Its `group_name` picks the
-    /// chain's tip where the SRDF defines that group by a `<chain>`. Pose goals, path
-    /// constraints and a moving base are refused with the line; what it gives and is
+    /// and robowflex write it): two keys, `start` from its `start_state` and `goal` from
+    /// its one set of `goal_constraints` (joint constraints, joints matched by name, or a
+    /// pose goal in the world frame on the chain's tip), with the robot `robot`, its SRDF
+    /// and the scene `scene`. Its `group_name` picks the chain's tip where the SRDF
+    /// defines that group by a `<chain>`. Path constraints and a moving base are refused
+    /// with the line; what it gives and is
     /// not read (the planner's name and time, scaling factors) is said in
     /// [`Task::notes`]. Messages about the keys name the request file.
     pub fn from_request(

@@ -3,7 +3,12 @@
 //! FILE` plans it as a task of two joint-space keys, `start` and `goal`.
 //!
 //! Read: `start_state: joint_state:` (`name` and `position`, one value per name) and
-//! `goal_constraints`, one set of `joint_constraints` (`joint_name`, `position`). Joints
+//! `goal_constraints`, one set of `joint_constraints` (`joint_name`, `position`), or a
+//! pose goal: one `position_constraints` entry (the centre of its `constraint_region`'s
+//! one primitive pose, and its `target_point_offset`, which becomes the tool) and one
+//! `orientation_constraints` entry (`orientation`) on the same link, which becomes the
+//! chain's tip, both in the world frame (`frame_id` `world` or empty); the goal is then
+//! a pose key, solved by IK. Joints
 //! are matched by name: every active joint of the robot's chain needs a value in both;
 //! values of other joints (fixed, off the chain, or not the robot's, as a gripper's) are
 //! left out with a note. A joint goal is reached exactly, so it is within any
@@ -11,8 +16,9 @@
 //! the SRDF defines the group by a `<chain>`.
 //!
 //! Refused with the line: more than one goal constraint set (a task plans to one goal);
-//! position, orientation and visibility constraints (pose goals are not read yet: give
-//! the goal as joint constraints); path constraints; a `multi_dof_joint_state` other
+//! visibility constraints; joint constraints beside a pose goal; a pose goal in another
+//! frame, on two links, with a mesh region or not one primitive pose, or on another
+//! link than the group's tip; path constraints; a `multi_dof_joint_state` other
 //! than the identity (a virtual joint that fixes the base, as MotionBenchMaker writes
 //! it, is read); any value in a form not read here. Said in a note when present: the
 //! planner's name, its time and attempts (loadplan's search is budgeted in work, not
@@ -21,6 +27,7 @@
 
 use super::{JointValues, KeyFields, TaskFile};
 use crate::error::TaskError;
+use loadplan_collision::scene::PoseFields;
 use loadplan_robot::yaml::{self, Yaml, YamlValue};
 use loadplan_robot::{FileError, Location};
 use std::collections::BTreeMap;
@@ -148,8 +155,8 @@ impl Reader<'_> {
         Ok(joints)
     }
 
-    /// `goal_constraints`: one set of joint constraints, by name.
-    fn goal(&mut self, root: &Yaml) -> Result<BTreeMap<String, f64>, TaskError> {
+    /// `goal_constraints`: one set of joint constraints, by name, or a pose goal.
+    fn goal(&mut self, root: &Yaml) -> Result<Goal, TaskError> {
         let sets = self.list(root, "goal_constraints")?;
         let set = match sets {
             [set] => set,
@@ -169,19 +176,23 @@ impl Reader<'_> {
                 ));
             }
         };
-        for kind in [
-            "position_constraints",
-            "orientation_constraints",
-            "visibility_constraints",
-        ] {
-            if let Some(first) = self.list(set, kind)?.first() {
+        if let Some(first) = self.list(set, "visibility_constraints")?.first() {
+            return Err(self.error(
+                first.line,
+                "visibility_constraints are not read: give the goal as joint_constraints or a pose"
+                    .into(),
+            ));
+        }
+        let positions = self.list(set, "position_constraints")?;
+        let orientations = self.list(set, "orientation_constraints")?;
+        if !positions.is_empty() || !orientations.is_empty() {
+            if let Some(first) = self.list(set, "joint_constraints")?.first() {
                 return Err(self.error(
                     first.line,
-                    format!(
-                        "{kind} are not read (pose goals are not supported yet): give the goal as joint_constraints"
-                    ),
+                    "joint_constraints beside a pose goal are not read: give the goal as one or the other".into(),
                 ));
             }
+            return self.pose_goal(set, positions, orientations).map(Goal::Pose);
         }
         let mut joints = BTreeMap::new();
         for c in self.list(set, "joint_constraints")? {
@@ -198,10 +209,118 @@ impl Reader<'_> {
         if joints.is_empty() {
             return Err(self.error(
                 set.line,
-                "the goal constraint set has no joint_constraints".into(),
+                "the goal constraint set has no joint_constraints (nor a position and an orientation constraint)".into(),
             ));
         }
-        Ok(joints)
+        Ok(Goal::Joints(joints))
+    }
+
+    /// A pose goal: one position constraint (the centre of its region, as MoveIt's
+    /// `constructGoalConstraints` writes a pose goal) and one orientation constraint, on
+    /// the same link, in the world frame. The pose is reached exactly, so within any
+    /// region and tolerance.
+    fn pose_goal(
+        &self,
+        set: &Yaml,
+        positions: &[Yaml],
+        orientations: &[Yaml],
+    ) -> Result<PoseGoal, TaskError> {
+        // A missing one is reported at the other's first entry.
+        let given = positions
+            .first()
+            .or(orientations.first())
+            .map_or(set.line, |y| y.line);
+        let one = |items: &[Yaml], kind: &str| -> Result<usize, TaskError> {
+            match items {
+                [_] => Ok(0),
+                [] => Err(self.error(
+                    given,
+                    format!("a pose goal needs a position and an orientation constraint: {kind} is missing"),
+                )),
+                [_, second, ..] => Err(self.error(
+                    second.line,
+                    format!("{} {kind}: a pose goal has one", items.len()),
+                )),
+            }
+        };
+        let (p, o) = (
+            &positions[one(positions, "position_constraints")?],
+            &orientations[one(orientations, "orientation_constraints")?],
+        );
+        let link = |c: &Yaml| -> Result<String, TaskError> {
+            let name = c
+                .get("link_name")
+                .ok_or_else(|| self.error(c.line, "the constraint needs link_name".into()))?;
+            Ok(self.text(name, "link_name")?.to_string())
+        };
+        let (link_p, link_o) = (link(p)?, link(o)?);
+        if link_p != link_o {
+            return Err(self.error(
+                o.line,
+                format!("the orientation constraint is on '{link_o}', the position constraint on '{link_p}': a pose goal constrains one link"),
+            ));
+        }
+        for c in [p, o] {
+            let frame = match c.get("header").and_then(|h| h.get("frame_id")) {
+                None => "",
+                Some(f) => match &f.value {
+                    YamlValue::Str(s) => s.as_str(),
+                    YamlValue::Null => "",
+                    _ => return Err(self.error(f.line, "frame_id must be a frame's name".into())),
+                },
+            };
+            if !matches!(frame.trim_start_matches('/'), "" | "world") {
+                return Err(self.error(
+                    c.line,
+                    format!("frame_id '{frame}': a pose goal is read in the world frame (\"world\" or empty); give it there"),
+                ));
+            }
+        }
+        let region = p.get("constraint_region").ok_or_else(|| {
+            self.error(
+                p.line,
+                "the position constraint needs constraint_region".into(),
+            )
+        })?;
+        if let Some(first) = self.list(region, "meshes")?.first() {
+            return Err(self.error(
+                first.line,
+                "a mesh region is not read: give the region as one primitive".into(),
+            ));
+        }
+        let centre = match self.list(region, "primitive_poses")? {
+            [pose] => self.components(pose, "position", ["x", "y", "z"], [0.0; 3])?,
+            other => {
+                return Err(self.error(
+                    region.line,
+                    format!(
+                        "{} primitive_poses: a pose goal's region has one, at the target",
+                        other.len()
+                    ),
+                ));
+            }
+        };
+        let offset = self.components(p, "target_point_offset", ["x", "y", "z"], [0.0; 3])?;
+        let q = o.get("orientation").ok_or_else(|| {
+            self.error(
+                o.line,
+                "the orientation constraint needs orientation".into(),
+            )
+        })?;
+        let quaternion = self.components(o, "orientation", ["x", "y", "z", "w"], [0.0; 4])?;
+        if quaternion.iter().all(|v| *v == 0.0) {
+            return Err(self.error(
+                q.line,
+                "the goal orientation is all zero: give a unit quaternion".into(),
+            ));
+        }
+        Ok(PoseGoal {
+            link: link_p,
+            line: p.line,
+            position: centre,
+            quaternion,
+            offset,
+        })
     }
 
     /// Notes on what is given and not read.
@@ -262,10 +381,29 @@ impl Reader<'_> {
     }
 }
 
+/// A request's goal: joint values by name, or a pose.
+enum Goal {
+    Joints(BTreeMap<String, f64>),
+    Pose(PoseGoal),
+}
+
+/// A pose goal: where the point `offset` (metres, in `link`'s frame) goes, `position`
+/// (metres, world frame), and `link`'s orientation there (`[x, y, z, w]`).
+pub(super) struct PoseGoal {
+    link: String,
+    /// The line of its position constraint.
+    line: u32,
+    position: [f64; 3],
+    quaternion: [f64; 4],
+    offset: [f64; 3],
+}
+
 /// What a MotionPlanRequest gives a task.
 pub(super) struct Request {
-    /// The keys `start` and `goal`, by joint name.
+    /// The keys `start` and `goal`: by joint name, the goal possibly a pose.
     pub(super) keys: Vec<KeyFields>,
+    /// The pose goal's link, its offset and its line, for a pose goal.
+    pub(super) pose_link: Option<(String, [f64; 3], u32)>,
     /// `group_name`, and its line.
     pub(super) group: Option<(String, u32)>,
     /// What reading it noticed and did not use.
@@ -298,13 +436,26 @@ pub(super) fn read(path: &Path, text: &str) -> Result<Request, TaskError> {
         joints: Some(JointValues::Named(joints)),
         ..KeyFields::default()
     };
+    let (goal, pose_link) = match goal {
+        Goal::Joints(joints) => (key("goal", joints), None),
+        Goal::Pose(p) => (
+            KeyFields {
+                name: Some("goal".into()),
+                xyz: Some(p.position),
+                quaternion: Some(p.quaternion),
+                ..KeyFields::default()
+            },
+            Some((p.link, p.offset, p.line)),
+        ),
+    };
     let group = match root.get("group_name").map(|g| (&g.value, g.line)) {
         None | Some((YamlValue::Null, _)) => None,
         Some((YamlValue::Str(g), line)) if !g.is_empty() => Some((g.clone(), line)),
         Some((_, line)) => return Err(r.error(line, "group_name must be a name".into())),
     };
     Ok(Request {
-        keys: vec![key("start", start), key("goal", goal)],
+        keys: vec![key("start", start), goal],
+        pose_link,
         group,
         notes: r.notes,
     })
@@ -324,6 +475,7 @@ pub(super) fn task_file(
         path,
         Request {
             keys,
+            pose_link,
             group,
             mut notes,
         },
@@ -341,6 +493,27 @@ pub(super) fn task_file(
                 path.display()
             )),
         }
+    }
+    // A pose goal's link is the chain's tip (the group's, where it names one), the point
+    // it constrains the tool.
+    let mut tool = None;
+    if let Some((link, offset, line)) = pose_link {
+        match &tip {
+            Some(group_tip) if *group_tip != link => {
+                return Err(TaskError::File(FileError::Parse {
+                    at: Location::new(path, Some(line)),
+                    message: format!(
+                        "the pose goal constrains '{link}', and the group's tip is '{group_tip}': constrain the tip"
+                    ),
+                }));
+            }
+            _ => tip = Some(link),
+        }
+        tool = Some(PoseFields {
+            xyz: offset,
+            rpy: None,
+            quaternion: None,
+        });
     }
     let absolute = |p: &Path| -> Result<String, TaskError> {
         let invalid = |message: String| {
@@ -360,6 +533,7 @@ pub(super) fn task_file(
         srdf: srdf.map(absolute).transpose()?,
         scene: Some(absolute(scene)?),
         tip,
+        tool,
         keys,
         ..TaskFile::default()
     };

@@ -3,8 +3,8 @@
 //! link, no cycle of mimic joints), all with the lines of the elements.
 
 use super::read::Reader;
+use crate::Location;
 use crate::error::RobotError;
-use crate::location::Location;
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
 

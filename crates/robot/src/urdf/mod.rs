@@ -7,11 +7,11 @@ mod read;
 mod tree;
 
 use crate::Isometry;
+use crate::Location;
 use crate::chain::ChainKinematics;
 use crate::error::RobotError;
 use crate::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometry};
 use crate::limits::{self, LimitsFile};
-use crate::location::Location;
 use crate::model::{Joint, JointKind, JointLimits, Link, Mimic, Robot};
 use k::nalgebra as na;
 use std::collections::HashMap;

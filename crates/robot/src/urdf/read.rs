@@ -26,8 +26,8 @@
 //! `velocity`, a `<mass>` without `<inertia>`) and reports other errors without a
 //! position.
 
+use crate::Location;
 use crate::error::RobotError;
-use crate::location::Location;
 use crate::model::Inertial;
 use k::nalgebra as na;
 use std::collections::HashMap;

@@ -18,6 +18,8 @@ pub enum Value {
     Str(String),
     /// A list.
     List(Vec<Value>),
+    /// A tuple, `(a, b)`: what `%` formats, one item per conversion.
+    Tuple(Vec<Value>),
     /// A dict, in insertion order.
     Dict(Vec<(String, Value)>),
     /// A function or a module (`math`, `xacro`), by name.
@@ -35,7 +37,7 @@ impl Value {
             Value::Int(i) => *i != 0,
             Value::Float(x) => *x != 0.0,
             Value::Str(s) => !s.is_empty(),
-            Value::List(l) => !l.is_empty(),
+            Value::List(l) | Value::Tuple(l) => !l.is_empty(),
             Value::Dict(d) => !d.is_empty(),
             Value::Builtin(_) | Value::Method(..) => true,
         }
@@ -58,6 +60,7 @@ impl Value {
             Value::Float(_) => "float",
             Value::Str(_) => "str",
             Value::List(_) => "list",
+            Value::Tuple(_) => "tuple",
             Value::Dict(_) => "dict",
             Value::Builtin(_) => "function",
             Value::Method(..) => "builtin_function_or_method",
@@ -65,7 +68,7 @@ impl Value {
     }
 
     /// Python's `repr`, for values inside lists and dicts.
-    fn repr(&self) -> String {
+    pub(crate) fn repr(&self) -> String {
         match self {
             Value::Str(s) => format!("'{s}'"),
             other => other.to_string(),
@@ -120,6 +123,11 @@ impl fmt::Display for Value {
             Value::List(items) => {
                 let parts: Vec<String> = items.iter().map(Value::repr).collect();
                 write!(f, "[{}]", parts.join(", "))
+            }
+            Value::Tuple(items) => {
+                let parts: Vec<String> = items.iter().map(Value::repr).collect();
+                let comma = if items.len() == 1 { "," } else { "" };
+                write!(f, "({}{comma})", parts.join(", "))
             }
             Value::Dict(entries) => {
                 let parts: Vec<String> = entries

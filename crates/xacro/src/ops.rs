@@ -35,6 +35,9 @@ const OTHERS: &[&str] = &[
     "xacro",
 ];
 
+/// The functions of the `xacro` module that expressions call (`xacro.NAME(...)`).
+const XACRO_FUNCTIONS: [&str; 4] = ["load_yaml", "abs_filename", "dotify", "tokenize"];
+
 /// The built-in functions and modules by name.
 pub(super) fn builtin(name: &str) -> Option<&'static str> {
     MATH.iter().chain(OTHERS).copied().find(|n| *n == name)
@@ -52,13 +55,17 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
                 .map(Value::Builtin)
                 .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
         },
-        Value::Builtin("xacro") if matches!(name, "load_yaml" | "abs_filename") => {
-            Ok(Value::Builtin(if name == "load_yaml" {
-                "load_yaml"
-            } else {
-                "abs_filename"
-            }))
-        }
+        Value::Builtin("xacro") => XACRO_FUNCTIONS
+            .iter()
+            .copied()
+            .find(|n| *n == name)
+            .map(Value::Builtin)
+            .ok_or_else(|| {
+                format!(
+                    "module 'xacro' has no attribute '{name}' (it has {})",
+                    XACRO_FUNCTIONS.join(", ")
+                )
+            }),
         Value::Str(_) => STR_METHODS
             .iter()
             .find(|m| **m == name)
@@ -179,7 +186,7 @@ pub(super) fn call_method(receiver: &Value, name: &str, args: &[Value]) -> Resul
         }
         "join" => {
             arity(1..=1)?;
-            let Value::List(items) = &args[0] else {
+            let (Value::List(items) | Value::Tuple(items)) = &args[0] else {
                 return Err(format!(
                     "str.join() needs a list, not '{}'",
                     args[0].type_name()
@@ -284,7 +291,7 @@ pub(super) fn subscript(value: &Value, index: &Value) -> Result<Value, String> {
                 .map(|(_, v)| v.clone())
                 .ok_or_else(|| format!("KeyError: '{key}' (keys: {})", keys(entries)))
         }
-        (Value::List(items), Value::Int(i)) => {
+        (Value::List(items) | Value::Tuple(items), Value::Int(i)) => {
             let n = items.len() as i64;
             let j = if *i < 0 { i + n } else { *i };
             usize::try_from(j)
@@ -314,7 +321,7 @@ pub(super) fn subscript(value: &Value, index: &Value) -> Result<Value, String> {
 pub(super) fn compare(a: &Value, op: &str, b: &Value) -> Result<bool, String> {
     if op == "in" || op == "not in" {
         let found = match b {
-            Value::List(items) => items.iter().any(|x| equal(x, a)),
+            Value::List(items) | Value::Tuple(items) => items.iter().any(|x| equal(x, a)),
             Value::Dict(entries) => entries.iter().any(|(k, _)| *k == a.to_string()),
             Value::Str(s) => s.contains(&a.to_string()),
             other => {
@@ -368,6 +375,9 @@ pub(super) fn arithmetic(a: &Value, op: &str, b: &Value) -> Result<Value, String
         )
     };
     match (a, b) {
+        (Value::Str(template), args) if op == "%" => {
+            return crate::format::percent(template, args).map(Value::Str);
+        }
         (Value::Str(x), Value::Str(y)) if op == "+" => return Ok(Value::Str(format!("{x}{y}"))),
         (Value::List(x), Value::List(y)) if op == "+" => {
             return Ok(Value::List(x.iter().chain(y).cloned().collect()));
@@ -504,7 +514,7 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
             arity(1)?;
             match &args[0] {
                 Value::Str(s) => Ok(Value::Int(s.chars().count() as i64)),
-                Value::List(l) => Ok(Value::Int(l.len() as i64)),
+                Value::List(l) | Value::Tuple(l) => Ok(Value::Int(l.len() as i64)),
                 Value::Dict(d) => Ok(Value::Int(d.len() as i64)),
                 v => Err(format!("object of type '{}' has no len()", v.type_name())),
             }
@@ -532,6 +542,12 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
             }
         }
         "range" => range(args),
+        // xacro's: a dict with dotted access, which every dict here has.
+        "dotify" => {
+            arity(1)?;
+            Ok(args[0].clone())
+        }
+        "tokenize" => tokenize(args),
         "list" => {
             arity(1)?;
             items(name, &args[0]).map(Value::List)
@@ -582,11 +598,38 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
     }
 }
 
-/// The items of an iterable, as Python's `name()` iterates it: a list's items, a string's
-/// characters, a dict's keys.
-fn items(name: &str, value: &Value) -> Result<Vec<Value>, String> {
+/// xacro's `tokenize(s, sep=',; ', skip_empty=True)`: `s` split at any character of
+/// `sep`, empty tokens left out unless `skip_empty` is false.
+fn tokenize(args: &[Value]) -> Result<Value, String> {
+    let (Some(Value::Str(s)), 1..=3) = (args.first(), args.len()) else {
+        return Err(
+            "tokenize() takes a string, then optionally the separators and skip_empty".into(),
+        );
+    };
+    let sep = match args.get(1) {
+        None => ",; ",
+        Some(Value::Str(sep)) => sep.as_str(),
+        Some(v) => {
+            return Err(format!(
+                "tokenize(): the separators are a str, not '{}'",
+                v.type_name()
+            ));
+        }
+    };
+    let skip_empty = args.get(2).is_none_or(Value::truthy);
+    Ok(Value::List(
+        s.split(|c| sep.contains(c))
+            .filter(|t| !(skip_empty && t.is_empty()))
+            .map(|t| Value::Str(t.into()))
+            .collect(),
+    ))
+}
+
+/// The items of an iterable, as Python's `name()` (or a comprehension's `for`) iterates
+/// it: a list's items, a string's characters, a dict's keys.
+pub(super) fn items(name: &str, value: &Value) -> Result<Vec<Value>, String> {
     match value {
-        Value::List(l) => Ok(l.clone()),
+        Value::List(l) | Value::Tuple(l) => Ok(l.clone()),
         Value::Str(s) => Ok(s.chars().map(|c| Value::Str(c.to_string())).collect()),
         Value::Dict(d) => Ok(d.iter().map(|(k, _)| Value::Str(k.clone())).collect()),
         v => Err(format!(
@@ -641,7 +684,7 @@ fn range(args: &[Value]) -> Result<Value, String> {
 /// Python's `min` and `max` (`name`) of `args`, or of the one list given.
 fn extreme(name: &str, args: &[Value]) -> Result<Value, String> {
     let items: Vec<Value> = match args {
-        [Value::List(items)] => items.clone(),
+        [Value::List(items) | Value::Tuple(items)] => items.clone(),
         _ => args.to_vec(),
     };
     let mut best = items

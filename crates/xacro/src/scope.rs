@@ -38,7 +38,7 @@ impl Expander<'_> {
                     "undefined argument '{rest}'{hint}: give it as {rest}:=VALUE (--xacro-arg), or declare it with <xacro:arg name=\"{rest}\" default=\"...\"/>"
                 ))
             }),
-            "find" => crate::geometry::package_folder(rest, self.package_paths)
+            "find" => crate::packages::package_folder(rest, self.package_paths)
                 .map(|p| p.canonicalize().unwrap_or(p).display().to_string())
                 .ok_or_else(|| {
                     self.error(format!(

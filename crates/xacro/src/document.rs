@@ -62,18 +62,38 @@ pub(super) fn parse_document(text: &str, file: &Rc<PathBuf>) -> Result<Element, 
         node: roxmltree::Node<'_, '_>,
         file: &Rc<PathBuf>,
     ) -> Element {
-        let qualify = |ns: Option<&str>, local: &str| {
-            if is_xacro_namespace(node, ns) {
-                format!("xacro:{local}")
-            } else {
-                local.to_string()
-            }
+        // Names keep the prefix they are written with (none in a default namespace).
+        let qualify = |ns: Option<&str>, local: &str| match ns {
+            _ if is_xacro_namespace(node, ns) => format!("xacro:{local}"),
+            Some(uri) => match node.lookup_prefix(uri) {
+                Some(prefix) => format!("{prefix}:{local}"),
+                None => local.to_string(),
+            },
+            None => local.to_string(),
         };
+        // The namespaces this element declares (not its parent), but xacro's: written
+        // first, as xacro keeps every declaration but its own.
+        let inherited: Vec<_> = node
+            .parent_element()
+            .map(|p| p.namespaces().map(|n| (n.name(), n.uri())).collect())
+            .unwrap_or_default();
+        let declared = node
+            .namespaces()
+            .filter(|n| n.name() != Some("xml") && !inherited.contains(&(n.name(), n.uri())))
+            .filter(|n| !is_xacro_namespace(node, Some(n.uri())))
+            .map(|n| {
+                let name = n
+                    .name()
+                    .map_or("xmlns".to_string(), |p| format!("xmlns:{p}"));
+                (name, n.uri().to_string())
+            });
         Element {
             name: qualify(node.tag_name().namespace(), node.tag_name().name()),
-            attributes: node
-                .attributes()
-                .map(|a| (qualify(a.namespace(), a.name()), a.value().to_string()))
+            attributes: declared
+                .chain(
+                    node.attributes()
+                        .map(|a| (qualify(a.namespace(), a.name()), a.value().to_string())),
+                )
                 .collect(),
             children: node
                 .children()
@@ -95,9 +115,14 @@ pub(super) fn parse_document(text: &str, file: &Rc<PathBuf>) -> Result<Element, 
     Ok(convert(&doc, doc.root_element(), file))
 }
 
+/// Sets `added` on `element`: an attribute replaces one of its name; a namespace
+/// declaration (`xmlns:PREFIX`, lifted from an included file's root) is added only where
+/// the element does not declare that prefix already (where it binds it otherwise, its own
+/// stays, as in xacro).
 pub(super) fn set_attributes(element: &mut Element, added: Vec<(String, String)>) {
     for (name, value) in added {
         match element.attributes.iter_mut().find(|(n, _)| *n == name) {
+            Some(_) if name.starts_with("xmlns:") => {}
             Some(slot) => slot.1 = value,
             None => element.attributes.push((name, value)),
         }

@@ -2,8 +2,8 @@
 //! documents (wiki.ros.org/xacro and the ROS 2 implementation's README): the expansion's
 //! elements and attributes, or the error.
 
-use loadplan_robot::xacro::expand;
 use loadplan_testkit::TempDir;
+use loadplan_xacro::expand;
 
 const HEAD: &str = r#"<robot name="t" xmlns:xacro="http://www.ros.org/wiki/xacro">"#;
 
@@ -518,4 +518,98 @@ fn abs_filename_is_relative_to_the_current_file() {
         "{text}"
     );
     assert!(text.contains("a=\"/m/x.stl\""), "{text}");
+}
+
+/// Namespaces as ros/xacro (ROS 2) keeps them: its own declaration goes; every other is
+/// kept where it is declared, and prefixed names keep their prefix; an included file's
+/// root's prefixed declarations go on the element its content lands in (where that
+/// element does not bind the prefix already); `xacro:targetNamespace` on the root
+/// becomes the default namespace and is dropped elsewhere (ros/xacro's
+/// `test_target_namespace` and `test_target_namespace_only_from_root`).
+#[test]
+fn namespaces_are_kept_lifted_from_includes_and_targeted_from_the_root() {
+    let expand_root = |root: &str| {
+        let dir = TempDir::new("xacro-namespaces");
+        dir.write(
+            "inc.xacro",
+            "<robot xmlns:xacro=\"http://www.ros.org/wiki/xacro\" xmlns:gz=\"urn:gz\">\n  <xacro:macro name=\"m\"><gz:plugin name=\"x\"/></xacro:macro>\n</robot>\n",
+        );
+        let main = dir.write("main.xacro", root);
+        body(&expand(&main, &[], &[dir.path().to_path_buf()]).unwrap_or_else(|e| panic!("{e}")))
+    };
+    assert_eq!(
+        expand_root(
+            r#"<a xmlns:xacro="http://www.ros.org/wiki/xacro" xacro:targetNamespace="http://www.ros.org"/>"#
+        ),
+        r#"<a xmlns="http://www.ros.org"/>"#
+    );
+    assert_eq!(
+        expand_root(
+            r#"<a xmlns:xacro="http://www.ros.org/wiki/xacro"><b xacro:targetNamespace="http://www.ros.org"/></a>"#
+        ),
+        "<a><b/></a>"
+    );
+    assert_eq!(
+        expand_root(
+            r#"<robot xmlns:xacro="http://www.ros.org/wiki/xacro" xmlns:foo="urn:foo"><foo:bar foo:x="1"/><c xmlns:q="urn:q"><q:d/></c></robot>"#
+        ),
+        r#"<robot xmlns:foo="urn:foo"><foo:bar foo:x="1"/><c xmlns:q="urn:q"><q:d/></c></robot>"#
+    );
+    assert_eq!(
+        expand_root(
+            r#"<robot xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:include filename="inc.xacro"/><xacro:m/></robot>"#
+        ),
+        r#"<robot xmlns:gz="urn:gz"><gz:plugin name="x"/></robot>"#
+    );
+    assert_eq!(
+        expand_root(
+            r#"<robot xmlns:xacro="http://www.ros.org/wiki/xacro" xmlns:gz="urn:mine"><xacro:include filename="inc.xacro"/></robot>"#
+        ),
+        r#"<robot xmlns:gz="urn:mine"/>"#
+    );
+}
+
+/// A property's name is evaluated; `remove` takes it out of every scope that sees it (a
+/// macro's removal reaches the document's); `remove` and `lazy_eval` are evaluated as
+/// booleans; value, default and remove exclude each other (ros/xacro's `grab_property`).
+#[test]
+fn property_names_are_evaluated_and_properties_removed() {
+    assert_eq!(
+        ok(r#"<xacro:property name="${'n' + 'm'}" value="5"/><link name="${nm}"/>"#),
+        r#"<robot name="t"><link name="5"/></robot>"#
+    );
+    let removed = run(
+        r#"<xacro:property name="a" value="1"/><link name="${a}"/><xacro:property name="a" remove="${1 == 1}"/><link name="${a}"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(
+        removed.contains(":2:") && removed.contains("'a'"),
+        "{removed}"
+    );
+    let used = run(
+        r#"<xacro:property name="a" value="1"/><xacro:macro name="m"><xacro:property name="a" remove="true"/></xacro:macro><xacro:m/><link name="${a}"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(used.contains("'a'"), "{used}");
+    let both = run(
+        r#"<xacro:property name="a" value="1" remove="true"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(both.contains("exclude each other"), "{both}");
+    // Not lazy: the value is evaluated where it is defined, so an undefined name fails
+    // there even when the property is never used.
+    assert!(ok(r#"<xacro:property name="a" value="${b}"/><link name="x"/>"#).contains("x"));
+    let eager = run(
+        r#"<xacro:property name="a" value="${b}" lazy_eval="${0}"/>"#,
+        &[],
+        &[],
+    )
+    .unwrap_err();
+    assert!(eager.contains("'b'"), "{eager}");
 }

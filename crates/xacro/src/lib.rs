@@ -1,3 +1,5 @@
+//! # loadplan-xacro
+//!
 //! A xacro processor, as ROS's own `xacro` (the ROS 2 implementation, in-order
 //! processing) expands robot descriptions: properties (lazy, with `scope="parent"` and
 //! `"global"`, and block properties), macros (parameters with defaults `name:=value`,
@@ -5,24 +7,60 @@
 //! nested and recursive calls with dynamic scoping, namespaced macros from
 //! `xacro:include ns=`), `xacro:include` (relative paths, `$(find)`), `xacro:arg` with
 //! defaults, the substitutions `$(arg)`, `$(find)`, `$(env)`, `$(optenv)`, `$(dirname)`
-//! and `$(eval)`, `${...}` expressions ([`expr`]), `load_yaml` ([`crate::yaml`]),
+//! and `$(eval)`, `${...}` expressions ([`expr`]), `load_yaml` ([`yaml`]),
 //! `xacro:if`/`xacro:unless`, `xacro:element`, `xacro:attribute`, `xacro:insert_block`
-//! and `xacro:call`. Comments are kept but for those just before a xacro element, and the
-//! `xmlns:xacro` declaration is dropped, as xacro does. Anything else in the xacro
-//! namespace is an error naming it.
+//! and `xacro:call`. Comments are kept but for those just before a xacro element. As
+//! xacro does: the `xmlns:xacro` declaration is dropped, and every other declaration kept
+//! where it is written, names keeping their prefixes; an included file's root's
+//! `xmlns:PREFIX` declarations go on the element its content lands in;
+//! `xacro:targetNamespace` on the root becomes the default namespace, and `xacro:`
+//! attributes of ordinary elements are dropped. Any other element in the xacro namespace
+//! is an error naming it.
 //!
 //! Errors name the file and line, the chain of macro calls and includes that led there,
 //! and, for an undefined name, the nearest defined one. A cyclic include and unbounded
 //! recursion are errors.
+//!
+//! The crate stands alone (it is loadplan's, but depends on no other loadplan crate): its
+//! YAML reader ([`yaml`], over `yaml-rust2`, every value with its line) also serves
+//! loadplan's joint limits and MoveIt files, and [`packages`] finds ROS packages on disk.
+//!
+//! ```
+//! let dir = std::env::temp_dir().join(format!("xacro-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//! let file = dir.join("arm.urdf.xacro");
+//! std::fs::write(
+//!     &file,
+//!     r#"<robot name="arm" xmlns:xacro="http://www.ros.org/wiki/xacro">
+//!   <xacro:arg name="reach" default="0.5"/>
+//!   <xacro:property name="half" value="${$(arg reach) / 2}"/>
+//!   <xacro:macro name="link" params="name length">
+//!     <link name="${name}"><visual><geometry><box size="${length} 0.1 0.1"/></geometry></visual></link>
+//!   </xacro:macro>
+//!   <xacro:link name="upper" length="${half}"/>
+//! </robot>"#,
+//! )?;
+//! let args = [("reach".to_string(), "0.8".to_string())];
+//! let urdf = loadplan_xacro::expand(&file, &args, &[])?;
+//! assert!(urdf.contains(r#"<box size="0.4 0.1 0.1"/>"#));
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 mod document;
 pub mod expr;
+mod format;
+mod include;
+mod location;
 mod ops;
+pub mod packages;
 mod reading;
 mod scope;
 pub mod value;
+pub mod yaml;
 
-use crate::location::Location;
+pub use location::Location;
+
 use document::{Element, Node, parse_document, set_attributes, write_node};
 use reading::{boolean, from_yaml, is_identifier, literal, macro_params, matching, nearest_of};
 use std::collections::HashMap;
@@ -119,7 +157,15 @@ pub fn expand(
         message: format!("cannot read the file: {e}"),
         chain: Vec::new(),
     })?;
-    let root = parse_document(&text, &file)?;
+    let mut root = parse_document(&text, &file)?;
+    // `xacro:targetNamespace` on the root becomes the output's default namespace.
+    if let Some(target) = root
+        .attribute("xacro:targetNamespace")
+        .filter(|t| !t.is_empty())
+        .map(str::to_string)
+    {
+        set_attributes(&mut root, vec![("xmlns".into(), target)]);
+    }
     let mut x = Expander {
         frames: vec![Frame::default()],
         visible: 1,
@@ -231,9 +277,7 @@ impl Expander<'_> {
                             {
                                 out.pop();
                             }
-                            if let Some(a) = self.xacro_element(tag, e, out)? {
-                                attributes.push(a);
-                            }
+                            attributes.extend(self.xacro_element(tag, e, out)?);
                         }
                         None => {
                             let mut element = Element {
@@ -243,7 +287,12 @@ impl Expander<'_> {
                                 line: e.line,
                                 file: e.file.clone(),
                             };
+                            // Attributes of the xacro namespace are dropped, as xacro
+                            // drops them (`xacro:targetNamespace` is read on the root).
                             for (name, value) in &e.attributes {
+                                if name.starts_with("xacro:") {
+                                    continue;
+                                }
                                 let value = self.eval_text(value)?.to_string();
                                 element.attributes.push((name.clone(), value));
                             }
@@ -258,23 +307,38 @@ impl Expander<'_> {
         Ok(attributes)
     }
 
+    /// The boolean attribute `name` of `e`, evaluated (`default` where it is absent).
+    fn flag(&mut self, e: &Element, name: &str, default: bool) -> Result<bool, XacroError> {
+        let Some(text) = e.attribute(name) else {
+            return Ok(default);
+        };
+        let value = self.eval_text(text)?;
+        boolean(&value).ok_or_else(|| {
+            self.error(format!(
+                "{name}=\"{text}\" evaluated to \"{value}\", which is not a boolean"
+            ))
+        })
+    }
+
     fn required<'e>(&self, e: &'e Element, name: &str) -> Result<&'e str, XacroError> {
         e.attribute(name)
             .ok_or_else(|| self.error(format!("<{}> needs the '{name}' attribute", e.name)))
     }
 
-    /// One element of the xacro namespace; an attribute when it is `xacro:attribute`.
+    /// One element of the xacro namespace; what it sets on the enclosing element: the
+    /// attribute of `xacro:attribute`, the namespace declarations of an included file's
+    /// root (`xmlns:PREFIX`, as xacro lifts them).
     fn xacro_element(
         &mut self,
         tag: &str,
         e: &Element,
         out: &mut Vec<Node>,
-    ) -> Result<Option<(String, String)>, XacroError> {
+    ) -> Result<Vec<(String, String)>, XacroError> {
         match tag {
             "property" => self.define_property(e)?,
             "macro" => self.define_macro(e)?,
             "arg" => self.define_arg(e)?,
-            "include" => self.include(e, out)?,
+            "include" => return self.include(e, out),
             "if" | "unless" => {
                 let condition = self.required(e, "value")?;
                 let value = self.eval_text(condition)?;
@@ -284,7 +348,9 @@ impl Expander<'_> {
                     ))
                 })?;
                 if holds == (tag == "if") {
-                    let attributes = self.process(&e.children, out)?;
+                    let mut attributes = self.process(&e.children, out)?;
+                    // Namespaces of files included here are dropped, as xacro drops them.
+                    attributes.retain(|(n, _)| !n.starts_with("xmlns:"));
                     if !attributes.is_empty() {
                         return Err(self.error("<xacro:attribute> inside a conditional at the top of an element is not read".into()));
                     }
@@ -319,7 +385,7 @@ impl Expander<'_> {
             "attribute" => {
                 let name = self.eval_text(self.required(e, "name")?)?.to_string();
                 let value = self.eval_text(self.required(e, "value")?)?.to_string();
-                return Ok(Some((name, value)));
+                return Ok(vec![(name, value)]);
             }
             "call" => {
                 let name = self.eval_text(self.required(e, "macro")?)?.to_string();
@@ -329,11 +395,12 @@ impl Expander<'_> {
             }
             other => self.call(other, e, out)?,
         }
-        Ok(None)
+        Ok(Vec::new())
     }
 
     fn define_property(&mut self, e: &Element) -> Result<(), XacroError> {
-        let name = self.required(e, "name")?.to_string();
+        // The name may be computed, as xacro evaluates it.
+        let name = self.eval_text(self.required(e, "name")?)?.to_string();
         if !is_identifier(&name) {
             return Err(self.error(format!(
                 "property name '{name}': property names must be valid Python identifiers (and not keywords)"
@@ -353,13 +420,31 @@ impl Expander<'_> {
                 return Err(self.error(format!("scope=\"{other}\": use parent or global")));
             }
         };
-        let lazy = scope.is_none() && e.attribute("lazy_eval") != Some("false");
-        let property = match (e.attribute("value"), e.attribute("default")) {
-            (Some(_), Some(_)) => {
-                return Err(self.error(format!("property '{name}' has both a value and a default")));
+        let remove = self.flag(e, "remove", false)?;
+        let (value, default) = (e.attribute("value"), e.attribute("default"));
+        if [value.is_some(), default.is_some(), remove]
+            .iter()
+            .filter(|given| **given)
+            .count()
+            > 1
+        {
+            return Err(self.error(format!(
+                "property '{name}': default, value and remove exclude each other"
+            )));
+        }
+        if remove {
+            // Gone from every scope that sees it, as xacro removes it (a name defined
+            // nowhere stays undefined).
+            let top = self.visible.min(self.frames.len());
+            for frame in &mut self.frames[..top] {
+                frame.properties.remove(&name);
             }
-            (Some(v), None) | (None, Some(v)) => {
-                if e.attribute("default").is_some() && self.lookup_property(&name).is_some() {
+            return Ok(());
+        }
+        let lazy = scope.is_none() && self.flag(e, "lazy_eval", true)?;
+        let property = match value.or(default) {
+            Some(v) => {
+                if default.is_some() && self.lookup_property(&name).is_some() {
                     return Ok(());
                 }
                 if lazy {
@@ -368,7 +453,7 @@ impl Expander<'_> {
                     Property::Value(literal(self.eval_text(v)?))
                 }
             }
-            (None, None) => Property::Block(e.children.clone()),
+            None => Property::Block(e.children.clone()),
         };
         self.frames[target].properties.insert(name, property);
         Ok(())
@@ -415,91 +500,6 @@ impl Expander<'_> {
                 body: e.children.clone(),
             }),
         );
-        Ok(())
-    }
-
-    fn include(&mut self, e: &Element, out: &mut Vec<Node>) -> Result<(), XacroError> {
-        let name = self.eval_text(self.required(e, "filename")?)?.to_string();
-        let file = self.current_file();
-        let dir = file.parent().unwrap_or(Path::new("."));
-        let path = if Path::new(&name).is_absolute() {
-            PathBuf::from(&name)
-        } else {
-            dir.join(&name)
-        };
-        if self.files.iter().any(|(f, _)| same_file(f, &path)) {
-            return Err(self.error(format!(
-                "cyclic include: {} includes itself through the files above",
-                path.display()
-            )));
-        }
-        // `optional="true"`: a file that is not there is left out, as xacro leaves it.
-        let optional = match e.attribute("optional") {
-            None => false,
-            Some(text) => {
-                let value = self.eval_text(text)?;
-                boolean(&value).ok_or_else(|| {
-                    self.error(format!(
-                        "optional=\"{text}\" evaluated to \"{value}\", which is not a boolean"
-                    ))
-                })?
-            }
-        };
-        let text = match std::fs::read_to_string(&path) {
-            Ok(text) => text,
-            Err(err) if optional && err.kind() == std::io::ErrorKind::NotFound => return Ok(()),
-            Err(err) => {
-                return Err(self.error(format!(
-                    "cannot include '{name}' ({}): {err}",
-                    path.display()
-                )));
-            }
-        };
-        let included = Rc::new(path);
-        let root = parse_document(&text, &included)?;
-        let ns = e.attribute("ns").map(str::to_string);
-        self.files.push((included, Some((e.file.clone(), e.line))));
-        if ns.is_some() {
-            self.frames.push(Frame::default());
-            self.visible = self.frames.len();
-        }
-        let result = self.process(&root.children, out);
-        let result = match (&ns, result) {
-            (Some(ns), Ok(_)) => self.close_namespace(ns),
-            (Some(_), Err(e)) => {
-                self.frames.pop();
-                Err(e)
-            }
-            (None, r) => r.map(|_| ()),
-        };
-        self.files.pop();
-        result
-    }
-
-    /// Ends the scope of a file included with `ns`: its macros become `NS.NAME`, its
-    /// properties the entries of a dict `NS`.
-    fn close_namespace(&mut self, ns: &str) -> Result<(), XacroError> {
-        let index = self.frames.len() - 1;
-        let names: Vec<String> = self.frames[index]
-            .properties
-            .iter()
-            .filter(|(_, p)| !matches!(p, Property::Block(_)))
-            .map(|(k, _)| k.clone())
-            .collect();
-        let mut entries = Vec::with_capacity(names.len());
-        for k in names {
-            entries.push((k.clone(), self.resolve(&k, index)?));
-        }
-        entries.sort_by(|a, b| a.0.cmp(&b.0));
-        let frame = self.frames.pop().expect("the namespace's frame");
-        self.visible = self.frames.len();
-        let top = self.frames.len() - 1;
-        for (m, body) in frame.macros {
-            self.frames[top].macros.insert(format!("{ns}.{m}"), body);
-        }
-        self.frames[top]
-            .properties
-            .insert(ns.to_string(), Property::Value(Value::Dict(entries)));
         Ok(())
     }
 
@@ -735,12 +735,5 @@ impl Expander<'_> {
             1 => parts.pop().expect("one part"),
             _ => Value::Str(parts.iter().map(|p| p.to_string()).collect()),
         })
-    }
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => a == b,
     }
 }

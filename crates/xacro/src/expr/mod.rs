@@ -1,12 +1,16 @@
 //! xacro's `${...}` expressions: the Python subset that robot descriptions use, with
 //! Python's meaning. Numbers (int and float kept apart, as Python does), strings, `True`,
-//! `False`, `None`, lists, dicts; `+ - * / // % **`, comparisons, `and`, `or`, `not`,
-//! `in`, `x if c else y`; indexing, attribute access on dicts (as xacro's YAML wrapper
-//! allows), calls of `pi`, `e` and the math functions (bare or as `math.NAME`), `abs`,
-//! `min`, `max`, `len`, `int`, `float`, `str`, `bool`, `round`, `load_yaml` and
-//! `xacro.load_yaml`; the `str` methods `split`, `strip`, `lstrip`, `rstrip`, `lower`,
-//! `upper`, `replace`, `startswith`, `endswith` and `join`. An expression's own text is
-//! expanded (`$(...)`, `${...}`) before it is evaluated, as xacro does.
+//! `False`, `None`, lists, tuples, dicts; `+ - * / // % **` (`%` of a string formats it,
+//! printf-style, as Python's), comparisons, `and`, `or`, `not`, `in`, `x if c else y`;
+//! list comprehensions (`[f(x) for x in items if c]`, nested in their elements too);
+//! indexing and slices, attribute access on dicts (as xacro's YAML wrapper allows), calls
+//! of `pi`, `e` and the math functions (bare or as `math.NAME`), `abs`, `min`, `max`,
+//! `len`, `int`, `float`, `str`, `bool`, `round`, `range`, `list`, `zip`, `sorted`, `sum`,
+//! `any`, `all`, `load_yaml`, and `xacro.load_yaml`, `xacro.abs_filename`,
+//! `xacro.dotify` and `xacro.tokenize`; the `str` methods `split`, `strip`, `lstrip`,
+//! `rstrip`, `lower`, `upper`, `replace`, `startswith`, `endswith` and `join`. An
+//! expression's own text is expanded (`$(...)`, `${...}`) before it is evaluated, as xacro
+//! does.
 
 use super::ops::{
     arithmetic, attribute, builtin, call_builtin, call_method, compare, slice, subscript,
@@ -116,6 +120,7 @@ pub fn evaluate(text: &str, ctx: &mut dyn Context) -> Result<Value, String> {
         tokens: &tokens,
         at: 0,
         ctx,
+        locals: Vec::new(),
     };
     let value = p.ternary()?;
     if p.at != tokens.len() {
@@ -135,6 +140,8 @@ struct Parser<'t, 'c> {
     /// short-circuit `and` / `or`, the branch of a conditional not taken): its syntax is
     /// checked, its operations give `None` instead of being done.
     skip: u32,
+    /// The names a comprehension binds, innermost last: seen before the context's.
+    locals: Vec<(String, Value)>,
 }
 
 impl Parser<'_, '_> {
@@ -367,16 +374,7 @@ impl Parser<'_, '_> {
                 self.at += 1;
                 value = self.apply(|| attribute(&value, &name))?;
             } else if self.eat_op("(") {
-                let mut args = Vec::new();
-                if !self.eat_op(")") {
-                    loop {
-                        args.push(self.ternary()?);
-                        if self.eat_op(")") {
-                            break;
-                        }
-                        self.expect(",")?;
-                    }
-                }
+                let args = self.sequence(")")?;
                 if self.skip == 0 {
                     value = self.call(&value, &args)?;
                 }
@@ -409,6 +407,13 @@ impl Parser<'_, '_> {
                 _ if self.skip > 0 => Ok(Value::None),
                 // A property first, then Python's globals: a property named `pi` or `e`
                 // shadows the constant, as in xacro.
+                other if self.locals.iter().any(|(n, _)| n == other) => Ok(self
+                    .locals
+                    .iter()
+                    .rev()
+                    .find(|(n, _)| n == other)
+                    .map(|(_, v)| v.clone())
+                    .expect("a bound name")),
                 other => match self.ctx.lookup(other) {
                     Ok(v) => Ok(v),
                     Err(undefined) => match other {
@@ -426,25 +431,29 @@ impl Parser<'_, '_> {
                 },
             },
             Token::Op("(") => {
-                let v = self.ternary()?;
+                // A parenthesised expression, or a tuple: `()`, `(a,)`, `(a, b)`.
+                if self.eat_op(")") {
+                    return Ok(Value::Tuple(Vec::new()));
+                }
+                let first = self.ternary()?;
+                if self.eat_op(")") {
+                    return Ok(first);
+                }
+                let mut items = vec![first];
+                while self.eat_op(",") {
+                    if self.eat_op(")") {
+                        return Ok(Value::Tuple(items));
+                    }
+                    items.push(self.ternary()?);
+                }
                 self.expect(")")?;
-                Ok(v)
+                Ok(Value::Tuple(items))
             }
             Token::Op("[") => {
-                let mut items = Vec::new();
-                if !self.eat_op("]") {
-                    loop {
-                        items.push(self.ternary()?);
-                        if self.eat_op("]") {
-                            break;
-                        }
-                        self.expect(",")?;
-                        if self.eat_op("]") {
-                            break;
-                        }
-                    }
+                if let Some(for_at) = self.comprehension_for() {
+                    return self.comprehension(for_at);
                 }
-                Ok(Value::List(items))
+                self.sequence("]").map(Value::List)
             }
             Token::Op("{") => {
                 let mut entries = Vec::new();
@@ -463,6 +472,100 @@ impl Parser<'_, '_> {
             }
             Token::Op(op) => Err(format!("unexpected '{op}'")),
         }
+    }
+
+    /// Comma-separated values up to `close` (a trailing comma allowed, as Python allows
+    /// it in lists and calls), just after the opening bracket.
+    fn sequence(&mut self, close: &'static str) -> Result<Vec<Value>, String> {
+        let mut items = Vec::new();
+        while !self.eat_op(close) {
+            items.push(self.ternary()?);
+            if !self.eat_op(",") {
+                self.expect(close)?;
+                break;
+            }
+        }
+        Ok(items)
+    }
+
+    /// Just after a `[`: where its `for` is, when the brackets hold a list comprehension
+    /// (a `for` outside any inner brackets before the closing `]`).
+    fn comprehension_for(&self) -> Option<usize> {
+        let mut depth = 0usize;
+        for (i, token) in self.tokens.iter().enumerate().skip(self.at) {
+            match token {
+                Token::Op("(" | "[" | "{") => depth += 1,
+                Token::Op(")" | "]" | "}") if depth == 0 => return None,
+                Token::Op(")" | "]" | "}") => depth -= 1,
+                Token::Name(n) if n == "for" && depth == 0 => return Some(i),
+                _ => {}
+            }
+        }
+        None
+    }
+
+    /// `[element for name in iterable]`, with an optional `if condition`: the element
+    /// (at `self.at`, up to the `for` at `for_at`) evaluated with `name` bound to each
+    /// item the condition keeps. The iterable and the condition are Python's `or_test`s.
+    fn comprehension(&mut self, for_at: usize) -> Result<Value, String> {
+        let element = self.at;
+        self.at = for_at + 1;
+        let Some(Token::Name(name)) = self.peek().cloned() else {
+            return Err("expected a name after 'for'".into());
+        };
+        self.at += 1;
+        if !matches!(self.peek(), Some(Token::Name(n)) if n == "in") {
+            return Err("expected 'in' in a comprehension".into());
+        }
+        self.at += 1;
+        let iterable = self.or()?;
+        let condition = match self.peek() {
+            Some(Token::Name(n)) if n == "if" => Some(self.at + 1),
+            _ => None,
+        };
+        // The end: after the condition, parsed once without evaluating it.
+        if let Some(at) = condition {
+            self.at = at;
+            self.skip += 1;
+            let parsed = self.or();
+            self.skip -= 1;
+            parsed?;
+        }
+        self.expect("]")?;
+        let end = self.at;
+        let items = if self.skip > 0 {
+            Vec::new()
+        } else {
+            crate::ops::items("for", &iterable)?
+        };
+        let mut out = Vec::new();
+        for item in items {
+            self.locals.push((name.clone(), item));
+            let keep = match condition {
+                Some(at) => {
+                    self.at = at;
+                    self.or().map(|c| c.truthy())
+                }
+                None => Ok(true),
+            };
+            let value = keep.and_then(|keep| {
+                self.at = element;
+                let value = self.ternary()?;
+                Ok(keep.then_some(value))
+            });
+            self.locals.pop();
+            out.extend(value?);
+        }
+        if out.is_empty() {
+            // Check the element's syntax even where nothing was evaluated.
+            self.at = element;
+            self.skip += 1;
+            let parsed = self.ternary();
+            self.skip -= 1;
+            parsed?;
+        }
+        self.at = end;
+        Ok(Value::List(out))
     }
 
     fn call(&mut self, function: &Value, args: &[Value]) -> Result<Value, String> {
@@ -486,133 +589,4 @@ impl Parser<'_, '_> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    struct Names(Vec<(&'static str, Value)>);
-
-    impl Context for Names {
-        fn lookup(&mut self, name: &str) -> Result<Value, String> {
-            self.0
-                .iter()
-                .find(|(n, _)| *n == name)
-                .map(|(_, v)| v.clone())
-                .ok_or_else(|| format!("undefined '{name}'"))
-        }
-        fn file(&mut self, _: &str, _: &str) -> Result<Value, String> {
-            Err("no files".into())
-        }
-        fn substitution(&mut self, name: &str, _: &[Value]) -> Result<Value, String> {
-            Err(format!("no {name}()"))
-        }
-    }
-
-    fn eval(text: &str) -> Value {
-        let mut names = Names(vec![
-            ("a", Value::Int(3)),
-            (
-                "d",
-                Value::Dict(vec![(
-                    "k".into(),
-                    Value::List(vec![Value::Int(1), Value::Float(2.5)]),
-                )]),
-            ),
-            ("s", Value::Str("arm".into())),
-        ]);
-        evaluate(text, &mut names).unwrap_or_else(|e| panic!("{text}: {e}"))
-    }
-
-    #[test]
-    fn expressions_mean_what_python_computes() {
-        // Values checked by hand with Python 3.
-        for (text, expected) in [
-            ("1 + 2 * 3", "7"),
-            ("7 / 2", "3.5"),
-            ("7 // 2", "3"),
-            ("-7 // 2", "-4"),
-            ("-7 % 3", "2"),
-            ("2 ** 10", "1024"),
-            ("2 ** -1", "0.5"),
-            ("pi / 2", "1.5707963267948966"),
-            ("-pi", "-3.141592653589793"),
-            ("math.cos(0)", "1.0"),
-            ("sqrt(16) + fabs(-1)", "5.0"),
-            ("atan2(1, 1) * 4", "3.141592653589793"),
-            ("radians(180)", "3.141592653589793"),
-            ("1e-05 * 1", "1e-05"),
-            ("1.5e16", "1.5e+16"),
-            ("0.1 + 0.2", "0.30000000000000004"),
-            ("a > 2 and a < 4", "True"),
-            ("not a == 3", "False"),
-            ("1 < a <= 3", "True"),
-            ("'x' if a == 3 else 'y'", "x"),
-            ("s + '_link'", "arm_link"),
-            ("d['k'][1]", "2.5"),
-            ("d.k[-1]", "2.5"),
-            ("len(d['k'])", "2"),
-            ("[1, 2] + [3]", "[1, 2, 3]"),
-            ("{'a': 1}", "{'a': 1}"),
-            ("'k' in d", "True"),
-            ("int('4') + float('0.5')", "4.5"),
-            ("round(2.5)", "2"),
-            ("max(1, 2.5, -1)", "2.5"),
-            ("str(0.5)", "0.5"),
-            ("True + 1", "2"),
-            ("0 or 'default'", "default"),
-            ("floor(-1.5)", "-2"),
-            // Python 3 with range and zip made lists (printed directly, Python shows a
-            // range and tuples).
-            ("range(3)", "[0, 1, 2]"),
-            ("range(1, 7, 2)", "[1, 3, 5]"),
-            ("range(5, 0, -2)", "[5, 3, 1]"),
-            ("range(0)", "[]"),
-            ("list('ab')", "['a', 'b']"),
-            ("zip([1, 2, 3], ['a', 'b'])", "[[1, 'a'], [2, 'b']]"),
-            ("sorted([3, 1.5, 2])", "[1.5, 2, 3]"),
-            ("sorted(['b', 'a'])", "['a', 'b']"),
-            ("sum([1, 2, 3.5])", "6.5"),
-            ("sum(range(4))", "6"),
-            ("any([0, '', 1])", "True"),
-            ("all([1, 'x'])", "True"),
-            ("all([])", "True"),
-            ("len(range(10))", "10"),
-            ("list({'a': 1, 'b': 2})", "['a', 'b']"),
-            ("max(range(4))", "3"),
-            ("[1, 2, 3, 4][1:3]", "[2, 3]"),
-            ("[1, 2, 3, 4][::-1]", "[4, 3, 2, 1]"),
-            ("[1, 2, 3, 4][-2:]", "[3, 4]"),
-            ("'abcdef'[1:5:2]", "bd"),
-            ("'abcdef'[:-1]", "abcde"),
-            ("[1, 2, 3][5:]", "[]"),
-            ("[1, 2, 3][::2]", "[1, 3]"),
-            ("'abc'[::-2]", "ca"),
-            ("[1, 2, 3, 4][3:0:-1]", "[4, 3, 2]"),
-            ("[1,2,3][-10:2]", "[1, 2]"),
-        ] {
-            assert_eq!(eval(text).to_string(), expected, "{text}");
-        }
-    }
-
-    #[test]
-    fn bad_expressions_say_what_is_wrong() {
-        let mut names = Names(Vec::new());
-        for (text, fragment) in [
-            ("b + 1", "undefined 'b'"),
-            ("1 +", "ends too soon"),
-            ("1 / 0", "division by zero"),
-            ("'a' - 1", "unsupported operand"),
-            ("(1", "expected ')'"),
-            ("1 $ 2", "'$' is not part"),
-            ("sin(1, 2)", "takes 1 argument"),
-            ("range(1.5)", "cannot be interpreted as an integer"),
-            ("range(1, 2, 0)", "must not be zero"),
-            ("sorted([1, 'a'])", "'<'"),
-            ("list(3)", "not iterable"),
-            ("[1, 2][::0]", "cannot be zero"),
-            ("[1, 2][0.5:]", "must be integers"),
-        ] {
-            let e = evaluate(text, &mut names).unwrap_err();
-            assert!(e.contains(fragment), "{text}: {e}");
-        }
-    }
-}
+mod tests;
