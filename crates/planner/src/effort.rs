@@ -2,13 +2,25 @@
 //!
 //! Torques come from the robot's inverse dynamics ([`Dynamics`]) with the carried objects
 //! and gravity. Unlike the kinematic limits, which are checked exactly from the
-//! polynomials, torque peaks are found by sampling every `step` seconds and refining the
-//! local maxima by a golden-section search between their neighbouring samples (to a
-//! bracket under 1 µs), highest first, skipping those that cannot reach the best found
-//! (their sample plus twice their second difference, a generous bound for a smooth
-//! torque): close, not exact, and the report says so. Torque steps (where the acceleration jumps: at the start
-//! and end of a motion from rest, and at any break where the curve is not C2) are exact,
-//! from the two one-sided states.
+//! polynomials, torque peaks are found by sampling ([`Sampling`]) and refining the local
+//! maxima by a golden-section search between their neighbouring samples (to a bracket
+//! under 1 µs), highest first, skipping those that cannot reach the best found (their
+//! sample plus twice their second difference, a generous bound for a smooth torque):
+//! close, not exact, and the report says so.
+//!
+//! The samples only need to part the peaks. By default ([`Sampling::Pieces`]) they
+//! follow the trajectory's pieces, on which the position, velocity and acceleration are
+//! each one polynomial: every break is a sample (where an acceleration phase of a
+//! jerk-limited move ends, its torque peaks), each piece is cut into at least
+//! [`PIECE_INTERVALS`] equal intervals, and into more where a joint would otherwise move
+//! more than [`SAMPLE_TRAVEL`] between samples (the configuration's share of a torque,
+//! gravity's, changes with the sines and cosines of the angles). A slow motion is so
+//! sampled as finely along its path as a fast one, with far fewer samples than at a fixed
+//! step: on MotionBenchMaker's UR5 motions (10-17 s) about 230 against 1,000.
+//!
+//! Torque steps (where the acceleration jumps: at the start and end of a motion from
+//! rest, and at any break where the curve is not C2) are exact, from the two one-sided
+//! states.
 //!
 //! Slowing a motion uniformly by `k` divides the inertial and velocity terms by `k^2`;
 //! the gravity term stays. [`time_scale_for_effort`] finds the smallest `k >= 1` that
@@ -20,8 +32,66 @@ use loadplan_robot::{Dynamics, DynamicsWorkspace, Load, Robot, nalgebra as na};
 use loadplan_trajectory::{State, Trajectory};
 use serde::Serialize;
 
-/// How the peaks are found, as the report states it.
-pub const PEAK_METHOD: &str = "sampled every sample_step s, each local maximum that can still be the peak (its sample plus twice its second difference at least the best found) refined by a golden-section search between its neighbouring samples to a bracket under 1 microsecond, highest first: close to the true peak, not exact";
+/// How the sampled peaks are refined, as the report states it (after the sampling).
+const PEAK_REFINEMENT: &str = "each local maximum that can still be the peak (its sample plus twice its second difference at least the best found) refined by a golden-section search between its neighbouring samples to a bracket under 1 microsecond, highest first: close to the true peak, not exact";
+
+/// The fewest equal intervals a piece of the trajectory is sampled in
+/// ([`Sampling::Pieces`]).
+pub const PIECE_INTERVALS: usize = 4;
+
+/// The most any joint moves between two neighbouring samples of a piece, rad (m)
+/// ([`Sampling::Pieces`]).
+pub const SAMPLE_TRAVEL: f64 = 0.05;
+
+/// Where torques are sampled along a trajectory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampling {
+    /// At every break, and within each piece at equal intervals, at least
+    /// [`PIECE_INTERVALS`] of them and as many more as keep every joint's travel between
+    /// neighbouring samples within [`SAMPLE_TRAVEL`] (the piece's exact position range).
+    Pieces,
+    /// Every `dt` seconds from the start, and at the end ([`Trajectory::sample_times`]).
+    Every(f64),
+}
+
+impl Sampling {
+    /// The sample times of `trajectory`, in order, its start and end included.
+    pub fn times(self, trajectory: &Trajectory) -> Vec<f64> {
+        let Sampling::Every(dt) = self else {
+            return piece_times(trajectory);
+        };
+        trajectory.sample_times(dt)
+    }
+
+    /// How the samples were placed, as the report states it.
+    fn describe(self) -> String {
+        match self {
+            Sampling::Pieces => format!(
+                "sampled at every break of the trajectory and at equal intervals within each piece, at least {PIECE_INTERVALS} and no joint moving more than {SAMPLE_TRAVEL} rad (m) between samples"
+            ),
+            Sampling::Every(dt) => format!("sampled every {dt} s"),
+        }
+    }
+}
+
+/// The times of [`Sampling::Pieces`].
+fn piece_times(trajectory: &Trajectory) -> Vec<f64> {
+    let breaks = trajectory.breaks();
+    let mut times = vec![breaks[0]];
+    for w in breaks.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let travel = (0..trajectory.dof())
+            .map(|j| {
+                let (low, high) = trajectory.position_range(j, a, b);
+                high - low
+            })
+            .fold(0.0, f64::max);
+        let n = PIECE_INTERVALS.max((travel / SAMPLE_TRAVEL).ceil() as usize);
+        times.extend((1..n).map(|k| a + (b - a) * k as f64 / n as f64));
+        times.push(b);
+    }
+    times
+}
 
 /// The golden-section search of a torque peak stops once its bracket is this short,
 /// seconds: a smooth torque then differs from its peak by about `|tau''| (1e-6)^2 / 2`.
@@ -142,8 +212,9 @@ pub struct EffortReport {
     /// Gravity, m/s^2, in the world frame.
     pub gravity: [f64; 3],
     /// How the peaks were found.
-    pub method: &'static str,
-    /// The sampling step of the peak search, seconds (none for states given one by one).
+    pub method: String,
+    /// The longest interval between two samples of the peak search, seconds (none for
+    /// states given one by one).
     pub sample_step: Option<f64>,
     /// Per active joint, in order.
     pub joints: Vec<JointEffort>,
@@ -155,23 +226,24 @@ pub struct EffortReport {
 /// peak search.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Samples {
-    /// The sampling step, seconds.
-    pub step: f64,
-    /// The sample times, seconds ([`Trajectory::sample_times`]).
+    /// How they were placed.
+    pub sampling: Sampling,
+    /// The sample times, seconds, in order.
     pub times: Vec<f64>,
     /// Per sample, the torque of each active joint, N m (N for prismatic joints).
     pub torques: Vec<Vec<f64>>,
 }
 
-/// The torques of `trajectory` every `step` seconds under `gravity_root` (root frame).
+/// The torques of `trajectory` at the times of `sampling` under `gravity_root` (root
+/// frame).
 pub fn sample(
     dynamics: &Dynamics<'_>,
     gravity_root: na::Vector3<f64>,
     trajectory: &Trajectory,
-    step: f64,
+    sampling: Sampling,
 ) -> Samples {
     let mut torques = Torques::new(dynamics, gravity_root);
-    let times = trajectory.sample_times(step);
+    let times = sampling.times(trajectory);
     let full = times
         .iter()
         .map(|&t| {
@@ -181,7 +253,7 @@ pub fn sample(
         })
         .collect();
     Samples {
-        step,
+        sampling,
         times,
         torques: full,
     }
@@ -314,11 +386,16 @@ pub fn check(
     let peaks = peaks(&mut torques, trajectory, samples);
     let steps = steps(&mut torques, trajectory);
     let steps: Vec<Option<(f64, f64)>> = steps.into_iter().map(Some).collect();
+    let longest = samples
+        .times
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(0.0, f64::max);
     report(
         dynamics,
         gravity_world,
-        PEAK_METHOD,
-        Some(samples.step),
+        format!("{}, {PEAK_REFINEMENT}", samples.sampling.describe()),
+        Some(longest),
         &peaks,
         &steps,
     )
@@ -328,7 +405,7 @@ pub fn check(
 pub fn report(
     dynamics: &Dynamics<'_>,
     gravity_world: [f64; 3],
-    method: &'static str,
+    method: String,
     sample_step: Option<f64>,
     peaks: &[(f64, f64)],
     steps: &[Option<(f64, f64)>],

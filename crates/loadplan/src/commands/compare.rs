@@ -9,7 +9,6 @@ use crate::io;
 use loadplan_output::{files, plot};
 use loadplan_planner::effort::{self, EffortReport};
 use loadplan_planner::inputs::{Inputs, Loaded};
-use loadplan_planner::pipeline::effort_step;
 use loadplan_trajectory::metrics::{self, Metrics};
 use loadplan_trajectory::{EndConditions, Method, fit};
 use serde::Serialize;
@@ -208,7 +207,7 @@ pub fn run(args: &Args) -> CliResult {
                     gravity_root,
                     gravity,
                     &q,
-                    &effort::sample(&dynamics, gravity_root, &q, effort_step(q.duration())),
+                    &effort::sample(&dynamics, gravity_root, &q, effort::Sampling::Pieces),
                 ),
             },
         );
@@ -308,8 +307,11 @@ fn markdown(r: &Report) -> String {
     }
     let _ = writeln!(
         s,
-        "\nJoint torques on `{}` carrying `{}` (gravity -9.81 m/s^2 along z), N m: the largest |torque| and the largest step of the torque at an instant, over the joints (peaks sampled every 4 ms, a motion longer than 4 s at 1,000 times, and refined, not exact).\n",
-        r.robot, r.scene
+        "\nJoint torques on `{}` carrying `{}` (gravity -9.81 m/s^2 along z), N m: the largest |torque| and the largest step of the torque at an instant, over the joints (peaks sampled at every break and at least {} times per piece, no joint moving more than {} rad between samples, and refined, not exact).\n",
+        r.robot,
+        r.scene,
+        effort::PIECE_INTERVALS,
+        effort::SAMPLE_TRAVEL
     );
     let _ = writeln!(
         s,

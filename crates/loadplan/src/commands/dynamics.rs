@@ -6,7 +6,6 @@ use crate::io;
 use loadplan_output::files;
 use loadplan_planner::effort::{self, EffortReport, Torques};
 use loadplan_planner::inputs::{Inputs, Loaded, read_number_table, read_trajectory};
-use loadplan_planner::pipeline::effort_step;
 use loadplan_robot::Robot;
 use loadplan_trajectory::State;
 use serde::Serialize;
@@ -14,7 +13,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Joint torques (N m; N for prismatic joints) by inverse dynamics: along a trajectory
-/// (JSON, evaluated exactly every --dt, with its peaks and torque steps), or at the states
+/// (JSON, evaluated exactly as `plan` samples it or every --dt, with its peaks and torque
+/// steps), or at the states
 /// of a CSV (columns t, NAME.pos, NAME.vel, NAME.acc per joint, each row a state), with
 /// the attached objects of a scene and gravity. Exit 1 when a torque exceeds its effort
 /// limit.
@@ -37,8 +37,9 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     pub gravity: String,
-    /// Step of the evaluation of a JSON trajectory, seconds [default: 0.004, or a
-    /// thousandth of a motion longer than 4 s, as `plan` samples it]
+    /// Step of the evaluation of a JSON trajectory, seconds [default: as `plan` samples
+    /// it, along the trajectory's pieces: every break, and equal intervals within each
+    /// piece]
     #[arg(long, value_name = "S", value_parser = crate::args::positive_seconds)]
     pub dt: Option<f64>,
     /// Also draw the torques as an SVG plot
@@ -137,10 +138,10 @@ pub fn run(args: &Args) -> CliResult {
     let mut lines: Vec<(f64, Vec<f64>)> = Vec::new();
     let report = if is_json {
         let trajectory = read_trajectory(&args.trajectory, &robot)?;
-        let dt = args
+        let sampling = args
             .dt
-            .unwrap_or_else(|| effort_step(trajectory.duration()));
-        let samples = effort::sample(&dynamics, gravity_root, &trajectory, dt);
+            .map_or(effort::Sampling::Pieces, effort::Sampling::Every);
+        let samples = effort::sample(&dynamics, gravity_root, &trajectory, sampling);
         lines.extend(
             samples
                 .times
@@ -165,7 +166,7 @@ pub fn run(args: &Args) -> CliResult {
         effort::report(
             &dynamics,
             gravity,
-            "the given states: the largest over the rows",
+            "the given states: the largest over the rows".to_string(),
             None,
             &peaks,
             &vec![None; n],
@@ -212,13 +213,9 @@ pub fn run(args: &Args) -> CliResult {
 }
 
 fn print_text(r: &EffortReport, states: usize) {
-    let method = match r.sample_step {
-        Some(step) => r.method.replace("sample_step", &format!("{step}")),
-        None => r.method.to_string(),
-    };
     println!(
-        "{states} states, gravity {:?} m/s^2; peaks {method}",
-        r.gravity
+        "{states} states, gravity {:?} m/s^2; peaks {}",
+        r.gravity, r.method
     );
     println!(
         "  {:<16} {:>12} {:>9} {:>12} {:>8} {:>13} {:>9}",

@@ -2,7 +2,7 @@
 //! limits, then its certified check: one attempt.
 
 use super::lines::LinearMove;
-use super::{Failure, Planner, Timed, effort_step, ms};
+use super::{Failure, Planner, Timed, ms};
 use crate::effort;
 use crate::linear::LineCertificate;
 use crate::rrt;
@@ -428,12 +428,11 @@ impl Planner<'_, '_> {
             })
         };
         let mut total = 1.0;
-        let step = |q: &Trajectory| effort_step(q.duration());
         let mut samples = effort::sample(
             dynamics,
             *gravity,
             &timed.trajectory,
-            step(&timed.trajectory),
+            effort::Sampling::Pieces,
         );
         let mut k = effort::time_scale_for_effort(dynamics, *gravity, &timed.trajectory, &samples)
             .map_err(fail)?;
@@ -449,7 +448,7 @@ impl Planner<'_, '_> {
                 dynamics,
                 *gravity,
                 &timed.trajectory,
-                step(&timed.trajectory),
+                effort::Sampling::Pieces,
             );
             let report = effort::check(
                 dynamics,

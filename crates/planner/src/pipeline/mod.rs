@@ -55,23 +55,6 @@ pub const SEQUENCES: usize = 5;
 /// solutions, for arms with up to eight each.
 pub const SCREENED_SEQUENCES: usize = 64;
 
-/// The sampling step of the torque peak search, seconds, for motions up to
-/// [`EFFORT_SAMPLES`] times as long (4 s); a longer motion is sampled at that many
-/// evenly spaced times ([`effort_step`]).
-pub const EFFORT_STEP: f64 = 0.004;
-
-/// The most torque samples of one motion (before the peaks are refined).
-pub const EFFORT_SAMPLES: f64 = 1000.0;
-
-/// The torque sampling step for a motion of `duration` seconds: [`EFFORT_STEP`], or a
-/// thousandth of the duration where that is longer. Each sampled local maximum is
-/// refined by a 1-D search, so the step only needs to part the peaks; a motion long
-/// enough for a coarser step is a slow one (the torques change with the speed of the
-/// joints), and its cost stays bounded.
-pub fn effort_step(duration: f64) -> f64 {
-    EFFORT_STEP.max(duration / EFFORT_SAMPLES)
-}
-
 /// The first spacing of a linear move's via points: the TCP travel (metres) or turn
 /// (radians) between them, whichever needs more.
 pub const LINEAR_VIA_SPACING: (f64, f64) = (0.025, 0.05);
