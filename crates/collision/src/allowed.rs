@@ -11,16 +11,13 @@ use loadplan_robot::{FileError, Robot};
 use std::collections::{BTreeMap, HashSet};
 use std::path::Path;
 
-/// The allowed pairs by name, with their reasons.
-pub(crate) type AllowedMap = BTreeMap<(String, String), String>;
+/// The allowed pairs by name (borrowed from the robot, the scene, the SRDF and the
+/// bodies), with their reasons.
+pub(crate) type AllowedMap<'a> = BTreeMap<(&'a str, &'a str), String>;
 
 /// The key of the pair `a`, `b`: the two names in order.
-pub(crate) fn key(a: &str, b: &str) -> (String, String) {
-    if a <= b {
-        (a.to_string(), b.to_string())
-    } else {
-        (b.to_string(), a.to_string())
-    }
+pub(crate) fn key<'a>(a: &'a str, b: &'a str) -> (&'a str, &'a str) {
+    if a <= b { (a, b) } else { (b, a) }
 }
 
 /// The allowed pairs of `robot` (its link bodies and attached objects `bodies`, the
@@ -28,14 +25,14 @@ pub(crate) fn key(a: &str, b: &str) -> (String, String) {
 /// and the notes about allowed-matrix entries that name nothing here. An `[[allow]]` entry
 /// or an SRDF pair that names nothing is an error. With `structural`, adjacent and rigidly
 /// connected link pairs are allowed too.
-pub(crate) fn allowed_pairs(
-    robot: &Robot,
-    scene: &Scene,
-    srdf: (&[DisabledPair], Option<&Path>),
-    bodies: &[Body],
+pub(crate) fn allowed_pairs<'a>(
+    robot: &'a Robot,
+    scene: &'a Scene,
+    srdf: (&'a [DisabledPair], Option<&Path>),
+    bodies: &'a [Body],
     attached_at: &[usize],
     structural: bool,
-) -> Result<(AllowedMap, Vec<String>), FileError> {
+) -> Result<(AllowedMap<'a>, Vec<String>), FileError> {
     let mut allowed = AllowedMap::new();
     let known: HashSet<&str> = robot
         .links()
@@ -65,11 +62,11 @@ pub(crate) fn allowed_pairs(
 
 /// The scene's `[[allow]]` pairs (each must name `known` things) and its allowed
 /// collision matrix's (those that name something unknown are left out, with a note).
-fn scene_allowed(
+fn scene_allowed<'a>(
     robot: &Robot,
-    scene: &Scene,
+    scene: &'a Scene,
     known: &HashSet<&str>,
-    allowed: &mut AllowedMap,
+    allowed: &mut AllowedMap<'a>,
 ) -> Result<Vec<String>, FileError> {
     for (a, b) in &scene.allowed {
         for n in [a, b] {
@@ -105,10 +102,10 @@ fn scene_allowed(
 }
 
 /// The SRDF's disabled pairs; one that names no link of `robot` is an error.
-fn srdf_allowed(
+fn srdf_allowed<'a>(
     robot: &Robot,
-    (srdf, srdf_path): (&[DisabledPair], Option<&Path>),
-    allowed: &mut AllowedMap,
+    (srdf, srdf_path): (&'a [DisabledPair], Option<&Path>),
+    allowed: &mut AllowedMap<'a>,
 ) -> Result<(), FileError> {
     for p in srdf {
         for n in [&p.link1, &p.link2] {
@@ -135,13 +132,22 @@ fn srdf_allowed(
 
 /// Body pairs with no movable joint between their links ("rigidly connected") and pairs
 /// of a link and its parent through one joint ("adjacent").
-fn structural_allowed(robot: &Robot, bodies: &[Body], allowed: &mut AllowedMap) {
+fn structural_allowed<'a>(robot: &Robot, bodies: &'a [Body], allowed: &mut AllowedMap<'a>) {
+    // Each body's joints from the root, found once.
+    let paths: Vec<Vec<usize>> = bodies
+        .iter()
+        .map(|b| robot.joints_to_link(b.link))
+        .collect();
     for i in 0..bodies.len() {
         for j in i + 1..bodies.len() {
             let (la, lb) = (bodies[i].link, bodies[j].link);
-            let between = joints_between(robot, la, lb);
+            // The joints on the tree path between the two links: both ways from their
+            // common ancestor.
+            let (pa, pb) = (&paths[i], &paths[j]);
+            let common = pa.iter().zip(pb).take_while(|(x, y)| x == y).count();
+            let between = pa[common..].iter().chain(&pb[common..]);
             let movable = between
-                .iter()
+                .clone()
                 .filter(|&&jt| robot.joints()[jt].kind.is_movable())
                 .count();
             let adjacent = robot.links()[la]
@@ -152,7 +158,7 @@ fn structural_allowed(robot: &Robot, bodies: &[Body], allowed: &mut AllowedMap) 
                     .is_some_and(|p| robot.joints()[p].parent == la);
             let reason = if movable == 0 {
                 Some("rigidly connected")
-            } else if adjacent && between.len() == 1 {
+            } else if adjacent && between.count() == 1 {
                 Some("adjacent")
             } else {
                 None
@@ -164,12 +170,4 @@ fn structural_allowed(robot: &Robot, bodies: &[Body], allowed: &mut AllowedMap) 
             }
         }
     }
-}
-
-/// The joints on the tree path between two links (both ways from their common ancestor).
-fn joints_between(robot: &Robot, a: usize, b: usize) -> Vec<usize> {
-    let pa = robot.joints_to_link(a);
-    let pb = robot.joints_to_link(b);
-    let common = pa.iter().zip(&pb).take_while(|(x, y)| x == y).count();
-    pa[common..].iter().chain(&pb[common..]).copied().collect()
 }

@@ -112,8 +112,11 @@ impl CollisionWorld<'_> {
             probe.lanes.last = None;
         }
         probe.lanes.last = probe.lanes.last.filter(|&id| id < entries);
-        let first = probe.lanes.order.clone();
-        let result = self.bisect(a, b, o.budget, LANES, first, &mut probe);
+        let first = std::mem::take(&mut probe.lanes.order);
+        let mut scratch = std::mem::take(&mut ws.bisection);
+        let result = self.bisect(a, b, o.budget, LANES, &first, &mut probe, &mut scratch);
+        ws.bisection = scratch;
+        probe.lanes.order = first;
         if let SegmentResult::Blocked { pair, .. } = result {
             let order = &mut probe.lanes.order;
             if let Some(at) = order.iter().position(|&g| g as usize == pair) {

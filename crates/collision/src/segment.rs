@@ -167,6 +167,21 @@ impl Probe for Segment<'_, '_> {
     }
 }
 
+/// The buffers of [`CollisionWorld::bisect`], kept in the workspace from edge to edge.
+#[derive(Default)]
+pub(crate) struct Bisection {
+    /// The entries of the open intervals.
+    arena: Vec<u32>,
+    /// The open intervals: their ends and their entries' range of `arena`.
+    open: VecDeque<(f64, f64, std::ops::Range<usize>)>,
+    /// The configurations of a batch.
+    qs: Vec<Vec<f64>>,
+    /// The intervals of a batch.
+    batch: Vec<(f64, f64, std::ops::Range<usize>)>,
+    /// Per lane of a batch, the entries it did not prove and their reaches.
+    stills: Vec<Vec<(u32, f64)>>,
+}
+
 impl CollisionWorld<'_> {
     /// The certified check of the straight joint-space segment from `a` to `b` (one value
     /// per active joint each): see the [module docs](crate::segment).
@@ -198,14 +213,17 @@ impl CollisionWorld<'_> {
             .iter()
             .map(|p| p.motion.iter().map(|&(j, c)| c * delta[j].abs()).sum())
             .collect();
-        let all = (0..self.pairs.len() as u32).collect();
+        let all: Vec<u32> = (0..self.pairs.len() as u32).collect();
+        let mut scratch = std::mem::take(&mut ws.bisection);
         let mut probe = Segment {
             world: self,
             ws,
             rates,
             options: o,
         };
-        self.bisect(a, b, o.budget, 1, all, &mut probe)
+        let result = self.bisect(a, b, o.budget, 1, &all, &mut probe, &mut scratch);
+        ws.bisection = scratch;
+        result
     }
 
     /// The breadth-first search along `q(s) = a + s (b - a)` that the edge checks share:
@@ -222,21 +240,33 @@ impl CollisionWorld<'_> {
         b: &[f64],
         budget: usize,
         lanes: usize,
-        first: Vec<u32>,
+        first: &[u32],
         probe: &mut dyn Probe,
+        scratch: &mut Bisection,
     ) -> SegmentResult {
         // Each open interval: its ends and its entries, a range of `arena` (which grows
-        // by the entries of each interval pushed, and is dropped with the edge).
-        let mut arena = first;
-        let mut open: VecDeque<(f64, f64, std::ops::Range<usize>)> = VecDeque::new();
+        // by the entries of each interval pushed, and is cleared with the next edge).
+        let Bisection {
+            arena,
+            open,
+            qs,
+            batch,
+            stills,
+        } = scratch;
+        arena.clear();
+        arena.extend_from_slice(first);
+        open.clear();
         for i in 0..lanes {
             let (lo, hi) = (i as f64 / lanes as f64, (i + 1) as f64 / lanes as f64);
             open.push_back((lo, hi, 0..arena.len()));
         }
-        let mut qs = vec![a.to_vec(); lanes];
-        let mut batch = Vec::with_capacity(lanes);
+        qs.resize_with(lanes, Vec::new);
+        for q in qs.iter_mut() {
+            q.clear();
+            q.extend_from_slice(a);
+        }
+        stills.resize_with(lanes, Vec::new);
         let mut placed = 0;
-        let mut stills = vec![Vec::new(); lanes];
         while !open.is_empty() {
             if placed == budget {
                 return SegmentResult::Unproven;
@@ -246,7 +276,7 @@ impl CollisionWorld<'_> {
             placed += k;
             batch.clear();
             batch.extend(open.drain(..k));
-            for ((lo, hi, _), q) in batch.iter().zip(&mut qs) {
+            for ((lo, hi, _), q) in batch.iter().zip(qs.iter_mut()) {
                 let mid = 0.5 * (lo + hi);
                 for (x, (start, end)) in q.iter_mut().zip(a.iter().zip(b)) {
                     *x = start + mid * (end - start);
@@ -284,7 +314,7 @@ impl CollisionWorld<'_> {
                     }
                 }
             }
-            for ((lo, hi, _), still) in batch.drain(..).zip(&stills) {
+            for ((lo, hi, _), still) in batch.drain(..).zip(stills.iter()) {
                 let mid = 0.5 * (lo + hi);
                 let reach = still.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
                 if mid - reach > lo {

@@ -75,6 +75,8 @@ pub struct WorldWorkspace {
     pub(crate) configuration: u64,
     /// The lanes of [`crate::rake`]'s last batch of configurations.
     pub(crate) rake: RakeLanes,
+    /// The buffers of the edge checks' search ([`crate::segment`]).
+    pub(crate) bisection: crate::segment::Bisection,
     /// Each body's spheres in the world, and the configuration they were placed at.
     spheres: Vec<(u64, Spheres)>,
     /// While set, each exact distance query of a shape pair starts from the direction
@@ -170,7 +172,11 @@ impl<'r> CollisionWorld<'r> {
         let pairs = checked_pairs(robot, &bodies, &obstacles, &allowed);
         let allowed = allowed
             .into_iter()
-            .map(|((a, b), reason)| AllowedPair { a, b, reason })
+            .map(|((a, b), reason)| AllowedPair {
+                a: a.to_string(),
+                b: b.to_string(),
+                reason,
+            })
             .collect();
         Ok(Self {
             robot,
@@ -254,6 +260,7 @@ impl<'r> CollisionWorld<'r> {
             proxy_queries: 0,
             configuration: 1,
             rake: RakeLanes::default(),
+            bisection: Default::default(),
             spheres: self.bodies.iter().map(|b| (0, b.spheres)).collect(),
             warm_start: false,
             warm: vec![Vec::new(); self.pairs.len()],
