@@ -112,11 +112,10 @@ impl CollisionWorld<'_> {
             probe.lanes.last = None;
         }
         probe.lanes.last = probe.lanes.last.filter(|&id| id < entries);
-        let first = std::mem::take(&mut probe.lanes.order);
         let mut scratch = std::mem::take(&mut ws.bisection);
-        let result = self.bisect(a, b, o.budget, LANES, &first, &mut probe, &mut scratch);
+        scratch.first(probe.lanes.order.iter().copied());
+        let result = self.bisect(a, b, o.budget, LANES, &mut probe, &mut scratch);
         ws.bisection = scratch;
-        probe.lanes.order = first;
         if let SegmentResult::Blocked { pair, .. } = result {
             let order = &mut probe.lanes.order;
             if let Some(at) = order.iter().position(|&g| g as usize == pair) {

@@ -170,7 +170,7 @@ impl Probe for Segment<'_, '_> {
 /// The buffers of [`CollisionWorld::bisect`], kept in the workspace from edge to edge.
 #[derive(Default)]
 pub(crate) struct Bisection {
-    /// The entries of the open intervals.
+    /// The entries of the open intervals, from the first parts' ([`Bisection::first`]).
     arena: Vec<u32>,
     /// The open intervals: their ends and their entries' range of `arena`.
     open: VecDeque<(f64, f64, std::ops::Range<usize>)>,
@@ -180,6 +180,14 @@ pub(crate) struct Bisection {
     batch: Vec<(f64, f64, std::ops::Range<usize>)>,
     /// Per lane of a batch, the entries it did not prove and their reaches.
     stills: Vec<Vec<(u32, f64)>>,
+}
+
+impl Bisection {
+    /// Sets the entries of the first parts of the next search: `first`.
+    pub(crate) fn first(&mut self, first: impl IntoIterator<Item = u32>) {
+        self.arena.clear();
+        self.arena.extend(first);
+    }
 }
 
 impl CollisionWorld<'_> {
@@ -213,15 +221,15 @@ impl CollisionWorld<'_> {
             .iter()
             .map(|p| p.motion.iter().map(|&(j, c)| c * delta[j].abs()).sum())
             .collect();
-        let all: Vec<u32> = (0..self.pairs.len() as u32).collect();
         let mut scratch = std::mem::take(&mut ws.bisection);
+        scratch.first(0..self.pairs.len() as u32);
         let mut probe = Segment {
             world: self,
             ws,
             rates,
             options: o,
         };
-        let result = self.bisect(a, b, o.budget, 1, &all, &mut probe, &mut scratch);
+        let result = self.bisect(a, b, o.budget, 1, &mut probe, &mut scratch);
         ws.bisection = scratch;
         result
     }
@@ -231,16 +239,15 @@ impl CollisionWorld<'_> {
     /// either side of each. The intervals are taken from the front of the queue up to
     /// `lanes` at a time: `probe` places their middles (at most `budget` in all), tries its
     /// quick test at each, then measures each in order, given its half width and its open
-    /// entries (`first` for each first part). What no entry leaves open is proven; each
-    /// side beyond the shortest reach is searched again with the entries whose own reach
-    /// does not cover it.
+    /// entries (for each first part, those set by [`Bisection::first`]). What no entry
+    /// leaves open is proven; each side beyond the shortest reach is searched again with
+    /// the entries whose own reach does not cover it. The buffers are `scratch`'s.
     pub(crate) fn bisect(
         &self,
         a: &[f64],
         b: &[f64],
         budget: usize,
         lanes: usize,
-        first: &[u32],
         probe: &mut dyn Probe,
         scratch: &mut Bisection,
     ) -> SegmentResult {
@@ -253,8 +260,6 @@ impl CollisionWorld<'_> {
             batch,
             stills,
         } = scratch;
-        arena.clear();
-        arena.extend_from_slice(first);
         open.clear();
         for i in 0..lanes {
             let (lo, hi) = (i as f64 / lanes as f64, (i + 1) as f64 / lanes as f64);
