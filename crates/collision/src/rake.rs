@@ -88,16 +88,13 @@ impl CollisionWorld<'_> {
         let model = self.sphere_model();
         let mut lanes = std::mem::take(&mut ws.rake);
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
-        // The groups' rates now; a sphere pair's when its group first opens, and a
-        // sphere's speed when a rate first asks for it (NaN before).
+        // Each entry's rate (a group's or a sphere pair's) when it is first measured, and
+        // a sphere's speed when a rate first asks for it (NaN before): most edges are
+        // blocked after a few groups.
         lanes.sphere_rates.clear();
         lanes.sphere_rates.resize(model.spheres.len(), f64::NAN);
-        lanes.rates.clear();
-        for g in &model.groups {
-            let r = check_rate(&g.bounds, model, &mut lanes.sphere_rates, &delta);
-            lanes.rates.push(r);
-        }
         let entries = model.groups.len() + model.checks.len();
+        lanes.rates.clear();
         lanes.rates.resize(entries, f64::NAN);
         lanes.centres.resize(model.spheres.len(), [[0.0; LANES]; 3]);
         let mut probe = Rake {
@@ -222,6 +219,19 @@ impl Rake<'_> {
         slot
     }
 
+    /// Group `id`'s rate, set on first use.
+    fn group_rate(&mut self, id: usize) -> f64 {
+        if self.lanes.rates[id].is_nan() {
+            self.lanes.rates[id] = check_rate(
+                &self.model.groups[id].bounds,
+                self.model,
+                &mut self.lanes.sphere_rates,
+                &self.delta,
+            );
+        }
+        self.lanes.rates[id]
+    }
+
     /// The checked pair of the world that the sphere pair in slot `id` belongs to.
     fn pair(&self, id: usize) -> usize {
         self.model.checks[id - self.model.groups.len()].pair
@@ -295,7 +305,7 @@ impl Probe for Rake<'_> {
             let id = id as usize;
             if id >= groups {
                 self.measure_check(id, lane, half, still)?;
-            } else if self.clearance(id, lane) < self.lanes.rates[id] * half {
+            } else if self.clearance(id, lane) < self.group_rate(id) * half {
                 self.open(id, lane, half, still)?;
             }
         }
@@ -316,7 +326,7 @@ impl Probe for Rake<'_> {
         for &id in entries {
             let id = id as usize;
             let clearances = self.clearance_lanes(id).to_array();
-            let need = self.lanes.rates[id] * half;
+            let need = self.group_rate(id) * half;
             let mut count = 0;
             for lane in 0..stills.len() {
                 opened[lane] = clearances[lane] < need;
