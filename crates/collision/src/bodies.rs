@@ -6,13 +6,14 @@
 //! [`CollisionWorld`]: crate::CollisionWorld
 
 use crate::proxy::Spheres;
+use crate::world::Kept;
 use loadplan_robot::bridge::to_parry_pose;
 use loadplan_robot::climb::Climbing;
 use loadplan_robot::geometry::CollisionGeometry;
 use loadplan_robot::{Robot, nalgebra as na};
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::shape::SharedShape;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 /// One shape placed in a frame (a link's, or the world's for obstacles).
 #[derive(Clone)]
@@ -84,15 +85,33 @@ pub(crate) fn body(name: &str, link: usize, geometry: &[CollisionGeometry]) -> B
     }
 }
 
+/// True when `a` and `b` are the same collision element as far as bodies go: the same
+/// origin and dilation and the very same shape (shared, not an equal copy).
+pub(crate) fn same_geometry(a: &CollisionGeometry, b: &CollisionGeometry) -> bool {
+    a.origin == b.origin && a.dilation == b.dilation && Arc::ptr_eq(&a.shape.0, &b.shape.0)
+}
+
 /// The robot's part of a [`crate::CollisionWorld`], the costly part to build: each link's
 /// collision geometry placed in the link's frame, with its bounding box, covering points
 /// and proxy spheres. Built once for a robot ([`LinkBodies::new`]) and shared by the
 /// worlds of its scenes and plans ([`crate::CollisionWorld::with_links`]).
-#[derive(Clone)]
 pub struct LinkBodies {
     pub(crate) bodies: Vec<Body>,
     /// Per body, its link's geometry as it was built from.
     geometry: Vec<Vec<CollisionGeometry>>,
+    /// The last world built with them, for the next one of the same robot and scene.
+    pub(crate) kept: Mutex<Option<Kept>>,
+}
+
+impl Clone for LinkBodies {
+    /// The same bodies; the copy keeps no world yet.
+    fn clone(&self) -> Self {
+        Self {
+            bodies: self.bodies.clone(),
+            geometry: self.geometry.clone(),
+            kept: Mutex::new(None),
+        }
+    }
 }
 
 impl LinkBodies {
@@ -105,16 +124,17 @@ impl LinkBodies {
             .filter(|(_, link)| !link.collision.is_empty())
             .map(|(i, link)| (body(&link.name, i, &link.collision), link.collision.clone()))
             .unzip();
-        Self { bodies, geometry }
+        Self {
+            bodies,
+            geometry,
+            kept: Mutex::new(None),
+        }
     }
 
     /// True when `robot`'s links are those the bodies were built from: the same links
     /// with geometry, names, origins and dilations, and the very same shapes (shared, not
     /// equal copies: a robot loaded again builds its bodies again).
     pub(crate) fn fits(&self, robot: &Robot) -> bool {
-        let same = |a: &CollisionGeometry, b: &CollisionGeometry| {
-            a.origin == b.origin && a.dilation == b.dilation && Arc::ptr_eq(&a.shape.0, &b.shape.0)
-        };
         let mut built = self.bodies.iter().zip(&self.geometry);
         robot
             .links()
@@ -129,7 +149,7 @@ impl LinkBodies {
                         && geometry
                             .iter()
                             .zip(&link.collision)
-                            .all(|(a, b)| same(a, b))
+                            .all(|(a, b)| same_geometry(a, b))
                 })
             })
             && built.next().is_none()

@@ -114,6 +114,44 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
+impl Object {
+    /// True when `other` is this object: the same name and the same geometry in the same
+    /// places (the very same shapes, not equal copies).
+    fn same(&self, other: &Object) -> bool {
+        self.name == other.name
+            && self.geometry.len() == other.geometry.len()
+            && self
+                .geometry
+                .iter()
+                .zip(&other.geometry)
+                .all(|(a, b)| crate::bodies::same_geometry(a, b))
+    }
+}
+
+impl Scene {
+    /// True when a collision world of `other` would be built as one of this scene (its
+    /// margin, name and notes aside): the same file, robot pose, obstacles, attached
+    /// objects (with their links, touch links and mass) and allowed pairs.
+    pub(crate) fn same_objects(&self, other: &Scene) -> bool {
+        let objects = |a: &[Object], b: &[Object]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.same(y))
+        };
+        self.source == other.source
+            && self.robot_pose == other.robot_pose
+            && objects(&self.obstacles, &other.obstacles)
+            && self.attached.len() == other.attached.len()
+            && self.attached.iter().zip(&other.attached).all(|(a, b)| {
+                a.object.same(&b.object)
+                    && a.link == b.link
+                    && a.touch_links == b.touch_links
+                    && a.inertial == b.inertial
+            })
+            && self.allowed == other.allowed
+            && self.matrix_allowed == other.matrix_allowed
+            && self.root_frames == other.root_frames
+    }
+}
+
 /// A scene file's TOML or JSON form, as read.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -217,12 +217,13 @@ impl CollisionWorld<'_> {
     ) -> SegmentResult {
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
         let rates = self
+            .parts
             .pairs
             .iter()
             .map(|p| p.motion.iter().map(|&(j, c)| c * delta[j].abs()).sum())
             .collect();
         let mut scratch = std::mem::take(&mut ws.bisection);
-        scratch.first(0..self.pairs.len() as u32);
+        scratch.first(0..self.parts.pairs.len() as u32);
         let mut probe = Segment {
             world: self,
             ws,

@@ -239,7 +239,7 @@ impl CollisionWorld<'_> {
     pub fn clearance(&self, q: &[f64], band: f64, ws: &mut WorldWorkspace) -> ClearanceReport {
         self.set_configuration(q, ws);
         let queries_before = ws.distance_queries;
-        let mut order: Vec<(f64, usize)> = (0..self.pairs.len())
+        let mut order: Vec<(f64, usize)> = (0..self.parts.pairs.len())
             .map(|p| (self.box_bound(p, ws), p))
             .collect();
         order.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -287,8 +287,8 @@ impl CollisionWorld<'_> {
             close_pairs,
             margin: self.margin,
             distance_queries: ws.distance_queries - queries_before,
-            pairs_checked: self.pairs.len(),
-            pairs_culled: self.pairs.len() - measured.len(),
+            pairs_checked: self.parts.pairs.len(),
+            pairs_culled: self.parts.pairs.len() - measured.len(),
         }
     }
 
@@ -298,7 +298,7 @@ impl CollisionWorld<'_> {
     /// the margin, and none after the first pair found within it.
     pub fn is_clear(&self, q: &[f64], ws: &mut WorldWorkspace) -> bool {
         self.set_configuration(q, ws);
-        (0..self.pairs.len()).all(|pair| {
+        (0..self.parts.pairs.len()).all(|pair| {
             self.box_bound(pair, ws) > self.margin
                 || self.sphere_bound(pair, ws) > self.margin
                 || self.pair_distance(pair, ws, false, false).0.lower > self.margin
@@ -332,7 +332,7 @@ impl CollisionWorld<'_> {
 
     /// The names of the pair measured in `m` (empty when there are no pairs).
     fn measured_pair(&self, m: &Measure) -> [String; 2] {
-        if self.pairs.is_empty() {
+        if self.parts.pairs.is_empty() {
             [String::new(), String::new()]
         } else {
             self.pair_names(m.pair)
@@ -345,7 +345,7 @@ impl CollisionWorld<'_> {
     /// point by more than `resolution` between samples.
     pub fn max_point_speed(&self, trajectory: &Trajectory) -> f64 {
         let peaks = joint_speed_peaks(trajectory);
-        (0..self.pairs.len())
+        (0..self.parts.pairs.len())
             .map(|p| self.pair_rate(p, &peaks))
             .fold(0.0, f64::max)
     }
@@ -353,7 +353,7 @@ impl CollisionWorld<'_> {
     /// The largest relative speed (m/s) of pair `pair`'s members with every joint at
     /// its peak speed `peaks` (rad/s or m/s, per active joint).
     fn pair_rate(&self, pair: usize, peaks: &[f64]) -> f64 {
-        self.pairs[pair]
+        self.parts.pairs[pair]
             .motion
             .iter()
             .map(|&(j, c)| c * peaks[j])
@@ -361,7 +361,7 @@ impl CollisionWorld<'_> {
     }
 
     fn motion_bound(&self, pair: usize, travel: &Travel<'_>, ta: f64, tb: f64) -> f64 {
-        self.pairs[pair]
+        self.parts.pairs[pair]
             .motion
             .iter()
             .map(|&(j, c)| c * travel.max_deviation(j, ta, tb))
@@ -389,7 +389,7 @@ impl CollisionWorld<'_> {
         if safe >= rest {
             return (rest, self.motion_bound(pair, travel, t, end));
         }
-        travel.longest_step(&self.pairs[pair].motion, t, end, budget, safe)
+        travel.longest_step(&self.parts.pairs[pair].motion, t, end, budget, safe)
     }
 
     /// A lower bound on pair `pair`'s clearance at the configuration in `ws`: the box
@@ -565,9 +565,9 @@ impl CollisionWorld<'_> {
             start_in_collision: false,
         };
         let named: Vec<bool> = if o.check_first.is_empty() {
-            vec![false; self.pairs.len()]
+            vec![false; self.parts.pairs.len()]
         } else {
-            (0..self.pairs.len())
+            (0..self.parts.pairs.len())
                 .map(|p| {
                     let [a, b] = self.pair_names(p);
                     o.check_first
@@ -577,17 +577,16 @@ impl CollisionWorld<'_> {
                 .collect()
         };
         // Stable: the named pairs first, each part in the world's order.
-        let mut order: Vec<usize> = (0..self.pairs.len()).collect();
+        let mut order: Vec<usize> = (0..self.parts.pairs.len()).collect();
         order.sort_by_key(|&p| !named[p]);
         // Pairs whose members move alike (a body against each obstacle) advance together;
         // a named pair alone, so that it is checked before any other.
         let mut groups: Vec<Vec<(usize, usize)>> = Vec::new();
         for (rank, &pair) in order.iter().enumerate() {
-            let motion = &self.pairs[pair].motion;
-            match groups
-                .iter_mut()
-                .find(|g| !named[pair] && !named[g[0].1] && self.pairs[g[0].1].motion == *motion)
-            {
+            let motion = &self.parts.pairs[pair].motion;
+            match groups.iter_mut().find(|g| {
+                !named[pair] && !named[g[0].1] && self.parts.pairs[g[0].1].motion == *motion
+            }) {
                 Some(g) => g.push((rank, pair)),
                 None => groups.push(vec![(rank, pair)]),
             }
@@ -631,7 +630,7 @@ impl CollisionWorld<'_> {
             bound_queries: ws.bound_queries - bounds0,
             collisions,
             start_in_collision,
-            pairs_checked: self.pairs.len(),
+            pairs_checked: self.parts.pairs.len(),
         }
     }
 
@@ -713,14 +712,14 @@ impl CollisionWorld<'_> {
             t: trajectory.start(),
             pair: 0,
         };
-        let mut open: Vec<Option<Collision>> = vec![None; self.pairs.len()];
+        let mut open: Vec<Option<Collision>> = vec![None; self.parts.pairs.len()];
         let mut collisions = Vec::new();
         let mut start_in_collision = false;
         let times = trajectory.sample_times(step);
         for (k, &t) in times.iter().enumerate() {
             trajectory.position_into(t, &mut q);
             self.set_configuration(&q, ws);
-            for pair in 0..self.pairs.len() {
+            for pair in 0..self.parts.pairs.len() {
                 if self.box_bound(pair, ws) > self.margin {
                     if let Some(c) = open[pair].take() {
                         collisions.push(Collision { t_end: t, ..c });
@@ -754,7 +753,7 @@ impl CollisionWorld<'_> {
             bound_queries: ws.bound_queries - bounds0,
             collisions,
             start_in_collision,
-            pairs_checked: self.pairs.len(),
+            pairs_checked: self.parts.pairs.len(),
         }
     }
 }

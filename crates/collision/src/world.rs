@@ -27,6 +27,8 @@ use loadplan_robot::bridge::to_parry_pose;
 use loadplan_robot::{FileError, FkWorkspace, Isometry, Robot};
 use parry3d_f64::math::{Pose, Vector};
 use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock, PoisonError};
 
 /// A pair that is never checked, and why.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -45,17 +47,58 @@ pub struct AllowedPair {
 #[derive(Clone)]
 pub struct CollisionWorld<'r> {
     pub(crate) robot: &'r Robot,
-    pub(crate) robot_pose: Isometry,
     pub(crate) margin: f64,
+    /// Everything else, shared by the world's copies.
+    pub(crate) parts: Arc<Parts>,
+}
+
+/// What a world is made of besides its robot and margin: shared by its copies
+/// ([`CollisionWorld::with_margin`]), and kept by the link bodies it was built with for
+/// the next world of the same robot, scene and SRDF ([`CollisionWorld::with_links`]).
+pub(crate) struct Parts {
+    pub(crate) robot_pose: Isometry,
     pub(crate) bodies: Vec<Body>,
     pub(crate) obstacles: Vec<Obstacle>,
     pub(crate) pairs: Vec<Pair>,
     /// The bodies as spheres, for the search's edge check ([`crate::rake`]): built when
-    /// first asked for, and shared by the world's copies (it does not depend on the
-    /// margin).
-    spheres: std::sync::Arc<std::sync::OnceLock<SphereModel>>,
+    /// first asked for (it does not depend on the margin).
+    spheres: OnceLock<SphereModel>,
     allowed: Vec<AllowedPair>,
     notes: Vec<String>,
+}
+
+/// The parts of the last world built with a robot's [`LinkBodies`], and what they were
+/// built from.
+pub(crate) struct Kept {
+    robot: Robot,
+    scene: Scene,
+    srdf: Vec<DisabledPair>,
+    srdf_path: Option<PathBuf>,
+    parts: Arc<Parts>,
+}
+
+impl Kept {
+    /// True when a world of `robot` (whose links fit the bodies) in `scene` with the SRDF
+    /// pairs `srdf` would be built the same: the same kinematics and link names, the
+    /// same objects in the same places ([`Scene::same_objects`]), the same SRDF.
+    fn fits(
+        &self,
+        robot: &Robot,
+        scene: &Scene,
+        srdf: &[DisabledPair],
+        srdf_path: Option<&Path>,
+    ) -> bool {
+        self.robot.same_kinematics(robot)
+            && self
+                .robot
+                .links()
+                .iter()
+                .map(|l| &l.name)
+                .eq(robot.links().iter().map(|l| &l.name))
+            && self.scene.same_objects(scene)
+            && self.srdf == srdf
+            && self.srdf_path.as_deref() == srdf_path
+    }
 }
 
 /// Scratch space for queries: forward kinematics and the world pose of every link.
@@ -133,19 +176,46 @@ impl<'r> CollisionWorld<'r> {
 
     /// [`CollisionWorld::new`] with the link bodies built before: `links`, where they are
     /// `robot`'s ([`LinkBodies::new`] of this robot or of a clone of it), else built anew.
+    /// `links` keeps the last world built with them: where the robot's kinematics and
+    /// link names, the scene's objects and the SRDF are those it was built from, that
+    /// world is returned again (with `scene`'s margin), its sphere model too, without
+    /// building anything.
     pub fn with_links(
         robot: &'r Robot,
         links: &LinkBodies,
         scene: &Scene,
         srdf: &[DisabledPair],
-        srdf_path: Option<&std::path::Path>,
+        srdf_path: Option<&Path>,
     ) -> Result<Self, FileError> {
-        let bodies = if links.fits(robot) {
-            links.bodies.clone()
-        } else {
-            LinkBodies::new(robot).bodies
-        };
-        Self::build(robot, bodies, scene, (srdf, srdf_path), true)
+        if !links.fits(robot) {
+            return Self::build(
+                robot,
+                LinkBodies::new(robot).bodies,
+                scene,
+                (srdf, srdf_path),
+                true,
+            );
+        }
+        let mut kept = links.kept.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(k) = kept
+            .as_ref()
+            .filter(|k| k.fits(robot, scene, srdf, srdf_path))
+        {
+            return Ok(Self {
+                robot,
+                margin: scene.margin,
+                parts: k.parts.clone(),
+            });
+        }
+        let world = Self::build(robot, links.bodies.clone(), scene, (srdf, srdf_path), true)?;
+        *kept = Some(Kept {
+            robot: robot.clone(),
+            scene: scene.clone(),
+            srdf: srdf.to_vec(),
+            srdf_path: srdf_path.map(Path::to_path_buf),
+            parts: world.parts.clone(),
+        });
+        Ok(world)
     }
 
     /// The world of `robot` with its link bodies `bodies`: the scene's names checked, the
@@ -155,7 +225,7 @@ impl<'r> CollisionWorld<'r> {
         robot: &'r Robot,
         mut bodies: Vec<Body>,
         scene: &Scene,
-        (srdf, srdf_path): (&[DisabledPair], Option<&std::path::Path>),
+        (srdf, srdf_path): (&[DisabledPair], Option<&Path>),
         structural: bool,
     ) -> Result<Self, FileError> {
         check_object_names(robot, scene)?;
@@ -180,34 +250,36 @@ impl<'r> CollisionWorld<'r> {
             .collect();
         Ok(Self {
             robot,
-            robot_pose: scene.robot_pose,
             margin: scene.margin,
-            bodies,
-            obstacles,
-            pairs,
-            spheres: Default::default(),
-            allowed,
-            notes,
+            parts: Arc::new(Parts {
+                robot_pose: scene.robot_pose,
+                bodies,
+                obstacles,
+                pairs,
+                spheres: OnceLock::new(),
+                allowed,
+                notes,
+            }),
         })
     }
 
     /// The bodies as spheres, as [`CollisionWorld::edge_clear`] checks them (built on the
     /// first call).
     pub fn sphere_model(&self) -> &SphereModel {
-        self.spheres.get_or_init(|| {
+        self.parts.spheres.get_or_init(|| {
             SphereModel::new(
                 self.robot,
-                &self.robot_pose,
-                &self.bodies,
-                &self.obstacles,
-                &self.pairs,
+                &self.parts.robot_pose,
+                &self.parts.bodies,
+                &self.parts.obstacles,
+                &self.parts.pairs,
             )
         })
     }
 
     /// What combining the robot with the scene left out (each naming its file).
     pub fn notes(&self) -> &[String] {
-        &self.notes
+        &self.parts.notes
     }
 
     /// The robot.
@@ -230,22 +302,22 @@ impl<'r> CollisionWorld<'r> {
 
     /// Pairs never checked, with the reason.
     pub fn allowed_pairs(&self) -> &[AllowedPair] {
-        &self.allowed
+        &self.parts.allowed
     }
 
     /// Number of checked pairs.
     pub fn pair_count(&self) -> usize {
-        self.pairs.len()
+        self.parts.pairs.len()
     }
 
     /// The names of the members of checked pair `pair`.
     pub fn pair_names(&self, pair: usize) -> [String; 2] {
-        let p = &self.pairs[pair];
+        let p = &self.parts.pairs[pair];
         [
-            self.bodies[p.a].name.clone(),
+            self.parts.bodies[p.a].name.clone(),
             match p.b {
-                Other::Obstacle(k) => self.obstacles[k].name.clone(),
-                Other::Body(j) => self.bodies[j].name.clone(),
+                Other::Obstacle(k) => self.parts.obstacles[k].name.clone(),
+                Other::Body(j) => self.parts.bodies[j].name.clone(),
             },
         ]
     }
@@ -261,9 +333,9 @@ impl<'r> CollisionWorld<'r> {
             configuration: 1,
             rake: RakeLanes::default(),
             bisection: Default::default(),
-            spheres: self.bodies.iter().map(|b| (0, b.spheres)).collect(),
+            spheres: self.parts.bodies.iter().map(|b| (0, b.spheres)).collect(),
             warm_start: false,
-            warm: vec![Vec::new(); self.pairs.len()],
+            warm: vec![Vec::new(); self.parts.pairs.len()],
         }
     }
 
@@ -278,7 +350,7 @@ impl<'r> CollisionWorld<'r> {
     pub(crate) fn link_pose(&self, link: usize, ws: &mut WorldWorkspace) -> Pose {
         let (at, pose) = &mut ws.link_poses[link];
         if *at != ws.configuration {
-            *pose = to_parry_pose(&(self.robot_pose * ws.fk.link_pose(link)));
+            *pose = to_parry_pose(&(self.parts.robot_pose * ws.fk.link_pose(link)));
             *at = ws.configuration;
         }
         *pose
@@ -288,7 +360,7 @@ impl<'r> CollisionWorld<'r> {
     /// configuration).
     fn placed_spheres(&self, body: usize, ws: &mut WorldWorkspace) -> Spheres {
         if ws.spheres[body].0 != ws.configuration {
-            let b = &self.bodies[body];
+            let b = &self.parts.bodies[body];
             let pose = self.link_pose(b.link, ws);
             ws.spheres[body] = (ws.configuration, b.spheres.placed(&pose));
         }
@@ -301,11 +373,11 @@ impl<'r> CollisionWorld<'r> {
     /// [`CollisionWorld::box_bound`] for a slanted link, looser than the exact distance.
     pub(crate) fn sphere_bound(&self, pair: usize, ws: &mut WorldWorkspace) -> f64 {
         ws.proxy_queries += 1;
-        let p = &self.pairs[pair];
+        let p = &self.parts.pairs[pair];
         let a = self.placed_spheres(p.a, ws);
         match p.b {
             Other::Obstacle(k) => {
-                let o = &self.obstacles[k];
+                let o = &self.parts.obstacles[k];
                 let [lo, hi] = o.frame_box;
                 match &o.frame_from_world {
                     Some(frame) => a.placed(frame).distance_to_box(lo, hi),
@@ -320,7 +392,7 @@ impl<'r> CollisionWorld<'r> {
     /// tightest one around its rotated local box (centre moved, half-extents through the
     /// absolute rotation matrix).
     fn body_box(&self, body: usize, ws: &mut WorldWorkspace) -> [Vector; 2] {
-        let b = &self.bodies[body];
+        let b = &self.parts.bodies[body];
         let pose = self.link_pose(b.link, ws);
         let [lo, hi] = b.local_box;
         let centre = pose.transform_point(0.5 * (lo + hi));
@@ -334,10 +406,10 @@ impl<'r> CollisionWorld<'r> {
     /// axis-aligned boxes (0 when the boxes overlap).
     pub(crate) fn box_bound(&self, pair: usize, ws: &mut WorldWorkspace) -> f64 {
         ws.bound_queries += 1;
-        let p = &self.pairs[pair];
+        let p = &self.parts.pairs[pair];
         let a = self.body_box(p.a, ws);
         let b = match p.b {
-            Other::Obstacle(k) => self.obstacles[k].aabb,
+            Other::Obstacle(k) => self.parts.obstacles[k].aabb,
             Other::Body(j) => self.body_box(j, ws),
         };
         let gap = (a[0] - b[1]).max(b[0] - a[1]).max(Vector::ZERO);
@@ -370,14 +442,14 @@ impl<'r> CollisionWorld<'r> {
         depth: bool,
         witness: bool,
     ) -> (Gap, Option<[Vector; 2]>) {
-        let p = &self.pairs[pair];
-        let a = &self.bodies[p.a];
+        let p = &self.parts.pairs[pair];
+        let a = &self.parts.bodies[p.a];
         let a_pose = self.link_pose(a.link, ws);
         let (b_shapes, b_pose): (&[Placed], Pose) = match p.b {
-            Other::Obstacle(k) => (&self.obstacles[k].shapes, Pose::IDENTITY),
+            Other::Obstacle(k) => (&self.parts.obstacles[k].shapes, Pose::IDENTITY),
             Other::Body(j) => (
-                &self.bodies[j].shapes,
-                self.link_pose(self.bodies[j].link, ws),
+                &self.parts.bodies[j].shapes,
+                self.link_pose(self.parts.bodies[j].link, ws),
             ),
         };
         let mut best = Gap::exact(f64::INFINITY);

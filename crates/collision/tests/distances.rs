@@ -1,6 +1,6 @@
 //! Signed distances at one configuration, against values worked out by hand.
 
-use loadplan_collision::{CollisionWorld, LinkBodies, Scene};
+use loadplan_collision::{CollisionWorld, DisabledPair, LinkBodies, Scene};
 use loadplan_robot::{Isometry, LoadOptions, Robot, nalgebra as na};
 use loadplan_testkit::TempDir;
 
@@ -53,6 +53,65 @@ fn link_bodies_serve_the_robot_they_were_built_for_and_no_other() {
         let d = world.clearance(&[0.0], 10.0, &mut ws).min_clearance;
         assert!((d - expected).abs() < 1e-9, "{d} for {expected}");
     }
+}
+
+/// The link bodies keep the last world built with them and give it again (its sphere
+/// model too, with the new scene's margin) for the same robot, scene and SRDF, and a
+/// world of its own to a scene whose box moved, to another robot and to an SRDF that
+/// allows the pair: the box's face at x = 0.8, then 1.0, is 0.7 m, then 0.9 m, from the
+/// cube probe, as a world built anew measures it.
+#[test]
+fn link_bodies_give_their_last_world_again_only_to_what_it_was_built_from() {
+    let dir = TempDir::new("d-kept");
+    let cube = probe_robot(&dir, CUBE);
+    let links = LinkBodies::new(&cube);
+    let path = dir.write(
+        "scene.toml",
+        "[[obstacle]]\nname = \"b\"\ntype = \"box\"\nsize = [0.4, 0.4, 0.4]\nxyz = [1.0, 0.0, 0.0]\n",
+    );
+    let scene = Scene::load(&path).unwrap();
+    let clearance = |world: &CollisionWorld| {
+        let mut ws = world.workspace();
+        world.clearance(&[0.0], 10.0, &mut ws).min_clearance
+    };
+    let first = CollisionWorld::with_links(&cube, &links, &scene, &[], None).unwrap();
+    let mut wider = scene.clone();
+    wider.margin = 0.05;
+    let copy = cube.clone();
+    let again = CollisionWorld::with_links(&copy, &links, &wider, &[], None).unwrap();
+    assert!(std::ptr::eq(first.sphere_model(), again.sphere_model()));
+    assert_eq!((first.margin(), again.margin()), (0.0, 0.05));
+    assert!((clearance(&again) - 0.7).abs() < 1e-9);
+    let mut moved = scene.clone();
+    moved.obstacles[0].geometry[0].origin.translation.x = 1.2;
+    let world = CollisionWorld::with_links(&cube, &links, &moved, &[], None).unwrap();
+    assert!(!std::ptr::eq(first.sphere_model(), world.sphere_model()));
+    let fresh = CollisionWorld::new(&cube, &moved, &[], None).unwrap();
+    assert!((clearance(&world) - 0.9).abs() < 1e-9);
+    assert!((clearance(&fresh) - 0.9).abs() < 1e-9);
+    // The last world built is the one kept: the first scene builds again.
+    let back = CollisionWorld::with_links(&cube, &links, &scene, &[], None).unwrap();
+    assert!(!std::ptr::eq(first.sphere_model(), back.sphere_model()));
+    assert!((clearance(&back) - 0.7).abs() < 1e-9);
+    // Another robot (with links of its own) and an SRDF that allows the pair.
+    let ball = probe_robot(&dir, r#"<geometry><sphere radius="0.05"/></geometry>"#);
+    let world = CollisionWorld::with_links(&ball, &links, &scene, &[], None).unwrap();
+    assert!((clearance(&world) - 0.75).abs() < 1e-9);
+    let kept = CollisionWorld::with_links(&cube, &links, &scene, &[], None).unwrap();
+    let srdf = [DisabledPair {
+        link1: "probe".into(),
+        link2: "base".into(),
+        reason: "Never".into(),
+        line: 1,
+    }];
+    let world = CollisionWorld::with_links(&cube, &links, &scene, &srdf, None).unwrap();
+    assert!(!std::ptr::eq(kept.sphere_model(), world.sphere_model()));
+    assert!(
+        world
+            .allowed_pairs()
+            .iter()
+            .any(|p| p.reason == "srdf: Never")
+    );
 }
 
 #[test]

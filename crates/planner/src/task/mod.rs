@@ -311,7 +311,9 @@ pub struct Task {
     /// on the first plan and kept for the robot and seed it was found for.
     ik: Arc<IkSetup>,
     /// The collision bodies of the robot's links (proxy spheres and the rest), built at
-    /// load; a plan builds them anew where the robot is no longer the one loaded.
+    /// load with the task's collision world, which they keep; a plan builds them anew
+    /// where the robot is no longer the one loaded, and the world where the robot, the
+    /// scene or the SRDF is no longer as loaded.
     links: Arc<LinkBodies>,
 }
 
@@ -323,8 +325,9 @@ struct IkSetup {
 }
 
 impl Task {
-    /// The collision world of the task's robot and scene, from the link bodies built at
-    /// load while the robot is the one loaded (else built anew).
+    /// The collision world of the task's robot and scene: the one built at load while the
+    /// robot, the scene and the SRDF are as loaded, else built anew (from the link bodies
+    /// built at load while the robot's links are as loaded).
     pub fn world(&self) -> Result<CollisionWorld<'_>, FileError> {
         CollisionWorld::with_links(
             &self.robot,
@@ -540,10 +543,12 @@ impl Task {
         fields::check_key_times(&keys, file.tcp_speed, &invalid)?;
         let gravity = fields::gravity(&file, &invalid)?;
         // Building the collision world checks the attached objects' links and the SRDF's
-        // and scene's allowed pairs against this robot now, as bad input; its link bodies
-        // are kept for the plans.
+        // and scene's allowed pairs against this robot now, as bad input. Its link bodies
+        // keep it, with its sphere model (what the search's edge checks measure), for the
+        // plans: a plan of this robot in this scene builds neither again.
         let links = LinkBodies::new(&robot);
-        CollisionWorld::with_links(&robot, &links, &scene, &srdf, srdf_path.as_deref())?;
+        CollisionWorld::with_links(&robot, &links, &scene, &srdf, srdf_path.as_deref())?
+            .sphere_model();
         let seed = file.seed.unwrap_or(1);
         let search = file
             .search
