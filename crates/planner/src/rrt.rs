@@ -46,6 +46,9 @@ pub struct RrtStats {
     /// Samples skipped by the dynamic domain: farther from their nearest node than its
     /// radius, so that no edge was checked for them.
     pub outside_domain: usize,
+    /// Times the search started again from its roots after [`STALL_SAMPLES`] samples
+    /// that added no node.
+    pub restarts: usize,
     /// Nodes in both trees.
     pub nodes: usize,
     /// Edges checked.
@@ -155,6 +158,12 @@ const DOMAIN_RADIUS: f64 = 4.0;
 const DOMAIN_MIN_RADIUS: f64 = 1.0;
 /// How much a radius widens after a success and narrows after a failure.
 const DOMAIN_ALPHA: f64 = 1e-4;
+
+/// A search whose trees gain no node in this many samples in a row starts again from its
+/// roots, with fresh trees and dynamic domains (the random draws go on): trees stuck at
+/// a root in near contact, where nearly every extension is blocked and the domain has
+/// shrunk to its least, rarely get out, while a fresh start often does.
+pub const STALL_SAMPLES: usize = 5_000;
 
 /// A forest: every root is its own parent. Each node has a dynamic-domain radius
 /// (infinite until an extension from it fails).
@@ -299,7 +308,14 @@ fn search(
     // `a` is the tree extended toward each sample; `a_is_start` says which it is.
     let mut a_is_start = true;
     let step = options.step;
+    let mut stalled = 0;
     for _ in 0..options.samples {
+        if stalled == STALL_SAMPLES {
+            stats.restarts += 1;
+            stalled = 0;
+            (a, b, a_is_start) = (Tree::rooted_at(starts), Tree::rooted_at(goals), true);
+        }
+        stalled += 1;
         // Balanced trees: grow the other tree unless this one has fewer than half its
         // nodes.
         if 2 * a.nodes.len() >= b.nodes.len() {
@@ -325,6 +341,7 @@ fn search(
             continue;
         }
         let new = a.push(new, near);
+        stalled = 0;
         // Connect: from b's nearest node toward the new one, in equal steps of at most
         // `step`, until it is reached or an edge is blocked.
         let target = a.nodes[new].clone();
@@ -351,6 +368,7 @@ fn search(
                 break;
             }
             from = b.push(next, from);
+            stalled = 0;
         }
         if connected {
             stats.nodes = a.nodes.len() + b.nodes.len();

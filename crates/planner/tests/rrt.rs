@@ -53,6 +53,47 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
     }
 }
 
+/// A search whose trees gain no node in [`rrt::STALL_SAMPLES`] samples starts again from
+/// its roots, as often as its budget allows: the rod robot's start and goal inside two
+/// plates (at 0 and 2 rad), so that every edge is blocked and no node is ever added; 12,000
+/// samples restart after the 5,000th and the 10,000th.
+#[test]
+fn a_search_that_adds_no_node_starts_again_from_its_roots() {
+    let dir = TempDir::new("rrt-restarts");
+    let robot = Robot::load(
+        &dir.write("rod.urdf", tk::ROD_URDF),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let plates = format!(
+        "{}{}",
+        tk::rod_plate_scene(0.0, 0.01),
+        tk::rod_plate_scene(2.0, 0.01).replace("\"plate\"", "\"plate2\"")
+    );
+    let scene = Scene::load(&dir.write("plates.toml", plates)).unwrap();
+    let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
+    let mut ws = world.workspace();
+    let options = RrtOptions {
+        samples: 12_000,
+        ..RrtOptions::default()
+    };
+    let bounds: (&[f64], &[f64]) = (&[-3.2], &[3.2]);
+    let (none, stats) = rrt::connect(
+        &world,
+        &[vec![0.0]],
+        &[vec![2.0]],
+        bounds,
+        &options,
+        &mut ws,
+    );
+    assert!(none.is_none());
+    assert_eq!(
+        (stats.samples, stats.restarts, stats.nodes),
+        (12_000, 2, 2),
+        "{stats:?}"
+    );
+}
+
 /// A joint whose whole range lies past pi: the rod robot's joint limited to [3.3, 6.2]
 /// rad, with a slide that lifts the ball by up to 0.3 m. A plate at 4.7 rad stands in
 /// the way at the ball's height, so the plan from 3.5 to 6.0 rad must search, and only

@@ -21,8 +21,13 @@ fn tried(stats: &rrt::RrtStats) -> String {
         .map(|([a, b], n)| format!("; {a} and {b} blocked the most edges ({n})"))
         .unwrap_or_default();
     format!(
-        " (RRT-Connect with the margin alone: {} samples ({} outside the dynamic domain), {} nodes, {} edges checked{closest}{blocked}; a task's [search] samples and step set its budget)",
-        stats.samples, stats.outside_domain, stats.nodes, stats.edges_checked
+        " (RRT-Connect with the margin alone: {} samples ({} outside the dynamic domain, {} restarts from the roots after {} samples without a node), {} nodes, {} edges checked{closest}{blocked}; a task's [search] samples and step set its budget)",
+        stats.samples,
+        stats.outside_domain,
+        stats.restarts,
+        rrt::STALL_SAMPLES,
+        stats.nodes,
+        stats.edges_checked
     )
 }
 
