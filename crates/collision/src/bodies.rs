@@ -94,7 +94,9 @@ pub(crate) fn same_geometry(a: &CollisionGeometry, b: &CollisionGeometry) -> boo
 /// The robot's part of a [`crate::CollisionWorld`], the costly part to build: each link's
 /// collision geometry placed in the link's frame, with its bounding box, covering points
 /// and proxy spheres. Built once for a robot ([`LinkBodies::new`]) and shared by the
-/// worlds of its scenes and plans ([`crate::CollisionWorld::with_links`]).
+/// worlds of its scenes and plans ([`crate::CollisionWorld::with_links`]), which they
+/// also keep: the last world built with them is given again while nothing it was built
+/// from has changed.
 pub struct LinkBodies {
     pub(crate) bodies: Vec<Body>,
     /// Per body, its link's geometry as it was built from.
