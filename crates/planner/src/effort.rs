@@ -3,7 +3,7 @@
 //! Torques come from the robot's inverse dynamics ([`Dynamics`]) with the carried objects
 //! and gravity. Unlike the kinematic limits, which are checked exactly from the
 //! polynomials, torque peaks are found by sampling ([`Sampling`]) and refining the local
-//! maxima by a golden-section search between their neighbouring samples (to a bracket
+//! maxima by Brent's method between their neighbouring samples (to a bracket
 //! under 1 µs), highest first, skipping those that cannot reach the best found (their
 //! sample plus twice their second difference, a generous bound for a smooth torque):
 //! close, not exact, and the report says so.
@@ -33,7 +33,7 @@ use loadplan_trajectory::{State, Trajectory};
 use serde::Serialize;
 
 /// How the sampled peaks are refined, as the report states it (after the sampling).
-const PEAK_REFINEMENT: &str = "each local maximum that can still be the peak (its sample plus twice its second difference at least the best found) refined by a golden-section search between its neighbouring samples to a bracket under 1 microsecond, highest first: close to the true peak, not exact";
+const PEAK_REFINEMENT: &str = "each local maximum that can still be the peak (its sample plus twice its second difference at least the best found) refined by Brent's method (parabolic steps, golden-section steps where they fail) between its neighbouring samples to a bracket under 1 microsecond, highest first: close to the true peak, not exact";
 
 /// The fewest equal intervals a piece of the trajectory is sampled in
 /// ([`Sampling::Pieces`]).
@@ -93,8 +93,9 @@ fn piece_times(trajectory: &Trajectory) -> Vec<f64> {
     times
 }
 
-/// The golden-section search of a torque peak stops once its bracket is this short,
-/// seconds: a smooth torque then differs from its peak by about `|tau''| (1e-6)^2 / 2`.
+/// The refinement of a torque peak stops once its best point lies within a bracket this
+/// short, seconds: a smooth torque then differs from its peak by about
+/// `|tau''| (1e-6)^2 / 2`.
 const PEAK_BRACKET: f64 = 1e-6;
 
 /// The dynamics of `robot` carrying the scene's attached objects that have a mass, and
@@ -303,8 +304,13 @@ fn peaks(
         .collect()
 }
 
-/// The largest |torque| of joint `j` in `[lo, hi]` by golden-section search until the
-/// bracket is shorter than [`PEAK_BRACKET`], starting from the sample `start`.
+/// The largest |torque| of joint `j` in `[lo, hi]`, from the sample `start` (time and
+/// value) inside it, by Brent's method (Brent, "Algorithms for Minimization without
+/// Derivatives", 1973, ch. 5): a parabola through the best three points where it steps
+/// inside the bracket and by less than half the step before last, a golden-section step
+/// otherwise, until the best point lies within [`PEAK_BRACKET`] of the peak's bracket.
+/// A smooth peak takes a few parabolic steps; a kink (at a break, where the acceleration
+/// turns) takes golden-section steps, as before.
 fn refine(
     torques: &mut Torques<'_, '_>,
     trajectory: &Trajectory,
@@ -313,37 +319,77 @@ fn refine(
     hi: f64,
     start: (f64, f64),
 ) -> (f64, f64) {
-    const GOLDEN: f64 = 0.618_033_988_749_894_9;
+    /// The golden section's smaller part, `(3 - sqrt 5) / 2`.
+    const SHORT: f64 = 0.381_966_011_250_105_2;
     let mut tau = vec![0.0; trajectory.dof()];
-    let mut f = |t: f64| {
+    // Minimizes the negated |torque|.
+    let mut g = |t: f64| {
         torques.at(trajectory, t, &mut tau);
-        tau[j].abs()
+        -tau[j].abs()
     };
+    let tol = 0.25 * PEAK_BRACKET;
     let (mut a, mut b) = (lo, hi);
-    let mut best = start;
-    let (mut c, mut d) = (b - GOLDEN * (b - a), a + GOLDEN * (b - a));
-    let (mut fc, mut fd) = (f(c), f(d));
-    while b - a > PEAK_BRACKET {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - GOLDEN * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + GOLDEN * (b - a);
-            fd = f(d);
+    // The best point, the second best, and the one before it, with their values.
+    let (mut x, mut w, mut v) = (start.0, start.0, start.0);
+    let (mut gx, mut gw, mut gv) = (-start.1, -start.1, -start.1);
+    // The last step, and the one before it.
+    let (mut d, mut e): (f64, f64) = (0.0, 0.0);
+    loop {
+        let middle = 0.5 * (a + b);
+        if (x - middle).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            return (x, -gx);
         }
-        for (t, v) in [(c, fc), (d, fd)] {
-            if v > best.1 {
-                best = (t, v);
+        let mut parabolic = false;
+        if e.abs() > tol {
+            let r = (x - w) * (gx - gv);
+            let q = (x - v) * (gx - gw);
+            let mut p = (x - v) * q - (x - w) * r;
+            let mut q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            let before = e;
+            e = d;
+            if p.abs() < (0.5 * q * before).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < 2.0 * tol || b - u < 2.0 * tol {
+                    d = tol.copysign(middle - x);
+                }
+                parabolic = true;
+            }
+        }
+        if !parabolic {
+            e = if x >= middle { a - x } else { b - x };
+            d = SHORT * e;
+        }
+        let u = if d.abs() >= tol {
+            x + d
+        } else {
+            x + tol.copysign(d)
+        };
+        let gu = g(u);
+        if gu <= gx {
+            if u >= x {
+                a = x;
+            } else {
+                b = x;
+            }
+            (v, gv, w, gw, x, gx) = (w, gw, x, gx, u, gu);
+        } else {
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if gu <= gw || w == x {
+                (v, gv, w, gw) = (w, gw, u, gu);
+            } else if gu <= gv || v == x || v == w {
+                (v, gv) = (u, gu);
             }
         }
     }
-    best
 }
 
 /// The largest torque step of each joint and when: the jump between the one-sided
