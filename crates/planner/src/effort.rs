@@ -57,10 +57,10 @@ pub enum Sampling {
 impl Sampling {
     /// The sample times of `trajectory`, in order, its start and end included.
     pub fn times(self, trajectory: &Trajectory) -> Vec<f64> {
-        let Sampling::Every(dt) = self else {
-            return piece_times(trajectory);
-        };
-        trajectory.sample_times(dt)
+        match self {
+            Sampling::Pieces => piece_times(trajectory),
+            Sampling::Every(dt) => trajectory.sample_times(dt),
+        }
     }
 
     /// How the samples were placed, as the report states it.
