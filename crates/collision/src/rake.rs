@@ -205,31 +205,26 @@ impl Rake<'_> {
         Ok(())
     }
 
-    /// The slot of the model's sphere pair `c`, its rate set on first use.
+    /// The slot of the model's sphere pair `c`, its rate set ([`Rake::rate`]).
     fn rate_check(&mut self, c: u32) -> usize {
         let slot = self.model.groups.len() + c as usize;
-        if self.lanes.rates[slot].is_nan() {
-            self.lanes.rates[slot] = check_rate(
-                &self.model.checks[c as usize],
-                self.model,
-                &mut self.lanes.sphere_rates,
-                &self.delta,
-            );
-        }
+        self.rate(slot);
         slot
     }
 
-    /// Group `id`'s rate, set on first use.
-    fn group_rate(&mut self, id: usize) -> f64 {
-        if self.lanes.rates[id].is_nan() {
-            self.lanes.rates[id] = check_rate(
-                &self.model.groups[id].bounds,
-                self.model,
-                &mut self.lanes.sphere_rates,
-                &self.delta,
-            );
+    /// The rate of the entry in slot `slot` (a group's bound, or after the groups a
+    /// sphere pair), found on first use.
+    fn rate(&mut self, slot: usize) -> f64 {
+        if self.lanes.rates[slot].is_nan() {
+            let groups = self.model.groups.len();
+            let check = match slot.checked_sub(groups) {
+                None => &self.model.groups[slot].bounds,
+                Some(c) => &self.model.checks[c],
+            };
+            self.lanes.rates[slot] =
+                check_rate(check, self.model, &mut self.lanes.sphere_rates, &self.delta);
         }
-        self.lanes.rates[id]
+        self.lanes.rates[slot]
     }
 
     /// The checked pair of the world that the sphere pair in slot `id` belongs to.
@@ -305,7 +300,7 @@ impl Probe for Rake<'_> {
             let id = id as usize;
             if id >= groups {
                 self.measure_check(id, lane, half, still)?;
-            } else if self.clearance(id, lane) < self.group_rate(id) * half {
+            } else if self.clearance(id, lane) < self.rate(id) * half {
                 self.open(id, lane, half, still)?;
             }
         }
@@ -326,7 +321,7 @@ impl Probe for Rake<'_> {
         for &id in entries {
             let id = id as usize;
             let clearances = self.clearance_lanes(id).to_array();
-            let need = self.group_rate(id) * half;
+            let need = self.rate(id) * half;
             let mut count = 0;
             for lane in 0..stills.len() {
                 opened[lane] = clearances[lane] < need;

@@ -7,16 +7,17 @@ use loadplan_planner::rrt::{self, RrtOptions};
 use loadplan_robot::{LoadOptions, Robot};
 use loadplan_testkit::{self as tk, TempDir};
 
+/// The robot `urdf` and the scene `scene` (TOML), written to `dir` and loaded.
+fn load_in(dir: &TempDir, urdf: &str, scene: &str) -> (Robot, Scene) {
+    let robot = Robot::load(&dir.write("rod.urdf", urdf), &LoadOptions::default()).unwrap();
+    (robot, Scene::load(&dir.write("scene.toml", scene)).unwrap())
+}
+
 #[test]
 fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
     let dir = TempDir::new("rrt-goals");
-    let robot = Robot::load(
-        &dir.write("rod.urdf", tk::ROD_URDF),
-        &LoadOptions::default(),
-    )
-    .unwrap();
     let a = 1.0_f64;
-    let scene = Scene::load(&dir.write("plate.toml", tk::rod_plate_scene(a, 0.01))).unwrap();
+    let (robot, scene) = load_in(&dir, tk::ROD_URDF, &tk::rod_plate_scene(a, 0.01));
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
     let mut ws = world.workspace();
     let bounds: (&[f64], &[f64]) = (&[-3.2], &[3.2]);
@@ -60,17 +61,12 @@ fn the_search_ends_at_whichever_goal_of_the_set_it_reaches() {
 #[test]
 fn a_search_that_adds_no_node_starts_again_from_its_roots() {
     let dir = TempDir::new("rrt-restarts");
-    let robot = Robot::load(
-        &dir.write("rod.urdf", tk::ROD_URDF),
-        &LoadOptions::default(),
-    )
-    .unwrap();
     let plates = format!(
         "{}{}",
         tk::rod_plate_scene(0.0, 0.01),
         tk::rod_plate_scene(2.0, 0.01).replace("\"plate\"", "\"plate2\"")
     );
-    let scene = Scene::load(&dir.write("plates.toml", plates)).unwrap();
+    let (robot, scene) = load_in(&dir, tk::ROD_URDF, &plates);
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
     let mut ws = world.workspace();
     let options = RrtOptions {
@@ -144,12 +140,7 @@ fn repair_searches_a_joint_range_that_lies_past_pi() {
 #[test]
 fn smoothing_shortens_the_path_and_keeps_it_clear() {
     let dir = TempDir::new("rrt-smooth");
-    let robot = Robot::load(
-        &dir.write("rod.urdf", lifted_rod()),
-        &LoadOptions::default(),
-    )
-    .unwrap();
-    let scene = Scene::load(&dir.write("plate.toml", tk::rod_plate_scene(4.7, 0.01))).unwrap();
+    let (robot, scene) = load_in(&dir, &lifted_rod(), &tk::rod_plate_scene(4.7, 0.01));
     let world = CollisionWorld::new(&robot, &scene, &[], None).unwrap();
     let mut ws = world.workspace();
     // Euclidean in joint space (pulling a waypoint toward its neighbours' middle
