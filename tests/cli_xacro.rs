@@ -33,7 +33,8 @@ fn the_ur_description_expands_loads_and_plans_from_its_xacro() {
         ],
         &[folder.into()],
     )
-    .unwrap();
+    .unwrap()
+    .urdf;
     assert_eq!(printed, expanded);
     assert!(printed.contains("<robot name=\"ur10e\">"), "{printed}");
     let v = loadplan(&[
@@ -122,4 +123,48 @@ fn bad_xacro_input_exits_2_naming_the_file_the_line_and_the_name() {
         // Every command that takes a URDF reads the xacro, and says the same.
         expect_bad_input(&["inspect", file], fragments);
     }
+}
+
+/// ros/xacro's `test_broken_input_doesnt_create_empty_output_file` and
+/// `test_create_subdirs`, and its warnings on standard error.
+#[test]
+fn output_files_are_whole_in_created_folders_and_warnings_go_to_stderr() {
+    let dir = TempDir::new("xacro-out");
+    let ns = r#"xmlns:xacro="http://www.ros.org/wiki/xacro""#;
+    let broken = dir.write(
+        "broken.xacro",
+        format!("<a {ns}><xacro:macro name=\"m\" params=\"x\"/><xacro:m/></a>"),
+    );
+    let nothing = dir.path().join("should_not_exist");
+    expect_bad_input(
+        &[
+            "xacro",
+            broken.to_str().unwrap(),
+            "-o",
+            nothing.to_str().unwrap(),
+        ],
+        &["broken.xacro:1", "the parameter 'x' is not given"],
+    );
+    assert!(!nothing.exists());
+    let good = dir.write(
+        "good.xacro",
+        format!("<a {ns}><xacro:property name=\"pi\" value=\"3\"/><b v=\"${{pi}}\"/></a>"),
+    );
+    let out = dir.path().join("new/sub/out.urdf");
+    let run = loadplan(&[
+        "xacro",
+        good.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .expect_code(0);
+    assert_eq!(run.stdout, "");
+    assert!(
+        run.stderr
+            .contains("warning: redefining global symbol: pi\n  at "),
+        "{}",
+        run.stderr
+    );
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(written.contains(r#"<b v="3"/>"#), "{written}");
 }

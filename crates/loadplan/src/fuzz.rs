@@ -103,8 +103,8 @@ pub fn urdf(data: &[u8]) {
 pub fn xacro(data: &[u8]) {
     let path = file("robot.urdf.xacro", data);
     let folder = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    if let Ok(text) = loadplan_robot::xacro::expand(&path, &[], &[folder]) {
-        let _ = Robot::from_urdf_str(&text, &path, &LoadOptions::default(), None);
+    if let Ok(x) = loadplan_robot::xacro::expand(&path, &[], &[folder]) {
+        let _ = Robot::from_urdf_str(&x.urdf, &path, &LoadOptions::default(), None);
     }
 }
 

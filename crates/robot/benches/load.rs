@@ -160,7 +160,11 @@ fn bench(c: &mut Criterion) {
         group.sample_size(20);
         group.bench_function("expand_ur5", |b| {
             b.iter(|| {
-                black_box(loadplan_robot::xacro::expand(&file, &args, &o.package_paths).unwrap())
+                black_box(
+                    loadplan_robot::xacro::expand(&file, &args, &o.package_paths)
+                        .unwrap()
+                        .urdf,
+                )
             })
         });
         group.bench_function("expand_and_load_ur5", |b| {

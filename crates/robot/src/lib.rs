@@ -56,5 +56,5 @@ pub use model::{Chain, Inertial, Joint, JointKind, JointLimits, Link, Mimic, Rob
 /// frame `b` to coordinates in frame `a`.
 pub type Isometry = nalgebra::Isometry3<f64>;
 
-pub use urdf::{LoadOptions, is_xacro, read_description};
+pub use urdf::{LoadOptions, description_notes, is_xacro, read_description};
 pub use urdf_rs;

@@ -357,6 +357,13 @@ impl Robot {
         &self.notes
     }
 
+    /// The model with `notes` added to its [`Robot::notes`]: what reading its
+    /// description reported (xacro's warnings, for an expanded description).
+    pub fn with_notes(mut self, notes: impl IntoIterator<Item = String>) -> Robot {
+        self.notes.extend(notes);
+        self
+    }
+
     /// The URDF as read, in urdf-rs's types (what the `k` crate builds its chain from).
     pub fn description(&self) -> &urdf_rs::Robot {
         &self.description

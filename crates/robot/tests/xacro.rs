@@ -110,6 +110,7 @@ fn expand(folder: &Path, ur_type: &str) -> String {
         &[folder.to_path_buf()],
     )
     .unwrap_or_else(|e| panic!("{ur_type}: {e}"))
+    .urdf
 }
 
 #[test]

@@ -2,9 +2,9 @@
 //! its own scope with `ns`, its root's namespace declarations lifted.
 
 use super::document::{Element, Node, parse_document};
-use super::reading::boolean;
 use super::value::Value;
-use super::{Expander, Frame, Property, XacroError};
+use super::{Expander, Frame, Macro, Property, XacroError};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
@@ -22,24 +22,71 @@ impl Expander<'_> {
         } else {
             dir.join(&name)
         };
+        // A name with `*`, `?` or `[` is a pattern: the files it matches, in sorted
+        // order, as xacro globs them (a warning when it matches none).
+        let paths = if name.contains(['*', '?', '[']) {
+            let pattern = path.display().to_string();
+            let matched = glob::glob(&pattern)
+                .map_err(|err| self.error(format!("the include pattern '{name}': {err}")))?;
+            let mut paths: Vec<PathBuf> = matched.filter_map(Result::ok).collect();
+            paths.sort();
+            if paths.is_empty() {
+                self.report(
+                    "warning",
+                    &format!("Include tag's filename spec \"{pattern}\" matched no files."),
+                    true,
+                );
+            }
+            paths
+        } else {
+            vec![path]
+        };
+        // `optional="true"`: a file that is not there is left out, as xacro leaves it.
+        let optional = self.flag(e, "optional", false)?;
+        let ns = e.attribute("ns").map(str::to_string);
+        if ns.is_some() {
+            self.frames.push(Frame::default());
+            self.visible = self.frames.len();
+        }
+        let mut namespaces = Vec::new();
+        let mut result = Ok(());
+        for path in paths {
+            match self.include_file(&name, path, optional, e, out) {
+                Ok(declared) => namespaces.extend(declared),
+                Err(err) => {
+                    result = Err(err);
+                    break;
+                }
+            }
+        }
+        let result = match (&ns, result) {
+            (Some(ns), Ok(())) => self.close_namespace(ns),
+            (Some(_), Err(e)) => {
+                self.frames.pop();
+                self.visible = self.frames.len();
+                Err(e)
+            }
+            (None, r) => r,
+        };
+        result.map(|()| namespaces)
+    }
+
+    /// Expands the file at `path` (named `name` in the document) into `out`: the root's
+    /// prefixed namespace declarations, which go on the element its content lands in.
+    fn include_file(
+        &mut self,
+        name: &str,
+        path: PathBuf,
+        optional: bool,
+        e: &Element,
+        out: &mut Vec<Node>,
+    ) -> Result<Vec<(String, String)>, XacroError> {
         if self.files.iter().any(|(f, _)| same_file(f, &path)) {
             return Err(self.error(format!(
                 "cyclic include: {} includes itself through the files above",
                 path.display()
             )));
         }
-        // `optional="true"`: a file that is not there is left out, as xacro leaves it.
-        let optional = match e.attribute("optional") {
-            None => false,
-            Some(text) => {
-                let value = self.eval_text(text)?;
-                boolean(&value).ok_or_else(|| {
-                    self.error(format!(
-                        "optional=\"{text}\" evaluated to \"{value}\", which is not a boolean"
-                    ))
-                })?
-            }
-        };
         let text = match std::fs::read_to_string(&path) {
             Ok(text) => text,
             Err(err) if optional && err.kind() == std::io::ErrorKind::NotFound => {
@@ -54,25 +101,10 @@ impl Expander<'_> {
         };
         let included = Rc::new(path);
         let root = parse_document(&text, &included)?;
-        let ns = e.attribute("ns").map(str::to_string);
         self.files.push((included, Some((e.file.clone(), e.line))));
-        if ns.is_some() {
-            self.frames.push(Frame::default());
-            self.visible = self.frames.len();
-        }
         let result = self.process(&root.children, out);
-        let result = match (&ns, result) {
-            (Some(ns), Ok(_)) => self.close_namespace(ns),
-            (Some(_), Err(e)) => {
-                self.frames.pop();
-                Err(e)
-            }
-            (None, r) => r.map(|_| ()),
-        };
         self.files.pop();
         result?;
-        // The included root's prefixed namespace declarations go on the element its
-        // content lands in.
         Ok(root
             .attributes
             .into_iter()
@@ -97,8 +129,32 @@ impl Expander<'_> {
         entries.sort_by(|a, b| a.0.cmp(&b.0));
         let frame = self.frames.pop().expect("the namespace's frame");
         self.visible = self.frames.len();
+        // The file's scope as it ends, which its macros are expanded in (a macro of a
+        // file it included with its own `ns` keeps that file's).
+        let scope = self.scopes.len();
+        let macros: HashMap<String, Rc<Macro>> = frame
+            .macros
+            .into_iter()
+            .map(|(name, m)| {
+                let m = match m.scope {
+                    Some(_) => m,
+                    None => Rc::new(Macro {
+                        scope: Some(scope),
+                        ..Macro::clone(&m)
+                    }),
+                };
+                (name, m)
+            })
+            .collect();
+        self.scopes.push(Rc::new(Frame {
+            properties: entries
+                .iter()
+                .map(|(k, v)| (k.clone(), Property::Value(v.clone())))
+                .collect(),
+            macros: macros.clone(),
+        }));
         let top = self.frames.len() - 1;
-        for (m, body) in frame.macros {
+        for (m, body) in macros {
             self.frames[top].macros.insert(format!("{ns}.{m}"), body);
         }
         self.frames[top]

@@ -41,7 +41,7 @@
 //! </robot>"#,
 //! )?;
 //! let args = [("reach".to_string(), "0.8".to_string())];
-//! let urdf = loadplan_xacro::expand(&file, &args, &[])?;
+//! let urdf = loadplan_xacro::expand(&file, &args, &[])?.urdf;
 //! assert!(urdf.contains(r#"<box size="0.4 0.1 0.1"/>"#));
 //! # std::fs::remove_dir_all(&dir)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -52,6 +52,7 @@ pub mod expr;
 mod format;
 mod include;
 mod location;
+mod macros;
 mod ops;
 pub mod packages;
 mod reading;
@@ -62,7 +63,7 @@ pub mod yaml;
 pub use location::Location;
 
 use document::{Element, Node, parse_document, set_attributes, write_node};
-use reading::{boolean, from_yaml, is_identifier, literal, macro_params, matching, nearest_of};
+use reading::{boolean, from_yaml, is_identifier, literal, matching, nearest_of};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -99,7 +100,7 @@ enum Property {
     Block(Vec<Node>),
 }
 
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 struct Param {
     name: String,
     /// 0: a value; 1: `*name`, one element; 2: `**name`, the contents of one.
@@ -108,17 +109,42 @@ struct Param {
     default: Option<String>,
 }
 
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 struct Macro {
     name: String,
     params: Vec<Param>,
     body: Vec<Node>,
+    /// For a macro of a file included with `ns`: that file's scope (an index of
+    /// [`Expander::scopes`]), which its body sees before the caller's, as xacro resolves
+    /// a namespaced macro with its namespace's properties and macros.
+    scope: Option<usize>,
 }
 
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Frame {
     properties: HashMap<String, Property>,
     macros: HashMap<String, Rc<Macro>>,
+}
+
+/// Removes the comments at the end of `out` (after index `kept`), as xacro removes
+/// those just before a xacro element: consecutive comments, with at most a line break
+/// between them; a blank line stops it.
+fn drop_comments_before(out: &mut Vec<Node>, kept: usize) {
+    let mut end = out.len();
+    while end > kept {
+        let mut i = end - 1;
+        if matches!(&out[i], Node::Text(t) if t.trim().is_empty() && t.matches('\n').count() <= 1) {
+            if i == kept {
+                return;
+            }
+            i -= 1;
+        }
+        if !matches!(out[i], Node::Comment(_)) {
+            return;
+        }
+        out.remove(i);
+        end = i;
+    }
 }
 
 /// A place in a document: the file and a line.
@@ -142,15 +168,34 @@ struct Expander<'p> {
     here: Place,
     /// Elements expanded so far.
     elements: usize,
+    /// The scopes of files included with `ns`, as they were when each file ended: a macro
+    /// defined in one is expanded in it (see [`Macro::scope`]).
+    scopes: Vec<Rc<Frame>>,
+    /// What the expansion reports ([`Expansion::warnings`]).
+    warnings: Vec<String>,
+}
+
+/// A xacro document expanded.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Expansion {
+    /// The expanded document: an XML declaration, a comment naming the source, the root.
+    pub urdf: String,
+    /// What xacro prints on its standard error while expanding, in order: its warnings
+    /// (a redefined global symbol, a macro name with the `xacro:` prefix, an include
+    /// pattern that matches no file) and what `xacro.message`, `xacro.warning`,
+    /// `xacro.error` and `xacro.print_location` print. Each entry is one report; where
+    /// it has a location, its further lines name the file and line, then the macro calls
+    /// and includes that led there.
+    pub warnings: Vec<String>,
 }
 
 /// Expands the xacro file at `path` with `args` (`NAME:=VALUE` pairs given on the
-/// command line), finding packages in `package_paths`: the URDF text.
+/// command line), finding packages in `package_paths`.
 pub fn expand(
     path: &Path,
     args: &[(String, String)],
     package_paths: &[PathBuf],
-) -> Result<String, XacroError> {
+) -> Result<Expansion, XacroError> {
     let file = Rc::new(path.to_path_buf());
     let text = std::fs::read_to_string(path).map_err(|e| XacroError {
         at: Location::new(path, None),
@@ -176,6 +221,8 @@ pub fn expand(
         resolving: Vec::new(),
         here: (file.clone(), root.line),
         elements: 0,
+        scopes: Vec::new(),
+        warnings: Vec::new(),
     };
     // The document's arguments with their defaults first, so that its root element may
     // use them (xacro reads them as it meets them).
@@ -196,7 +243,10 @@ pub fn expand(
     for node in &out {
         write_node(node, 0, &mut text);
     }
-    Ok(text)
+    Ok(Expansion {
+        urdf: text,
+        warnings: x.warnings,
+    })
 }
 
 impl Expander<'_> {
@@ -222,6 +272,22 @@ impl Expander<'_> {
             message,
             chain,
         }
+    }
+
+    /// Adds a report to [`Expansion::warnings`]: `text`, then where the expansion is
+    /// when `location` holds (or only where, for `print_location`).
+    fn report(&mut self, function: &str, text: &str, location: bool) {
+        let mut lines: Vec<String> = match function {
+            "print_location" => Vec::new(),
+            "message" => vec![text.to_string()],
+            kind => vec![format!("{kind}: {text}")],
+        };
+        if location || function == "print_location" {
+            let at = self.error(String::new());
+            lines.push(format!("  at {}", at.at));
+            lines.extend(at.chain.iter().map(|c| format!("  {c}")));
+        }
+        self.warnings.push(lines.join("\n"));
     }
 
     fn current_file(&self) -> Rc<PathBuf> {
@@ -254,14 +320,29 @@ impl Expander<'_> {
         out: &mut Vec<Node>,
     ) -> Result<Vec<(String, String)>, XacroError> {
         let mut attributes = Vec::new();
+        // After `<xacro:eval-comments/>`, comments are evaluated until the next element
+        // or text that is not whitespace, as xacro evaluates them.
+        let mut eval_comments = false;
+        // What a xacro element put out stays, whatever comes after it.
+        let mut kept = out.len();
         for node in nodes {
             match node {
                 Node::Text(t) => {
-                    let value = self.eval_text(t)?;
-                    out.push(Node::Text(value.to_string()));
+                    let value = self.eval_text(t)?.to_string();
+                    eval_comments &= value.trim().is_empty();
+                    out.push(Node::Text(value));
+                }
+                Node::Comment(c) if eval_comments => {
+                    let value = self.eval_text(c)?;
+                    out.push(Node::Comment(value.to_string()));
                 }
                 Node::Comment(c) => out.push(Node::Comment(c.clone())),
+                Node::Element(e) if e.xacro() == Some("eval-comments") => {
+                    self.here = (e.file.clone(), e.line);
+                    eval_comments = self.flag(e, "value", true)?;
+                }
                 Node::Element(e) => {
+                    eval_comments = false;
                     self.here = (e.file.clone(), e.line);
                     self.elements += 1;
                     if self.elements > MAX_ELEMENTS {
@@ -271,13 +352,9 @@ impl Expander<'_> {
                     }
                     match e.xacro() {
                         Some(tag) => {
-                            // Comments just before a xacro element go with it.
-                            while matches!(out.last(), Some(Node::Comment(_)))
-                                || matches!(out.last(), Some(Node::Text(t)) if t.trim().is_empty())
-                            {
-                                out.pop();
-                            }
+                            drop_comments_before(out, kept);
                             attributes.extend(self.xacro_element(tag, e, out)?);
+                            kept = out.len();
                         }
                         None => {
                             let mut element = Element {
@@ -411,6 +488,14 @@ impl Expander<'_> {
                 "property name '{name}': property names must not start with a double underscore"
             )));
         }
+        if expr::is_global(&name) {
+            // As xacro: allowed (the property shadows it), with a warning.
+            self.report(
+                "warning",
+                &format!("redefining global symbol: {name}"),
+                true,
+            );
+        }
         let scope = e.attribute("scope");
         let target = match scope {
             None | Some("local") => self.frames.len() - 1,
@@ -456,173 +541,6 @@ impl Expander<'_> {
             None => Property::Block(e.children.clone()),
         };
         self.frames[target].properties.insert(name, property);
-        Ok(())
-    }
-
-    fn define_macro(&mut self, e: &Element) -> Result<(), XacroError> {
-        let name = self.required(e, "name")?.to_string();
-        if name == "call" {
-            return Err(self.error(
-                "a macro cannot be named 'call' (xacro:call calls a macro by name)".into(),
-            ));
-        }
-        if name.contains('.') {
-            return Err(self.error(format!(
-                "macro name '{name}': macro names must not contain '.' (it separates namespaces)"
-            )));
-        }
-        let mut params = Vec::new();
-        for (token, head, default) in macro_params(e.attribute("params").unwrap_or("")) {
-            let (token, head) = (token.as_str(), head.as_str());
-            let block = head.chars().take_while(|c| *c == '*').count() as u8;
-            if block > 2 {
-                return Err(self.error(format!(
-                    "macro '{name}': '{token}': a block parameter has one or two '*'"
-                )));
-            }
-            if block > 0 && default.is_some() {
-                return Err(self.error(format!(
-                    "macro '{name}': the block parameter '{head}' cannot have a default"
-                )));
-            }
-            params.push(Param {
-                name: head.trim_start_matches('*').to_string(),
-                block,
-                default,
-            });
-        }
-        let top = self.frames.len() - 1;
-        self.frames[top].macros.insert(
-            name.clone(),
-            Rc::new(Macro {
-                name,
-                params,
-                body: e.children.clone(),
-            }),
-        );
-        Ok(())
-    }
-
-    fn block(&mut self, name: &str) -> Result<Vec<Node>, XacroError> {
-        for frame in self.frames.iter().rev() {
-            if let Some(Property::Block(nodes)) = frame.properties.get(name) {
-                return Ok(nodes.clone());
-            }
-        }
-        Err(self.error(format!("undefined block '{name}'{}", self.nearest(name))))
-    }
-
-    fn find_macro(&self, name: &str) -> Option<Rc<Macro>> {
-        self.frames
-            .iter()
-            .rev()
-            .find_map(|f| f.macros.get(name).cloned())
-    }
-
-    fn call(&mut self, name: &str, e: &Element, out: &mut Vec<Node>) -> Result<(), XacroError> {
-        let Some(m) = self.find_macro(name) else {
-            let known: Vec<&str> = self
-                .frames
-                .iter()
-                .flat_map(|f| f.macros.keys().map(String::as_str))
-                .collect();
-            let hint = nearest_of(name, known.iter().copied())
-                .map(|n| format!(" (the nearest defined macro is '{n}')"))
-                .unwrap_or_default();
-            return Err(self.error(format!(
-                "<xacro:{name}> is neither a xacro construct nor a defined macro{hint}"
-            )));
-        };
-        if self.calls.len() >= MAX_DEPTH {
-            return Err(self.error(format!(
-                "macro '{name}' nests more than {MAX_DEPTH} calls deep: unbounded recursion"
-            )));
-        }
-        let mut frame = Frame::default();
-        for (attr, value) in e
-            .attributes
-            .iter()
-            .filter(|(n, _)| !n.starts_with("xacro:"))
-        {
-            if !m.params.iter().any(|p| p.block == 0 && p.name == *attr) {
-                return Err(self.error(format!("macro '{name}' has no parameter '{attr}'")));
-            }
-            let value = literal(self.eval_text(value)?);
-            frame
-                .properties
-                .insert(attr.clone(), Property::Value(value));
-        }
-        // Block arguments, expanded where the call is.
-        let mut blocks = Vec::new();
-        self.process(&e.children, &mut blocks)?;
-        let mut blocks = blocks.into_iter().filter_map(|n| match n {
-            Node::Element(b) => Some(b),
-            _ => None,
-        });
-        for p in &m.params {
-            match p.block {
-                1 | 2 => {
-                    let b = blocks.next().ok_or_else(|| {
-                        self.error(format!(
-                            "macro '{name}': no block for the parameter '{}'",
-                            p.name
-                        ))
-                    })?;
-                    let nodes = if p.block == 1 {
-                        vec![Node::Element(b)]
-                    } else {
-                        b.children
-                    };
-                    frame
-                        .properties
-                        .insert(p.name.clone(), Property::Block(nodes));
-                }
-                _ if frame.properties.contains_key(&p.name) => {}
-                _ => {
-                    let value = match p.default.as_deref() {
-                        None => {
-                            return Err(self.error(format!("macro '{name}': the parameter '{}' is not given and has no default", p.name)));
-                        }
-                        Some(d) if d == "^" || d.starts_with("^|") => {
-                            match self.lookup_property(&p.name) {
-                                Some(v) => v?,
-                                None if d.len() > 2 => literal(self.eval_text(&d[2..])?),
-                                None => {
-                                    return Err(self.error(format!(
-                                    "macro '{name}': the parameter '{}' inherits (:=^) a property that is not defined{}",
-                                    p.name,
-                                    self.nearest(&p.name)
-                                )));
-                                }
-                            }
-                        }
-                        Some(d) => literal(self.eval_text(d)?),
-                    };
-                    frame
-                        .properties
-                        .insert(p.name.clone(), Property::Value(value));
-                }
-            }
-        }
-        if let Some(extra) = blocks.next() {
-            return Err(self.error(format!(
-                "macro '{name}': the block <{}> is one too many",
-                extra.name
-            )));
-        }
-        self.calls.push((m.name.clone(), e.file.clone(), e.line));
-        self.frames.push(frame);
-        self.visible = self.frames.len();
-        let result = self.process(&m.body, out);
-        self.frames.pop();
-        self.visible = self.frames.len();
-        self.calls.pop();
-        let added = result?;
-        if !added.is_empty() {
-            return Err(self.error(format!(
-                "macro '{name}' sets attributes (xacro:attribute) outside any element"
-            )));
-        }
         Ok(())
     }
 
@@ -705,7 +623,14 @@ impl Expander<'_> {
                     continue;
                 }
             };
-            let end = matching(after, open, close).ok_or_else(|| {
+            // An expression ends at its first `}`, as xacro's lexer reads it
+            // (`\$\{[^\}]*\}`: no `}` inside, so `${{}}` is an error there and here).
+            let end = if open == '{' {
+                after.find('}')
+            } else {
+                matching(after, open, close)
+            };
+            let end = end.ok_or_else(|| {
                 self.error(format!("'${open}' without its '{close}' in \"{text}\""))
             })?;
             let inner = &after[1..end];

@@ -29,6 +29,7 @@ const OTHERS: &[&str] = &[
     "sum",
     "any",
     "all",
+    "dict",
     "load_yaml",
     "abs_filename",
     "math",
@@ -36,7 +37,28 @@ const OTHERS: &[&str] = &[
 ];
 
 /// The functions of the `xacro` module that expressions call (`xacro.NAME(...)`).
-const XACRO_FUNCTIONS: [&str; 4] = ["load_yaml", "abs_filename", "dotify", "tokenize"];
+const XACRO_FUNCTIONS: [&str; 10] = [
+    "load_yaml",
+    "abs_filename",
+    "dotify",
+    "tokenize",
+    "arg",
+    "message",
+    "warning",
+    "error",
+    "print_location",
+    "fatal",
+];
+
+/// The names of a function's parameters, for keyword arguments (empty: it takes none).
+pub(super) fn parameters(name: &str) -> &'static [&'static str] {
+    match name {
+        "tokenize" => &["s", "sep", "skip_empty"],
+        "round" => &["number", "ndigits"],
+        "split" => &["sep"],
+        _ => &[],
+    }
+}
 
 /// The built-in functions and modules by name.
 pub(super) fn builtin(name: &str) -> Option<&'static str> {
@@ -55,6 +77,8 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
                 .map(Value::Builtin)
                 .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
         },
+        // `xacro.arg(NAME)`: an argument's text, not `$(eval)`'s typed `arg()`.
+        Value::Builtin("xacro") if name == "arg" => Ok(Value::Builtin("xacro.arg")),
         Value::Builtin("xacro") => XACRO_FUNCTIONS
             .iter()
             .copied()
@@ -535,10 +559,19 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
             let x = number(0)?;
             match args.get(1) {
                 None => Ok(Value::Int(round_half_even(x) as i64)),
-                Some(_) => {
-                    let scale = 10f64.powi(number(1)? as i32);
-                    Ok(Value::Float(round_half_even(x * scale) / scale))
-                }
+                // Rounded from the float's exact value, as Python rounds it: Rust's
+                // formatting to `n` places rounds the same way (2.675 gives 2.67).
+                Some(_) => match number(1)? as i32 {
+                    n if n >= 0 => Ok(Value::Float(
+                        format!("{x:.*}", n as usize)
+                            .parse()
+                            .expect("a formatted float reads back"),
+                    )),
+                    n => {
+                        let scale = 10f64.powi(-n);
+                        Ok(Value::Float(round_half_even(x / scale) * scale))
+                    }
+                },
             }
         }
         "range" => range(args),

@@ -106,10 +106,26 @@ impl expr::Context for Scope<'_, '_> {
         }
     }
 
-    fn substitution(&mut self, name: &str, _args: &[Value]) -> Result<Value, String> {
-        Err(format!(
-            "{name}() is a function of $(eval ...); in ${{...}} write $({name} ...) instead"
-        ))
+    fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String> {
+        match (name, args) {
+            ("xacro.arg", [Value::Str(arg)]) => self
+                .x
+                .substitute(&format!("arg {arg}"))
+                .map(Value::Str)
+                .map_err(|e| e.message),
+            ("xacro.arg", _) => Err("xacro.arg() takes one argument name".into()),
+            _ => Err(format!(
+                "{name}() is a function of $(eval ...); in ${{...}} write $({name} ...) instead"
+            )),
+        }
+    }
+
+    fn report(&mut self, function: &str, text: &str, location: bool) -> Result<(), String> {
+        if function == "fatal" {
+            return Err(text.to_string());
+        }
+        self.x.report(function, text, location);
+        Ok(())
     }
 
     fn file(&mut self, function: &str, file: &str) -> Result<Value, String> {
@@ -147,6 +163,10 @@ impl expr::Context for EvalScope<'_, '_> {
 
     fn file(&mut self, function: &str, _file: &str) -> Result<Value, String> {
         Err(format!("{function} is not available in $(eval ...)"))
+    }
+
+    fn report(&mut self, function: &str, _text: &str, _location: bool) -> Result<(), String> {
+        Err(format!("xacro.{function} is not available in $(eval ...)"))
     }
 
     fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String> {

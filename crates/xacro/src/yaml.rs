@@ -6,7 +6,8 @@
 //! and escaped scalars; a repeated key keeps its last value; one document only. Plain
 //! scalars are resolved as YAML 1.1 resolves them (numbers as Rust reads them), and the
 //! angle tags xacro's loader adds are read: `!degrees` (the value times pi/180) and
-//! `!radians`. Written by hand only here: the tree with lines and the resolution,
+//! `!radians`, each an expression of numbers, `pi` and the math functions, as xacro
+//! evaluates them (`!degrees 2*90`). Written by hand only here: the tree with lines and the resolution,
 //! which no YAML crate does as PyYAML does.
 
 use std::fmt;
@@ -386,19 +387,46 @@ fn scalar(
             _ => return Err(wrong("null (!!null)")),
         },
         Some(t @ ("!degrees" | "!radians")) => {
-            let x = match plain(&text) {
-                YamlValue::Int(i) => i as f64,
-                YamlValue::Float(x) => x,
-                _ => {
-                    return Err(err(format!(
-                        "{t} takes a number, got '{text}' (expressions are not read here)"
-                    )));
-                }
-            };
+            // As xacro's constructors: an expression of the global names (`pi`, the math
+            // functions), its value as a float.
+            let x = crate::expr::evaluate(&text, &mut GlobalsOnly)
+                .ok()
+                .and_then(|v| match v {
+                    crate::value::Value::Int(i) => Some(i as f64),
+                    crate::value::Value::Float(x) => Some(x),
+                    _ => None,
+                })
+                .ok_or_else(|| {
+                    err(format!(
+                        "{t} takes a number or an expression of numbers, pi and the math functions, got '{text}'"
+                    ))
+                })?;
             YamlValue::Float(if t == "!degrees" { x.to_radians() } else { x })
         }
         Some(other) => return Err(unread_tag(other, line)),
     })
+}
+
+/// What an angle tag's expression sees: the global names, no property.
+struct GlobalsOnly;
+
+impl crate::expr::Context for GlobalsOnly {
+    fn lookup(&mut self, name: &str) -> Result<crate::value::Value, String> {
+        Err(format!("name '{name}' is not defined"))
+    }
+    fn file(&mut self, function: &str, _: &str) -> Result<crate::value::Value, String> {
+        Err(format!("{function} is not available here"))
+    }
+    fn substitution(
+        &mut self,
+        name: &str,
+        _: &[crate::value::Value],
+    ) -> Result<crate::value::Value, String> {
+        Err(format!("{name}() is not available here"))
+    }
+    fn report(&mut self, function: &str, _: &str, _: bool) -> Result<(), String> {
+        Err(format!("{function}() is not available here"))
+    }
 }
 
 /// A collection under its tag: none, `!!map` or `!!seq`; any other is an error.
@@ -470,6 +498,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn angle_tags_take_expressions() {
+        let y = parse("a: !degrees 2*90\nb: !radians pi/4\nc: !radians 1\n").unwrap();
+        let YamlValue::Map(entries) = &y.value else {
+            panic!("{y:?}")
+        };
+        let values: Vec<f64> = entries
+            .iter()
+            .map(|(_, v)| match v.value {
+                YamlValue::Float(x) => x,
+                ref other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(
+            values,
+            [std::f64::consts::PI, std::f64::consts::FRAC_PI_4, 1.0]
+        );
+    }
+
+    #[test]
     fn ros_configuration_files_read_as_their_values() {
         let y = parse(
             "# limits\njoint_limits:\n  a:\n    max_position: !degrees  180.0\n    has: true\n    n: 3\n  b: {x: 1, y: [1, 2.5, 'c']}\nlist:\n  - 1\n  - name: q\n    v: \"s # not a comment\"\nempty:\n",
@@ -508,6 +555,11 @@ mod tests {
             ("a: 1\n---\nb: 2\n", 2, "a second document"),
             ("a: *nothing\n", 1, "anchor"),
             ("a: !degrees ninety\n", 1, "!degrees takes a number"),
+            (
+                "a: !radians os.system('clear')\n",
+                1,
+                "!radians takes a number",
+            ),
             ("<<: 3\n", 1, "merge key"),
             ("a: !!int 1.5\n", 1, "not an integer"),
         ] {

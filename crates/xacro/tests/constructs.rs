@@ -18,7 +18,9 @@ fn run(body: &str, args: &[(&str, &str)], files: &[(&str, &str)]) -> Result<Stri
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    expand(&main, &args, &[dir.path().to_path_buf()]).map_err(|e| e.to_string())
+    expand(&main, &args, &[dir.path().to_path_buf()])
+        .map(|x| x.urdf)
+        .map_err(|e| e.to_string())
 }
 
 /// The expansion without its first two lines (declaration, banner), whitespace collapsed.
@@ -359,7 +361,7 @@ fn the_xacro_prefix_is_read_whatever_its_uri() {
 </robot>
 "#,
     );
-    let text = expand(&main, &[], &[]).unwrap();
+    let text = expand(&main, &[], &[]).unwrap().urdf;
     assert_eq!(body(&text), r#"<robot name="t"><link name="l3"/></robot>"#);
 }
 
@@ -510,7 +512,9 @@ fn abs_filename_is_relative_to_the_current_file() {
             "{HEAD}<link name=\"m\" f=\"${{xacro.abs_filename('c.yaml')}}\"/><xacro:include filename=\"sub/part.xacro\"/></robot>\n"
         ),
     );
-    let text = expand(&main, &[], &[]).unwrap_or_else(|e| panic!("{e}"));
+    let text = expand(&main, &[], &[])
+        .unwrap_or_else(|e| panic!("{e}"))
+        .urdf;
     let folder = dir.path().display().to_string();
     assert!(text.contains(&format!("f=\"{folder}/c.yaml\"")), "{text}");
     assert!(
@@ -535,7 +539,11 @@ fn namespaces_are_kept_lifted_from_includes_and_targeted_from_the_root() {
             "<robot xmlns:xacro=\"http://www.ros.org/wiki/xacro\" xmlns:gz=\"urn:gz\">\n  <xacro:macro name=\"m\"><gz:plugin name=\"x\"/></xacro:macro>\n</robot>\n",
         );
         let main = dir.write("main.xacro", root);
-        body(&expand(&main, &[], &[dir.path().to_path_buf()]).unwrap_or_else(|e| panic!("{e}")))
+        body(
+            &expand(&main, &[], &[dir.path().to_path_buf()])
+                .unwrap_or_else(|e| panic!("{e}"))
+                .urdf,
+        )
     };
     assert_eq!(
         expand_root(

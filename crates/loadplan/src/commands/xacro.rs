@@ -1,12 +1,14 @@
 //! `loadplan xacro`: a xacro description expanded to URDF, as ROS's `xacro` prints it.
 
 use crate::args::xacro_arg;
-use crate::error::CliResult;
+use crate::error::{CliError, CliResult};
+use loadplan_output::files;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Print the URDF that a xacro file expands to (the arguments as NAME:=VALUE, packages
-/// for $(find) from --package-path and ROS_PACKAGE_PATH)
+/// for $(find) from --package-path and ROS_PACKAGE_PATH); xacro's warnings and messages
+/// go to standard error
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// The xacro file
@@ -18,13 +20,38 @@ pub struct Args {
     /// searched before ROS_PACKAGE_PATH)
     #[arg(long = "package-path", value_name = "DIR")]
     pub package_paths: Vec<PathBuf>,
+    /// Write the URDF to FILE instead of standard output (its folder is created; nothing
+    /// is written when the expansion fails)
+    #[arg(
+        short = 'o',
+        long = "out",
+        visible_alias = "output",
+        value_name = "FILE"
+    )]
+    pub out: Option<PathBuf>,
 }
 
 /// Runs `loadplan xacro`.
 pub fn run(args: &Args) -> CliResult {
     let package_paths =
         loadplan_robot::geometry::package_search_paths(args.package_paths.iter().cloned());
-    let text = loadplan_robot::xacro::expand(&args.file, &args.args, &package_paths)?;
-    print!("{text}");
+    let expansion = loadplan_robot::xacro::expand(&args.file, &args.args, &package_paths)?;
+    for warning in &expansion.warnings {
+        eprintln!("{warning}");
+    }
+    match &args.out {
+        Some(path) => {
+            if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
+                std::fs::create_dir_all(folder).map_err(|e| {
+                    CliError(format!(
+                        "{}: cannot create the folder: {e}",
+                        folder.display()
+                    ))
+                })?;
+            }
+            files::write_atomic(path, expansion.urdf.as_bytes())?;
+        }
+        None => print!("{}", expansion.urdf),
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -60,6 +60,7 @@ use loadplan_collision::{CollisionWorld, DisabledPair, LinkBodies, Scene};
 use loadplan_ik::numeric::NumericOptions;
 use loadplan_ik::{IkSolver, SolverKind, SolverSetup};
 use loadplan_robot::limits::{LimitEntry, LimitsFile};
+use loadplan_robot::xacro::Expansion;
 use loadplan_robot::{FileError, Isometry, LoadOptions, Robot};
 use loadplan_trajectory::Method;
 use serde::{Deserialize, Serialize};
@@ -363,7 +364,7 @@ impl Task {
 /// The robot's description and load options, for [`Task::with_decomposed_meshes`].
 #[derive(Clone)]
 struct Reload {
-    urdf: String,
+    description: Expansion,
     path: PathBuf,
     options: LoadOptions,
     limits: LimitsFile,
@@ -381,7 +382,7 @@ impl Task {
             ..r.options.clone()
         };
         Some(
-            load_robot(&r.urdf, &r.path, &options, &r.limits)
+            load_robot(&r.description, &r.path, &options, &r.limits)
                 .map(|robot| Task {
                     links: Arc::new(LinkBodies::new(&robot)),
                     robot,
@@ -400,7 +401,7 @@ type Invalid<'a> = &'a dyn Fn(&str, String) -> TaskError;
 /// for each distinct combination (the cases of a regression run often share an arm),
 /// then cloned (its meshes are shared, not copied).
 fn load_robot(
-    urdf: &str,
+    description: &Expansion,
     path: &Path,
     options: &LoadOptions,
     limits: &LimitsFile,
@@ -408,13 +409,20 @@ fn load_robot(
     use std::hash::{Hash, Hasher};
     static ROBOTS: OnceLock<Mutex<HashMap<u64, Robot>>> = OnceLock::new();
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
-    (urdf, path, format!("{options:?}"), format!("{limits:?}")).hash(&mut hasher);
+    (
+        description,
+        path,
+        format!("{options:?}"),
+        format!("{limits:?}"),
+    )
+        .hash(&mut hasher);
     let key = hasher.finish();
     let robots = ROBOTS.get_or_init(Default::default);
     if let Some(robot) = robots.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
         return Ok(robot.clone());
     }
-    let robot = Robot::from_urdf_str(urdf, path, options, Some(limits))?;
+    let robot = Robot::from_urdf_str(&description.urdf, path, options, Some(limits))?
+        .with_notes(loadplan_robot::description_notes(description));
     robots
         .lock()
         .unwrap_or_else(|e| e.into_inner())
@@ -511,8 +519,8 @@ impl Task {
         let (limits_path, limits) = fields::limits(&file, path, &resolve)?;
         let options =
             fields::load_options(&file, path, &resolve, limits_path.as_deref(), &invalid)?;
-        let urdf = loadplan_robot::read_description(&robot_path, &options)?;
-        let robot = load_robot(&urdf, &robot_path, &options, &limits)?;
+        let description = loadplan_robot::read_description(&robot_path, &options)?;
+        let robot = load_robot(&description, &robot_path, &options, &limits)?;
         require_velocity_limits(&robot, &invalid)?;
         let scene = fields::scene(&file, path, &scene_path, &invalid)?;
         let srdf_path = file.srdf.as_deref().map(resolve);
@@ -579,7 +587,7 @@ impl Task {
             search,
             notes,
             reload: file.mesh.is_none().then_some(Reload {
-                urdf,
+                description,
                 path: robot_path,
                 options,
                 limits,

@@ -13,6 +13,7 @@ use crate::error::RobotError;
 use crate::geometry::{self, CollisionGeometry, MeshMode, ShapeSpec, Visual, VisualGeometry};
 use crate::limits::{self, LimitsFile};
 use crate::model::{Joint, JointKind, JointLimits, Link, Mimic, Robot};
+use crate::xacro::Expansion;
 use k::nalgebra as na;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -70,8 +71,8 @@ pub fn is_xacro(path: &Path) -> bool {
 
 /// The URDF text of the robot description at `path`: the file itself, or its expansion
 /// when it is a xacro file (with `options.xacro_args`, packages found in
-/// `options.package_paths`).
-pub fn read_description(path: &Path, options: &LoadOptions) -> Result<String, RobotError> {
+/// `options.package_paths`), with what the expansion reported.
+pub fn read_description(path: &Path, options: &LoadOptions) -> Result<Expansion, RobotError> {
     if is_xacro(path) {
         return Ok(crate::xacro::expand(
             path,
@@ -79,23 +80,40 @@ pub fn read_description(path: &Path, options: &LoadOptions) -> Result<String, Ro
             &options.package_paths,
         )?);
     }
-    std::fs::read_to_string(path).map_err(|source| RobotError::Read {
+    let urdf = std::fs::read_to_string(path).map_err(|source| RobotError::Read {
         path: path.to_path_buf(),
         source,
+    })?;
+    Ok(Expansion {
+        urdf,
+        warnings: Vec::new(),
     })
+}
+
+/// The notes that a robot's description gave as it was read ([`read_description`]), as
+/// [`Robot::with_notes`] takes them.
+pub fn description_notes(description: &Expansion) -> Vec<String> {
+    description
+        .warnings
+        .iter()
+        .map(|w| format!("xacro: {w}"))
+        .collect()
 }
 
 impl Robot {
     /// Loads the URDF (or xacro description, expanded first) at `path` and builds the
     /// model and its planning chain.
     pub fn load(path: &Path, options: &LoadOptions) -> Result<Robot, RobotError> {
-        let text = read_description(path, options)?;
+        let description = read_description(path, options)?;
         let limits = options
             .limits
             .as_deref()
             .map(LimitsFile::read)
             .transpose()?;
-        Self::from_urdf_str(&text, path, options, limits.as_ref())
+        Ok(
+            Self::from_urdf_str(&description.urdf, path, options, limits.as_ref())?
+                .with_notes(description_notes(&description)),
+        )
     }
 
     /// Builds a model from URDF text. `path` names the text in messages and anchors

@@ -13,7 +13,8 @@
 //! does.
 
 use super::ops::{
-    arithmetic, attribute, builtin, call_builtin, call_method, compare, slice, subscript,
+    arithmetic, attribute, builtin, call_builtin, call_method, compare, parameters, slice,
+    subscript,
 };
 use super::value::Value;
 
@@ -25,9 +26,17 @@ pub trait Context {
     /// contents) or `abs_filename` (its path, relative to the current file's folder).
     fn file(&mut self, function: &str, file: &str) -> Result<Value, String>;
     /// One of the [`SUBSTITUTION_FUNCTIONS`] (`arg`, `find`, `env`, `optenv`, `dirname`)
-    /// called with `args`: `$(eval ...)` has them, `${...}` does not.
+    /// called with `args`: `$(eval ...)` has them, `${...}` does not; or `xacro.arg`
+    /// (an argument's text), which `${...}` has.
     fn substitution(&mut self, name: &str, args: &[Value]) -> Result<Value, String>;
+    /// One of the [`MESSAGE_FUNCTIONS`]: `message`, `warning` and `error` print `text`
+    /// (followed by where the expansion is when `location` is true), `print_location`
+    /// prints where it is, `fatal` stops the expansion with `text` (as an `Err`).
+    fn report(&mut self, function: &str, text: &str, location: bool) -> Result<(), String>;
 }
+
+/// xacro's message functions (`xacro.NAME(...)`); each but `fatal` expands to `''`.
+pub const MESSAGE_FUNCTIONS: [&str; 5] = ["message", "warning", "error", "print_location", "fatal"];
 
 /// The functions of `$(eval ...)`, as roslaunch's substitution arguments give them.
 pub const SUBSTITUTION_FUNCTIONS: [&str; 5] = ["arg", "find", "env", "optenv", "dirname"];
@@ -42,7 +51,7 @@ enum Token {
 
 const OPERATORS: &[&str] = &[
     "**", "//", "==", "!=", "<=", ">=", "+", "-", "*", "/", "%", "<", ">", "(", ")", "[", "]", ",",
-    ".", ":", "{", "}",
+    ".", ":", "{", "}", "=",
 ];
 
 fn lex(text: &str) -> Result<Vec<Token>, String> {
@@ -75,30 +84,25 @@ fn lex(text: &str) -> Result<Vec<Token>, String> {
             };
             out.push(Token::Number(number));
         } else if c == '\'' || c == '"' {
-            let mut s = String::new();
-            i += 1;
-            loop {
-                match chars.get(i) {
-                    None => return Err("a string without its closing quote".into()),
-                    Some(&q) if q == c => break,
-                    Some('\\') => {
-                        s.push(*chars.get(i + 1).unwrap_or(&'\\'));
-                        i += 2;
-                    }
-                    Some(&ch) => {
-                        s.push(ch);
-                        i += 1;
-                    }
-                }
-            }
-            i += 1;
+            let (s, end) = string(&chars, i, false)?;
+            i = end;
             out.push(Token::Str(s));
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
             while i < chars.len() && (chars[i].is_alphanumeric() || chars[i] == '_') {
                 i += 1;
             }
-            out.push(Token::Name(chars[start..i].iter().collect()));
+            let name: String = chars[start..i].iter().collect();
+            // A string's prefix: `u'...'` (the same string) or `r'...'` (raw).
+            if matches!(name.as_str(), "u" | "U" | "r" | "R")
+                && matches!(chars.get(i), Some('\'' | '"'))
+            {
+                let (s, end) = string(&chars, i, name.eq_ignore_ascii_case("r"))?;
+                i = end;
+                out.push(Token::Str(s));
+            } else {
+                out.push(Token::Name(name));
+            }
         } else {
             let rest: String = chars[i..chars.len().min(i + 2)].iter().collect();
             let op = OPERATORS
@@ -110,6 +114,35 @@ fn lex(text: &str) -> Result<Vec<Token>, String> {
         }
     }
     Ok(out)
+}
+
+/// The string literal whose opening quote is at `chars[i]`, and the index after its
+/// closing quote; a backslash escapes the next character unless `raw`.
+fn string(chars: &[char], mut i: usize, raw: bool) -> Result<(String, usize), String> {
+    let quote = chars[i];
+    let mut s = String::new();
+    i += 1;
+    loop {
+        match chars.get(i) {
+            None => return Err("a string without its closing quote".into()),
+            Some(&q) if q == quote => return Ok((s, i + 1)),
+            Some('\\') if !raw => {
+                s.push(*chars.get(i + 1).unwrap_or(&'\\'));
+                i += 2;
+            }
+            Some(&ch) => {
+                s.push(ch);
+                i += 1;
+            }
+        }
+    }
+}
+
+/// Whether `name` is one of the names an expression sees when no property has it: the
+/// constants (`pi`, `e`, `inf`, `nan`), the math functions, Python's built-ins and the
+/// `math` and `xacro` modules. xacro warns when a property redefines one.
+pub fn is_global(name: &str) -> bool {
+    matches!(name, "pi" | "e" | "inf" | "nan") || builtin(name).is_some()
 }
 
 /// Evaluates `text`, an expression, in `ctx`.
@@ -374,9 +407,9 @@ impl Parser<'_, '_> {
                 self.at += 1;
                 value = self.apply(|| attribute(&value, &name))?;
             } else if self.eat_op("(") {
-                let args = self.sequence(")")?;
+                let (args, keywords) = self.arguments()?;
                 if self.skip == 0 {
-                    value = self.call(&value, &args)?;
+                    value = self.call(&value, args, keywords)?;
                 }
             } else {
                 return Ok(value);
@@ -488,6 +521,34 @@ impl Parser<'_, '_> {
         Ok(items)
     }
 
+    /// A call's arguments, just after its `(`: the positional ones, then the keyword ones
+    /// (`name=value`), which come last, as Python requires.
+    #[allow(clippy::type_complexity)]
+    fn arguments(&mut self) -> Result<(Vec<Value>, Vec<(String, Value)>), String> {
+        let (mut args, mut keywords) = (Vec::new(), Vec::<(String, Value)>::new());
+        while !self.eat_op(")") {
+            if let (Some(Token::Name(name)), Some(Token::Op("="))) =
+                (self.tokens.get(self.at), self.tokens.get(self.at + 1))
+            {
+                let name = name.clone();
+                self.at += 2;
+                if keywords.iter().any(|(k, _)| *k == name) {
+                    return Err(format!("keyword argument repeated: {name}"));
+                }
+                keywords.push((name, self.ternary()?));
+            } else if keywords.is_empty() {
+                args.push(self.ternary()?);
+            } else {
+                return Err("positional argument follows keyword argument".into());
+            }
+            if !self.eat_op(",") {
+                self.expect(")")?;
+                break;
+            }
+        }
+        Ok((args, keywords))
+    }
+
     /// Just after a `[`: where its `for` is, when the brackets hold a list comprehension
     /// (a `for` outside any inner brackets before the closing `]`).
     fn comprehension_for(&self) -> Option<usize> {
@@ -568,24 +629,122 @@ impl Parser<'_, '_> {
         Ok(Value::List(out))
     }
 
-    fn call(&mut self, function: &Value, args: &[Value]) -> Result<Value, String> {
+    fn call(
+        &mut self,
+        function: &Value,
+        args: Vec<Value>,
+        keywords: Vec<(String, Value)>,
+    ) -> Result<Value, String> {
         if let Value::Method(receiver, name) = function {
-            return call_method(receiver, name, args);
+            let args = bind(name, args, keywords)?;
+            return call_method(receiver, name, &args);
         }
         let Value::Builtin(name) = function else {
             return Err(format!("'{}' object is not callable", function.type_name()));
         };
-        if SUBSTITUTION_FUNCTIONS.contains(name) {
-            return self.ctx.substitution(name, args);
+        if *name == "dict" {
+            return dict(args, keywords);
+        }
+        if MESSAGE_FUNCTIONS.contains(name) {
+            // Python's print: the arguments' str, joined by spaces.
+            let mut location = matches!(*name, "warning" | "error" | "print_location");
+            for (k, v) in keywords {
+                match k.as_str() {
+                    "print_location" => location = v.truthy(),
+                    "file" => {}
+                    _ => return Err(format!("{name}() got an unexpected keyword argument '{k}'")),
+                }
+            }
+            let text: Vec<String> = args.iter().map(Value::to_string).collect();
+            self.ctx.report(name, &text.join(" "), location)?;
+            return Ok(Value::Str(String::new()));
+        }
+        let args = bind(name, args, keywords)?;
+        if SUBSTITUTION_FUNCTIONS.contains(name) || *name == "xacro.arg" {
+            return self.ctx.substitution(name, &args);
         }
         if matches!(*name, "load_yaml" | "abs_filename") {
-            let [Value::Str(file)] = args else {
+            let [Value::Str(file)] = args.as_slice() else {
                 return Err(format!("{name} takes one file name"));
             };
             return self.ctx.file(name, file);
         }
-        call_builtin(name, args)
+        call_builtin(name, &args)
     }
+}
+
+/// `args` with `keywords` put in the places that `name`'s parameters give them, as
+/// Python binds them; a function without named parameters here takes none.
+fn bind(
+    name: &str,
+    mut args: Vec<Value>,
+    keywords: Vec<(String, Value)>,
+) -> Result<Vec<Value>, String> {
+    if keywords.is_empty() {
+        return Ok(args);
+    }
+    let names = parameters(name);
+    let mut placed: Vec<Option<Value>> = args.drain(..).map(Some).collect();
+    for (k, v) in keywords {
+        let Some(i) = names.iter().position(|n| *n == k) else {
+            return Err(if names.is_empty() {
+                format!("{name}() takes no keyword arguments")
+            } else {
+                format!(
+                    "{name}() got an unexpected keyword argument '{k}' (it takes {})",
+                    names.join(", ")
+                )
+            });
+        };
+        if placed.len() <= i {
+            placed.resize(i + 1, None);
+        }
+        if placed[i].is_some() {
+            return Err(format!("{name}() got multiple values for argument '{k}'"));
+        }
+        placed[i] = Some(v);
+    }
+    placed
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| v.ok_or_else(|| format!("{name}() is missing its argument '{}'", names[i])))
+        .collect()
+}
+
+/// `dict()`, `dict(mapping)`, `dict(pairs)` and `dict(name=value, ...)`, as Python's.
+fn dict(args: Vec<Value>, keywords: Vec<(String, Value)>) -> Result<Value, String> {
+    let mut entries: Vec<(String, Value)> = match args.as_slice() {
+        [] => Vec::new(),
+        [Value::Dict(d)] => d.clone(),
+        [Value::List(l) | Value::Tuple(l)] => l
+            .iter()
+            .map(|pair| match pair {
+                Value::List(kv) | Value::Tuple(kv) if kv.len() == 2 => {
+                    Ok((kv[0].to_string(), kv[1].clone()))
+                }
+                _ => Err("dict(): each item of the sequence must be a pair".to_string()),
+            })
+            .collect::<Result<_, _>>()?,
+        [other] => {
+            return Err(format!(
+                "dict(): '{}' object is not iterable",
+                other.type_name()
+            ));
+        }
+        _ => {
+            return Err(format!(
+                "dict expected at most 1 argument, got {}",
+                args.len()
+            ));
+        }
+    };
+    for (k, v) in keywords {
+        match entries.iter_mut().find(|(e, _)| *e == k) {
+            Some(entry) => entry.1 = v,
+            None => entries.push((k, v)),
+        }
+    }
+    Ok(Value::Dict(entries))
 }
 
 #[cfg(test)]

@@ -18,6 +18,9 @@ impl Context for Names {
     fn substitution(&mut self, name: &str, _: &[Value]) -> Result<Value, String> {
         Err(format!("no {name}()"))
     }
+    fn report(&mut self, function: &str, _: &str, _: bool) -> Result<(), String> {
+        Err(format!("no {function}()"))
+    }
 }
 
 fn eval(text: &str) -> Value {
@@ -40,6 +43,18 @@ fn expressions_mean_what_python_computes() {
     // Values checked by hand with Python 3.
     for (text, expected) in [
         ("1 + 2 * 3", "7"),
+        ("dict(a=1, b=[2])", "{'a': 1, 'b': [2]}"),
+        ("u'x' + r'a\\b'", "xa\\b"),
+        ("dict([('x', 1)], y=2, x=3)", "{'x': 3, 'y': 2}"),
+        ("dict({'k': 1})", "{'k': 1}"),
+        ("round(2.675, ndigits=2)", "2.67"),
+        ("round(0.125, 2)", "0.12"),
+        ("round(1234.5678, -2)", "1200.0"),
+        ("'a b'.split(sep=' ')", "['a', 'b']"),
+        (
+            "xacro.tokenize('a;b', skip_empty=False, sep=';')",
+            "['a', 'b']",
+        ),
         ("7 / 2", "3.5"),
         ("7 // 2", "3"),
         ("-7 // 2", "-4"),
@@ -186,6 +201,21 @@ fn bad_expressions_say_what_is_wrong() {
     let mut names = Names(Vec::new());
     for (text, fragment) in [
         ("b + 1", "undefined 'b'"),
+        ("len(x=1)", "len() takes no keyword arguments"),
+        (
+            "round(1.5, digits=1)",
+            "unexpected keyword argument 'digits'",
+        ),
+        (
+            "round(1.5, number=1)",
+            "multiple values for argument 'number'",
+        ),
+        ("round(ndigits=1)", "missing its argument 'number'"),
+        (
+            "dict(a=1, 2)",
+            "positional argument follows keyword argument",
+        ),
+        ("dict(a=1, a=2)", "keyword argument repeated: a"),
         ("1 +", "ends too soon"),
         ("1 / 0", "division by zero"),
         ("'a' - 1", "unsupported operand"),
