@@ -5,11 +5,16 @@
 //! `"global"`, and block properties), macros (parameters with defaults `name:=value`,
 //! inherited `name:=^` and `name:=^|default`, block parameters `*name` and `**name`,
 //! nested and recursive calls with dynamic scoping, namespaced macros from
-//! `xacro:include ns=`), `xacro:include` (relative paths, `$(find)`), `xacro:arg` with
-//! defaults, the substitutions `$(arg)`, `$(find)`, `$(env)`, `$(optenv)`, `$(dirname)`
-//! and `$(eval)`, `${...}` expressions ([`expr`]), `load_yaml` ([`yaml`]),
-//! `xacro:if`/`xacro:unless`, `xacro:element`, `xacro:attribute`, `xacro:insert_block`
-//! and `xacro:call`. Comments are kept but for those just before a xacro element. As
+//! `xacro:include ns=`, expanded in their file's scope), `xacro:include` (relative
+//! paths, `$(find)`, patterns with `*`, `?` and `[...]`, `optional`), `xacro:arg` with
+//! defaults, the substitutions `$(arg)`, `$(find)`, `$(env)`, `$(optenv)`, `$(dirname)`,
+//! `$(cwd)` and `$(eval)`, `${...}` expressions ([`expr`], keyword arguments included),
+//! `load_yaml` ([`yaml`]), `xacro:if`/`xacro:unless`, `xacro:element`,
+//! `xacro:attribute`, `xacro:insert_block`, `xacro:call` and `xacro:eval-comments`.
+//! Comments are kept but for those just before a xacro element (consecutive ones, up to
+//! a blank line), as xacro removes them. What xacro prints on its standard error (its
+//! warnings, and what `xacro.message`, `warning`, `error` and `print_location` print)
+//! is in [`Expansion::warnings`]; `xacro.fatal` stops the expansion with an error. As
 //! xacro does: the `xmlns:xacro` declaration is dropped, and every other declaration kept
 //! where it is written, names keeping their prefixes; an included file's root's
 //! `xmlns:PREFIX` declarations go on the element its content lands in;
@@ -24,6 +29,29 @@
 //! The crate stands alone (it is loadplan's, but depends on no other loadplan crate): its
 //! YAML reader ([`yaml`], over `yaml-rust2`, every value with its line) also serves
 //! loadplan's joint limits and MoveIt files, and [`packages`] finds ROS packages on disk.
+//!
+//! ## Conformance
+//!
+//! ros/xacro's own test suite (`test/test_xacro.py`) is ported as this crate's tests
+//! `ros_xacro_elements`, `ros_xacro_evaluation` and `ros_xacro_text` (the test names are
+//! the suite's), with `loadplan xacro -o`'s two cases in the workspace's
+//! `tests/cli_xacro.rs`. Every case that a command-line tool can pass is there, but:
+//! - `TestXacroFunctions` (`is_valid_name`, `resolve_macro`, `parse_macro_arg`): they
+//!   call xacro's Python functions; the names and parameter lists they parse are tested
+//!   through documents instead (`tests/constructs.rs`).
+//! - `test_pr2`: it expands a 29-file snapshot of the PR2 description that is not in this
+//!   repository.
+//! - The legacy (ROS 1, not in-order) variants, `test_check_order_warning` and the
+//!   `--xacro-ns` option: ROS 2's xacro processes in order only and reads xacro elements
+//!   by their prefix only, as here (`test_enforce_xacro_ns`, `test_macro_name_clash` and
+//!   `test_dynamic_macro_name_clash` are ported with ROS 2's expectations).
+//! - `$(cwd)` in `test_include_from_macro` is the test process's folder, which the port
+//!   cannot set: it gives `$(dirname)`, the same folder there.
+//!
+//! Two behaviours differ from xacro's on purpose: a `$(...)` may hold parentheses (xacro
+//! ends it at the first `)`), and `scope="parent"` in a macro of a file included with
+//! `ns` sets the property for the rest of that call only (xacro sets it in the
+//! namespace).
 //!
 //! ```
 //! let dir = std::env::temp_dir().join(format!("xacro-doc-{}", std::process::id()));
