@@ -168,3 +168,39 @@ fn output_files_are_whole_in_created_folders_and_warnings_go_to_stderr() {
     let written = std::fs::read_to_string(&out).unwrap();
     assert!(written.contains(r#"<b v="3"/>"#), "{written}");
 }
+
+/// ros/xacro's `test_set_root_directory`: `--root-dir` resolves the file (and
+/// `$(cwd)`) from that folder; `--out` stays relative to the working folder.
+#[test]
+fn root_dir_resolves_the_file_from_that_folder() {
+    let dir = TempDir::new("xacro-root");
+    let ns = r#"xmlns:xacro="http://www.ros.org/wiki/xacro""#;
+    dir.write(
+        "foo.xml.xacro",
+        format!(
+            "<robot {ns}><xacro:include filename=\"bar.xml.xacro\"/><cwd at=\"$(cwd)\"/></robot>"
+        ),
+    );
+    dir.write(
+        "bar.xml.xacro",
+        format!("<robot {ns}><link name=\"my_link\"/></robot>"),
+    );
+    let out = dir.path().join("out.urdf");
+    expect_bad_input(&["xacro", "foo.xml.xacro"], &["foo.xml.xacro"]);
+    let root = dir.path().to_str().unwrap();
+    loadplan(&[
+        "xacro",
+        "foo.xml.xacro",
+        "--root-dir",
+        root,
+        "-o",
+        out.to_str().unwrap(),
+    ])
+    .expect_code(0);
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(written.contains(r#"<link name="my_link"/>"#), "{written}");
+    assert!(
+        written.contains(&format!(r#"<cwd at="{root}"/>"#)),
+        "{written}"
+    );
+}

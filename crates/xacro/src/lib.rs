@@ -10,7 +10,7 @@
 //! defaults, the substitutions `$(arg)`, `$(find)`, `$(env)`, `$(optenv)`, `$(dirname)`,
 //! `$(cwd)` and `$(eval)`, `${...}` expressions ([`expr`], keyword arguments included),
 //! `load_yaml` ([`yaml`]), `xacro:if`/`xacro:unless`, `xacro:element`,
-//! `xacro:attribute`, `xacro:insert_block`, `xacro:call` and `xacro:eval-comments`.
+//! `xacro:attribute`, `xacro:insert_block`, `xacro:call`, and `<!-- xacro:eval-comments -->`.
 //! Comments are kept but for those just before a xacro element (consecutive ones, up to
 //! a blank line), as xacro removes them. What xacro prints on its standard error (its
 //! warnings, and what `xacro.message`, `warning`, `error` and `print_location` print)
@@ -47,6 +47,11 @@
 //!   `test_dynamic_macro_name_clash` are ported with ROS 2's expectations).
 //! - `$(cwd)` in `test_include_from_macro` is the test process's folder, which the port
 //!   cannot set: it gives `$(dirname)`, the same folder there.
+//!
+//! Run as it is (xacro 2.2.0's `test/test_xacro.py`, its `quick_xacro` and `run_xacro`
+//! pointed at `loadplan xacro`), 152 of its 160 tests pass; the others compare xacro's
+//! exact error and location texts, expect a Python exception type, or set
+//! `xacro.root_dir` from Python.
 //!
 //! Two behaviours differ from xacro's on purpose: a `$(...)` may hold parentheses (xacro
 //! ends it at the first `)`), and `scope="parent"` in a macro of a file included with
@@ -91,7 +96,7 @@ pub mod yaml;
 pub use location::Location;
 
 use document::{Element, Node, parse_document, set_attributes, write_node};
-use reading::{boolean, from_yaml, is_identifier, literal, matching, nearest_of};
+use reading::{boolean, from_yaml, is_identifier, is_xml_name, literal, matching, nearest_of};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -257,6 +262,7 @@ pub fn expand(
     for child in &root.children {
         if let Node::Element(e) = child
             && e.name == "xacro:arg"
+            && !e.attribute("name").is_some_and(|n| n.contains('$'))
         {
             x.define_arg(e)?;
         }
@@ -329,8 +335,9 @@ impl Expander<'_> {
     fn define_arg(&mut self, e: &Element) -> Result<(), XacroError> {
         let name = e
             .attribute("name")
-            .ok_or_else(|| self.error("<xacro:arg> needs a name".into()))?
-            .to_string();
+            .ok_or_else(|| self.error("<xacro:arg> needs a name".into()))?;
+        // The name may be computed (`${prefix}_arg`): those are defined when met.
+        let name = self.eval_text(name)?.to_string();
         if !self.args.contains_key(&name)
             && let Some(default) = e.attribute("default")
         {
@@ -348,8 +355,9 @@ impl Expander<'_> {
         out: &mut Vec<Node>,
     ) -> Result<Vec<(String, String)>, XacroError> {
         let mut attributes = Vec::new();
-        // After `<xacro:eval-comments/>`, comments are evaluated until the next element
-        // or text that is not whitespace, as xacro evaluates them.
+        // After a comment `<!-- xacro:eval-comments -->` (or `:on`; `:off` ends it), which is
+        // dropped, comments are evaluated until the next element or text that is not
+        // whitespace, as xacro evaluates them.
         let mut eval_comments = false;
         // What a xacro element put out stays, whatever comes after it.
         let mut kept = out.len();
@@ -360,15 +368,14 @@ impl Expander<'_> {
                     eval_comments &= value.trim().is_empty();
                     out.push(Node::Text(value));
                 }
+                Node::Comment(c) if c.contains("xacro:eval-comments") => {
+                    eval_comments = !c.contains("xacro:eval-comments:off");
+                }
                 Node::Comment(c) if eval_comments => {
                     let value = self.eval_text(c)?;
                     out.push(Node::Comment(value.to_string()));
                 }
                 Node::Comment(c) => out.push(Node::Comment(c.clone())),
-                Node::Element(e) if e.xacro() == Some("eval-comments") => {
-                    self.here = (e.file.clone(), e.line);
-                    eval_comments = self.flag(e, "value", true)?;
-                }
                 Node::Element(e) => {
                     eval_comments = false;
                     self.here = (e.file.clone(), e.line);
@@ -425,6 +432,20 @@ impl Expander<'_> {
         })
     }
 
+    /// The attribute `name` of `e`, evaluated: an element's or attribute's name, which
+    /// must be an XML name.
+    fn xml_name(&mut self, e: &Element, name: &str) -> Result<String, XacroError> {
+        let value = self.eval_text(self.required(e, name)?)?.to_string();
+        if is_xml_name(&value) {
+            Ok(value)
+        } else {
+            Err(self.error(format!(
+                "<{}> {name}=\"{value}\" is not an XML name",
+                e.name
+            )))
+        }
+    }
+
     fn required<'e>(&self, e: &'e Element, name: &str) -> Result<&'e str, XacroError> {
         e.attribute(name)
             .ok_or_else(|| self.error(format!("<{}> needs the '{name}' attribute", e.name)))
@@ -467,7 +488,7 @@ impl Expander<'_> {
                 self.process(&block, out)?;
             }
             "element" => {
-                let name = self.eval_text(self.required(e, "xacro:name")?)?.to_string();
+                let name = self.xml_name(e, "xacro:name")?;
                 let mut element = Element {
                     name,
                     attributes: Vec::new(),
@@ -488,7 +509,7 @@ impl Expander<'_> {
                 out.push(Node::Element(element));
             }
             "attribute" => {
-                let name = self.eval_text(self.required(e, "name")?)?.to_string();
+                let name = self.xml_name(e, "name")?;
                 let value = self.eval_text(self.required(e, "value")?)?.to_string();
                 return Ok(vec![(name, value)]);
             }
@@ -496,9 +517,9 @@ impl Expander<'_> {
                 let name = self.eval_text(self.required(e, "macro")?)?.to_string();
                 let mut call = e.clone();
                 call.attributes.retain(|(n, _)| n != "macro");
-                self.call(&name, &call, out)?;
+                return self.call(&name, &call, out);
             }
-            other => self.call(other, e, out)?,
+            other => return self.call(other, e, out),
         }
         Ok(Vec::new())
     }

@@ -83,7 +83,7 @@ impl Expander<'_> {
         name: &str,
         e: &Element,
         out: &mut Vec<Node>,
-    ) -> Result<(), XacroError> {
+    ) -> Result<Vec<(String, String)>, XacroError> {
         let Some(m) = self.find_macro(name) else {
             let known: Vec<&str> = self
                 .frames
@@ -188,12 +188,16 @@ impl Expander<'_> {
         self.frames.truncate(self.frames.len() - pushed);
         self.visible = self.frames.len();
         self.calls.pop();
-        let added = result?;
+        // The namespace declarations of files included in the body go up to the element
+        // the call's content lands in, as xacro lifts them.
+        let (namespaces, added): (Vec<_>, Vec<_>) = result?
+            .into_iter()
+            .partition(|(n, _)| n.starts_with("xmlns:"));
         if !added.is_empty() {
             return Err(self.error(format!(
                 "macro '{name}' sets attributes (xacro:attribute) outside any element"
             )));
         }
-        Ok(())
+        Ok(namespaces)
     }
 }

@@ -50,6 +50,16 @@ pub(super) fn literal(v: Value) -> Value {
 }
 
 /// A condition's truth as xacro reads it: booleans, `true`/`false`, whole numbers.
+/// Whether `name` is an XML name (an element's or attribute's): a letter, `_` or `:`
+/// first, then letters, digits, `.`, `-`, `_` and `:`.
+pub(super) fn is_xml_name(name: &str) -> bool {
+    let mut chars = name.chars();
+    chars
+        .next()
+        .is_some_and(|c| c.is_alphabetic() || c == '_' || c == ':')
+        && chars.all(|c| c.is_alphanumeric() || matches!(c, '.' | '-' | '_' | ':'))
+}
+
 pub(super) fn boolean(v: &Value) -> Option<bool> {
     match v {
         Value::Bool(b) => Some(*b),
@@ -58,7 +68,8 @@ pub(super) fn boolean(v: &Value) -> Option<bool> {
         Value::Str(s) => match s.trim() {
             "true" | "True" => Some(true),
             "false" | "False" => Some(false),
-            t => t.parse::<i64>().ok().map(|i| i != 0),
+            // As xacro's get_boolean_value: any other text is read as a float.
+            t => t.parse::<f64>().ok().map(|x| x != 0.0),
         },
         _ => None,
     }

@@ -30,6 +30,9 @@ impl Expander<'_> {
             .unwrap_or((inner.trim(), ""));
         let rest = rest.trim();
         match command {
+            "" => Err(self.error(format!(
+                "Empty substitution arg: $({inner}) names no substitution (arg, find, env, optenv, dirname, cwd or eval)"
+            ))),
             "arg" => self.args.get(rest).cloned().ok_or_else(|| {
                 let hint = nearest_of(rest, self.args.keys().map(String::as_str))
                     .map(|n| format!(" (the nearest defined argument is '{n}')"))

@@ -5,9 +5,9 @@
 //! takes it: anchors and aliases, merge keys (`<<`), block scalars (`|`, `>`), multi-line
 //! and escaped scalars; a repeated key keeps its last value; one document only. Plain
 //! scalars are resolved as YAML 1.1 resolves them (numbers as Rust reads them), and the
-//! angle tags xacro's loader adds are read: `!degrees` (the value times pi/180) and
-//! `!radians`, each an expression of numbers, `pi` and the math functions, as xacro
-//! evaluates them (`!degrees 2*90`). Written by hand only here: the tree with lines and the resolution,
+//! unit tags xacro's loader adds are read: `!radians`, `!degrees` (times pi/180),
+//! `!meters`, `!millimeters`, `!foot` and `!inches` (to metres), each an expression of
+//! numbers, `pi` and the math functions, as xacro evaluates them (`!degrees 2*90`). Written by hand only here: the tree with lines and the resolution,
 //! which no YAML crate does as PyYAML does.
 
 use std::fmt;
@@ -386,9 +386,9 @@ fn scalar(
             YamlValue::Null => YamlValue::Null,
             _ => return Err(wrong("null (!!null)")),
         },
-        Some(t @ ("!degrees" | "!radians")) => {
+        Some(t) if let Some(factor) = unit_factor(t) => {
             // As xacro's constructors: an expression of the global names (`pi`, the math
-            // functions), its value as a float.
+            // functions), its value as a float times the unit's factor.
             let x = crate::expr::evaluate(&text, &mut GlobalsOnly)
                 .ok()
                 .and_then(|v| match v {
@@ -401,13 +401,26 @@ fn scalar(
                         "{t} takes a number or an expression of numbers, pi and the math functions, got '{text}'"
                     ))
                 })?;
-            YamlValue::Float(if t == "!degrees" { x.to_radians() } else { x })
+            YamlValue::Float(x * factor)
         }
         Some(other) => return Err(unread_tag(other, line)),
     })
 }
 
-/// What an angle tag's expression sees: the global names, no property.
+/// The factor of one of xacro's unit tags (to radians, or to metres), as xacro's
+/// `ConstructUnits` gives it.
+fn unit_factor(tag: &str) -> Option<f64> {
+    Some(match tag {
+        "!radians" | "!meters" => 1.0,
+        "!degrees" => std::f64::consts::PI / 180.0,
+        "!millimeters" => 0.001,
+        "!foot" => 0.3048,
+        "!inches" => 0.0254,
+        _ => return None,
+    })
+}
+
+/// What a unit tag's expression sees: the global names, no property.
 struct GlobalsOnly;
 
 impl crate::expr::Context for GlobalsOnly {
@@ -441,8 +454,8 @@ fn unread_tag(tag: &str, line: u32) -> YamlError {
     YamlError {
         line,
         message: format!(
-            "the tag {tag} is not read (the core schema's and xacro's !degrees and \
-             !radians are)"
+            "the tag {tag} is not read (the core schema's and xacro's unit tags !radians, \
+             !degrees, !meters, !millimeters, !foot and !inches are)"
         ),
     }
 }
@@ -499,7 +512,8 @@ mod tests {
 
     #[test]
     fn angle_tags_take_expressions() {
-        let y = parse("a: !degrees 2*90\nb: !radians pi/4\nc: !radians 1\n").unwrap();
+        let y =
+            parse("a: !degrees 2*90\nb: !radians pi/4\nc: !radians 1\nd: !inches 2*5\n").unwrap();
         let YamlValue::Map(entries) = &y.value else {
             panic!("{y:?}")
         };
@@ -512,7 +526,12 @@ mod tests {
             .collect();
         assert_eq!(
             values,
-            [std::f64::consts::PI, std::f64::consts::FRAC_PI_4, 1.0]
+            [
+                std::f64::consts::PI,
+                std::f64::consts::FRAC_PI_4,
+                1.0,
+                0.254
+            ]
         );
     }
 

@@ -87,6 +87,20 @@ fn integer_if_statement() {
 }
 
 #[test]
+fn float_literal_if_statement() {
+    assert_matches(
+        &format!(
+            r#"<robot {NS}>
+  <xacro:if value="0.0"><a/></xacro:if>
+  <xacro:if value="1.0"><b/></xacro:if>
+  <xacro:unless value="0.0"><c/></xacro:unless>
+</robot>"#
+        ),
+        "<robot><b/><c/></robot>",
+    );
+}
+
+#[test]
 fn float_if_statement() {
     assert_matches(
         &format!(

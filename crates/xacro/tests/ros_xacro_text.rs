@@ -157,17 +157,16 @@ fn yaml_support_list_of_x() {
 
 #[test]
 fn yaml_custom_constructors() {
+    let pi = std::f64::consts::PI;
     assert_matches(
         &format!(
             r#"<a {NS}>
-  <xacro:property name="values" value="${{load_yaml('constructors.yaml')}}"/>
-  <values a="${{values.a}}" b="${{values.b}}" c="${{values.c}}"/>
+  <xacro:property name="values" value="${{xacro.load_yaml('constructors.yaml')}}"/>
+  <values no_tag="${{values.no_tag}}" angles="${{values.angles}}" lengths="${{values.lengths}}"/>
 </a>"#
         ),
         &format!(
-            r#"<a><values a="{}" b="{}" c="42"/></a>"#,
-            std::f64::consts::PI,
-            0.5 * std::f64::consts::PI
+            r#"<a><values no_tag="42" angles="[{pi:?}, {pi:?}]" lengths="[25.0, 25.0, 25.0, 25.0]"/></a>"#
         ),
     );
 }
@@ -320,7 +319,8 @@ fn macro_call_trace() {
     assert!(error.contains("undefined"), "{error}");
 }
 
-/// `${xacro.print_location()}` prints where it is, and expands to nothing.
+/// `${xacro.print_location()}` prints where it is, and expands to nothing (the suite
+/// compares xacro's exact text; this asserts what it names).
 #[test]
 fn print_location() {
     let suite = Suite::new();
@@ -333,30 +333,37 @@ fn print_location() {
     );
 }
 
-/// `<xacro:eval-comments/>` evaluates the comments after it, until an element or text
-/// that is not whitespace; `value="false"` turns it off.
+/// `test_comments`: after `<!-- xacro:eval-comments -->` (or `:on`; `:off` ends it),
+/// which is dropped, comments are evaluated until an element or text that is not
+/// whitespace.
 #[test]
-fn eval_comments() {
-    let head = format!(r#"<a {NS}><xacro:property name="name" value="foo"/>"#);
+fn comments() {
     let original = "<!-- ${name} -->";
     let processed = "<!-- foo -->";
-    let enabler = "<xacro:eval-comments/>";
-    let disabler = r#"<xacro:eval-comments value="false"/>"#;
-    for enable in ["", enabler] {
-        for text in ["", "text", " ", "<tag/>", disabler] {
-            let src = format!("{head}{enable}{original}{text}{original}</a>");
-            let first = if enable.is_empty() {
-                original
-            } else {
-                processed
-            };
-            let second = if !enable.is_empty() && text.trim().is_empty() {
-                processed
-            } else {
-                original
-            };
-            let shown = if text == disabler { "" } else { text };
-            assert_matches(&src, &format!("<a>{first}{shown}{second}</a>"));
+    let disabler = "<!-- xacro:eval-comments:off -->";
+    for enable in [false, true] {
+        for suffix in ["", ":on", ":off"] {
+            for text in ["", " ", " text ", "<tag/>", disabler] {
+                let enabler = if enable {
+                    format!("<!-- xacro:eval-comments{suffix} -->")
+                } else {
+                    String::new()
+                };
+                let src = format!(
+                    r#"<a {NS}>
+        <xacro:property name="name" value="foo"/>
+        {enabler}{original}{text}{original}</a>"#
+                );
+                let enabled = enable && suffix != ":off";
+                let c1 = if enabled { processed } else { original };
+                let c2 = if enabled && text.trim().is_empty() && text != disabler {
+                    processed
+                } else {
+                    original
+                };
+                let shown = if text == disabler { "" } else { text };
+                assert_matches(&src, &format!("<a>{c1}{shown}{c2}</a>"));
+            }
         }
     }
 }
@@ -388,4 +395,55 @@ fn tokenize() {
         ),
         "<a>['a', 'b', 'c', 'd'] ['a', '', 'b']</a>",
     );
+}
+
+/// `test_xml_namespace_lifting`: an include in a macro lifts its root's declarations to
+/// the element the call's content lands in.
+#[test]
+fn xml_namespace_lifting() {
+    assert_matches(
+        &format!(
+            r#"<a {NS} xmlns:a="http://www.ros.org/a">
+  <xacro:macro name="test">
+    <xacro:include filename="namespace.xml"></xacro:include>
+  </xacro:macro>
+  <xacro:test />
+</a>"#
+        ),
+        r#"<a xmlns:a="http://www.ros.org/a" xmlns:b="http://www.ros.org/b" />"#,
+    );
+}
+
+/// `test_dynamic_arg_default` and `test_dynamic_arg_specified`.
+#[test]
+fn dynamic_arg_default() {
+    let src = format!(
+        r#"<a {NS}>
+<xacro:property name="name" value="foo"/>
+<xacro:arg name="${{name}}_arg" default="none"/>
+$(arg ${{name}}_arg)</a>"#
+    );
+    assert_xml(&quick(&src, &[]), "<a>none</a>", false);
+    assert_xml(&quick(&src, &["foo_arg:=test"]), "<a>test</a>", false);
+}
+
+/// `test_xacro_element_attribute_invalid_names`.
+#[test]
+fn xacro_element_attribute_invalid_names() {
+    for body in [
+        r#"<xacro:element xacro:name="${1}"/>"#,
+        r#"<xacro:element xacro:name="a b"/>"#,
+        r#"<xacro:element xacro:name="a&lt;b"/>"#,
+        r#"<b><xacro:attribute name="${1}" value="v"/></b>"#,
+        r#"<b><xacro:attribute name="a b" value="v"/></b>"#,
+    ] {
+        assert_raises(&format!("<a {NS}>{body}</a>"));
+    }
+}
+
+/// `test_empty_extension`.
+#[test]
+fn empty_extension() {
+    let error = assert_raises(r#"<a b="$( )"/>"#);
+    assert!(error.contains("Empty substitution arg"), "{error}");
 }

@@ -29,17 +29,30 @@ pub struct Args {
         value_name = "FILE"
     )]
     pub out: Option<PathBuf>,
+    /// Resolve relative paths (the xacro file, and `$(cwd)`) from DIR instead of the
+    /// working folder, as xacro's --root-dir does (--out stays relative to the working
+    /// folder)
+    #[arg(long = "root-dir", value_name = "DIR")]
+    pub root_dir: Option<PathBuf>,
 }
 
 /// Runs `loadplan xacro`.
 pub fn run(args: &Args) -> CliResult {
     let package_paths =
         loadplan_robot::geometry::package_search_paths(args.package_paths.iter().cloned());
+    let here = std::env::current_dir()
+        .map_err(|e| CliError(format!("the working folder cannot be read: {e}")))?;
+    let out = args.out.as_ref().map(|o| here.join(o));
+    if let Some(root) = &args.root_dir {
+        // The process works from DIR, so that `$(cwd)` is DIR, as in xacro.
+        std::env::set_current_dir(root)
+            .map_err(|e| CliError(format!("--root-dir {}: {e}", root.display())))?;
+    }
     let expansion = loadplan_robot::xacro::expand(&args.file, &args.args, &package_paths)?;
     for warning in &expansion.warnings {
         eprintln!("{warning}");
     }
-    match &args.out {
+    match &out {
         Some(path) => {
             if let Some(folder) = path.parent().filter(|f| !f.as_os_str().is_empty()) {
                 std::fs::create_dir_all(folder).map_err(|e| {
