@@ -534,7 +534,7 @@ impl Expander<'_> {
         }
         if name.starts_with("__") {
             return Err(self.error(format!(
-                "property name '{name}': property names must not start with a double underscore"
+                "Property names must not start with double underscore:{name}"
             )));
         }
         if expr::is_global(&name) {
@@ -563,7 +563,7 @@ impl Expander<'_> {
             > 1
         {
             return Err(self.error(format!(
-                "property '{name}': default, value and remove exclude each other"
+                "Property attributes default, value, and remove are mutually exclusive: {name}"
             )));
         }
         if remove {
@@ -614,7 +614,7 @@ impl Expander<'_> {
                 let text = text.clone();
                 if self.resolving.iter().any(|r| r == name) {
                     return Err(self.error(format!(
-                        "the property '{name}' is defined through itself ({} -> {name})",
+                        "circular variable definition: {} -> {name}\nConsider disabling lazy evaluation via lazy_eval=\"false\"",
                         self.resolving.join(" -> ")
                     )));
                 }

@@ -60,7 +60,10 @@ fn properties_are_lazy_scoped_and_typed_as_literals() {
         r#"<robot name="t"><link name="13"/></robot>"#
     );
     let e = run(r#"<xacro:property name="a" value="${b}"/><xacro:property name="b" value="${a}"/><link name="${a}"/>"#, &[], &[]).unwrap_err();
-    assert!(e.contains("defined through itself"), "{e}");
+    assert!(
+        e.contains("circular variable definition: a -> b -> a"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -609,7 +612,7 @@ fn property_names_are_evaluated_and_properties_removed() {
         &[],
     )
     .unwrap_err();
-    assert!(both.contains("exclude each other"), "{both}");
+    assert!(both.contains("are mutually exclusive"), "{both}");
     // Not lazy: the value is evaluated where it is defined, so an undefined name fails
     // there even when the property is never used.
     assert!(ok(r#"<xacro:property name="a" value="${b}"/><link name="x"/>"#).contains("x"));

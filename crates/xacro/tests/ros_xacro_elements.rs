@@ -23,6 +23,38 @@ fn invalid_property_name() {
 }
 
 #[test]
+fn double_underscore_property_name_raises() {
+    let error = assert_raises(&format!(r#"<a {NS}><xacro:property name="__hidden"/></a>"#));
+    assert!(
+        error.contains("Property names must not start with double underscore:__hidden"),
+        "{error}"
+    );
+}
+
+#[test]
+fn invalid_property_definitions() {
+    for attributes in [
+        r#"value="" default="""#,
+        r#"value="" remove="true""#,
+        r#"default="" remove="true""#,
+    ] {
+        let error = assert_raises(&format!(
+            r#"<a {NS}><xacro:property name="p" {attributes} /> ${{p}} </a>"#
+        ));
+        assert!(
+            error.contains(
+                "Property attributes default, value, and remove are mutually exclusive: p"
+            ),
+            "{error}"
+        );
+    }
+    assert_matches(
+        &format!(r#"<a {NS}><xacro:property name="p" default="42" remove="false" /> ${{p}} </a>"#),
+        "<a>42</a>",
+    );
+}
+
+#[test]
 fn dynamic_macro_names() {
     let src = |var: &str| {
         format!(

@@ -261,13 +261,19 @@ fn recursive_evaluation_wrong_order() {
 
 #[test]
 fn recursive_definition() {
-    assert_raises(&format!(
+    let error = assert_raises(&format!(
         r#"<robot {NS}>
   <xacro:property name="a" value="${{a2}}"/>
   <xacro:property name="a2" value="${{2*a}}"/>
   <a doubled="${{a2}}"/>
 </robot>"#
     ));
+    assert!(
+        error.contains(
+            "circular variable definition: a2 -> a -> a2\nConsider disabling lazy evaluation via lazy_eval=\"false\""
+        ),
+        "{error}"
+    );
 }
 
 #[test]
