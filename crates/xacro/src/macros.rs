@@ -177,6 +177,7 @@ impl Expander<'_> {
         self.calls.push((m.name.clone(), e.file.clone(), e.line));
         let pushed = match m.scope {
             Some(i) => {
+                self.scope_frames.push(self.frames.len());
                 self.frames.push(Frame::clone(&self.scopes[i]));
                 2
             }
@@ -186,6 +187,9 @@ impl Expander<'_> {
         self.visible = self.frames.len();
         let result = self.process(&m.body, out);
         self.frames.truncate(self.frames.len() - pushed);
+        if pushed == 2 {
+            self.scope_frames.pop();
+        }
         self.visible = self.frames.len();
         self.calls.pop();
         // The namespace declarations of files included in the body go up to the element

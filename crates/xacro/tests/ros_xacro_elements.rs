@@ -445,17 +445,28 @@ fn macro_has_new_scope() {
 }
 
 /// `scope="parent"` in a file included with `ns` sets the property in the including
-/// file's scope (A.xacro includes B.xacro as B).
+/// file's scope (A.xacro includes B.xacro as B); in a macro of such a file, in the
+/// caller's scope, past the namespaces.
 #[test]
 fn property_scope_parent_namespaced() {
     assert_matches(
         &format!(
             r#"<a {NS}>
   <xacro:property name="prop" value="root"/>
+  <root prop="${{prop}}"/>
+
   <xacro:include filename="A.xacro" ns="A"/>
-  <root prop="${{prop}}" A.prop="${{A.prop}}" A.B.prop="${{A.B.prop}}"/>
+  <root prop="${{prop}}" A.prop="${{A.prop}}" A.B.prop="${{A.B.prop}}" />
+
+  <xacro:A.B.set/>
+  <root prop="${{prop}}"/>
 </a>"#
         ),
-        r#"<a><A prop="B"/><root prop="root" A.prop="B" A.B.prop="b"/></a>"#,
+        r#"<a>
+  <root prop="root"/>
+  <A prop="B"/>
+  <root A.B.prop="b" A.prop="B" prop="root"/>
+  <root prop="macro"/>
+</a>"#,
     );
 }

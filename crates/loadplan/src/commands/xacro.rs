@@ -48,7 +48,13 @@ pub fn run(args: &Args) -> CliResult {
         std::env::set_current_dir(root)
             .map_err(|e| CliError(format!("--root-dir {}: {e}", root.display())))?;
     }
-    let expansion = loadplan_robot::xacro::expand(&args.file, &args.args, &package_paths)?;
+    // Errors as xacro prints them: the message first, then where (file and line, the
+    // macro calls and includes that led there).
+    let expansion =
+        loadplan_robot::xacro::expand(&args.file, &args.args, &package_paths).map_err(|e| {
+            let chain: String = e.chain.iter().map(|c| format!("\n  {c}")).collect();
+            CliError(format!("{}\n  at {}{chain}", e.message, e.at))
+        })?;
     for warning in &expansion.warnings {
         eprintln!("{warning}");
     }
