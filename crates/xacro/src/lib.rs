@@ -553,8 +553,17 @@ impl Expander<'_> {
             None | Some("local") => self.frames.len() - 1,
             // In a macro of a file included with `ns`, past that file's scope to the
             // caller's, as xacro skips namespaces.
+            Some("parent") if self.frames.len() < 2 => {
+                // As xacro: nowhere to store it, and a warning.
+                self.report(
+                    "warning",
+                    &format!("{name}: no parent scope at global scope"),
+                    true,
+                );
+                return Ok(());
+            }
             Some("parent") => {
-                let mut target = self.frames.len().saturating_sub(2);
+                let mut target = self.frames.len() - 2;
                 while target > 0 && self.scope_frames.contains(&target) {
                     target -= 1;
                 }

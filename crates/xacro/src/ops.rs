@@ -30,11 +30,48 @@ const OTHERS: &[&str] = &[
     "any",
     "all",
     "dict",
+    "tuple",
+    "reversed",
+    "enumerate",
     "load_yaml",
     "abs_filename",
     "math",
     "xacro",
+    "python",
 ];
+
+/// The built-ins of xacro's `python` module (`python.NAME`) that expressions reach.
+const PYTHON: &[&str] = &[
+    "list",
+    "dict",
+    "len",
+    "str",
+    "float",
+    "int",
+    "bool",
+    "min",
+    "max",
+    "round",
+    "abs",
+    "all",
+    "any",
+    "sum",
+    "zip",
+    "sorted",
+    "range",
+    "tuple",
+    "reversed",
+    "enumerate",
+];
+
+/// The names that xacro still reads bare but deprecates, with the module to use instead.
+pub(super) fn deprecated_bare(name: &str) -> Option<&'static str> {
+    match name {
+        "sorted" | "range" => Some("python"),
+        "load_yaml" | "abs_filename" | "dotify" => Some("xacro"),
+        _ => None,
+    }
+}
 
 /// The functions of the `xacro` module that expressions call (`xacro.NAME(...)`).
 const XACRO_FUNCTIONS: [&str; 10] = [
@@ -76,6 +113,16 @@ pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
                 .find(|n| *n == name)
                 .map(Value::Builtin)
                 .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
+        },
+        Value::Builtin("python") => match name {
+            "True" => Ok(Value::Bool(true)),
+            "False" => Ok(Value::Bool(false)),
+            _ => PYTHON
+                .iter()
+                .copied()
+                .find(|n| *n == name)
+                .map(Value::Builtin)
+                .ok_or_else(|| format!("module 'python' has no attribute '{name}'")),
         },
         // `xacro.arg(NAME)`: an argument's text, not `$(eval)`'s typed `arg()`.
         Value::Builtin("xacro") if name == "arg" => Ok(Value::Builtin("xacro.arg")),
@@ -406,6 +453,9 @@ pub(super) fn arithmetic(a: &Value, op: &str, b: &Value) -> Result<Value, String
         (Value::List(x), Value::List(y)) if op == "+" => {
             return Ok(Value::List(x.iter().chain(y).cloned().collect()));
         }
+        (Value::Tuple(x), Value::Tuple(y)) if op == "+" => {
+            return Ok(Value::Tuple(x.iter().chain(y).cloned().collect()));
+        }
         (Value::Str(s), Value::Int(n)) | (Value::Int(n), Value::Str(s)) if op == "*" => {
             let n = usize::try_from(*n).unwrap_or(0);
             if s.len().saturating_mul(n) > 1 << 20 {
@@ -584,6 +634,26 @@ pub(super) fn call_builtin(name: &str, args: &[Value]) -> Result<Value, String> 
         "list" => {
             arity(1)?;
             items(name, &args[0]).map(Value::List)
+        }
+        "tuple" => {
+            arity(1)?;
+            items(name, &args[0]).map(Value::Tuple)
+        }
+        "reversed" => {
+            arity(1)?;
+            let mut list = items(name, &args[0])?;
+            list.reverse();
+            Ok(Value::List(list))
+        }
+        "enumerate" => {
+            arity(1)?;
+            Ok(Value::List(
+                items(name, &args[0])?
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, v)| Value::Tuple(vec![Value::Int(i as i64), v]))
+                    .collect(),
+            ))
         }
         "zip" => {
             let lists = args

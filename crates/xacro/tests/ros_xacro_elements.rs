@@ -470,3 +470,117 @@ fn property_scope_parent_namespaced() {
 </a>"#,
     );
 }
+
+#[test]
+fn namespace_propagation() {
+    assert_matches(
+        &format!(r#"<a {NS}><xacro:include filename="include3.xacro" ns="C"/><xacro:C.foo/></a>"#),
+        r#"<a><inc3 included="inner"/><inner/></a>"#,
+    );
+}
+
+#[test]
+fn property_resolution_with_namespaced_include() {
+    assert_matches(
+        &format!(
+            r#"<a version="1.0" {NS}>
+  <xacro:include filename="./include2.xacro" ns="B"/>
+  <xacro:property name="ext" value="main"/>
+  <xacro:property name="var" value="main"/>
+  <xacro:B.bar arg="${{ext}}"/>
+  <xacro:B.bar arg="${{var}}"/>
+</a>"#
+        ),
+        r#"<a version="1.0">
+  <a arg="main" ext="main" var="2"/>
+  <a arg="main" ext="main" var="2"/>
+</a>"#,
+    );
+}
+
+#[test]
+fn property_scope_parent_at_global_scope() {
+    let (result, warnings) = with_warnings(&format!(
+        r#"<a {NS}><xacro:property name="foo" value="42" scope="parent"/></a>"#
+    ));
+    assert_xml(&result, "<a/>", false);
+    assert!(
+        warnings.contains("no parent scope at global scope"),
+        "{warnings}"
+    );
+}
+
+#[test]
+fn greedy_property_evaluation() {
+    assert_matches(
+        &format!(
+            r#"<a {NS}>
+        <xacro:property name="s" value="AbCd"/>
+        <xacro:property name="s" value="${{s.lower()}}" lazy_eval="false"/>
+        ${{s}}</a>"#
+        ),
+        "<a>abcd</a>",
+    );
+}
+
+#[test]
+fn remove_property() {
+    assert_matches(
+        &format!(
+            r#"<a {NS}>
+  <xacro:property name="p" default="1st" />
+  <xacro:property name="p" remove="true" />
+  <xacro:property name="p" default="2nd" />
+  ${{p}}</a>"#
+        ),
+        "<a>2nd</a>",
+    );
+}
+
+#[test]
+fn macro_params_whitespace_only() {
+    assert_matches(
+        &format!(
+            r#"<a {NS}><xacro:macro name="foo" params=" "><b/></xacro:macro><xacro:foo/></a>"#
+        ),
+        "<a><b/></a>",
+    );
+}
+
+#[test]
+fn xacro_attribute_non_string_value() {
+    assert_matches(
+        &format!(
+            r#"<a {NS}>
+  <xacro:property name="mass" value="2.5"/>
+  <tag><xacro:attribute name="mass" value="${{mass}}"/><xacro:attribute name="count" value="${{2 * 3}}"/></tag>
+</a>"#
+        ),
+        r#"<a><tag mass="2.5" count="6"/></a>"#,
+    );
+}
+
+#[test]
+fn xacro_element_attribute_non_string_names() {
+    assert_matches(
+        &format!(
+            r#"<a {NS}><xacro:element xacro:name="${{True}}"><xacro:attribute name="${{False}}" value="1"/></xacro:element></a>"#
+        ),
+        r#"<a><True False="1"/></a>"#,
+    );
+}
+
+#[test]
+fn xacro_exist_required() {
+    assert_raises(&format!(
+        r#"<a {NS}><xacro:include filename="non-existent.xacro"/></a>"#
+    ));
+}
+
+#[test]
+fn xacro_exist_optional() {
+    assert_matches(
+        &format!(r#"<a {NS}><xacro:include filename="non-existent.xacro" optional="True"/></a>"#),
+        "<a></a>",
+    );
+}

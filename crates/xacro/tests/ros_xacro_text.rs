@@ -447,3 +447,108 @@ fn empty_extension() {
     let error = assert_raises(r#"<a b="$( )"/>"#);
     assert!(error.contains("Empty substitution arg"), "{error}");
 }
+
+#[test]
+fn arg_function() {
+    assert_matches(
+        &format!(r#"<a {NS}><xacro:arg name="foo" default="bar"/>${{xacro.arg('foo')}}</a>"#),
+        "<a>bar</a>",
+    );
+}
+
+#[test]
+fn cli_empty_arg_value() {
+    let src = format!(r#"<a {NS}><xacro:arg name="foo" default="bar"/>$(arg foo)</a>"#);
+    assert_xml(&quick(&src, &["foo:="]), "<a/>", false);
+}
+
+#[test]
+fn dotify() {
+    assert_matches(
+        &format!(
+            r#"<a {NS_NEW}>
+      <xacro:property name="settings" value="${{xacro.dotify(dict(a=1, b=2))}}"/>
+      ${{settings.a + settings.b}}
+    </a>"#
+        ),
+        "<a>3</a>",
+    );
+}
+
+#[test]
+fn multiple_dollar_signs() {
+    let src = r#"<a b="$$" c="text $$" d="$$5" e="text $$$ text"/>"#;
+    assert_matches(src, src);
+}
+
+#[test]
+fn property_in_comprehension() {
+    assert_matches(
+        &format!(
+            r#"<a {NS}>
+          <xacro:property name="abc" value="${{[1,2,3]}}"/>
+          <xacro:property name="xyz" value="${{[abc[i]*abc[i] for i in [0,1,2]]}}"/>
+          ${{xyz}}
+        </a>"#
+        ),
+        "<a>[1, 4, 9]</a>",
+    );
+}
+
+#[test]
+fn redefine_global_symbol() {
+    let (result, warnings) = with_warnings(&format!(
+        r#"<a {NS}><xacro:property name="str" value="sin"/>${{str}}</a>"#
+    ));
+    assert_xml(&result, "<a>sin</a>", false);
+    assert!(
+        warnings.contains("redefining global symbol: str"),
+        "{warnings}"
+    );
+}
+
+#[test]
+fn restricted_builtins() {
+    assert_raises(&format!(r#"<a {NS}>${{__import__('math')}}</a>"#));
+    assert_raises(&format!(
+        r#"<a {NS}>
+<xacro:macro name="foo" params="arg">
+  <xacro:property name="prop" value="${{arg}}"/>
+  ${{__import__('math')}}
+</xacro:macro>
+<xacro:foo/>
+</a>"#
+    ));
+}
+
+#[test]
+fn tokenize_keep_empty() {
+    assert_matches(
+        &format!(
+            r#"<a {NS}>${{len(xacro.tokenize('ab   cd ef', sep=' ', skip_empty=False))}}</a>"#
+        ),
+        "<a>5</a>",
+    );
+}
+
+#[test]
+fn yaml_support_dotted_list_iterator() {
+    assert_matches(
+        &format!(r#"<a {NS}>${{[2*item.val.x for item in xacro.load_yaml('list2.yaml')]}}</a>"#),
+        "<a>[2, 4]</a>",
+    );
+}
+
+/// Bare `load_yaml`, `abs_filename`, `dotify`, `sorted` and `range` are read with xacro's
+/// deprecation warning; `python.NAME` reaches the built-ins.
+#[test]
+fn deprecated_bare_functions_warn() {
+    let (result, warnings) = with_warnings(&format!(
+        r#"<a {NS}>${{sorted([2, 1])}} ${{python.sorted([2, 1])}}</a>"#
+    ));
+    assert_xml(&result, "<a>[1, 2] [1, 2]</a>", false);
+    assert_eq!(
+        warnings,
+        "warning: Using sorted() directly is deprecated. Use python.sorted() instead."
+    );
+}

@@ -13,8 +13,8 @@
 //! does.
 
 use super::ops::{
-    arithmetic, attribute, builtin, call_builtin, call_method, compare, parameters, slice,
-    subscript,
+    arithmetic, attribute, builtin, call_builtin, call_method, compare, deprecated_bare,
+    parameters, slice, subscript,
 };
 use super::value::Value;
 
@@ -454,12 +454,22 @@ impl Parser<'_, '_> {
                         "e" => Ok(Value::Float(std::f64::consts::E)),
                         "inf" => Ok(Value::Float(f64::INFINITY)),
                         "nan" => Ok(Value::Float(f64::NAN)),
-                        _ => builtin(other)
-                            .or_else(|| {
-                                SUBSTITUTION_FUNCTIONS.iter().copied().find(|f| *f == other)
-                            })
-                            .map(Value::Builtin)
-                            .ok_or(undefined),
+                        _ => {
+                            if let Some(module) = deprecated_bare(other) {
+                                // As xacro: still read, with a warning.
+                                self.ctx.report(
+                                    "warning",
+                                    &format!("Using {other}() directly is deprecated. Use {module}.{other}() instead."),
+                                    false,
+                                )?;
+                            }
+                            builtin(other)
+                                .or_else(|| {
+                                    SUBSTITUTION_FUNCTIONS.iter().copied().find(|f| *f == other)
+                                })
+                                .map(Value::Builtin)
+                                .ok_or(undefined)
+                        }
                     },
                 },
             },

@@ -18,8 +18,8 @@ impl Context for Names {
     fn substitution(&mut self, name: &str, _: &[Value]) -> Result<Value, String> {
         Err(format!("no {name}()"))
     }
-    fn report(&mut self, function: &str, _: &str, _: bool) -> Result<(), String> {
-        Err(format!("no {function}()"))
+    fn report(&mut self, _: &str, _: &str, _: bool) -> Result<(), String> {
+        Ok(())
     }
 }
 
@@ -44,6 +44,12 @@ fn expressions_mean_what_python_computes() {
     for (text, expected) in [
         ("1 + 2 * 3", "7"),
         ("dict(a=1, b=[2])", "{'a': 1, 'b': [2]}"),
+        (
+            "python.sorted([3, 1]) + list(reversed([1, 2]))",
+            "[1, 3, 2, 1]",
+        ),
+        ("python.enumerate('ab')", "[(0, 'a'), (1, 'b')]"),
+        ("python.tuple([1]) + (python.True,)", "(1, True)"),
         ("u'x' + r'a\\b'", "xa\\b"),
         ("dict([('x', 1)], y=2, x=3)", "{'x': 3, 'y': 2}"),
         ("dict({'k': 1})", "{'k': 1}"),

@@ -1,4 +1,1 @@
-<a xmlns:xacro="http://www.ros.org/wiki/xacro">
-  <xacro:macro name="m" params="x"/>
-  <xacro:m/>
-</a>
+ahhhhh this is a not an xml file and will create all sorts of errors ahhhh

@@ -1,2 +1,5 @@
 <?xml version="1.0"?>
-<robot xmlns:xacro="http://www.ros.org/wiki/xacro">🍔</robot>
+<robot xmlns:xacro="http://ros.org/wiki/xacro">
+  <xacro:property name="burger" value="🍔" />
+  ${burger}
+</robot>

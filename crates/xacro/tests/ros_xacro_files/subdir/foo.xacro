@@ -1,3 +1,3 @@
 <a xmlns:xacro="http://www.ros.org/xacro">
-  <xacro:foo file="${xacro.abs_filename('include1.xml')}"/>
+    <xacro:foo/>
 </a>
