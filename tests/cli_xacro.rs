@@ -146,6 +146,11 @@ fn output_files_are_whole_in_created_folders_and_warnings_go_to_stderr() {
         &["broken.xacro:1", "the parameter 'x' is not given"],
     );
     assert!(!nothing.exists());
+    // ros/xacro's test_cli_invalid_remapping.
+    expect_bad_input(
+        &["xacro", broken.to_str().unwrap(), "a:=b:=c"],
+        &["'a:=b:=c' has two ':='"],
+    );
     let good = dir.write(
         "good.xacro",
         format!("<a {ns}><xacro:property name=\"pi\" value=\"3\"/><b v=\"${{pi}}\"/></a>"),

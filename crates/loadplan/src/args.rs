@@ -94,6 +94,10 @@ impl RobotFile {
 /// Parses `NAME:=VALUE` (clap value parser).
 pub fn xacro_arg(text: &str) -> Result<(String, String), String> {
     match text.split_once(":=") {
+        // As xacro (roslaunch's remapping): a second `:=` is an error, not part of the value.
+        Some((_, value)) if value.contains(":=") => {
+            Err(format!("'{text}' has two ':=': give NAME:=VALUE"))
+        }
         Some((name, value)) if !name.trim().is_empty() => {
             Ok((name.trim().to_string(), value.to_string()))
         }

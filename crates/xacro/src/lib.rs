@@ -32,28 +32,27 @@
 //!
 //! ## Conformance
 //!
-//! ros/xacro's own test suite (`test/test_xacro.py`) is ported as this crate's tests
-//! `ros_xacro_elements`, `ros_xacro_evaluation` and `ros_xacro_text` (the test names are
-//! the suite's), with `loadplan xacro -o`'s two cases in the workspace's
-//! `tests/cli_xacro.rs`. Every case that a command-line tool can pass is there, but:
-//! - `TestXacroFunctions` (`is_valid_name`, `resolve_macro`, `parse_macro_arg`): they
-//!   call xacro's Python functions; the names and parameter lists they parse are tested
-//!   through documents instead (`tests/constructs.rs`).
-//! - `test_pr2`: it expands a 29-file snapshot of the PR2 description that is not in this
-//!   repository.
-//! - The legacy (ROS 1, not in-order) variants, `test_check_order_warning` and the
-//!   `--xacro-ns` option: ROS 2's xacro processes in order only and reads xacro elements
-//!   by their prefix only, as here (`test_enforce_xacro_ns`, `test_macro_name_clash` and
-//!   `test_dynamic_macro_name_clash` are ported with ROS 2's expectations).
-//! - `$(cwd)` in `test_include_from_macro` is the test process's folder, which the port
-//!   cannot set: it gives `$(dirname)`, the same folder there.
+//! ros/xacro's own test suite (`test/test_xacro.py` of xacro 2.2.0, ROS 2) is ported as
+//! this crate's tests `ros_xacro_elements`, `ros_xacro_evaluation` and `ros_xacro_text`
+//! (129 cases, named as the suite names them, on the suite's own files in
+//! `tests/ros_xacro_files`), with the command's cases (`-o`, `--root-dir`, an argument
+//! with two `:=`) in the workspace's `tests/cli_xacro.rs`. Not ported:
+//! - `TestTable`, `TestXacroFunctions` (`is_valid_name`, `resolve_macro`,
+//!   `parse_macro_arg`, `tokenize`), `test_process_*`, `test_yaml_hasattr_support` and
+//!   `test_error_reporting`: they call xacro's Python functions; what they parse and
+//!   print is tested through documents instead.
+//! - `test_pr2`: it expands a 49-file snapshot of the PR2 description (444 kB) that is
+//!   not in this repository; it passes in the run below.
+//! - `$(cwd)` in `test_include_from_macro` and `include-recursive.xacro` is the test
+//!   process's folder, which the port cannot set: they give `$(dirname)`, the same folder
+//!   there.
 //!
-//! Run as it is (xacro 2.2.0's `test/test_xacro.py`, its `quick_xacro` and `run_xacro`
-//! pointed at `loadplan xacro` by `tests/ros_xacro_suite.py`), 155 of its 160 tests
-//! pass. The other five: two compare the exact text of xacro's `print_location`, one
-//! expects Python's `ExpatError`, one sets `xacro.root_dir` from Python, and one reads
-//! the document's first child, which is the banner comment that the command (as
-//! xacro's own) writes before the root.
+//! Run as it is (`tests/ros_xacro_suite.py` points the file's `quick_xacro` and
+//! `run_xacro` at `loadplan xacro`), 155 of its 160 tests pass. The other five: two
+//! compare the exact text of xacro's `print_location`, one expects Python's
+//! `ExpatError`, one sets `xacro.root_dir` from Python, and one reads the document's
+//! first child, which is the banner comment that the command (as xacro's own) writes
+//! before the root.
 //!
 //! One behaviour differs from xacro's on purpose: a `$(...)` may hold parentheses (xacro
 //! ends it at the first `)`).

@@ -4,9 +4,9 @@
 //! and compares them as that suite's `xml_matches` does (whitespace-only text ignored,
 //! text compared with whitespace collapsed, numbers to 1e-9, dicts in any order).
 //!
-//! The files the suite includes are in `tests/ros_xacro_files/`, written to give the outputs
-//! its tests expect. Where a test depends on the process (its working folder, for
-//! `$(cwd)`) the port says how it is adapted. The tests that do not apply, and why, are
+//! The files the suite includes are its own (xacro 2.2.0's `test/`), in
+//! `tests/ros_xacro_files/` with their licence. Where a test depends on the process (its
+//! working folder, for `$(cwd)`) the port says how it is adapted. The tests that do not apply, and why, are
 //! listed in the crate's documentation (`lib.rs`, "Conformance").
 //!
 //! This part: namespaces, includes and YAML in expressions, text, errors and messages.
