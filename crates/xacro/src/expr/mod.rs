@@ -1,16 +1,20 @@
 //! xacro's `${...}` expressions: the Python subset that robot descriptions use, with
-//! Python's meaning. Numbers (int and float kept apart, as Python does), strings, `True`,
-//! `False`, `None`, lists, tuples, dicts; `+ - * / // % **` (`%` of a string formats it,
-//! printf-style, as Python's), comparisons, `and`, `or`, `not`, `in`, `x if c else y`;
-//! list comprehensions (`[f(x) for x in items if c]`, nested in their elements too);
-//! indexing and slices, attribute access on dicts (as xacro's YAML wrapper allows), calls
-//! of `pi`, `e` and the math functions (bare or as `math.NAME`), `abs`, `min`, `max`,
-//! `len`, `int`, `float`, `str`, `bool`, `round`, `range`, `list`, `zip`, `sorted`, `sum`,
-//! `any`, `all`, `load_yaml`, and `xacro.load_yaml`, `xacro.abs_filename`,
-//! `xacro.dotify` and `xacro.tokenize`; the `str` methods `split`, `strip`, `lstrip`,
-//! `rstrip`, `lower`, `upper`, `replace`, `startswith`, `endswith` and `join`. An
-//! expression's own text is expanded (`$(...)`, `${...}`) before it is evaluated, as xacro
-//! does.
+//! Python's meaning. Numbers (int and float kept apart, as Python does), strings (with
+//! the `u`, `r` and `f` prefixes: f-strings format their `{EXPR}` and `{EXPR:SPEC}`
+//! fields), `True`, `False`, `None`, lists, tuples, dicts; `+ - * / // % **` (`%` of a
+//! string formats it, printf-style, as Python's), comparisons, `and`, `or`, `not`, `in`,
+//! `x if c else y`; list comprehensions (`[f(x) for x in items if c]`, nested in their
+//! elements too); indexing and slices, attribute access on dicts (as xacro's YAML wrapper
+//! allows); calls with positional and keyword arguments of `pi`, `e` and the math
+//! functions (bare or as `math.NAME`), `abs`, `min`, `max`, `len`, `int`, `float`, `str`,
+//! `bool`, `round`, `range`, `list`, `tuple`, `dict`, `zip`, `sorted`, `reversed`,
+//! `enumerate`, `sum`, `any`, `all` (bare or as `python.NAME`), `load_yaml`, and
+//! `xacro.load_yaml`, `xacro.abs_filename`, `xacro.dotify`, `xacro.tokenize`,
+//! `xacro.arg` and xacro's message functions ([`MESSAGE_FUNCTIONS`]); the `str` methods
+//! `split`, `strip`, `lstrip`, `rstrip`, `lower`, `upper`, `replace`, `startswith`,
+//! `endswith` and `join`. A bare `load_yaml`, `abs_filename`, `dotify`, `sorted` or
+//! `range` gets xacro's deprecation warning. An expression's own text is expanded
+//! (`$(...)`, `${...}`) before it is evaluated, as xacro does.
 
 use super::ops::{
     arithmetic, attribute, builtin, call_builtin, call_method, compare, deprecated_bare,
@@ -45,6 +49,8 @@ pub const SUBSTITUTION_FUNCTIONS: [&str; 5] = ["arg", "find", "env", "optenv", "
 enum Token {
     Number(Value),
     Str(String),
+    /// An f-string's text, its `{...}` fields not yet evaluated.
+    FString(String),
     Name(String),
     Op(&'static str),
 }
@@ -93,13 +99,19 @@ fn lex(text: &str) -> Result<Vec<Token>, String> {
                 i += 1;
             }
             let name: String = chars[start..i].iter().collect();
-            // A string's prefix: `u'...'` (the same string) or `r'...'` (raw).
-            if matches!(name.as_str(), "u" | "U" | "r" | "R")
+            // A string's prefix: `u'...'` (the same string), `r'...'` (raw) or `f'...'`
+            // (formatted), `rf`/`fr` both.
+            let prefix = name.to_ascii_lowercase();
+            if matches!(prefix.as_str(), "u" | "r" | "f" | "rf" | "fr")
                 && matches!(chars.get(i), Some('\'' | '"'))
             {
-                let (s, end) = string(&chars, i, name.eq_ignore_ascii_case("r"))?;
+                let (s, end) = string(&chars, i, prefix.contains('r'))?;
                 i = end;
-                out.push(Token::Str(s));
+                out.push(if prefix.contains('f') {
+                    Token::FString(s)
+                } else {
+                    Token::Str(s)
+                });
             } else {
                 out.push(Token::Name(name));
             }
@@ -114,6 +126,42 @@ fn lex(text: &str) -> Result<Vec<Token>, String> {
         }
     }
     Ok(out)
+}
+
+/// The index of the `}` that closes an f-string field starting at `field[0]`, past
+/// nested brackets and quoted strings.
+fn field_end(field: &str) -> Option<usize> {
+    let (mut depth, mut quote) = (0usize, None);
+    for (i, c) in field.char_indices() {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '\'' | '"') => quote = Some(c),
+            (None, '(' | '[' | '{') => depth += 1,
+            (None, ')' | ']') => depth = depth.saturating_sub(1),
+            (None, '}') if depth == 0 => return Some(i),
+            (None, '}') => depth -= 1,
+            _ => {}
+        }
+    }
+    None
+}
+
+/// The index of a field's format-spec colon: the first `:` outside brackets and quotes.
+fn top_level_colon(field: &str) -> Option<usize> {
+    let (mut depth, mut quote) = (0usize, None);
+    for (i, c) in field.char_indices() {
+        match (quote, c) {
+            (Some(q), c) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '\'' | '"') => quote = Some(c),
+            (None, '(' | '[' | '{') => depth += 1,
+            (None, ')' | ']' | '}') => depth = depth.saturating_sub(1),
+            (None, ':') if depth == 0 => return Some(i),
+            _ => {}
+        }
+    }
+    None
 }
 
 /// The string literal whose opening quote is at `chars[i]`, and the index after its
@@ -433,6 +481,7 @@ impl Parser<'_, '_> {
                 }
                 Ok(Value::Str(s))
             }
+            Token::FString(s) => self.f_string(&s).map(Value::Str),
             Token::Name(name) => match name.as_str() {
                 "True" | "true" => Ok(Value::Bool(true)),
                 "False" | "false" => Ok(Value::Bool(false)),
@@ -529,6 +578,56 @@ impl Parser<'_, '_> {
             }
         }
         Ok(items)
+    }
+
+    /// An f-string's value: its text, with `{{` and `}}` as braces and each `{EXPR}` or
+    /// `{EXPR:SPEC}` replaced by the expression's `str` (formatted by `SPEC` as `%` formats
+    /// by `%SPEC`: `{x:.3f}`, `{n:03d}`).
+    fn f_string(&mut self, text: &str) -> Result<String, String> {
+        let mut out = String::new();
+        let mut rest = text;
+        while let Some(i) = rest.find(['{', '}']) {
+            out.push_str(&rest[..i]);
+            let (brace, after) = (&rest[i..i + 1], &rest[i + 1..]);
+            if after.starts_with(brace) {
+                out.push_str(brace);
+                rest = &after[1..];
+                continue;
+            }
+            if brace == "}" {
+                return Err("f-string: single '}' is not allowed".into());
+            }
+            let end = field_end(after).ok_or("f-string: expecting '}'")?;
+            let field = &after[..end];
+            let (expression, spec) = match top_level_colon(field) {
+                Some(c) => (&field[..c], Some(&field[c + 1..])),
+                None => (field, None),
+            };
+            let tokens = lex(expression)?;
+            let mut inner = Parser {
+                tokens: &tokens,
+                at: 0,
+                ctx: &mut *self.ctx,
+                skip: self.skip,
+                locals: self.locals.clone(),
+            };
+            let value = inner.ternary()?;
+            if inner.at != tokens.len() {
+                return Err(format!(
+                    "f-string: unexpected {:?} in '{expression}'",
+                    tokens[inner.at]
+                ));
+            }
+            // While skipping, the field's syntax is checked, not its value formatted.
+            out.push_str(&match spec {
+                _ if self.skip > 0 => String::new(),
+                None | Some("") => value.to_string(),
+                Some(spec) => crate::format::percent(&format!("%{spec}"), &value)?,
+            });
+            rest = &after[end + 1..];
+        }
+        out.push_str(rest);
+        Ok(out)
     }
 
     /// A call's arguments, just after its `(`: the positional ones, then the keyword ones

@@ -51,6 +51,9 @@ fn expressions_mean_what_python_computes() {
         ("python.enumerate('ab')", "[(0, 'a'), (1, 'b')]"),
         ("python.tuple([1]) + (python.True,)", "(1, True)"),
         ("u'x' + r'a\\b'", "xa\\b"),
+        ("f'{s}_{a * 2}'", "arm_6"),
+        ("f'{{{a:03d}}} {2.5:.2f} {d[\"k\"][0]}'", "{003} 2.50 1"),
+        ("f'{[x for x in range(a)]}'", "[0, 1, 2]"),
         ("dict([('x', 1)], y=2, x=3)", "{'x': 3, 'y': 2}"),
         ("dict({'k': 1})", "{'k': 1}"),
         ("round(2.675, ndigits=2)", "2.67"),
@@ -208,6 +211,8 @@ fn bad_expressions_say_what_is_wrong() {
     for (text, fragment) in [
         ("b + 1", "undefined 'b'"),
         ("len(x=1)", "len() takes no keyword arguments"),
+        ("f'{a'", "expecting '}'"),
+        ("f'a}'", "single '}'"),
         (
             "round(1.5, digits=1)",
             "unexpected keyword argument 'digits'",
