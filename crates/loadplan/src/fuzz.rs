@@ -26,7 +26,7 @@ pub type Target = fn(&[u8]);
 /// corpus folder first and the seed folders after it, as read-only inputs.
 pub const TARGETS: &[(&str, Target, &[&str])] = &[
     ("urdf", urdf, &["robots"]),
-    ("xacro", xacro, &[]),
+    ("xacro", xacro, &["crates/xacro/tests/ros_xacro_files"]),
     ("srdf", srdf, &[]),
     ("scene_toml", scene_toml, &["scenes", "tests/regress"]),
     ("scene_json", scene_json, &[]),
