@@ -28,6 +28,7 @@ pub mod effort;
 mod error;
 pub mod inputs;
 pub mod linear;
+pub mod nearest;
 pub mod pipeline;
 pub mod regress;
 pub mod rrt;

@@ -1,11 +1,12 @@
 //! Joint-space RRT-Connect (Kuffner and LaValle, 2000) with a dynamic domain (Yershova,
 //! Jaillet, Simeon and LaValle, 2005) and balanced trees, as VAMP runs it, then
 //! shortcutting and smoothing, for repair.
-//! Edges are straight lines in joint space, each proven clear by the certified edge
+//! Nearest nodes come from [`crate::nearest`]. Edges are straight lines in joint space, each proven clear by the certified edge
 //! check ([`CollisionWorld::edge_clear`]: the bodies' spheres, then the exact geometry
 //! where they do not prove it); every random draw comes from a generator seeded by the
 //! task.
 
+use crate::nearest::{Nearest, chebyshev};
 use loadplan_collision::{CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace};
 use loadplan_robot::Robot;
 use rand::{RngExt, SeedableRng};
@@ -132,17 +133,9 @@ pub fn sampling_bounds(
         .unzip()
 }
 
-/// Joint-space distance: the largest change of any joint, rad (m).
-pub(crate) fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
 /// Moves from `from` toward `to` by at most `step` on every joint.
 fn toward(from: &[f64], to: &[f64], step: f64) -> Vec<f64> {
-    let d = distance(from, to);
+    let d = chebyshev(from, to);
     if d <= step {
         return to.to_vec();
     }
@@ -166,46 +159,39 @@ const DOMAIN_ALPHA: f64 = 1e-4;
 pub const STALL_SAMPLES: usize = 5_000;
 
 /// A forest: every root is its own parent. Each node has a dynamic-domain radius
-/// (infinite until an extension from it fails).
+/// (infinite until an extension from it fails). Its nodes are found by [`Nearest`].
 struct Tree {
-    nodes: Vec<Vec<f64>>,
+    nodes: Nearest,
     parents: Vec<usize>,
     radii: Vec<f64>,
 }
 
 impl Tree {
     fn rooted_at(roots: &[Vec<f64>]) -> Tree {
+        let mut nodes = Nearest::new();
+        for root in roots {
+            nodes.push(root.clone());
+        }
         Tree {
-            nodes: roots.to_vec(),
+            nodes,
             parents: (0..roots.len()).collect(),
             radii: vec![f64::INFINITY; roots.len()],
         }
     }
 
     fn push(&mut self, q: Vec<f64>, parent: usize) -> usize {
-        self.nodes.push(q);
         self.parents.push(parent);
         self.radii.push(f64::INFINITY);
-        self.nodes.len() - 1
+        self.nodes.push(q)
     }
 
-    /// The node nearest `q` (the first of equals) and its distance. Each distance stops
-    /// once a joint's change passes the best so far.
+    /// The node nearest `q` and its distance (the largest change of any joint).
     fn nearest(&self, q: &[f64]) -> (usize, f64) {
-        let mut best = (0, f64::INFINITY);
-        for (i, node) in self.nodes.iter().enumerate() {
-            let mut d = 0.0_f64;
-            for (x, y) in node.iter().zip(q) {
-                d = d.max((x - y).abs());
-                if d >= best.1 {
-                    break;
-                }
-            }
-            if d < best.1 {
-                best = (i, d);
-            }
-        }
-        best
+        self.nodes.nearest(q)
+    }
+
+    fn node(&self, i: usize) -> &[f64] {
+        self.nodes.point(i)
     }
 
     /// After an extension from `node`: a success widens a finite radius by
@@ -223,10 +209,10 @@ impl Tree {
 
     /// The path from `node` to its root, and the root's index.
     fn path_to_root(&self, mut node: usize) -> (Vec<Vec<f64>>, usize) {
-        let mut path = vec![self.nodes[node].clone()];
+        let mut path = vec![self.node(node).to_vec()];
         while self.parents[node] != node {
             node = self.parents[node];
-            path.push(self.nodes[node].clone());
+            path.push(self.node(node).to_vec());
         }
         (path, node)
     }
@@ -334,8 +320,8 @@ fn search(
             stats.outside_domain += 1;
             continue;
         }
-        let new = toward(&a.nodes[near], &sample, step);
-        let clear = edges.clear(&a.nodes[near], &new);
+        let new = toward(a.node(near), &sample, step);
+        let clear = edges.clear(a.node(near), &new);
         a.adapt(near, clear, step);
         if !clear {
             continue;
@@ -344,10 +330,10 @@ fn search(
         stalled = 0;
         // Connect: from b's nearest node toward the new one, in equal steps of at most
         // `step`, until it is reached or an edge is blocked.
-        let target = a.nodes[new].clone();
+        let target = a.node(new).to_vec();
         let (mut from, gap) = b.nearest(&target);
         let n = (gap / step).ceil().max(1.0) as usize;
-        let origin = b.nodes[from].clone();
+        let origin = b.node(from).to_vec();
         let mut connected = true;
         for i in 1..=n {
             let next: Vec<f64> = if i == n {
@@ -360,8 +346,8 @@ fn search(
                     .map(|(o, t)| o + f * (t - o))
                     .collect()
             };
-            if !edges.clear(&b.nodes[from], &next) {
-                let left = distance(&b.nodes[from], &target);
+            if !edges.clear(b.node(from), &next) {
+                let left = chebyshev(b.node(from), &target);
                 stats.closest_approach =
                     Some(stats.closest_approach.map_or(left, |c: f64| c.min(left)));
                 connected = false;
@@ -403,7 +389,7 @@ fn smooth(mut path: Vec<Vec<f64>>, rounds: usize, edges: &mut Edges<'_, '_>) -> 
                 .zip(&path[i + 1])
                 .map(|(a, b)| 0.5 * (a + b))
                 .collect();
-            if distance(&path[i], &middle) <= 1e-3 {
+            if chebyshev(&path[i], &middle) <= 1e-3 {
                 continue;
             }
             let pulled: Vec<f64> = path[i]

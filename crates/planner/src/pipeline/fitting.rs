@@ -5,7 +5,7 @@ use super::lines::LinearMove;
 use super::{Failure, Planner, Timed, ms};
 use crate::effort;
 use crate::linear::LineCertificate;
-use crate::rrt;
+use crate::nearest::chebyshev;
 use crate::task::Timing;
 use loadplan_collision::CheckReport;
 use loadplan_trajectory::scurve;
@@ -176,7 +176,7 @@ impl Planner<'_, '_> {
                 for (s, w) in knots.key_index.windows(2).enumerate() {
                     // Every knot gets a share, even where the joints do not move.
                     let lengths: Vec<f64> = (w[0]..w[1])
-                        .map(|i| rrt::distance(&points[i], &points[i + 1]) + 1e-3)
+                        .map(|i| chebyshev(&points[i], &points[i + 1]) + 1e-3)
                         .collect();
                     let total: f64 = lengths.iter().sum();
                     let mut t = key_times[s];
