@@ -9,8 +9,12 @@
 
 use kdtree::KdTree;
 
-/// Points from which on the nearest is found by the k-d tree (below it the scan, which
-/// stops each distance once it passes the best so far, is faster).
+/// Points from which on the nearest is found by the k-d tree. Below it the scan (which
+/// stops each distance once it passes the best so far) is kept, so small searches, such
+/// as MotionBenchMaker's (under 64 nodes), run as before. Measured (`cargo bench -p
+/// loadplan-planner --bench nearest`, 6 joints, this 2-core VM): the tree answers in
+/// 1.8 µs against the scan's 13 µs at 1,000 points, 3.3 against 80 µs at 10,000, and
+/// 24 against 319 µs at 50,000.
 pub const TREE_FROM: usize = 512;
 
 /// Points in a leaf of the k-d tree.
