@@ -550,8 +550,6 @@ impl Expander<'_> {
         let scope = e.attribute("scope");
         let target = match scope {
             None | Some("local") => self.frames.len() - 1,
-            // In a macro of a file included with `ns`, past that file's scope to the
-            // caller's, as xacro skips namespaces.
             Some("parent") if self.frames.len() < 2 => {
                 // As xacro: nowhere to store it, and a warning.
                 self.report(
@@ -561,6 +559,8 @@ impl Expander<'_> {
                 );
                 return Ok(());
             }
+            // In a macro of a file included with `ns`, past that file's scope to the
+            // caller's, as xacro skips namespaces.
             Some("parent") => {
                 let mut target = self.frames.len() - 2;
                 while target > 0 && self.scope_frames.contains(&target) {
