@@ -102,41 +102,36 @@ pub(super) fn builtin(name: &str) -> Option<&'static str> {
     MATH.iter().chain(OTHERS).copied().find(|n| *n == name)
 }
 
+/// The function `name` of a module whose functions are `names`.
+fn member(module: &str, names: &[&'static str], name: &str) -> Result<Value, String> {
+    names
+        .iter()
+        .copied()
+        .find(|n| *n == name)
+        .map(Value::Builtin)
+        .ok_or_else(|| {
+            format!(
+                "module '{module}' has no attribute '{name}' (it has {})",
+                names.join(", ")
+            )
+        })
+}
+
 pub(super) fn attribute(value: &Value, name: &str) -> Result<Value, String> {
     match value {
         Value::Builtin("math") => match name {
             "pi" => Ok(Value::Float(std::f64::consts::PI)),
             "e" => Ok(Value::Float(std::f64::consts::E)),
-            _ => MATH
-                .iter()
-                .copied()
-                .find(|n| *n == name)
-                .map(Value::Builtin)
-                .ok_or_else(|| format!("module 'math' has no attribute '{name}'")),
+            _ => member("math", MATH, name),
         },
         Value::Builtin("python") => match name {
             "True" => Ok(Value::Bool(true)),
             "False" => Ok(Value::Bool(false)),
-            _ => PYTHON
-                .iter()
-                .copied()
-                .find(|n| *n == name)
-                .map(Value::Builtin)
-                .ok_or_else(|| format!("module 'python' has no attribute '{name}'")),
+            _ => member("python", PYTHON, name),
         },
         // `xacro.arg(NAME)`: an argument's text, not `$(eval)`'s typed `arg()`.
         Value::Builtin("xacro") if name == "arg" => Ok(Value::Builtin("xacro.arg")),
-        Value::Builtin("xacro") => XACRO_FUNCTIONS
-            .iter()
-            .copied()
-            .find(|n| *n == name)
-            .map(Value::Builtin)
-            .ok_or_else(|| {
-                format!(
-                    "module 'xacro' has no attribute '{name}' (it has {})",
-                    XACRO_FUNCTIONS.join(", ")
-                )
-            }),
+        Value::Builtin("xacro") => member("xacro", &XACRO_FUNCTIONS, name),
         Value::Str(_) => STR_METHODS
             .iter()
             .find(|m| **m == name)

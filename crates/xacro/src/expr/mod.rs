@@ -128,36 +128,18 @@ fn lex(text: &str) -> Result<Vec<Token>, String> {
     Ok(out)
 }
 
-/// The index of the `}` that closes an f-string field starting at `field[0]`, past
-/// nested brackets and quoted strings.
-fn field_end(field: &str) -> Option<usize> {
+/// The index in an f-string field of the first `stop` (`}`, the field's end, or `:`,
+/// its format spec's start) outside brackets and quoted strings.
+fn top_level(field: &str, stop: char) -> Option<usize> {
     let (mut depth, mut quote) = (0usize, None);
     for (i, c) in field.char_indices() {
         match (quote, c) {
             (Some(q), c) if c == q => quote = None,
             (Some(_), _) => {}
-            (None, '\'' | '"') => quote = Some(c),
-            (None, '(' | '[' | '{') => depth += 1,
-            (None, ')' | ']') => depth = depth.saturating_sub(1),
-            (None, '}') if depth == 0 => return Some(i),
-            (None, '}') => depth -= 1,
-            _ => {}
-        }
-    }
-    None
-}
-
-/// The index of a field's format-spec colon: the first `:` outside brackets and quotes.
-fn top_level_colon(field: &str) -> Option<usize> {
-    let (mut depth, mut quote) = (0usize, None);
-    for (i, c) in field.char_indices() {
-        match (quote, c) {
-            (Some(q), c) if c == q => quote = None,
-            (Some(_), _) => {}
+            (None, c) if c == stop && depth == 0 => return Some(i),
             (None, '\'' | '"') => quote = Some(c),
             (None, '(' | '[' | '{') => depth += 1,
             (None, ')' | ']' | '}') => depth = depth.saturating_sub(1),
-            (None, ':') if depth == 0 => return Some(i),
             _ => {}
         }
     }
@@ -597,9 +579,9 @@ impl Parser<'_, '_> {
             if brace == "}" {
                 return Err("f-string: single '}' is not allowed".into());
             }
-            let end = field_end(after).ok_or("f-string: expecting '}'")?;
+            let end = top_level(after, '}').ok_or("f-string: expecting '}'")?;
             let field = &after[..end];
-            let (expression, spec) = match top_level_colon(field) {
+            let (expression, spec) = match top_level(field, ':') {
                 Some(c) => (&field[..c], Some(&field[c + 1..])),
                 None => (field, None),
             };
