@@ -16,11 +16,12 @@
 //! `range` gets xacro's deprecation warning. An expression's own text is expanded
 //! (`$(...)`, `${...}`) before it is evaluated, as xacro does.
 
-use super::ops::{
-    arithmetic, attribute, builtin, call_builtin, call_method, compare, deprecated_bare,
-    parameters, slice, subscript,
-};
+use super::builtins::{builtin, call_builtin, deprecated_bare, dict, parameters};
+use super::ops::{arithmetic, attribute, call_method, compare, slice, subscript};
 use super::value::Value;
+use lex::{Token, lex, top_level};
+
+mod lex;
 
 /// What an expression needs from its surroundings: the value of a name, and YAML files.
 pub trait Context {
@@ -44,129 +45,6 @@ pub const MESSAGE_FUNCTIONS: [&str; 5] = ["message", "warning", "error", "print_
 
 /// The functions of `$(eval ...)`, as roslaunch's substitution arguments give them.
 pub const SUBSTITUTION_FUNCTIONS: [&str; 5] = ["arg", "find", "env", "optenv", "dirname"];
-
-#[derive(Clone, Debug, PartialEq)]
-enum Token {
-    Number(Value),
-    Str(String),
-    /// An f-string's text, its `{...}` fields not yet evaluated.
-    FString(String),
-    Name(String),
-    Op(&'static str),
-}
-
-const OPERATORS: &[&str] = &[
-    "**", "//", "==", "!=", "<=", ">=", "+", "-", "*", "/", "%", "<", ">", "(", ")", "[", "]", ",",
-    ".", ":", "{", "}", "=",
-];
-
-fn lex(text: &str) -> Result<Vec<Token>, String> {
-    let chars: Vec<char> = text.chars().collect();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < chars.len() {
-        let c = chars[i];
-        if c.is_whitespace() {
-            i += 1;
-        } else if c.is_ascii_digit()
-            || (c == '.' && chars.get(i + 1).is_some_and(char::is_ascii_digit))
-        {
-            let start = i;
-            while i < chars.len()
-                && (chars[i].is_ascii_alphanumeric()
-                    || chars[i] == '.'
-                    || ((chars[i] == '+' || chars[i] == '-') && matches!(chars[i - 1], 'e' | 'E')))
-            {
-                i += 1;
-            }
-            let s: String = chars[start..i].iter().collect();
-            let number = if let Ok(n) = s.parse::<i64>() {
-                Value::Int(n)
-            } else {
-                Value::Float(
-                    s.parse::<f64>()
-                        .map_err(|_| format!("'{s}' is not a number"))?,
-                )
-            };
-            out.push(Token::Number(number));
-        } else if c == '\'' || c == '"' {
-            let (s, end) = string(&chars, i, false)?;
-            i = end;
-            out.push(Token::Str(s));
-        } else if c.is_alphabetic() || c == '_' {
-            let start = i;
-            while i < chars.len() && (chars[i].is_alphanumeric() || chars[i] == '_') {
-                i += 1;
-            }
-            let name: String = chars[start..i].iter().collect();
-            // A string's prefix: `u'...'` (the same string), `r'...'` (raw) or `f'...'`
-            // (formatted), `rf`/`fr` both.
-            let prefix = name.to_ascii_lowercase();
-            if matches!(prefix.as_str(), "u" | "r" | "f" | "rf" | "fr")
-                && matches!(chars.get(i), Some('\'' | '"'))
-            {
-                let (s, end) = string(&chars, i, prefix.contains('r'))?;
-                i = end;
-                out.push(if prefix.contains('f') {
-                    Token::FString(s)
-                } else {
-                    Token::Str(s)
-                });
-            } else {
-                out.push(Token::Name(name));
-            }
-        } else {
-            let rest: String = chars[i..chars.len().min(i + 2)].iter().collect();
-            let op = OPERATORS
-                .iter()
-                .find(|op| rest.starts_with(**op))
-                .ok_or_else(|| format!("'{c}' is not part of an expression"))?;
-            out.push(Token::Op(op));
-            i += op.len();
-        }
-    }
-    Ok(out)
-}
-
-/// The index in an f-string field of the first `stop` (`}`, the field's end, or `:`,
-/// its format spec's start) outside brackets and quoted strings.
-fn top_level(field: &str, stop: char) -> Option<usize> {
-    let (mut depth, mut quote) = (0usize, None);
-    for (i, c) in field.char_indices() {
-        match (quote, c) {
-            (Some(q), c) if c == q => quote = None,
-            (Some(_), _) => {}
-            (None, c) if c == stop && depth == 0 => return Some(i),
-            (None, '\'' | '"') => quote = Some(c),
-            (None, '(' | '[' | '{') => depth += 1,
-            (None, ')' | ']' | '}') => depth = depth.saturating_sub(1),
-            _ => {}
-        }
-    }
-    None
-}
-
-/// The string literal whose opening quote is at `chars[i]`, and the index after its
-/// closing quote; a backslash escapes the next character unless `raw`.
-fn string(chars: &[char], mut i: usize, raw: bool) -> Result<(String, usize), String> {
-    let quote = chars[i];
-    let mut s = String::new();
-    i += 1;
-    loop {
-        match chars.get(i) {
-            None => return Err("a string without its closing quote".into()),
-            Some(&q) if q == quote => return Ok((s, i + 1)),
-            Some('\\') if !raw => {
-                s.push(*chars.get(i + 1).unwrap_or(&'\\'));
-                i += 2;
-            }
-            Some(&ch) => {
-                s.push(ch);
-                i += 1;
-            }
-        }
-    }
-}
 
 /// Whether `name` is one of the names an expression sees when no property has it: the
 /// constants (`pi`, `e`, `inf`, `nan`), the math functions, Python's built-ins and the
@@ -688,7 +566,7 @@ impl Parser<'_, '_> {
         let items = if self.skip > 0 {
             Vec::new()
         } else {
-            crate::ops::items("for", &iterable)?
+            crate::builtins::items("for", &iterable)?
         };
         let mut out = Vec::new();
         for item in items {
@@ -800,42 +678,6 @@ fn bind(
         .enumerate()
         .map(|(i, v)| v.ok_or_else(|| format!("{name}() is missing its argument '{}'", names[i])))
         .collect()
-}
-
-/// `dict()`, `dict(mapping)`, `dict(pairs)` and `dict(name=value, ...)`, as Python's.
-fn dict(args: Vec<Value>, keywords: Vec<(String, Value)>) -> Result<Value, String> {
-    let mut entries: Vec<(String, Value)> = match args.as_slice() {
-        [] => Vec::new(),
-        [Value::Dict(d)] => d.clone(),
-        [Value::List(l) | Value::Tuple(l)] => l
-            .iter()
-            .map(|pair| match pair {
-                Value::List(kv) | Value::Tuple(kv) if kv.len() == 2 => {
-                    Ok((kv[0].to_string(), kv[1].clone()))
-                }
-                _ => Err("dict(): each item of the sequence must be a pair".to_string()),
-            })
-            .collect::<Result<_, _>>()?,
-        [other] => {
-            return Err(format!(
-                "dict(): '{}' object is not iterable",
-                other.type_name()
-            ));
-        }
-        _ => {
-            return Err(format!(
-                "dict expected at most 1 argument, got {}",
-                args.len()
-            ));
-        }
-    };
-    for (k, v) in keywords {
-        match entries.iter_mut().find(|(e, _)| *e == k) {
-            Some(entry) => entry.1 = v,
-            None => entries.push((k, v)),
-        }
-    }
-    Ok(Value::Dict(entries))
 }
 
 #[cfg(test)]
