@@ -1,10 +1,9 @@
 //! Joint-space RRT-Connect (Kuffner and LaValle, 2000) with a dynamic domain (Yershova,
 //! Jaillet, Simeon and LaValle, 2005) and balanced trees, as VAMP runs it, then
-//! shortcutting and smoothing, for repair.
-//! Nearest nodes come from [`crate::nearest`]. Edges are straight lines in joint space, each proven clear by the certified edge
-//! check ([`CollisionWorld::edge_clear`]: the bodies' spheres, then the exact geometry
-//! where they do not prove it); every random draw comes from a generator seeded by the
-//! task.
+//! shortcutting and smoothing, for repair. Nearest nodes come from [`crate::nearest`].
+//! Edges are straight lines in joint space, each proven clear by the certified edge check
+//! ([`CollisionWorld::edge_clear`]: the bodies' spheres, then the exact geometry where
+//! they do not prove it); every random draw comes from a generator seeded by the task.
 
 use crate::nearest::{Nearest, chebyshev};
 use loadplan_collision::{CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace};

@@ -38,10 +38,13 @@ pub struct Args {
 
 /// Runs `loadplan xacro`.
 pub fn run(args: &Args) -> CliResult {
-    let package_paths =
-        loadplan_robot::geometry::package_search_paths(args.package_paths.iter().cloned());
+    // Paths given on the command line stay relative to the working folder, whatever
+    // --root-dir says; only the xacro file and `$(cwd)` follow it.
     let here = std::env::current_dir()
         .map_err(|e| CliError(format!("the working folder cannot be read: {e}")))?;
+    let package_paths = loadplan_robot::geometry::package_search_paths(
+        args.package_paths.iter().map(|p| here.join(p)),
+    );
     let out = args.out.as_ref().map(|o| here.join(o));
     if let Some(root) = &args.root_dir {
         // The process works from DIR, so that `$(cwd)` is DIR, as in xacro.
