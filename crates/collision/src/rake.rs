@@ -22,12 +22,16 @@
 //! pair that blocked it is tried at every configuration of a batch before anything else
 //! is measured there (a hit there is a hit: the edge is blocked at that configuration).
 //! On every 10th MotionBenchMaker problem these cut the search's instructions by a
-//! third (UR5) and a half (Panda), with the eager centres and flat entries below.
+//! third (UR5) and a half (Panda), with the flat entries below.
 //!
 //! **Lanes.** The middles of up to [`LANES`] intervals, the front of the breadth-first
 //! queue, are placed at once: the forward kinematics of every link with spheres in SIMD
 //! lanes ([`loadplan_robot::LinkKinematics`]: IEEE double arithmetic per lane, no
-//! instruction set chosen at run time), then every sphere's centre in the same lanes.
+//! instruction set chosen at run time); each sphere's centre is placed in the same lanes
+//! when it is first measured in the batch. Most edges are blocked, or their far groups
+//! proven by the bodies' bounding spheres, before most spheres are measured: placing the
+//! centres on first use rather than all at once cut a whole plan's instructions by 4% (UR5)
+//! and 8% (Panda) on every 10th problem, 12% on both robots' cages.
 //! The distances are then taken one interval at a time, for the entries open there (flat
 //! `spheres::Entry` records): the intervals of a batch share few entries past
 //! the first batch (on the UR5's cages, 23% of the distances one interval needs are also
@@ -97,6 +101,7 @@ impl CollisionWorld<'_> {
         lanes.rates.clear();
         lanes.rates.resize(entries, f64::NAN);
         lanes.centres.resize(model.spheres.len(), [[0.0; LANES]; 3]);
+        lanes.placed.resize(model.spheres.len(), 0);
         let mut probe = Rake {
             model,
             lanes,
@@ -157,14 +162,26 @@ struct Rake<'a> {
 }
 
 impl Rake<'_> {
+    /// Sphere `s`'s centre in the world in every lane of the batch, placed on first use.
+    fn centres(&mut self, s: usize) -> &[[f64; LANES]; 3] {
+        let lanes = &mut self.lanes;
+        if lanes.placed[s] != lanes.batch {
+            let (step, p) = &self.model.in_steps[s];
+            let frame = step.map_or(self.model.kinematics.base(), |s| &lanes.steps[s]);
+            lanes.centres[s] = frame.apply(p).map(f64x4::to_array);
+            lanes.placed[s] = lanes.batch;
+        }
+        &lanes.centres[s]
+    }
+
     /// Sphere `s`'s centre in the world in lane `lane`.
-    fn centre(&self, s: usize, lane: usize) -> Vector {
-        let [x, y, z] = &self.lanes.centres[s];
+    fn centre(&mut self, s: usize, lane: usize) -> Vector {
+        let [x, y, z] = self.centres(s);
         Vector::new(x[lane], y[lane], z[lane])
     }
 
     /// Entry `id`'s clearance beyond the margin in lane `lane`, less [`ROUNDING`].
-    fn clearance(&self, id: usize, lane: usize) -> f64 {
+    fn clearance(&mut self, id: usize, lane: usize) -> f64 {
         let e = &self.model.entries[id];
         let centre = self.centre(e.a, lane);
         let distance = match e.b {
@@ -175,13 +192,13 @@ impl Rake<'_> {
     }
 
     /// Entry `id`'s clearance as [`Rake::clearance`] in every lane.
-    fn clearance_lanes(&self, id: usize) -> f64x4 {
+    fn clearance_lanes(&mut self, id: usize) -> f64x4 {
         let e = &self.model.entries[id];
-        let centre = self.lanes.centres[e.a].map(f64x4::new);
+        let centre = self.centres(e.a).map(f64x4::new);
         let distance = match e.b {
             Against::Obstacle(k) => self.model.obstacle_distance_lanes(k, &centre),
             Against::Sphere(s) => {
-                let [x, y, z] = self.lanes.centres[s].map(f64x4::new);
+                let [x, y, z] = self.centres(s).map(f64x4::new);
                 let [dx, dy, dz] = [centre[0] - x, centre[1] - y, centre[2] - z];
                 (dx * dx + dy * dy + dz * dz).sqrt()
             }
@@ -270,12 +287,11 @@ impl Rake<'_> {
 impl Probe for Rake<'_> {
     fn place(&mut self, qs: &[Vec<f64>]) {
         let q = |i: usize| qs[i.min(qs.len() - 1)].as_slice();
-        let (lanes, kinematics) = (&mut self.lanes, &self.model.kinematics);
-        kinematics.place_steps([q(0), q(1), q(2), q(3)], &mut lanes.steps);
-        for ((step, p), centre) in self.model.in_steps.iter().zip(&mut lanes.centres) {
-            let frame = step.map_or(kinematics.base(), |s| &lanes.steps[s]);
-            *centre = frame.apply(p).map(f64x4::to_array);
-        }
+        let lanes = &mut self.lanes;
+        self.model
+            .kinematics
+            .place_steps([q(0), q(1), q(2), q(3)], &mut lanes.steps);
+        lanes.batch += 1;
     }
 
     fn quick(&mut self, lane: usize) -> Result<(), usize> {

@@ -373,8 +373,13 @@ impl SphereModel {
 pub(crate) struct RakeLanes {
     /// The movable joints' z frames in the world ([`LinkKinematics::place_steps`]).
     pub(crate) steps: Vec<FrameLanes>,
-    /// Each sphere's centre in the world: x, y and z, per lane.
+    /// Each sphere's centre in the world: x, y and z, per lane, as of batch `placed`
+    /// (placed when first needed: most edges are blocked, or proven by the bodies'
+    /// bounding spheres, before most spheres are measured).
     pub(crate) centres: Vec<[[f64; FrameLanes::LANES]; 3]>,
+    pub(crate) placed: Vec<u64>,
+    /// How many batches the rake has placed (from 1): the stamp of the centres.
+    pub(crate) batch: u64,
     /// Each sphere's speed along the edge (the rate of its checks against obstacles),
     /// NaN until needed.
     pub(crate) sphere_rates: Vec<f64>,
