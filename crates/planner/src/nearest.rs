@@ -1,7 +1,13 @@
-//! The nearest of a growing set of joint-space points by the largest change of any joint
-//! (the Chebyshev distance, which bounds the edge checks' step): a scan of every point
-//! while the set is small, a k-d tree (the `kdtree` crate) once it passes
-//! [`TREE_FROM`] points, so that a search stays fast at tens of thousands of nodes.
+//! The nearest of a growing set of joint-space points by the Euclidean distance (as VAMP's
+//! search measures it): a scan of every point while the set is small, a k-d tree (the
+//! `kdtree` crate) once it passes [`TREE_FROM`] points, so that a search stays fast at
+//! tens of thousands of nodes.
+//!
+//! The search measured its nodes and steps by the largest change of any joint before.
+//! The Euclidean distance, with the same step of 1, takes 36% (UR5) and 12% (Panda)
+//! fewer instructions over all of MotionBenchMaker's cages, and 5% and 7% fewer over
+//! every 5th problem (callgrind, the `mbm` bench); the 95th percentile of the UR5's
+//! cages fell from about 31 ms to 6-10 ms.
 //!
 //! Both give the nearest point exactly. Between points at the same distance the scan
 //! gives the first added; the tree gives one of them, the same one for the same points
@@ -70,15 +76,15 @@ impl Nearest {
         &self.points[i]
     }
 
-    /// The index of the point nearest `q` and its distance (the largest change of any
-    /// joint); `(0, inf)` when there is none.
+    /// The index of the point nearest `q` and its [`distance`]; `(0, inf)` when there is
+    /// none.
     pub fn nearest(&self, q: &[f64]) -> (usize, f64) {
         match &self.tree {
             Some(tree) => tree
-                .nearest(q, 1, &chebyshev)
+                .nearest(q, 1, &squared)
                 .expect("joint values are finite and of the points' dimension")
                 .first()
-                .map_or((0, f64::INFINITY), |&(d, &i)| (i, d)),
+                .map_or((0, f64::INFINITY), |&(d, &i)| (i, d.sqrt())),
             None => scan(&self.points, q),
         }
     }
@@ -90,21 +96,24 @@ impl Default for Nearest {
     }
 }
 
-/// The largest change of any joint between `a` and `b`.
-pub fn chebyshev(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .fold(0.0_f64, |d, (x, y)| d.max((x - y).abs()))
+/// The Euclidean distance between the joint-space points `a` and `b`.
+pub fn distance(a: &[f64], b: &[f64]) -> f64 {
+    squared(a, b).sqrt()
+}
+
+/// The square of [`distance`], its terms summed joint by joint.
+fn squared(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
 /// The first of the points nearest `q` and its distance, by looking at every point (each
-/// distance stops once a joint's change passes the best so far).
+/// sum stops once it passes the best so far).
 pub fn scan(points: &[Vec<f64>], q: &[f64]) -> (usize, f64) {
     let mut best = (0, f64::INFINITY);
     for (i, node) in points.iter().enumerate() {
         let mut d = 0.0_f64;
         for (x, y) in node.iter().zip(q) {
-            d = d.max((x - y).abs());
+            d += (x - y) * (x - y);
             if d >= best.1 {
                 break;
             }
@@ -113,7 +122,7 @@ pub fn scan(points: &[Vec<f64>], q: &[f64]) -> (usize, f64) {
             best = (i, d);
         }
     }
-    best
+    (best.0, best.1.sqrt())
 }
 
 #[cfg(test)]
@@ -141,7 +150,7 @@ mod tests {
                     let (i, d) = set.nearest(&q);
                     let (j, e) = scan(&all[..=k], &q);
                     assert_eq!(d, e, "{} points", k + 1);
-                    assert_eq!(chebyshev(set.point(i), &q), d);
+                    assert_eq!(distance(set.point(i), &q), d);
                     assert_eq!(i, j, "no two points are equally near here");
                 }
             }

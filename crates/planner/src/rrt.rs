@@ -5,7 +5,7 @@
 //! ([`CollisionWorld::edge_clear`]: the bodies' spheres, then the exact geometry where
 //! they do not prove it); every random draw comes from a generator seeded by the task.
 
-use crate::nearest::{Nearest, chebyshev};
+use crate::nearest::{Nearest, distance};
 use loadplan_collision::{CollisionWorld, SegmentOptions, SegmentResult, WorldWorkspace};
 use loadplan_robot::Robot;
 use rand::{RngExt, SeedableRng};
@@ -14,7 +14,8 @@ use rand::{RngExt, SeedableRng};
 /// machine. The defaults solve MotionBenchMaker's cages (see the `mbm` bench).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RrtOptions {
-    /// Largest change of any joint per extension, rad (m).
+    /// The longest extension: its Euclidean length in joint space, rad (m), as VAMP's
+    /// range (see [`crate::nearest`]).
     pub step: f64,
     /// Samples before giving up.
     pub samples: usize,
@@ -55,8 +56,8 @@ pub struct RrtStats {
     pub edges_checked: usize,
     /// Waypoints removed by shortcutting.
     pub removed_by_shortcuts: usize,
-    /// How close the two trees came, rad (m): the largest change of any joint between
-    /// the nearest nodes of a connection that was blocked (0 once they connect; none
+    /// How close the two trees came, rad (m): the joint-space [`distance`] between the
+    /// nearest nodes of a connection that was blocked (0 once they connect; none
     /// when no connection was tried).
     pub closest_approach: Option<f64>,
     /// The checked pair that blocked the most edges, and how many.
@@ -132,9 +133,9 @@ pub fn sampling_bounds(
         .unzip()
 }
 
-/// Moves from `from` toward `to` by at most `step` on every joint.
+/// Moves from `from` toward `to` by a joint-space [`distance`] of at most `step`.
 fn toward(from: &[f64], to: &[f64], step: f64) -> Vec<f64> {
-    let d = chebyshev(from, to);
+    let d = distance(from, to);
     if d <= step {
         return to.to_vec();
     }
@@ -184,7 +185,7 @@ impl Tree {
         self.nodes.push(q)
     }
 
-    /// The node nearest `q` and its distance (the largest change of any joint).
+    /// The node nearest `q` and its joint-space [`distance`].
     fn nearest(&self, q: &[f64]) -> (usize, f64) {
         self.nodes.nearest(q)
     }
@@ -346,7 +347,7 @@ fn search(
                     .collect()
             };
             if !edges.clear(b.node(from), &next) {
-                let left = chebyshev(b.node(from), &target);
+                let left = distance(b.node(from), &target);
                 stats.closest_approach =
                     Some(stats.closest_approach.map_or(left, |c: f64| c.min(left)));
                 connected = false;
@@ -377,7 +378,7 @@ fn search(
 /// neighbours wherever both new edges are certified clear; the path only gets shorter (a
 /// waypoint moved toward the middle of its neighbours shortens the two edges it joins,
 /// by the triangle inequality in any norm). It stops after `rounds`, or at a round that
-/// moves nothing by more than 1e-3 rad (m). (Trying a quarter of the way where half
+/// moves nothing by a joint-space distance of more than 1e-3 rad (m). (Trying a quarter of the way where half
 /// fails shortened few more paths for 1.6% more instructions on the clutter bench.)
 fn smooth(mut path: Vec<Vec<f64>>, rounds: usize, edges: &mut Edges<'_, '_>) -> Vec<Vec<f64>> {
     for _ in 0..rounds {
@@ -388,7 +389,7 @@ fn smooth(mut path: Vec<Vec<f64>>, rounds: usize, edges: &mut Edges<'_, '_>) -> 
                 .zip(&path[i + 1])
                 .map(|(a, b)| 0.5 * (a + b))
                 .collect();
-            if chebyshev(&path[i], &middle) <= 1e-3 {
+            if distance(&path[i], &middle) <= 1e-3 {
                 continue;
             }
             let pulled: Vec<f64> = path[i]

@@ -5,7 +5,6 @@ use super::lines::LinearMove;
 use super::{Failure, Planner, Timed, ms};
 use crate::effort;
 use crate::linear::LineCertificate;
-use crate::nearest::chebyshev;
 use crate::task::Timing;
 use loadplan_collision::CheckReport;
 use loadplan_trajectory::scurve;
@@ -176,7 +175,7 @@ impl Planner<'_, '_> {
                 for (s, w) in knots.key_index.windows(2).enumerate() {
                     // Every knot gets a share, even where the joints do not move.
                     let lengths: Vec<f64> = (w[0]..w[1])
-                        .map(|i| chebyshev(&points[i], &points[i + 1]) + 1e-3)
+                        .map(|i| largest_change(&points[i], &points[i + 1]) + 1e-3)
                         .collect();
                     let total: f64 = lengths.iter().sum();
                     let mut t = key_times[s];
@@ -478,4 +477,12 @@ impl Planner<'_, '_> {
         self.timings.timing += ms(stage);
         Ok((timed, Some(samples)))
     }
+}
+
+/// The largest change of any joint between `a` and `b`, rad (m): the travel that sets a
+/// piece's share of its segment's time.
+fn largest_change(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |d, (x, y)| d.max((x - y).abs()))
 }

@@ -21,7 +21,7 @@
 //!
 //! [search]                                   # optional: repair's search budget (work, not time)
 //! samples = 20000                            # random samples before it gives up
-//! step = 1.0                                 # largest change of any joint per extension, rad (m)
+//! step = 1.0                                 # longest extension (joint-space distance), rad (m)
 //! shortcuts = 80                             # shortcut attempts on the path found
 //! smoothing = 5                              # rounds pulling its waypoints straighter
 //!
