@@ -377,6 +377,7 @@ pub(crate) struct RakeLanes {
     /// (placed when first needed: most edges are blocked, or proven by the bodies'
     /// bounding spheres, before most spheres are measured).
     pub(crate) centres: Vec<[[f64; FrameLanes::LANES]; 3]>,
+    /// Per sphere, the batch its centre was last placed in (0: none yet).
     pub(crate) placed: Vec<u64>,
     /// How many batches the rake has placed (from 1): the stamp of the centres.
     pub(crate) batch: u64,

@@ -378,8 +378,9 @@ fn search(
 /// neighbours wherever both new edges are certified clear; the path only gets shorter (a
 /// waypoint moved toward the middle of its neighbours shortens the two edges it joins,
 /// by the triangle inequality in any norm). It stops after `rounds`, or at a round that
-/// moves nothing by a joint-space distance of more than 1e-3 rad (m). (Trying a quarter of the way where half
-/// fails shortened few more paths for 1.6% more instructions on the clutter bench.)
+/// moves nothing by a joint-space distance of more than 1e-3 rad (m). (Trying a quarter
+/// of the way where half fails shortened few more paths for 1.6% more instructions on
+/// the clutter bench.)
 fn smooth(mut path: Vec<Vec<f64>>, rounds: usize, edges: &mut Edges<'_, '_>) -> Vec<Vec<f64>> {
     for _ in 0..rounds {
         let mut moved = false;
