@@ -5,7 +5,7 @@
 //!
 //! The search measured its nodes and steps by the largest change of any joint before.
 //! The Euclidean distance, with the same step of 1, takes 36% (UR5) and 12% (Panda)
-//! fewer instructions over all of MotionBenchMaker's cages, and 5% and 7% fewer over
+//! fewer instructions over all of MotionBenchMaker's cages, and 5% and 8% fewer over
 //! every 5th problem (callgrind, the `mbm` bench); the 95th percentile of the UR5's
 //! cages fell from about 31 ms to 6-10 ms.
 //!
