@@ -366,11 +366,11 @@ fn include_glob() {
 
 #[test]
 fn include_glob_matching_nothing_warns() {
-    let (result, warnings) = with_warnings(&format!(
-        r#"<a {NS_NEW}><xacro:include filename="nothing*.xml"/></a>"#
-    ));
-    assert_xml(&result, "<a/>", false);
-    assert!(warnings.contains("matched no files"), "{warnings}");
+    assert_warns(
+        &format!(r#"<a {NS_NEW}><xacro:include filename="nothing*.xml"/></a>"#),
+        "<a/>",
+        "matched no files",
+    );
 }
 
 #[test]
@@ -500,13 +500,10 @@ fn property_resolution_with_namespaced_include() {
 
 #[test]
 fn property_scope_parent_at_global_scope() {
-    let (result, warnings) = with_warnings(&format!(
-        r#"<a {NS}><xacro:property name="foo" value="42" scope="parent"/></a>"#
-    ));
-    assert_xml(&result, "<a/>", false);
-    assert!(
-        warnings.contains("no parent scope at global scope"),
-        "{warnings}"
+    assert_warns(
+        &format!(r#"<a {NS}><xacro:property name="foo" value="42" scope="parent"/></a>"#),
+        "<a/>",
+        "no parent scope at global scope",
     );
 }
 

@@ -560,28 +560,24 @@ fn transitive_arg_evaluation() {
 
 #[test]
 fn macro_name_with_colon() {
-    let (result, warnings) = with_warnings(&format!(
-        r#"<a {NS}>
+    assert_warns(
+        &format!(
+            r#"<a {NS}>
         <xacro:macro name="xacro:my_macro"><foo/></xacro:macro>
         <xacro:my_macro/>
         </a>"#
-    ));
-    assert_xml(&result, "<a><foo/></a>", false);
-    assert!(
-        warnings.contains("macro names must not contain prefix 'xacro:'"),
-        "{warnings}"
+        ),
+        "<a><foo/></a>",
+        "macro names must not contain prefix 'xacro:'",
     );
 }
 
 #[test]
 fn overwrite_globals() {
-    let (result, warnings) = with_warnings(&format!(
-        r#"<a {NS}><xacro:property name="pi"  value="3.14"/></a>"#
-    ));
-    assert_xml(&result, "<a/>", false);
-    assert!(
-        warnings.contains("redefining global symbol: pi"),
-        "{warnings}"
+    assert_warns(
+        &format!(r#"<a {NS}><xacro:property name="pi"  value="3.14"/></a>"#),
+        "<a/>",
+        "redefining global symbol: pi",
     );
 }
 

@@ -497,13 +497,10 @@ fn property_in_comprehension() {
 
 #[test]
 fn redefine_global_symbol() {
-    let (result, warnings) = with_warnings(&format!(
-        r#"<a {NS}><xacro:property name="str" value="sin"/>${{str}}</a>"#
-    ));
-    assert_xml(&result, "<a>sin</a>", false);
-    assert!(
-        warnings.contains("redefining global symbol: str"),
-        "{warnings}"
+    assert_warns(
+        &format!(r#"<a {NS}><xacro:property name="str" value="sin"/>${{str}}</a>"#),
+        "<a>sin</a>",
+        "redefining global symbol: str",
     );
 }
 

@@ -83,6 +83,15 @@ pub fn with_warnings(src: &str) -> (String, String) {
     (x.urdf, x.warnings.join("\n"))
 }
 
+/// Asserts that `src` expands to `expected` (as [`assert_xml`], comments compared) with a
+/// warning that contains `warning`.
+#[track_caller]
+pub fn assert_warns(src: &str, expected: &str, warning: &str) {
+    let (result, warnings) = with_warnings(src);
+    assert_xml(&result, expected, false);
+    assert!(warnings.contains(warning), "{warnings}");
+}
+
 #[track_caller]
 pub fn assert_xml(actual: &str, expected: &str, ignore_comments: bool) {
     let a = roxmltree::Document::parse(actual).unwrap_or_else(|e| panic!("{e}:\n{actual}"));
