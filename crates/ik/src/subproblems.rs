@@ -13,12 +13,20 @@
 //! Written by hand: no maintained crate offers them on `k::nalgebra`'s types (the `ik-geo`
 //! crate brings its own nalgebra and a C build). Axes are unit vectors; a positive angle
 //! turns by the right-hand rule; radians.
+//!
+//! Angles are found and applied as [`Turn`]s, their cosine and sine: the subproblems give
+//! both from their vectors by square roots alone, and a turn applied needs both, so no
+//! angle is read (`atan2`) until a solver returns it. On the 1-D search's two test chains
+//! this halved a solve's instructions (callgrind, 300 poses each: 633M to 306M), and its
+//! median time in the `ik` bench went from 96-102 µs to 37-39 µs.
 
 use k::nalgebra as na;
 use loadplan_robot::Isometry;
-use std::f64::consts::PI;
 
 type V = na::Vector3<f64>;
+
+/// An angle as its cosine and sine (`.angle()` reads it, in `(-pi, pi]`).
+pub(crate) type Turn = na::UnitComplex<f64>;
 
 /// The turn by `angle` about the unit vector `axis`.
 pub(crate) fn turn(axis: &V, angle: f64) -> na::UnitQuaternion<f64> {
@@ -26,9 +34,15 @@ pub(crate) fn turn(axis: &V, angle: f64) -> na::UnitQuaternion<f64> {
 }
 
 /// `x` turned by `angle` about the unit vector `k` (Rodrigues' formula).
-pub(crate) fn rotate(k: &V, angle: f64, x: &V) -> V {
-    let (s, c) = angle.sin_cos();
+pub(crate) fn rotate(k: &V, angle: &Turn, x: &V) -> V {
+    let (c, s) = (angle.re, angle.im);
     x * c + k.cross(x) * s + k * (k.dot(x) * (1.0 - c))
+}
+
+/// The turn whose cosine and sine are proportional to `x` and `y` (not both zero).
+fn turn_towards(x: f64, y: f64) -> Turn {
+    let r = (x * x + y * y).sqrt();
+    Turn::from_cos_sin_unchecked(x / r, y / r)
 }
 
 /// The motion turning by `angle` about the line through `origin` along `axis`.
@@ -37,10 +51,10 @@ pub(crate) fn screw(origin: &V, axis: &V, angle: f64) -> Isometry {
     Isometry::from_parts(na::Translation3::from(origin - r * origin), r)
 }
 
-/// Up to two angles, radians, and how far within reach they are.
+/// Up to two angles, and how far within reach they are.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Turns {
-    angles: [f64; 2],
+    angles: [Turn; 2],
     n: usize,
     /// How far the equation is within reach: positive with two angles, zero at a
     /// tangency, negative (by how far it misses) with none; infinite for a free angle.
@@ -51,7 +65,7 @@ impl Turns {
     /// One angle, taken where every angle serves.
     pub(crate) fn one(angle: f64) -> Self {
         Self {
-            angles: [angle, 0.0],
+            angles: [Turn::new(angle), Turn::identity()],
             n: 1,
             margin: f64::INFINITY,
         }
@@ -60,14 +74,14 @@ impl Turns {
     /// No angle: the equation misses by `margin` (negative).
     fn none(margin: f64) -> Self {
         Self {
-            angles: [0.0; 2],
+            angles: [Turn::identity(); 2],
             n: 0,
             margin,
         }
     }
 
     /// Two angles (equal at a tangency).
-    fn two(a: f64, b: f64, margin: f64) -> Self {
+    fn two(a: Turn, b: Turn, margin: f64) -> Self {
         Self {
             angles: [a, b],
             n: 2,
@@ -76,24 +90,32 @@ impl Turns {
     }
 }
 
+impl Turns {
+    /// The angles read, radians in `(-pi, pi]`.
+    pub(crate) fn angles(self) -> impl Iterator<Item = f64> {
+        self.into_iter().map(|t| t.angle())
+    }
+}
+
 impl IntoIterator for Turns {
-    type Item = f64;
-    type IntoIter = std::iter::Take<std::array::IntoIter<f64, 2>>;
+    type Item = Turn;
+    type IntoIter = std::iter::Take<std::array::IntoIter<Turn, 2>>;
     fn into_iter(self) -> Self::IntoIter {
         self.angles.into_iter().take(self.n)
     }
 }
 
-/// The arccosine of `x`, with `x` up to 1e-12 beyond +-1 (rounding at a tangency) read
-/// as +-1; `None` further out.
-fn acos_near(x: f64) -> Option<f64> {
-    if x.abs() <= 1.0 {
-        Some(x.acos())
-    } else if x.abs() <= 1.0 + 1e-12 {
-        Some(if x > 0.0 { 0.0 } else { PI })
-    } else {
-        None
+/// The turn whose cosine is `x`, with `x` up to 1e-12 beyond +-1 (rounding at a tangency)
+/// read as +-1, and its sine not negative; `None` further out.
+fn acos_near(x: f64) -> Option<Turn> {
+    if x.abs() > 1.0 + 1e-12 {
+        return None;
     }
+    let c = x.clamp(-1.0, 1.0);
+    Some(Turn::from_cos_sin_unchecked(
+        c,
+        ((1.0 - c) * (1.0 + c)).sqrt(),
+    ))
 }
 
 /// Subproblem 4: the angles `a` with `v . R(k, a) x = c` (`k` a unit axis): two (equal
@@ -103,7 +125,7 @@ pub(crate) fn turns_meeting(k: &V, x: &V, v: &V, c: f64) -> Option<Turns> {
     // R(k, a) x = (k.x) k + cos a (x - (k.x) k) + sin a (k x x).
     let along = k.dot(x) * k.dot(v);
     let (p, q) = (v.dot(x) - along, v.dot(&k.cross(x)));
-    let (r, rhs) = (p.hypot(q), c - along);
+    let (r, rhs) = ((p * p + q * q).sqrt(), c - along);
     let margin = r - rhs.abs();
     if r < 1e-12 {
         return (rhs.abs() >= 1e-12).then_some(Turns::none(margin));
@@ -111,8 +133,12 @@ pub(crate) fn turns_meeting(k: &V, x: &V, v: &V, c: f64) -> Option<Turns> {
     let Some(spread) = acos_near(rhs / r) else {
         return Some(Turns::none(margin));
     };
-    let middle = q.atan2(p);
-    Some(Turns::two(middle + spread, middle - spread, margin))
+    let middle = Turn::from_cos_sin_unchecked(p / r, q / r);
+    Some(Turns::two(
+        middle * spread,
+        middle * spread.inverse(),
+        margin,
+    ))
 }
 
 /// Subproblem 1: the angle that turns `u` onto `w` about the unit axis `k` (their parts
@@ -120,12 +146,12 @@ pub(crate) fn turns_meeting(k: &V, x: &V, v: &V, c: f64) -> Option<Turns> {
 /// moves nothing by more than 1e-13 times its size, as at a wrist singularity). A part as
 /// small as that still gives an angle whose error moves nothing by more than rounding:
 /// the error shrinks as the part grows.
-pub(crate) fn angle_taking(k: &V, u: &V, w: &V) -> Option<f64> {
+pub(crate) fn angle_taking(k: &V, u: &V, w: &V) -> Option<Turn> {
     let (u, w) = (u - k * k.dot(u), w - k * k.dot(w));
-    if u.norm() < 1e-13 || w.norm() < 1e-13 {
+    if u.norm_squared() < 1e-26 || w.norm_squared() < 1e-26 {
         return None;
     }
-    Some(k.dot(&u.cross(&w)).atan2(u.dot(&w)))
+    Some(turn_towards(u.dot(&w), k.dot(&u.cross(&w))))
 }
 
 /// Subproblem 2: the pairs `(a, b)` with `R(k1, a) u = R(k2, b) w` (`k1`, `k2` unit axes,
@@ -141,7 +167,7 @@ pub(crate) fn two_turns(
     w: &V,
     free_a: f64,
     free_b: f64,
-) -> ([(f64, f64); 2], usize, f64) {
+) -> ([(Turn, Turn); 2], usize, f64) {
     // The common vector x lies on both cones: k1 . x = k1 . u, k2 . x = k2 . w, and
     // |x| = |u|. Write x = alpha k1 + beta k2 + gamma (k1 x k2).
     let (c1, c2, k12) = (k1.dot(u), k2.dot(w), k1.dot(k2));
@@ -150,7 +176,7 @@ pub(crate) fn two_turns(
     let length2 = 0.5 * (u.norm_squared() + w.norm_squared());
     let in_plane = alpha * alpha + beta * beta + 2.0 * alpha * beta * k12;
     let gamma2 = (length2 - in_plane) / den;
-    let mut out = [(0.0, 0.0); 2];
+    let mut out = [(Turn::identity(), Turn::identity()); 2];
     if gamma2 < -1e-12 * length2.max(1e-300) {
         return (out, 0, gamma2);
     }
@@ -160,8 +186,8 @@ pub(crate) fn two_turns(
     for (i, s) in signs.iter().enumerate() {
         let x = k1 * alpha + k2 * beta + normal * (s * gamma);
         // R(k1, a) u = x and R(k2, b) w = x.
-        let a = angle_taking(k1, u, &x).unwrap_or(free_a);
-        let b = angle_taking(k2, w, &x).unwrap_or(free_b);
+        let a = angle_taking(k1, u, &x).unwrap_or_else(|| Turn::new(free_a));
+        let b = angle_taking(k2, w, &x).unwrap_or_else(|| Turn::new(free_b));
         out[i] = (a, b);
     }
     (out, signs.len(), gamma2)
@@ -171,6 +197,7 @@ pub(crate) fn two_turns(
 pub(crate) mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
+    use std::f64::consts::PI;
 
     /// A random unit vector.
     pub(crate) fn unit(rng: &mut impl rand::Rng) -> V {
@@ -190,11 +217,11 @@ pub(crate) mod tests {
         for _ in 0..500 {
             let (k, x, v) = (unit(&mut rng), unit(&mut rng) * 0.7, unit(&mut rng) * 1.3);
             let a0 = rng.random_range(-PI..PI);
-            let c = v.dot(&rotate(&k, a0, &x));
+            let c = v.dot(&rotate(&k, &Turn::new(a0), &x));
             let turns = turns_meeting(&k, &x, &v, c).unwrap();
-            let angles: Vec<f64> = turns.into_iter().collect();
+            let angles: Vec<f64> = turns.angles().collect();
             for &a in &angles {
-                assert!((v.dot(&rotate(&k, a, &x)) - c).abs() < 1e-12);
+                assert!((v.dot(&rotate(&k, &Turn::new(a), &x)) - c).abs() < 1e-12);
             }
             assert!(
                 angles
@@ -202,7 +229,7 @@ pub(crate) mod tests {
                     .any(|a| crate::analytic::wrap(a - a0).abs() < 1e-6)
             );
             // Sign changes of the residual on a fine grid: at most the two found.
-            let f = |a: f64| v.dot(&rotate(&k, a, &x)) - c;
+            let f = |a: f64| v.dot(&rotate(&k, &Turn::new(a), &x)) - c;
             let changes = (0..3600)
                 .filter(|i| {
                     let a = -PI + 2.0 * PI * *i as f64 / 3600.0;
@@ -222,15 +249,15 @@ pub(crate) mod tests {
             let (k1, k2, u) = (unit(&mut rng), unit(&mut rng), unit(&mut rng) * 0.8);
             let (a0, b0) = (rng.random_range(-PI..PI), rng.random_range(-PI..PI));
             // w is chosen so that R(k1, a0) u = R(k2, b0) w.
-            let w = rotate(&k2, -b0, &rotate(&k1, a0, &u));
+            let w = rotate(&k2, &Turn::new(-b0), &rotate(&k1, &Turn::new(a0), &u));
             let (pairs, n, _) = two_turns(&k1, &u, &k2, &w, 0.0, 0.0);
             assert!(n >= 1);
             for &(a, b) in &pairs[..n] {
-                assert!((rotate(&k1, a, &u) - rotate(&k2, b, &w)).norm() < 1e-10);
+                assert!((rotate(&k1, &a, &u) - rotate(&k2, &b, &w)).norm() < 1e-10);
             }
             assert!(pairs[..n].iter().any(|(a, b)| {
-                crate::analytic::wrap(a - a0).abs() < 1e-6
-                    && crate::analytic::wrap(b - b0).abs() < 1e-6
+                crate::analytic::wrap(a.angle() - a0).abs() < 1e-6
+                    && crate::analytic::wrap(b.angle() - b0).abs() < 1e-6
             }));
         }
         // Out of reach: the cones do not meet.
@@ -248,8 +275,8 @@ pub(crate) mod tests {
         for _ in 0..200 {
             let (k, u) = (unit(&mut rng), unit(&mut rng));
             let a0 = rng.random_range(-PI..PI);
-            let a = angle_taking(&k, &u, &rotate(&k, a0, &u)).unwrap();
-            assert!(crate::analytic::wrap(a - a0).abs() < 1e-9);
+            let a = angle_taking(&k, &u, &rotate(&k, &Turn::new(a0), &u)).unwrap();
+            assert!(crate::analytic::wrap(a.angle() - a0).abs() < 1e-9);
         }
         assert_eq!(angle_taking(&V::z(), &V::z(), &V::x()), None);
     }

@@ -123,7 +123,7 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
         &(wrist - o[0]),
         (model.wrist - o[0]).dot(&z[1]),
     )
-    .unwrap_or(Turns::one(reference[0]));
+    .unwrap_or_else(|| Turns::one(reference[0]));
     let (s3, s4) = (z[2].dot(&z[1]).signum(), z[3].dot(&z[1]).signum());
     // A direction across the parallel axes, to read the turn of joints 2 to 4 from.
     let helper = if z[1].x.abs() < 0.9 {
@@ -134,7 +134,7 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
     let sideways = z[1].cross(&helper).normalize();
     let (a, b) = (across(o[2] - o[1]), across(o[3] - o[2]));
     let mut out = Vec::with_capacity(8);
-    for q1 in first {
+    for q1 in first.angles() {
         let e1 = screw(&o[0], &z[0], q1);
         let r1 = e1.rotation;
         // Axis 6's direction must have the component `n . z_2` along the parallel axes.
@@ -153,7 +153,8 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
             // must be put, across the parallel axes from axis 2.
             let planar_at = |q6: f64| {
                 let planar = e1.inverse() * g * screw(&o[5], &z[5], -q6) * screw(&o[4], &z[4], -q5);
-                let sum = angle_taking(&z[1], &sideways, &(planar.rotation * sideways));
+                let sum = angle_taking(&z[1], &sideways, &(planar.rotation * sideways))
+                    .map(|t| t.angle());
                 let d = across(planar.transform_point(&na::Point3::from(o[3])).coords - o[1]);
                 (sum, d)
             };
@@ -161,22 +162,25 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
                 (d.norm_squared() - a.norm_squared() - b.norm_squared()).abs()
                     <= 2.0 * a.norm() * b.norm()
             };
-            let q6 = angle_taking(&z[5], &u, &w).unwrap_or_else(|| {
-                // The wrist singularity: axis 6 along the parallel axes, so joint 6 shares
-                // one turn with joints 2 to 4 and carries axis 4's place round a circle
-                // (its squared distance from axis 2 a sinusoid in `q6`). The reference's
-                // `q6` where the arm reaches that place; else the `q6` that brings it
-                // nearest the elbow's right angle.
-                if reaches(&planar_at(reference[5]).1) {
-                    return reference[5];
-                }
-                let f = |q6: f64| planar_at(q6).1.norm_squared();
-                let (f0, f1, f2) = (f(0.0), f(0.5 * PI), f(PI));
-                let mean = 0.5 * (f0 + f2);
-                let (c, s) = (0.5 * (f0 - f2), f1 - mean);
-                let right_angle = a.norm_squared() + b.norm_squared();
-                s.atan2(c) + ((right_angle - mean) / c.hypot(s)).clamp(-1.0, 1.0).acos()
-            });
+            let q6 = angle_taking(&z[5], &u, &w).map_or_else(
+                || {
+                    // The wrist singularity: axis 6 along the parallel axes, so joint 6 shares
+                    // one turn with joints 2 to 4 and carries axis 4's place round a circle
+                    // (its squared distance from axis 2 a sinusoid in `q6`). The reference's
+                    // `q6` where the arm reaches that place; else the `q6` that brings it
+                    // nearest the elbow's right angle.
+                    if reaches(&planar_at(reference[5]).1) {
+                        return reference[5];
+                    }
+                    let f = |q6: f64| planar_at(q6).1.norm_squared();
+                    let (f0, f1, f2) = (f(0.0), f(0.5 * PI), f(PI));
+                    let mean = 0.5 * (f0 + f2);
+                    let (c, s) = (0.5 * (f0 - f2), f1 - mean);
+                    let right_angle = a.norm_squared() + b.norm_squared();
+                    s.atan2(c) + ((right_angle - mean) / c.hypot(s)).clamp(-1.0, 1.0).acos()
+                },
+                |t| t.angle(),
+            );
             let (sum, d) = planar_at(q6);
             let Some(sum) = sum else {
                 continue;
@@ -187,10 +191,10 @@ pub fn inverse(model: &UrModel, target: &Isometry, reference: &[f64; 6]) -> Vec<
                 &a,
                 0.5 * (d.norm_squared() - a.norm_squared() - b.norm_squared()),
             )
-            .unwrap_or(Turns::one(reference[2]));
-            for q3 in third {
+            .unwrap_or_else(|| Turns::one(reference[2]));
+            for q3 in third.angles() {
                 let elbow = a + turn(&z[2], q3) * b;
-                let q2 = angle_taking(&z[1], &elbow, &d).unwrap_or(reference[1]);
+                let q2 = angle_taking(&z[1], &elbow, &d).map_or(reference[1], |t| t.angle());
                 let q4 = s4 * (sum - q2 - s3 * q3);
                 let q = [q1, q2, q3, q4, q5, q6].map(wrap);
                 if q.iter().all(|v| v.is_finite()) {

@@ -44,7 +44,7 @@ mod search;
 pub use position::Position;
 
 use crate::analytic::{self, ZeroAxes, closest_points, revolute_chain, wrap, zero_axes};
-use crate::subproblems::{angle_taking, rotate, turn, turns_meeting};
+use crate::subproblems::{angle_taking, turn, turns_meeting};
 use crate::{AnalyticSolver, ClosedForm};
 use k::nalgebra as na;
 use loadplan_robot::{Isometry, Robot};
@@ -293,14 +293,15 @@ fn solve_spherical(
     let helper = if z[5].x.abs() < 0.9 { V::x() } else { V::y() };
     let across6 = z[5].cross(&helper).normalize();
     let mut out = Vec::with_capacity(8);
-    for (_, [q1, q2, q3]) in arm {
+    for (_, arm) in arm {
+        let [q1, q2, q3] = arm.map(|t| t.angle());
         let r123 = turn(&z[0], q1) * turn(&z[1], q2) * turn(&z[2], q3);
         let rw = r123.inverse() * g.rotation;
         let t = rw * z[5];
         let mut fifth = [0.0; 2];
         let n5 = if square {
             // R(h5, q5) h6 sweeps a great circle through h4.
-            let Some(singular) = angle_taking(&z[4], &z[5], &z[3]) else {
+            let Some(singular) = angle_taking(&z[4], &z[5], &z[3]).map(|t| t.angle()) else {
                 continue;
             };
             let spread = z[3].cross(&t).norm().atan2(z[3].dot(&t));
@@ -317,7 +318,7 @@ fn solve_spherical(
             match turns_meeting(&z[4], &z[5], &z[3], z[3].dot(&t)) {
                 Some(turns) => {
                     let mut n = 0;
-                    for a in turns {
+                    for a in turns.angles() {
                         fifth[n] = a;
                         n += 1;
                     }
@@ -327,14 +328,14 @@ fn solve_spherical(
             }
         };
         for &q5 in &fifth[..n5] {
-            let u = rotate(&z[4], q5, &z[5]);
+            let u = turn(&z[4], q5) * z[5];
             let q4 = if n5 == 1 && square {
                 reference[3]
             } else {
-                angle_taking(&z[3], &u, &t).unwrap_or(reference[3])
+                angle_taking(&z[3], &u, &t).map_or(reference[3], |t| t.angle())
             };
             let r6 = (turn(&z[3], q4) * turn(&z[4], q5)).inverse() * rw;
-            let Some(q6) = angle_taking(&z[5], &across6, &(r6 * across6)) else {
+            let Some(q6) = angle_taking(&z[5], &across6, &(r6 * across6)).map(|t| t.angle()) else {
                 continue;
             };
             let q = [q1, q2, q3, q4, q5, q6].map(wrap);

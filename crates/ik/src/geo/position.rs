@@ -17,7 +17,7 @@
 //! Frames: the chain's base frame; metres and radians.
 
 use crate::analytic::closest_points;
-use crate::subproblems::{Turns, angle_taking, rotate, turns_meeting, two_turns};
+use crate::subproblems::{Turn, Turns, angle_taking, rotate, turns_meeting, two_turns};
 use k::nalgebra as na;
 
 type V = na::Vector3<f64>;
@@ -84,7 +84,7 @@ impl Position {
         format!("axes {a} and {b} {how}")
     }
 
-    /// Adds to `out` every `(q1, q2, q3)` (radians, not wrapped) with
+    /// Adds to `out` every `(q1, q2, q3)` (as turns: cosine and sine) with
     /// `E1(q1) E2(q2) E3(q3) w = p` (up to four), each with its branch (0 to 3: twice the
     /// index of the first angle found plus that of the second, so that a branch follows
     /// one continuous family of solutions as `w` and `p` move). Where an angle is free (a
@@ -102,7 +102,7 @@ impl Position {
         p: &V,
         reference: &[f64],
         only: Option<usize>,
-        out: &mut Vec<(u8, [f64; 3])>,
+        out: &mut Vec<(u8, [Turn; 3])>,
         margins: &mut [f64; 4],
     ) {
         let skip = |i: usize| only.is_some_and(|b| b / 2 != i);
@@ -119,7 +119,7 @@ impl Position {
                 let across = |x: V| x - z[1] * x.dot(&z[1]);
                 // h2 . E1(q1)^-1 p = h2 . w, with E1^-1 p - o1 = R(h1, -q1) (p - o1).
                 let first = turns_meeting(&z[0], &(p - o[0]), &z[1], z[1].dot(&(w - o[0])))
-                    .unwrap_or(Turns::one(-reference[0]));
+                    .unwrap_or_else(|| Turns::one(-reference[0]));
                 let (a, b) = (across(o[2] - o[1]), across(w - o[2]));
                 record(0, first.margin, f64::INFINITY);
                 record(1, first.margin, f64::INFINITY);
@@ -127,22 +127,23 @@ impl Position {
                     if skip(i) {
                         continue;
                     }
-                    let p1 = o[0] + rotate(&z[0], minus_q1, &(p - o[0]));
+                    let p1 = o[0] + rotate(&z[0], &minus_q1, &(p - o[0]));
                     let d = across(p1 - o[1]);
                     let third = turns_meeting(&z[2], &b, &a, law_of_cosines(&a, &b, &d))
-                        .unwrap_or(Turns::one(reference[2]));
+                        .unwrap_or_else(|| Turns::one(reference[2]));
                     record(i, first.margin, third.margin);
                     for (j, q3) in third.into_iter().enumerate() {
-                        let elbow = a + rotate(&z[2], q3, &b);
-                        let q2 = angle_taking(&z[1], &elbow, &d).unwrap_or(reference[1]);
-                        out.push(((2 * i + j) as u8, [-minus_q1, q2, q3]));
+                        let elbow = a + rotate(&z[2], &q3, &b);
+                        let q2 = angle_taking(&z[1], &elbow, &d)
+                            .unwrap_or_else(|| Turn::new(reference[1]));
+                        out.push(((2 * i + j) as u8, [minus_q1.inverse(), q2, q3]));
                     }
                 }
             }
             Position::Meet12(c) => {
                 let (a, b, d) = (o[2] - c, w - o[2], p - c);
                 let third = turns_meeting(&z[2], &b, &a, law_of_cosines(&a, &b, &d))
-                    .unwrap_or(Turns::one(reference[2]));
+                    .unwrap_or_else(|| Turns::one(reference[2]));
                 record(0, third.margin, f64::INFINITY);
                 record(1, third.margin, f64::INFINITY);
                 for (i, q3) in third.into_iter().enumerate() {
@@ -150,12 +151,12 @@ impl Position {
                         continue;
                     }
                     // R(h1, q1) R(h2, q2) v = d, so R(h2, q2) v = R(h1, -q1) d.
-                    let v = a + rotate(&z[2], q3, &b);
+                    let v = a + rotate(&z[2], &q3, &b);
                     let (pairs, n, margin) =
                         two_turns(&z[1], &v, &z[0], &d, reference[1], -reference[0]);
                     record(i, third.margin, margin);
                     for (j, &(q2, minus_q1)) in pairs[..n].iter().enumerate() {
-                        out.push(((2 * i + j) as u8, [-minus_q1, q2, q3]));
+                        out.push(((2 * i + j) as u8, [minus_q1.inverse(), q2, q3]));
                     }
                 }
             }
@@ -163,20 +164,21 @@ impl Position {
                 // |E1(q1)^-1 p - c| = |w - c|.
                 let (a, b) = (o[0] - c, p - o[0]);
                 let first = turns_meeting(&z[0], &b, &a, law_of_cosines(&a, &b, &(w - c)))
-                    .unwrap_or(Turns::one(-reference[0]));
+                    .unwrap_or_else(|| Turns::one(-reference[0]));
                 record(0, first.margin, f64::INFINITY);
                 record(1, first.margin, f64::INFINITY);
                 for (i, minus_q1) in first.into_iter().enumerate() {
                     if skip(i) {
                         continue;
                     }
-                    let d = a + rotate(&z[0], minus_q1, &b);
+                    let d = a + rotate(&z[0], &minus_q1, &b);
                     // R(h2, q2) R(h3, q3) (w - c) = d.
                     let (pairs, n, margin) =
                         two_turns(&z[2], &(w - c), &z[1], &d, reference[2], -reference[1]);
                     record(i, first.margin, margin);
                     for (j, &(q3, minus_q2)) in pairs[..n].iter().enumerate() {
-                        out.push(((2 * i + j) as u8, [-minus_q1, -minus_q2, q3]));
+                        let arm = [minus_q1.inverse(), minus_q2.inverse(), q3];
+                        out.push(((2 * i + j) as u8, arm));
                     }
                 }
             }
@@ -184,7 +186,7 @@ impl Position {
                 let across = |x: V| x - z[0] * x.dot(&z[0]);
                 // h1 . E3(q3) w = h1 . p: joints 1 and 2 keep the component along h1.
                 let third = turns_meeting(&z[2], &(w - o[2]), &z[0], z[0].dot(&(p - o[2])))
-                    .unwrap_or(Turns::one(reference[2]));
+                    .unwrap_or_else(|| Turns::one(reference[2]));
                 let (a, d) = (across(o[1] - o[0]), across(p - o[0]));
                 record(0, third.margin, f64::INFINITY);
                 record(1, third.margin, f64::INFINITY);
@@ -192,14 +194,15 @@ impl Position {
                     if skip(i) {
                         continue;
                     }
-                    let v = o[2] + rotate(&z[2], q3, &(w - o[2]));
+                    let v = o[2] + rotate(&z[2], &q3, &(w - o[2]));
                     let b = across(v - o[1]);
                     let second = turns_meeting(&z[1], &b, &a, law_of_cosines(&a, &b, &d))
-                        .unwrap_or(Turns::one(reference[1]));
+                        .unwrap_or_else(|| Turns::one(reference[1]));
                     record(i, third.margin, second.margin);
                     for (j, q2) in second.into_iter().enumerate() {
-                        let e = a + rotate(&z[1], q2, &b);
-                        let q1 = angle_taking(&z[0], &e, &d).unwrap_or(reference[0]);
+                        let e = a + rotate(&z[1], &q2, &b);
+                        let q1 =
+                            angle_taking(&z[0], &e, &d).unwrap_or_else(|| Turn::new(reference[0]));
                         out.push(((2 * i + j) as u8, [q1, q2, q3]));
                     }
                 }
@@ -252,6 +255,10 @@ mod tests {
                 let mut found = Vec::new();
                 kind.solve(&o, &z, &w, &p, &[0.0; 3], None, &mut found, &mut [0.0; 4]);
                 assert!(found.len() <= 4);
+                let found: Vec<(u8, [f64; 3])> = found
+                    .iter()
+                    .map(|(b, q)| (*b, q.map(|t| t.angle())))
+                    .collect();
                 for (_, q) in &found {
                     assert!(
                         (place(q) - p).norm() < 1e-9,

@@ -38,7 +38,7 @@
 
 use super::{Family, GeoModel};
 use crate::analytic::wrap;
-use crate::subproblems::{angle_taking, rotate, turn};
+use crate::subproblems::{Turn, angle_taking, rotate, turn};
 use k::nalgebra as na;
 use loadplan_robot::Isometry;
 use std::f64::consts::PI;
@@ -55,11 +55,11 @@ pub const END_SAMPLES: usize = 8;
 /// searched for a touch.
 pub const TANGENCY: f64 = 0.02;
 
-/// What one trial angle gives: per branch (0 to 3), the residual and joints 1 to 3 where
-/// the branch exists, and how far within reach it is ([`super::Position::solve`]).
+/// What one trial angle gives: per branch (0 to 3), the residual where the branch exists,
+/// and how far within reach it is ([`super::Position::solve`]).
 #[derive(Clone, Copy)]
 struct Trial {
-    branches: [Option<(f64, [f64; 3])>; 4],
+    branches: [Option<f64>; 4],
     margins: [f64; 4],
 }
 
@@ -80,7 +80,7 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
     let mut roots: Vec<(u8, f64)> = Vec::new();
     for branch in 0..4u8 {
         let bi = branch as usize;
-        let value = |t: &Trial| t.branches[bi].map(|(e, _)| e);
+        let value = |t: &Trial| t.branches[bi];
         let this = |theta: f64| trial_of(theta, Some(bi));
         let mut residual = |theta: f64| value(&this(theta));
         for k in 0..SAMPLES {
@@ -145,16 +145,25 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
         }
     }
     let mut out = Vec::with_capacity(roots.len());
+    let mut arms = scratch.into_inner();
     for (branch, theta) in roots {
-        if let Some((_, arm)) = trial(theta).branches[branch as usize] {
-            out.push(finish(model, &g, theta, arm, reference));
+        evaluate(
+            model,
+            &g,
+            theta,
+            reference,
+            Some(branch as usize),
+            &mut arms,
+        );
+        if let Some((_, arm)) = arms.iter().find(|(b, _)| *b == branch) {
+            out.push(finish(model, &g, theta, arm.map(|t| t.angle()), reference));
         }
     }
     out
 }
 
-/// The residual and joints 1 to 3 of each branch (or `only` the one) at the searched angle
-/// `theta`. The residual is read as `(R_1 R_2 R_3 [R_4] h_a) . (R_g [R_6^-1] h_b) - h_a .
+/// The residual of each branch (or `only` the one) at the searched angle `theta`, with
+/// joints 1 to 3 of each left in `scratch`. The residual is read as `(R_1 R_2 R_3 [R_4] h_a) . (R_g [R_6^-1] h_b) - h_a .
 /// h_b`, each side turned as a vector, which is the residual of the module docs.
 fn evaluate(
     model: &GeoModel,
@@ -162,24 +171,28 @@ fn evaluate(
     theta: f64,
     reference: &[f64; 6],
     only: Option<usize>,
-    scratch: &mut Vec<(u8, [f64; 3])>,
+    scratch: &mut Vec<(u8, [Turn; 3])>,
 ) -> Trial {
     let (o, z) = (&model.origin, &model.direction);
     let w = &model.wrist;
     let (a, b) = pair(model);
     let (carried, goal, far, near) = match model.kind {
-        Family::SearchJoint4 => (
-            o[3] + rotate(&z[3], theta, &(w - o[3])),
-            g.transform_point(&na::Point3::from(*w)).coords,
-            g.rotation * z[b],
-            rotate(&z[3], theta, &z[a]),
-        ),
+        Family::SearchJoint4 => {
+            let q4 = Turn::new(theta);
+            (
+                o[3] + rotate(&z[3], &q4, &(w - o[3])),
+                g.transform_point(&na::Point3::from(*w)).coords,
+                g.rotation * z[b],
+                rotate(&z[3], &q4, &z[a]),
+            )
+        }
         _ => {
-            let back = o[5] + rotate(&z[5], -theta, &(w - o[5]));
+            let back6 = Turn::new(-theta);
+            let back = o[5] + rotate(&z[5], &back6, &(w - o[5]));
             (
                 *w,
                 g.transform_point(&na::Point3::from(back)).coords,
-                g.rotation * rotate(&z[5], -theta, &z[b]),
+                g.rotation * rotate(&z[5], &back6, &z[b]),
                 z[a],
             )
         }
@@ -206,10 +219,10 @@ fn evaluate(
         }
         let turned = rotate(
             &z[0],
-            arm[0],
-            &rotate(&z[1], arm[1], &rotate(&z[2], arm[2], &near)),
+            &arm[0],
+            &rotate(&z[1], &arm[1], &rotate(&z[2], &arm[2], &near)),
         );
-        out.branches[branch as usize] = Some((turned.dot(&far) - square, arm));
+        out.branches[branch as usize] = Some(turned.dot(&far) - square);
     }
     out
 }
@@ -252,11 +265,11 @@ fn finish(
     let rr = remaining(model, g, theta, &arm);
     // The pair (a, b) with R_a R_b = R_r: a from where h_b must go, b from the rest.
     let (a, b) = pair(model);
-    let first = angle_taking(&z[a], &z[b], &(rr * z[b])).unwrap_or(reference[a]);
+    let first = angle_taking(&z[a], &z[b], &(rr * z[b])).map_or(reference[a], |t| t.angle());
     let helper = if z[b].x.abs() < 0.9 { V::x() } else { V::y() };
     let across = z[b].cross(&helper).normalize();
     let rest = turn(&z[a], first).inverse() * rr;
-    let second = angle_taking(&z[b], &across, &(rest * across)).unwrap_or(reference[b]);
+    let second = angle_taking(&z[b], &across, &(rest * across)).map_or(reference[b], |t| t.angle());
     let [q1, q2, q3] = arm;
     let q = match model.kind {
         Family::SearchJoint4 => [q1, q2, q3, theta, first, second],
