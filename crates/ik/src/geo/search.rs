@@ -561,7 +561,9 @@ mod tests {
     /// sign change.
     #[test]
     fn bracket_finds_known_roots() {
-        let cases: [(fn(f64) -> f64, f64, f64, f64); 3] = [
+        // The function, the bracket, the root.
+        type Case = (fn(f64) -> f64, f64, f64, f64);
+        let cases: [Case; 3] = [
             (
                 |x| x * x * x - 2.0 * x - 5.0,
                 2.0,
