@@ -66,10 +66,18 @@ struct Trial {
 /// The solutions of `model` (a search family) reaching `target`, in the order solved.
 pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
     let g = target * model.tip.inverse();
+    let goal = Goal::new(model, &g);
     let scratch = std::cell::RefCell::new(Vec::with_capacity(4));
     // Every branch at the samples; one branch (`Some(b)`) while one is refined.
     let trial_of = |theta: f64, only: Option<usize>| {
-        evaluate(model, &g, theta, reference, only, &mut scratch.borrow_mut())
+        evaluate(
+            model,
+            &goal,
+            theta,
+            reference,
+            only,
+            &mut scratch.borrow_mut(),
+        )
     };
     let trial = |theta: f64| trial_of(theta, None);
     let step = 2.0 * PI / SAMPLES as f64;
@@ -149,7 +157,7 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
     for (branch, theta) in roots {
         evaluate(
             model,
-            &g,
+            &goal,
             theta,
             reference,
             Some(branch as usize),
@@ -162,12 +170,40 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
     out
 }
 
+/// The goal `g = T M^-1` (base frame) as a rotation matrix and a translation, which cost
+/// half a quaternion's arithmetic to apply, and what the searched angle does not change:
+/// with joint 4 searched, where `g` puts the wrist point and axis 6's direction.
+struct Goal {
+    rotation: na::Matrix3<f64>,
+    translation: V,
+    fixed: Option<(V, V)>,
+}
+
+impl Goal {
+    fn new(model: &GeoModel, g: &Isometry) -> Self {
+        let rotation = g.rotation.to_rotation_matrix().into_inner();
+        let translation = g.translation.vector;
+        let fixed = (model.kind == Family::SearchJoint4).then(|| {
+            (
+                rotation * model.wrist + translation,
+                rotation * model.direction[5],
+            )
+        });
+        Goal {
+            rotation,
+            translation,
+            fixed,
+        }
+    }
+}
+
 /// The residual of each branch (or `only` the one) at the searched angle `theta`, with
-/// joints 1 to 3 of each left in `scratch`. The residual is read as `(R_1 R_2 R_3 [R_4] h_a) . (R_g [R_6^-1] h_b) - h_a .
-/// h_b`, each side turned as a vector, which is the residual of the module docs.
+/// joints 1 to 3 of each left in `scratch`. The residual is read as
+/// `(R_1 R_2 R_3 [R_4] h_a) . (R_g [R_6^-1] h_b) - h_a . h_b`, each side turned as a
+/// vector, which is the residual of the module docs.
 fn evaluate(
     model: &GeoModel,
-    g: &Isometry,
+    g: &Goal,
     theta: f64,
     reference: &[f64; 6],
     only: Option<usize>,
@@ -176,22 +212,22 @@ fn evaluate(
     let (o, z) = (&model.origin, &model.direction);
     let w = &model.wrist;
     let (a, b) = pair(model);
-    let (carried, goal, far, near) = match model.kind {
-        Family::SearchJoint4 => {
+    let (carried, goal, far, near) = match g.fixed {
+        Some((goal, far)) => {
             let q4 = Turn::new(theta);
             (
                 o[3] + rotate(&z[3], &q4, &(w - o[3])),
-                g.transform_point(&na::Point3::from(*w)).coords,
-                g.rotation * z[b],
+                goal,
+                far,
                 rotate(&z[3], &q4, &z[a]),
             )
         }
-        _ => {
+        None => {
             let back6 = Turn::new(-theta);
             let back = o[5] + rotate(&z[5], &back6, &(w - o[5]));
             (
                 *w,
-                g.transform_point(&na::Point3::from(back)).coords,
+                g.rotation * back + g.translation,
                 g.rotation * rotate(&z[5], &back6, &z[b]),
                 z[a],
             )
