@@ -91,8 +91,9 @@ impl Position {
     /// point on the axis it would be found from), `reference`'s is taken. `margins` gets,
     /// per branch, how far within reach it is: positive where it exists, negative (by how
     /// far its subproblems miss) where it does not; continuous while the first subproblem
-    /// is within reach. With `only`, the branches that share its first angle are the only
-    /// ones solved (the others are left out, their margins unset).
+    /// is within reach. With `only`, that branch is the only one added to `out`, and the
+    /// margins of it and its partner (the branch sharing its first angle) the only ones
+    /// set.
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &self,
@@ -106,6 +107,7 @@ impl Position {
         margins: &mut [f64; 4],
     ) {
         let skip = |i: usize| only.is_some_and(|b| b / 2 != i);
+        let left_out = |branch: usize| only.is_some_and(|b| b != branch);
         let law_of_cosines =
             |a: &V, b: &V, d: &V| 0.5 * (d.norm_squared() - a.norm_squared() - b.norm_squared());
         // Each branch is within reach as far as both of its subproblems are (a free angle's
@@ -133,6 +135,9 @@ impl Position {
                         .unwrap_or_else(|| Turns::one(reference[2]));
                     record(i, first.margin, third.margin);
                     for (j, q3) in third.into_iter().enumerate() {
+                        if left_out(2 * i + j) {
+                            continue;
+                        }
                         let elbow = a + rotate(&z[2], &q3, &b);
                         let q2 = angle_taking(&z[1], &elbow, &d)
                             .unwrap_or_else(|| Turn::new(reference[1]));
@@ -156,6 +161,9 @@ impl Position {
                         two_turns(&z[1], &v, &z[0], &d, reference[1], -reference[0]);
                     record(i, third.margin, margin);
                     for (j, &(q2, minus_q1)) in pairs[..n].iter().enumerate() {
+                        if left_out(2 * i + j) {
+                            continue;
+                        }
                         out.push(((2 * i + j) as u8, [minus_q1.inverse(), q2, q3]));
                     }
                 }
@@ -177,6 +185,9 @@ impl Position {
                         two_turns(&z[2], &(w - c), &z[1], &d, reference[2], -reference[1]);
                     record(i, first.margin, margin);
                     for (j, &(q3, minus_q2)) in pairs[..n].iter().enumerate() {
+                        if left_out(2 * i + j) {
+                            continue;
+                        }
                         let arm = [minus_q1.inverse(), minus_q2.inverse(), q3];
                         out.push(((2 * i + j) as u8, arm));
                     }
@@ -200,6 +211,9 @@ impl Position {
                         .unwrap_or_else(|| Turns::one(reference[1]));
                     record(i, third.margin, second.margin);
                     for (j, q2) in second.into_iter().enumerate() {
+                        if left_out(2 * i + j) {
+                            continue;
+                        }
                         let e = a + rotate(&z[1], &q2, &b);
                         let q1 =
                             angle_taking(&z[0], &e, &d).unwrap_or_else(|| Turn::new(reference[0]));
