@@ -16,8 +16,8 @@
 //!
 //! - every sign change is refined by Brent's method to 1e-14 rad;
 //! - every interval between samples of one sign, with an end below [`TANGENCY`] and
-//!   `|residual|` not monotone across it and its neighbours, is searched (golden section)
-//!   for a touch or a close pair of roots;
+//!   `|residual|` not monotone across it and its neighbours (one past a sign change
+//!   counting as zero), is searched (golden section) for a touch or a close pair of roots;
 //! - where a branch ends between two samples (it meets its partner there, at a
 //!   singularity of the position problem), its end is found to 1e-13 rad (Brent's method
 //!   on its margin, how far its subproblems are within reach), and its arc up to
@@ -443,18 +443,28 @@ fn arc_roots(f: &mut impl FnMut(f64) -> Option<f64>, end: f64, far: f64, f_far: 
 
 /// Whether `f` may dip toward zero between two samples `a` and `b` of one sign, from them
 /// and their neighbours (`None` where there is none): one of them is within [`TANGENCY`]
-/// of zero, and `|f|` is not monotone across the neighbours and both samples (a
-/// neighbour of the other sign counts as a turn).
+/// of zero, and `|f|` is not monotone across the neighbours and both samples. A
+/// neighbour of the other sign counts as smaller than both: `f` has crossed zero on the
+/// way to it, so `|f|` falling toward it is the approach to that root, not a dip. (Read
+/// as a turn instead, it sent every interval beside a root to the touch search; on the
+/// two test chains' 40,000 poses this rule returns the same solutions with 12% fewer
+/// instructions.)
 fn dips(before: Option<f64>, a: f64, b: f64, after: Option<f64>) -> bool {
     if a.abs().min(b.abs()) >= TANGENCY {
         return false;
     }
-    let same = |x: f64| x.signum() == a.signum();
-    let (before, after) = (before.filter(|&x| same(x)), after.filter(|&x| same(x)));
-    let sizes: Vec<f64> = [before, Some(a), Some(b), after]
+    // A neighbour of the other sign lies past a crossing: below both in size.
+    let size = |x: f64| {
+        if x.signum() == a.signum() {
+            x.abs()
+        } else {
+            0.0
+        }
+    };
+    let (before, after) = (before.map(size), after.map(size));
+    let sizes: Vec<f64> = [before, Some(a.abs()), Some(b.abs()), after]
         .into_iter()
         .flatten()
-        .map(f64::abs)
         .collect();
     let rising = sizes.windows(2).all(|w| w[1] > w[0]);
     let falling = sizes.windows(2).all(|w| w[1] < w[0]);
