@@ -156,10 +156,18 @@ pub(crate) fn angle_taking(k: &V, u: &V, w: &V) -> Option<Turn> {
 
 /// Subproblem 2: the pairs `(a, b)` with `R(k1, a) u = R(k2, b) w` (`k1`, `k2` unit axes,
 /// not parallel; `u` and `w` of equal length, as where both are one point's place seen
-/// from two sides): none, one (a tangency, within 1e-12) or two, and how far within reach
-/// they are (the squared part of the common vector across both axes: negative when the
-/// cones miss each other). Where `u` (or `w`) lies along its axis, any `a` (or `b`)
-/// serves and `free_a` (`free_b`) is taken.
+/// from two sides): none or two (equal at a tangency, within 1e-12), and how far within
+/// reach they are (the margin of subproblem 4 below: negative when the cones miss each
+/// other).
+/// Where `u` (or `w`) lies along its axis, any `a` (or `b`) serves and `free_a`
+/// (`free_b`) is taken.
+///
+/// `a` is found by subproblem 4, as the turn that gives `R(k1, a) u` the component of `w`
+/// along `k2`, and `b` then by subproblem 1. The error of that reading scales with the
+/// radius of `u`'s circle about `k1`, so it stays exact to rounding where that circle is
+/// small: where a joint barely moves the point, as a seven-axis arm's elbow does near full
+/// stretch. (Intersecting the two cones through the square of the common vector's part
+/// across both axes, which cancels there, missed such poses by 1e-9 m.)
 pub(crate) fn two_turns(
     k1: &V,
     u: &V,
@@ -168,29 +176,16 @@ pub(crate) fn two_turns(
     free_a: f64,
     free_b: f64,
 ) -> ([(Turn, Turn); 2], usize, f64) {
-    // The common vector x lies on both cones: k1 . x = k1 . u, k2 . x = k2 . w, and
-    // |x| = |u|. Write x = alpha k1 + beta k2 + gamma (k1 x k2).
-    let (c1, c2, k12) = (k1.dot(u), k2.dot(w), k1.dot(k2));
-    let den = 1.0 - k12 * k12;
-    let (alpha, beta) = ((c1 - k12 * c2) / den, (c2 - k12 * c1) / den);
-    let length2 = 0.5 * (u.norm_squared() + w.norm_squared());
-    let in_plane = alpha * alpha + beta * beta + 2.0 * alpha * beta * k12;
-    let gamma2 = (length2 - in_plane) / den;
     let mut out = [(Turn::identity(), Turn::identity()); 2];
-    if gamma2 < -1e-12 * length2.max(1e-300) {
-        return (out, 0, gamma2);
-    }
-    let gamma = gamma2.max(0.0).sqrt();
-    let normal = k1.cross(k2);
-    let signs: &[f64] = if gamma == 0.0 { &[1.0] } else { &[1.0, -1.0] };
-    for (i, s) in signs.iter().enumerate() {
-        let x = k1 * alpha + k2 * beta + normal * (s * gamma);
-        // R(k1, a) u = x and R(k2, b) w = x.
-        let a = angle_taking(k1, u, &x).unwrap_or_else(|| Turn::new(free_a));
+    let first = turns_meeting(k1, u, k2, k2.dot(w)).unwrap_or_else(|| Turns::one(free_a));
+    let mut n = 0;
+    for a in first {
+        let x = rotate(k1, &a, u);
         let b = angle_taking(k2, w, &x).unwrap_or_else(|| Turn::new(free_b));
-        out[i] = (a, b);
+        out[n] = (a, b);
+        n += 1;
     }
-    (out, signs.len(), gamma2)
+    (out, n, first.margin)
 }
 
 #[cfg(test)]
@@ -265,6 +260,35 @@ pub(crate) mod tests {
         let (_, n, margin) = two_turns(&k1, &V::z(), &k2, &V::x(), 0.0, 0.0);
         assert!(margin < 0.0);
         assert_eq!(n, 0);
+    }
+
+    /// Subproblem 2 on a small circle: `u` 1e-8 m off its axis (a joint that barely moves
+    /// the point, as an elbow near full stretch moves the shoulder about the wrist). The
+    /// pairs it returns make the two vectors meet, and the pair that made them is found,
+    /// to 1e-11 m: near a tangency the error is the square root of rounding times the
+    /// circle's radius, about 1e-12 m here. (Through the cones' common vector, whose part
+    /// across both axes cancels here, they missed by up to 1e-9 m.)
+    #[test]
+    fn two_turns_is_exact_on_a_small_circle() {
+        let mut rng = rand::rngs::Xoshiro256PlusPlus::seed_from_u64(5);
+        for _ in 0..500 {
+            let (k1, k2) = (unit(&mut rng), unit(&mut rng));
+            let across = k1.cross(&unit(&mut rng)).normalize();
+            let u = k1 * 0.8 + across * 1e-8;
+            let (a0, b0) = (rng.random_range(-PI..PI), rng.random_range(-PI..PI));
+            let w = rotate(&k2, &Turn::new(-b0), &rotate(&k1, &Turn::new(a0), &u));
+            let (pairs, n, _) = two_turns(&k1, &u, &k2, &w, 0.0, 0.0);
+            assert!(n >= 1);
+            for &(a, b) in &pairs[..n] {
+                let miss = (rotate(&k1, &a, &u) - rotate(&k2, &b, &w)).norm();
+                assert!(miss < 1e-11, "{miss:e}");
+            }
+            assert!(pairs[..n].iter().any(|(a, b)| {
+                // The angle about k1 moves u by 1e-8 m per radian: compare where it puts u.
+                (rotate(&k1, a, &u) - rotate(&k1, &Turn::new(a0), &u)).norm() < 1e-11
+                    && crate::analytic::wrap(b.angle() - b0).abs() < 1e-6
+            }));
+        }
     }
 
     /// Subproblem 1: the angle that turns one vector onto another, and `None` along the
