@@ -436,3 +436,40 @@ fn seven_axis_arms_with_an_end_joint_held() {
         }
     }
 }
+
+/// A seven-axis arm near full stretch (the iiwa with joint 4 within 0.002-0.01 rad of 0):
+/// its solutions with joint 7 held lie in a window of joint 7 about as wide as the sweep's
+/// step (1 degree) or narrower, around the configuration's. The sweep finds the window: it
+/// returns solutions, each reaching the pose, one with joint 7 within a step of the
+/// configuration's. (Without the window search most of these poses had none.)
+#[test]
+fn a_seven_axis_arm_near_full_stretch_is_solved_by_the_sweep() {
+    use loadplan_ik::geo::redundant::{self, RedundantSolver};
+    let dir = TempDir::new("geo-stretch");
+    let chain = chains::iiwa14();
+    let robot = load(&dir.write("iiwa14.urdf", chain.urdf()));
+    let solver = RedundantSolver::new(&robot, redundant::detect(&robot).unwrap());
+    let limits = limits_of(&robot);
+    let mut ws = robot.workspace();
+    let mut found = Solutions::new(7);
+    let mut rng = TestRng::new(78);
+    for i in 0..40 {
+        let mut q = draw(&limits, &mut rng);
+        let bend = 0.002 + 0.008 * rng.unit();
+        q[3] = if i % 2 == 0 { bend } else { -bend };
+        robot.forward(&q, &mut ws);
+        let target = robot.tip_pose(&ws);
+        solver.solve(&target, None, &mut found);
+        assert!(!found.is_empty(), "no solution at {q:?}");
+        for s in found.iter() {
+            let (dp, dr) = pose_error(&robot, &mut ws, s, &target);
+            assert!(dp <= 1e-9 && dr <= 1e-9, "{s:?}");
+        }
+        assert!(
+            found
+                .iter()
+                .any(|s| (s[6] - q[6]).abs() <= 1f64.to_radians()),
+            "no solution within a step of joint 7 of {q:?}"
+        );
+    }
+}

@@ -251,13 +251,27 @@ pub fn detect(robot: &Robot) -> Result<GeoModel, String> {
 /// up to eight in closed form, up to sixteen by search. Where an angle is free,
 /// `reference`'s is taken (see the module docs).
 pub fn inverse(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -> Vec<[f64; 6]> {
+    inverse_within_reach(model, target, reference, &mut [0.0; 4])
+}
+
+/// [`inverse`], with `margins` set, for a spherical wrist, to how far within reach each of
+/// the four branches of the position problem is ([`Position::solve`]: above zero where it
+/// exists); a search family leaves them as they are.
+pub(super) fn inverse_within_reach(
+    model: &GeoModel,
+    target: &Isometry,
+    reference: &[f64; 6],
+    margins: &mut [f64; 4],
+) -> Vec<[f64; 6]> {
     let (target, reference) = if model.reversed {
         (target.inverse(), std::array::from_fn(|i| -reference[5 - i]))
     } else {
         (*target, *reference)
     };
     let mut out = match model.kind {
-        Family::SphericalWrist { square } => solve_spherical(model, square, &target, &reference),
+        Family::SphericalWrist { square } => {
+            solve_spherical(model, square, &target, &reference, margins)
+        }
         Family::SearchJoint4 | Family::SearchJoint6 => search::solve(model, &target, &reference),
     };
     if model.reversed {
@@ -274,21 +288,15 @@ fn solve_spherical(
     square: bool,
     target: &Isometry,
     reference: &[f64; 6],
+    margins: &mut [f64; 4],
 ) -> Vec<[f64; 6]> {
     let (o, z) = (&model.origin, &model.direction);
     let g = target * model.tip.inverse();
     let p = g.transform_point(&na::Point3::from(model.wrist)).coords;
     let mut arm = Vec::with_capacity(4);
-    model.position.solve(
-        o,
-        z,
-        &model.wrist,
-        &p,
-        reference,
-        None,
-        &mut arm,
-        &mut [0.0; 4],
-    );
+    model
+        .position
+        .solve(o, z, &model.wrist, &p, reference, None, &mut arm, margins);
     // A direction across axis 6, to read its turn from.
     let helper = if z[5].x.abs() < 0.9 { V::x() } else { V::y() };
     let across6 = z[5].cross(&helper).normalize();

@@ -14,9 +14,19 @@
 //! most 1 degree apart, and every solution of every step is returned: every branch, on a
 //! grid of the redundant joint.
 //!
+//! A branch can exist only between two steps: near a singular elbow (the iiwa's joint 4
+//! near 0, its arm near full stretch) the values of the held joint that leave the pose in
+//! reach shrink to a window narrower than a step. Where a branch's margins at the steps
+//! around (how far its position problem is within reach) rise into such an interval and
+//! fall after it, the window is sought as the 1-D search seeks a narrow branch, and the
+//! solutions there are returned too. On the iiwa test chain that took every random pose of
+//! the `ik` bench into reach (6 of 900 had none before) for 1.3% more instructions. Poses
+//! exactly at the stretch or within 1e-7 rad of it leave a window whose margins meet
+//! below zero on their tangents, and stay unsolved without a seed.
+//!
 //! Frames: the chain's base frame; metres and radians.
 
-use super::{Family, GeoModel, inverse, model, reversed};
+use super::{Family, GeoModel, inverse_within_reach, model, reversed};
 use crate::analytic::{self, ZeroAxes, limits_of, push_within_limits, revolute_chain, wrap};
 use crate::subproblems::screw;
 use crate::{IkSolver, Solutions};
@@ -74,15 +84,23 @@ impl RedundantModel {
     }
 
     /// Every seven-joint vector (URDF angles; the held joint at `a`, the others in
-    /// `(-pi, pi]`) reaching `target`, by the six-axis arm with the held joint at `a`.
-    fn solve_at(&self, a: f64, target: &Isometry, reference: &[f64; 7]) -> Vec<[f64; 7]> {
+    /// `(-pi, pi]`) reaching `target`, by the six-axis arm with the held joint at `a`, with
+    /// `margins` set to how far within reach each branch of its position problem is
+    /// ([`super::inverse_within_reach`]).
+    fn solve_at(
+        &self,
+        a: f64,
+        target: &Isometry,
+        reference: &[f64; 7],
+        margins: &mut [f64; 4],
+    ) -> Vec<[f64; 7]> {
         let Some((six, goal)) = self.at(a, target) else {
             return Vec::new();
         };
         let others = |q: &[f64; 7]| -> [f64; 6] {
             std::array::from_fn(|i| if i < self.held { q[i] } else { q[i + 1] })
         };
-        inverse(&six, &goal, &others(reference).map(wrap))
+        inverse_within_reach(&six, &goal, &others(reference).map(wrap), margins)
             .into_iter()
             .map(|q6| {
                 std::array::from_fn(|i| match i.cmp(&self.held) {
@@ -141,7 +159,7 @@ fn verify(robot: &Robot, model: &RedundantModel) -> Result<(), String> {
         robot.forward(&q, &mut ws);
         let target = robot.tip_pose(&ws);
         let mut found_itself = false;
-        for solution in model.solve_at(q[model.held], &target, &q) {
+        for solution in model.solve_at(q[model.held], &target, &q, &mut [0.0; 4]) {
             let (dp, dr) = crate::pose_error(robot, &mut ws, &solution, &target);
             if dp.max(dr) > 1e-9 {
                 return Err(format!(
@@ -211,9 +229,10 @@ impl IkSolver for RedundantSolver<'_> {
     }
 
     /// With a seed: every solution with the held joint at the seed's value. Without: every
-    /// solution at every value of [`RedundantSolver::sweep`]. Each with every angle of the
-    /// other joints a turn apart within their limits, confirmed by forward kinematics to
-    /// 1e-9 m and 1e-9 rad.
+    /// solution at every value of [`RedundantSolver::sweep`], and in each window narrower
+    /// than its steps (see the module docs). Each with every angle of the other joints a
+    /// turn apart within their limits, confirmed by forward kinematics to 1e-9 m and
+    /// 1e-9 rad.
     fn solve(&self, target: &Isometry, seed: Option<&[f64]>, out: &mut Solutions) {
         out.clear();
         let reference: [f64; 7] = match seed {
@@ -228,17 +247,53 @@ impl IkSolver for RedundantSolver<'_> {
         let ws = &mut *self.ws.borrow_mut();
         let mut limits = self.limits.clone();
         let mut seen = Vec::with_capacity(8);
-        for a in values {
+        let mut solve = |a: f64, margins: &mut [f64; 4]| {
             let (lo, hi) = self.limits[held];
             if a < lo - crate::LIMIT_TOLERANCE || a > hi + crate::LIMIT_TOLERANCE {
-                continue;
+                return;
             }
             // The held joint keeps its value: no copies of it a turn apart.
             limits[held] = (a, a);
             seen.clear();
-            for q in self.model.solve_at(a, target, &reference) {
+            for q in self.model.solve_at(a, target, &reference, margins) {
                 push_within_limits(self.robot, &limits, ws, &q, target, &mut seen, out);
             }
+        };
+        let reach: Vec<[f64; 4]> = values
+            .iter()
+            .map(|&a| {
+                let mut margins = [f64::NEG_INFINITY; 4];
+                solve(a, &mut margins);
+                margins
+            })
+            .collect();
+        if seed.is_some() {
+            return;
+        }
+        // Windows of a branch between two steps where it is out of reach.
+        let mut windows: Vec<f64> = Vec::new();
+        for k in 1..values.len().saturating_sub(2) {
+            for b in 0..4 {
+                let m = |i: usize| reach[i][b];
+                if m(k) > 0.0 || m(k + 1) > 0.0 {
+                    continue;
+                }
+                let mut probe = |a: f64| {
+                    let mut margins = [f64::NEG_INFINITY; 4];
+                    self.model.solve_at(a, target, &reference, &mut margins);
+                    (margins[b], margins[b] > 0.0)
+                };
+                let trend = [m(k - 1), m(k), m(k + 1), m(k + 2)];
+                let step = values[k + 1] - values[k];
+                if let Some(a) = super::search::window(&mut probe, values[k], step, trend)
+                    && !windows.contains(&a)
+                {
+                    windows.push(a);
+                }
+            }
+        }
+        for a in windows {
+            solve(a, &mut [0.0; 4]);
         }
     }
 }

@@ -104,7 +104,11 @@ pub(super) fn solve(model: &GeoModel, target: &Isometry, reference: &[f64; 6]) -
                         margin(k + 1),
                         margin(k + 2),
                     ];
-                    let Some(inside) = window(&this, bi, angles[k], step, trend) else {
+                    let mut reach = |x: f64| {
+                        let t = this(x);
+                        (t.margins[bi], t.branches[bi].is_some())
+                    };
+                    let Some(inside) = window(&mut reach, angles[k], step, trend) else {
                         continue;
                     };
                     let Some(e) = residual(inside) else {
@@ -314,13 +318,13 @@ fn finish(
     q.map(wrap)
 }
 
-/// An angle in `[low, low + step]` where branch `b` exists, when its margins at the
+/// An angle in `[low, low + step]` where a branch exists, when its margins at the
 /// samples around (`trend`: before `low`, at `low`, at `low + step`, after it) rise into
 /// the interval and fall after it, and the tangents they give meet above zero: then the
 /// margin's maximum is sought by golden section until it is reached or passes zero.
-fn window(
-    trial: &impl Fn(f64) -> Trial,
-    b: usize,
+/// `probe` gives the branch's margin at an angle and whether it exists there.
+pub(super) fn window(
+    probe: &mut impl FnMut(f64) -> (f64, bool),
     low: f64,
     step: f64,
     trend: [f64; 4],
@@ -337,10 +341,6 @@ fn window(
     }
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
     let (mut a, mut z) = (low, low + step);
-    let probe = |x: f64| {
-        let found = trial(x);
-        (found.margins[b], found.branches[b].is_some())
-    };
     let (mut c, mut d) = (z - ratio * (z - a), a + ratio * (z - a));
     let ((mut mc, ec), (mut md, ed)) = (probe(c), probe(d));
     if ec {
