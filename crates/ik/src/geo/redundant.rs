@@ -19,10 +19,11 @@
 //! reach shrink to a window narrower than a step. Where a branch's margins at the steps
 //! around (how far its position problem is within reach) rise into such an interval and
 //! fall after it, the window is sought as the 1-D search seeks a narrow branch, and the
-//! solutions there are returned too. On the iiwa test chain that took every random pose of
-//! the `ik` bench into reach (6 of 900 had none before) for 1.3% more instructions. Poses
-//! exactly at the stretch or within 1e-7 rad of it leave a window whose margins meet
-//! below zero on their tangents, and stay unsolved without a seed.
+//! solutions there are returned too. On the iiwa test chain the `ik` bench (2,000 poses)
+//! then solved every random pose (8 of 1,800 had none before) and 187 of 200 hard ones
+//! (joint 4 or 6 at 0 or within 1e-7 rad of it, or a joint at a limit; 126 before), for
+//! 8% more instructions. The 13 left have joint 4 exactly at 0: the window is then a
+//! single value of joint 7, which the search does not reach to rounding.
 //!
 //! Frames: the chain's base frame; metres and radians.
 

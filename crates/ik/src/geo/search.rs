@@ -24,8 +24,8 @@
 //!   the end is sampled at [`END_SAMPLES`] points spaced as squares toward the end (the
 //!   angles change there as the square root of the distance to it) and searched as above;
 //! - a branch that exists only between two samples is found from its margin: where the
-//!   margins rise into the interval and fall after it, and their tangents meet above zero,
-//!   the maximum is sought (golden section) and the window's two arcs searched.
+//!   margins rise into the interval and fall after it, the maximum is sought (golden
+//!   section) and the window's two arcs searched.
 //!
 //! A root closer than a sample spacing to another on the same branch, where the two show
 //! in neither the samples' signs nor their dips, can be missed: on 20,000 random poses per
@@ -320,9 +320,15 @@ fn finish(
 
 /// An angle in `[low, low + step]` where a branch exists, when its margins at the
 /// samples around (`trend`: before `low`, at `low`, at `low + step`, after it) rise into
-/// the interval and fall after it, and the tangents they give meet above zero: then the
-/// margin's maximum is sought by golden section until it is reached or passes zero.
-/// `probe` gives the branch's margin at an angle and whether it exists there.
+/// the interval and fall after it: then the margin's maximum is sought by golden section
+/// until it is reached or passes zero. `probe` gives the branch's margin at an angle and
+/// whether it exists there.
+///
+/// The maximum is sought wherever the margins turn, not only where the tangents they give
+/// meet above zero: near a singularity a margin's sides curve up toward a narrow peak, and
+/// the tangents meet below it. On the two test chains' 40,000 poses the search then found
+/// two more branches (2.4% more instructions); the iiwa's sweep ([`super::redundant`])
+/// solved 187 of the `ik` bench's 200 hard poses, against 126 (7% more instructions).
 pub(super) fn window(
     probe: &mut impl FnMut(f64) -> (f64, bool),
     low: f64,
@@ -330,13 +336,7 @@ pub(super) fn window(
     trend: [f64; 4],
 ) -> Option<f64> {
     let [before, at_low, at_high, after] = trend;
-    let (rise, fall) = ((at_low - before) / step, (at_high - after) / step);
-    if !(rise > 0.0 && fall > 0.0) {
-        return None;
-    }
-    // The tangents m = at_low + rise (t - low) and m = at_high + fall (low + step - t).
-    let t = ((at_high - at_low + fall * step) / (rise + fall)).clamp(0.0, step);
-    if at_low + rise * t < 0.0 {
+    if !(at_low > before && at_high > after) {
         return None;
     }
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
