@@ -158,9 +158,8 @@ pub(crate) fn angle_taking(k: &V, u: &V, w: &V) -> Option<Turn> {
 /// not parallel; `u` and `w` of equal length, as where both are one point's place seen
 /// from two sides): none or two (equal at a tangency, within 1e-12), and how far within
 /// reach they are (the margin of subproblem 4 below: negative when the cones miss each
-/// other).
-/// Where `u` (or `w`) lies along its axis, any `a` (or `b`) serves and `free_a`
-/// (`free_b`) is taken.
+/// other). Where `u` lies along its axis any `a` serves: then one, with `free_a`; where `w`
+/// lies along its own, `free_b` is taken.
 ///
 /// `a` is found by subproblem 4, as the turn that gives `R(k1, a) u` the component of `w`
 /// along `k2`, and `b` then by subproblem 1. The error of that reading scales with the

@@ -22,8 +22,8 @@
 //! solutions there are returned too. On the iiwa test chain the `ik` bench (2,000 poses)
 //! then solved every random pose (8 of 1,800 had none before) and 187 of 200 hard ones
 //! (joint 4 or 6 at 0 or within 1e-7 rad of it, or a joint at a limit; 126 before), for
-//! 8% more instructions. The 13 left have joint 4 exactly at 0: the window is then a
-//! single value of joint 7, which the search does not reach to rounding.
+//! 8% more instructions. The 13 left have joint 4 exactly at 0: the elbow's own margin is
+//! then zero, or a rounding below it, at every value of joint 7, so no window shows.
 //!
 //! Frames: the chain's base frame; metres and radians.
 

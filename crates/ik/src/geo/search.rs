@@ -328,7 +328,7 @@ fn finish(
 /// meet above zero: near a singularity a margin's sides curve up toward a narrow peak, and
 /// the tangents meet below it. On the two test chains' 40,000 poses the search then found
 /// two more branches (2.4% more instructions); the iiwa's sweep ([`super::redundant`])
-/// solved 187 of the `ik` bench's 200 hard poses, against 126 (7% more instructions).
+/// solved 187 of the `ik` bench's 200 hard poses, against 126 (8% more instructions).
 pub(super) fn window(
     probe: &mut impl FnMut(f64) -> (f64, bool),
     low: f64,
