@@ -437,10 +437,11 @@ fn seven_axis_arms_with_an_end_joint_held() {
     }
 }
 
-/// A seven-axis arm near full stretch (the iiwa with joint 4 within 0.002-0.01 rad of 0):
-/// its solutions with joint 7 held lie in a window of joint 7 about as wide as the sweep's
-/// step (1 degree) or narrower, around the configuration's. The sweep finds the window: it
-/// returns solutions, each reaching the pose, one with joint 7 within a step of the
+/// A seven-axis arm at or near full stretch (the iiwa with joint 4 at 0, within 1e-7 rad
+/// of it, or 0.002-0.01 rad from it): its solutions with joint 7 held lie in a window of
+/// joint 7 about as wide as the sweep's step (1 degree) or narrower, down to one value at
+/// the stretch, around the configuration's. The sweep finds the window: it returns
+/// solutions, each reaching the pose, one with joint 7 within a step of the
 /// configuration's. (Without the window search most of these poses had none.)
 #[test]
 fn a_seven_axis_arm_near_full_stretch_is_solved_by_the_sweep() {
@@ -455,8 +456,12 @@ fn a_seven_axis_arm_near_full_stretch_is_solved_by_the_sweep() {
     let mut rng = TestRng::new(78);
     for i in 0..40 {
         let mut q = draw(&limits, &mut rng);
-        let bend = 0.002 + 0.008 * rng.unit();
-        q[3] = if i % 2 == 0 { bend } else { -bend };
+        let bend = match i % 4 {
+            0 => 0.0,
+            1 => 1e-7,
+            _ => 0.002 + 0.008 * rng.unit(),
+        };
+        q[3] = if i % 8 < 4 { bend } else { -bend };
         robot.forward(&q, &mut ws);
         let target = robot.tip_pose(&ws);
         solver.solve(&target, None, &mut found);

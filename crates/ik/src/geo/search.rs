@@ -321,22 +321,26 @@ fn finish(
 /// An angle in `[low, low + step]` where a branch exists, when its margins at the
 /// samples around (`trend`: before `low`, at `low`, at `low + step`, after it) rise into
 /// the interval and fall after it: then the margin's maximum is sought by golden section
-/// until it is reached or passes zero. `probe` gives the branch's margin at an angle and
-/// whether it exists there.
+/// until it is reached or passes zero, or to 1e-13 rad, where a maximum within 1e-12 of
+/// zero (a touch, to rounding) is taken as a window one point wide. `probe` gives the
+/// branch's margin at an angle and whether it exists there.
 ///
 /// The maximum is sought wherever the margins turn, not only where the tangents they give
 /// meet above zero: near a singularity a margin's sides curve up toward a narrow peak, and
 /// the tangents meet below it. On the two test chains' 40,000 poses the search then found
-/// two more branches (2.4% more instructions); the iiwa's sweep ([`super::redundant`])
-/// solved 187 of the `ik` bench's 200 hard poses, against 126 (8% more instructions).
+/// two more branches (2.4% more instructions); with the touches taken too, the iiwa's
+/// sweep ([`super::redundant`]) solved all 200 of the `ik` bench's hard poses, against
+/// 126.
 pub(super) fn window(
     probe: &mut impl FnMut(f64) -> (f64, bool),
     low: f64,
     step: f64,
     trend: [f64; 4],
 ) -> Option<f64> {
+    // A turn by more than rounding: a margin held at a tangency (as an elbow's at full
+    // stretch) only jitters.
     let [before, at_low, at_high, after] = trend;
-    if !(at_low > before && at_high > after) {
+    if !(at_low > before + 1e-12 && at_high > after + 1e-12) {
         return None;
     }
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
@@ -372,7 +376,9 @@ pub(super) fn window(
             md = m;
         }
     }
-    None
+    // A peak that only touches zero (within rounding) is a window one point wide.
+    let (x, m) = if mc > md { (c, mc) } else { (d, md) };
+    (m >= -1e-12).then_some(x)
 }
 
 /// The end of branch `b` between `there`, where it exists, and `gone`, where it does not:
