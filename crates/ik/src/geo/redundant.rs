@@ -273,6 +273,8 @@ impl IkSolver for RedundantSolver<'_> {
         }
         // Windows of a branch between two steps where it is out of reach; the two branches
         // of a pair share their margins (`Position::solve`), so one of each is looked at.
+        // The first and last intervals have no step beyond them to show a turn, and are
+        // not searched.
         let mut windows: Vec<f64> = Vec::new();
         for k in 1..values.len().saturating_sub(2) {
             for b in [0, 2] {

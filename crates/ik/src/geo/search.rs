@@ -467,15 +467,14 @@ fn dips(before: Option<f64>, a: f64, b: f64, after: Option<f64>) -> bool {
             0.0
         }
     };
-    let (before, after) = (before.map(size), after.map(size));
-    let sizes: Vec<f64> = [before, Some(a.abs()), Some(b.abs()), after]
-        .into_iter()
-        .flatten()
-        .collect();
+    // Without both neighbours the trend is unknown: search.
+    let (Some(before), Some(after)) = (before.map(size), after.map(size)) else {
+        return true;
+    };
+    let sizes = [before, a.abs(), b.abs(), after];
     let rising = sizes.windows(2).all(|w| w[1] > w[0]);
     let falling = sizes.windows(2).all(|w| w[1] < w[0]);
-    let known = before.is_some() && after.is_some();
-    !(known && (rising || falling))
+    !(rising || falling)
 }
 
 /// The root of `f` between `a` (value `fa`) and `b` (`fb`, of the other sign), to 1e-14
